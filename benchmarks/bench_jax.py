@@ -3,7 +3,18 @@
 n = 1000 and n = 10000, t_final = 10, rtol = atol = 1e-10 for both (target: jax >= 5x, compile
 <= 5 s, reported apart). The scipy peer calls ``solve_ivp`` once on the whole interval, with the
 same array field (``ntrailer.dynamics.vector_field``) evaluated by NumPy; both timed as the best of
-three runs. ``--json`` for JSON.
+three runs.
+
+Each row also reports what bounds the ratio on the machine at hand, measured in the same run:
+
+* the cost of one field evaluation in NumPy, in plain ``jax.numpy`` and in the namespace the jax
+  engine uses (:func:`ntrailer.engines.jax_engine.array_namespace`), each inside a compiled loop;
+* diffrax's own cost per Dopri8 step (a field that costs nothing, ``dy/dt = -y``, fixed steps) and
+  XLA's cost of the n cosines and n sines every evaluation needs, computed once each;
+* ``bound``: scipy's time over the jax run's steps times (diffrax's per-step cost + 13 stages x
+  the trigonometry) -- the speed-up a jax field with nothing but its sines and cosines would reach.
+
+``--json`` for JSON.
 """
 
 from __future__ import annotations
@@ -17,7 +28,67 @@ from scipy.integrate import solve_ivp
 
 from ntrailer import State, convoy
 from ntrailer.dynamics import vector_field
-from ntrailer.engines.jax_engine import JaxEngine, solver_stats
+from ntrailer.engines.jax_engine import JaxEngine, _jax, array_namespace, solver_stats
+
+STAGES = 13  # Dopri8's function evaluations per step (no FSAL)
+
+
+def _per_call(fn, x, reps: int = 200) -> float:
+    """Seconds per ``fn`` call inside a compiled ``fori_loop`` (no dispatch in the timing)."""
+    jax, jnp = _jax()
+
+    def loop(y):
+        return jax.lax.fori_loop(0, reps, lambda i, acc: acc + 1e-12 * fn(acc), y)
+
+    run = jax.jit(loop)
+    run(x).block_until_ready()
+    best = np.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        run(x).block_until_ready()
+        best = min(best, (time.perf_counter() - t0) / reps)
+    return best
+
+
+def _diffrax_step_cost(size: int, steps: int = 200) -> float:
+    """Seconds per Dopri8 step for a field that costs nothing (dy/dt = -y), fixed steps."""
+    jax, jnp = _jax()
+    import diffrax
+
+    term = diffrax.ODETerm(lambda t, y, a: -y)
+
+    def solve(y0):
+        return diffrax.diffeqsolve(term, diffrax.Dopri8(), 0.0, 1.0, 1.0 / steps, y0,
+                                   stepsize_controller=diffrax.ConstantStepSize(), max_steps=steps + 1,
+                                   saveat=diffrax.SaveAt(t1=True), adjoint=diffrax.ForwardMode()).ys
+
+    run = jax.jit(solve)
+    y0 = jnp.ones(size)
+    run(y0).block_until_ready()
+    best = np.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        run(y0).block_until_ready()
+        best = min(best, (time.perf_counter() - t0) / steps)
+    return best
+
+
+def _field_costs(n: int, y0: np.ndarray, p: np.ndarray) -> dict:
+    jax, jnp = _jax()
+    xp = array_namespace()
+    yj, pj = jnp.asarray(y0), jnp.asarray(p)
+    t0, reps = time.perf_counter(), 0
+    while time.perf_counter() - t0 < 0.3 or reps < 20:
+        vector_field(y0, p)
+        reps += 1
+    numpy_s = (time.perf_counter() - t0) / reps
+    return {
+        "field_numpy_s": numpy_s,
+        "field_jnp_s": _per_call(lambda y: vector_field(y, pj, xp=jnp), yj),
+        "field_engine_s": _per_call(lambda y: vector_field(y, pj, xp=xp), yj),
+        "trig_s": _per_call(lambda y: xp.cos(y) + xp.sin(y), yj[2 : 2 + n]),
+        "diffrax_step_s": _diffrax_step_cost(n + 5),
+    }
 
 
 def main() -> None:
@@ -40,18 +111,26 @@ def main() -> None:
             sol = solve_ivp(lambda t, y: vector_field(y, p), (0, T), y0, method="DOP853", rtol=tol, atol=tol)
             sc = min(sc, time.perf_counter() - t0)
         err = float(np.max(np.abs(sol.y[:, -1] - first.states[-1])))
+        costs = _field_costs(n, y0, p)
+        bound = sc / (first.steps * (costs["diffrax_step_s"] + STAGES * costs["trig_s"]))
         rows.append({"n": n, "t_final": T, "tol": tol, "jax_s": best, "jax_compile_s": first.compile_s,
                      "jax_steps": first.steps, "scipy_s": sc, "scipy_steps": len(sol.t) - 1,
-                     "speedup": sc / best, "max_state_difference": err})
+                     "scipy_nfev": int(sol.nfev), "speedup": sc / best, "bound": bound,
+                     "max_state_difference": err, **costs})
     out = {"backend": solver_stats(), "rows": rows}
     if args.json:
         print(json.dumps(out, indent=2))
         return
     print(f"JAX backend: {out['backend']['backend']}")
+    us = 1e6
     for r in rows:
         print(f"n = {r['n']:>6}: jax {r['jax_s']:.3f} s ({r['jax_steps']} steps, compile {r['jax_compile_s']:.2f} s), "
               f"scipy DOP853 {r['scipy_s']:.3f} s ({r['scipy_steps']} steps): {r['speedup']:.1f}x; "
               f"states differ by {r['max_state_difference']:.1e}")
+        print(f"           field per evaluation: numpy {r['field_numpy_s'] * us:.0f} us, jax.numpy "
+              f"{r['field_jnp_s'] * us:.0f} us, engine {r['field_engine_s'] * us:.0f} us; "
+              f"cos+sin {r['trig_s'] * us:.0f} us; diffrax per step {r['diffrax_step_s'] * us:.0f} us "
+              f"-> bound {r['bound']:.1f}x")
 
 
 if __name__ == "__main__":

@@ -5,7 +5,9 @@ import pytest
 
 from ntrailer import State, convoy, simulate
 from ntrailer.engines import AUTO_JAX_N, resolve_engine
-from ntrailer.engines.jax_engine import integrate_batch, solver_stats
+from ntrailer.dynamics import vector_field
+from ntrailer.engines.jax_engine import _jax, array_namespace, integrate_batch, solver_stats
+from reference import direct_field
 
 
 def test_jax_agrees_with_heyoka():
@@ -15,6 +17,28 @@ def test_jax_agrees_with_heyoka():
     for name in ("u", "omega", "alpha", "x", "y", "theta"):
         np.testing.assert_allclose(a[name], b[name], atol=1e-9)
     assert a.attrs["engine"] == "jax" and a.attrs["steps"] > 0
+
+
+def test_engine_namespace_field_equals_the_direct_transcription():
+    """The field as the jax engine evaluates it (jit, CPU adaptations, batched and vmapped) equals
+    the O(n^2) product-by-product transcription, at generic and at singular (cos = 0) angles."""
+    jax, jnp = _jax()
+    xp = array_namespace()
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 3, 9):
+        v = convoy(n, a=0.3)
+        states = [np.r_[1.1, -0.4, rng.uniform(-2, 2, n), 0.0, 0.0, 0.3] for _ in range(3)]
+        states.append(np.r_[0.8, 0.5, np.where(np.arange(n) % 2 == 0, np.pi / 2, -0.7), 0.0, 0.0, 0.0])
+        Y = np.array(states)
+        f = jax.jit(lambda y, p: vector_field(y, p, xp=xp))
+        p = jnp.asarray(v.params)
+        batched = np.asarray(f(jnp.asarray(Y), p))
+        vmapped = np.asarray(jax.vmap(f, in_axes=(0, None))(jnp.asarray(Y), p))
+        for y, b, w in zip(Y, batched, vmapped):
+            ref = direct_field(y[0], y[1], list(y[2 : 2 + n]), v)[0]
+            np.testing.assert_allclose(b[: n + 2], ref, rtol=1e-12, atol=1e-13)
+            np.testing.assert_allclose(w, b, rtol=1e-13, atol=1e-14)
+            np.testing.assert_allclose(b[n + 2 :], [y[0] * np.cos(y[-1]), y[0] * np.sin(y[-1]), y[1]], atol=1e-15)
 
 
 @pytest.mark.slow

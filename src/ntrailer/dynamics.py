@@ -15,7 +15,8 @@ Two definitions, and no third anywhere (DESIGN.md rule 8):
   trailers. The derivative ``dR/dt = sum_k dR/dalpha_k * alphadot_k`` is taken by a complex step
   [Squire & Trapp, SIAM Rev. 40 (1998)]: ``R(alpha + i h alphadot) = R + i h dR/dt + O(h^2)``,
   which has no subtractive cancellation and so is exact to rounding for tiny ``h``; it is applied
-  to ``cos^2 alpha_k`` inside the prefix products of R, so no complex cosine is needed. Neither
+  to the cosines inside the cumulative product ``prod_{j<=k} cos alpha_j`` (R's prefix products are
+  its squares), so no complex cosine is needed. Neither
   definition divides by any ``cos alpha_k``: both are exact at singular configurations.
 
 Both rely on the identity ``udot = (M a omega^2 - u dR/dt / 2) / R`` with
@@ -122,19 +123,21 @@ def _shift(xp: Any, v: Any, fill: float, k: int = 1) -> Any:
     return xp.concatenate([pad, v[..., : v.shape[-1] - k]], axis=-1)
 
 
-def _rod_from_cs(c: Any, s: Any, ell: float, xp: Any) -> Any:
-    """``A_k`` of [3.6] from ``c_k = cos alpha_k``, ``s_k = sin alpha_k`` (``alpha_0 := 0``)."""
-    if c.shape[-1] >= 2:
-        pc = _shift(xp, xp.cumprod(c, axis=-1), 1.0, 2)
-    else:
-        pc = xp.ones_like(c)
-    return pc * (_shift(xp, s, 0.0) - _shift(xp, c, 1.0) * s) / ell
+def _rod_from_cs(c: Any, s: Any, ell: float, xp: Any, Q: Any = None) -> Any:
+    """``A_k`` of [3.6] from ``c_k = cos alpha_k``, ``s_k = sin alpha_k`` (``alpha_0 := 0``).
+
+    Telescoped: with ``W_k = s_k prod_{j<k} c_j`` (``W_0 = 0``),
+    ``prod_{j<=k-2} c_j (s_(k-1) - c_(k-1) s_k) = W_(k-1) - W_k``, so ``A_k = (W_(k-1) - W_k) / ell``:
+    one cumulative product ``Q_k = prod_{j<=k} c_j`` (passed in when the caller has it) and one shift.
+    """
+    Q = xp.cumprod(c, axis=-1) if Q is None else Q
+    W = _shift(xp, Q, 1.0) * s
+    return (_shift(xp, W, 0.0) - W) / ell
 
 
-def _R_from_c2(c2: Any, p: Any, xp: Any) -> Any:
-    """``R`` of [3.2] from ``c_k^2`` (real, or complex carrying a derivative in the imaginary part)."""
+def _R_from_P(P: Any, p: Any, xp: Any) -> Any:
+    """``R`` of [3.2] from the prefix products ``P_k = prod_{j<=k} cos^2 alpha_j``."""
     M, m, J, ell = p[0], p[3], p[4], p[5]
-    P = xp.cumprod(c2, axis=-1)
     return M + m * xp.sum(P, axis=-1) + (J / ell**2) * (1.0 - P[..., -1])
 
 
@@ -151,16 +154,17 @@ def inertia_R(alpha: Any, p: Any, xp: Any = np) -> Any:
     alpha = xp.asarray(alpha)
     if alpha.shape[-1] == 0:
         return p[0] + 0.0 * xp.sum(alpha, axis=-1)
-    return _R_from_c2(xp.cos(alpha) ** 2, p, xp)
+    return _R_from_P(xp.cumprod(xp.cos(alpha) ** 2, axis=-1), p, xp)
 
 
 def vector_field(y: Any, p: Any, xp: Any = np) -> Any:
     """``dy/dt`` of [3.1] and [3.12] for states ``y`` of shape ``(..., n + 5)``.
 
-    ``dR/dt`` is a complex step taken on ``cos^2 alpha_k`` directly:
-    ``cos^2(alpha + i h alphadot) = c^2 - 2 i h c s alphadot + O(h^2)``, so the cumulative
-    products of R carry ``dR/dt`` in their imaginary parts, exact to rounding for tiny h, with one
-    cosine and one sine per trailer.
+    With ``Q_k = prod_{j<=k} cos alpha_j``, R's prefix products are ``P_k = Q_k^2`` and
+    ``dR/dt = m sum_k dP_k/dt - (J / ell^2) dP_n/dt`` with ``dP_k/dt = 2 Q_k dQ_k/dt``. ``dQ/dt`` is a
+    complex step taken on the cosines directly: ``cos(alpha + i h alphadot) = c - i h s alphadot +
+    O(h^2)``, so the cumulative product of ``c - i h s alphadot`` carries ``h dQ/dt`` in its imaginary
+    part, exact to rounding for tiny h, with one cosine and one sine per trailer and no division.
 
     Examples
     --------
@@ -171,7 +175,7 @@ def vector_field(y: Any, p: Any, xp: Any = np) -> Any:
     """
     y = xp.asarray(y)
     n = y.shape[-1] - 5
-    M, J0, a, _, _, ell = (p[i] for i in range(6))
+    M, J0, a, m, J, ell = (p[i] for i in range(6))
     u, omega, theta = y[..., 0], y[..., 1], y[..., -1]
     alpha = y[..., 2 : 2 + n]
     omegadot = -(M * a * u * omega) / (J0 + M * a * a)
@@ -180,13 +184,16 @@ def vector_field(y: Any, p: Any, xp: Any = np) -> Any:
         udot = a * omega * omega
         return xp.stack([udot, omegadot, *pose], axis=-1)
     c, s = xp.cos(alpha), xp.sin(alpha)
-    A = _rod_from_cs(c, s, ell, xp)
+    Q = xp.cumprod(c, axis=-1)
+    A = _rod_from_cs(c, s, ell, xp, Q)
     adot = xp.concatenate([(omega + u * A[..., 0])[..., None], u[..., None] * A[..., 1:]], axis=-1)
-    dc2 = -2.0 * c * s * adot  # d(cos^2 alpha_k)/dt
-    scale = xp.max(xp.abs(dc2), axis=-1, keepdims=True)
+    cdot = -s * adot  # d(cos alpha_k)/dt
+    scale = xp.max(xp.abs(cdot), axis=-1, keepdims=True)
     h = 1e-20 / xp.where(scale > 0, scale, 1.0)
-    Rc = _R_from_c2(c * c + 1j * h * dc2, p, xp)
-    R, Rdot = xp.real(Rc), xp.imag(Rc) / h[..., 0]
+    Qdot = xp.imag(xp.cumprod(c + 1j * h * cdot, axis=-1)) / h
+    P, Pdot = Q * Q, 2.0 * Q * Qdot
+    R = _R_from_P(P, p, xp)
+    Rdot = m * xp.sum(Pdot, axis=-1) - (J / ell**2) * Pdot[..., -1]
     udot = (M * a * omega * omega - u * Rdot / 2) / R
     return xp.concatenate([xp.stack([udot, omegadot], axis=-1), adot, xp.stack(pose, axis=-1)], axis=-1)
 

@@ -34,13 +34,63 @@ def _jax():
     return jax, jnp
 
 
+class _XlaCpuNumpy:
+    """``jax.numpy`` as :func:`ntrailer.dynamics.vector_field` sees it on XLA's CPU backend.
+
+    Two changes, neither of them to the arithmetic (measured by ``benchmarks/bench_jax.py``:
+    together 2.2x per evaluation at n = 10,000, 1.6x at n = 1000):
+
+    * XLA's CPU fusion recomputes an elementwise cosine or sine inside every fusion that reads it
+      (up to four times each here); a conditional boundary makes each be computed once.
+    * ``cumprod`` is a sequential ``lax.scan`` rather than XLA's reduce-window scan, which is slower
+      on a CPU. (An accelerator keeps ``jax.numpy`` unchanged.)
+    """
+
+    def __init__(self):
+        self._jax, self._jnp = _jax()
+
+    def __getattr__(self, name):
+        return getattr(self._jnp, name)
+
+    def _once(self, x):
+        # The identity; the false branch (a non-finite first entry) only keeps XLA from fusing across.
+        jnp = self._jnp
+        if x.size <= 1:
+            return x
+        return self._jax.lax.cond(jnp.isfinite(jnp.ravel(x)[0]), lambda v: v, lambda v: v + 0.0, x)
+
+    def cos(self, x):
+        return self._once(self._jnp.cos(x))
+
+    def sin(self, x):
+        return self._once(self._jnp.sin(x))
+
+    def cumprod(self, v, axis=-1):
+        jnp = self._jnp
+        w = jnp.moveaxis(v, axis, 0)
+
+        def step(q, x):
+            q = q * x
+            return q, q
+
+        _, out = self._jax.lax.scan(step, jnp.ones(w.shape[1:], w.dtype), w, unroll=8)
+        return jnp.moveaxis(out, 0, axis)
+
+
+def array_namespace():
+    """The namespace the jax engine evaluates the field with: ``jax.numpy``, adapted on a CPU."""
+    jax, jnp = _jax()
+    return _XlaCpuNumpy() if jax.default_backend() == "cpu" else jnp
+
+
 @lru_cache(maxsize=None)
 def _solver(n: int):
     """A jitted ``solve(y0, p, ts, tol) -> (ys, accepted_steps)`` for ``n`` trailers."""
     jax, jnp = _jax()
     import diffrax
 
-    term = diffrax.ODETerm(lambda t, y, p: dynamics.vector_field(y, p, xp=jnp))
+    xp = array_namespace()
+    term = diffrax.ODETerm(lambda t, y, p: dynamics.vector_field(y, p, xp=xp))
     solver = diffrax.Dopri8()
 
     def solve(y0, p, ts, tol):
