@@ -2,9 +2,13 @@
 
 ``heyoka`` (Taylor method at machine precision), ``jax`` (diffrax Dopri8, long convoys and
 batches) and ``scipy`` (``solve_ivp`` DOP853, the reference). ``auto`` (the default) picks heyoka
-up to :data:`AUTO_JAX_N` trailers and jax above: measured on the 2-core reference machine, heyoka's
-first compile takes 3 s at n = 60 and 10 s at n = 200 while jax compiles in about 1.5 s for any n,
-and at n >= 100 jax's run time per time unit (tol 1e-12) is on a par with heyoka's (tol eps).
+up to :data:`AUTO_JAX_N` trailers and jax above, read off ``benchmarks/bench_threshold.py`` (2-core
+reference machine): heyoka's first compile (once per machine, cached on disk afterwards) grows by
+about 40 ms per trailer -- 1.1 s at n = 30, 4 s at n = 100, 8 s at n = 200, 12 s at n = 300 --
+while jax compiles in about 1.2 s for any n. Per simulated time unit jax is the faster from
+n ~ 30 (3x at n = 100, both at 1e-12), but both cost milliseconds there and heyoka integrates at
+machine precision (energy to ~1e-15 against ~1e-11 over t = 100), so heyoka stays the default as
+long as its one-time compile stays within a few seconds.
 """
 
 from __future__ import annotations
