@@ -99,7 +99,12 @@ def test_compiled_integrator_is_reused_by_a_new_process(tmp_path):
 def test_progress_callback_reaches_t_final(monkeypatch, engine):
     from ntrailer.engines import base
 
-    monkeypatch.setattr(base, "PROGRESS_INTERVAL", 0.0)  # report after every step
+    monkeypatch.setattr(base, "PROGRESS_INTERVAL", 0.0)  # report after every step (jax: every piece)
     seen = []
-    traj = simulate(convoy(1), State(1.0, 0.2, [0.1]), 7.0, engine=engine, progress=seen.append)
+    kw = {}
+    if engine == "jax":  # jax reports between pieces of the sample grid: make the grid span several
+        from ntrailer.engines.jax_engine import slots
+
+        kw["dt"] = 7.0 / (slots(1, 10**6) + 40)
+    traj = simulate(convoy(1), State(1.0, 0.2, [0.1]), 7.0, engine=engine, progress=seen.append, **kw)
     assert len(seen) >= min(traj.attrs["steps"], 5) and seen[-1] == 7.0 and seen == sorted(seen)

@@ -54,6 +54,21 @@ def test_long_convoy_jax_against_scipy_and_energy():
     assert np.max(np.abs(E / E[0] - 1)) < 1e-10
 
 
+def test_pieces_cost_few_steps():
+    """A run cut into pieces (progress, Ctrl-C) takes about the steps of one diffrax solve over the
+    whole grid, and gives the same states to the tolerance."""
+    jax, jnp = _jax()
+    from ntrailer.engines.jax_engine import JaxEngine, _solver, slots
+
+    v, y0 = convoy(2, a=0.2), np.array([1.0, 0.3, 0.4, -0.2, 0.0, 0.0, 0.0])
+    ts = np.linspace(0.0, 300.0, 3 * slots(2, 10**6) + 7)
+    cut = JaxEngine().integrate(v, y0, ts, 1e-12)
+    ys, steps = _solver(2)[0](jnp.asarray(y0), jnp.asarray(v.params), jnp.asarray(ts), 1e-12)
+    assert cut.states.shape == (len(ts), 7)
+    assert int(steps) <= cut.steps <= 1.1 * int(steps) + 4
+    np.testing.assert_allclose(cut.states, np.asarray(ys), atol=1e-9)
+
+
 def test_auto_engine_threshold():
     assert resolve_engine("auto", AUTO_JAX_N) == "heyoka"
     assert resolve_engine("auto", AUTO_JAX_N + 1) == "jax"

@@ -1,10 +1,12 @@
 """Long convoys and batches: JAX + diffrax on the array definition of [3.1] (float64).
 
-The field is :func:`ntrailer.dynamics.vector_field` with ``xp = jax.numpy``: O(n) per evaluation,
-vectorised over the trailers, so a convoy of 10,000 trailers costs a few array passes per stage
-and compiles in seconds (heyoka's compile time grows with n). ``integrate_batch`` is the same
-solve under ``jax.vmap``: many states (and vehicles) of one n at once, on an accelerator when one
-is present, and on the CPU otherwise.
+The field is :func:`ntrailer.dynamics.vector_field` with ``xp = jax.numpy`` (adapted for XLA's CPU
+compiler by :func:`array_namespace`): O(n) per evaluation, vectorised over the trailers, so a convoy
+of 10,000 trailers costs a few array passes per stage and compiles in about a second (heyoka's
+compile time grows with n). A run's sample grid goes through one compiled solve in pieces of a
+fixed number of sample times (:func:`slots`); progress and Ctrl-C land between pieces.
+``integrate_batch`` is the same solve under ``jax.vmap``: many states (and vehicles) of one n at
+once, on an accelerator when one is present, and on the CPU otherwise.
 """
 
 from __future__ import annotations
@@ -16,12 +18,21 @@ import numpy as np
 
 from .. import dynamics
 from ..vehicle import Vehicle
+from . import base
 from .base import EngineResult, Progress
 
-__all__ = ["JaxEngine", "integrate_batch", "solver_stats"]
+__all__ = ["JaxEngine", "array_namespace", "integrate_batch", "slots", "solver_stats"]
 
-#: Samples per compiled solve; the grid is cut into pieces of this many points (progress, Ctrl-C).
-PIECE = 64
+#: Sample times per compiled solve. Each piece of a run must end on a step, and each padded slot of a
+#: run's last piece (repeats of its final time) costs a dense-output evaluation (about 5 us at
+#: n = 1000, 40 us at n = 10000). So runs of at most SHORT samples use a short solve, and longer runs
+#: pieces of up to LONG_FLOATS / (n + 5) samples (64 to 1024); pieces after the first start from
+#: the previous piece's mean step size (measured: 101 steps where one solve takes 98; 240 for 228).
+SHORT = 16
+LONG_FLOATS = 1 << 20
+#: A piece spans at most its slots' worth of sample intervals and, when the samples are sparse, about
+#: this many progress intervals of wall time (1 s): progress and Ctrl-C land between pieces.
+PIECE_INTERVALS = 10
 MAX_STEPS = 1_000_000
 
 
@@ -93,9 +104,12 @@ def _solver(n: int):
     term = diffrax.ODETerm(lambda t, y, p: dynamics.vector_field(y, p, xp=xp))
     solver = diffrax.Dopri8()
 
-    def solve(y0, p, ts, tol):
+    def solve(y0, p, ts, tol, dt0=0.0):
+        # dt0 > 0 continues a run with the step size it had reached; otherwise diffrax chooses one
         ctrl = diffrax.PIDController(rtol=tol, atol=tol)
-        sol = diffrax.diffeqsolve(term, solver, ts[0], ts[-1], None, y0, args=p,
+        t_auto, _ = ctrl.init(term, ts[0], ts[-1], y0, None, p, solver.func, solver.error_order(term))
+        dt = jnp.where(dt0 > 0, dt0, t_auto - ts[0])
+        sol = diffrax.diffeqsolve(term, solver, ts[0], ts[-1], dt, y0, args=p,
                                   saveat=diffrax.SaveAt(ts=ts), stepsize_controller=ctrl,
                                   max_steps=MAX_STEPS, adjoint=diffrax.ForwardMode())
         return sol.ys, sol.stats["num_accepted_steps"]
@@ -103,31 +117,23 @@ def _solver(n: int):
     return jax.jit(solve), jax.jit(jax.vmap(solve, in_axes=(0, 0, None, None)))
 
 
-def _pieces(times: np.ndarray) -> list[np.ndarray]:
-    """Consecutive pieces of exactly PIECE points sharing end points; the last one is padded
-    with its final time (a repeated save time), so every piece reuses one compiled solve."""
-    out, i = [], 0
-    while i < len(times) - 1:
-        piece = times[i : i + PIECE]
-        if len(piece) < PIECE:
-            piece = np.concatenate([piece, np.full(PIECE - len(piece), piece[-1])])
-        out.append(piece)
-        i += PIECE - 1
-    return out or [np.full(PIECE, times[0])]
+def slots(n: int, samples: int) -> int:
+    """Sample slots of the compiled solve that integrates ``samples`` sample times for ``n`` trailers."""
+    return SHORT if samples <= SHORT else int(min(1024, max(64, LONG_FLOATS // (n + 5))))
 
 
-_COMPILED: dict[int, object] = {}
+_COMPILED: dict[tuple[int, int], object] = {}
 
 
-def _compiled(n: int):
-    """The solve for ``n`` trailers compiled for one piece; ``(executable, seconds spent compiling)``."""
-    if n in _COMPILED:
-        return _COMPILED[n], 0.0
+def _compiled(n: int, size: int):
+    """The solve for ``n`` trailers compiled for ``size`` sample times; ``(executable, seconds compiling)``."""
+    if (n, size) in _COMPILED:
+        return _COMPILED[n, size], 0.0
     _, jnp = _jax()
     solve, _ = _solver(n)
     c0 = time.perf_counter()
-    exe = solve.lower(jnp.zeros(n + 5), jnp.ones(6), jnp.linspace(0.0, 1.0, PIECE), 1e-12).compile()
-    _COMPILED[n] = exe
+    exe = solve.lower(jnp.zeros(n + 5), jnp.ones(6), jnp.linspace(0.0, 1.0, size), 1e-12, 0.0).compile()
+    _COMPILED[n, size] = exe
     return exe, time.perf_counter() - c0
 
 
@@ -141,25 +147,37 @@ class JaxEngine:
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
                   progress: Progress | None = None) -> EngineResult:
         _, jnp = _jax()
-        solve, compile_s = _compiled(vehicle.n)
+        size = slots(vehicle.n, len(times))
+        solve, compile_s = _compiled(vehicle.n, size)
         p = jnp.asarray(vehicle.params)
         y = jnp.asarray(y0, dtype=jnp.float64)
         tol_ = jnp.asarray(tol, dtype=jnp.float64)
         out = [np.asarray(y0, dtype=float)[None, :]]
         steps = 0
         w0 = time.perf_counter()
-        count = len(times) - 1
-        for piece in _pieces(times):
-            ys, nacc = solve(y, p, jnp.asarray(piece), tol_)
+        last, i, k, dt0 = len(times) - 1, 0, size, 0.0
+        reported = time.perf_counter()
+        while i < last:
+            # the next piece: k sample intervals (sized from the last piece's wall time), padded
+            # with its final time to the compiled length
+            k = max(1, min(k, size - 1, last - i))
+            piece = np.concatenate([times[i : i + k + 1], np.full(size - k - 1, times[i + k])])
+            c0 = time.perf_counter()
+            ys, nacc = solve(y, p, jnp.asarray(piece), tol_, jnp.asarray(dt0))
             ys = np.asarray(ys)
-            take = min(PIECE - 1, count)
-            out.append(ys[1 : 1 + take])
-            count -= take
-            y = jnp.asarray(ys[-1])
+            wall = time.perf_counter() - c0
+            out.append(ys[1 : k + 1])
+            y = jnp.asarray(ys[k])
             steps += int(nacc)
-            if progress is not None:
-                progress(float(piece[min(take, PIECE - 1)]))
-        return EngineResult(np.concatenate(out)[: len(times)], steps, compile_s, time.perf_counter() - w0)
+            # the next piece starts from this one's mean step (its last step was cut short to land on
+            # the piece's end), not from diffrax's initial guess
+            dt0 = (times[i + k] - times[i]) / max(int(nacc), 1)
+            i += k
+            if progress is not None and (i == last or time.perf_counter() - reported >= base.PROGRESS_INTERVAL):
+                progress(float(times[i]))
+                reported = time.perf_counter()
+            k = int(k * PIECE_INTERVALS * base.PROGRESS_INTERVAL / wall) if wall > 0 else size
+        return EngineResult(np.concatenate(out), steps, compile_s, time.perf_counter() - w0)
 
 
 def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np.ndarray, tol: float = 1e-12):
