@@ -33,21 +33,22 @@ from ntrailer.engines.jax_engine import JaxEngine, _jax, array_namespace, solver
 STAGES = 13  # Dopri8's function evaluations per step (no FSAL)
 
 
-def _per_call(fn, x, reps: int = 200) -> float:
-    """Seconds per ``fn`` call inside a compiled ``fori_loop`` (no dispatch in the timing)."""
-    jax, jnp = _jax()
-
-    def loop(y):
-        return jax.lax.fori_loop(0, reps, lambda i, acc: acc + 1e-12 * fn(acc), y)
-
-    run = jax.jit(loop)
+def _best_of_three(run, x, count: int) -> float:
+    """Seconds per unit of work (``count`` units per call) of the compiled ``run(x)``, best of three."""
     run(x).block_until_ready()
     best = np.inf
     for _ in range(3):
         t0 = time.perf_counter()
         run(x).block_until_ready()
-        best = min(best, (time.perf_counter() - t0) / reps)
+        best = min(best, (time.perf_counter() - t0) / count)
     return best
+
+
+def _per_call(fn, x, reps: int = 200) -> float:
+    """Seconds per ``fn`` call inside a compiled ``fori_loop`` (no dispatch in the timing)."""
+    jax, _ = _jax()
+    return _best_of_three(jax.jit(lambda y: jax.lax.fori_loop(0, reps, lambda i, acc: acc + 1e-12 * fn(acc), y)),
+                          x, reps)
 
 
 def _diffrax_step_cost(size: int, steps: int = 200) -> float:
@@ -62,15 +63,7 @@ def _diffrax_step_cost(size: int, steps: int = 200) -> float:
                                    stepsize_controller=diffrax.ConstantStepSize(), max_steps=steps + 1,
                                    saveat=diffrax.SaveAt(t1=True), adjoint=diffrax.ForwardMode()).ys
 
-    run = jax.jit(solve)
-    y0 = jnp.ones(size)
-    run(y0).block_until_ready()
-    best = np.inf
-    for _ in range(3):
-        t0 = time.perf_counter()
-        run(y0).block_until_ready()
-        best = min(best, (time.perf_counter() - t0) / steps)
-    return best
+    return _best_of_three(jax.jit(solve), jnp.ones(size), steps)
 
 
 def _field_costs(n: int, y0: np.ndarray, p: np.ndarray) -> dict:
