@@ -2,7 +2,8 @@
 
 (1) n = 3, t_final = 100: ``ntrailer.ensemble.ensemble`` on one thread (heyoka batch/SIMD) against
 a loop of ``scipy.integrate.solve_ivp`` (DOP853, NumPy field) on the same machine, same run, both
-at rtol = atol = 1e-10 (target >= 300x per core). (2) A sweep of 6,400 such trajectories (t_final = 2000)
+at rtol = atol = 1e-10 (target >= 300x per core), and the jax engine's vmapped batch path (the one
+for an accelerator; here on whatever JAX sees). (2) A sweep of 6,400 such trajectories (t_final = 2000)
 on a LocalCluster with 1 and with 2 worker processes, timed after the cluster is up and warm. ``--json`` for JSON.
 """
 
@@ -48,6 +49,10 @@ def main() -> None:
         sol = solve_ivp(lambda t, y: vector_field(y, p), (0, T), y0, method="DOP853", rtol=tol, atol=tol)
         finals.append(sol.y[:, -1])
     sc_s = time.perf_counter() - t0
+    ensemble(v, Y[:8], T, tol=tol, engine="jax")  # compile outside the timing
+    t0 = time.perf_counter()
+    ensemble(v, Y, T, tol=tol, observables=["final_state", "energy_error"], engine="jax")
+    jax_rate = args.trajectories / (time.perf_counter() - t0)
     diff = float(np.max(np.abs(np.array(finals)[:, 0] - ds.u_final.values[: args.scipy_trajectories])))
     ens_rate, sc_rate = args.trajectories / ens_s, args.scipy_trajectories / sc_s
 
@@ -72,6 +77,7 @@ def main() -> None:
                 times[k] = time.perf_counter() - t0
     out = {"n": 3, "t_final": T, "tol": tol, "ensemble_trajectories_per_s_one_thread": ens_rate,
            "scipy_loop_trajectories_per_s": sc_rate, "speedup_per_core": ens_rate / sc_rate,
+           "jax_batch_trajectories_per_s": jax_rate,
            "max_u_final_difference": diff, "sweep_points": int(np.prod(spec.shape)),
            "sweep_s_1_worker": times[1], "sweep_s_2_workers": times[2], "worker_speedup": times[1] / times[2]}
     if args.json:
@@ -79,6 +85,7 @@ def main() -> None:
         return
     print(f"ensemble (1 thread): {ens_rate:.0f} trajectories/s; solve_ivp loop: {sc_rate:.2f} trajectories/s; "
           f"{out['speedup_per_core']:.0f}x per core (final u differs by {diff:.1e})")
+    print(f"jax batch path (vmapped diffrax, all of this machine's cores): {jax_rate:.0f} trajectories/s")
     print(f"sweep of {out['sweep_points']} trajectories: 1 worker {times[1]:.2f} s, 2 workers {times[2]:.2f} s "
           f"(speed-up {out['worker_speedup']:.2f}x; cluster started and warmed beforehand)")
 

@@ -39,6 +39,22 @@ def test_ensemble_matches_single_runs(rng):
     assert float(ds.energy_error.max()) < 1e-13
 
 
+def test_jax_ensemble_matches_single_runs(rng):
+    """The accelerator path (the jax engine's vmapped solve) against single heyoka runs."""
+    v = convoy(3, a=0.3)
+    Y0 = random_states(rng, 5, 3)
+    ds = ensemble(v, Y0, 15.0, observables=["final_state", "time_average", "energy_error"], engine="jax")
+    assert ds.attrs["tol"] == 1e-12
+    for i in range(5):
+        tr = simulate(v, State.from_vector(Y0[i]), 15.0, dt=0.001)
+        end = tr.isel(time=-1)
+        assert float(ds.u_final[i]) == pytest.approx(float(end.u), abs=1e-9)
+        np.testing.assert_allclose(ds.alpha_final[i], end.alpha, atol=1e-9)
+        assert float(ds.y_final[i]) == pytest.approx(float(end.y), abs=1e-8)
+        np.testing.assert_allclose(ds.alpha_mean[i], np.trapezoid(tr.alpha, tr.time, axis=0) / 15.0, atol=1e-6)
+    assert float(ds.energy_error.max()) < 1e-10
+
+
 def test_event_observables(rng):
     v = one_trailer()
     rows, want = [], []
@@ -71,6 +87,12 @@ def test_ensemble_bad_input():
         ensemble(convoy(1), np.zeros((2, 5)), 1.0)
     with pytest.raises(NTrailerError, match="same n"):
         ensemble([convoy(1), convoy(2)], np.zeros((2, 6)), 1.0)
+    with pytest.raises(NTrailerError, match="engine.*heyoka.*'scipy'"):
+        ensemble(convoy(1), np.ones((2, 6)), 1.0, engine="scipy")
+    with pytest.raises(NTrailerError, match="engine.*event observables.*'jax'"):
+        ensemble(convoy(1), np.ones((2, 6)), 1.0, observables=["period"], engine="jax")
+    with pytest.raises(NTrailerError, match="tol"):
+        ensemble(convoy(1), np.ones((2, 6)), 1.0, tol=1e-17, engine="jax")
 
 
 SMALL = {
@@ -167,11 +189,27 @@ def test_worker_killed_mid_sweep_loses_and_duplicates_nothing(tmp_path):
     ({"sweep": {"observables": ["colour"]}}, "sweep.observables"),
     ({"sweep": {"chunk": 0}}, "sweep.chunk"),
     ({"swept": {}}, "unknown table"),
+    ({"base": {**SMALL["base"], "run": {"engine": "scipy"}}}, "base.run.engine"),
+    ({"base": {**SMALL["base"], "run": {"engine": "jax"}}}, "event observables"),
 ])
 def test_bad_sweep_files(bad, needle):
     data = {**SMALL, **bad}
     with pytest.raises(NTrailerError, match=needle.replace(".", r"\.")):
         parse_sweep(data)
+
+
+def test_sweep_on_jax_equals_sweep_on_heyoka(tmp_path):
+    data = {**SMALL, "sweep": {"observables": ["final_state", "energy_error"], "chunk": 6}}
+    data["base"] = {**SMALL["base"], "run": {"t_final": 20.0}}
+    ref = run_sweep(parse_sweep(data), tmp_path / "h.zarr", scheduler="synchronous")
+    data["base"]["run"] = {"t_final": 20.0, "engine": "jax"}
+    spec = parse_sweep(data)
+    assert spec.engine == "jax"
+    run_sweep(spec, tmp_path / "j.zarr", scheduler="synchronous")
+    a, b = open_results(tmp_path / "h.zarr"), open_results(tmp_path / "j.zarr")
+    assert ref["computed"] == 4 and np.isnan(a.u_final.values).sum() == np.isnan(b.u_final.values).sum() > 0
+    np.testing.assert_allclose(b.u_final.values, a.u_final.values, atol=1e-9)
+    np.testing.assert_allclose(b.alpha_final.values, a.alpha_final.values, atol=1e-9)
 
 
 def test_example_sweeps_parse():

@@ -12,6 +12,10 @@ Two heyoka paths (the field is :func:`ntrailer.dynamics.field_expressions`, para
   the one-trailer rotation number of spec §8), each NaN where the event does not happen before
   ``t_final``; scalar integrators with terminal events, shared out over threads.
 
+With ``engine="jax"`` the batch observables come instead from the jax engine's vmapped solve
+(:mod:`ntrailer.engines.jax_engine`, the same augmented state): the path for an accelerator; on a
+CPU heyoka's is much the faster. The event observables are heyoka's only.
+
 This is heyoka's ensemble pattern (copies of one integrator propagated in parallel threads) with
 one copy per thread rather than heyoka's ``ensemble_propagate_*``, which deep-copies the
 integrator for every item: about 1.1 ms a copy here, 25 times the cost of integrating one n = 3
@@ -31,15 +35,19 @@ import numpy as np
 import xarray as xr
 
 from . import dynamics
+from .engines import check_tol, get_engine
 from .engines.heyoka_engine import system
 from .errors import NTrailerError, field_error
 from .vehicle import Vehicle
 
-__all__ = ["ensemble", "OBSERVABLES", "BATCH_OBSERVABLES", "EVENT_OBSERVABLES", "observable_variables"]
+__all__ = ["ensemble", "OBSERVABLES", "BATCH_OBSERVABLES", "EVENT_OBSERVABLES", "ENSEMBLE_ENGINES",
+           "observable_variables"]
 
 BATCH_OBSERVABLES = ("final_state", "time_average", "energy_error")
 EVENT_OBSERVABLES = ("settle_time", "period", "rotation_number")
 OBSERVABLES = BATCH_OBSERVABLES + EVENT_OBSERVABLES
+#: Engines an ensemble runs on (the event observables: heyoka only).
+ENSEMBLE_ENGINES = ("heyoka", "jax")
 
 
 def observable_variables(observables: Sequence[str]) -> list[tuple[str, bool]]:
@@ -105,7 +113,7 @@ def _as_inputs(vehicles, states) -> tuple[list[Vehicle], np.ndarray]:
 
 def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
              observables: Sequence[str] = ("final_state", "energy_error"), tol: float | None = None,
-             settle_eps: float = 1e-3, max_workers: int | None = None) -> xr.Dataset:
+             settle_eps: float = 1e-3, max_workers: int | None = None, engine: str = "heyoka") -> xr.Dataset:
     """Integrate every (vehicle, state) pair to ``t_final`` and return per-trajectory observables.
 
     Parameters
@@ -118,6 +126,8 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
         Any of :data:`OBSERVABLES`.
     settle_eps : float
         Radius of the ``settle_time`` neighbourhood (in ``(omega, alpha)``).
+    engine : {"heyoka", "jax"}
+        Who integrates the batch observables; ``tol`` defaults to that engine's default.
 
     Returns
     -------
@@ -132,36 +142,29 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
     >>> ds.sizes["trajectory"], bool((ds.energy_error < 1e-13).all())
     (5, True)
     """
-    import heyoka as hy
-
     vs, Y0 = _as_inputs(vehicles, states)
     unknown = [o for o in observables if o not in OBSERVABLES]
     if unknown:
         raise field_error("observables", unknown, f"a list drawn from {list(OBSERVABLES)}")
     if isinstance(t_final, bool) or not isinstance(t_final, (int, float)) or not t_final > 0 or not math.isfinite(t_final):
         raise field_error("t_final", t_final, "a finite number > 0")
-    tol = float(np.finfo(float).eps) if tol is None else float(tol)
+    if engine not in ENSEMBLE_ENGINES:
+        raise field_error("engine", engine, f"one of {list(ENSEMBLE_ENGINES)}")
+    events = [o for o in observables if o in EVENT_OBSERVABLES]
+    if engine != "heyoka" and events:
+        raise field_error("engine", engine, f"'heyoka' for the event observables {events}")
+    tol = check_tol(get_engine(engine), tol)
     n, N = vs[0].n, len(Y0)
     P = np.stack([v.params for v in vs])
     out = xr.Dataset(coords={"trajectory": np.arange(N), "trailer": np.arange(1, n + 1)})
 
     if any(o in BATCH_OBSERVABLES for o in observables):
-        B = hy.recommended_simd_size()
-        ta = _batch_integrator(n, tol, B)
-        nb = -(-N // B)
-        idx = np.minimum(np.arange(nb * B), N - 1).reshape(nb, B)
-        Z0 = np.concatenate([Y0, np.zeros((N, n + 2))], axis=1)
-        Z = np.empty((nb * B, Z0.shape[1]))
+        if engine == "jax":
+            from .engines import jax_engine
 
-        def work(t, i):
-            t.set_time(np.zeros(B))
-            t.state[:] = Z0[idx[i]].T
-            t.pars[:] = P[idx[i]].T[: t.pars.shape[0]]
-            t.propagate_until(float(t_final))
-            Z[i * B : (i + 1) * B] = np.asarray(t.state).T
-
-        _threaded(ta, nb, work, max_workers)
-        Z = Z[:N]
+            Z = jax_engine._batch(vs, Y0, np.array([0.0, float(t_final)]), tol, quadratures=True)[0][:, -1]
+        else:
+            Z = _heyoka_final(n, tol, Y0, P, float(t_final), max_workers)
         Yf, Q = Z[:, : n + 5], Z[:, n + 5 :] / t_final
         if "final_state" in observables:
             out["u_final"] = ("trajectory", Yf[:, 0])
@@ -191,6 +194,29 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
             out["rotation_number"] = ("trajectory", (theta - Y0[:, -1]) / (2 * math.pi))
     out.attrs.update({"n": n, "t_final": float(t_final), "tol": tol, "observables": list(observables)})
     return out
+
+
+def _heyoka_final(n: int, tol: float, Y0: np.ndarray, P: np.ndarray, t_final: float,
+                  max_workers: int | None) -> np.ndarray:
+    """Final augmented states (state, then the integrals of u, omega, alpha) by heyoka batches."""
+    import heyoka as hy
+
+    N, B = len(Y0), hy.recommended_simd_size()
+    ta = _batch_integrator(n, tol, B)
+    nb = -(-N // B)
+    idx = np.minimum(np.arange(nb * B), N - 1).reshape(nb, B)
+    Z0 = np.concatenate([Y0, np.zeros((N, n + 2))], axis=1)
+    Z = np.empty((nb * B, Z0.shape[1]))
+
+    def work(t, i):
+        t.set_time(np.zeros(B))
+        t.state[:] = Z0[idx[i]].T
+        t.pars[:] = P[idx[i]].T[: t.pars.shape[0]]
+        t.propagate_until(t_final)
+        Z[i * B : (i + 1) * B] = np.asarray(t.state).T
+
+    _threaded(ta, nb, work, max_workers)
+    return Z[:N]
 
 
 def _threaded(ta, count: int, work, max_workers: int | None) -> None:

@@ -7,6 +7,7 @@ A sweep file names a base scenario, the fields to vary and the observables::
     a = 0.0
     [base.run]
     t_final = 400.0
+    # engine = "jax"               # "auto"/"heyoka" (default), or "jax" for the batch observables
 
     [vary]                         # one dimension per field, in this order
     "initial.energy" = { start = 0.45, stop = 1.6, num = 48 }      # a grid
@@ -36,7 +37,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ._toml import read_toml
-from .ensemble import OBSERVABLES, ensemble, observable_variables
+from .ensemble import ENSEMBLE_ENGINES, EVENT_OBSERVABLES, OBSERVABLES, ensemble, observable_variables
 from .errors import NTrailerError, field_error
 from .scenario import INITIAL_KEYS, RUN_KEYS, VEHICLE_KEYS, _check_keys, build_scenario
 
@@ -53,6 +54,7 @@ class SweepSpec:
     chunk: int
     settle_eps: float
     source: str  #: the sweep as JSON (stored in the results' attributes)
+    engine: str = "heyoka"  #: who integrates: base.run.engine, "auto" meaning heyoka
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -137,12 +139,21 @@ def parse_sweep(data: dict) -> SweepSpec:
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise field_error("sweep.chunk", chunk, "an integer >= 1 (trajectories per task)")
     eps = float(sw.get("settle_eps", 1e-3))
+    engine = base["run"].get("engine", "auto")
+    if engine not in ("auto", *ENSEMBLE_ENGINES):
+        raise field_error("base.run.engine", engine, f"one of {['auto', *ENSEMBLE_ENGINES]} (a sweep runs on heyoka, "
+                          "or on jax for the observables final_state, time_average and energy_error)")
+    engine = "heyoka" if engine == "auto" else engine
+    if engine == "jax" and any(o in EVENT_OBSERVABLES for o in obs):
+        raise field_error("base.run.engine", engine, f"'heyoka' or 'auto' for the event observables "
+                          f"{[o for o in obs if o in EVENT_OBSERVABLES]}")
     spec = SweepSpec(base=base, fields=tuple(fields), observables=tuple(obs), chunk=chunk, settle_eps=eps, source="")
     _point_tables(spec, tuple(0 for _ in fields))  # fail early on a bad alpha index
     build_scenario(_point_tables(spec, tuple(len(v) - 1 for _, _, v in fields)))  # and on a bad base scenario
     source = json.dumps({"base": base, "vary": {p: v.tolist() for p, _, v in fields},
                          "sweep": {"observables": list(obs), "chunk": chunk, "settle_eps": eps}}, sort_keys=True)
-    return SweepSpec(base=base, fields=tuple(fields), observables=tuple(obs), chunk=chunk, settle_eps=eps, source=source)
+    return SweepSpec(base=base, fields=tuple(fields), observables=tuple(obs), chunk=chunk, settle_eps=eps, source=source,
+                     engine=engine)
 
 
 def load_sweep(path: str | os.PathLike[str]) -> SweepSpec:
@@ -186,7 +197,8 @@ def _compute_block(spec: SweepSpec, block: tuple[int, int]):
     if ok:
         t_final = ok[0].t_final
         ds = ensemble([s.vehicle for s in ok], np.stack([s.state.vector() for s in ok]), t_final,
-                      observables=spec.observables, tol=ok[0].tol, settle_eps=spec.settle_eps, max_workers=1)
+                      observables=spec.observables, tol=ok[0].tol, settle_eps=spec.settle_eps, max_workers=1,
+                      engine=spec.engine)
     mask = np.array([s is not None for s in scen])
     for name, trailer in observable_variables(spec.observables):
         full = np.full((len(scen),) + ((n,) if trailer else ()), np.nan)

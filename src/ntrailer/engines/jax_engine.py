@@ -95,13 +95,24 @@ def array_namespace():
 
 
 @lru_cache(maxsize=None)
-def _solver(n: int):
-    """A jitted ``solve(y0, p, ts, tol) -> (ys, accepted_steps)`` for ``n`` trailers."""
+def _solver(n: int, quadratures: bool = False):
+    """A jitted ``solve(y0, p, ts, tol) -> (ys, accepted_steps)`` for ``n`` trailers, and its vmap.
+
+    With ``quadratures`` the state carries ``n + 2`` more components, the integrals of ``u``,
+    ``omega`` and ``alpha`` (time averages for :func:`ntrailer.ensemble.ensemble`).
+    """
     jax, jnp = _jax()
     import diffrax
 
     xp = array_namespace()
-    term = diffrax.ODETerm(lambda t, y, p: dynamics.vector_field(y, p, xp=xp))
+    if quadratures:
+        def field(t, z, p):
+            y = z[..., : n + 5]
+            return jnp.concatenate([dynamics.vector_field(y, p, xp=xp), y[..., : n + 2]], axis=-1)
+    else:
+        def field(t, y, p):
+            return dynamics.vector_field(y, p, xp=xp)
+    term = diffrax.ODETerm(field)
     solver = diffrax.Dopri8()
 
     def solve(y0, p, ts, tol, dt0=0.0):
@@ -194,15 +205,22 @@ def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np
     >>> Y.shape
     (3, 5, 7)
     """
-    _, jnp = _jax()
     Y0 = np.atleast_2d(np.asarray(Y0, dtype=float))
     vs = [vehicles] * len(Y0) if isinstance(vehicles, Vehicle) else list(vehicles)
     if len(vs) != len(Y0) or len({v.n for v in vs}) != 1 or Y0.shape[1] != vs[0].n + 5:
         raise ValueError("integrate_batch needs one vehicle or one per state, all with the same n, "
                          f"and states of length n + 5; got {len(vs)} vehicles for {Y0.shape} states")
-    _, vsolve = _solver(vs[0].n)
+    return _batch(vs, Y0, times, tol, quadratures=False)
+
+
+def _batch(vs: list[Vehicle], Y0: np.ndarray, times, tol: float, quadratures: bool):
+    """The vmapped solve; with ``quadratures`` the states gain the integrals of u, omega, alpha."""
+    _, jnp = _jax()
+    n = vs[0].n
+    Z0 = np.concatenate([Y0, np.zeros((len(Y0), n + 2))], axis=1) if quadratures else Y0
+    _, vsolve = _solver(n, quadratures)
     P = jnp.asarray(np.stack([v.params for v in vs]))
-    ys, steps = vsolve(jnp.asarray(Y0), P, jnp.asarray(np.asarray(times, dtype=float)), tol)
+    ys, steps = vsolve(jnp.asarray(Z0), P, jnp.asarray(np.asarray(times, dtype=float)), tol)
     return np.asarray(ys), np.asarray(steps)
 
 
