@@ -4,11 +4,11 @@
 batches) and ``scipy`` (``solve_ivp`` DOP853, the reference). ``auto`` (the default) picks heyoka
 up to :data:`AUTO_JAX_N` trailers and jax above, read off ``benchmarks/bench_threshold.py`` (2-core
 reference machine): heyoka's first compile (once per machine, cached on disk afterwards) grows by
-about 40 ms per trailer -- 1.1 s at n = 30, 4 s at n = 100, 8 s at n = 200, 12 s at n = 300 --
-while jax compiles in about 1.2 s for any n. Per simulated time unit jax is the faster from
-n ~ 30 (3x at n = 100, both at 1e-12), but both cost milliseconds there and heyoka integrates at
-machine precision (energy to ~1e-15 against ~1e-11 over t = 100), so heyoka stays the default as
-long as its one-time compile stays within a few seconds.
+about 25 ms per trailer -- 1.0 s at n = 30, 2.7 s at n = 100, 5 s at n = 200, 7 s at n = 300 --
+while jax compiles in about 1.3 s for any n. Per simulated time unit at the same tolerance (1e-12)
+heyoka is the faster up to n ~ 50 and jax beyond (2x at n = 100), but both cost a millisecond or
+less there and heyoka integrates at machine precision (energy to ~1e-15 against ~1e-11 over
+t = 100), so heyoka stays the default up to n = 100.
 """
 
 from __future__ import annotations

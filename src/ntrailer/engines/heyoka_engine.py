@@ -9,6 +9,7 @@ Integrators are cached per ``(n, tol)`` in memory and, pickled with their compil
 from __future__ import annotations
 
 import copy
+import hashlib
 import os
 import pickle
 import tempfile
@@ -64,7 +65,10 @@ def build_integrator(n: int, tol: float):
     if key in _MEMORY:
         SOURCES["memory"] += 1
         return copy.deepcopy(_MEMORY[key]), time.perf_counter() - t0
-    path = cache_dir() / f"heyoka-{hy.__version__}-n{n}-tol{tol:.6e}.pkl"
+    sys_ = system(n)
+    # the file name carries a digest of the equations, so a changed field never loads a stale integrator
+    digest = hashlib.sha256(repr(sys_).encode()).hexdigest()[:16]
+    path = cache_dir() / f"heyoka-{hy.__version__}-n{n}-tol{tol:.6e}-{digest}.pkl"
     ta = None
     if path.exists():
         try:
@@ -77,7 +81,7 @@ def build_integrator(n: int, tol: float):
     if ta is None:
         SOURCES["compiled"] += 1
         npars = 6 if n else 3  # with no trailer, m, J and ell do not enter the field
-        ta = hy.taylor_adaptive(system(n), np.zeros(n + 5), pars=np.ones(npars), tol=tol,
+        ta = hy.taylor_adaptive(sys_, np.zeros(n + 5), pars=np.ones(npars), tol=tol,
                                 compact_mode=n > COMPACT_MODE_N)
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
