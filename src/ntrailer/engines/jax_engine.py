@@ -214,14 +214,20 @@ def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np
 
 
 def _batch(vs: list[Vehicle], Y0: np.ndarray, times, tol: float, quadratures: bool):
-    """The vmapped solve; with ``quadratures`` the states gain the integrals of u, omega, alpha."""
+    """The vmapped solve; with ``quadratures`` the states gain the integrals of u, omega, alpha.
+
+    The batch is padded (repeating its last row) to the next size of the form 2^k or 3 2^k, so that
+    batches of varying size (a sweep's blocks) share a few compiled solves instead of compiling one
+    each, for at most a third more work."""
     _, jnp = _jax()
-    n = vs[0].n
-    Z0 = np.concatenate([Y0, np.zeros((len(Y0), n + 2))], axis=1) if quadratures else Y0
+    n, N = vs[0].n, len(Y0)
+    Z0 = np.concatenate([Y0, np.zeros((N, n + 2))], axis=1) if quadratures else Y0
+    P = np.stack([v.params for v in vs])
+    size = min(b for b in (1 << (N - 1).bit_length(), 3 << max(0, (N - 1).bit_length() - 2)) if b >= N)
+    rows = np.minimum(np.arange(size), N - 1)
     _, vsolve = _solver(n, quadratures)
-    P = jnp.asarray(np.stack([v.params for v in vs]))
-    ys, steps = vsolve(jnp.asarray(Z0), P, jnp.asarray(np.asarray(times, dtype=float)), tol)
-    return np.asarray(ys), np.asarray(steps)
+    ys, steps = vsolve(jnp.asarray(Z0[rows]), jnp.asarray(P[rows]), jnp.asarray(np.asarray(times, dtype=float)), tol)
+    return np.asarray(ys)[:N], np.asarray(steps)[:N]
 
 
 def solver_stats() -> dict:
