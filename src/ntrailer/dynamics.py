@@ -49,10 +49,11 @@ def field_expressions(u: Any, omega: Any, alpha: Sequence[Any], theta: Any, p: S
     """Right-hand side of [3.1] and [3.12] as a list of expressions, O(n) in size.
 
     One forward pass over the trailers, with ``c_k, s_k = cos, sin alpha_k``:
-    ``Q_k = prod_{j<=k} c_j`` (so R's prefix products [3.2] are ``Q_k^2``), ``W_k = Q_(k-1) s_k`` and
+    ``G_k = prod_{j<=k} c_j`` (so R's prefix products [3.2] are ``G_k^2``; G, not to be confused
+    with the Q of [3.18]), ``W_k = G_(k-1) s_k`` and
     ``A_k = (W_(k-1) - W_k) / ell`` ([3.6] telescoped, ``W_0 = 0``), and the rate
-    ``D_k = -dQ_k/dt = c_k D_(k-1) + W_k alphadot_k`` (``D_1 = W_1 alphadot_1``), so that
-    ``-dR/dt / 2 = m sum_k Q_k D_k - (J / ell^2) Q_n D_n``. This is spec §4's prefix/suffix form
+    ``D_k = -dG_k/dt = c_k D_(k-1) + W_k alphadot_k`` (``D_1 = W_1 alphadot_1``), so that
+    ``-dR/dt / 2 = m sum_k G_k D_k - (J / ell^2) G_n D_n``. This is spec §4's prefix/suffix form
     with the suffix sums replaced by forward-mode differentiation along the flow: about a quarter
     fewer operations, and heyoka's Taylor steps 1.5-2x cheaper.
 
@@ -80,20 +81,20 @@ def field_expressions(u: Any, omega: Any, alpha: Sequence[Any], theta: Any, p: S
     M, J0, a, m, J, ell = p
     n = len(alpha)
     alphadot: list[Any] = []
-    P: list[Any] = []  # Q_k^2
-    QD: list[Any] = []  # Q_k D_k
-    Q = D = W_prev = None
+    P: list[Any] = []  # G_k^2
+    GD: list[Any] = []  # G_k D_k
+    G = D = W_prev = None
     for k in range(n):
         c, s = lib.cos(alpha[k]), lib.sin(alpha[k])
-        W = s if k == 0 else Q * s
+        W = s if k == 0 else G * s
         ad = u * (-W / ell if k == 0 else (W_prev - W) / ell)
         if k == 0:
             ad = omega + ad
         alphadot.append(ad)
         D = W * ad if k == 0 else c * D + W * ad
-        Q = c if k == 0 else Q * c
-        P.append(Q * Q)
-        QD.append(Q * D)
+        G = c if k == 0 else G * c
+        P.append(G * G)
+        GD.append(G * D)
         W_prev = W
     omegadot = -(M * a * u * omega) / (J0 + M * a * a)
     pose = [u * lib.cos(theta), u * lib.sin(theta), omega]
@@ -101,7 +102,7 @@ def field_expressions(u: Any, omega: Any, alpha: Sequence[Any], theta: Any, p: S
         return [a * omega * omega, omegadot, *pose]
     Jl = J / (ell * ell)
     R = M + m * _chain_sum(P) + Jl * (1 - P[-1])
-    minus_half_Rdot = m * _chain_sum(QD) - Jl * QD[-1]
+    minus_half_Rdot = m * _chain_sum(GD) - Jl * GD[-1]
     udot = (M * a * omega * omega + u * minus_half_Rdot) / R
     return [udot, omegadot, *alphadot, *pose]
 
@@ -123,15 +124,15 @@ def _shift(xp: Any, v: Any, fill: float, k: int = 1) -> Any:
     return xp.concatenate([pad, v[..., : v.shape[-1] - k]], axis=-1)
 
 
-def _rod_from_cs(c: Any, s: Any, ell: float, xp: Any, Q: Any = None) -> Any:
+def _rod_from_cs(c: Any, s: Any, ell: float, xp: Any, G: Any = None) -> Any:
     """``A_k`` of [3.6] from ``c_k = cos alpha_k``, ``s_k = sin alpha_k`` (``alpha_0 := 0``).
 
     Telescoped: with ``W_k = s_k prod_{j<k} c_j`` (``W_0 = 0``),
     ``prod_{j<=k-2} c_j (s_(k-1) - c_(k-1) s_k) = W_(k-1) - W_k``, so ``A_k = (W_(k-1) - W_k) / ell``:
-    one cumulative product ``Q_k = prod_{j<=k} c_j`` (passed in when the caller has it) and one shift.
+    one cumulative product ``G_k = prod_{j<=k} c_j`` (passed in when the caller has it) and one shift.
     """
-    Q = xp.cumprod(c, axis=-1) if Q is None else Q
-    W = _shift(xp, Q, 1.0) * s
+    G = xp.cumprod(c, axis=-1) if G is None else G
+    W = _shift(xp, G, 1.0) * s
     return (_shift(xp, W, 0.0) - W) / ell
 
 
@@ -160,10 +161,10 @@ def inertia_R(alpha: Any, p: Any, xp: Any = np) -> Any:
 def vector_field(y: Any, p: Any, xp: Any = np) -> Any:
     """``dy/dt`` of [3.1] and [3.12] for states ``y`` of shape ``(..., n + 5)``.
 
-    With ``Q_k = prod_{j<=k} cos alpha_j``, R's prefix products are ``P_k = Q_k^2`` and
-    ``dR/dt = m sum_k dP_k/dt - (J / ell^2) dP_n/dt`` with ``dP_k/dt = 2 Q_k dQ_k/dt``. ``dQ/dt`` is a
+    With ``G_k = prod_{j<=k} cos alpha_j``, R's prefix products are ``P_k = G_k^2`` and
+    ``dR/dt = m sum_k dP_k/dt - (J / ell^2) dP_n/dt`` with ``dP_k/dt = 2 G_k dG_k/dt``. ``dG/dt`` is a
     complex step taken on the cosines directly: ``cos(alpha + i h alphadot) = c - i h s alphadot +
-    O(h^2)``, so the cumulative product of ``c - i h s alphadot`` carries ``h dQ/dt`` in its imaginary
+    O(h^2)``, so the cumulative product of ``c - i h s alphadot`` carries ``h dG/dt`` in its imaginary
     part, exact to rounding for tiny h, with one cosine and one sine per trailer and no division.
 
     Examples
@@ -184,14 +185,14 @@ def vector_field(y: Any, p: Any, xp: Any = np) -> Any:
         udot = a * omega * omega
         return xp.stack([udot, omegadot, *pose], axis=-1)
     c, s = xp.cos(alpha), xp.sin(alpha)
-    Q = xp.cumprod(c, axis=-1)
-    A = _rod_from_cs(c, s, ell, xp, Q)
+    G = xp.cumprod(c, axis=-1)
+    A = _rod_from_cs(c, s, ell, xp, G)
     adot = xp.concatenate([(omega + u * A[..., 0])[..., None], u[..., None] * A[..., 1:]], axis=-1)
     cdot = -s * adot  # d(cos alpha_k)/dt
     scale = xp.max(xp.abs(cdot), axis=-1, keepdims=True)
     h = 1e-20 / xp.where(scale > 0, scale, 1.0)
-    Qdot = xp.imag(xp.cumprod(c + 1j * h * cdot, axis=-1)) / h
-    P, Pdot = Q * Q, 2.0 * Q * Qdot
+    Gdot = xp.imag(xp.cumprod(c + 1j * h * cdot, axis=-1)) / h
+    P, Pdot = G * G, 2.0 * G * Gdot
     R = _R_from_P(P, p, xp)
     Rdot = m * xp.sum(Pdot, axis=-1) - (J / ell**2) * Pdot[..., -1]
     udot = (M * a * omega * omega - u * Rdot / 2) / R
