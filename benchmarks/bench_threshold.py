@@ -1,10 +1,10 @@
 """Where ``engine="auto"`` hands over from heyoka to jax: first-compile and run costs against n.
 
 For each n: heyoka's first compile (in a new process with empty caches: ntrailer's
-``$NTRAILER_CACHE`` and heyoka's own, under ``$XDG_CACHE_HOME``) and its run time per simulated time unit at its default tolerance (machine precision); the same for jax at its
-default (1e-12), with heyoka's run also at 1e-12 for a matched comparison; and scipy DOP853 at
-1e-12 for reference. Every run starts from the same state
-(u = 1, omega = 0.4, angles uniform in +-0.3, t = 10). ``breakeven_t`` is the simulated time beyond
+``$NTRAILER_CACHE`` and heyoka's own, under ``$XDG_CACHE_HOME``) and its run time per simulated
+time unit at its default tolerance (machine precision); the same for jax at its default (1e-12),
+with heyoka's run also at 1e-12 for a matched comparison; and scipy DOP853 at 1e-12 for reference.
+Every run starts from the same state (u = 1, omega = 0.4, angles uniform in +-0.3, t = 10). ``breakeven_t`` is the simulated time beyond
 which heyoka's compile + run costs less than jax's (infinite where jax is also faster per time
 unit). ``ntrailer.engines.AUTO_JAX_N`` is read off this table. ``--json`` for JSON.
 """
@@ -39,7 +39,7 @@ def heyoka_first_compile(n: int) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
-    ap.add_argument("--sizes", default="30,60,100,150,200")
+    ap.add_argument("--sizes", default="10,30,60,100,200,300")
     ap.add_argument("--t-final", type=float, default=10.0)
     args = ap.parse_args()
     T, rows = args.t_final, []
