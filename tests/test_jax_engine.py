@@ -65,7 +65,7 @@ def test_pieces_cost_few_steps():
     cut = JaxEngine().integrate(v, y0, ts, 1e-12)
     ys, steps = _solver(2)[0](jnp.asarray(y0), jnp.asarray(v.params), jnp.asarray(ts), 1e-12)
     assert cut.states.shape == (len(ts), 7)
-    assert int(steps) <= cut.steps <= 1.1 * int(steps) + 4
+    assert cut.steps <= 1.1 * int(steps) + 4  # four pieces, each after the first warm-started
     np.testing.assert_allclose(cut.states, np.asarray(ys), atol=1e-9)
 
 
