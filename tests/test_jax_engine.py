@@ -41,6 +41,23 @@ def test_engine_namespace_field_equals_the_direct_transcription():
             np.testing.assert_allclose(b[n + 2 :], [y[0] * np.cos(y[-1]), y[0] * np.sin(y[-1]), y[1]], atol=1e-15)
 
 
+def test_engine_field_computes_each_trigonometric_array_once():
+    """On a CPU the compiled field holds one cosine and one sine of the shape angles (plus the
+    heading's), where plain jax.numpy lets XLA's fusion repeat them."""
+    jax, jnp = _jax()
+    if jax.default_backend() != "cpu":
+        pytest.skip("the adaptation is for XLA's CPU backend")
+    v = convoy(50)
+    y = jnp.asarray(State(1.0, 0.3, np.linspace(-0.5, 0.5, 50)).vector())
+
+    def ops(xp):
+        text = jax.jit(lambda y: vector_field(y, jnp.asarray(v.params), xp=xp)).lower(y).compile().as_text()
+        return text.count(" cosine("), text.count(" sine(")
+
+    assert ops(array_namespace()) == (2, 2)
+    assert sum(ops(jnp)) > 4  # what the adaptation is for
+
+
 @pytest.mark.slow
 def test_long_convoy_jax_against_scipy_and_energy():
     n = 300

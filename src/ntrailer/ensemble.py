@@ -36,7 +36,7 @@ import xarray as xr
 
 from . import dynamics
 from .engines import check_tol, get_engine
-from .engines.heyoka_engine import system
+from .engines.heyoka_engine import COMPACT_MODE_N, system
 from .errors import NTrailerError, field_error
 from .vehicle import Vehicle
 
@@ -76,7 +76,7 @@ def _batch_integrator(n: int, tol: float, batch: int):
     N = len(sys)
     npars = 6 if n else 3  # with no trailer only M, J0, a enter the field
     return hy.taylor_adaptive_batch(sys, np.zeros((N, batch)), pars=np.ones((npars, batch)), tol=tol,
-                                    compact_mode=n > 3)
+                                    compact_mode=n > COMPACT_MODE_N)
 
 
 @lru_cache(maxsize=None)
@@ -93,7 +93,7 @@ def event_integrator(n: int, tol: float, kind: str):
         ev = hy.t_event(g, direction=hy.event_direction.negative)
     else:  # period / rotation_number: alpha_1 reaches par[6] = alpha_1(0) +- 2 pi
         ev = hy.t_event(vs[2] - hy.par[6])
-    return hy.taylor_adaptive(sys, np.zeros(n + 5), pars=np.zeros(7), tol=tol, t_events=[ev], compact_mode=n > 3)
+    return hy.taylor_adaptive(sys, np.zeros(n + 5), pars=np.zeros(7), tol=tol, t_events=[ev], compact_mode=n > COMPACT_MODE_N)
 
 
 def _as_inputs(vehicles, states) -> tuple[list[Vehicle], np.ndarray]:
@@ -160,9 +160,9 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
 
     if any(o in BATCH_OBSERVABLES for o in observables):
         if engine == "jax":
-            from .engines import jax_engine
+            from .engines.jax_engine import integrate_batch
 
-            Z = jax_engine._batch(vs, Y0, np.array([0.0, float(t_final)]), tol, quadratures=True)[0][:, -1]
+            Z = integrate_batch(vs, Y0, np.array([0.0, float(t_final)]), tol, quadratures=True)[0][:, -1]
         else:
             Z = _heyoka_final(n, tol, Y0, P, float(t_final), max_workers)
         Yf, Q = Z[:, : n + 5], Z[:, n + 5 :] / t_final

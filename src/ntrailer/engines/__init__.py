@@ -4,11 +4,11 @@
 batches) and ``scipy`` (``solve_ivp`` DOP853, the reference). ``auto`` (the default) picks heyoka
 up to :data:`AUTO_JAX_N` trailers and jax above, read off ``benchmarks/bench_threshold.py`` (2-core
 reference machine): heyoka's first compile (once per machine, cached on disk afterwards) grows by
-about 25 ms per trailer -- 1.0 s at n = 30, 2.7 s at n = 100, 5 s at n = 200, 7 s at n = 300 --
-while jax compiles in about 1.3 s for any n. Per simulated time unit at the same tolerance (1e-12)
-heyoka is the faster up to n ~ 50 and jax beyond (2x at n = 100), but both cost a millisecond or
-less there and heyoka integrates at machine precision (energy to ~1e-15 against ~1e-11 over
-t = 100), so heyoka stays the default up to n = 100.
+about 25 ms per trailer -- 1.0 s at n = 30, 3 s at n = 100, 5 s at n = 200, 7 s at n = 300 --
+while jax compiles in about 1.3 s for any n. Per simulated time unit at the same tolerance (1e-12,
+t = 100) the two are even at n ~ 30 and jax is ahead beyond (2x at n = 100), but both cost well
+under a millisecond there, and heyoka integrates at machine precision (relative energy error
+~1e-15, against jax's 1e-14 to 4e-13 in the same runs), so heyoka stays the default up to n = 100.
 """
 
 from __future__ import annotations
@@ -16,14 +16,13 @@ from __future__ import annotations
 from ..errors import field_error
 from .base import Engine, EngineResult, check_tol
 from .heyoka_engine import HeyokaEngine
+from .jax_engine import JaxEngine
 from .scipy_engine import ScipyEngine
 
 __all__ = ["Engine", "EngineResult", "ENGINES", "get_engine", "check_tol", "resolve_engine", "AUTO_JAX_N"]
 
 #: ``engine="auto"`` uses heyoka for n <= AUTO_JAX_N and jax above.
 AUTO_JAX_N = 100
-
-from .jax_engine import JaxEngine
 
 ENGINES: dict[str, type] = {"heyoka": HeyokaEngine, "scipy": ScipyEngine, "jax": JaxEngine}
 

@@ -49,10 +49,11 @@ class _XlaCpuNumpy:
     """``jax.numpy`` as :func:`ntrailer.dynamics.vector_field` sees it on XLA's CPU backend.
 
     Two changes, neither of them to the arithmetic (measured by ``benchmarks/bench_jax.py``:
-    together 2.2x per evaluation at n = 10,000, 1.6x at n = 1000):
+    together about 2.2x per evaluation at n = 1000 and at n = 10,000):
 
     * XLA's CPU fusion recomputes an elementwise cosine or sine inside every fusion that reads it
-      (up to four times each here); a conditional boundary makes each be computed once.
+      (up to five times each here); a conditional boundary makes each be computed once (tested by
+      counting them in the compiled program).
     * ``cumprod`` is a sequential ``lax.scan`` rather than XLA's reduce-window scan, which is slower
       on a CPU. (An accelerator keeps ``jax.numpy`` unchanged.)
     """
@@ -63,18 +64,20 @@ class _XlaCpuNumpy:
     def __getattr__(self, name):
         return getattr(self._jnp, name)
 
-    def _once(self, x):
-        # The identity; the false branch (a non-finite first entry) only keeps XLA from fusing across.
+    def _once(self, fx, x):
+        # The identity on fx = f(x); the false branch (a non-finite first argument, where fx is NaN
+        # anyway) only keeps XLA from fusing across. The predicate reads the argument, not fx, or
+        # XLA computes f over the whole array a second time to find fx's first entry.
         jnp = self._jnp
-        if x.size <= 1:
-            return x
-        return self._jax.lax.cond(jnp.isfinite(jnp.ravel(x)[0]), lambda v: v, lambda v: v + 0.0, x)
+        if fx.size <= 1:
+            return fx
+        return self._jax.lax.cond(jnp.isfinite(jnp.ravel(x)[0]), lambda v: v, lambda v: v + 0.0, fx)
 
     def cos(self, x):
-        return self._once(self._jnp.cos(x))
+        return self._once(self._jnp.cos(x), x)
 
     def sin(self, x):
-        return self._once(self._jnp.sin(x))
+        return self._once(self._jnp.sin(x), x)
 
     def cumprod(self, v, axis=-1):
         jnp = self._jnp
@@ -118,8 +121,11 @@ def _solver(n: int, quadratures: bool = False):
     def solve(y0, p, ts, tol, dt0=0.0):
         # dt0 > 0 continues a run with the step size it had reached; otherwise diffrax chooses one
         ctrl = diffrax.PIDController(rtol=tol, atol=tol)
-        t_auto, _ = ctrl.init(term, ts[0], ts[-1], y0, None, p, solver.func, solver.error_order(term))
-        dt = jnp.where(dt0 > 0, dt0, t_auto - ts[0])
+
+        def guess():  # diffrax's own initial step (two field evaluations), only when not continuing
+            return ctrl.init(term, ts[0], ts[-1], y0, None, p, solver.func, solver.error_order(term))[0] - ts[0]
+
+        dt = jax.lax.cond(dt0 > 0, lambda: jnp.asarray(dt0, dtype=ts.dtype), guess)
         sol = diffrax.diffeqsolve(term, solver, ts[0], ts[-1], dt, y0, args=p,
                                   saveat=diffrax.SaveAt(ts=ts), stepsize_controller=ctrl,
                                   max_steps=MAX_STEPS, adjoint=diffrax.ForwardMode())
@@ -191,11 +197,18 @@ class JaxEngine:
         return EngineResult(np.concatenate(out), steps, compile_s, time.perf_counter() - w0)
 
 
-def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np.ndarray, tol: float = 1e-12):
+def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np.ndarray, tol: float = 1e-12,
+                    *, quadratures: bool = False):
     """Integrate many states of one n at once (``jax.vmap``); returns ``(states (B, T, n+5), steps (B,))``.
 
-    ``vehicles`` is one Vehicle for all, or one per state (same n). Runs on an accelerator when JAX
-    sees one, on the CPU otherwise.
+    ``vehicles`` is one Vehicle for all, or one per state (same n). With ``quadratures`` each state
+    carries ``n + 2`` more components, the integrals of ``u``, ``omega`` and ``alpha`` from
+    ``times[0]`` (what :func:`ntrailer.ensemble.ensemble` turns into time averages). Runs on an
+    accelerator when JAX sees one, on the CPU otherwise.
+
+    The batch is padded (repeating its last row) to the next size of the form 2^k or 3 2^k, so that
+    batches of varying size (a sweep's blocks) share a few compiled solves instead of compiling one
+    each, for at most a third more work.
 
     Examples
     --------
@@ -205,21 +218,12 @@ def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np
     >>> Y.shape
     (3, 5, 7)
     """
+    _, jnp = _jax()
     Y0 = np.atleast_2d(np.asarray(Y0, dtype=float))
     vs = [vehicles] * len(Y0) if isinstance(vehicles, Vehicle) else list(vehicles)
     if len(vs) != len(Y0) or len({v.n for v in vs}) != 1 or Y0.shape[1] != vs[0].n + 5:
         raise ValueError("integrate_batch needs one vehicle or one per state, all with the same n, "
                          f"and states of length n + 5; got {len(vs)} vehicles for {Y0.shape} states")
-    return _batch(vs, Y0, times, tol, quadratures=False)
-
-
-def _batch(vs: list[Vehicle], Y0: np.ndarray, times, tol: float, quadratures: bool):
-    """The vmapped solve; with ``quadratures`` the states gain the integrals of u, omega, alpha.
-
-    The batch is padded (repeating its last row) to the next size of the form 2^k or 3 2^k, so that
-    batches of varying size (a sweep's blocks) share a few compiled solves instead of compiling one
-    each, for at most a third more work."""
-    _, jnp = _jax()
     n, N = vs[0].n, len(Y0)
     Z0 = np.concatenate([Y0, np.zeros((N, n + 2))], axis=1) if quadratures else Y0
     P = np.stack([v.params for v in vs])
