@@ -11,6 +11,8 @@ Each row also reports what bounds the ratio on the machine at hand, measured in 
   engine uses (:func:`ntrailer.engines.jax_engine.array_namespace`), each inside a compiled loop;
 * diffrax's own cost per Dopri8 step (a field that costs nothing, ``dy/dt = -y``, fixed steps) and
   XLA's cost of the n cosines and n sines every evaluation needs, computed once each;
+* how many cosine and sine operations XLA's optimised field computes (its CPU fusion repeats them
+  in every consumer; the engine's namespace computes each once);
 * ``bound``: scipy's time over the jax run's steps times (diffrax's per-step cost + 13 stages x
   the trigonometry) -- the speed-up a jax field with nothing but its sines and cosines would reach.
 
@@ -66,6 +68,13 @@ def _diffrax_step_cost(size: int, steps: int = 200) -> float:
     return _best_of_three(jax.jit(solve), jnp.ones(size), steps)
 
 
+def _trig_ops(fn, x) -> tuple[int, int]:
+    """How many cosine and sine operations XLA's optimised program for ``fn(x)`` computes."""
+    jax, _ = _jax()
+    text = jax.jit(fn).lower(x).compile().as_text()
+    return text.count(" cosine("), text.count(" sine(")
+
+
 def _field_costs(n: int, y0: np.ndarray, p: np.ndarray) -> dict:
     jax, jnp = _jax()
     xp = array_namespace()
@@ -81,6 +90,9 @@ def _field_costs(n: int, y0: np.ndarray, p: np.ndarray) -> dict:
         "field_engine_s": _per_call(lambda y: vector_field(y, pj, xp=xp), yj),
         "trig_s": _per_call(lambda y: xp.cos(y) + xp.sin(y), yj[2 : 2 + n]),
         "diffrax_step_s": _diffrax_step_cost(n + 5),
+        # (cos, sin) operations in the compiled field: the shape angles' and the heading's
+        "trig_ops_jnp": _trig_ops(lambda y: vector_field(y, pj, xp=jnp), yj),
+        "trig_ops_engine": _trig_ops(lambda y: vector_field(y, pj, xp=xp), yj),
     }
 
 
@@ -124,6 +136,8 @@ def main() -> None:
               f"{r['field_jnp_s'] * us:.0f} us, engine {r['field_engine_s'] * us:.0f} us; "
               f"cos+sin {r['trig_s'] * us:.0f} us; diffrax per step {r['diffrax_step_s'] * us:.0f} us "
               f"-> bound {r['bound']:.1f}x")
+        print(f"           cosine, sine operations in the compiled field: jax.numpy {r['trig_ops_jnp']}, "
+              f"engine {r['trig_ops_engine']} (the heading's included)")
 
 
 if __name__ == "__main__":

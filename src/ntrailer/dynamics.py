@@ -54,8 +54,8 @@ def field_expressions(u: Any, omega: Any, alpha: Sequence[Any], theta: Any, p: S
     ``A_k = (W_(k-1) - W_k) / ell`` ([3.6] telescoped, ``W_0 = 0``), and the rate
     ``D_k = -dG_k/dt = c_k D_(k-1) + W_k alphadot_k`` (``D_1 = W_1 alphadot_1``), so that
     ``-dR/dt / 2 = m sum_k G_k D_k - (J / ell^2) G_n D_n``. This is spec §4's prefix/suffix form
-    with the suffix sums replaced by forward-mode differentiation along the flow: about a quarter
-    fewer operations, and heyoka's Taylor steps 1.5-2x cheaper.
+    with the suffix sums replaced by forward-mode differentiation along the flow, which needs fewer
+    operations (and so cheaper Taylor steps).
 
     Parameters
     ----------
