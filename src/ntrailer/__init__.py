@@ -1,23 +1,40 @@
 """ntrailer: dynamics of an articulated n-trailer vehicle (a car towing n trailers on no-slip axles).
 
 The public API; everything not listed here is private. Spec: ``shared/spec/MODEL.md``.
+Names are imported on first use (PEP 562), so ``import ntrailer`` and the command line's start
+cost nothing until a name is needed.
 """
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
+import importlib
+from importlib.metadata import PackageNotFoundError, version as _version
 
-from .dynamics import energy, field_expressions, inertia_R, rod_coefficients, torus_field, vector_field
-from .errors import NTrailerError
-from .simulate import save, simulate, summary
-from .state import State, TorusState, from_torus, to_torus
-from .vehicle import PARAMETERS, Vehicle, chaplygin_sleigh, convoy, one_trailer
+try:
+    __version__ = _version("ntrailer")  # one version string: pyproject.toml's
+except PackageNotFoundError:  # pragma: no cover - running from a source tree that is not installed
+    __version__ = "0+unknown"
 
-__all__ = [
-    "__version__",
-    "Vehicle", "PARAMETERS", "chaplygin_sleigh", "one_trailer", "convoy",
-    "State", "TorusState", "from_torus", "to_torus",
-    "field_expressions", "vector_field", "rod_coefficients", "inertia_R", "energy", "torus_field",
-    "simulate", "save", "summary",
-    "NTrailerError",
-]
+_EXPORTS = {
+    "Vehicle": "vehicle", "PARAMETERS": "vehicle", "chaplygin_sleigh": "vehicle", "one_trailer": "vehicle",
+    "convoy": "vehicle",
+    "State": "state", "TorusState": "state", "from_torus": "state", "to_torus": "state",
+    "field_expressions": "dynamics", "vector_field": "dynamics", "rod_coefficients": "dynamics",
+    "inertia_R": "dynamics", "energy": "dynamics", "torus_field": "dynamics",
+    "simulate": "simulation", "save": "simulation", "summary": "simulation",
+    "NTrailerError": "errors",
+}
+
+__all__ = ["__version__", *_EXPORTS]
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'ntrailer' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

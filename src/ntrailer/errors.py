@@ -1,17 +1,32 @@
 """The project's one exception type.
 
 Every bad input raises :class:`NTrailerError` (a :class:`ValueError`) with a message that names
-the field, the value received and what is allowed (DESIGN.md, style rule 4). The CLI turns it into
-``error: ...`` on standard error and exit status 2.
+the field, the value received and what is allowed (DESIGN.md, style rule 4), and carries them as
+attributes ``field``, ``value`` and ``allowed`` for front-ends (the explorer shows the message next
+to its field). The CLI turns it into ``error: ...`` on standard error and exit status 2.
 """
 
 from __future__ import annotations
 
 __all__ = ["NTrailerError", "field_error"]
 
+_UNSET = object()
+
 
 class NTrailerError(ValueError):
-    """Bad input: the message names the field, the value received and what is allowed."""
+    """Bad input: the message names the field, the value received and what is allowed.
+
+    >>> e = NTrailerError("`ell` must be > 0; got -1.0", field="ell", value=-1.0, allowed="> 0")
+    >>> e.field, e.value, e.allowed
+    ('ell', -1.0, '> 0')
+    """
+
+    def __init__(self, message: str, *, field: str | None = None, value: object = _UNSET,
+                 allowed: str | None = None) -> None:
+        super().__init__(message)
+        self.field = field
+        self.value = None if value is _UNSET else value
+        self.allowed = allowed
 
 
 def field_error(field: str, got: object, allowed: str, hint: str = "") -> NTrailerError:
@@ -20,7 +35,10 @@ def field_error(field: str, got: object, allowed: str, hint: str = "") -> NTrail
     >>> str(field_error("ell", -1.0, "> 0 (rod length)"))
     '`ell` must be > 0 (rod length); got -1.0'
     """
-    msg = f"`{field}` must be {allowed}; got {got!r}"
+    shown = repr(got)
+    if len(shown) > 80:
+        shown = shown[:60] + f"... ({len(shown)} characters)"
+    msg = f"`{field}` must be {allowed}; got {shown}"
     if hint:
         msg += f". {hint}"
-    return NTrailerError(msg)
+    return NTrailerError(msg, field=field, value=got, allowed=allowed)

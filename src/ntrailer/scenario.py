@@ -21,12 +21,12 @@ import os
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from ._toml import read_toml
+from .inputs import check_keys, read_toml
 from .errors import NTrailerError, field_error
 from .state import State, from_torus
 from .vehicle import PARAMETERS, Vehicle, convoy
 
-__all__ = ["Scenario", "DEFAULTS", "load_scenario", "build_scenario", "build_vehicle", "default_alpha"]
+__all__ = ["Scenario", "DEFAULTS", "TABLES", "scenario_tables", "load_scenario", "build_scenario", "build_vehicle", "default_alpha"]
 
 VEHICLE_KEYS = ("n", *PARAMETERS)
 VELOCITY_KEYS = ("u", "omega")
@@ -60,26 +60,29 @@ class Scenario:
     tol: float | None
 
 
-def _check_keys(table: str, data: Any, allowed: tuple[str, ...]) -> dict[str, Any]:
+TABLES = {"vehicle": VEHICLE_KEYS, "initial": INITIAL_KEYS, "run": RUN_KEYS}
+
+
+def scenario_tables(data: Any, *, prefix: str = "", where: str = "the scenario",
+                    only: tuple[str, ...] | None = None) -> dict[str, dict[str, Any]]:
+    """The tables of a scenario (a file, a sweep's ``base``, an explorer request), keys checked.
+
+    ``prefix`` names the tables in messages (``"base."`` in a sweep); ``only`` restricts the
+    tables allowed (the explorer's equilibria request has only a vehicle).
+    """
+    allowed = only or tuple(TABLES)
     if not isinstance(data, Mapping):
-        raise field_error(table, data, "a TOML table")
+        raise field_error(prefix.rstrip(".") or "scenario", data, f"a table with tables {list(allowed)}")
     unknown = [k for k in data if k not in allowed]
     if unknown:
-        raise NTrailerError(f"unknown key(s) {unknown} in [{table}]; allowed keys: {list(allowed)}")
-    return dict(data)
+        raise NTrailerError(f"unknown table(s) {unknown} in {where}; allowed: {[prefix + k for k in allowed]}",
+                            field=prefix + str(unknown[0]), value=unknown[0])
+    return {k: check_keys(prefix + k, data.get(k, {}), TABLES[k]) for k in allowed}
 
 
 def load_scenario(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
     """Read a scenario file into ``{"vehicle": {...}, "initial": {...}, "run": {...}}`` (checked keys)."""
-    data = read_toml(path, "`config`")
-    unknown = [k for k in data if k not in ("vehicle", "initial", "run")]
-    if unknown:
-        raise NTrailerError(f"unknown table(s) {unknown} in {str(path)!r}; allowed: ['vehicle', 'initial', 'run']")
-    return {
-        "vehicle": _check_keys("vehicle", data.get("vehicle", {}), VEHICLE_KEYS),
-        "initial": _check_keys("initial", data.get("initial", {}), INITIAL_KEYS),
-        "run": _check_keys("run", data.get("run", {}), RUN_KEYS),
-    }
+    return scenario_tables(read_toml(path, "`config`"), where=repr(str(path)))
 
 
 def build_vehicle(file: Mapping[str, Mapping[str, Any]] | None = None,

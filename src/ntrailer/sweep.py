@@ -36,10 +36,11 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ._toml import read_toml
+from .inputs import read_toml
 from .ensemble import ENSEMBLE_ENGINES, EVENT_OBSERVABLES, OBSERVABLES, ensemble, observable_variables
 from .errors import NTrailerError, field_error
-from .scenario import INITIAL_KEYS, RUN_KEYS, VEHICLE_KEYS, _check_keys, build_scenario
+from .inputs import check_keys
+from .scenario import INITIAL_KEYS, VEHICLE_KEYS, build_scenario, scenario_tables
 
 __all__ = ["SweepSpec", "load_sweep", "parse_sweep", "run_sweep", "open_results", "done_blocks"]
 
@@ -118,10 +119,7 @@ def parse_sweep(data: dict) -> SweepSpec:
     unknown = [k for k in data if k not in ("base", "vary", "sweep")]
     if unknown:
         raise NTrailerError(f"unknown table(s) {unknown} in the sweep; allowed: ['base', 'vary', 'sweep']")
-    base = data.get("base", {})
-    base = {"vehicle": _check_keys("base.vehicle", base.get("vehicle", {}), VEHICLE_KEYS),
-            "initial": _check_keys("base.initial", base.get("initial", {}), INITIAL_KEYS),
-            "run": _check_keys("base.run", base.get("run", {}), RUN_KEYS)}
+    base = scenario_tables(data.get("base", {}), prefix="base.", where="[base]")
     vary = data.get("vary", {})
     if not isinstance(vary, dict) or not vary:
         raise NTrailerError("the sweep needs a [vary] table naming at least one field")
@@ -131,7 +129,7 @@ def parse_sweep(data: dict) -> SweepSpec:
     dims = [d for _, d, _ in fields]
     if len(set(dims)) != len(dims):
         raise NTrailerError(f"a field is varied twice: {dims}")
-    sw = _check_keys("sweep", data.get("sweep", {}), ("observables", "chunk", "settle_eps"))
+    sw = check_keys("sweep", data.get("sweep", {}), ("observables", "chunk", "settle_eps"))
     obs = sw.get("observables", ["final_state"])
     if not isinstance(obs, list) or not obs or any(o not in OBSERVABLES for o in obs):
         raise field_error("sweep.observables", obs, f"a non-empty list drawn from {list(OBSERVABLES)}")

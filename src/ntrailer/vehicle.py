@@ -157,7 +157,7 @@ class Vehicle:
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> "Vehicle":
         """Read a TOML file holding a ``[vehicle]`` table (or the bare keys)."""
-        from ._toml import read_toml
+        from .inputs import read_toml
 
         data = read_toml(path, "vehicle")
         return cls.from_dict(data.get("vehicle", data))

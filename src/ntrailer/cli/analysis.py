@@ -89,7 +89,7 @@ def circles(
         if figure is not None:
             from ..plot import save_figure
             from ..plot.circles import plot_circle_families
-            from ..simulate import check_output
+            from ..io import check_output
 
             check_output(figure, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"))
             save_figure(plot_circle_families(v, omega0), figure, overwrite=overwrite)

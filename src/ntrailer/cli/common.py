@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
 from pathlib import Path
@@ -10,6 +11,8 @@ from typing import Annotated, Any, Callable, Optional
 import typer
 
 from ..errors import NTrailerError
+from ..inputs import parse_floats
+from ..io import Terminated
 
 __all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress", "vehicle_overrides"]
 
@@ -27,33 +30,8 @@ def _root() -> None:
     """Dynamics of an articulated n-trailer vehicle: simulate, verify and analyse."""
 
 
-def parse_floats(field: str, text: str | None) -> list[float] | None:
-    """``"0.1,0.2"`` -> ``[0.1, 0.2]``; also accepts ``pi``-expressions such as ``pi/2`` or ``-pi/4``."""
-    if text is None:
-        return None
-    if text.strip() == "":
-        return []
-    out = []
-    for i, part in enumerate(text.split(",")):
-        out.append(_parse_angle(f"{field}[{i}]", part.strip()))
-    return out
-
-
-def _parse_angle(field: str, s: str) -> float:
-    import math
-    import re
-
-    try:
-        return float(s)
-    except ValueError:
-        pass
-    m = re.fullmatch(r"([+-]?)(\d*\.?\d*)\s*\*?\s*pi\s*(?:/\s*(\d+\.?\d*))?", s)
-    if not m:
-        raise NTrailerError(f"`{field}` must be a number or a multiple of pi such as pi/2 or -3*pi/4; got {s!r}")
-    sign = -1.0 if m.group(1) == "-" else 1.0
-    coef = float(m.group(2)) if m.group(2) else 1.0
-    den = float(m.group(3)) if m.group(3) else 1.0
-    return sign * coef * math.pi / den
+INTERRUPTED = "interrupted; no output was written"
+TERMINATED = "terminated; no output was written"
 
 
 def _fail(msg: str, code: int = 2) -> None:
@@ -62,13 +40,40 @@ def _fail(msg: str, code: int = 2) -> None:
 
 
 def run_guarded(fn: Callable[[], Any]) -> Any:
-    """Run a command body, turning bad input into ``error: ...`` and exit 2, Ctrl-C into exit 130."""
+    """Run a command body: bad input becomes ``error: ...`` and exit 2; Ctrl-C exit 130 and
+    SIGTERM exit 143, each with one line saying that nothing was written."""
     try:
         return fn()
     except NTrailerError as exc:
         _fail(str(exc))
+    except Terminated:
+        _fail(TERMINATED, 143)
     except KeyboardInterrupt:
-        _fail("interrupted; no output was written", 130)
+        _fail(INTERRUPTED, 130)
+    except Exception:
+        # a signal that landed inside a library's import or C code can surface as another error
+        if signals_seen():
+            _fail(TERMINATED if signals_seen()[0] == signal.SIGTERM else INTERRUPTED, 128 + signals_seen()[0])
+        raise
+
+
+_SEEN: list[int] = []
+
+
+def signals_seen() -> list[int]:
+    """The SIGINT / SIGTERM this process has received since :func:`install_signal_handlers`."""
+    return _SEEN
+
+
+def install_signal_handlers() -> None:
+    """Ctrl-C raises KeyboardInterrupt and SIGTERM :class:`ntrailer.io.Terminated`; both are noted."""
+
+    def on_signal(signum, frame):
+        _SEEN.append(signum)
+        raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
 
 
 class ProgressBar:

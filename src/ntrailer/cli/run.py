@@ -38,7 +38,8 @@ def simulate(
 ) -> None:
     """Integrate the convoy from an initial state and save / plot / summarise the run."""
     from .. import scenario as sc
-    from ..simulate import check_output, save, simulate as run_sim, summary
+    from ..io import atomic_outputs, check_output, write_netcdf
+    from ..simulation import simulate as run_sim, summary
 
     def body():
         file = sc.load_scenario(config) if config is not None else None
@@ -49,20 +50,24 @@ def simulate(
             "run": {"t_final": t_final, "dt": dt, "engine": engine, "tol": tol},
         }
         s = sc.build_scenario(file, overrides)
-        check_output(out, overwrite=overwrite, suffixes=(".nc",))
-        check_output(plot, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"))
+        check_output(out, overwrite=overwrite, suffixes=(".nc",), field="out")
+        check_output(plot, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="plot")
+        if out is not None and plot is not None and out.resolve() == plot.resolve():
+            raise NTrailerError("`out` and `plot` name the same file", field="plot", value=str(plot))
         bar = ProgressBar(s.t_final, enabled=show_progress(quiet))
         try:
             traj = run_sim(s.vehicle, s.state, s.t_final, dt=s.dt, engine=s.engine, tol=s.tol, progress=bar,
                            lateral_forces=lateral_forces)
         finally:
             bar.close()
-        if out is not None:
-            save(traj, out, overwrite=overwrite)
-        if plot is not None:
-            from ..plot import plot_trajectory, save_figure
+        with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
+            if tmp_out is not None:
+                write_netcdf(traj, tmp_out)
+            if tmp_plot is not None:
+                from ..plot import plot_trajectory
+                from ..plot.common import write_figure
 
-            save_figure(plot_trajectory(traj), plot, overwrite=overwrite)
+                write_figure(plot_trajectory(traj), tmp_plot, plot.suffix)
         info = summary(traj)
         if json_:
             typer.echo(json.dumps({**info, "out": str(out) if out else None, "plot": str(plot) if plot else None}))
@@ -91,17 +96,12 @@ def animate(
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
 ) -> None:
     """Animate a saved run: every body to scale with axle and wheels, rods, B0's centre of mass, fading traces."""
-    import xarray as xr
-
-    from ..plot.animate import animate as render
-    from ..simulate import check_output
-
     def body():
-        if not run.exists():
-            raise NTrailerError(f"`run` file {str(run)!r} does not exist")
+        from ..io import check_output, load_trajectory
+        from ..plot.animate import animate as render
+
         check_output(out, overwrite=overwrite, suffixes=(".gif", ".mp4"))
-        with xr.open_dataset(run) as ds:
-            ds = ds.load()
+        ds = load_trajectory(run)
         bar = ProgressBar(frames, enabled=show_progress(quiet), label="frames", delay=0.0)
         try:
             render(ds, out, follow=follow, fps=fps, frames=frames, overwrite=overwrite,
@@ -189,7 +189,7 @@ def plot_sweep_cmd(
     def body():
         ds = open_results(store)
         target = out or store.with_suffix(".png")
-        from ..simulate import check_output
+        from ..io import check_output
 
         check_output(target, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"))
         try:

@@ -39,16 +39,12 @@ def _field_of(message: str) -> str | None:
 
 
 def _scenario(payload: dict[str, Any]):
-    from ..cli import parse_floats
-    from ..scenario import INITIAL_KEYS, RUN_KEYS, VEHICLE_KEYS, _check_keys, build_scenario
+    from ..inputs import parse_floats
+    from ..scenario import build_scenario, scenario_tables
 
     if not isinstance(payload, dict):
         raise NTrailerError("the request must be a JSON object with tables vehicle, initial, run")
-    tables = {
-        "vehicle": _check_keys("vehicle", payload.get("vehicle", {}), VEHICLE_KEYS),
-        "initial": _check_keys("initial", payload.get("initial", {}), INITIAL_KEYS),
-        "run": _check_keys("run", payload.get("run", {}), RUN_KEYS),
-    }
+    tables = scenario_tables(payload, where="the request")
     alpha = tables["initial"].get("alpha")
     if isinstance(alpha, str):
         tables["initial"]["alpha"] = parse_floats("alpha", alpha)
@@ -57,7 +53,7 @@ def _scenario(payload: dict[str, Any]):
 
 def simulate_payload(payload: dict[str, Any]) -> dict[str, Any]:
     """Run a simulation for the page: summary plus evenly picked samples (the public API only)."""
-    from ..simulate import simulate, summary
+    from ..simulation import simulate, summary
 
     s = _scenario(payload)
     traj = simulate(s.vehicle, s.state, s.t_final, dt=s.dt, engine=s.engine, tol=s.tol)
@@ -80,9 +76,12 @@ def simulate_payload(payload: dict[str, Any]) -> dict[str, Any]:
 
 
 def _vehicle(payload: dict[str, Any]):
-    from ..scenario import VEHICLE_KEYS, _check_keys, build_vehicle
+    from ..inputs import check_keys
+    from ..scenario import VEHICLE_KEYS, build_vehicle
 
-    return build_vehicle({"vehicle": _check_keys("vehicle", payload.get("vehicle", {}), VEHICLE_KEYS)})
+    if not isinstance(payload, dict):
+        raise NTrailerError("the request must be a JSON object")
+    return build_vehicle({"vehicle": check_keys("vehicle", payload.get("vehicle", {}), VEHICLE_KEYS)})
 
 
 def _number(payload: dict[str, Any], key: str) -> float:

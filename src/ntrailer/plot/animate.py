@@ -12,7 +12,7 @@ import xarray as xr
 
 from . import common  # noqa: F401
 from ..errors import NTrailerError, field_error
-from ..simulate import atomic_path
+from ..io import atomic_path, check_output
 
 __all__ = ["animate", "body_outlines"]
 
@@ -74,8 +74,7 @@ def animate(ds: xr.Dataset, path: str | os.PathLike[str], *, follow: bool = Fals
     if suffix == ".mp4" and shutil.which("ffmpeg") is None:
         raise NTrailerError("writing .mp4 needs ffmpeg, which is not installed (apt-get install ffmpeg); "
                             "write a .gif instead")
-    if path.exists() and not overwrite:
-        raise NTrailerError(f"output file {str(path)!r} exists; pass --overwrite (overwrite=True) to replace it")
+    check_output(path, overwrite=overwrite, suffixes=(".gif", ".mp4"))
     for name, v in (("fps", fps), ("frames", frames)):
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
             raise field_error(name, v, "an integer >= 1")

@@ -1,4 +1,4 @@
-"""What every figure shares: the headless backend and atomic saving."""
+"""What every figure shares: the headless backend and saving through :mod:`ntrailer.io`."""
 
 from __future__ import annotations
 
@@ -9,18 +9,23 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from ..simulate import atomic_path  # noqa: E402
+from ..io import atomic_path  # noqa: E402
 
-__all__ = ["save_figure"]
+__all__ = ["save_figure", "write_figure"]
+
+
+def write_figure(fig, tmp: str | os.PathLike[str], suffix: str) -> None:
+    """Write ``fig`` to the (temporary) path ``tmp`` in the format of ``suffix``, and close it."""
+    import matplotlib.pyplot as plt
+
+    fmt = suffix.lstrip(".").lower() or "png"
+    fig.savefig(tmp, format=fmt, dpi=120, bbox_inches="tight")
+    plt.close(fig)
 
 
 def save_figure(fig, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
     """Save ``fig`` to ``path`` (format from its suffix) through a temporary file."""
-    import matplotlib.pyplot as plt
-
     path = Path(path)
-    fmt = path.suffix.lstrip(".").lower() or "png"
     with atomic_path(path, overwrite=overwrite) as tmp:
-        fig.savefig(tmp, format=fmt, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+        write_figure(fig, tmp, path.suffix)
     return path

@@ -16,7 +16,8 @@ from ..analysis.equilibria import equilibria
 from ..analysis.one_trailer import (critical_energy, energy_for_rotation_number, f_level, one_period,
                                     one_trailer_analysis)
 from ..dynamics import inertia_R, torus_field
-from ..simulate import simulate
+from ..errors import NTrailerError
+from ..simulation import simulate
 from ..state import State
 from ..vehicle import Vehicle, one_trailer
 
@@ -242,22 +243,45 @@ FIGURES = {"fig_3_2a": fig_3_2a, "fig_3_2b": fig_3_2b, "fig_3_3": fig_3_3, "fig_
 
 
 def all_figures(out_dir: str | Path, *, pdf: bool = False, overwrite: bool = False, progress=None) -> dict:
-    """Write every figure as PNG (and PDF) into ``out_dir``; return ``{name: data}``."""
-    from .common import save_figure
+    """Write every figure as PNG (and PDF) into ``out_dir``; return ``{name: data}``.
+
+    All or nothing: every target is checked before any figure is drawn, and the files are renamed
+    into place only when all of them are written.
+    """
+    from ..io import atomic_outputs, check_output
+    from .common import write_figure
 
     out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise NTrailerError(f"`out` {str(out)!r} is a file; the figures need a folder", field="out", value=str(out))
+    created = not out.exists()
+    if created and not out.parent.is_dir():
+        raise NTrailerError(f"output folder {str(out.parent)!r} does not exist", field="out", value=str(out))
+    targets = [out / f"{name}.{ext}" for name in FIGURES for ext in (("png", "pdf") if pdf else ("png",))]
+    if not created:
+        for t in targets:
+            check_output(t, overwrite=overwrite)
     out.mkdir(parents=True, exist_ok=True)
     result = {}
-    for i, (name, fn) in enumerate(FIGURES.items()):
-        fig, data = fn()
-        if pdf:
-            save_pdf = out / f"{name}.pdf"
-            from ..simulate import atomic_path
-
-            with atomic_path(save_pdf, overwrite=overwrite) as tmp:
-                fig.savefig(tmp, format="pdf", bbox_inches="tight")
-        save_figure(fig, out / f"{name}.png", overwrite=overwrite)
-        result[name] = data
-        if progress is not None:
-            progress(i + 1)
+    try:
+        with atomic_outputs(targets, overwrite=overwrite) as temps:
+            tmp = iter(temps)
+            for i, (name, fn) in enumerate(FIGURES.items()):
+                fig, data = fn()
+                if pdf:
+                    png, pdf_tmp = next(tmp), next(tmp)
+                    fig.savefig(pdf_tmp, format="pdf", bbox_inches="tight")
+                else:
+                    png = next(tmp)
+                write_figure(fig, png, ".png")
+                result[name] = data
+                if progress is not None:
+                    progress(i + 1)
+    except BaseException:
+        if created:
+            try:
+                out.rmdir()  # only if still empty
+            except OSError:
+                pass
+        raise
     return result

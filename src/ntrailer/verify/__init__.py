@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..simulate import simulate
+from ..simulation import simulate
 from ..state import State
 from ..vehicle import Vehicle
 from .maximal import accelerations_and_multipliers, integrate_maximal, velocities_from_reduced

@@ -8,11 +8,9 @@ attributes: every vehicle parameter, the engine, its tolerance and the package v
 
 from __future__ import annotations
 
-import contextlib
+import math
 import os
-import tempfile
 from pathlib import Path
-from typing import Iterator
 
 import numpy as np
 import xarray as xr
@@ -21,10 +19,11 @@ from . import bodies, dynamics
 from .engines import check_tol, get_engine, resolve_engine
 from .engines.base import Progress
 from .errors import NTrailerError, field_error
+from .inputs import real
 from .state import State
 from .vehicle import PARAMETERS, Vehicle
 
-__all__ = ["simulate", "save", "summary", "time_grid", "MEMORY_FRACTION"]
+__all__ = ["simulate", "save", "summary", "time_grid", "sample_count", "MEMORY_FRACTION"]
 
 #: A run may keep at most this fraction of the machine's memory in saved samples.
 MEMORY_FRACTION = 0.25
@@ -37,32 +36,45 @@ def _physical_memory() -> int:
         return 8 * 2**30
 
 
-def time_grid(n: int, t_final: float, dt: float | None) -> np.ndarray:
-    """The sample times ``0, dt, 2 dt, ..., t_final`` (``dt`` defaults to ``t_final / 1000``).
+def sample_count(n: int, t_final: float, dt: float | None) -> int:
+    """How many samples ``0, dt, ..., t_final`` a run saves, checked before anything is allocated.
 
-    Raises when ``t_final`` or ``dt`` is out of range or the samples would not fit in memory.
+    Raises when ``t_final`` or ``dt`` is out of range or the samples would not fit in memory
+    (:data:`MEMORY_FRACTION` of the machine's).
     """
     for name, v in (("t_final", t_final), ("dt", dt)):
         if v is None and name == "dt":
             continue
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not np.isfinite(v):
-            raise field_error(name, v, "a finite real number")
+        real(name, v)
     if t_final <= 0:
         raise field_error("t_final", t_final, "> 0 (length of the run)")
     dt = t_final / 1000 if dt is None else float(dt)
     if not 0 < dt <= t_final:
-        raise field_error("dt", dt, f"in (0, t_final] = (0, {t_final}] (time between saved samples)")
-    samples = int(np.floor(t_final / dt * (1 + 1e-12))) + 1
+        raise field_error("dt", dt, f"in (0, t_final] = (0, {t_final:.6g}] (time between saved samples)")
+    ratio = t_final / dt  # may be inf for a subnormal dt
     # per sample: u, omega, x, y, theta, energy, time + alpha (n) + heading, axle_x, axle_y (3(n+1)),
     # and the engine's own copy of the state (n + 5)
-    need = samples * (7 + n + 3 * (n + 1) + n + 5) * 8
+    per_sample = (7 + n + 3 * (n + 1) + n + 5) * 8
     have = _physical_memory()
-    if need > MEMORY_FRACTION * have:
+    limit = int(MEMORY_FRACTION * have // per_sample)
+    if not ratio < limit:
+        shown = f"about {ratio + 1:.3g}" if math.isfinite(ratio) else "infinitely many"
         raise NTrailerError(
-            f"`dt` = {dt!r} with `t_final` = {t_final!r} asks for {samples:,} samples, about "
-            f"{need / 2**30:.1f} GiB, more than {MEMORY_FRACTION:.0%} of this machine's "
-            f"{have / 2**30:.1f} GiB; choose a larger dt or a shorter run"
-        )
+            f"`dt` = {dt:.6g} with `t_final` = {t_final:.6g} asks for {shown} samples, more than the "
+            f"{limit:,} that fit in {MEMORY_FRACTION:.0%} of this machine's {have / 2**30:.1f} GiB "
+            f"({per_sample} bytes each for n = {n}); choose a larger dt or a shorter run",
+            field="dt", value=dt, allowed=f"at least t_final / {limit:,}")
+    return int(math.floor(ratio * (1 + 1e-12))) + 1
+
+
+def time_grid(n: int, t_final: float, dt: float | None) -> np.ndarray:
+    """The sample times ``0, dt, 2 dt, ..., t_final`` (``dt`` defaults to ``t_final / 1000``).
+
+    Raises when ``t_final`` or ``dt`` is out of range or the samples would not fit in memory
+    (:func:`sample_count`).
+    """
+    samples = sample_count(n, t_final, dt)
+    dt = t_final / 1000 if dt is None else float(dt)
     times = np.arange(samples) * dt
     if t_final - times[-1] > 1e-9 * t_final:
         times = np.append(times, t_final)
@@ -167,11 +179,6 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
     return ds
 
 
-def vehicle_of(ds: xr.Dataset) -> Vehicle:
-    """The vehicle recorded in a Trajectory's attributes."""
-    return Vehicle(n=int(ds.attrs["n"]), **{k: float(ds.attrs[k]) for k in PARAMETERS})
-
-
 def summary(ds: xr.Dataset) -> dict:
     """Energy bookkeeping and run statistics of a Trajectory, as a JSON-ready dict."""
     E = ds.energy.values
@@ -191,44 +198,8 @@ def summary(ds: xr.Dataset) -> dict:
     }
 
 
-@contextlib.contextmanager
-def atomic_path(path: str | os.PathLike[str], *, overwrite: bool = False) -> Iterator[Path]:
-    """Yield a temporary path beside ``path`` (same suffix); rename it onto ``path`` only on success.
-
-    Whatever interrupts the block (an error, Ctrl-C) leaves no file behind.
-    """
-    path = Path(path)
-    if path.exists() and not overwrite:
-        raise NTrailerError(f"output file {str(path)!r} exists; pass --overwrite (overwrite=True) to replace it")
-    if not path.parent.exists():
-        raise NTrailerError(f"output folder {str(path.parent)!r} does not exist")
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=f".tmp{path.suffix}")
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; outputs get the usual permissions
-    try:
-        yield Path(tmp)
-        os.replace(tmp, path)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
-
-
-def check_output(path: str | os.PathLike[str] | None, *, overwrite: bool, suffixes: tuple[str, ...]) -> None:
-    """Fail early, before any work, on an output path that could not be written."""
-    if path is None:
-        return
-    p = Path(path)
-    if p.suffix.lower() not in suffixes:
-        raise field_error("out", str(p), f"a file name ending in {' or '.join(suffixes)}")
-    if p.exists() and not overwrite:
-        raise NTrailerError(f"output file {str(p)!r} exists; pass --overwrite to replace it")
-    if not p.parent.exists():
-        raise NTrailerError(f"output folder {str(p.parent)!r} does not exist")
-
-
 def save(ds: xr.Dataset, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
-    """Write a Trajectory to NetCDF, through a temporary file renamed on success."""
-    with atomic_path(path, overwrite=overwrite) as tmp:
-        ds.to_netcdf(tmp, engine="netcdf4")
-    return Path(path)
+    """Write a Trajectory to NetCDF, all or nothing (:func:`ntrailer.io.save_trajectory`)."""
+    from .io import save_trajectory
+
+    return save_trajectory(ds, path, overwrite=overwrite)

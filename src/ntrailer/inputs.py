@@ -1,0 +1,111 @@
+"""Every value a user typed: numbers with pi-expressions, TOML files, table keys.
+
+Where a new input kind goes: a parser here that returns checked Python values or raises
+:class:`~ntrailer.errors.NTrailerError` naming the field; the CLI, the scenario and sweep files
+and the explorer all call these.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import tomllib
+from typing import Any, Mapping
+
+from .errors import NTrailerError, field_error
+
+__all__ = ["parse_number", "parse_floats", "read_toml", "check_keys", "real"]
+
+_PI = re.compile(r"([+-]?)(\d+\.?\d*|\.\d+)?\s*\*?\s*pi\s*(?:/\s*(\d+\.?\d*|\.\d+))?")
+_ALLOWED_NUMBER = "a number or a multiple of pi such as pi/2 or -3*pi/4"
+
+
+def parse_number(field: str, text: str) -> float:
+    """A finite number: ``"0.25"``, ``"pi"``, ``"-pi/4"``, ``"3*pi/2"``, ``"0.5pi"``.
+
+    >>> parse_number("alpha[0]", "-pi/2")
+    -1.5707963267948966
+    >>> parse_number("alpha[0]", "pi/0")
+    Traceback (most recent call last):
+    ...
+    ntrailer.errors.NTrailerError: `alpha[0]` must be a number or a multiple of pi such as pi/2 or -3*pi/4 (a finite value); got 'pi/0'
+    """
+    s = text.strip()
+    try:
+        value = float(s)
+    except ValueError:
+        m = _PI.fullmatch(s)
+        if not m:
+            raise field_error(field, text, _ALLOWED_NUMBER) from None
+        sign = -1.0 if m.group(1) == "-" else 1.0
+        coef = float(m.group(2)) if m.group(2) else 1.0
+        den = float(m.group(3)) if m.group(3) else 1.0
+        value = sign * coef * math.pi / den if den != 0 else math.inf
+    if not math.isfinite(value):
+        raise field_error(field, text, _ALLOWED_NUMBER + " (a finite value)")
+    return value
+
+
+def parse_floats(field: str, text: str | None) -> list[float] | None:
+    """``"0.1,0.2"`` -> ``[0.1, 0.2]``, each element by :func:`parse_number` (``None`` stays ``None``).
+
+    >>> parse_floats("alpha", "0.1, pi/4")
+    [0.1, 0.7853981633974483]
+    """
+    if text is None:
+        return None
+    if text.strip() == "":
+        return []
+    return [parse_number(f"{field}[{i}]", part) for i, part in enumerate(text.split(","))]
+
+
+def real(field: str, value: Any, allowed: str = "a finite real number") -> float:
+    """``value`` as a float when it is a finite real number (not a bool), else an error naming ``field``."""
+    import numpy as np
+
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise field_error(field, value, allowed)
+    try:
+        v = float(value)
+    except OverflowError:  # an int too large for a float
+        raise field_error(field, value, allowed) from None
+    if not math.isfinite(v):
+        raise field_error(field, value, allowed)
+    return v
+
+
+def read_toml(path: str | os.PathLike[str], label: str) -> dict:
+    """The parsed file; a missing file, a folder, a binary or non-UTF-8 file or bad TOML is an
+    :class:`NTrailerError` naming ``label``."""
+    where = f"{label} file {str(path)!r}"
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read()
+    except FileNotFoundError:
+        raise NTrailerError(f"{where} does not exist", field=label.strip("`"), value=str(path)) from None
+    except IsADirectoryError:
+        raise NTrailerError(f"{where} is a folder, not a TOML file", field=label.strip("`"), value=str(path)) from None
+    except OSError as exc:
+        raise NTrailerError(f"{where} cannot be read ({exc.strerror})", field=label.strip("`"),
+                            value=str(path)) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise NTrailerError(f"{where} is not a UTF-8 text file (byte {exc.start} cannot be decoded); "
+                            "expected TOML", field=label.strip("`"), value=str(path)) from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise NTrailerError(f"{where} is not valid TOML: {exc}", field=label.strip("`"), value=str(path)) from None
+
+
+def check_keys(table: str, data: Any, allowed: tuple[str, ...]) -> dict[str, Any]:
+    """``data`` as a dict when it is a table whose keys are all in ``allowed``; else an error."""
+    if not isinstance(data, Mapping):
+        raise field_error(table, data, "a TOML table")
+    unknown = [k for k in data if k not in allowed]
+    if unknown:
+        raise NTrailerError(f"unknown key(s) {unknown} in [{table}]; allowed keys: {list(allowed)}",
+                            field=f"{table}.{unknown[0]}", value=unknown[0], allowed=str(list(allowed)))
+    return dict(data)

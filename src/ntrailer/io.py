@@ -1,0 +1,318 @@
+"""Every file ntrailer writes, and the trajectories it reads back: one place for all of them.
+
+Where a new output format goes: a ``save_*``/``load_*`` pair here, written through
+:func:`atomic_outputs` (or :func:`atomic_dir` for a folder store).
+
+The rules, tested in ``tests/test_reliability.py``:
+
+* Every output is written to a temporary name beside its target and renamed onto it only when all
+  outputs of the command are complete: all or nothing (:func:`atomic_outputs`).
+* An existing target is replaced only with ``overwrite``; without it the final step is a hard link,
+  which fails if the file appeared meanwhile (two runs racing for one name: one wins, one errors).
+* Temporary names carry :data:`TMP_TAG`, the writer's process id and a random token, so that
+  nothing else matches; a later run that writes into the same folder removes the ones whose
+  process is gone (a run killed by SIGKILL cannot clean up after itself).
+* Ctrl-C or SIGTERM while a file is being written is deferred to the end of the write (the netCDF
+  library holds a lock that an interrupt inside it would never release), then the temporary file
+  is removed; a second signal during the write removes the temporary files and exits at once.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import re
+import secrets
+import shutil
+import signal
+import threading
+from pathlib import Path
+from typing import Iterator, Sequence
+
+from .errors import NTrailerError, field_error
+
+__all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_path", "atomic_dir",
+           "remove_stale", "deferred_interrupts", "save_trajectory", "load_trajectory", "vehicle_of"]
+
+#: Every temporary file or folder of ours has this in its name: ``.{name}.ntrailer-tmp-{pid}-{token}``.
+TMP_TAG = ".ntrailer-tmp-"
+_STALE = re.compile(r"^\..*" + re.escape(TMP_TAG) + r"(\d+)-([0-9a-f]{12})(\.[A-Za-z0-9]+)?$")
+_PENDING: set[str] = set()  # temporary paths of this process, removed by a second signal
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C's KeyboardInterrupt so that the same clean-up runs."""
+
+
+# -- temporary names --------------------------------------------------------------------------------
+def _temp_name(path: Path) -> Path:
+    return path.with_name(f".{path.name}{TMP_TAG}{os.getpid()}-{secrets.token_hex(6)}{path.suffix}")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale(folder: str | os.PathLike[str]) -> list[Path]:
+    """Remove our temporary files and folders in ``folder`` whose writing process is gone.
+
+    Only names of our own pattern (:data:`TMP_TAG`), owned by this user, are touched. Returns what
+    was removed.
+    """
+    removed = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for e in entries:
+        m = _STALE.match(e.name)
+        if not m or int(m.group(1)) == os.getpid() or _alive(int(m.group(1))):
+            continue
+        try:
+            if e.stat(follow_symlinks=False).st_uid != os.geteuid():
+                continue
+            if e.is_dir(follow_symlinks=False):
+                shutil.rmtree(e.path)
+            else:
+                os.unlink(e.path)
+            removed.append(Path(e.path))
+        except OSError:
+            pass
+    return removed
+
+
+# -- checks before any work -------------------------------------------------------------------------
+def check_output(path: str | os.PathLike[str] | None, *, overwrite: bool, suffixes: tuple[str, ...] = (),
+                 field: str = "out", folder: bool = False) -> None:
+    """Fail early, before any work, on an output target that could not be written.
+
+    Checks the suffix, an existing file (``overwrite``), an existing folder in the way, and that
+    the parent folder exists and is writable.
+    """
+    if path is None:
+        return
+    p = Path(path)
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise field_error(field, str(p), f"a file name ending in {' or '.join(suffixes)}")
+    if p.is_dir() and not folder:
+        raise field_error(field, str(p), "a file name, not an existing folder")
+    if p.exists() and not overwrite:
+        raise NTrailerError(f"output {'store' if folder else 'file'} {str(p)!r} exists; pass --overwrite "
+                            "(overwrite=True) to replace it", field=field, value=str(p))
+    parent = p.parent
+    if not parent.is_dir():
+        raise NTrailerError(f"output folder {str(parent)!r} does not exist", field=field, value=str(p))
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise NTrailerError(f"output folder {str(parent)!r} is not writable", field=field, value=str(p))
+
+
+# -- deferred interrupts ----------------------------------------------------------------------------
+@contextlib.contextmanager
+def deferred_interrupts() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM until the block ends, then raise them (KeyboardInterrupt, Terminated).
+
+    A second signal inside the block removes this process's temporary files and exits at once
+    (130 for SIGINT, 143 for SIGTERM). Outside the main thread signals cannot be caught and the
+    block runs as it is.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    seen: list[int] = []
+
+    def hold(signum, frame):
+        if seen:
+            for p in list(_PENDING):
+                _remove(Path(p))
+            os.write(2, b"error: interrupted; no output was written\n")
+            os._exit(128 + signum)
+        seen.append(signum)
+
+    old = {s: signal.signal(s, hold) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    if seen:
+        raise Terminated() if seen[0] == signal.SIGTERM else KeyboardInterrupt()
+
+
+def _remove(p: Path) -> None:
+    try:
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p)
+        else:
+            p.unlink(missing_ok=True)
+    except OSError:
+        pass
+
+
+# -- atomic writes ----------------------------------------------------------------------------------
+@contextlib.contextmanager
+def atomic_outputs(paths: Sequence[str | os.PathLike[str] | None], *, overwrite: bool = False,
+                   field: Sequence[str] | str = "out") -> Iterator[list[Path | None]]:
+    """Yield temporary paths for ``paths`` (``None`` stays ``None``); publish them all, or none.
+
+    On success every temporary file is moved onto its target; if one cannot be (say the file
+    appeared meanwhile and ``overwrite`` is false), the ones already moved are undone and the
+    previous files restored. Whatever interrupts the block leaves no file behind.
+    """
+    fields = [field] * len(paths) if isinstance(field, str) else list(field)
+    targets = [None if p is None else Path(p) for p in paths]
+    for t, f in zip(targets, fields):
+        check_output(t, overwrite=overwrite, field=f)
+    temps: list[Path | None] = []
+    try:
+        for t in targets:
+            if t is None:
+                temps.append(None)
+                continue
+            remove_stale(t.parent)
+            tmp = _temp_name(t)
+            fd = os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666)  # the umask applies
+            os.close(fd)
+            _PENDING.add(str(tmp))
+            temps.append(tmp)
+        yield list(temps)
+        _publish([(tmp, t, f) for tmp, t, f in zip(temps, targets, fields) if t is not None], overwrite)
+    finally:
+        for tmp in temps:
+            if tmp is not None:
+                _remove(tmp)
+                _PENDING.discard(str(tmp))
+
+
+def _publish(items: list[tuple[Path, Path, str]], overwrite: bool) -> None:
+    done: list[tuple[Path, Path | None]] = []  # (target, backup of what it replaced)
+    try:
+        for tmp, target, f in items:
+            backup = None
+            if overwrite and target.exists():
+                backup = _temp_name(target)
+                os.link(target, backup)
+                _PENDING.add(str(backup))
+                os.replace(tmp, target)
+            else:
+                try:
+                    os.link(tmp, target)  # fails if the target appeared since the check
+                except FileExistsError:
+                    raise NTrailerError(f"output file {str(target)!r} exists (it appeared while this run was "
+                                        "working); pass --overwrite (overwrite=True) to replace it",
+                                        field=f, value=str(target)) from None
+            done.append((target, backup))
+    except BaseException:
+        for target, backup in reversed(done):
+            if backup is not None:
+                os.replace(backup, target)
+            else:
+                target.unlink(missing_ok=True)
+        raise
+    finally:
+        for _, backup in done:
+            if backup is not None:
+                _remove(backup)
+                _PENDING.discard(str(backup))
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike[str], *, overwrite: bool = False, field: str = "out") -> Iterator[Path]:
+    """:func:`atomic_outputs` for one file."""
+    with atomic_outputs([path], overwrite=overwrite, field=field) as (tmp,):
+        yield tmp
+
+
+@contextlib.contextmanager
+def atomic_dir(path: str | os.PathLike[str], *, field: str = "out") -> Iterator[Path]:
+    """Yield a new temporary folder beside ``path``; rename it onto ``path`` when the block succeeds.
+
+    ``path`` must not exist when the block ends (remove a store being replaced first): a folder is
+    either complete under its name or absent, and a killed run leaves only a stale temporary
+    folder, which :func:`remove_stale` clears.
+    """
+    target = Path(path)
+    remove_stale(target.parent)
+    tmp = _temp_name(target)
+    os.mkdir(tmp)
+    _PENDING.add(str(tmp))
+    try:
+        yield tmp
+        if target.exists():
+            raise NTrailerError(f"output store {str(target)!r} exists (it appeared while this run was working)",
+                                field=field, value=str(target))
+        os.rename(tmp, target)
+    finally:
+        _remove(tmp)
+        _PENDING.discard(str(tmp))
+
+
+# -- trajectories -----------------------------------------------------------------------------------
+def save_trajectory(ds, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
+    """Write a Trajectory to NetCDF, through a temporary file renamed on success."""
+    with atomic_path(path, overwrite=overwrite) as tmp:
+        write_netcdf(ds, tmp)
+    return Path(path)
+
+
+def write_netcdf(ds, tmp: Path) -> None:
+    """``ds.to_netcdf(tmp)`` with Ctrl-C and SIGTERM held until the library has closed the file."""
+    with deferred_interrupts():
+        ds.to_netcdf(tmp, engine="netcdf4")
+
+
+#: What a file must hold to be read back as a Trajectory.
+TRAJECTORY_VARIABLES = ("u", "omega", "alpha", "x", "y", "theta", "heading", "axle_x", "axle_y", "energy")
+
+
+def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
+    """Read a Trajectory written by :func:`save_trajectory`, checking that it is one.
+
+    A missing file, a file that is not NetCDF (or is truncated), missing variables or vehicle
+    attributes, or non-finite samples are :class:`~ntrailer.errors.NTrailerError` naming the file.
+    """
+    import numpy as np
+    import xarray as xr
+
+    p = Path(path)
+    if not p.exists():
+        raise NTrailerError(f"`{field}` file {str(p)!r} does not exist", field=field, value=str(p))
+    if p.is_dir():
+        raise field_error(field, str(p), "a NetCDF file written by `ntrailer simulate --out`, not a folder")
+    try:
+        with xr.open_dataset(p, engine="netcdf4") as ds:
+            ds = ds.load()
+    except Exception as exc:  # netCDF4 raises OSError, ValueError or RuntimeError on bad files
+        raise NTrailerError(f"`{field}` file {str(p)!r} is not a readable NetCDF trajectory "
+                            f"({type(exc).__name__}: {str(exc)[:120]})", field=field, value=str(p)) from None
+    missing = [v for v in TRAJECTORY_VARIABLES if v not in ds.variables]
+    if missing:
+        raise NTrailerError(f"`{field}` file {str(p)!r} is not an ntrailer trajectory: variables {missing} are "
+                            "missing", field=field, value=str(p))
+    try:
+        vehicle_of(ds)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise NTrailerError(f"`{field}` file {str(p)!r} does not record a valid vehicle in its attributes ({exc})",
+                            field=field, value=str(p)) from None
+    if ds.sizes.get("time", 0) < 1:
+        raise NTrailerError(f"`{field}` file {str(p)!r} holds no samples", field=field, value=str(p))
+    for v in ("axle_x", "axle_y", "heading", "time"):
+        if not np.all(np.isfinite(ds[v].values)):
+            raise NTrailerError(f"`{field}` file {str(p)!r} has non-finite values in `{v}`", field=field, value=str(p))
+    return ds
+
+
+def vehicle_of(ds):
+    """The vehicle recorded in a Trajectory's attributes."""
+    from .vehicle import PARAMETERS, Vehicle
+
+    n = ds.attrs["n"]
+    if isinstance(n, float) and not math.isfinite(n):
+        raise ValueError(f"n = {n}")
+    return Vehicle(n=int(n), **{k: float(ds.attrs[k]) for k in PARAMETERS})
