@@ -19,16 +19,26 @@ FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "-
          "--disable-component-update", "--disable-sync"]
 
 
+TOKEN = {}  # this module's server's per-launch token, sent by post()
+
+
 @pytest.fixture(scope="module")
-def server():
-    httpd = serve(0, background=True)
-    yield f"http://127.0.0.1:{httpd.server_address[1]}"
-    httpd.shutdown()
-    httpd.server_close()
+def httpd():
+    srv = serve(0, background=True)
+    TOKEN["value"] = srv.token
+    yield srv
+    srv.shutdown()
+    srv.server_close()
+
+
+@pytest.fixture(scope="module")
+def server(httpd):
+    return f"http://127.0.0.1:{httpd.server_address[1]}"
 
 
 def post(url, obj):
-    req = urllib.request.Request(url, data=json.dumps(obj).encode(), headers={"Content-Type": "application/json"})
+    req = urllib.request.Request(url, data=json.dumps(obj).encode(), headers={
+        "Content-Type": "application/json", "X-Ntrailer-Token": TOKEN["value"]})
     try:
         with urllib.request.urlopen(req) as r:
             return r.status, json.loads(r.read())
@@ -55,7 +65,7 @@ def test_api_matches_the_python_api_and_names_bad_fields(server):
 
 
 @pytest.mark.slow
-def test_explorer_in_chromium(server):
+def test_explorer_in_chromium(server, httpd):
     if os.environ.get("NTRAILER_SKIP_BROWSER") == "1":
         pytest.skip("NTRAILER_SKIP_BROWSER=1")
     if not os.path.exists(CHROMIUM):
@@ -66,7 +76,7 @@ def test_explorer_in_chromium(server):
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
         page = browser.new_page(viewport={"width": 1400, "height": 850})
-        page.goto(server + "/")
+        page.goto(httpd.url)
         page.fill("#n", "2")
         page.dispatch_event("#n", "change")
         assert page.input_value("#alpha") == "0.3, -0.2"
@@ -104,10 +114,11 @@ def test_cli_explore_prints_its_address_and_serves():
                             stderr=subprocess.PIPE, text=True)
     try:
         line = proc.stdout.readline()
-        m = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
+        m = re.search(r"http://127\.0\.0\.1:(\d+)/\?token=([A-Za-z0-9_-]{20,})", line)
         assert m, line
         with urllib.request.urlopen(m.group(0)) as r:
-            assert r.status == 200 and b"ntrailer explorer" in r.read()
+            page = r.read()
+            assert r.status == 200 and b"ntrailer explorer" in page and b"n <= 100 trailers" in page
     finally:
         proc.terminate()
         proc.wait(timeout=10)

@@ -143,6 +143,9 @@ def build_scenario(file: Mapping[str, Mapping[str, Any]] | None = None,
         v = run[key]
         if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)):
             raise field_error(key, v, "a finite real number")
+    from .simulation import sample_count
+
+    sample_count(veh.n, run["t_final"], run["dt"])  # t_final, dt and the memory they need, before any work
     return Scenario(vehicle=veh, state=state, t_final=float(run["t_final"]),
                     dt=None if run["dt"] is None else float(run["dt"]), engine=engine,
                     tol=None if run["tol"] is None else float(run["tol"]))

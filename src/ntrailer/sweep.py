@@ -39,8 +39,14 @@ import numpy as np
 from .inputs import read_toml
 from .ensemble import ENSEMBLE_ENGINES, EVENT_OBSERVABLES, OBSERVABLES, ensemble, observable_variables
 from .errors import NTrailerError, field_error
-from .inputs import check_keys
+from .inputs import check_keys, real
+from .io import TMP_TAG, atomic_dir, check_output, remove_stale
 from .scenario import INITIAL_KEYS, VEHICLE_KEYS, build_scenario, scenario_tables
+
+#: Points per sweep (and per field) at most: a guard against a typo costing the machine's memory.
+MAX_POINTS = 10_000_000
+#: The attribute that marks a store as written by ntrailer's sweep (``--overwrite`` removes only those).
+STORE_MARK = "ntrailer_store"
 
 __all__ = ["SweepSpec", "load_sweep", "parse_sweep", "run_sweep", "open_results", "done_blocks"]
 
@@ -77,24 +83,32 @@ class SweepSpec:
 
 
 def _values(path: str, spec: Any) -> np.ndarray:
+    where = f"vary.{path}"
     if isinstance(spec, list):
-        if not spec or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in spec):
-            raise field_error(f"vary.{path}", spec, "a non-empty list of numbers")
-        return np.asarray(spec, dtype=float)
+        if not spec:
+            raise field_error(where, spec, "a non-empty list of numbers")
+        return np.asarray([real(f"{where}[{i}]", v) for i, v in enumerate(spec)], dtype=float)
     if isinstance(spec, dict):
         keys = set(spec)
         if keys == {"start", "stop", "num"}:
             num = spec["num"]
             if isinstance(num, bool) or not isinstance(num, int) or num < 1:
-                raise field_error(f"vary.{path}.num", num, "an integer >= 1")
-            return np.linspace(float(spec["start"]), float(spec["stop"]), num)
+                raise field_error(f"{where}.num", num, "an integer >= 1")
+            if num > MAX_POINTS:
+                raise field_error(f"{where}.num", num, f"at most {MAX_POINTS:,} points per field")
+            return np.linspace(real(f"{where}.start", spec["start"]), real(f"{where}.stop", spec["stop"]), num)
         if keys in ({"random", "low", "high"}, {"random", "low", "high", "seed"}):
             k = spec["random"]
             if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-                raise field_error(f"vary.{path}.random", k, "an integer >= 1 (number of samples)")
-            rng = np.random.default_rng(spec.get("seed", 0))
-            return np.sort(rng.uniform(float(spec["low"]), float(spec["high"]), k))
-    raise field_error(f"vary.{path}", spec, "a list of numbers, {start, stop, num} or {random, low, high, seed}")
+                raise field_error(f"{where}.random", k, "an integer >= 1 (number of samples)")
+            if k > MAX_POINTS:
+                raise field_error(f"{where}.random", k, f"at most {MAX_POINTS:,} samples per field")
+            seed = spec.get("seed", 0)
+            if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+                raise field_error(f"{where}.seed", seed, "an integer >= 0")
+            low, high = real(f"{where}.low", spec["low"]), real(f"{where}.high", spec["high"])
+            return np.sort(np.random.default_rng(seed).uniform(low, high, k))
+    raise field_error(where, spec, "a list of numbers, {start, stop, num} or {random, low, high, seed}")
 
 
 def _dim_of(path: str) -> str:
@@ -115,17 +129,25 @@ def _dim_of(path: str) -> str:
 
 
 def parse_sweep(data: dict) -> SweepSpec:
-    """Validate a sweep given as the dict of its TOML file."""
+    """Validate a sweep given as the dict of its TOML file: every value, before any work."""
+    if not isinstance(data, dict):
+        raise field_error("sweep", data, "a table with tables base, vary, sweep")
     unknown = [k for k in data if k not in ("base", "vary", "sweep")]
     if unknown:
         raise NTrailerError(f"unknown table(s) {unknown} in the sweep; allowed: ['base', 'vary', 'sweep']")
     base = scenario_tables(data.get("base", {}), prefix="base.", where="[base]")
     vary = data.get("vary", {})
-    if not isinstance(vary, dict) or not vary:
+    if not isinstance(vary, dict):
+        raise field_error("vary", vary, "a table naming the fields to vary")
+    if not vary:
         raise NTrailerError("the sweep needs a [vary] table naming at least one field")
     fields = []
     for path, spec in vary.items():
         fields.append((path, _dim_of(path), _values(path, spec)))
+    total = int(np.prod([len(v) for _, _, v in fields], dtype=float))
+    if total > MAX_POINTS:
+        raise NTrailerError(f"the sweep has {total:,} points; at most {MAX_POINTS:,} are allowed (split it)",
+                            field="vary", value=total)
     dims = [d for _, d, _ in fields]
     if len(set(dims)) != len(dims):
         raise NTrailerError(f"a field is varied twice: {dims}")
@@ -136,7 +158,9 @@ def parse_sweep(data: dict) -> SweepSpec:
     chunk = sw.get("chunk", 64)
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise field_error("sweep.chunk", chunk, "an integer >= 1 (trajectories per task)")
-    eps = float(sw.get("settle_eps", 1e-3))
+    eps = real("sweep.settle_eps", sw.get("settle_eps", 1e-3))
+    if not eps > 0:
+        raise field_error("sweep.settle_eps", eps, "> 0 (distance to the equilibrium that counts as settled)")
     engine = base["run"].get("engine", "auto")
     if engine not in ("auto", *ENSEMBLE_ENGINES):
         raise field_error("base.run.engine", engine, f"one of {['auto', *ENSEMBLE_ENGINES]} (a sweep runs on heyoka, "
@@ -248,11 +272,42 @@ def _create_store(spec: SweepSpec, store: Path, n: int) -> None:
     nb = len(spec.blocks)
     data["block_done"] = ("block", da.zeros(nb, dtype=np.int8, chunks=1))
     ds = xr.Dataset(data, coords=coords)
-    ds.attrs.update({"sweep": spec.source, "ntrailer_version": __version__, "observables": list(spec.observables),
+    ds.attrs.update({STORE_MARK: "sweep", "sweep": spec.source, "ntrailer_version": __version__, "observables": list(spec.observables),
                      "base_scenario": json.dumps(spec.base, sort_keys=True)})
     ds.to_zarr(store, compute=False, mode="w", consolidated=False)
     xr.Dataset({"block_done": ("block", np.zeros(nb, dtype=np.int8))}).to_zarr(
         store, region={"block": slice(0, nb)}, consolidated=False)
+
+
+def store_kind(store: str | os.PathLike[str], spec: SweepSpec | None = None) -> str:
+    """What ``store`` is: ``"same"`` (this sweep, complete), ``"other"`` (another ntrailer sweep),
+    ``"unfinished"`` (an ntrailer store with variables missing) or ``"foreign"`` (anything else:
+    a file, a folder of other things, another program's Zarr store)."""
+    import xarray as xr
+
+    p = Path(store)
+    if not p.is_dir() or p.is_symlink() or not ((p / "zarr.json").is_file() or (p / ".zgroup").is_file()):
+        return "foreign"
+    try:
+        with xr.open_zarr(p, consolidated=False) as ds:
+            attrs, names = dict(ds.attrs), set(ds.variables)
+    except Exception:
+        return "foreign"
+    if not (attrs.get(STORE_MARK) == "sweep" or ("sweep" in attrs and "ntrailer_version" in attrs)):
+        return "foreign"
+    if spec is None or attrs.get("sweep") != spec.source:
+        return "other"
+    need = {"block_done", *(name for name, _ in observable_variables(spec.observables))}
+    return "same" if need <= names else "unfinished"
+
+
+def _discard_store(store: Path) -> None:
+    """Remove one of our stores: renamed aside first (a temporary name that a later run clears)."""
+    import shutil
+
+    aside = store.with_name(f".{store.name}{TMP_TAG}{os.getpid()}-{os.urandom(6).hex()}")
+    os.rename(store, aside)
+    shutil.rmtree(aside, ignore_errors=True)
 
 
 def done_blocks(store: str | os.PathLike[str]) -> set[int]:
@@ -275,28 +330,27 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
     Dask scheduler, or ``"synchronous"`` (in this process, no Dask). ``client``: an existing
     ``dask.distributed.Client`` to use instead. ``limit``: compute at most this many blocks (then stop).
     """
-    import shutil
-
-    import xarray as xr
-
     store = Path(store)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise field_error("workers", workers, "an integer >= 1")
     n = build_scenario(_point_tables(spec, tuple(0 for _ in spec.fields))).vehicle.n
+    check_output(store, overwrite=True, field="out", folder=True)  # the folder it goes in is writable
     if store.exists():
-        try:
-            held = xr.open_zarr(store, consolidated=False).attrs.get("sweep")
-        except Exception:
-            held = None
-        if held != spec.source:
-            if not overwrite:
-                raise NTrailerError(f"{str(store)!r} holds a different sweep (or is not a sweep store); "
-                                    "pass --overwrite to start it afresh")
-            shutil.rmtree(store)
+        kind = store_kind(store, spec)
+        if kind == "foreign":
+            raise NTrailerError(f"{str(store)!r} exists and is not a sweep store written by ntrailer; refusing to "
+                                "touch it (--overwrite replaces only ntrailer's own stores): choose another --out",
+                                field="out", value=str(store))
+        if kind in ("other", "unfinished"):
+            if kind == "other" and not overwrite:
+                raise NTrailerError(f"{str(store)!r} holds a different sweep; pass --overwrite to start it afresh",
+                                    field="out", value=str(store))
+            _discard_store(store)
     if not store.exists():
-        if not store.parent.exists():
-            raise NTrailerError(f"output folder {str(store.parent)!r} does not exist")
-        _create_store(spec, store, n)
+        with atomic_dir(store) as tmp:
+            _create_store(spec, tmp, n)
+    else:
+        remove_stale(store.parent)
     blocks = spec.blocks
     done = done_blocks(store)
     todo = [i for i in range(len(blocks)) if i not in done]
@@ -344,10 +398,15 @@ def open_results(store: str | os.PathLike[str]):
     import xarray as xr
 
     if not Path(store).exists():
-        raise NTrailerError(f"results store {str(store)!r} does not exist")
+        raise NTrailerError(f"results store {str(store)!r} does not exist", field="store", value=str(store))
+    if store_kind(store) == "foreign":
+        raise NTrailerError(f"{str(store)!r} is not a sweep store written by `ntrailer sweep`", field="store",
+                            value=str(store))
     ds = xr.open_zarr(store, consolidated=False)
-    if "sweep" not in ds.attrs:
-        raise NTrailerError(f"{str(store)!r} is not an ntrailer sweep store")
-    missing = set(range(len(parse_sweep(_from_source(ds.attrs["sweep"])).blocks))) - done_blocks(store)
+    spec = parse_sweep(_from_source(ds.attrs["sweep"]))
+    if store_kind(store, spec) != "same":
+        raise NTrailerError(f"{str(store)!r} is an unfinished sweep store (its creation was interrupted); "
+                            "run the same `ntrailer sweep` again to rebuild it", field="store", value=str(store))
+    missing = set(range(len(spec.blocks))) - done_blocks(store)
     ds.attrs["blocks_missing"] = len(missing)
     return ds

@@ -26,7 +26,11 @@ __all__ = [
     "one_trailer",
     "convoy",
     "PRESETS",
+    "MAX_N",
 ]
+
+#: The longest convoy accepted: beyond it even one saved sample of every body is a memory hazard.
+MAX_N = 1_000_000
 
 #: Order of the vehicle parameters wherever they travel as one vector (heyoka's ``par[i]``).
 PARAMETERS = ("M", "J0", "a", "m", "J", "ell")
@@ -100,6 +104,8 @@ class Vehicle:
             raise field_error("n", n, "an integer >= 0 (number of trailers)")
         if n < 0:
             raise field_error("n", n, "an integer >= 0 (number of trailers)")
+        if n > MAX_N:
+            raise field_error("n", n, f"at most {MAX_N:,} (number of trailers)")
         object.__setattr__(self, "n", int(n))
         for name in PARAMETERS:
             object.__setattr__(self, name, _real(name, getattr(self, name)))

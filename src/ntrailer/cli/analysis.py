@@ -39,7 +39,11 @@ def equilibria(
             raise NTrailerError(
                 f"`n` = {v.n} has 2^{v.n + 1} = {2 ** (v.n + 1):,} equilibria; listing all is allowed up to "
                 f"n = {MAX_LISTED_N}: pass --physical-only, or --stream to write them one by one")
+        import itertools
+
         items = iter_equilibria(v, energy, physical_only=physical_only)
+        first = next(items, None)  # bad input fails here, before anything is printed
+        items = itertools.chain([] if first is None else [first], items)
         note = ("a = 0: omega is conserved and lambda_0 = 0; these equilibria are not isolated nodes but "
                 "the omega = 0 members of families of relative equilibria") if v.a == 0 else None
         if json_:

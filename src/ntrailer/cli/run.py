@@ -120,8 +120,10 @@ def explore(
 ) -> None:
     """Start the explorer: a local web page to set up a convoy, run it and watch it move.
 
-    Bound to 127.0.0.1; prints the address; Ctrl-C stops it. Simulations run in Python through
-    the public API; the page only draws.
+    Bound to 127.0.0.1; prints the address, with a token that this launch's page needs (no other
+    web page or host can drive the server); Ctrl-C stops it. Simulations run in Python through
+    the public API; the page only draws. Limits per run: n <= 100 trailers, at most 20,000 saved
+    samples, 30 s of computing; a run stops when its page closes or starts a new one.
     """
     from ..explorer import serve
 
@@ -131,8 +133,7 @@ def explore(
         except OSError as exc:
             raise NTrailerError(f"`port` {port} cannot be used ({exc.strerror}); choose another with --port, "
                                 "or --port 0 for any free one") from None
-        host, real_port = httpd.server_address[:2]
-        typer.echo(f"ntrailer explorer: http://{host}:{real_port}/  (Ctrl-C to stop)")
+        typer.echo(f"ntrailer explorer: {httpd.url}  (Ctrl-C to stop)")
         try:
             httpd.serve_forever()
         finally:

@@ -17,6 +17,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import dynamics
+from ..errors import NTrailerError
 from ..vehicle import Vehicle
 from . import base
 from .base import EngineResult, Progress
@@ -180,8 +181,16 @@ class JaxEngine:
             k = max(1, min(k, size - 1, last - i))
             piece = np.concatenate([times[i : i + k + 1], np.full(size - k - 1, times[i + k])])
             c0 = time.perf_counter()
-            ys, nacc = solve(y, p, jnp.asarray(piece), tol_, jnp.asarray(dt0))
-            ys = np.asarray(ys)
+            try:
+                ys, nacc = solve(y, p, jnp.asarray(piece), tol_, jnp.asarray(dt0))
+                ys = np.asarray(ys)
+            except Exception as exc:  # equinox reports diffrax's step limit as a runtime error
+                if "maximum number of solver steps" not in str(exc):
+                    raise
+                raise NTrailerError(
+                    f"the jax engine needs more than {MAX_STEPS:,} steps between t = {times[i]:.6g} and "
+                    f"t = {times[i + k]:.6g}; choose a smaller dt (samples closer together) or engine "
+                    "'heyoka', which has no step limit", field="dt", value=float(times[1] - times[0])) from None
             wall = time.perf_counter() - c0
             out.append(ys[1 : k + 1])
             y = jnp.asarray(ys[k])

@@ -33,8 +33,13 @@ function showError(res) {
   $("status").textContent = "error";
 }
 
+// The per-launch token from the address `ntrailer explore` printed; the server refuses the API without it.
+const TOKEN = new URLSearchParams(location.search).get("token") || "";
+const CLIENT = Math.random().toString(36).slice(2);  // a newer run of this page cancels the older one
+
 async function post(url, body) {
-  const r = await fetch(url, { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
+  const r = await fetch(url, { method: "POST", body: JSON.stringify(body),
+    headers: { "Content-Type": "application/json", "X-Ntrailer-Token": TOKEN, "X-Ntrailer-Client": CLIENT } });
   return { ok: r.ok, body: await r.json() };
 }
 
