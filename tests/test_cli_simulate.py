@@ -2,10 +2,6 @@
 
 import json
 import os
-import signal
-import subprocess
-import sys
-import time
 
 import pytest
 import xarray as xr
@@ -158,19 +154,7 @@ def test_interrupted_write_leaves_nothing(tmp_path, monkeypatch):
     assert os.listdir(tmp_path) == []
 
 
-@pytest.mark.slow
-def test_ctrl_c_during_a_run_leaves_nothing(tmp_path):
-    out = tmp_path / "run.nc"
-    cmd = [sys.executable, "-m", "ntrailer.cli", "simulate", "--n", "3", "--t-final", "3e7", "--dt", "100",
-           "--out", str(out), "--quiet"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)
-    assert proc.poll() is None, proc.communicate()
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
-    assert "interrupted" in err
-    assert os.listdir(tmp_path) == []
+# Ctrl-C and SIGTERM during a real run: tests/test_reliability.py (the signal follows the progress line).
 
 
 def test_progress_bar_renders(capsys):

@@ -30,6 +30,7 @@ import threading
 from pathlib import Path
 from typing import Iterator, Sequence
 
+from .signals import Terminated  # SIGTERM, raised like KeyboardInterrupt
 from .errors import NTrailerError, field_error
 
 __all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_path", "atomic_dir",
@@ -39,10 +40,6 @@ __all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_pa
 TMP_TAG = ".ntrailer-tmp-"
 _STALE = re.compile(r"^\..*" + re.escape(TMP_TAG) + r"(\d+)-([0-9a-f]{12})(\.[A-Za-z0-9]+)?$")
 _PENDING: set[str] = set()  # temporary paths of this process, removed by a second signal
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised like Ctrl-C's KeyboardInterrupt so that the same clean-up runs."""
 
 
 # -- temporary names --------------------------------------------------------------------------------
@@ -99,10 +96,10 @@ def check_output(path: str | os.PathLike[str] | None, *, overwrite: bool, suffix
     if path is None:
         return
     p = Path(path)
-    if suffixes and p.suffix.lower() not in suffixes:
-        raise field_error(field, str(p), f"a file name ending in {' or '.join(suffixes)}")
     if p.is_dir() and not folder:
         raise field_error(field, str(p), "a file name, not an existing folder")
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise field_error(field, str(p), f"a file name ending in {' or '.join(suffixes)}")
     if p.exists() and not overwrite:
         raise NTrailerError(f"output {'store' if folder else 'file'} {str(p)!r} exists; pass --overwrite "
                             "(overwrite=True) to replace it", field=field, value=str(p))

@@ -26,39 +26,50 @@ def __getattr__(name: str):
 
 def main(argv: list[str] | None = None) -> None:  # console-script entry point
     """Run the command line with ``argv`` (default ``sys.argv[1:]``) and exit with its status."""
-    from . import common
+    from .. import signals
 
-    common.install_signal_handlers()
+    signals.install()
     code = 0
     try:
         import click
 
-        from . import analysis, run  # noqa: F401
+        from . import analysis, common, run  # noqa: F401
 
         rv = common.app(args=argv, standalone_mode=False)
         code = rv if isinstance(rv, int) else 0
-    except click.exceptions.Exit as exc:
-        code = exc.exit_code
-    except click.exceptions.Abort as exc:  # click turns Ctrl-C outside a command body into Abort
-        code = _interrupted(exc.__cause__)
-    except click.ClickException as exc:
-        exc.show()
-        code = exc.exit_code
+        if code == 130 and not signals.REPORTED:  # Typer turned an interrupt outside a command body into 130
+            code = _interrupted(None)
     except KeyboardInterrupt as exc:
         code = _interrupted(exc)
-    except Exception:
-        if not common.signals_seen():
+    except Exception as exc:
+        click = sys.modules.get("click")
+        cause = exc.__cause__
+        if isinstance(cause, KeyboardInterrupt):  # Typer's Exit(130) and click's Abort wrap an interrupt
+            code = _interrupted(cause)
+        elif click is not None and isinstance(exc, click.exceptions.Exit):
+            code = exc.exit_code
+        elif click is not None and isinstance(exc, click.ClickException):
+            exc.show()
+            code = exc.exit_code
+        elif click is not None and isinstance(exc, click.exceptions.Abort):
+            code = _interrupted(None)
+        elif signals.seen():  # a signal inside a library's import can surface as another error
+            code = _interrupted(None)
+        else:
             raise
-        code = _interrupted(None)
     sys.exit(code)
+
+
+INTERRUPTED = "interrupted; no output was written"
+TERMINATED = "terminated; no output was written"
 
 
 def _interrupted(exc: BaseException | None) -> int:
     import signal
 
-    from . import common
-    from ..io import Terminated
+    from .. import signals
 
-    term = isinstance(exc, Terminated) or (exc is None and common.signals_seen()[:1] == [signal.SIGTERM])
-    sys.stderr.write(f"error: {common.TERMINATED if term else common.INTERRUPTED}\n")
+    term = isinstance(exc, signals.Terminated) or (exc is None and signals.seen()[:1] == [signal.SIGTERM])
+    signals.REPORTED.append(True)
+    sys.stderr.write(f"error: {TERMINATED if term else INTERRUPTED}\n")
     return 143 if term else 130

@@ -273,15 +273,27 @@ def derive(
 
     The Lagrangian is built body by body, the knife edges give the constraints, the frame is
     Z1, Z2 of [3.4]; brackets are projected orthogonally for the kinetic-energy metric [1.30].
-    Shown at x = y = theta = 0 with c_k = cos(alpha_k), s_k = sin(alpha_k).
+    Shown at x = y = theta = 0 with c_k = cos(alpha_k), s_k = sin(alpha_k). The derivation's
+    cost grows quickly with n (on a 2-core machine: n = 2 reduced about 25 s, n = 5 about 13 s,
+    n = 7 about 45 s); n is limited to 8.
     """
-    import sympy as sp
-
-    from ..symbolic.display import derived_equations
-
     def body():
+        from ..symbolic.display import MAX_DERIVE_N, derived_equations, derive_seconds
+
         if form not in ("reduced", "cse", "auto"):
-            raise NTrailerError(f"`form` must be one of ['reduced', 'cse', 'auto']; got {form!r}")
+            raise NTrailerError(f"`form` must be one of ['reduced', 'cse', 'auto']; got {form!r}", field="form",
+                                value=form)
+        if n > MAX_DERIVE_N:
+            raise NTrailerError(f"`n` = {n}: deriving the equations symbolically is limited to n <= {MAX_DERIVE_N} "
+                                f"(n = {MAX_DERIVE_N} takes about {derive_seconds(MAX_DERIVE_N, form):.0f} s and the "
+                                "cost more than doubles with each trailer); the O(n) field of any n is "
+                                "ntrailer.dynamics.field_expressions", field="n", value=n)
+        import sympy as sp
+
+        seconds = derive_seconds(n, form)
+        if seconds > 5:
+            typer.echo(f"deriving the equations for n = {n} (about {seconds:.0f} s on a 2-core machine)...",
+                       err=True)
         rows, subs = derived_equations(n, form)
         show = sp.latex if latex else sp.sstr
         typer.echo(f"# n = {n}: Hamel's equations in the quasi-velocities (u, omega)")

@@ -12,7 +12,7 @@ import typer
 
 from ..errors import NTrailerError
 from ..inputs import parse_floats
-from ..io import Terminated
+from ..signals import REPORTED, Terminated, seen
 
 __all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress", "vehicle_overrides"]
 
@@ -30,12 +30,13 @@ def _root() -> None:
     """Dynamics of an articulated n-trailer vehicle: simulate, verify and analyse."""
 
 
-INTERRUPTED = "interrupted; no output was written"
-TERMINATED = "terminated; no output was written"
+from . import INTERRUPTED, TERMINATED  # noqa: E402
 
 
 def _fail(msg: str, code: int = 2) -> None:
     typer.echo(f"error: {msg}", err=True)
+    if code in (130, 143):
+        REPORTED.append(True)
     raise typer.Exit(code)
 
 
@@ -52,28 +53,9 @@ def run_guarded(fn: Callable[[], Any]) -> Any:
         _fail(INTERRUPTED, 130)
     except Exception:
         # a signal that landed inside a library's import or C code can surface as another error
-        if signals_seen():
-            _fail(TERMINATED if signals_seen()[0] == signal.SIGTERM else INTERRUPTED, 128 + signals_seen()[0])
+        if seen():
+            _fail(TERMINATED if seen()[0] == signal.SIGTERM else INTERRUPTED, 128 + seen()[0])
         raise
-
-
-_SEEN: list[int] = []
-
-
-def signals_seen() -> list[int]:
-    """The SIGINT / SIGTERM this process has received since :func:`install_signal_handlers`."""
-    return _SEEN
-
-
-def install_signal_handlers() -> None:
-    """Ctrl-C raises KeyboardInterrupt and SIGTERM :class:`ntrailer.io.Terminated`; both are noted."""
-
-    def on_signal(signum, frame):
-        _SEEN.append(signum)
-        raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
 
 
 class ProgressBar:
@@ -91,11 +73,13 @@ class ProgressBar:
         if self._progress is None:
             if time.perf_counter() - self._start < self.delay:
                 return
+            from rich.console import Console
             from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
             self._progress = Progress(TextColumn(self.label), BarColumn(),
                                       TextColumn("{task.completed:.4g} / {task.total:.4g}"),
-                                      TimeRemainingColumn(), transient=True)
+                                      TimeRemainingColumn(), transient=True,
+                                      console=Console(stderr=True))  # stdout stays clean for --json
             self._progress.start()
             self._task = self._progress.add_task(self.label, total=self.total)
         self._progress.update(self._task, completed=t)

@@ -3,18 +3,15 @@
 The field is :func:`ntrailer.dynamics.field_expressions` with the vehicle parameters as runtime
 parameters ``par[0..5]``, so every vehicle with the same ``n`` shares one compiled integrator.
 Integrators are cached per ``(n, tol)`` in memory and, pickled with their compiled code, on disk
-(``$NTRAILER_CACHE`` or ``~/.cache/ntrailer``), so a new process does not compile again.
+(``$NTRAILER_CACHE`` or ``~/.cache/ntrailer``; signed and owner-only, :mod:`.cache`), so a new
+process does not compile again.
 """
 
 from __future__ import annotations
 
 import copy
 import hashlib
-import os
-import pickle
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -22,6 +19,7 @@ from .. import dynamics
 from ..vehicle import Vehicle
 from . import base
 from .base import EngineResult, Progress
+from .cache import cache_dir, load as load_cached, store as store_cached
 
 __all__ = ["HeyokaEngine", "build_integrator", "cache_dir", "system"]
 
@@ -31,11 +29,6 @@ COMPACT_MODE_N = 3
 _MEMORY: dict[tuple[int, float], object] = {}
 #: Where this process's integrators came from: counts of "memory", "disk" and "compiled".
 SOURCES = {"memory": 0, "disk": 0, "compiled": 0}
-
-
-def cache_dir() -> Path:
-    """Where compiled integrators are kept between processes."""
-    return Path(os.environ.get("NTRAILER_CACHE", Path.home() / ".cache" / "ntrailer"))
 
 
 def system(n: int) -> list:
@@ -68,29 +61,18 @@ def build_integrator(n: int, tol: float):
     sys_ = system(n)
     # the file name carries a digest of the equations, so a changed field never loads a stale integrator
     digest = hashlib.sha256(repr(sys_).encode()).hexdigest()[:16]
-    path = cache_dir() / f"heyoka-{hy.__version__}-n{n}-tol{tol:.6e}-{digest}.pkl"
-    ta = None
-    if path.exists():
-        try:
-            with open(path, "rb") as fh:
-                ta = pickle.load(fh)
-        except Exception:  # a stale or damaged cache entry: rebuild it
-            ta = None
-        if ta is not None:
-            SOURCES["disk"] += 1
+    name = f"heyoka-{hy.__version__}-n{n}-tol{tol:.6e}-{digest}.pkl"
+    ta = load_cached(name)
+    if ta is not None and not hasattr(ta, "propagate_grid"):  # signed by us, but not an integrator
+        ta = None
+    if ta is not None:
+        SOURCES["disk"] += 1
     if ta is None:
         SOURCES["compiled"] += 1
         npars = 6 if n else 3  # with no trailer, m, J and ell do not enter the field
         ta = hy.taylor_adaptive(sys_, np.zeros(n + 5), pars=np.ones(npars), tol=tol,
                                 compact_mode=n > COMPACT_MODE_N)
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-            with os.fdopen(fd, "wb") as fh:
-                pickle.dump(ta, fh)
-            os.replace(tmp, path)
-        except OSError:
-            pass  # the cache is an optimisation; a read-only home must not stop a run
+        store_cached(name, ta)  # the cache is an optimisation; a read-only or unsafe one is skipped
     _MEMORY[key] = ta
     return copy.deepcopy(ta), time.perf_counter() - t0
 

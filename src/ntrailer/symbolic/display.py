@@ -12,7 +12,24 @@ import sympy as sp
 
 from .examples import n_trailer
 
-__all__ = ["derived_equations", "trig_normal_form"]
+__all__ = ["derived_equations", "trig_normal_form", "derive_seconds", "MAX_DERIVE_N"]
+
+#: ``ntrailer derive`` refuses larger n: the derivation's cost grows quickly with n.
+MAX_DERIVE_N = 8
+#: Seconds measured for ``ntrailer derive --n N`` on the 2-core reference machine (whole command).
+_MEASURED = {("reduced", 0): 1.5, ("reduced", 1): 1.7, ("reduced", 2): 26.0, ("cse", 3): 3.5, ("cse", 4): 6.7,
+             ("cse", 5): 12.8, ("cse", 6): 31.0, ("cse", 7): 45.0}
+
+
+def derive_seconds(n: int, form: str = "auto") -> float:
+    """A rough duration of the derivation for ``n`` trailers (measured up to 7, doubling beyond)."""
+    if form == "auto":
+        form = "reduced" if n <= 2 else "cse"
+    if (form, n) in _MEASURED:
+        return _MEASURED[(form, n)]
+    if form == "reduced":  # the Groebner normal form beyond n = 2: far slower than cse
+        return 10 * 2.0 ** n
+    return _MEASURED[("cse", 7)] * 2.0 ** (n - 7) if n > 7 else 1.0 + n
 
 
 def trig_normal_form(expr: sp.Expr, alphas) -> sp.Expr:

@@ -1,0 +1,83 @@
+"""Deterministic stand-ins for a signal that arrives at the worst moment, for subprocess tests.
+
+Each hook makes the process signal itself at one precise point, so the tests wait for nothing
+and depend on no timing. Run as ``python -c "import interrupt_hooks as h; h.<hook>(); h.cli(...)"``
+with this folder on PYTHONPATH.
+"""
+
+import os
+import signal
+import sys
+
+
+def cli(*args: str) -> None:
+    """Run the ntrailer command line as its console script does."""
+    from ntrailer.cli import main
+
+    main(list(args))
+
+
+def netcdf_lock(signum: int = signal.SIGINT) -> None:
+    """Signal while xarray holds one of the two locks of its netCDF writer's combined lock (the
+    moment at which an interrupt used to leave the lock held and the write's close deadlocked)."""
+    from xarray.backends import locks, netCDF4_
+
+    orig_acquire, orig_set = locks.acquire, netCDF4_.NetCDF4ArrayWrapper.__setitem__
+    state = []
+
+    def acquire(lock, blocking=True):
+        got = orig_acquire(lock, blocking)
+        if state == ["writing"]:
+            state.append("fired")
+            os.kill(os.getpid(), signum)
+        return got
+
+    def setitem(self, key, value):
+        if not state:
+            state.append("writing")
+        return orig_set(self, key, value)
+
+    locks.acquire, netCDF4_.NetCDF4ArrayWrapper.__setitem__ = acquire, setitem
+
+
+def kill_during_write() -> None:
+    """SIGKILL (no clean-up possible) once the netCDF file is being written."""
+    from xarray.backends import netCDF4_
+
+    orig_set = netCDF4_.NetCDF4ArrayWrapper.__setitem__
+
+    def setitem(self, key, value):
+        os.kill(os.getpid(), signal.SIGKILL)
+        return orig_set(self, key, value)
+
+    netCDF4_.NetCDF4ArrayWrapper.__setitem__ = setitem
+
+
+def during_import(module: str, signum: int = signal.SIGINT) -> None:
+    """Signal while ``module`` is being imported (from a meta-path finder, inside the import)."""
+
+    class Finder:
+        fired = False
+
+        def find_spec(self, name, path=None, target=None):
+            if name == module and not Finder.fired:
+                Finder.fired = True
+                os.kill(os.getpid(), signum)
+            return None
+
+    sys.meta_path.insert(0, Finder())
+
+
+def kill_during_store_creation() -> None:
+    """SIGKILL after a sweep store's metadata is written and before its variables are initialised."""
+    import xarray as xr
+
+    orig = xr.Dataset.to_zarr
+
+    def to_zarr(self, store, *args, **kwargs):
+        out = orig(self, store, *args, **kwargs)
+        if kwargs.get("compute") is False:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return out
+
+    xr.Dataset.to_zarr = to_zarr
