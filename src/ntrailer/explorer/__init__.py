@@ -298,11 +298,22 @@ class ExplorerServer(ThreadingHTTPServer):
         self.slots = threading.BoundedSemaphore(MAX_CONNECTIONS)
         self._runs: dict[str, int] = {}
         self._lock = threading.Lock()
+        self.active: dict[str, int] = {}  #: simulations running now, per page
+        self.cancelled = 0  #: simulations stopped early (client gone, replaced, over time)
 
     @property
     def url(self) -> str:
         host, port = self.server_address[:2]
         return f"http://{host}:{port}/?token={self.token}"
+
+    def handle_error(self, request, client_address):
+        """A client that went away or stalled is not an error of ours; anything else is printed."""
+        import sys
+
+        exc = sys.exc_info()[1]
+        if isinstance(exc, (ConnectionError, TimeoutError, socket.timeout)) and not self.verbose:
+            return
+        super().handle_error(request, client_address)
 
     def process_request(self, request, client_address):
         if not self.slots.acquire(blocking=False):
@@ -329,7 +340,17 @@ class ExplorerServer(ThreadingHTTPServer):
         with self._lock:
             ticket = self._runs.get(client, 0) + 1
             self._runs[client] = ticket
-        return simulate_payload(payload, cancelled=lambda: gone() or self._runs.get(client) != ticket)
+            self.active[client] = self.active.get(client, 0) + 1
+        try:
+            result = simulate_payload(payload, cancelled=lambda: gone() or self._runs.get(client) != ticket)
+        except BaseException as exc:
+            with self._lock:
+                self.active[client] -= 1
+                self.cancelled += isinstance(exc, Cancelled)
+            raise
+        with self._lock:
+            self.active[client] -= 1
+        return result
 
 
 def serve(port: int = 0, host: str = "127.0.0.1", *, background: bool = False, verbose: bool = False,

@@ -1,0 +1,183 @@
+"""The explorer is a server: only its own page may drive it, within limits, and nothing holds it.
+
+Every wait here is for an observable event (a response, a closed socket, the server's counters),
+with a generous ceiling; none sleeps and hopes.
+"""
+
+import http.client
+import json
+import socket
+import threading
+import time
+
+import pytest
+
+from ntrailer import explorer
+from ntrailer.explorer import LIMITS, serve
+
+
+@pytest.fixture
+def httpd(monkeypatch):
+    monkeypatch.setattr(explorer.Handler, "timeout", 1.0)  # short socket timeouts, so the tests are quick
+    srv = serve(0, background=True)
+    yield srv
+    srv.shutdown()
+    srv.server_close()
+
+
+def request(srv, method, path, body=None, headers=None, *, token=True, raw=None):
+    """One request; returns (status, JSON body or None)."""
+    port = srv.server_address[1]
+    h = {"Host": f"127.0.0.1:{port}"}
+    if body is not None:
+        h["Content-Type"] = "application/json"
+    if token:
+        h["X-Ntrailer-Token"] = srv.token
+    h.update(headers or {})
+    conn = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
+    try:
+        conn.putrequest(method, path, skip_host=True, skip_accept_encoding=True)
+        data = raw if raw is not None else (None if body is None else json.dumps(body).encode())
+        if data is not None and "Content-Length" not in h:
+            h["Content-Length"] = str(len(data))
+        for k, v in h.items():
+            conn.putheader(k, v)
+        conn.endheaders(data)
+        r = conn.getresponse()
+        text = r.read()
+        is_json = r.getheader("Content-Type", "").startswith("application/json")
+        return r.status, (json.loads(text) if text and is_json else text)
+    finally:
+        conn.close()
+
+
+SIM = {"vehicle": {"n": 1}, "run": {"t_final": 1.0}}
+
+
+def test_a_plain_request_with_the_token_is_served(httpd):
+    status, out = request(httpd, "POST", "/api/simulate", SIM)
+    assert status == 200 and out["summary"]["n"] == 1
+
+
+@pytest.mark.parametrize("headers,token,status", [
+    ({"Host": "evil.example"}, True, 403),
+    ({"Host": "evil.example:80"}, True, 403),
+    ({"Origin": "http://evil.example"}, True, 403),
+    ({}, False, 403),
+    ({"X-Ntrailer-Token": "guess"}, False, 403),
+    ({"Content-Type": "text/plain"}, True, 415),
+    ({"Content-Type": "application/x-www-form-urlencoded"}, True, 415),
+])
+def test_cross_site_and_rebinding_requests_are_refused(httpd, headers, token, status):
+    code, out = request(httpd, "POST", "/api/simulate", SIM, headers, token=token)
+    assert code == status and out["error"]
+
+
+def test_same_origin_is_allowed_and_the_page_needs_no_token(httpd):
+    port = httpd.server_address[1]
+    code, _ = request(httpd, "POST", "/api/simulate", SIM, {"Origin": f"http://127.0.0.1:{port}"})
+    assert code == 200
+    assert request(httpd, "GET", "/", token=False)[0] == 200
+    assert request(httpd, "GET", "/", headers={"Host": "evil.example"}, token=False)[0] == 403
+
+
+@pytest.mark.parametrize("payload,field,needle", [
+    ({"vehicle": {"n": 100000}}, "n", f"limit of {LIMITS['n']}"),
+    ({"run": {"t_final": 1e3, "dt": 0.01}}, "dt", f"limit of {LIMITS['samples']:,}"),
+    ({"initial": {"alpha": "pi/0, 0, 0"}}, "alpha", "pi/0"),
+])
+def test_over_limit_and_bad_values_are_400_with_the_reason(httpd, payload, field, needle):
+    code, out = request(httpd, "POST", "/api/simulate", payload)
+    assert code == 400 and out["field"] == field and needle in out["error"]
+
+
+@pytest.mark.parametrize("raw,length,status", [
+    (b"[" * 100000 + b"]" * 100000, None, 400),  # nested beyond the parser's recursion limit
+    (b"{}", "abc", 400),
+    (b"{}", "-1", 400),
+    (b"{not json", None, 400),
+])
+def test_malformed_requests_are_400(httpd, raw, length, status):
+    headers = {"Content-Type": "application/json", **({} if length is None else {"Content-Length": length})}
+    code, out = request(httpd, "POST", "/api/simulate", headers=headers, raw=raw)
+    assert code == status, out
+    assert out and "error" in out
+
+
+def _open(srv):
+    s = socket.create_connection(("127.0.0.1", srv.server_address[1]), timeout=30)
+    return s
+
+
+@pytest.mark.parametrize("data", [
+    b"POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nContent-Length: 100\r\n\r\n{",
+    b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n",  # headers never finished
+])
+def test_a_stalled_client_is_disconnected(httpd, data):
+    s = _open(httpd)
+    s.sendall(data)
+    t0 = time.monotonic()
+    got = b""
+    while True:  # the server closes the connection after its socket timeout (1 s here)
+        chunk = s.recv(4096)
+        if not chunk:
+            break
+        got += chunk
+    assert time.monotonic() - t0 < 30
+    s.close()
+
+
+def test_concurrent_connections_are_capped(httpd, monkeypatch):
+    idle = [_open(httpd) for _ in range(explorer.MAX_CONNECTIONS)]
+    for s in idle:
+        s.sendall(b"GET / HTTP/1.1\r\n")  # each holds a slot until its timeout
+    deadline = time.monotonic() + 30
+    while httpd.slots._value > 0 and time.monotonic() < deadline:  # every idle connection has its thread
+        time.sleep(0.01)
+    extra = _open(httpd)
+    extra.sendall(b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")
+    assert extra.recv(4096).startswith(b"HTTP/1.0 503")
+    for s in idle + [extra]:
+        s.close()
+
+
+def _long_run(client=""):
+    return {"vehicle": {"n": 1}, "run": {"t_final": 1e9}}, {"X-Ntrailer-Client": client}
+
+
+def test_a_run_past_the_wall_time_limit_is_stopped(httpd, monkeypatch):
+    monkeypatch.setitem(LIMITS, "wall_s", 0.5)
+    t0 = time.monotonic()
+    payload, headers = _long_run()
+    code, out = request(httpd, "POST", "/api/simulate", payload, headers)
+    assert code == 409 and "limit of 0.5 s" in out["error"]
+    assert time.monotonic() - t0 < 30
+
+
+def test_a_newer_run_of_the_same_page_cancels_the_older(httpd):
+    payload, headers = _long_run("page-1")
+    result = {}
+    t = threading.Thread(target=lambda: result.update(old=request(httpd, "POST", "/api/simulate", payload, headers)))
+    t.start()
+    deadline = time.monotonic() + 60
+    while httpd.active.get("page-1", 0) < 1 and time.monotonic() < deadline:  # the old run is integrating
+        time.sleep(0.01)
+    code, _ = request(httpd, "POST", "/api/simulate", SIM, {"X-Ntrailer-Client": "page-1"})
+    t.join(timeout=60)
+    assert code == 200 and result["old"][0] == 409 and "cancelled" in result["old"][1]["error"]
+
+
+def test_a_run_stops_when_its_client_disconnects(httpd):
+    payload, _ = _long_run()
+    body = json.dumps(payload).encode()
+    s = _open(httpd)
+    s.sendall(b"POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:%d\r\nContent-Type: application/json\r\n"
+              b"X-Ntrailer-Token: %s\r\nContent-Length: %d\r\n\r\n%s"
+              % (httpd.server_address[1], httpd.token.encode(), len(body), body))
+    deadline = time.monotonic() + 60
+    while httpd.active.get("", 0) < 1 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    s.close()
+    while httpd.cancelled < 1 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert httpd.cancelled == 1 and httpd.active.get("", 0) == 0
