@@ -17,9 +17,10 @@ def cli(*args: str) -> None:
     main(list(args))
 
 
-def netcdf_lock(signum: int = signal.SIGINT) -> None:
+def netcdf_lock(signum: int = signal.SIGINT, times: int = 1) -> None:
     """Signal while xarray holds one of the two locks of its netCDF writer's combined lock (the
-    moment at which an interrupt used to leave the lock held and the write's close deadlocked)."""
+    moment at which an interrupt used to leave the lock held and the write's close deadlocked);
+    ``times = 2``: the impatient user's second Ctrl-C, at the next acquisition."""
     from xarray.backends import locks, netCDF4_
 
     orig_acquire, orig_set = locks.acquire, netCDF4_.NetCDF4ArrayWrapper.__setitem__
@@ -27,7 +28,7 @@ def netcdf_lock(signum: int = signal.SIGINT) -> None:
 
     def acquire(lock, blocking=True):
         got = orig_acquire(lock, blocking)
-        if state == ["writing"]:
+        if state and state[0] == "writing" and len(state) <= times:
             state.append("fired")
             os.kill(os.getpid(), signum)
         return got

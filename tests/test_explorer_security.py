@@ -128,6 +128,7 @@ def test_a_stalled_client_is_disconnected(httpd, data):
 
 
 def test_concurrent_connections_are_capped(httpd, monkeypatch):
+    monkeypatch.setattr(explorer.Handler, "timeout", 60.0)  # the idle ones hold their slots for the whole test
     idle = [_open(httpd) for _ in range(explorer.MAX_CONNECTIONS)]
     for s in idle:
         s.sendall(b"GET / HTTP/1.1\r\n")  # each holds a slot until its timeout
@@ -135,7 +136,7 @@ def test_concurrent_connections_are_capped(httpd, monkeypatch):
     while httpd.slots._value > 0 and time.monotonic() < deadline:  # every idle connection has its thread
         time.sleep(0.01)
     extra = _open(httpd)
-    extra.sendall(b"GET / HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")
+    extra.sendall(b"GET / HTTP/1.1\r\nHost: 127.0.0.1:%d\r\n\r\n" % httpd.server_address[1])
     assert extra.recv(4096).startswith(b"HTTP/1.0 503")
     for s in idle + [extra]:
         s.close()

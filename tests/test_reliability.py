@@ -114,6 +114,14 @@ def test_ctrl_c_inside_the_netcdf_writer_exits_without_hanging(tmp_path):
     assert os.listdir(tmp_path) == []
 
 
+def test_a_second_ctrl_c_inside_the_writer_exits_at_once(tmp_path):
+    res = hooked(f"import interrupt_hooks as h; h.netcdf_lock(times=2); h.cli(*{SIM + ['--out', 'w.nc']!r})",
+                 tmp_path, timeout=60)
+    assert res.returncode == 130, res.stderr
+    assert res.stderr.strip().splitlines()[-1] == "error: interrupted; no output was written"
+    assert os.listdir(tmp_path) == []
+
+
 def test_sigterm_inside_the_netcdf_writer_exits_143_and_leaves_nothing(tmp_path):
     res = hooked("import signal, interrupt_hooks as h; h.netcdf_lock(signal.SIGTERM); "
                  f"h.cli(*{SIM + ['--out', 'w.nc', '--plot', 'w.png']!r})", tmp_path, timeout=60)
@@ -440,3 +448,15 @@ def test_a_cache_folder_others_can_write_is_refused(tmp_path):
     res = _fresh_cache_process(cache, tmp_path, RUN_N0)
     assert res.returncode == 0 and "can be written by other users" in res.stderr
     assert "'compiled': 1" in res.stdout
+
+
+def test_an_unwritable_output_folder_is_found_before_the_work(tmp_path, monkeypatch):
+    """(As root every folder is writable, so the permission answer is stood in for.)"""
+    import ntrailer.simulation as simulation
+
+    real_access = os.access
+    monkeypatch.setattr(os, "access", lambda p, mode, **k: False if Path(p) == tmp_path else real_access(p, mode, **k))
+    ran = []
+    monkeypatch.setattr(simulation, "simulate", lambda *a, **k: ran.append(1))
+    one_error_line(cli(*SIM, "--out", tmp_path / "r.nc"), "is not writable")
+    assert ran == [] and os.listdir(tmp_path) == []
