@@ -8,12 +8,6 @@ cost nothing until a name is needed.
 from __future__ import annotations
 
 import importlib
-from importlib.metadata import PackageNotFoundError, version as _version
-
-try:
-    __version__ = _version("ntrailer")  # one version string: pyproject.toml's
-except PackageNotFoundError:  # pragma: no cover - running from a source tree that is not installed
-    __version__ = "0+unknown"
 
 _EXPORTS = {
     "Vehicle": "vehicle", "PARAMETERS": "vehicle", "chaplygin_sleigh": "vehicle", "one_trailer": "vehicle",
@@ -28,7 +22,20 @@ _EXPORTS = {
 __all__ = ["__version__", *_EXPORTS]
 
 
+def _package_version() -> str:
+    """The one version string: pyproject.toml's, as the installed package's metadata records it."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("ntrailer")
+    except PackageNotFoundError:  # pragma: no cover - a source tree that is not installed
+        return "0+unknown"
+
+
 def __getattr__(name: str):
+    if name == "__version__":
+        globals()[name] = value = _package_version()
+        return value
     if name in _EXPORTS:
         value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
         globals()[name] = value

@@ -277,6 +277,8 @@ def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
     import numpy as np
     import xarray as xr
 
+    from . import accessor  # noqa: F401  (the loaded trajectory gets traj.ntrailer)
+
     p = Path(path)
     if not p.exists():
         raise NTrailerError(f"`{field}` file {str(p)!r} does not exist", field=field, value=str(p))

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import bodies, dynamics
+from . import accessor, bodies, dynamics  # noqa: F401  (accessor: registers traj.ntrailer)
 from .engines import check_tol, get_engine, resolve_engine
 from .engines.base import Progress
 from .errors import NTrailerError, field_error

@@ -29,7 +29,8 @@ def equilibria(
     (reversing), the rest saddles. a < 0: both physical equilibria are saddles; the nodes are
     folded (sigma_1 = -1). a = 0: omega is conserved, lambda_0 = 0: all are non-hyperbolic, lying
     on families of circles (see `ntrailer circles`). All 2^(n+1) are listed up to n = 12; beyond,
-    use --physical-only or --stream.
+    use --physical-only or --stream. The built-in vehicle is simulate's: n = 3, M = 2, J0 = 0.6,
+    a = 0.4, m = 1, J = 0.2, ell = 1.
     """
     from ..analysis.equilibria import MAX_LISTED_N, iter_equilibria
 
@@ -72,13 +73,13 @@ def circles(
     n: OptN = None, M: OptM = None, J0: OptJ0 = None, a: Opta = None, m: Optm = None, J: OptJ = None,
     ell: Optell = None,
     physical_only: Annotated[bool, typer.Option("--physical-only", help="Only the branch with every cos(alpha_k) > 0.")] = False,
-    figure: Annotated[Optional[Path], typer.Option("--figure", help="Also draw the families of circles for n = 1, 2, 3 over u0 (PNG/PDF).")] = None,
+    figure: Annotated[Optional[Path], typer.Option("--figure", help="Also draw the families of circles for n = 1, 2, 3 over u0 (.png, .pdf or .svg). Default: not drawn.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing figure.")] = False,
     json_: Json = False,
 ) -> None:
     """Circular motions of the a = 0 convoy [3.31]-[3.33] and their stability (spec §7).
 
-    a defaults to 0 here. Stability is that of the shape angles on the level set (E, omega_0):
+    The built-in vehicle here is n = 3, M = 2, J0 = 0.6, a = 0, m = 1, J = 0.2, ell = 1. Stability is that of the shape angles on the level set (E, omega_0):
     exactly one branch is asymptotically stable, the one in which every trailer's axle moves
     forward along its own axis (u0 * prod_{k<=i} cos(alpha_k) > 0 for every i); all others are
     unstable; at the least speed sqrt(n) ell |omega_0| branches merge and are non-hyperbolic.
@@ -124,7 +125,8 @@ def one_trailer_cmd(
 ) -> None:
     """The one-trailer convoy with a = 0 (spec §8): regime, period, rotation, planar motion.
 
-    n defaults to 1 (any other n is an error) and a to 0. Regimes: periodic (J0 w^2/2 <= E < E_c),
+    The built-in vehicle here is n = 1 (any other n is an error), M = 1, J0 = 0.5, a = 0, m = 1,
+    J = 0.2, ell = 1. Regimes: periodic (J0 w^2/2 <= E < E_c),
     homoclinic (|E - E_c| <= 1e-12 E_c), asymptotic (E > E_c), with E_c = (J0 + J + M ell^2) w^2 / 2.
     """
     import warnings
@@ -181,7 +183,7 @@ def nonholonomy_cmd(
     n: Annotated[int, typer.Option("--n", min=0, help="Number of trailers.")],
     alpha: Annotated[str, typer.Option("--alpha", help="Shape angles, e.g. pi/2,0.3 (pi-expressions accepted).")] = "",
     tol: Annotated[float, typer.Option("--tol", help="|cos alpha_k| below this counts as perpendicular.")] = 1e-9,
-    figure: Annotated[Optional[Path], typer.Option("--figure", help="Also draw the degree over the (alpha_1, alpha_2) torus for n = 2, 3.")] = None,
+    figure: Annotated[Optional[Path], typer.Option("--figure", help="Also draw the degree over the (alpha_1, alpha_2) torus for n = 2, 3. Default: not drawn.")] = None,
     json_: Json = False,
 ) -> None:
     """Growth vector and degree of nonholonomy of the n-trailer at shape alpha (spec §9).

@@ -18,15 +18,26 @@ __all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress",
 
 app = typer.Typer(
     name="ntrailer",
+    context_settings={"show_default": True, "max_content_width": 100},
     help="Dynamics of an articulated n-trailer vehicle: simulate, verify and analyse.",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # help text is plain: [vehicle] and [3.1] are shown, not read as markup
 )
 
 
+def _show_version(value: bool) -> None:
+    if value:
+        from .. import __version__
+
+        typer.echo(f"ntrailer {__version__}")
+        raise typer.Exit()
+
+
 @app.callback()
-def _root() -> None:
+def _root(version: Annotated[bool, typer.Option("--version", is_eager=True, callback=_show_version,
+                                                help="Print the version and exit.")] = False) -> None:
     """Dynamics of an articulated n-trailer vehicle: simulate, verify and analyse."""
 
 
@@ -94,14 +105,22 @@ def show_progress(quiet: bool) -> bool:
 
 
 # -- shared options -------------------------------------------------------------------------------
-Config = Annotated[Optional[Path], typer.Option("--config", help="Scenario TOML with [vehicle], [initial], [run].")]
-OptN = Annotated[Optional[str], typer.Option("--n", help="Number of trailers (an integer >= 0).")]
-OptM = Annotated[Optional[float], typer.Option("--M", help="Mass of the car B0 (> 0).")]
-OptJ0 = Annotated[Optional[float], typer.Option("--J0", help="B0's moment of inertia about its centre of mass (>= 0).")]
-Opta = Annotated[Optional[float], typer.Option("--a", help="Axle-to-centre-of-mass distance of B0 (any sign).")]
-Optm = Annotated[Optional[float], typer.Option("--m", help="Mass of each trailer (> 0).")]
-OptJ = Annotated[Optional[float], typer.Option("--J", help="Each trailer's moment of inertia about its axle (>= 0).")]
-Optell = Annotated[Optional[float], typer.Option("--ell", help="Rod length (> 0).")]
+# Vehicle flags default to the --config file's value, else to the command's built-in vehicle (its
+# --help says which); flags override the file.
+_FROM = " Default: the --config file's value, else the built-in vehicle's."
+Config = Annotated[Optional[Path], typer.Option(
+    "--config", help="Scenario TOML with tables [vehicle], [initial], [run]; flags override it. Default: none "
+    "(built-in values).")]
+OptN = Annotated[Optional[str], typer.Option("--n", help="Number of trailers (an integer >= 0)." + _FROM)]
+OptM = Annotated[Optional[float], typer.Option("--M", help="Mass of the car B0 (> 0)." + _FROM)]
+OptJ0 = Annotated[Optional[float], typer.Option(
+    "--J0", help="B0's moment of inertia about its centre of mass (>= 0)." + _FROM)]
+Opta = Annotated[Optional[float], typer.Option(
+    "--a", help="Distance from B0's axle forward to its centre of mass (any sign)." + _FROM)]
+Optm = Annotated[Optional[float], typer.Option("--m", help="Mass of each trailer (> 0)." + _FROM)]
+OptJ = Annotated[Optional[float], typer.Option(
+    "--J", help="Each trailer's moment of inertia about its axle (>= 0)." + _FROM)]
+Optell = Annotated[Optional[float], typer.Option("--ell", help="Rod length (> 0)." + _FROM)]
 Json = Annotated[bool, typer.Option("--json", help="Print a JSON object instead of text.")]
 
 

@@ -17,26 +17,41 @@ def simulate(
     config: Config = None,
     n: OptN = None, M: OptM = None, J0: OptJ0 = None, a: Opta = None, m: Optm = None, J: OptJ = None,
     ell: Optell = None,
-    u: Annotated[Optional[float], typer.Option("--u", help="Initial speed of B0.")] = None,
-    omega: Annotated[Optional[float], typer.Option("--omega", help="Initial yaw rate of B0.")] = None,
-    alpha: Annotated[Optional[str], typer.Option("--alpha", help="Initial shape angles, e.g. 0.1,0.2 or pi/2,0.")] = None,
-    energy: Annotated[Optional[float], typer.Option("--energy", help="Energy level (instead of u, omega) [3.25].")] = None,
-    beta: Annotated[Optional[float], typer.Option("--beta", help="Torus angle beta (with --energy) [3.25].")] = None,
-    x: Annotated[Optional[float], typer.Option("--x")] = None,
-    y: Annotated[Optional[float], typer.Option("--y")] = None,
-    theta: Annotated[Optional[float], typer.Option("--theta")] = None,
-    t_final: Annotated[Optional[float], typer.Option("--t-final", help="Length of the run (> 0).")] = None,
-    dt: Annotated[Optional[float], typer.Option("--dt", help="Time between saved samples.")] = None,
-    engine: Annotated[Optional[str], typer.Option("--engine", help="auto (default: heyoka up to n = 100, jax above), heyoka, jax or scipy.")] = None,
-    tol: Annotated[Optional[float], typer.Option("--tol", help="Integration tolerance.")] = None,
-    out: Annotated[Optional[Path], typer.Option("--out", help="Write the trajectory to this NetCDF file.")] = None,
-    plot: Annotated[Optional[Path], typer.Option("--plot", help="Write a figure of the run (PNG or PDF).")] = None,
+    u: Annotated[Optional[float], typer.Option("--u", help="Initial speed of B0's axle midpoint. Default: 1.")] = None,
+    omega: Annotated[Optional[float], typer.Option("--omega", help="Initial yaw rate of B0. Default: 0.6.")] = None,
+    alpha: Annotated[Optional[str], typer.Option(
+        "--alpha", help="Initial shape angles [2.9], comma-separated, pi-expressions allowed (0.1,0.2 or pi/2,0). "
+        "Default: 0.3, -0.2, 0.3, ... (n values).")] = None,
+    energy: Annotated[Optional[float], typer.Option(
+        "--energy", help="Energy level E > 0, instead of u and omega [3.25]; with --beta, or with --omega for the "
+        "forward state of that yaw rate. Default: none.")] = None,
+    beta: Annotated[Optional[float], typer.Option(
+        "--beta", help="Torus angle beta [3.25], with --energy. Default: 0.")] = None,
+    x: Annotated[Optional[float], typer.Option("--x", help="Initial x of B0's axle midpoint. Default: 0.")] = None,
+    y: Annotated[Optional[float], typer.Option("--y", help="Initial y of B0's axle midpoint. Default: 0.")] = None,
+    theta: Annotated[Optional[float], typer.Option("--theta", help="Initial heading of B0 (rad). Default: 0.")] = None,
+    t_final: Annotated[Optional[float], typer.Option("--t-final", help="Length of the run (> 0). Default: 40.")] = None,
+    dt: Annotated[Optional[float], typer.Option(
+        "--dt", help="Time between saved samples; the integrator's own steps are adaptive. Default: t_final / 1000.")] = None,
+    engine: Annotated[Optional[str], typer.Option(
+        "--engine", help="auto (heyoka up to n = 100, jax above), heyoka, jax or scipy. Default: auto.")] = None,
+    tol: Annotated[Optional[float], typer.Option(
+        "--tol", help="Integration tolerance. Default: machine epsilon for heyoka, 1e-12 for jax and scipy.")] = None,
+    out: Annotated[Optional[Path], typer.Option(
+        "--out", help="Write the trajectory to this NetCDF file (.nc). Default: not written.")] = None,
+    plot: Annotated[Optional[Path], typer.Option(
+        "--plot", help="Write a figure of the run (.png, .pdf or .svg). Default: not drawn.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace existing output files.")] = False,
     json_: Json = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
     lateral_forces: Annotated[bool, typer.Option("--lateral-forces", help="Also store lateral_force(time, body), the side force on each axle (positive to the left).")] = False,
 ) -> None:
-    """Integrate the convoy from an initial state and save / plot / summarise the run."""
+    """Integrate the convoy from an initial state and save / plot / summarise the run.
+
+    Every value is optional: a flag overrides the --config file, which overrides the built-in
+    scenario (examples/demo.toml): n = 3, M = 2, J0 = 0.6, a = 0.4, m = 1, J = 0.2, ell = 1;
+    u = 1, omega = 0.6, alpha = 0.3, -0.2, 0.3; t_final = 40.
+    """
     from .. import scenario as sc
     from ..io import atomic_outputs, check_output, write_netcdf
     from ..simulation import simulate as run_sim, summary
@@ -146,7 +161,8 @@ def explore(
 def sweep(
     spec: Annotated[Path, typer.Argument(help="Sweep TOML: [base.*] scenario, [vary] fields, [sweep] observables.")],
     out: Annotated[Path, typer.Option("--out", help="Zarr store for the results.")] = Path("results.zarr"),
-    scheduler: Annotated[Optional[str], typer.Option("--scheduler", help="Address of a running Dask scheduler (default: a LocalCluster here).")] = None,
+    scheduler: Annotated[Optional[str], typer.Option(
+        "--scheduler", help="Address of a running Dask scheduler. Default: a LocalCluster of --workers processes here.")] = None,
     workers: Annotated[int, typer.Option("--workers", min=1, help="Worker processes of the local cluster.")] = 2,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Discard a store that holds a different sweep.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
@@ -178,8 +194,8 @@ def sweep(
 @app.command("plot-sweep")
 def plot_sweep_cmd(
     store: Annotated[Path, typer.Argument(help="A Zarr store written by `ntrailer sweep`.")],
-    out: Annotated[Optional[Path], typer.Option("--out", help="Figure file (default: beside the store, .png).")] = None,
-    var: Annotated[Optional[str], typer.Option("--var", help="Variable to draw (default: the first observable).")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", help="Figure file. Default: beside the store, .png.")] = None,
+    var: Annotated[Optional[str], typer.Option("--var", help="Variable to draw. Default: the first observable.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing figure.")] = False,
 ) -> None:
     """Draw a sweep's results: a map over the two swept fields (E/E_c for the rotation-number sweep)."""

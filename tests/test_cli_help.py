@@ -1,0 +1,74 @@
+"""Every command's --help: a description, every option explained with its default, no bracket lost."""
+
+import re
+import subprocess
+import sys
+
+import pytest
+import typer
+from typer.testing import CliRunner
+
+from ntrailer.cli import app
+from ntrailer.scenario import DEFAULTS, default_alpha
+
+runner = CliRunner(env={"COLUMNS": "100", "NO_COLOR": "1"})
+COMMANDS = typer.main.get_command(app).commands
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_help_describes_every_option_and_keeps_every_bracket(name):
+    cmd = COMMANDS[name]
+    res = runner.invoke(app, [name, "--help"])
+    assert res.exit_code == 0, res.output
+    text = " ".join(res.output.split())
+    assert cmd.help and cmd.help.strip(), f"{name} has no description"
+    for p in cmd.params:
+        if p.param_type_name != "option" or p.name == "help":
+            continue
+        assert p.help and p.help.strip(), f"{name} {p.opts[0]} has no help"
+        if not p.is_flag and not p.required and p.default is None:
+            assert "Default:" in p.help, f"{name} {p.opts[0]}: say what happens without it ('Default: ...')"
+        elif not p.is_flag and not p.required:
+            assert "[default:" in text.split(p.opts[0], 1)[1][:400], f"{name} {p.opts[0]}: default not shown"
+    for source in [cmd.help] + [p.help for p in cmd.params if p.param_type_name == "option" and p.help]:
+        for bracket in re.findall(r"\[[^\]\n]*\]", source):
+            assert " ".join(bracket.split()) in text, f"{name}: {bracket!r} was lost from --help"
+
+
+def test_root_help_lists_every_command():
+    res = runner.invoke(app, ["--help"])
+    assert res.exit_code == 0
+    for name in COMMANDS:
+        assert name in res.output
+
+
+def test_simulate_help_states_the_built_in_scenario():
+    """The defaults quoted in --help are the code's (they cannot drift apart silently)."""
+    text = " ".join(runner.invoke(app, ["simulate", "--help"]).output.split())
+    v, ini = DEFAULTS["vehicle"], DEFAULTS["initial"]
+    for k in ("n", "M", "J0", "a", "m", "J", "ell"):
+        assert f"{k} = {v[k]:g}" in text, k
+    assert f"u = {ini['u']:g}" in text and f"omega = {ini['omega']:g}" in text
+    assert f"t_final = {DEFAULTS['run']['t_final']:g}" in text
+    assert "alpha = " + ", ".join(f"{x:g}" for x in default_alpha(v["n"])) in text
+
+
+def test_help_does_not_import_the_numerical_stack():
+    code = ("import sys; from ntrailer.cli import main\n"
+            "try:\n    main(['simulate', '--help'])\nexcept SystemExit:\n    pass\n"
+            "heavy = [m for m in ('xarray', 'scipy', 'heyoka', 'jax', 'matplotlib', 'sympy', 'numpy') if m in sys.modules]\n"
+            "print(heavy)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.stdout.strip().splitlines()[-1] == "[]", out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("name,preset", [("circles", "circles"), ("one-trailer", "one-trailer"),
+                                         ("equilibria", "simulate")])
+def test_analysis_help_states_its_built_in_vehicle(name, preset):
+    from ntrailer.vehicle import convoy, one_trailer
+
+    v = {"circles": convoy(3, a=0.0), "one-trailer": one_trailer(),
+         "simulate": convoy(3)}[preset].to_dict()
+    text = " ".join(runner.invoke(app, [name, "--help"]).output.split())
+    for k in ("M", "J0", "a", "m", "J", "ell"):
+        assert f"{k} = {v[k]:g}" in text, (name, k)

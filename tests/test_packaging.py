@@ -1,0 +1,118 @@
+"""The package installs what it imports, ships its static files, and has one version string."""
+
+import ast
+import re
+import subprocess
+import sys
+import tomllib
+import zipfile
+from importlib.metadata import packages_distributions, version
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).parent.parent
+SRC = ROOT / "src" / "ntrailer"
+#: Used by name rather than imported: xarray's NetCDF and Zarr back-ends.
+BACKENDS = {"netCDF4", "zarr"}
+
+
+def _norm(name: str) -> str:
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def _declared() -> set[str]:
+    meta = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    return {_norm(re.split(r"[<>=!~\[; ]", d, maxsplit=1)[0]) for d in meta["dependencies"]}
+
+
+def _imported_top_level() -> set[str]:
+    names = set()
+    for path in SRC.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                names |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names.add(node.module.split(".")[0])
+    return names
+
+
+def test_every_third_party_import_is_a_declared_dependency():
+    dists = packages_distributions()
+    missing = {}
+    for mod in sorted((_imported_top_level() | BACKENDS) - set(sys.stdlib_module_names) - {"ntrailer"}):
+        owners = {_norm(d) for d in dists.get(mod, [])}
+        assert owners, f"{mod} is imported but no installed distribution provides it"
+        if not owners & _declared():
+            missing[mod] = sorted(owners)
+    assert not missing, f"imported but not in pyproject's dependencies: {missing}"
+
+
+def test_one_version_string():
+    import ntrailer
+
+    meta = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    assert ntrailer.__version__ == version("ntrailer") == meta
+    assert "__version__ =" not in (SRC / "__init__.py").read_text()
+
+
+@pytest.mark.slow
+def test_the_wheel_carries_the_explorer_page_and_the_entry_point(tmp_path):
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w",
+                    str(tmp_path), str(ROOT)], check=True, capture_output=True, timeout=300)
+    (wheel,) = tmp_path.glob("ntrailer-*.whl")
+    with zipfile.ZipFile(wheel) as z:
+        names = set(z.namelist())
+        entry = next(z.read(n).decode() for n in names if n.endswith("entry_points.txt"))
+        requires = [ln for n in names if n.endswith("METADATA") for ln in z.read(n).decode().splitlines()
+                    if ln.startswith("Requires-Dist:")]
+    assert {"ntrailer/explorer/static/index.html", "ntrailer/explorer/static/app.js"} <= names
+    assert "ntrailer = ntrailer.cli:main" in entry
+    for dep in ("dask", "distributed", "zarr", "netCDF4", "heyoka"):
+        assert any(dep in r for r in requires), dep
+
+
+SWEEP = '[base.vehicle]\nn = 1\n[base.run]\nt_final = 1.0\n[vary]\n"initial.omega" = [0.5, 1.0]\n'
+
+
+@pytest.mark.slow
+def test_a_fresh_venv_with_the_wheel_runs_every_command(tmp_path):
+    """pip install of the wheel alone (versions held to the lock), outside the dev tree: simulate, a tiny
+    sweep, and the explorer serving its page."""
+    import os
+    import re
+    import urllib.request
+
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path / "dist"), str(ROOT)],
+                   check=True, capture_output=True, timeout=600)
+    (wheel,) = (tmp_path / "dist").glob("ntrailer-*.whl")
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
+    res = subprocess.run([str(venv / "bin" / "pip"), "install", "-q", str(wheel), "-c", str(ROOT / "requirements.lock")],
+                         capture_output=True, text=True, timeout=1200)
+    assert res.returncode == 0, res.stderr[-2000:]
+    run_dir = tmp_path / "work"
+    run_dir.mkdir()
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    env["NTRAILER_CACHE"] = str(tmp_path / "cache")
+    exe = str(venv / "bin" / "ntrailer")
+    where = subprocess.run([str(venv / "bin" / "python"), "-c", "import ntrailer; print(ntrailer.__file__)"],
+                           cwd=run_dir, env=env, capture_output=True, text=True, check=True).stdout
+    assert str(venv) in where and str(ROOT / "src") not in where
+    sim = subprocess.run([exe, "simulate", "--t-final", "1", "--out", "x.nc", "--json"], cwd=run_dir, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert sim.returncode == 0, sim.stderr
+    (run_dir / "s.toml").write_text(SWEEP)
+    sw = subprocess.run([exe, "sweep", "s.toml", "--out", "r.zarr", "--workers", "1", "--quiet"], cwd=run_dir, env=env,
+                        capture_output=True, text=True, timeout=300)
+    assert sw.returncode == 0, sw.stderr
+    proc = subprocess.Popen([exe, "explore", "--port", "0"], cwd=run_dir, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        line = proc.stdout.readline()
+        url = re.search(r"http://127\.0\.0\.1:\d+/\?token=\S+", line).group(0)
+        with urllib.request.urlopen(url, timeout=30) as r:
+            assert r.status == 200 and b"ntrailer explorer" in r.read()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
