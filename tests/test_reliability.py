@@ -460,3 +460,17 @@ def test_an_unwritable_output_folder_is_found_before_the_work(tmp_path, monkeypa
     monkeypatch.setattr(simulation, "simulate", lambda *a, **k: ran.append(1))
     one_error_line(cli(*SIM, "--out", tmp_path / "r.nc"), "is not writable")
     assert ran == [] and os.listdir(tmp_path) == []
+
+
+def test_an_unfinished_store_of_ours_is_rebuilt_not_used(tmp_path, sweep_file):
+    """A store with its mark but a variable missing (as a killed creation left it before stores were built
+    under a temporary name): plot-sweep says so, and the same sweep rebuilds it."""
+    import shutil
+
+    out = tmp_path / "r.zarr"
+    assert cli("sweep", sweep_file, "--out", out, "--quiet", "--workers", "1").exit_code == 0
+    shutil.rmtree(out / "block_done")
+    one_error_line(cli("plot-sweep", out), "unfinished", "run the same `ntrailer sweep` again")
+    res = cli("sweep", sweep_file, "--out", out, "--quiet", "--workers", "1")
+    assert res.exit_code == 0, res.output
+    assert cli("plot-sweep", out, "--overwrite").exit_code == 0
