@@ -34,7 +34,8 @@ from .signals import Terminated  # SIGTERM, raised like KeyboardInterrupt
 from .errors import NTrailerError, field_error
 
 __all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_path", "atomic_dir",
-           "remove_stale", "deferred_interrupts", "save_trajectory", "load_trajectory", "vehicle_of"]
+           "remove_stale", "deferred_interrupts", "save_trajectory", "load_trajectory", "vehicle_of",
+           "write_netcdf", "write_figure", "write_animation", "write_zarr", "discard_folder", "save_vehicle"]
 
 #: Every temporary file or folder of ours has this in its name: ``.{name}.ntrailer-tmp-{pid}-{token}``.
 TMP_TAG = ".ntrailer-tmp-"
@@ -262,6 +263,45 @@ def write_netcdf(ds, tmp: Path) -> None:
     """``ds.to_netcdf(tmp)`` with Ctrl-C and SIGTERM held until the library has closed the file."""
     with deferred_interrupts():
         ds.to_netcdf(tmp, engine="netcdf4")
+
+
+def write_figure(fig, tmp: str | os.PathLike[str], suffix: str, *, close: bool = True) -> None:
+    """Write a matplotlib figure to the (temporary) path ``tmp`` in the format of ``suffix``."""
+    fmt = suffix.lstrip(".").lower() or "png"
+    fig.savefig(tmp, format=fmt, dpi=120, bbox_inches="tight")
+    if close:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+
+
+def write_animation(anim, tmp: str | os.PathLike[str], writer) -> None:
+    """Write a matplotlib animation to the (temporary) path ``tmp`` with ``writer``."""
+    anim.save(tmp, writer=writer)
+
+
+def write_zarr(ds, store: str | os.PathLike[str], **options) -> None:
+    """``ds.to_zarr(store, consolidated=False, **options)``: a sweep store's creation or one region of it."""
+    ds.to_zarr(store, consolidated=False, **options)
+
+
+def discard_folder(path: str | os.PathLike[str]) -> None:
+    """Remove a folder of ours: renamed aside first to a temporary name (which a later run clears if
+    this one is killed), then deleted."""
+    p = Path(path)
+    aside = _temp_name(p)
+    os.rename(p, aside)
+    shutil.rmtree(aside, ignore_errors=True)
+
+
+def save_vehicle(vehicle, path: str | os.PathLike[str], *, overwrite: bool = True) -> Path:
+    """Write a ``[vehicle]`` table (TOML), through a temporary file renamed on success."""
+    import tomli_w
+
+    with atomic_path(path, overwrite=overwrite, field="path") as tmp:
+        with open(tmp, "wb") as fh:
+            tomli_w.dump({"vehicle": vehicle.to_dict()}, fh)
+    return Path(path)
 
 
 #: What a file must hold to be read back as a Trajectory.

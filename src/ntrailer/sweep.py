@@ -37,10 +37,10 @@ from typing import Any, Callable
 import numpy as np
 
 from .inputs import read_toml
-from .ensemble import ENSEMBLE_ENGINES, EVENT_OBSERVABLES, OBSERVABLES, ensemble, observable_variables
+from .ensemble import ENSEMBLE_ENGINES, EVENT_ENGINES, EVENT_OBSERVABLES, OBSERVABLES, ensemble, observable_variables
 from .errors import NTrailerError, field_error
 from .inputs import check_keys, real
-from .io import TMP_TAG, atomic_dir, check_output, remove_stale
+from .io import atomic_dir, check_output, discard_folder, remove_stale, write_zarr
 from .scenario import INITIAL_KEYS, VEHICLE_KEYS, build_scenario, scenario_tables
 
 #: Points per sweep (and per field) at most: a guard against a typo costing the machine's memory.
@@ -166,8 +166,8 @@ def parse_sweep(data: dict) -> SweepSpec:
         raise field_error("base.run.engine", engine, f"one of {['auto', *ENSEMBLE_ENGINES]} (a sweep runs on heyoka, "
                           "or on jax for the observables final_state, time_average and energy_error)")
     engine = "heyoka" if engine == "auto" else engine
-    if engine == "jax" and any(o in EVENT_OBSERVABLES for o in obs):
-        raise field_error("base.run.engine", engine, f"'heyoka' or 'auto' for the event observables "
+    if engine not in EVENT_ENGINES and any(o in EVENT_OBSERVABLES for o in obs):
+        raise field_error("base.run.engine", engine, f"one of {['auto', *EVENT_ENGINES]} for the event observables "
                           f"{[o for o in obs if o in EVENT_OBSERVABLES]}")
     spec = SweepSpec(base=base, fields=tuple(fields), observables=tuple(obs), chunk=chunk, settle_eps=eps, source="")
     _point_tables(spec, tuple(0 for _ in fields))  # fail early on a bad alpha index
@@ -243,10 +243,10 @@ def run_block(store: str, source: str, block: tuple[int, int], index: int) -> in
     region = {dims[0]: slice(*block), **{d: slice(0, s) for d, s in zip(dims[1:], spec.shape[1:])}}
     if any(t for _, t in observable_variables(spec.observables)):
         region["trailer"] = slice(0, next(values[n].shape[-1] for n, t in observable_variables(spec.observables) if t))
-    xr.Dataset(data).to_zarr(store, region=region, consolidated=False)
+    write_zarr(xr.Dataset(data), store, region=region)
     # only after the data: the mark (its own chunk of block_done)
-    xr.Dataset({"block_done": ("block", np.ones(1, dtype=np.int8))}).to_zarr(
-        store, region={"block": slice(index, index + 1)}, consolidated=False)
+    write_zarr(xr.Dataset({"block_done": ("block", np.ones(1, dtype=np.int8))}), store,
+               region={"block": slice(index, index + 1)})
     return index
 
 
@@ -274,9 +274,9 @@ def _create_store(spec: SweepSpec, store: Path, n: int) -> None:
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update({STORE_MARK: "sweep", "sweep": spec.source, "ntrailer_version": __version__, "observables": list(spec.observables),
                      "base_scenario": json.dumps(spec.base, sort_keys=True)})
-    ds.to_zarr(store, compute=False, mode="w", consolidated=False)
-    xr.Dataset({"block_done": ("block", np.zeros(nb, dtype=np.int8))}).to_zarr(
-        store, region={"block": slice(0, nb)}, consolidated=False)
+    write_zarr(ds, store, compute=False, mode="w")
+    write_zarr(xr.Dataset({"block_done": ("block", np.zeros(nb, dtype=np.int8))}), store,
+               region={"block": slice(0, nb)})
 
 
 def store_kind(store: str | os.PathLike[str], spec: SweepSpec | None = None) -> str:
@@ -299,15 +299,6 @@ def store_kind(store: str | os.PathLike[str], spec: SweepSpec | None = None) -> 
         return "other"
     need = {"block_done", *(name for name, _ in observable_variables(spec.observables))}
     return "same" if need <= names else "unfinished"
-
-
-def _discard_store(store: Path) -> None:
-    """Remove one of our stores: renamed aside first (a temporary name that a later run clears)."""
-    import shutil
-
-    aside = store.with_name(f".{store.name}{TMP_TAG}{os.getpid()}-{os.urandom(6).hex()}")
-    os.rename(store, aside)
-    shutil.rmtree(aside, ignore_errors=True)
 
 
 def done_blocks(store: str | os.PathLike[str]) -> set[int]:
@@ -345,7 +336,7 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
             if kind == "other" and not overwrite:
                 raise NTrailerError(f"{str(store)!r} holds a different sweep; pass --overwrite to start it afresh",
                                     field="out", value=str(store))
-            _discard_store(store)
+            discard_folder(store)
     if not store.exists():
         with atomic_dir(store) as tmp:
             _create_store(spec, tmp, n)

@@ -10,9 +10,7 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from dataclasses import asdict, dataclass, fields
-from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
@@ -168,19 +166,11 @@ class Vehicle:
         data = read_toml(path, "vehicle")
         return cls.from_dict(data.get("vehicle", data))
 
-    def to_toml(self, path: str | os.PathLike[str]) -> None:
-        """Write a ``[vehicle]`` table, atomically (temporary file, then rename)."""
-        import tomli_w
+    def to_toml(self, path: str | os.PathLike[str], *, overwrite: bool = True) -> None:
+        """Write a ``[vehicle]`` table, atomically (:func:`ntrailer.io.save_vehicle`)."""
+        from .io import save_vehicle
 
-        path = Path(path)
-        fd, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=path.name, suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                tomli_w.dump({"vehicle": self.to_dict()}, fh)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        save_vehicle(self, path, overwrite=overwrite)
 
 
 # -- presets (DESIGN.md rule 2: canonical models, shared by tests, docs and the CLI) -----------

@@ -151,19 +151,10 @@ def _start(vehicle: Vehicle, E: float, omega0: float) -> np.ndarray:
 
 def period_event(vehicle: Vehicle, E: float, omega0: float, t_max: float = 1e6):
     """Integrate from alpha = 0 until alpha = +-2 pi (heyoka event); return (T, state at T)."""
-    import copy
+    from ..engines import get_engine
 
-    from ..ensemble import event_integrator
-
-    ta = copy.deepcopy(event_integrator(1, float(np.finfo(float).eps), "period"))
-    ta.state[:] = _start(vehicle, E, omega0)
-    ta.pars[:6] = vehicle.params
-    ta.pars[6] = math.copysign(2 * math.pi, omega0)
-    ta.time = 0.0
-    outcome = ta.propagate_until(t_max)[0]
-    if "time_limit" in str(outcome):
-        raise RuntimeError(f"alpha did not complete a turn before t = {t_max}")
-    return float(ta.time), np.array(ta.state)
+    return get_engine("heyoka").until_event(vehicle, _start(vehicle, E, omega0), "alpha_1",
+                                            math.copysign(2 * math.pi, omega0), t_max)
 
 
 def one_period(vehicle: Vehicle, E: float, omega0: float, T: float, periods: int = 1, samples: int = 2000):

@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
-from .common import (Config, Json, OptJ, OptJ0, OptM, Opta, Optell, Optm, OptN, ProgressBar, _fmt, _vehicle, app,
+from .common import (Config, Json, OptJ, OptJ0, OptM, Opta, Optell, Optm, OptN, ProgressBar, fmt_values, vehicle_from, app,
                      parse_floats, run_guarded, show_progress)
 
 @app.command()
@@ -35,7 +35,7 @@ def equilibria(
     from ..analysis.equilibria import MAX_LISTED_N, iter_equilibria
 
     def body():
-        v = _vehicle(config, n, M, J0, a, m, J, ell)
+        v = vehicle_from(config, n, M, J0, a, m, J, ell)
         if v.n > MAX_LISTED_N and not (physical_only or stream):
             raise NTrailerError(
                 f"`n` = {v.n} has 2^{v.n + 1} = {2 ** (v.n + 1):,} equilibria; listing all is allowed up to "
@@ -60,7 +60,7 @@ def equilibria(
         for e in items:
             sig = "".join("+" if s > 0 else "-" for s in e.sigma)
             sig = sig if len(sig) <= 24 else f"{sig[:10]}...{sig[-10:]}"
-            typer.echo(f"{sig:<{width}} {e.u:>+10.5g}  {e.kind:<15} {_fmt(e.eigenvalues)}")
+            typer.echo(f"{sig:<{width}} {e.u:>+10.5g}  {e.kind:<15} {fmt_values(e.eigenvalues)}")
 
     run_guarded(body)
 
@@ -89,7 +89,7 @@ def circles(
     def body():
         from ..vehicle import convoy
 
-        v = _vehicle(config, n, M, J0, a, m, J, ell, defaults=convoy(3, a=0.0).to_dict())
+        v = vehicle_from(config, n, M, J0, a, m, J, ell, defaults=convoy(3, a=0.0).to_dict())
         cs = find(v, u0, omega0, physical_only=physical_only)
         if figure is not None:
             from ..plot import save_figure
@@ -106,10 +106,10 @@ def circles(
                        f"is {cs.min_speed:.6g}")
             return
         typer.echo(f"n = {v.n}: B0 on a circle of radius {abs(u0 / omega0):.6g}; axle radii "
-                   f"{_fmt(cs.circles[0].axle_radii)}; least speed {cs.min_speed:.6g}")
+                   f"{fmt_values(cs.circles[0].axle_radii)}; least speed {cs.min_speed:.6g}")
         for c in cs.circles:
             sig = " ".join({1: "+", -1: "-", 0: "0"}[s] for s in c.cos_sign)
-            typer.echo(f"cos signs {sig:<{2 * v.n}}  alpha {_fmt(c.alpha)}  {c.stability}  eigenvalues {_fmt(c.eigenvalues)}")
+            typer.echo(f"cos signs {sig:<{2 * v.n}}  alpha {fmt_values(c.alpha)}  {c.stability}  eigenvalues {fmt_values(c.eigenvalues)}")
 
     run_guarded(body)
 
@@ -135,7 +135,7 @@ def one_trailer_cmd(
     from ..vehicle import one_trailer as preset
 
     def body():
-        v = _vehicle(config, n, M, J0, a, m, J, ell, defaults=preset().to_dict())
+        v = vehicle_from(config, n, M, J0, a, m, J, ell, defaults=preset().to_dict())
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", PhysicalAssumptionWarning)
             r = one_trailer_analysis(v, energy, omega0)

@@ -14,7 +14,8 @@ from ..errors import NTrailerError
 from ..inputs import parse_floats
 from ..signals import REPORTED, Terminated, seen
 
-__all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress", "vehicle_overrides"]
+__all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress", "vehicle_overrides", "vehicle_from",
+           "fmt_values"]
 
 app = typer.Typer(
     name="ntrailer",
@@ -140,17 +141,17 @@ def vehicle_overrides(n, M, J0, a, m, J, ell) -> dict[str, Any]:
     return {"n": parse_count(n), "M": M, "J0": J0, "a": a, "m": m, "J": J, "ell": ell}
 
 
-def _vehicle(config, n, M, J0, a, m, J, ell, *, defaults=None):
+def vehicle_from(config, n, M, J0, a, m, J, ell, *, defaults=None):
     from .. import scenario as sc
 
     file = sc.load_scenario(config) if config is not None else None
     return sc.build_vehicle(file, vehicle_overrides(n, M, J0, a, m, J, ell), defaults=defaults)
 
 
-def _fmt(values, limit: int = 8) -> str:
+def fmt_values(values, limit: int = 8) -> str:
     values = list(values)
     if len(values) > limit:
-        return _fmt(values[:3])[:-1] + f", ... ({len(values)} values) ..., " + _fmt(values[-2:])[1:]
+        return fmt_values(values[:3])[:-1] + f", ... ({len(values)} values) ..., " + fmt_values(values[-2:])[1:]
     return "[" + ", ".join(f"{v:+.4g}" if not isinstance(v, complex) else f"{v.real:+.4g}{v.imag:+.4g}i" for v in values) + "]"
 
 

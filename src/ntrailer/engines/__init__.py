@@ -1,5 +1,8 @@
 """Integration engines behind one interface (:class:`~ntrailer.engines.base.Engine`).
 
+Only this package imports an ODE integrator. A new engine is one module here with an Engine
+class (its capabilities as class attributes), added to :data:`ENGINES`.
+
 ``heyoka`` (Taylor method at machine precision), ``jax`` (diffrax Dopri8, long convoys and
 batches) and ``scipy`` (``solve_ivp`` DOP853, the reference). ``auto`` (the default) picks heyoka
 up to :data:`AUTO_JAX_N` trailers and jax above, read off ``benchmarks/bench_threshold.py`` (2-core
@@ -19,7 +22,8 @@ from .heyoka_engine import HeyokaEngine
 from .jax_engine import JaxEngine
 from .scipy_engine import ScipyEngine
 
-__all__ = ["Engine", "EngineResult", "ENGINES", "get_engine", "check_tol", "resolve_engine", "AUTO_JAX_N"]
+__all__ = ["Engine", "EngineResult", "ENGINES", "get_engine", "check_tol", "resolve_engine", "AUTO_JAX_N",
+           "engines_that"]
 
 #: ``engine="auto"`` uses heyoka for n <= AUTO_JAX_N and jax above.
 AUTO_JAX_N = 100
@@ -32,6 +36,11 @@ def resolve_engine(name: str, n: int) -> str:
     if name == "auto":
         return "heyoka" if n <= AUTO_JAX_N else "jax"
     return name
+
+
+def engines_that(capability: str) -> list[str]:
+    """Names of the engines with ``capability`` (``"batch"`` or ``"events"``), e.g. for error messages."""
+    return [name for name, cls in ENGINES.items() if getattr(cls, capability, False)]
 
 
 def get_engine(name: str) -> Engine:

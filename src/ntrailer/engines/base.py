@@ -30,11 +30,22 @@ class EngineResult:
 
 
 class Engine(Protocol):
-    """``integrate(vehicle, y0, times, tol, progress) -> EngineResult``."""
+    """``integrate(vehicle, y0, times, tol, progress) -> EngineResult``, and what else it can do.
+
+    Capabilities (class attributes, read by :func:`ntrailer.engines.engines_that`):
+
+    * ``batch``: ``final_states(vehicles, Y0, t_final, tol, max_workers=...)`` -- many states of
+      one n to ``t_final``, each with the integrals of u, omega, alpha appended (ensembles, sweeps);
+    * ``events``: ``event_times(vehicles, Y0, kind, threshold, t_final, tol, max_workers=...)`` and
+      ``until_event(vehicle, y0, kind, threshold, t_max)`` -- terminal events (``kind`` as in
+      :data:`ntrailer.engines.heyoka_batch.EVENT_KINDS`).
+    """
 
     name: str
     default_tol: float
     min_tol: float
+    batch: bool
+    events: bool
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
                   progress: Progress | None = None) -> EngineResult: ...

@@ -78,11 +78,33 @@ def build_integrator(n: int, tol: float):
 
 
 class HeyokaEngine:
-    """Taylor integration with heyoka; tolerance defaults to machine precision."""
+    """Taylor integration with heyoka; tolerance defaults to machine precision. Batches and
+    terminal events: :mod:`.heyoka_batch`."""
 
     name = "heyoka"
     default_tol = float(np.finfo(float).eps)
     min_tol = float(np.finfo(float).eps)
+    batch = True
+    events = True
+
+    def final_states(self, vehicles: list[Vehicle], Y0: np.ndarray, t_final: float, tol: float, *,
+                     max_workers: int | None = None) -> np.ndarray:
+        from .heyoka_batch import final_states
+
+        return final_states(vehicles[0].n, np.stack([v.params for v in vehicles]), Y0, t_final, tol, max_workers)
+
+    def event_times(self, vehicles: list[Vehicle], Y0: np.ndarray, kind: str, threshold: np.ndarray,
+                    t_final: float, tol: float, *, max_workers: int | None = None):
+        from .heyoka_batch import event_times
+
+        return event_times(vehicles[0].n, kind, np.stack([v.params for v in vehicles]), Y0, threshold, t_final,
+                           tol, max_workers)
+
+    def until_event(self, vehicle: Vehicle, y0: np.ndarray, kind: str, threshold: float, t_max: float,
+                    tol: float | None = None) -> tuple[float, np.ndarray]:
+        from .heyoka_batch import until_event
+
+        return until_event(vehicle.n, kind, vehicle.params, y0, threshold, t_max, tol or self.default_tol)
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
                   progress: Progress | None = None) -> EngineResult:

@@ -161,6 +161,13 @@ class JaxEngine:
     name = "jax"
     default_tol = 1e-12
     min_tol = 1e-15
+    batch = True
+    events = False
+
+    def final_states(self, vehicles: list[Vehicle], Y0: np.ndarray, t_final: float, tol: float, *,
+                     max_workers: int | None = None) -> np.ndarray:
+        """States at ``t_final`` with the integrals of u, omega, alpha appended (vmapped solve)."""
+        return integrate_batch(vehicles, Y0, np.array([0.0, float(t_final)]), tol, quadratures=True)[0][:, -1]
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
                   progress: Progress | None = None) -> EngineResult:

@@ -26,6 +26,20 @@ class ScipyEngine:
     name = "scipy"
     default_tol = 1e-12
     min_tol = 100 * float(np.finfo(float).eps)  # scipy's own lower bound on rtol
+    batch = False
+    events = False
+
+    @staticmethod
+    def integrate_rhs(rhs, y0: np.ndarray, times: np.ndarray, tol: float) -> np.ndarray:
+        """Any first-order system ``rhs(t, y)`` by DOP853 (``rtol = atol = tol``), sampled at ``times``:
+        the route of the first-principles solver (:mod:`ntrailer.verify`), independent of the field."""
+        from scipy.integrate import solve_ivp
+
+        sol = solve_ivp(rhs, (times[0], times[-1]), np.asarray(y0, dtype=float), method="DOP853", t_eval=times,
+                        rtol=tol, atol=tol)
+        if not sol.success:
+            raise RuntimeError(f"DOP853 failed: {sol.message}")
+        return sol.y.T
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
                   progress: Progress | None = None) -> EngineResult:

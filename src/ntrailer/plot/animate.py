@@ -12,7 +12,7 @@ import xarray as xr
 
 from . import common  # noqa: F401
 from ..errors import NTrailerError, field_error
-from ..io import atomic_path, check_output
+from ..io import atomic_path, check_output, write_animation
 
 __all__ = ["animate", "body_outlines"]
 
@@ -138,6 +138,6 @@ def animate(ds: xr.Dataset, path: str | os.PathLike[str], *, follow: bool = Fals
     anim = animation.FuncAnimation(fig, draw, frames=len(idx), blit=False)
     writer = animation.PillowWriter(fps=fps) if suffix == ".gif" else animation.FFMpegWriter(fps=fps)
     with atomic_path(path, overwrite=overwrite) as tmp:
-        anim.save(tmp, writer=writer)
+        write_animation(anim, tmp, writer)
     plt.close(fig)
     return path

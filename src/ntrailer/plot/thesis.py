@@ -270,7 +270,7 @@ def all_figures(out_dir: str | Path, *, pdf: bool = False, overwrite: bool = Fal
                 fig, data = fn()
                 if pdf:
                     png, pdf_tmp = next(tmp), next(tmp)
-                    fig.savefig(pdf_tmp, format="pdf", bbox_inches="tight")
+                    write_figure(fig, pdf_tmp, ".pdf", close=False)
                 else:
                     png = next(tmp)
                 write_figure(fig, png, ".png")

@@ -17,8 +17,8 @@ for the accelerations and the multipliers. ``lambda_i`` is the side force on axl
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
+from ..engines.scipy_engine import ScipyEngine
 from ..vehicle import Vehicle
 
 __all__ = ["velocities_from_reduced", "accelerations_and_multipliers", "integrate_maximal"]
@@ -101,10 +101,6 @@ def integrate_maximal(vehicle: Vehicle, q0: np.ndarray, qd0: np.ndarray, times: 
         qdd, _ = accelerations_and_multipliers(vehicle, z[:N], z[N:])
         return np.concatenate([z[N:], qdd])
 
-    sol = solve_ivp(rhs, (times[0], times[-1]), np.concatenate([q0, qd0]), method="DOP853",
-                    t_eval=times, rtol=tol, atol=tol)
-    if not sol.success:
-        raise RuntimeError(f"first-principles integration failed: {sol.message}")
-    Z = sol.y.T
+    Z = ScipyEngine.integrate_rhs(rhs, np.concatenate([q0, qd0]), times, tol)
     lam = np.array([accelerations_and_multipliers(vehicle, z[:N], z[N:])[1] for z in Z])
     return Z, lam

@@ -1,0 +1,143 @@
+"""heyoka's many-trajectory paths: SIMD batches to a final time, and terminal events.
+
+Both are built from :func:`ntrailer.engines.heyoka_engine.system`, the one heyoka system of the
+project, with the vehicle parameters at run time:
+
+* :func:`final_states`: a ``taylor_adaptive_batch`` of the field augmented with the quadratures of
+  ``u``, ``omega`` and ``alpha`` (for time averages), ``batch_size`` = heyoka's recommended SIMD
+  width, batches shared out over threads;
+* :func:`event_times`: scalar integrators with one terminal event (``par[6]`` its threshold),
+  shared out over threads: ``"settle"`` -- ``omega^2 + sum alpha_k^2`` falls to ``par[6]^2`` --
+  and ``"alpha_1"`` -- ``alpha_1`` reaches ``par[6]``.
+
+This is heyoka's ensemble pattern (copies of one integrator propagated in parallel threads) with
+one copy per thread rather than heyoka's ``ensemble_propagate_*``, which deep-copies the
+integrator for every item: about 1.1 ms a copy here, 25 times the cost of integrating one n = 3
+trajectory for 100 time units.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from concurrent.futures import ThreadPoolExecutor
+from functools import lru_cache
+
+import numpy as np
+
+from .heyoka_engine import COMPACT_MODE_N, system
+
+__all__ = ["final_states", "event_times", "until_event", "EVENT_KINDS"]
+
+#: What a terminal event may watch (see the module docstring).
+EVENT_KINDS = ("settle", "alpha_1")
+
+
+def _npars(n: int) -> int:
+    return 6 if n else 3  # with no trailer only M, J0, a enter the field
+
+
+@lru_cache(maxsize=None)
+def _batch_integrator(n: int, tol: float, batch: int):
+    import heyoka as hy
+
+    sys = system(n)
+    vs = [v for v, _ in sys]
+    quad = hy.make_vars(*[f"q{i}" for i in range(n + 2)])
+    quad = list(quad) if isinstance(quad, (list, tuple)) else [quad]
+    sys = sys + list(zip(quad, [vs[0], vs[1], *vs[2 : 2 + n]]))
+    return hy.taylor_adaptive_batch(sys, np.zeros((len(sys), batch)), pars=np.ones((_npars(n), batch)), tol=tol,
+                                    compact_mode=n > COMPACT_MODE_N)
+
+
+@lru_cache(maxsize=None)
+def _event_integrator(n: int, tol: float, kind: str):
+    """A scalar integrator with one terminal event of ``kind``, threshold ``par[6]``. Cached: copy it."""
+    import heyoka as hy
+
+    if kind not in EVENT_KINDS:
+        raise ValueError(f"`kind` must be one of {EVENT_KINDS}; got {kind!r}")
+    sys = system(n)
+    vs = [v for v, _ in sys]
+    if kind == "settle":
+        g = vs[1] ** 2 + sum((a**2 for a in vs[2 : 2 + n]), start=0.0) - hy.par[6] ** 2
+        ev = hy.t_event(g, direction=hy.event_direction.negative)
+    else:
+        ev = hy.t_event(vs[2] - hy.par[6])
+    return hy.taylor_adaptive(sys, np.zeros(n + 5), pars=np.zeros(7), tol=tol, t_events=[ev],
+                              compact_mode=n > COMPACT_MODE_N)
+
+
+def _threaded(ta, count: int, work, max_workers: int | None) -> None:
+    """Run ``work(copy_of_ta, i)`` for i < count, sharing the items out over threads, one copy each."""
+    k = max(1, min(count, max_workers or os.cpu_count() or 1))
+    shares = [range(j, count, k) for j in range(k)]
+
+    def run(share):
+        local = copy.deepcopy(ta)
+        for i in share:
+            work(local, i)
+
+    if k == 1:
+        run(shares[0])
+        return
+    with ThreadPoolExecutor(max_workers=k) as pool:
+        list(pool.map(run, shares))
+
+
+def final_states(n: int, P: np.ndarray, Y0: np.ndarray, t_final: float, tol: float,
+                 max_workers: int | None = None) -> np.ndarray:
+    """States at ``t_final`` with the integrals of u, omega, alpha appended: ``(N, n + 5 + n + 2)``.
+
+    ``P`` holds one parameter vector per state (``(N, 6)``, :data:`ntrailer.vehicle.PARAMETERS`).
+    """
+    import heyoka as hy
+
+    N, B = len(Y0), hy.recommended_simd_size()
+    ta = _batch_integrator(n, tol, B)
+    nb = -(-N // B)
+    idx = np.minimum(np.arange(nb * B), N - 1).reshape(nb, B)
+    Z0 = np.concatenate([Y0, np.zeros((N, n + 2))], axis=1)
+    Z = np.empty((nb * B, Z0.shape[1]))
+
+    def work(t, i):
+        t.set_time(np.zeros(B))
+        t.state[:] = Z0[idx[i]].T
+        t.pars[:] = P[idx[i]].T[: t.pars.shape[0]]
+        t.propagate_until(t_final)
+        Z[i * B : (i + 1) * B] = np.asarray(t.state).T
+
+    _threaded(ta, nb, work, max_workers)
+    return Z[:N]
+
+
+def event_times(n: int, kind: str, P: np.ndarray, Y0: np.ndarray, threshold: np.ndarray, t_final: float,
+                tol: float, max_workers: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """First time each trajectory meets its event (NaN if not before ``t_final``) and the state then."""
+    ta = _event_integrator(n, tol, kind)
+    N = len(Y0)
+    T = np.full(N, np.nan)
+    Yev = np.full(Y0.shape, np.nan)
+
+    def work(t, i):
+        t.time = 0.0
+        t.state[:] = Y0[i]
+        t.pars[:6] = P[i]
+        t.pars[6] = threshold[i]
+        outcome = t.propagate_until(t_final)[0]
+        if "time_limit" not in str(outcome) and "err" not in str(outcome):
+            T[i] = t.time
+            Yev[i] = t.state
+
+    _threaded(ta, N, work, max_workers)
+    return T, Yev
+
+
+def until_event(n: int, kind: str, params: np.ndarray, y0: np.ndarray, threshold: float, t_max: float,
+                tol: float) -> tuple[float, np.ndarray]:
+    """One trajectory up to its event: ``(time, state)``; an error if it does not happen by ``t_max``."""
+    T, Y = event_times(n, kind, np.asarray(params, dtype=float)[None, :], np.asarray(y0, dtype=float)[None, :],
+                       np.array([threshold]), t_max, tol, max_workers=1)
+    if np.isnan(T[0]):
+        raise RuntimeError(f"the {kind} event did not happen before t = {t_max}")
+    return float(T[0]), Y[0]

@@ -1,0 +1,132 @@
+"""The package's layer rules (DESIGN.md, "The next shape"), read off its own source, in the manner of
+python-control's meta-tests: each rule is checked on the import statements and calls themselves."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).parent.parent / "src" / "ntrailer"
+#: ODE integrators: only ntrailer.engines may import them.
+INTEGRATORS = {"heyoka", "diffrax"}
+SCIPY_INTEGRATORS = {"solve_ivp", "odeint", "ode", "DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"}
+#: Calls that write files: only ntrailer.io makes them. The engines' compiled-integrator cache writes
+#: its own files (a cache, not an output, with its own safety rules: engines/cache.py).
+WRITERS = {"savefig", "to_netcdf", "to_zarr", "mkstemp", "write_text", "write_bytes", "os.replace", "os.rename",
+           "tomli_w.dump", "pickle.dump", "json.dump", "shutil.rmtree", "os.unlink", "os.remove"}
+WRITER_EXCEPTIONS = {"engines/cache.py"}
+
+
+def modules():
+    for path in sorted(SRC.rglob("*.py")):
+        rel = path.relative_to(SRC)
+        parts = ["ntrailer", *rel.with_suffix("").parts]
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        yield ".".join(parts), rel.as_posix(), ast.parse(path.read_text()), path.name == "__init__.py"
+
+
+def resolve(name: str, node: ast.ImportFrom, is_package: bool) -> str:
+    """The absolute module of a relative ``from ... import``."""
+    if node.level == 0:
+        return node.module or ""
+    base = name.split(".") if is_package else name.split(".")[:-1]
+    base = base[: len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def imports(name, tree, is_package, *, top_level_only=False):
+    """``(module imported, names, node)`` for every import (or only those run at import time)."""
+    nodes = tree.body if top_level_only else list(ast.walk(tree))
+    if top_level_only:  # also imports under module-level try / if blocks
+        nodes = [n for stmt in tree.body for n in ast.walk(stmt)
+                 if not isinstance(stmt, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))]
+    for node in nodes:
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                yield a.name, [], node
+        elif isinstance(node, ast.ImportFrom):
+            yield resolve(name, node, is_package), [a.name for a in node.names], node
+
+
+ALL = list(modules())
+
+
+@pytest.mark.parametrize("name,rel,tree,is_package", ALL, ids=[m[1] for m in ALL])
+def test_only_engines_import_an_ode_integrator(name, rel, tree, is_package):
+    if name.startswith("ntrailer.engines"):
+        return
+    for mod, names, node in imports(name, tree, is_package):
+        assert mod.split(".")[0] not in INTEGRATORS, f"{rel}:{node.lineno} imports {mod}"
+        if mod == "scipy.integrate":
+            assert not set(names) & SCIPY_INTEGRATORS, f"{rel}:{node.lineno} imports {names} from scipy.integrate"
+
+
+@pytest.mark.parametrize("name,rel,tree,is_package", ALL, ids=[m[1] for m in ALL])
+def test_nothing_outside_cli_imports_the_cli(name, rel, tree, is_package):
+    if name.startswith("ntrailer.cli"):
+        return
+    for mod, names, node in imports(name, tree, is_package):
+        assert not mod.startswith("ntrailer.cli"), f"{rel}:{node.lineno} imports {mod}"
+        if mod == "ntrailer":
+            assert "cli" not in names, f"{rel}:{node.lineno} imports the cli"
+
+
+@pytest.mark.parametrize("name,rel,tree,is_package", ALL, ids=[m[1] for m in ALL])
+def test_no_private_name_is_imported_across_modules(name, rel, tree, is_package):
+    for mod, names, node in imports(name, tree, is_package):
+        if mod.startswith("ntrailer") or getattr(node, "level", 0):
+            private = [n for n in names if n.startswith("_") and not n.startswith("__")]
+            assert not private, f"{rel}:{node.lineno} imports {private} from {mod}"
+
+
+@pytest.mark.parametrize("name,rel,tree,is_package", ALL, ids=[m[1] for m in ALL])
+def test_only_io_writes_files(name, rel, tree, is_package):
+    if rel in ("io.py", *WRITER_EXCEPTIONS):
+        return
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            f = node.func
+            called = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else None
+            if isinstance(f, ast.Attribute) and isinstance(f.value, ast.Name):
+                qualified = f"{f.value.id}.{f.attr}"
+                assert qualified not in WRITERS, f"{rel}:{node.lineno} calls {qualified}: file writes belong to ntrailer.io"
+            assert called not in WRITERS, f"{rel}:{node.lineno} calls {called}: file writes belong to ntrailer.io"
+            if called == "open" and len(node.args) > 1 and isinstance(node.args[1], ast.Constant):
+                assert not set(str(node.args[1].value)) & set("wax+"), f"{rel}:{node.lineno} opens a file to write"
+
+
+def test_no_import_time_cycle():
+    known = {m[0] for m in ALL}
+    graph = {}
+    for name, rel, tree, is_package in ALL:
+        edges = set()
+        for mod, names, node in imports(name, tree, is_package, top_level_only=True):
+            subs = {f"{mod}.{n}" for n in names if f"{mod}.{n}" in known}  # `from . import x` of a submodule
+            edges |= subs
+            if mod in known and mod != name and (not names or len(subs) < len(names)):
+                edges.add(mod)
+        graph[name] = edges
+    state, stack = {}, []
+
+    def visit(m):
+        state[m] = "open"
+        stack.append(m)
+        for d in sorted(graph.get(m, ())):
+            if state.get(d) == "open":
+                raise AssertionError("import-time cycle: " + " -> ".join(stack[stack.index(d):] + [d]))
+            if d not in state:
+                visit(d)
+        stack.pop()
+        state[m] = "done"
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m)
+
+
+def test_each_package_says_what_goes_in_it():
+    """DESIGN-style notes: every package's docstring says what belongs there."""
+    for init in SRC.rglob("__init__.py"):
+        doc = ast.get_docstring(ast.parse(init.read_text())) or ""
+        assert len(doc.split()) >= 12, f"{init.relative_to(SRC)} needs a note on what goes in it"
