@@ -72,3 +72,32 @@ def test_cli_figures_writes_every_figure(tmp_path):
     assert names == sorted([f"{n}.png" for n in thesis.FIGURES] + [f"{n}.pdf" for n in thesis.FIGURES])
     res = CliRunner().invoke(app, ["figures", "--out", str(tmp_path), "--quiet"])
     assert res.exit_code == 2 and "--overwrite" in res.output
+
+
+def test_nonholonomy_figure_is_drawn_for_the_given_n_and_alpha(tmp_path):
+    """The map honours --n and --alpha (alpha_3 matters for n = 4: B_2 perpendicular to B_3), marks the
+    point, and keeps an existing figure without --overwrite."""
+    import math
+
+    from typer.testing import CliRunner
+
+    from ntrailer.analysis.nonholonomy import nonholonomy
+    from ntrailer.cli import app
+    from ntrailer.plot.nonholonomy import plot_degree_map
+
+    alpha = [0.3, 0.2, math.pi / 2, 0.1]
+    fig, data = plot_degree_map(4, alpha, samples=16)
+    g, D = data["grid"], data["degree"]
+    assert data["rest"] == alpha[2:] and data["point"] == (0.3, 0.2)
+    for i, j in ((0, 0), (3, 7), (8, 12), (15, 4)):
+        assert D[j, i] == nonholonomy(4, [g[i], g[j], math.pi / 2, 0.1]).degree
+    _, other = plot_degree_map(4, [0.3, 0.2, 0.3, 0.1], samples=16)
+    assert (other["degree"] != D).any(), "alpha_3 = pi/2 must change the map for n = 4"
+    out = tmp_path / "deg.png"
+    res = CliRunner().invoke(app, ["nonholonomy", "--n", "4", "--alpha", "0.3,0.2,pi/2,0.1", "--figure", str(out)])
+    assert res.exit_code == 0, res.output
+    before = out.read_bytes()
+    res = CliRunner().invoke(app, ["nonholonomy", "--n", "4", "--alpha", "0.3,0.2,0.3,0.1", "--figure", str(out)])
+    assert res.exit_code == 2 and "--overwrite" in res.output and out.read_bytes() == before
+    res = CliRunner().invoke(app, ["nonholonomy", "--n", "1", "--alpha", "0.3", "--figure", str(tmp_path / "x.png")])
+    assert res.exit_code == 2 and "n >= 2" in res.output

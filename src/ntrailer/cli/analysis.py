@@ -183,7 +183,10 @@ def nonholonomy_cmd(
     n: Annotated[int, typer.Option("--n", min=0, help="Number of trailers.")],
     alpha: Annotated[str, typer.Option("--alpha", help="Shape angles, e.g. pi/2,0.3 (pi-expressions accepted).")] = "",
     tol: Annotated[float, typer.Option("--tol", help="|cos alpha_k| below this counts as perpendicular.")] = 1e-9,
-    figure: Annotated[Optional[Path], typer.Option("--figure", help="Also draw the degree over the (alpha_1, alpha_2) torus for n = 2, 3. Default: not drawn.")] = None,
+    figure: Annotated[Optional[Path], typer.Option(
+        "--figure", help="Also draw the degree over the (alpha_1, alpha_2) torus for this n (>= 2), the other angles "
+        "as given by --alpha, the configuration marked (.png, .pdf or .svg). Default: not drawn.")] = None,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing figure.")] = False,
     json_: Json = False,
 ) -> None:
     """Growth vector and degree of nonholonomy of the n-trailer at shape alpha (spec §9).
@@ -200,10 +203,12 @@ def nonholonomy_cmd(
         angles = parse_floats("alpha", alpha) or []
         r = compute(n, angles, tol=tol)
         if figure is not None:
+            from ..io import check_output
             from ..plot import save_figure
-            from ..plot.nonholonomy import plot_degree_maps
+            from ..plot.nonholonomy import plot_degree_map
 
-            save_figure(plot_degree_maps()[0], figure, overwrite=True)
+            check_output(figure, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="figure")
+            save_figure(plot_degree_map(n, angles)[0], figure, overwrite=overwrite)
         if json_:
             typer.echo(json.dumps(r.to_dict()))
         else:
