@@ -231,25 +231,13 @@ def verify(
     For every n = 0..n_max, three random vehicles (a > 0, a = 0, a < 0) with random states; prints
     the largest discrepancy of u, omega, alpha, x, y, theta, and exits 1 when any exceeds the threshold.
     """
-    import numpy as np
-
-    from ..verify import random_case, verify as run_verify
+    from ..verify import verify_suite
 
     def body():
-        if not t_final > 0:
-            raise NTrailerError(f"`t_final` must be > 0; got {t_final!r}")
-        rng = np.random.default_rng(seed)
-        rows = []
-        for n in range(n_max + 1):
-            for sign, label in ((1, "a>0"), (0, "a=0"), (-1, "a<0")):
-                v, s = random_case(rng, n, sign)
-                d = run_verify(v, s, t_final)
-                rows.append({"n": n, "case": label, **d, "ok": d["max"] <= threshold})
-        ok = all(r["ok"] for r in rows)
+        report = verify_suite(n_max, seed=seed, t_final=t_final, threshold=threshold)
+        rows, ok = report.rows, report.ok
         if json_:
-            per_n = {str(n): max(r["max"] for r in rows if r["n"] == n) for n in range(n_max + 1)}
-            typer.echo(json.dumps({"seed": seed, "t_final": t_final, "threshold": threshold,
-                                   "per_n": per_n, "cases": rows, "ok": ok}))
+            typer.echo(json.dumps(report.to_dict()))
         else:
             from rich.console import Console
             from rich.table import Table

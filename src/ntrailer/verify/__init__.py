@@ -7,6 +7,9 @@ returns the largest discrepancy of u, omega, alpha, x, y, theta over the run.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Callable
+
 import numpy as np
 
 from ..simulation import simulate
@@ -14,7 +17,7 @@ from ..state import State
 from ..vehicle import Vehicle
 from .maximal import accelerations_and_multipliers, integrate_maximal, velocities_from_reduced
 
-__all__ = ["verify", "random_case", "maximal_coordinates", "reduced_from_maximal",
+__all__ = ["verify", "verify_suite", "VerifyReport", "random_case", "maximal_coordinates", "reduced_from_maximal",
            "accelerations_and_multipliers", "integrate_maximal", "velocities_from_reduced"]
 
 
@@ -77,3 +80,65 @@ def random_case(rng: np.random.Generator, n: int, a_sign: int) -> tuple[Vehicle,
     s = State(u=rng.uniform(-1.5, 1.5), omega=rng.uniform(-1, 1), alpha=rng.uniform(-1.2, 1.2, n),
               x=rng.normal(), y=rng.normal(), theta=rng.uniform(-np.pi, np.pi))
     return v, s
+
+
+#: The suite's cases per n: the sign of a and its label.
+CASES = ((1, "a>0"), (0, "a=0"), (-1, "a<0"))
+
+
+@dataclass(frozen=True)
+class VerifyReport:
+    """What :func:`verify_suite` found: one row per case, and whether every one is within ``threshold``."""
+
+    seed: int
+    t_final: float
+    threshold: float
+    rows: tuple  #: dicts: n, case, the discrepancies of :func:`verify`, ok
+
+    @property
+    def ok(self) -> bool:
+        return all(r["ok"] for r in self.rows)
+
+    @property
+    def per_n(self) -> dict[str, float]:
+        """The largest discrepancy for each n."""
+        out: dict[str, float] = {}
+        for r in self.rows:
+            out[str(r["n"])] = max(out.get(str(r["n"]), 0.0), r["max"])
+        return out
+
+    def to_dict(self) -> dict:
+        return {"seed": self.seed, "t_final": self.t_final, "threshold": self.threshold, "per_n": self.per_n,
+                "cases": list(self.rows), "ok": self.ok}
+
+
+def verify_suite(n_max: int = 6, *, seed: int = 0, t_final: float = 10.0, threshold: float = 1e-8,
+                 progress: Callable[[int, int], None] | None = None) -> VerifyReport:
+    """For every n = 0..n_max, three random vehicles (a > 0, a = 0, a < 0) with random states, each
+    checked by :func:`verify`; what ``ntrailer verify`` prints.
+
+    Examples
+    --------
+    >>> r = verify_suite(1, t_final=1.0)
+    >>> len(r.rows), r.ok
+    (6, True)
+    """
+    from ..errors import field_error
+    from ..inputs import real
+
+    if isinstance(n_max, bool) or not isinstance(n_max, int) or n_max < 0:
+        raise field_error("n_max", n_max, "an integer >= 0")
+    if not real("t_final", t_final) > 0:
+        raise field_error("t_final", t_final, "> 0 (length of each run)")
+    if not real("threshold", threshold) > 0:
+        raise field_error("threshold", threshold, "> 0 (largest discrepancy allowed)")
+    rng = np.random.default_rng(seed)
+    rows, total = [], (n_max + 1) * len(CASES)
+    for n in range(n_max + 1):
+        for sign, label in CASES:
+            v, s = random_case(rng, n, sign)
+            d = verify(v, s, t_final)
+            rows.append({"n": n, "case": label, **d, "ok": d["max"] <= threshold})
+            if progress is not None:
+                progress(len(rows), total)
+    return VerifyReport(seed=seed, t_final=float(t_final), threshold=float(threshold), rows=tuple(rows))
