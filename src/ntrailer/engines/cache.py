@@ -104,14 +104,19 @@ def _mac(key: bytes, body: bytes) -> bytes:
     return hmac.new(key, body, hashlib.sha256).digest()
 
 
+def _usable(create: bool) -> tuple[Path, bytes] | None:
+    """The folder and this user's key, when the cache is safe to use (made when ``create``)."""
+    d = _folder(create)
+    key = None if d is None else _key(d, create)
+    return None if key is None else (d, key)
+
+
 def load(name: str):
     """The object cached under ``name``, or ``None`` (absent, unsafe, unsigned or damaged)."""
-    d = _folder(create=False)
-    if d is None:
+    usable = _usable(create=False)
+    if usable is None:
         return None
-    key = _key(d, create=False)
-    if key is None:
-        return None
+    d, key = usable
     try:
         fd = os.open(d / name, os.O_RDONLY | os.O_NOFOLLOW)
     except OSError:
@@ -135,12 +140,10 @@ def load(name: str):
 def store(name: str, obj) -> bool:
     """Sign and write ``obj`` under ``name`` (temporary file, then rename); ``False`` when the cache
     cannot be used (a read-only home must not stop a run)."""
-    d = _folder(create=True)
-    if d is None:
+    usable = _usable(create=True)
+    if usable is None:
         return False
-    key = _key(d, create=True)
-    if key is None:
-        return False
+    d, key = usable
     body = pickle.dumps(obj)
     tmp = d / f".{name}.{secrets.token_hex(6)}.tmp"
     try:
