@@ -245,14 +245,20 @@ def test_simulate_checks_every_target_before_the_work(tmp_path):
 
 def test_a_failed_second_output_undoes_the_first(tmp_path, monkeypatch):
     (tmp_path / "old.png").write_text("old figure")
-    real_link = os.link
+    real_link, real_open = os.link, os.open
 
     def link(src, dst, *a, **k):
         if str(dst).endswith("new.png"):
             raise OSError(28, "No space left on device")
         return real_link(src, dst, *a, **k)
 
+    def open_(path, *a, **k):
+        if str(path).endswith("new.png"):
+            raise OSError(28, "No space left on device")
+        return real_open(path, *a, **k)
+
     monkeypatch.setattr(os, "link", link)
+    monkeypatch.setattr(os, "open", open_)
     with pytest.raises(OSError):
         with atomic_outputs([tmp_path / "a.nc", tmp_path / "new.png"]) as temps:
             for t in temps:
@@ -474,3 +480,23 @@ def test_an_unfinished_store_of_ours_is_rebuilt_not_used(tmp_path, sweep_file):
     res = cli("sweep", sweep_file, "--out", out, "--quiet", "--workers", "1")
     assert res.exit_code == 0, res.output
     assert cli("plot-sweep", out, "--overwrite").exit_code == 0
+
+
+def test_publishing_on_a_file_system_without_hard_links(tmp_path, monkeypatch):
+    def no_links(*a, **k):
+        raise OSError(1, "Operation not permitted")
+
+    monkeypatch.setattr(os, "link", no_links)
+    target = tmp_path / "run.nc"
+    with atomic_outputs([target]) as (tmp,):
+        tmp.write_text("ours")
+    assert target.read_text() == "ours"
+    with pytest.raises(NTrailerError, match="exists"):
+        with atomic_outputs([tmp_path / "b.nc"]) as (tmp,):
+            tmp.write_text("late")
+            (tmp_path / "b.nc").write_text("the other run's")
+    assert (tmp_path / "b.nc").read_text() == "the other run's"
+    with atomic_outputs([target], overwrite=True) as (tmp,):
+        tmp.write_text("replaced")
+    assert target.read_text() == "replaced"
+    assert sorted(os.listdir(tmp_path)) == ["b.nc", "run.nc"]

@@ -129,7 +129,8 @@ def deferred_interrupts() -> Iterator[None]:
         if seen:
             for p in list(_PENDING):
                 _remove(Path(p))
-            os.write(2, b"error: interrupted; no output was written\n")
+            word = b"terminated" if signum == signal.SIGTERM else b"interrupted"
+            os.write(2, b"error: " + word + b"; no output was written\n")
             os._exit(128 + signum)
         seen.append(signum)
 
@@ -195,16 +196,14 @@ def _publish(items: list[tuple[Path, Path, str]], overwrite: bool) -> None:
             backup = None
             if overwrite and target.exists():
                 backup = _temp_name(target)
-                os.link(target, backup)
-                _PENDING.add(str(backup))
+                try:
+                    os.link(target, backup)  # kept until every output is in place, to undo with
+                    _PENDING.add(str(backup))
+                except OSError:  # a file system without hard links: replaced without a way back
+                    backup = None
                 os.replace(tmp, target)
             else:
-                try:
-                    os.link(tmp, target)  # fails if the target appeared since the check
-                except FileExistsError:
-                    raise NTrailerError(f"output file {str(target)!r} exists (it appeared while this run was "
-                                        "working); pass --overwrite (overwrite=True) to replace it",
-                                        field=f, value=str(target)) from None
+                _create_new(tmp, target, f)
             done.append((target, backup))
     except BaseException:
         for target, backup in reversed(done):
@@ -218,6 +217,21 @@ def _publish(items: list[tuple[Path, Path, str]], overwrite: bool) -> None:
             if backup is not None:
                 _remove(backup)
                 _PENDING.discard(str(backup))
+
+
+def _create_new(tmp: Path, target: Path, field: str) -> None:
+    """Move ``tmp`` onto ``target``, failing if ``target`` exists (it may have appeared since the check)."""
+    try:
+        try:
+            os.link(tmp, target)
+        except FileExistsError:
+            raise
+        except OSError:  # no hard links here: reserve the name exclusively, then rename onto it
+            os.close(os.open(target, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600))
+            os.replace(tmp, target)
+    except FileExistsError:
+        raise NTrailerError(f"output file {str(target)!r} exists (it appeared while this run was working); pass "
+                            "--overwrite (overwrite=True) to replace it", field=field, value=str(target)) from None
 
 
 @contextlib.contextmanager
