@@ -108,3 +108,21 @@ def test_progress_callback_reaches_t_final(monkeypatch, engine):
         kw["dt"] = 7.0 / (slots(1, 10**6) + 40)
     traj = simulate(convoy(1), State(1.0, 0.2, [0.1]), 7.0, engine=engine, progress=seen.append, **kw)
     assert len(seen) >= min(traj.attrs["steps"], 5) and seen[-1] == 7.0 and seen == sorted(seen)
+
+
+def test_engines_as_option_objects():
+    """``engine=Heyoka(tol=...)`` is the same run as ``engine="heyoka", tol=...``; a tolerance is given once."""
+    from ntrailer import Heyoka, NTrailerError, Scipy
+    from ntrailer.engines import engines_that
+
+    v, s = convoy(2), State(1.0, 0.3, [0.2, -0.1])
+    a = simulate(v, s, 5.0, engine=Heyoka(tol=1e-10))
+    b = simulate(v, s, 5.0, engine="heyoka", tol=1e-10)
+    assert a.attrs["steps"] == b.attrs["steps"] and a.attrs["tol"] == 1e-10
+    assert (a.u.values == b.u.values).all()
+    assert simulate(v, s, 1.0, engine=Scipy()).attrs["tol"] == 1e-12
+    with pytest.raises(NTrailerError, match="`tol`.*given once"):
+        simulate(v, s, 1.0, engine=Heyoka(tol=1e-10), tol=1e-12)
+    with pytest.raises(NTrailerError, match="`engine`.*engine object"):
+        simulate(v, s, 1.0, engine=3)
+    assert engines_that("events") == ["heyoka"] and sorted(engines_that("batch")) == ["heyoka", "jax"]

@@ -17,6 +17,7 @@ _EXPORTS = {
     "inertia_R": "dynamics", "energy": "dynamics", "torus_field": "dynamics",
     "simulate": "simulation", "save": "simulation", "summary": "simulation",
     "NTrailerError": "errors",
+    "Heyoka": "engines", "Jax": "engines", "Scipy": "engines",
 }
 
 __all__ = ["__version__", *_EXPORTS]

@@ -21,7 +21,7 @@ import numpy as np
 import xarray as xr
 
 from . import dynamics
-from .engines import check_tol, engines_that, get_engine
+from .engines import choose, engines_that
 from .errors import NTrailerError, field_error
 from .vehicle import Vehicle
 
@@ -102,13 +102,14 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
         raise field_error("observables", unknown, f"a list drawn from {list(OBSERVABLES)}")
     if isinstance(t_final, bool) or not isinstance(t_final, (int, float)) or not t_final > 0 or not math.isfinite(t_final):
         raise field_error("t_final", t_final, "a finite number > 0")
-    if engine not in ENSEMBLE_ENGINES:
+    if isinstance(engine, str) and engine not in ENSEMBLE_ENGINES:
         raise field_error("engine", engine, f"one of {list(ENSEMBLE_ENGINES)} (the engines that integrate batches)")
-    eng = get_engine(engine)
+    eng, tol = choose(engine, vs[0].n, tol)
+    if not eng.batch:
+        raise field_error("engine", engine, f"one of {list(ENSEMBLE_ENGINES)} (the engines that integrate batches)")
     events = [o for o in observables if o in EVENT_OBSERVABLES]
     if events and not eng.events:
         raise field_error("engine", engine, f"one of {list(EVENT_ENGINES)} for the event observables {events}")
-    tol = check_tol(eng, tol)
     n, N = vs[0].n, len(Y0)
     P = np.stack([v.params for v in vs])
     out = xr.Dataset(coords={"trajectory": np.arange(N), "trailer": np.arange(1, n + 1)})

@@ -16,7 +16,7 @@ import numpy as np
 import xarray as xr
 
 from . import accessor, bodies, dynamics  # noqa: F401  (accessor: registers traj.ntrailer)
-from .engines import check_tol, get_engine, resolve_engine
+from .engines import choose
 from .engines.base import Progress
 from .errors import NTrailerError, field_error
 from .inputs import real
@@ -84,7 +84,7 @@ def time_grid(n: int, t_final: float, dt: float | None) -> np.ndarray:
 
 
 def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None = None,
-             engine: str = "auto", tol: float | None = None,
+             engine="auto", tol: float | None = None,
              progress: Progress | None = None, lateral_forces: bool = False) -> xr.Dataset:
     """Integrate the convoy from ``state`` for ``t_final`` time units.
 
@@ -98,9 +98,10 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
     dt : float, optional
         Time between saved samples (default ``t_final / 1000``). The integrator's own steps
         are adaptive and independent of ``dt``.
-    engine : {"auto", "heyoka", "jax", "scipy"}
+    engine : {"auto", "heyoka", "jax", "scipy"} or an engine object
         ``auto`` (default): heyoka up to 100 trailers, jax above (see :mod:`ntrailer.engines`);
-        ``heyoka`` (Taylor), ``jax`` (diffrax, long convoys), ``scipy`` (DOP853, the reference).
+        ``heyoka`` (Taylor), ``jax`` (diffrax, long convoys), ``scipy`` (DOP853, the reference);
+        or ``Heyoka(tol=...)``, ``Jax(...)``, ``Scipy(...)`` from :mod:`ntrailer.engines`.
     tol : float, optional
         Tolerance (heyoka: machine epsilon by default; jax and scipy: ``rtol = atol = 1e-12``).
     progress : callable, optional
@@ -128,10 +129,7 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
     if not isinstance(state, State):
         raise field_error("state", state, "a ntrailer.State")
     state.check(vehicle)
-    if not isinstance(engine, str):
-        raise field_error("engine", engine, "a string naming an engine")
-    eng = get_engine(resolve_engine(engine, vehicle.n))
-    tol = check_tol(eng, tol)
+    eng, tol = choose(engine, vehicle.n, tol)
     times = time_grid(vehicle.n, t_final, dt)
     res = eng.integrate(vehicle, state.vector(), times, tol, progress)
     return trajectory(vehicle, times, res.states, attrs={

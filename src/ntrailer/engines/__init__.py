@@ -23,7 +23,10 @@ from .jax_engine import JaxEngine
 from .scipy_engine import ScipyEngine
 
 __all__ = ["Engine", "EngineResult", "ENGINES", "get_engine", "check_tol", "resolve_engine", "AUTO_JAX_N",
-           "engines_that"]
+           "engines_that", "choose", "Heyoka", "Jax", "Scipy"]
+
+#: The engines as option objects (diffrax's solver objects): ``simulate(..., engine=Heyoka(tol=1e-12))``.
+Heyoka, Jax, Scipy = HeyokaEngine, JaxEngine, ScipyEngine
 
 #: ``engine="auto"`` uses heyoka for n <= AUTO_JAX_N and jax above.
 AUTO_JAX_N = 100
@@ -41,6 +44,23 @@ def resolve_engine(name: str, n: int) -> str:
 def engines_that(capability: str) -> list[str]:
     """Names of the engines with ``capability`` (``"batch"`` or ``"events"``), e.g. for error messages."""
     return [name for name, cls in ENGINES.items() if getattr(cls, capability, False)]
+
+
+def choose(engine, n: int, tol: float | None = None) -> tuple[Engine, float]:
+    """The engine and tolerance of a run: ``engine`` is a name (``"auto"`` by ``n``) or an engine
+    object such as ``Heyoka(tol=1e-12)``; ``tol`` may be given here or in the object, not in both."""
+    if isinstance(engine, str):
+        eng = get_engine(resolve_engine(engine, n))
+    elif isinstance(engine, tuple(ENGINES.values())):
+        eng = engine
+        if engine.tol is not None:
+            if tol is not None and tol != engine.tol:
+                raise field_error("tol", tol, f"given once: {engine!r} already sets the tolerance")
+            tol = engine.tol
+    else:
+        raise field_error("engine", engine, f"a name among {sorted(ENGINES) + ['auto']} or an engine object "
+                          "(Heyoka(), Jax(), Scipy())")
+    return eng, check_tol(eng, tol)
 
 
 def get_engine(name: str) -> Engine:

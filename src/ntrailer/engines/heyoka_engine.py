@@ -87,6 +87,13 @@ class HeyokaEngine:
     batch = True
     events = True
 
+    def __init__(self, tol: float | None = None) -> None:
+        """``tol``: this engine's tolerance (``None``: :attr:`default_tol`); checked when a run starts."""
+        self.tol = tol
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(tol={self.tol!r})"
+
     def final_states(self, vehicles: list[Vehicle], Y0: np.ndarray, t_final: float, tol: float, *,
                      max_workers: int | None = None) -> np.ndarray:
         from .heyoka_batch import final_states

@@ -29,6 +29,13 @@ class ScipyEngine:
     batch = False
     events = False
 
+    def __init__(self, tol: float | None = None) -> None:
+        """``tol``: this engine's tolerance (``None``: :attr:`default_tol`); checked when a run starts."""
+        self.tol = tol
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(tol={self.tol!r})"
+
     @staticmethod
     def integrate_rhs(rhs, y0: np.ndarray, times: np.ndarray, tol: float) -> np.ndarray:
         """Any first-order system ``rhs(t, y)`` by DOP853 (``rtol = atol = tol``), sampled at ``times``:
