@@ -23,7 +23,7 @@ from typing import Any, Mapping
 
 from .inputs import check_keys, read_toml
 from .errors import NTrailerError, field_error
-from .state import State, from_torus
+from .state import State, from_energy_and_yaw_rate, from_torus
 from .vehicle import PARAMETERS, Vehicle, convoy
 
 __all__ = ["Scenario", "DEFAULTS", "TABLES", "scenario_tables", "load_scenario", "build_scenario", "build_vehicle", "default_alpha"]
@@ -117,20 +117,10 @@ def build_scenario(file: Mapping[str, Mapping[str, Any]] | None = None,
     if has_torus:
         if "energy" not in initial:
             raise NTrailerError("[initial] gives `beta` without `energy`; the torus angles need an energy level")
-        beta = initial.get("beta", 0.0)
         if "omega" in initial:  # energy and yaw rate: the forward (u >= 0) state of that energy
-            E, w = initial["energy"], initial["omega"]
-            for key, val in (("energy", E), ("omega", w)):
-                if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
-                    raise field_error(key, val, "a finite real number")
-            if E <= 0:
-                raise field_error("energy", E, "> 0 (an energy level)")
-            ratio = w * math.sqrt(veh.inertia / (2 * E))
-            if abs(ratio) > 1:
-                raise field_error("omega", w, f"at most sqrt(2E/(J0 + M a^2)) = {math.sqrt(2 * E / veh.inertia):.6g} "
-                                  f"in magnitude for energy {E!r}")
-            beta = math.asin(ratio)
-        state = from_torus(veh, initial["energy"], beta, alpha, **pose)
+            state = from_energy_and_yaw_rate(veh, initial["energy"], initial["omega"], alpha, **pose)
+        else:
+            state = from_torus(veh, initial["energy"], initial.get("beta", 0.0), alpha, **pose)
     else:
         state = State(u=initial.get("u", DEFAULTS["initial"]["u"]),
                       omega=initial.get("omega", DEFAULTS["initial"]["omega"]), alpha=alpha, **pose)

@@ -17,7 +17,7 @@ from .dynamics import inertia_R
 from .errors import NTrailerError, field_error
 from .vehicle import Vehicle
 
-__all__ = ["State", "TorusState", "from_torus", "to_torus"]
+__all__ = ["State", "TorusState", "from_torus", "from_energy_and_yaw_rate", "to_torus"]
 
 
 def _finite(name: str, value: Any) -> float:
@@ -127,6 +127,28 @@ def from_torus(vehicle: Vehicle, energy: float, beta: float, alpha: Sequence[flo
     R = float(inertia_R(np.array(alpha), vehicle.params))
     return State(u=math.sqrt(2 * E / R) * math.cos(beta), omega=math.sqrt(2 * E / vehicle.inertia) * math.sin(beta),
                  alpha=alpha, x=x, y=y, theta=theta)
+
+
+def from_energy_and_yaw_rate(vehicle: Vehicle, energy: float, omega: float, alpha: Sequence[float], *,
+                             x: float = 0.0, y: float = 0.0, theta: float = 0.0) -> State:
+    """The forward (``u >= 0``) state of energy ``E`` and yaw rate ``omega``: [3.25] with
+    ``sin(beta) = omega sqrt((J0 + M a^2) / (2 E))``, which needs ``|omega| <= sqrt(2 E / (J0 + M a^2))``.
+
+    Examples
+    --------
+    >>> from ntrailer.vehicle import one_trailer
+    >>> s = from_energy_and_yaw_rate(one_trailer(), 1.5, 0.8, [0.2])
+    >>> round(s.energy(one_trailer()), 12), round(s.omega, 12), s.u > 0
+    (1.5, 0.8, True)
+    """
+    E, w = _finite("energy", energy), _finite("omega", omega)
+    if E <= 0:
+        raise field_error("energy", E, "> 0 (an energy level)")
+    ratio = w * math.sqrt(vehicle.inertia / (2 * E))
+    if abs(ratio) > 1:
+        raise field_error("omega", w, f"at most sqrt(2E/(J0 + M a^2)) = {math.sqrt(2 * E / vehicle.inertia):.6g} "
+                          f"in magnitude for energy {E!r}")
+    return from_torus(vehicle, E, math.asin(ratio), alpha, x=x, y=y, theta=theta)
 
 
 def to_torus(vehicle: Vehicle, state: State) -> TorusState:
