@@ -96,8 +96,10 @@ def test_a_fresh_venv_with_the_wheel_runs_every_command(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     env["NTRAILER_CACHE"] = str(tmp_path / "cache")
     exe = str(venv / "bin" / "ntrailer")
-    where = subprocess.run([str(venv / "bin" / "python"), "-c", "import ntrailer; print(ntrailer.__file__)"],
-                           cwd=run_dir, env=env, capture_output=True, text=True, check=True).stdout
+    found = subprocess.run([str(venv / "bin" / "python"), "-c", "import ntrailer; print(ntrailer.__file__)"],
+                           cwd=run_dir, env=env, capture_output=True, text=True)
+    assert found.returncode == 0, found.stderr
+    where = found.stdout
     assert str(venv) in where and str(ROOT / "src") not in where
     sim = subprocess.run([exe, "simulate", "--t-final", "1", "--out", "x.nc", "--json"], cwd=run_dir, env=env,
                          capture_output=True, text=True, timeout=300)

@@ -105,6 +105,12 @@ def _R(vehicle: Vehicle, alpha):
     return inertia_R(np.asarray(alpha, dtype=float)[..., None], vehicle.params)
 
 
+def circle_speed(vehicle: Vehicle, E: float, omega0: float, alpha):
+    """``u = sqrt((2E - J0 omega_0^2) / R(alpha))`` on the invariant circle [3.37] (u > 0 branch);
+    ``alpha`` a number or an array."""
+    return np.sqrt((2 * E - vehicle.J0 * omega0**2) / _R(vehicle, alpha))
+
+
 def f_level(vehicle: Vehicle, E: float, omega0: float) -> tuple[callable, float]:
     """``f(alpha) = sin^2 alpha / R(alpha)`` and the level ``ell^2 omega_0^2 / (2E - J0 omega_0^2)`` of [3.41]."""
     def f(alpha):
@@ -145,7 +151,7 @@ def period_quadrature(vehicle: Vehicle, E: float, omega0: float) -> float:
 
 
 def _start(vehicle: Vehicle, E: float, omega0: float) -> np.ndarray:
-    u0 = math.sqrt((2 * E - vehicle.J0 * omega0**2) / float(_R(vehicle, 0.0)))
+    u0 = float(circle_speed(vehicle, E, omega0, 0.0))
     return np.array([u0, omega0, 0.0, 0.0, 0.0, 0.0])
 
 

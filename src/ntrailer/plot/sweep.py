@@ -11,6 +11,13 @@ from . import common  # noqa: F401
 __all__ = ["plot_sweep"]
 
 
+def _full_vehicle(partial: dict) -> dict:
+    """A sweep's base vehicle table with the built-in defaults filled in (as the sweep itself did)."""
+    from ..scenario import DEFAULTS
+
+    return {**DEFAULTS["vehicle"], **partial}
+
+
 def plot_sweep(ds, var: str | None = None):
     """Map of ``var`` (default: the first observable) over the sweep's dimensions (1-D: a curve).
 
@@ -39,7 +46,10 @@ def plot_sweep(ds, var: str | None = None):
     if {d0, d1} == {"energy", "omega"} and base.get("a", None) == 0.0 and base.get("n") == 1:
         E = da["energy"].values[:, None] if da.dims[0] == "energy" else da["energy"].values[None, :]
         W = da["omega"].values[None, :] if da.dims[0] == "energy" else da["omega"].values[:, None]
-        Ec = 0.5 * (base["J0"] + base["J"] + base["M"] * base["ell"] ** 2) * W**2
+        from ..analysis.one_trailer import critical_energy
+        from ..vehicle import Vehicle
+
+        Ec = critical_energy(Vehicle.from_dict(_full_vehicle(base)), W)
         X = np.broadcast_to(E / Ec, da.shape)
         Y = np.broadcast_to(W, da.shape)
         from matplotlib.colors import LogNorm

@@ -13,9 +13,9 @@ import numpy as np
 
 from . import common  # noqa: F401
 from ..analysis.equilibria import equilibria
-from ..analysis.one_trailer import (critical_energy, energy_for_rotation_number, f_level, one_period,
+from ..analysis.one_trailer import (circle_speed, critical_energy, energy_for_rotation_number, f_level, one_period,
                                     one_trailer_analysis)
-from ..dynamics import inertia_R, torus_field
+from ..dynamics import torus_field
 from ..errors import NTrailerError
 from ..simulation import simulate
 from ..state import State
@@ -32,7 +32,7 @@ def _a_pos() -> Vehicle:
 
 
 def _u_circle(v: Vehicle, E: float, w: float, alpha):
-    return np.sqrt((2 * E - v.J0 * w**2) / inertia_R(np.asarray(alpha)[..., None], v.params))
+    return circle_speed(v, E, w, alpha)  # [3.37]
 
 
 def fig_3_2a(vehicle: Vehicle | None = None, energy: float = 1.0):
