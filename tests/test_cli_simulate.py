@@ -157,17 +157,25 @@ def test_interrupted_write_leaves_nothing(tmp_path, monkeypatch):
 # Ctrl-C and SIGTERM during a real run: tests/test_reliability.py (the signal follows the progress line).
 
 
-def test_progress_bar_renders(capsys):
+def test_progress_bar_renders():
+    """What a terminal shows: the label and the time reached over the total; nothing when disabled."""
+    import io
+
+    from rich.console import Console
+
     from ntrailer.cli import ProgressBar
 
-    bar = ProgressBar(10.0, enabled=True, delay=0.0)
+    screen = io.StringIO()
+    bar = ProgressBar(10.0, enabled=True, delay=0.0, console=Console(file=screen, force_terminal=True, width=100))
     for t in (1.0, 5.0, 10.0):
         bar(t)
-    assert bar._progress is not None and bar._progress.tasks[0].completed == 10.0
     bar.close()
-    quiet = ProgressBar(10.0, enabled=False, delay=0.0)
+    assert "integrating" in screen.getvalue() and "10 / 10" in screen.getvalue()
+    quiet_screen = io.StringIO()
+    quiet = ProgressBar(10.0, enabled=False, delay=0.0, console=Console(file=quiet_screen, force_terminal=True))
     quiet(5.0)
-    assert quiet._progress is None
+    quiet.close()
+    assert quiet_screen.getvalue() == ""
 
 
 def test_energy_with_yaw_rate(tmp_path):

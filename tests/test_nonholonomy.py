@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from ntrailer import NTrailerError
-from ntrailer.analysis.brackets import Angle, growth_vector_bruteforce
+from ntrailer.verify.brackets import Angle, growth_vector_bruteforce
 from ntrailer.analysis.nonholonomy import joint_code, nonholonomy
 from ntrailer.cli import app
 
@@ -52,7 +52,7 @@ def test_recursion_equals_brute_force_n4(angles):
 @pytest.mark.slow
 def test_recursion_equals_brute_force_for_a_chain_of_tangencies():
     """n = 4, alpha_3 = pi/2 (V), alpha_2 = pi/4 (T), tan(alpha_1) = sin(pi/4) (T of the T)."""
-    from ntrailer.analysis.brackets import SQRT2, SQRT3, P as p, _inv
+    from ntrailer.verify.brackets import SQRT2, SQRT3, P as p, _inv
 
     a1 = Angle.residues(SQRT2 * _inv(SQRT3) % p, _inv(SQRT3), "atan(sqrt(1/2))")
     want = growth_vector_bruteforce(4, [a1, Q[1][0], Q[2][0], G1[0]], max_length=9)

@@ -4,7 +4,7 @@ from fractions import Fraction as F
 
 import pytest
 
-from ntrailer.analysis.brackets import Angle, growth_vector_bruteforce, lyndon_words
+from ntrailer.verify.brackets import Angle, growth_vector_bruteforce, lyndon_words
 
 Q = Angle.quarter_pi
 G1, G2 = Angle.rational(F(3, 5), F(4, 5)), Angle.rational(F(5, 13), F(12, 13))  # generic angles

@@ -15,7 +15,7 @@ computed from the car backwards: ``1, 1, 2, 3`` and then ``W_{k+1} = W_k + d_k``
 ``d_{-1} = d_0 = 1`` and, by the letter of joint k, ``R: d_k = d_{k-1}``; ``T: d_k = d_{k-1}``;
 ``V: d_k = d_{k-1} + d_{k-2} + ... + d_{k-m-2}`` where m is the number of T joints directly in front
 of joint k (m = 0: the Fibonacci step). This recursion reproduces every growth vector computed by
-brute-force brackets (:mod:`ntrailer.analysis.brackets`: all patterns of generic, perpendicular and
+brute-force brackets (:mod:`ntrailer.verify.brackets`: all patterns of generic, perpendicular and
 tangent joints for n <= 3; for n = 4, letters car first, RRV, RVR, RTV and the chain TTV in the
 test suite, and VRR, RVV, VRV, TVR checked once), and the literature's degrees: n + 2 with no perpendicular consecutive bodies, F_{n+3} when every
 body is perpendicular to the previous one (F. Jean, ESAIM COCV 1, 1996). It was reconstructed and

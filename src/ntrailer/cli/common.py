@@ -73,8 +73,10 @@ def run_guarded(fn: Callable[[], Any]) -> Any:
 class ProgressBar:
     """A rich progress bar (over simulated time, frames or chunks), shown only on a terminal, after a moment."""
 
-    def __init__(self, total: float, *, enabled: bool, label: str = "integrating", delay: float = 0.5):
-        self.total, self.enabled, self.label, self.delay = total, enabled, label, delay
+    def __init__(self, total: float, *, enabled: bool, label: str = "integrating", delay: float = 0.5,
+                 console=None):
+        """``console``: where to draw (a ``rich.console.Console``; default standard error)."""
+        self.total, self.enabled, self.label, self.delay, self.console = total, enabled, label, delay, console
         self._start = time.perf_counter()
         self._progress = None
         self._task = None
@@ -91,7 +93,7 @@ class ProgressBar:
             self._progress = Progress(TextColumn(self.label), BarColumn(),
                                       TextColumn("{task.completed:.4g} / {task.total:.4g}"),
                                       TimeRemainingColumn(), transient=True,
-                                      console=Console(stderr=True))  # stdout stays clean for --json
+                                      console=self.console or Console(stderr=True))  # stdout stays clean for --json
             self._progress.start()
             self._task = self._progress.add_task(self.label, total=self.total)
         self._progress.update(self._task, completed=t)

@@ -2,7 +2,10 @@
 
 :func:`verify` integrates the convoy twice — in maximal coordinates with Lagrange multipliers
 (:mod:`ntrailer.verify.maximal`, nothing from spec §3–§4) and with the reduced equations — and
-returns the largest discrepancy of u, omega, alpha, x, y, theta over the run.
+returns the largest discrepancy of u, omega, alpha, x, y, theta over the run; :func:`verify_suite`
+runs it over random convoys. :mod:`ntrailer.verify.brackets` is the other oracle: brute-force Lie
+brackets on exact jets, against which the nonholonomy recursion is tested. A new independent
+check of the model goes here.
 """
 
 from __future__ import annotations
