@@ -83,18 +83,19 @@ def test_a_fresh_venv_with_the_wheel_runs_every_command(tmp_path):
     import re
     import urllib.request
 
+    # nothing of the dev tree on any path, pip's included (it would take the tree's metadata for an install)
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    env["NTRAILER_CACHE"] = str(tmp_path / "cache")
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path / "dist"), str(ROOT)],
-                   check=True, capture_output=True, timeout=600)
+                   check=True, capture_output=True, timeout=600, env=env)
     (wheel,) = (tmp_path / "dist").glob("ntrailer-*.whl")
     venv = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300, env=env)
     res = subprocess.run([str(venv / "bin" / "pip"), "install", "-q", str(wheel), "-c", str(ROOT / "requirements.lock")],
-                         capture_output=True, text=True, timeout=1200)
+                         capture_output=True, text=True, timeout=1200, env=env)
     assert res.returncode == 0, res.stderr[-2000:]
     run_dir = tmp_path / "work"
     run_dir.mkdir()
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
-    env["NTRAILER_CACHE"] = str(tmp_path / "cache")
     exe = str(venv / "bin" / "ntrailer")
     found = subprocess.run([str(venv / "bin" / "python"), "-c", "import ntrailer; print(ntrailer.__file__)"],
                            cwd=run_dir, env=env, capture_output=True, text=True)
