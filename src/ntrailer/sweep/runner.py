@@ -1,0 +1,145 @@
+"""Running a sweep: blocks of rows as Dask tasks (or in this process), each writing its own region.
+
+Where a new way of scheduling the blocks goes.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from ..ensemble import ensemble, observable_variables
+from ..errors import NTrailerError, field_error
+from ..io import atomic_dir, check_output, discard_folder, remove_stale, write_zarr
+from ..scenario import build_scenario
+from .schema import SweepSpec, from_source, parse_sweep, point_tables
+from .store import create_store, done_blocks, store_kind
+
+__all__ = ["compute_block", "run_block", "run_sweep"]
+
+
+def compute_block(spec: SweepSpec, block: tuple[int, int]):
+    """Observables for rows ``block`` of dimension 0 (all of the other dimensions).
+
+    Points whose scenario is impossible (say an energy below J0 omega^2 / 2) get NaN; any other bad
+    input fails the sweep when it is parsed, before any work."""
+    i0, i1 = block
+    grids = [range(i0, i1)] + [range(s) for s in spec.shape[1:]]
+    scen = []
+    for idx in itertools.product(*grids):
+        try:
+            scen.append(build_scenario(point_tables(spec, idx)))
+        except NTrailerError:
+            scen.append(None)
+    ok = [s for s in scen if s is not None]
+    shape = (i1 - i0, *spec.shape[1:])
+    n = build_scenario(point_tables(spec, tuple(0 for _ in spec.fields))).vehicle.n if not ok else ok[0].vehicle.n
+    out = {}
+    if ok:
+        t_final = ok[0].t_final
+        ds = ensemble([s.vehicle for s in ok], np.stack([s.state.vector() for s in ok]), t_final,
+                      observables=spec.observables, tol=ok[0].tol, settle_eps=spec.settle_eps, max_workers=1,
+                      engine=spec.engine)
+    mask = np.array([s is not None for s in scen])
+    for name, trailer in observable_variables(spec.observables):
+        full = np.full((len(scen),) + ((n,) if trailer else ()), np.nan)
+        if ok:
+            full[mask] = ds[name].values
+        out[name] = full.reshape(shape + ((n,) if trailer else ()))
+    return out, n
+
+
+def run_block(store: str, source: str, block: tuple[int, int], index: int) -> int:
+    """One Dask task: compute a block, write its region, then mark it done. Idempotent."""
+    import xarray as xr
+
+    spec = parse_sweep(from_source(source))
+    values, _ = compute_block(spec, block)
+    dims = spec.dims
+    data = {}
+    for name, trailer in observable_variables(spec.observables):
+        data[name] = (dims + (("trailer",) if trailer else ()), values[name])
+    region = {dims[0]: slice(*block), **{d: slice(0, s) for d, s in zip(dims[1:], spec.shape[1:])}}
+    if any(t for _, t in observable_variables(spec.observables)):
+        region["trailer"] = slice(0, next(values[n].shape[-1] for n, t in observable_variables(spec.observables) if t))
+    write_zarr(xr.Dataset(data), store, region=region)
+    # only after the data: the mark (its own chunk of block_done)
+    write_zarr(xr.Dataset({"block_done": ("block", np.ones(1, dtype=np.int8))}), store,
+               region={"block": slice(index, index + 1)})
+    return index
+
+
+def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str | None = None, workers: int = 2,
+              client=None, overwrite: bool = False, progress: Callable[[int, int], None] | None = None,
+              limit: int | None = None) -> dict:
+    """Compute every block not yet marked done; return ``{"blocks", "computed", "skipped", "store"}``.
+
+    ``scheduler``: ``None`` (a new ``LocalCluster`` of ``workers`` processes), an address of a running
+    Dask scheduler, or ``"synchronous"`` (in this process, no Dask). ``client``: an existing
+    ``dask.distributed.Client`` to use instead. ``limit``: compute at most this many blocks (then stop).
+    """
+    store = Path(store)
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise field_error("workers", workers, "an integer >= 1")
+    n = build_scenario(point_tables(spec, tuple(0 for _ in spec.fields))).vehicle.n
+    check_output(store, overwrite=True, field="out", folder=True)  # the folder it goes in is writable
+    if store.exists():
+        kind = store_kind(store, spec)
+        if kind == "foreign":
+            raise NTrailerError(f"{str(store)!r} exists and is not a sweep store written by ntrailer; refusing to "
+                                "touch it (--overwrite replaces only ntrailer's own stores): choose another --out",
+                                field="out", value=str(store))
+        if kind in ("other", "unfinished"):
+            if kind == "other" and not overwrite:
+                raise NTrailerError(f"{str(store)!r} holds a different sweep; pass --overwrite to start it afresh",
+                                    field="out", value=str(store))
+            discard_folder(store)
+    if not store.exists():
+        with atomic_dir(store) as tmp:
+            create_store(spec, tmp, n)
+    else:
+        remove_stale(store.parent)
+    blocks = spec.blocks
+    done = done_blocks(store)
+    todo = [i for i in range(len(blocks)) if i not in done]
+    if limit is not None:
+        todo = todo[:limit]
+    total, finished = len(blocks), len(done)
+    if progress:
+        progress(finished, total)
+    if scheduler == "synchronous":
+        for i in todo:
+            run_block(str(store), spec.source, blocks[i], i)
+            finished += 1
+            if progress:
+                progress(finished, total)
+    elif todo:
+        from dask.distributed import Client, LocalCluster, as_completed
+
+        own = client is None
+        cluster = None
+        if own:
+            if scheduler:
+                client = Client(scheduler)
+            else:
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
+                client = Client(cluster)
+        try:
+            futures = client.map(run_block, [str(store)] * len(todo), [spec.source] * len(todo),
+                                 [blocks[i] for i in todo], todo, pure=False)
+            for _ in as_completed(futures):
+                finished += 1
+                if progress:
+                    progress(finished, total)
+            client.gather(futures)
+        finally:
+            if own:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+    return {"blocks": total, "computed": len(todo), "skipped": len(done), "store": str(store)}

@@ -1,0 +1,177 @@
+"""The sweep file: its schema, parsed and checked into a :class:`SweepSpec` before any work.
+
+Where a new kind of swept value or a new sweep option goes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..ensemble import ENSEMBLE_ENGINES, EVENT_ENGINES, EVENT_OBSERVABLES, OBSERVABLES
+from ..errors import NTrailerError, field_error
+from ..inputs import check_keys, read_toml, real
+from ..scenario import INITIAL_KEYS, VEHICLE_KEYS, build_scenario, scenario_tables
+
+#: Points per sweep (and per field) at most: a guard against a typo costing the machine's memory.
+MAX_POINTS = 10_000_000
+
+__all__ = ["SweepSpec", "parse_sweep", "load_sweep", "point_tables", "from_source", "field_values", "dim_of",
+           "MAX_POINTS"]
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A parsed sweep: base tables, swept fields ``(path, dim, values)``, observables, chunk size."""
+
+    base: dict
+    fields: tuple
+    observables: tuple
+    chunk: int
+    settle_eps: float
+    source: str  #: the sweep as JSON (stored in the results' attributes)
+    engine: str = "heyoka"  #: who integrates: base.run.engine, "auto" meaning heyoka
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(v) for _, _, v in self.fields)
+
+    @property
+    def dims(self) -> tuple[str, ...]:
+        return tuple(d for _, d, _ in self.fields)
+
+    @property
+    def rows_per_block(self) -> int:
+        rest = int(np.prod(self.shape[1:])) if len(self.shape) > 1 else 1
+        return max(1, self.chunk // rest)
+
+    @property
+    def blocks(self) -> list[tuple[int, int]]:
+        r, n0 = self.rows_per_block, self.shape[0]
+        return [(i, min(i + r, n0)) for i in range(0, n0, r)]
+
+
+def field_values(path: str, spec: Any) -> np.ndarray:
+    where = f"vary.{path}"
+    if isinstance(spec, list):
+        if not spec:
+            raise field_error(where, spec, "a non-empty list of numbers")
+        return np.asarray([real(f"{where}[{i}]", v) for i, v in enumerate(spec)], dtype=float)
+    if isinstance(spec, dict):
+        keys = set(spec)
+        if keys == {"start", "stop", "num"}:
+            num = spec["num"]
+            if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+                raise field_error(f"{where}.num", num, "an integer >= 1")
+            if num > MAX_POINTS:
+                raise field_error(f"{where}.num", num, f"at most {MAX_POINTS:,} points per field")
+            return np.linspace(real(f"{where}.start", spec["start"]), real(f"{where}.stop", spec["stop"]), num)
+        if keys in ({"random", "low", "high"}, {"random", "low", "high", "seed"}):
+            k = spec["random"]
+            if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+                raise field_error(f"{where}.random", k, "an integer >= 1 (number of samples)")
+            if k > MAX_POINTS:
+                raise field_error(f"{where}.random", k, f"at most {MAX_POINTS:,} samples per field")
+            seed = spec.get("seed", 0)
+            if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+                raise field_error(f"{where}.seed", seed, "an integer >= 0")
+            low, high = real(f"{where}.low", spec["low"]), real(f"{where}.high", spec["high"])
+            return np.sort(np.random.default_rng(seed).uniform(low, high, k))
+    raise field_error(where, spec, "a list of numbers, {start, stop, num} or {random, low, high, seed}")
+
+
+def dim_of(path: str) -> str:
+    table, _, key = path.partition(".")
+    if table not in ("vehicle", "initial") or not key:
+        raise field_error("vary", path, "a field `vehicle.<key>` or `initial.<key>` (or `initial.alpha[k]`)")
+    if key.startswith("alpha[") and key.endswith("]") and table == "initial":
+        k = key[6:-1]
+        if not k.isdigit() or int(k) < 1:
+            raise field_error("vary", path, "initial.alpha[k] with k = 1..n")
+        return f"alpha_{int(k)}"
+    allowed = VEHICLE_KEYS if table == "vehicle" else INITIAL_KEYS
+    if key not in allowed or key == "alpha":
+        raise field_error("vary", path, f"a key of [{table}] among {[k for k in allowed if k != 'alpha']}")
+    if key == "n":
+        raise field_error("vary", path, "not vehicle.n: one ensemble integrates one n (run one sweep per n)")
+    return key
+
+
+def parse_sweep(data: dict) -> SweepSpec:
+    """Validate a sweep given as the dict of its TOML file: every value, before any work."""
+    if not isinstance(data, dict):
+        raise field_error("sweep", data, "a table with tables base, vary, sweep")
+    unknown = [k for k in data if k not in ("base", "vary", "sweep")]
+    if unknown:
+        raise NTrailerError(f"unknown table(s) {unknown} in the sweep; allowed: ['base', 'vary', 'sweep']")
+    base = scenario_tables(data.get("base", {}), prefix="base.", where="[base]")
+    vary = data.get("vary", {})
+    if not isinstance(vary, dict):
+        raise field_error("vary", vary, "a table naming the fields to vary")
+    if not vary:
+        raise NTrailerError("the sweep needs a [vary] table naming at least one field")
+    fields = []
+    for path, spec in vary.items():
+        fields.append((path, dim_of(path), field_values(path, spec)))
+    total = int(np.prod([len(v) for _, _, v in fields], dtype=float))
+    if total > MAX_POINTS:
+        raise NTrailerError(f"the sweep has {total:,} points; at most {MAX_POINTS:,} are allowed (split it)",
+                            field="vary", value=total)
+    dims = [d for _, d, _ in fields]
+    if len(set(dims)) != len(dims):
+        raise NTrailerError(f"a field is varied twice: {dims}")
+    sw = check_keys("sweep", data.get("sweep", {}), ("observables", "chunk", "settle_eps"))
+    obs = sw.get("observables", ["final_state"])
+    if not isinstance(obs, list) or not obs or any(o not in OBSERVABLES for o in obs):
+        raise field_error("sweep.observables", obs, f"a non-empty list drawn from {list(OBSERVABLES)}")
+    chunk = sw.get("chunk", 64)
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise field_error("sweep.chunk", chunk, "an integer >= 1 (trajectories per task)")
+    eps = real("sweep.settle_eps", sw.get("settle_eps", 1e-3))
+    if not eps > 0:
+        raise field_error("sweep.settle_eps", eps, "> 0 (distance to the equilibrium that counts as settled)")
+    engine = base["run"].get("engine", "auto")
+    if engine not in ("auto", *ENSEMBLE_ENGINES):
+        raise field_error("base.run.engine", engine, f"one of {['auto', *ENSEMBLE_ENGINES]} (a sweep runs on heyoka, "
+                          "or on jax for the observables final_state, time_average and energy_error)")
+    engine = "heyoka" if engine == "auto" else engine
+    if engine not in EVENT_ENGINES and any(o in EVENT_OBSERVABLES for o in obs):
+        raise field_error("base.run.engine", engine, f"one of {['auto', *EVENT_ENGINES]} for the event observables "
+                          f"{[o for o in obs if o in EVENT_OBSERVABLES]}")
+    spec = SweepSpec(base=base, fields=tuple(fields), observables=tuple(obs), chunk=chunk, settle_eps=eps, source="")
+    point_tables(spec, tuple(0 for _ in fields))  # fail early on a bad alpha index
+    build_scenario(point_tables(spec, tuple(len(v) - 1 for _, _, v in fields)))  # and on a bad base scenario
+    source = json.dumps({"base": base, "vary": {p: v.tolist() for p, _, v in fields},
+                         "sweep": {"observables": list(obs), "chunk": chunk, "settle_eps": eps}}, sort_keys=True)
+    return SweepSpec(base=base, fields=tuple(fields), observables=tuple(obs), chunk=chunk, settle_eps=eps, source=source,
+                     engine=engine)
+
+
+def load_sweep(path: str | os.PathLike[str]) -> SweepSpec:
+    """Read and validate a sweep TOML file."""
+    return parse_sweep(read_toml(path, "sweep"))
+
+
+def point_tables(spec: SweepSpec, index: tuple[int, ...]) -> dict:
+    tables = {k: dict(v) for k, v in spec.base.items()}
+    for (path, dim, values), i in zip(spec.fields, index):
+        table, _, key = path.partition(".")
+        if dim.startswith("alpha_") and key.startswith("alpha["):
+            k = int(dim[6:])
+            alpha = list(tables["initial"].get("alpha", []))
+            if len(alpha) < k:
+                raise field_error("vary", path, f"an index within base.initial.alpha (length {len(alpha)})")
+            alpha[k - 1] = float(values[i])
+            tables["initial"]["alpha"] = alpha
+        else:
+            tables[table][key] = float(values[i])
+    return tables
+
+
+def from_source(source: str) -> dict:
+    d = json.loads(source)
+    return {"base": d["base"], "vary": d["vary"], "sweep": d["sweep"]}

@@ -1,0 +1,98 @@
+"""The sweep's Zarr store: created whole under a temporary name, recognised by its mark, read back.
+
+Where a new output layout of sweep results goes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..ensemble import observable_variables
+from ..errors import NTrailerError
+from ..io import write_zarr
+from .schema import SweepSpec, from_source, parse_sweep
+
+#: The attribute that marks a store as written by ntrailer's sweep (``--overwrite`` removes only those).
+STORE_MARK = "ntrailer_store"
+
+__all__ = ["STORE_MARK", "create_store", "store_kind", "done_blocks", "open_results"]
+
+
+def create_store(spec: SweepSpec, store: Path, n: int) -> None:
+    import dask.array as da
+    import xarray as xr
+
+    from .. import __version__
+
+    r = spec.rows_per_block
+    coords = {d: v for _, d, v in spec.fields}
+    coords["trailer"] = np.arange(1, n + 1)
+    data = {}
+    for name, trailer in observable_variables(spec.observables):
+        shape = spec.shape + ((n,) if trailer else ())
+        chunks = (r, *spec.shape[1:]) + ((n,) if trailer else ())
+        data[name] = (spec.dims + (("trailer",) if trailer else ()), da.full(shape, np.nan, chunks=chunks))
+    nb = len(spec.blocks)
+    data["block_done"] = ("block", da.zeros(nb, dtype=np.int8, chunks=1))
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs.update({STORE_MARK: "sweep", "sweep": spec.source, "ntrailer_version": __version__, "observables": list(spec.observables),
+                     "base_scenario": json.dumps(spec.base, sort_keys=True)})
+    write_zarr(ds, store, compute=False, mode="w")
+    write_zarr(xr.Dataset({"block_done": ("block", np.zeros(nb, dtype=np.int8))}), store,
+               region={"block": slice(0, nb)})
+
+
+def store_kind(store: str | os.PathLike[str], spec: SweepSpec | None = None) -> str:
+    """What ``store`` is: ``"same"`` (this sweep, complete), ``"other"`` (another ntrailer sweep),
+    ``"unfinished"`` (an ntrailer store with variables missing) or ``"foreign"`` (anything else:
+    a file, a folder of other things, another program's Zarr store)."""
+    import xarray as xr
+
+    p = Path(store)
+    if not p.is_dir() or p.is_symlink() or not ((p / "zarr.json").is_file() or (p / ".zgroup").is_file()):
+        return "foreign"
+    try:
+        with xr.open_zarr(p, consolidated=False) as ds:
+            attrs, names = dict(ds.attrs), set(ds.variables)
+    except Exception:
+        return "foreign"
+    if not (attrs.get(STORE_MARK) == "sweep" or ("sweep" in attrs and "ntrailer_version" in attrs)):
+        return "foreign"
+    if spec is None or attrs.get("sweep") != spec.source:
+        return "other"
+    need = {"block_done", *(name for name, _ in observable_variables(spec.observables))}
+    return "same" if need <= names else "unfinished"
+
+
+def done_blocks(store: str | os.PathLike[str]) -> set[int]:
+    """Indices of the blocks marked done in a sweep store."""
+    import xarray as xr
+
+    try:
+        with xr.open_zarr(store, consolidated=False) as ds:
+            return {int(i) for i in np.flatnonzero(ds["block_done"].values)}
+    except (KeyError, FileNotFoundError, ValueError):  # a store still being created holds none
+        return set()
+
+
+def open_results(store: str | os.PathLike[str]):
+    """The sweep's results as an xarray Dataset (lazily, from the Zarr store)."""
+    import xarray as xr
+
+    if not Path(store).exists():
+        raise NTrailerError(f"results store {str(store)!r} does not exist", field="store", value=str(store))
+    if store_kind(store) == "foreign":
+        raise NTrailerError(f"{str(store)!r} is not a sweep store written by `ntrailer sweep`", field="store",
+                            value=str(store))
+    ds = xr.open_zarr(store, consolidated=False)
+    spec = parse_sweep(from_source(ds.attrs["sweep"]))
+    if store_kind(store, spec) != "same":
+        raise NTrailerError(f"{str(store)!r} is an unfinished sweep store (its creation was interrupted); "
+                            "run the same `ntrailer sweep` again to rebuild it", field="store", value=str(store))
+    missing = set(range(len(spec.blocks))) - done_blocks(store)
+    ds.attrs["blocks_missing"] = len(missing)
+    return ds
