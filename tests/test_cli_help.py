@@ -62,13 +62,12 @@ def test_help_does_not_import_the_numerical_stack():
     assert out.stdout.strip().splitlines()[-1] == "[]", out.stdout + out.stderr
 
 
-@pytest.mark.parametrize("name,preset", [("circles", "circles"), ("one-trailer", "one-trailer"),
-                                         ("equilibria", "simulate")])
-def test_analysis_help_states_its_built_in_vehicle(name, preset):
-    from ntrailer.vehicle import convoy, one_trailer
+@pytest.mark.parametrize("name,preset_name", [("circles", "circles"), ("one-trailer", "one-trailer"),
+                                              ("equilibria", "demo"), ("simulate", "demo")])
+def test_help_states_the_built_in_vehicle(name, preset_name):
+    from ntrailer.vehicle import preset
 
-    v = {"circles": convoy(3, a=0.0), "one-trailer": one_trailer(),
-         "simulate": convoy(3)}[preset].to_dict()
+    v = preset(preset_name).to_dict()
     text = " ".join(runner.invoke(app, [name, "--help"]).output.split())
     for k in ("M", "J0", "a", "m", "J", "ell"):
         assert f"{k} = {v[k]:g}" in text, (name, k)

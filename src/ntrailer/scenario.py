@@ -24,7 +24,7 @@ from typing import Any, Mapping
 from .inputs import check_keys, read_toml
 from .errors import NTrailerError, field_error
 from .state import State, from_energy_and_yaw_rate, from_torus
-from .vehicle import PARAMETERS, Vehicle, convoy
+from .vehicle import PARAMETERS, Vehicle, preset
 
 __all__ = ["Scenario", "DEFAULTS", "TABLES", "scenario_tables", "load_scenario", "build_scenario", "build_vehicle", "default_alpha"]
 
@@ -37,7 +37,7 @@ RUN_KEYS = ("t_final", "dt", "engine", "tol")
 
 #: The built-in scenario: three trailers, a > 0, turning as it starts (what ``make demo`` runs).
 DEFAULTS: dict[str, dict[str, Any]] = {
-    "vehicle": convoy(3).to_dict(),
+    "vehicle": preset("demo").to_dict(),
     "initial": {"u": 1.0, "omega": 0.6, "x": 0.0, "y": 0.0, "theta": 0.0},
     "run": {"t_final": 40.0, "dt": None, "engine": "auto", "tol": None},
 }

@@ -24,6 +24,7 @@ __all__ = [
     "one_trailer",
     "convoy",
     "PRESETS",
+    "preset",
     "MAX_N",
 ]
 
@@ -191,4 +192,23 @@ def convoy(n: int, *, M: float = 2.0, J0: float = 0.6, a: float = 0.4, m: float 
     return Vehicle(n=n, M=M, J0=J0, a=a, m=m, J=J, ell=ell)
 
 
-PRESETS = {"sleigh": chaplygin_sleigh, "one-trailer": one_trailer, "convoy": convoy}
+#: The canonical vehicles, by name: the built-in defaults of the CLI, the scenario files and the
+#: explorer, and the tests' fixtures. ``demo`` is what ``make demo`` and ``ntrailer simulate`` run;
+#: ``circles`` the a = 0 convoy of ``ntrailer circles``; ``one-trailer`` the case of spec §8.
+PRESETS: dict[str, Vehicle] = {
+    "demo": convoy(3),
+    "circles": convoy(3, a=0.0),
+    "one-trailer": one_trailer(),
+    "sleigh": chaplygin_sleigh(),
+}
+
+
+def preset(name: str) -> Vehicle:
+    """The canonical vehicle called ``name`` (:data:`PRESETS`).
+
+    >>> preset("circles").a
+    0.0
+    """
+    if name not in PRESETS:
+        raise field_error("preset", name, f"one of {sorted(PRESETS)}")
+    return PRESETS[name]

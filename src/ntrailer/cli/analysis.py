@@ -87,9 +87,9 @@ def circles(
     from ..analysis.circles import circles as find
 
     def body():
-        from ..vehicle import convoy
+        from ..vehicle import preset
 
-        v = vehicle_from(config, n, M, J0, a, m, J, ell, defaults=convoy(3, a=0.0).to_dict())
+        v = vehicle_from(config, n, M, J0, a, m, J, ell, defaults=preset("circles").to_dict())
         cs = find(v, u0, omega0, physical_only=physical_only)
         if figure is not None:
             from ..plot import save_figure
@@ -132,10 +132,10 @@ def one_trailer_cmd(
     import warnings
 
     from ..analysis.one_trailer import PhysicalAssumptionWarning, one_trailer_analysis
-    from ..vehicle import one_trailer as preset
+    from ..vehicle import preset
 
     def body():
-        v = vehicle_from(config, n, M, J0, a, m, J, ell, defaults=preset().to_dict())
+        v = vehicle_from(config, n, M, J0, a, m, J, ell, defaults=preset("one-trailer").to_dict())
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", PhysicalAssumptionWarning)
             r = one_trailer_analysis(v, energy, omega0)
