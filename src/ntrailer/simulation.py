@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +25,7 @@ from .inputs import real
 from .state import State
 from .vehicle import PARAMETERS, Vehicle
 
-__all__ = ["simulate", "save", "summary", "time_grid", "sample_count", "MEMORY_FRACTION"]
+__all__ = ["simulate", "save", "summary", "RunSummary", "time_grid", "sample_count", "MEMORY_FRACTION"]
 
 #: A run may keep at most this fraction of the machine's memory in saved samples.
 MEMORY_FRACTION = 0.25
@@ -177,23 +179,68 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
     return ds
 
 
-def summary(ds: xr.Dataset) -> dict:
-    """Energy bookkeeping and run statistics of a Trajectory, as a JSON-ready dict."""
+@dataclass(frozen=True)
+class RunSummary(Mapping):
+    """Energy bookkeeping and run statistics of a Trajectory (:func:`summary`).
+
+    A frozen record that also reads as a mapping (``info["steps"]``, ``dict(info)``, ``{**info}``),
+    so that it is JSON-ready with :meth:`to_dict`.
+    """
+
+    n: int
+    t_final: float
+    samples: int
+    energy_initial: float
+    energy_final: float
+    max_rel_energy_error: float  #: max |E(t) - E(0)| / |E(0)| [3.17]
+    steps: int
+    engine: str
+    tol: float
+    compile_s: float
+    wall_s: float
+
+    def to_dict(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def __getitem__(self, key: str):
+        if key not in self._keys():
+            raise KeyError(key)
+        return getattr(self, key)
+
+    def __iter__(self):
+        return iter(self._keys())
+
+    def __len__(self) -> int:
+        return len(self._keys())
+
+    @classmethod
+    def _keys(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(cls))
+
+
+def summary(ds: xr.Dataset) -> RunSummary:
+    """Energy bookkeeping and run statistics of a Trajectory.
+
+    >>> from ntrailer import State, convoy, simulate
+    >>> info = summary(simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0))
+    >>> info.samples, info["n"], sorted(info.to_dict())[:2]
+    (1001, 1, ['compile_s', 'energy_final'])
+    """
     E = ds.energy.values
     scale = abs(E[0]) if E[0] != 0 else 1.0
-    return {
-        "n": int(ds.attrs["n"]),
-        "t_final": float(ds.time[-1]),
-        "samples": int(ds.sizes["time"]),
-        "energy_initial": float(E[0]),
-        "energy_final": float(E[-1]),
-        "max_rel_energy_error": float(np.max(np.abs(E - E[0])) / scale),
-        "steps": int(ds.attrs["steps"]),
-        "engine": str(ds.attrs["engine"]),
-        "tol": float(ds.attrs["tol"]),
-        "compile_s": float(ds.attrs["compile_s"]),
-        "wall_s": float(ds.attrs["wall_s"]),
-    }
+    return RunSummary(
+        n=int(ds.attrs["n"]),
+        t_final=float(ds.time[-1]),
+        samples=int(ds.sizes["time"]),
+        energy_initial=float(E[0]),
+        energy_final=float(E[-1]),
+        max_rel_energy_error=float(np.max(np.abs(E - E[0])) / scale),
+        steps=int(ds.attrs["steps"]),
+        engine=str(ds.attrs["engine"]),
+        tol=float(ds.attrs["tol"]),
+        compile_s=float(ds.attrs["compile_s"]),
+        wall_s=float(ds.attrs["wall_s"]),
+    )
 
 
 def save(ds: xr.Dataset, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:

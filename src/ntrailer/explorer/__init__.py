@@ -124,7 +124,7 @@ def simulate_payload(payload: dict[str, Any], *, cancelled: Callable[[], bool] |
     E = traj.energy.values
     rel = (t.energy.values - E[0]) / (abs(E[0]) if E[0] else 1.0)
     return {
-        "summary": summary(traj),
+        "summary": summary(traj).to_dict(),
         "vehicle": s.vehicle.to_dict(),
         "time": t.time.values.tolist(),
         "u": t.u.values.tolist(),
