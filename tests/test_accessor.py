@@ -19,3 +19,19 @@ def test_accessor_round_trip(tmp_path):
     xr.testing.assert_allclose(back.axle_x, traj.axle_x)
     acc.animate(tmp_path / "run.gif", frames=3)
     assert (tmp_path / "run.gif").read_bytes()[:3] == b"GIF"
+
+
+def test_results_are_frozen_records_that_read_as_mappings():
+    import dataclasses
+    import json
+
+    import pytest
+
+    traj = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0)
+    info = summary(traj)
+    assert info.steps == info["steps"] and dict(info) == info.to_dict() and {**info}["n"] == 1
+    assert json.loads(json.dumps(info.to_dict()))["samples"] == 1001
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        info.steps = 0
+    with pytest.raises(KeyError):
+        info["no such field"]

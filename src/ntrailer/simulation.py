@@ -10,8 +10,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +21,7 @@ from .engines import choose
 from .engines.base import Progress
 from .errors import NTrailerError, field_error
 from .inputs import real
+from .records import Record
 from .state import State
 from .vehicle import PARAMETERS, Vehicle
 
@@ -179,8 +179,8 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
     return ds
 
 
-@dataclass(frozen=True)
-class RunSummary(Mapping):
+@dataclass(frozen=True, eq=False)
+class RunSummary(Record):
     """Energy bookkeeping and run statistics of a Trajectory (:func:`summary`).
 
     A frozen record that also reads as a mapping (``info["steps"]``, ``dict(info)``, ``{**info}``),
@@ -198,24 +198,6 @@ class RunSummary(Mapping):
     tol: float
     compile_s: float
     wall_s: float
-
-    def to_dict(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
-
-    def __getitem__(self, key: str):
-        if key not in self._keys():
-            raise KeyError(key)
-        return getattr(self, key)
-
-    def __iter__(self):
-        return iter(self._keys())
-
-    def __len__(self) -> int:
-        return len(self._keys())
-
-    @classmethod
-    def _keys(cls) -> tuple[str, ...]:
-        return tuple(f.name for f in fields(cls))
 
 
 def summary(ds: xr.Dataset) -> RunSummary:

@@ -28,9 +28,9 @@ The package: :mod:`.schema` (the file, checked), :mod:`.store` (the Zarr store) 
 (the tasks).
 """
 
-from .runner import compute_block, run_block, run_sweep
+from .runner import SweepResult, compute_block, run_block, run_sweep
 from .schema import MAX_POINTS, SweepSpec, load_sweep, parse_sweep
 from .store import STORE_MARK, done_blocks, open_results, store_kind
 
 __all__ = ["SweepSpec", "load_sweep", "parse_sweep", "run_sweep", "open_results", "done_blocks", "store_kind",
-           "run_block", "compute_block", "MAX_POINTS", "STORE_MARK"]
+           "run_block", "compute_block", "SweepResult", "MAX_POINTS", "STORE_MARK"]

@@ -8,18 +8,30 @@ from __future__ import annotations
 import itertools
 import os
 from pathlib import Path
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 from ..ensemble import ensemble, observable_variables
 from ..errors import NTrailerError, field_error
+from ..records import Record
 from ..io import atomic_dir, check_output, discard_folder, remove_stale, write_zarr
 from ..scenario import build_scenario
 from .schema import SweepSpec, from_source, parse_sweep, point_tables
 from .store import create_store, done_blocks, store_kind
 
-__all__ = ["compute_block", "run_block", "run_sweep"]
+__all__ = ["compute_block", "run_block", "run_sweep", "SweepResult"]
+
+
+@dataclass(frozen=True, eq=False)
+class SweepResult(Record):
+    """What :func:`run_sweep` did: blocks in all, computed now, already done before, and the store."""
+
+    blocks: int
+    computed: int
+    skipped: int
+    store: str
 
 
 def compute_block(spec: SweepSpec, block: tuple[int, int]):
@@ -75,8 +87,8 @@ def run_block(store: str, source: str, block: tuple[int, int], index: int) -> in
 
 def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str | None = None, workers: int = 2,
               client=None, overwrite: bool = False, progress: Callable[[int, int], None] | None = None,
-              limit: int | None = None) -> dict:
-    """Compute every block not yet marked done; return ``{"blocks", "computed", "skipped", "store"}``.
+              limit: int | None = None) -> SweepResult:
+    """Compute every block not yet marked done; return a :class:`SweepResult`.
 
     ``scheduler``: ``None`` (a new ``LocalCluster`` of ``workers`` processes), an address of a running
     Dask scheduler, or ``"synchronous"`` (in this process, no Dask). ``client``: an existing
@@ -142,4 +154,4 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
                 client.close()
                 if cluster is not None:
                     cluster.close()
-    return {"blocks": total, "computed": len(todo), "skipped": len(done), "store": str(store)}
+    return SweepResult(blocks=total, computed=len(todo), skipped=len(done), store=str(store))

@@ -15,6 +15,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..records import Record
 from ..simulation import simulate
 from ..state import State
 from ..vehicle import Vehicle
@@ -89,8 +90,8 @@ def random_case(rng: np.random.Generator, n: int, a_sign: int) -> tuple[Vehicle,
 CASES = ((1, "a>0"), (0, "a=0"), (-1, "a<0"))
 
 
-@dataclass(frozen=True)
-class VerifyReport:
+@dataclass(frozen=True, eq=False)
+class VerifyReport(Record):
     """What :func:`verify_suite` found: one row per case, and whether every one is within ``threshold``."""
 
     seed: int
@@ -110,7 +111,7 @@ class VerifyReport:
             out[str(r["n"])] = max(out.get(str(r["n"]), 0.0), r["max"])
         return out
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict:  # with the derived fields, as `ntrailer verify --json` prints it
         return {"seed": self.seed, "t_final": self.t_final, "threshold": self.threshold, "per_n": self.per_n,
                 "cases": list(self.rows), "ok": self.ok}
 
