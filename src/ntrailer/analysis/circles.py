@@ -27,8 +27,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..dynamics import inertia_R, torus_field
+from ..dynamics import torus_field
 from ..errors import NTrailerError, field_error
+from ..state import State, to_torus
 from ..vehicle import Vehicle
 from .linear import complex_step_jacobian
 
@@ -143,13 +144,11 @@ def circles(vehicle: Vehicle, u0: float, omega0: float, *, physical_only: bool =
     signs = [(1,) * n] if physical_only else list(itertools.product((1, -1), repeat=n))
     if boundary:
         signs = sorted({s[:-1] + (0,) for s in signs}, reverse=True)
-    p = vehicle.params
     radii = tuple(math.sqrt(max(0.0, u0**2 - i * r2)) / abs(omega0) for i in range(n + 1))
     for sgn in signs:
         alpha = circle_alpha(vehicle, u0, omega0, [s if s else 1 for s in sgn])
-        R = float(inertia_R(np.array(alpha), p))
-        E = 0.5 * (R * u0**2 + vehicle.inertia * omega0**2)
-        beta = math.atan2(math.sqrt(vehicle.inertia) * omega0, math.sqrt(R) * u0)
+        torus = to_torus(vehicle, State(u0, omega0, alpha))  # E [3.17] and beta [3.25]
+        E, beta = torus.energy, torus.beta
         eig = transverse_eigenvalues(vehicle, E, beta, alpha) if n else np.array([])
         scale = abs(u0) / vehicle.ell
         eig = eig[np.argsort(-np.real(eig))] if n else eig

@@ -25,16 +25,12 @@ from functools import lru_cache
 
 import numpy as np
 
-from .heyoka_engine import COMPACT_MODE_N, system
+from .heyoka_engine import COMPACT_MODE_N, parameter_count, system
 
 __all__ = ["final_states", "event_times", "until_event", "EVENT_KINDS"]
 
 #: What a terminal event may watch (see the module docstring).
 EVENT_KINDS = ("settle", "alpha_1")
-
-
-def _npars(n: int) -> int:
-    return 6 if n else 3  # with no trailer only M, J0, a enter the field
 
 
 @lru_cache(maxsize=None)
@@ -46,7 +42,7 @@ def _batch_integrator(n: int, tol: float, batch: int):
     quad = hy.make_vars(*[f"q{i}" for i in range(n + 2)])
     quad = list(quad) if isinstance(quad, (list, tuple)) else [quad]
     sys = sys + list(zip(quad, [vs[0], vs[1], *vs[2 : 2 + n]]))
-    return hy.taylor_adaptive_batch(sys, np.zeros((len(sys), batch)), pars=np.ones((_npars(n), batch)), tol=tol,
+    return hy.taylor_adaptive_batch(sys, np.zeros((len(sys), batch)), pars=np.ones((parameter_count(n), batch)), tol=tol,
                                     compact_mode=n > COMPACT_MODE_N)
 
 

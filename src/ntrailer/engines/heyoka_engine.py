@@ -21,7 +21,7 @@ from . import base
 from .base import EngineResult, Progress
 from .cache import cache_dir, load as load_cached, store as store_cached
 
-__all__ = ["HeyokaEngine", "build_integrator", "cache_dir", "system"]
+__all__ = ["HeyokaEngine", "build_integrator", "cache_dir", "system", "parameter_count"]
 
 #: Above this many trailers heyoka's compact mode is used: compile time grows slowly with n.
 COMPACT_MODE_N = 3
@@ -29,6 +29,11 @@ COMPACT_MODE_N = 3
 _MEMORY: dict[tuple[int, float], object] = {}
 #: Where this process's integrators came from: counts of "memory", "disk" and "compiled".
 SOURCES = {"memory": 0, "disk": 0, "compiled": 0}
+
+
+def parameter_count(n: int) -> int:
+    """How many of the parameters enter the field: all six, or with no trailer only M, J0, a."""
+    return 6 if n else 3
 
 
 def system(n: int) -> list:
@@ -69,8 +74,7 @@ def build_integrator(n: int, tol: float):
         SOURCES["disk"] += 1
     if ta is None:
         SOURCES["compiled"] += 1
-        npars = 6 if n else 3  # with no trailer, m, J and ell do not enter the field
-        ta = hy.taylor_adaptive(sys_, np.zeros(n + 5), pars=np.ones(npars), tol=tol,
+        ta = hy.taylor_adaptive(sys_, np.zeros(n + 5), pars=np.ones(parameter_count(n)), tol=tol,
                                 compact_mode=n > COMPACT_MODE_N)
         store_cached(name, ta)  # the cache is an optimisation; a read-only or unsafe one is skipped
     _MEMORY[key] = ta
