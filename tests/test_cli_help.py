@@ -71,3 +71,13 @@ def test_help_states_the_built_in_vehicle(name, preset_name):
     text = " ".join(runner.invoke(app, [name, "--help"]).output.split())
     for k in ("M", "J0", "a", "m", "J", "ell"):
         assert f"{k} = {v[k]:g}" in text, (name, k)
+
+
+@pytest.mark.parametrize("args,needle", [(["simulate", "--bogus"], "No such option"), ([], "COMMAND [ARGS]"),
+                                         (["nosuch"], "No such command"), (["simulate", "--t-final", "abc"],
+                                                                          "Invalid value for '--t-final'")])
+def test_usage_errors_through_the_console_entry_point(args, needle):
+    """What the installed `ntrailer` prints (its main(), not the test runner): click's message, exit 2."""
+    out = subprocess.run([sys.executable, "-m", "ntrailer.cli", *args], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2, out.stderr
+    assert needle in out.stdout + out.stderr and "Traceback" not in out.stderr

@@ -102,8 +102,8 @@ def check_output(path: str | os.PathLike[str] | None, *, overwrite: bool, suffix
     if suffixes and p.suffix.lower() not in suffixes:
         raise field_error(field, str(p), f"a file name ending in {' or '.join(suffixes)}")
     if p.exists() and not overwrite:
-        raise NTrailerError(f"output {'store' if folder else 'file'} {str(p)!r} exists; pass --overwrite "
-                            "(overwrite=True) to replace it", field=field, value=str(p))
+        raise NTrailerError(f"output {'store' if folder else 'file'} {str(p)!r} exists; pass `overwrite=True` to "
+                            "replace it", field=field, value=str(p))
     parent = p.parent
     if not parent.is_dir():
         raise NTrailerError(f"output folder {str(parent)!r} does not exist", field=field, value=str(p))
@@ -231,7 +231,7 @@ def _create_new(tmp: Path, target: Path, field: str) -> None:
             os.replace(tmp, target)
     except FileExistsError:
         raise NTrailerError(f"output file {str(target)!r} exists (it appeared while this run was working); pass "
-                            "--overwrite (overwrite=True) to replace it", field=field, value=str(target)) from None
+                            "`overwrite=True` to replace it", field=field, value=str(target)) from None
 
 
 @contextlib.contextmanager

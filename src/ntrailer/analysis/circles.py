@@ -132,8 +132,8 @@ def circles(vehicle: Vehicle, u0: float, omega0: float, *, physical_only: bool =
         raise field_error("u0", u0, "!= 0 (B0 must move to turn on a circle)")
     n = vehicle.n
     if n > 12 and not physical_only:
-        raise NTrailerError(f"`n` = {n} has 2^{n} = {2 ** n:,} branches of circles; pass physical_only=True "
-                            "(--physical-only) beyond n = 12")
+        raise NTrailerError(f"`n` = {n} has 2^{n} = {2 ** n:,} branches of circles; pass `physical_only=True` "
+                            "beyond n = 12")
     min_speed = math.sqrt(n) * vehicle.ell * abs(omega0)
     r2 = (vehicle.ell * omega0) ** 2
     exists = n * r2 <= u0**2

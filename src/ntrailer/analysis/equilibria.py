@@ -132,7 +132,7 @@ def equilibria(vehicle: Vehicle, energy: float, *, physical_only: bool = False) 
     if vehicle.n > MAX_LISTED_N and not physical_only:
         raise NTrailerError(
             f"`n` = {vehicle.n} has 2^{vehicle.n + 1} = {2 ** (vehicle.n + 1):,} equilibria; listing all is "
-            f"allowed up to n = {MAX_LISTED_N}. Pass physical_only=True (--physical-only) or stream them "
-            "with iter_equilibria (--stream)"
+            f"allowed up to n = {MAX_LISTED_N}. Pass `physical_only=True`, or stream them "
+            "with iter_equilibria (`stream=True`)"
         )
     return list(iter_equilibria(vehicle, energy, physical_only=physical_only))

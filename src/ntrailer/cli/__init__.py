@@ -31,8 +31,6 @@ def main(argv: list[str] | None = None) -> None:  # console-script entry point
     signals.install()
     code = 0
     try:
-        import click
-
         from . import analysis, common, run  # noqa: F401
 
         rv = common.app(args=argv, standalone_mode=False)
@@ -42,18 +40,17 @@ def main(argv: list[str] | None = None) -> None:  # console-script entry point
     except KeyboardInterrupt as exc:
         code = _interrupted(exc)
     except Exception as exc:
-        click = sys.modules.get("click")
-        cause = exc.__cause__
-        if isinstance(cause, KeyboardInterrupt):  # Typer's Exit(130) and click's Abort wrap an interrupt
-            code = _interrupted(cause)
-        elif click is not None and isinstance(exc, click.exceptions.Exit):
+        # Typer carries its own copy of click, so its exceptions are recognised by what they are:
+        # Exit (an exit code), usage errors (show() prints click's message), Abort (an interrupt)
+        kind = type(exc).__name__
+        if isinstance(exc.__cause__, KeyboardInterrupt):  # Typer's Exit(130) and click's Abort wrap an interrupt
+            code = _interrupted(exc.__cause__)
+        elif kind == "Exit" and hasattr(exc, "exit_code"):
             code = exc.exit_code
-        elif click is not None and isinstance(exc, click.ClickException):
+        elif hasattr(exc, "show") and hasattr(exc, "exit_code"):
             exc.show()
             code = exc.exit_code
-        elif click is not None and isinstance(exc, click.exceptions.Abort):
-            code = _interrupted(None)
-        elif signals.seen():  # a signal inside a library's import can surface as another error
+        elif kind == "Abort" or signals.seen():  # a signal inside a library's import can surface as another error
             code = _interrupted(None)
         else:
             raise

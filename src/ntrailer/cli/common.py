@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import signal
 import sys
 import time
@@ -45,8 +46,18 @@ def _root(version: Annotated[bool, typer.Option("--version", is_eager=True, call
 from . import INTERRUPTED, TERMINATED  # noqa: E402
 
 
+def as_flags(msg: str) -> str:
+    """The library names its arguments (`` `overwrite=True` ``); on the command line that is the flag
+    of the same name (``--overwrite``, ``--physical-only``).
+
+    >>> as_flags("pass `overwrite=True` to replace it")
+    'pass --overwrite to replace it'
+    """
+    return re.sub(r"`([a-z_]+)=True`", lambda m: "--" + m.group(1).replace("_", "-"), msg)
+
+
 def _fail(msg: str, code: int = 2) -> None:
-    typer.echo(f"error: {msg}", err=True)
+    typer.echo(f"error: {as_flags(msg)}", err=True)
     if code in (130, 143):
         REPORTED.append(True)
     raise typer.Exit(code)

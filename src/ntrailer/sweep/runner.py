@@ -103,11 +103,11 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
         kind = store_kind(store, spec)
         if kind == "foreign":
             raise NTrailerError(f"{str(store)!r} exists and is not a sweep store written by ntrailer; refusing to "
-                                "touch it (--overwrite replaces only ntrailer's own stores): choose another --out",
+                                "touch it (`overwrite=True` replaces only ntrailer's own stores): choose another output path",
                                 field="out", value=str(store))
         if kind in ("other", "unfinished"):
             if kind == "other" and not overwrite:
-                raise NTrailerError(f"{str(store)!r} holds a different sweep; pass --overwrite to start it afresh",
+                raise NTrailerError(f"{str(store)!r} holds a different sweep; pass `overwrite=True` to start it afresh",
                                     field="out", value=str(store))
             discard_folder(store)
     if not store.exists():
