@@ -444,7 +444,8 @@ def test_a_planted_pickle_is_not_loaded(tmp_path):
     res = _fresh_cache_process(cache, tmp_path, RUN_N0)
     assert res.returncode == 0, res.stderr
     assert not marker.exists()
-    assert "not signed by this user's key" in res.stderr and "'compiled': 1" in res.stdout
+    assert "'compiled': 1" in res.stdout  # compiled afresh, and the entry rewritten signed
+    assert "'disk': 1" in _fresh_cache_process(cache, tmp_path, RUN_N0).stdout
 
 
 def test_a_cache_folder_others_can_write_is_refused(tmp_path):

@@ -7,7 +7,7 @@ A pickle runs code when it is loaded, so the cache trusts nothing it did not wri
   :class:`CacheWarning` and the cache is not used (the run compiles instead);
 * every entry is signed: an HMAC-SHA256 of its bytes under a per-user key kept in the folder with
   mode 0600 (``key``), checked before the pickle is loaded; an entry whose signature does not match
-  is ignored and rewritten.
+  (an older version's, or one planted there) is never loaded: the run compiles and rewrites it.
 """
 
 from __future__ import annotations
@@ -129,8 +129,7 @@ def load(name: str):
         data = fh.read()
     mac, body = data[:_MAC_BYTES], data[_MAC_BYTES:]
     if len(mac) < _MAC_BYTES or not hmac.compare_digest(mac, _mac(key, body)):
-        _warn(f"the cache entry {str(d / name)!r} is not signed by this user's key; it is not loaded")
-        return None
+        return None  # not signed by this user's key (an older version's entry, or planted): never loaded, rewritten
     try:
         return pickle.loads(body)
     except Exception:  # signed by us but written by another version: compile again
