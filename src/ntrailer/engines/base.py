@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import field_error
 from ..vehicle import Vehicle
 
-__all__ = ["Engine", "EngineResult", "Progress", "PROGRESS_INTERVAL", "check_tol"]
+__all__ = ["Engine", "EngineOptions", "EngineResult", "Progress", "PROGRESS_INTERVAL", "check_tol"]
 
 #: Called with the time reached, at most every PROGRESS_INTERVAL seconds and once at the end.
 Progress = Callable[[float], None]
@@ -49,6 +49,17 @@ class Engine(Protocol):
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
                   progress: Progress | None = None) -> EngineResult: ...
+
+
+class EngineOptions:
+    """What every engine object holds: its options (``Heyoka(tol=1e-12)``)."""
+
+    def __init__(self, tol: float | None = None) -> None:
+        """``tol``: this engine's tolerance (``None``: its ``default_tol``); checked when a run starts."""
+        self.tol = tol
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(tol={self.tol!r})"
 
 
 def check_tol(engine: Engine, tol: float | None) -> float:

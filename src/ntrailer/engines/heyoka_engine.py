@@ -18,7 +18,7 @@ import numpy as np
 from .. import dynamics
 from ..vehicle import Vehicle
 from . import base
-from .base import EngineResult, Progress
+from .base import EngineOptions, EngineResult, Progress
 from .cache import cache_dir, load as load_cached, store as store_cached
 
 __all__ = ["HeyokaEngine", "build_integrator", "cache_dir", "system", "parameter_count"]
@@ -81,7 +81,7 @@ def build_integrator(n: int, tol: float):
     return copy.deepcopy(ta), time.perf_counter() - t0
 
 
-class HeyokaEngine:
+class HeyokaEngine(EngineOptions):
     """Taylor integration with heyoka; tolerance defaults to machine precision. Batches and
     terminal events: :mod:`.heyoka_batch`."""
 
@@ -90,13 +90,6 @@ class HeyokaEngine:
     min_tol = float(np.finfo(float).eps)
     batch = True
     events = True
-
-    def __init__(self, tol: float | None = None) -> None:
-        """``tol``: this engine's tolerance (``None``: :attr:`default_tol`); checked when a run starts."""
-        self.tol = tol
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}(tol={self.tol!r})"
 
     def final_states(self, vehicles: list[Vehicle], Y0: np.ndarray, t_final: float, tol: float, *,
                      max_workers: int | None = None) -> np.ndarray:

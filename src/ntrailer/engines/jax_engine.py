@@ -20,7 +20,7 @@ from .. import dynamics
 from ..errors import NTrailerError
 from ..vehicle import Vehicle
 from . import base
-from .base import EngineResult, Progress
+from .base import EngineOptions, EngineResult, Progress
 
 __all__ = ["JaxEngine", "array_namespace", "integrate_batch", "slots", "solver_stats"]
 
@@ -155,7 +155,7 @@ def _compiled(n: int, size: int):
     return exe, time.perf_counter() - c0
 
 
-class JaxEngine:
+class JaxEngine(EngineOptions):
     """Dormand–Prince 8(7) in diffrax, float64, ``rtol = atol = tol``."""
 
     name = "jax"
@@ -163,13 +163,6 @@ class JaxEngine:
     min_tol = 1e-15
     batch = True
     events = False
-
-    def __init__(self, tol: float | None = None) -> None:
-        """``tol``: this engine's tolerance (``None``: :attr:`default_tol`); checked when a run starts."""
-        self.tol = tol
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}(tol={self.tol!r})"
 
     def final_states(self, vehicles: list[Vehicle], Y0: np.ndarray, t_final: float, tol: float, *,
                      max_workers: int | None = None) -> np.ndarray:

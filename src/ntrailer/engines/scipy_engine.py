@@ -10,12 +10,12 @@ from scipy.integrate import DOP853
 from .. import dynamics
 from ..vehicle import Vehicle
 from . import base
-from .base import EngineResult, Progress
+from .base import EngineOptions, EngineResult, Progress
 
 __all__ = ["ScipyEngine"]
 
 
-class ScipyEngine:
+class ScipyEngine(EngineOptions):
     """Dormand–Prince 8(5,3) with ``rtol = atol = tol``; the reference implementation.
 
     One integration over the whole run, stepped as ``solve_ivp`` steps it, with the samples taken
@@ -28,13 +28,6 @@ class ScipyEngine:
     min_tol = 100 * float(np.finfo(float).eps)  # scipy's own lower bound on rtol
     batch = False
     events = False
-
-    def __init__(self, tol: float | None = None) -> None:
-        """``tol``: this engine's tolerance (``None``: :attr:`default_tol`); checked when a run starts."""
-        self.tol = tol
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}(tol={self.tol!r})"
 
     @staticmethod
     def integrate_rhs(rhs, y0: np.ndarray, times: np.ndarray, tol: float) -> np.ndarray:
