@@ -3,7 +3,6 @@
 import json
 import os
 import shutil
-import time
 import urllib.request
 from pathlib import Path
 
@@ -84,9 +83,7 @@ def test_explorer_in_chromium(server, httpd):
         page.click("#run")
         page.wait_for_function("Number(document.getElementById('frame').textContent) > 20", timeout=30000)
         f1 = int(page.text_content("#frame"))
-        time.sleep(0.5)
-        f2 = int(page.text_content("#frame"))
-        assert f2 > f1, "the animation does not advance"
+        page.wait_for_function(f"Number(document.getElementById('frame').textContent) > {f1}", timeout=10000)
         # the numbers shown are the Python API's for the same inputs
         v = Vehicle.from_dict({**DEFAULTS["vehicle"], "n": 2, "M": 1.5})
         want = summary(simulate(v, State(1.0, 0.6, [0.3, -0.2]), 25.0))

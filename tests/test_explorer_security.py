@@ -1,7 +1,7 @@
 """The explorer is a server: only its own page may drive it, within limits, and nothing holds it.
 
-Every wait here is for an observable event (a response, a closed socket, the server's counters),
-with a generous ceiling; none sleeps and hopes.
+Every wait here is for an observable event (a response, a closed socket, or the server's counters,
+through its condition variable ``wait_for``), with a generous ceiling; none sleeps and polls.
 """
 
 import http.client
@@ -132,9 +132,8 @@ def test_concurrent_connections_are_capped(httpd, monkeypatch):
     idle = [_open(httpd) for _ in range(explorer.MAX_CONNECTIONS)]
     for s in idle:
         s.sendall(b"GET / HTTP/1.1\r\n")  # each holds a slot until its timeout
-    deadline = time.monotonic() + 30
-    while httpd.slots._value > 0 and time.monotonic() < deadline:  # every idle connection has its thread
-        time.sleep(0.01)
+    # every idle connection has its thread (the server's own count, notified as it changes)
+    assert httpd.wait_for(lambda: httpd.busy == explorer.MAX_CONNECTIONS, 30)
     extra = _open(httpd)
     extra.sendall(b"GET / HTTP/1.1\r\nHost: 127.0.0.1:%d\r\n\r\n" % httpd.server_address[1])
     assert extra.recv(4096).startswith(b"HTTP/1.0 503")
@@ -160,9 +159,7 @@ def test_a_newer_run_of_the_same_page_cancels_the_older(httpd):
     result = {}
     t = threading.Thread(target=lambda: result.update(old=request(httpd, "POST", "/api/simulate", payload, headers)))
     t.start()
-    deadline = time.monotonic() + 60
-    while httpd.active.get("page-1", 0) < 1 and time.monotonic() < deadline:  # the old run is integrating
-        time.sleep(0.01)
+    assert httpd.wait_for(lambda: httpd.active.get("page-1", 0) == 1, 60)  # the old run is integrating
     code, _ = request(httpd, "POST", "/api/simulate", SIM, {"X-Ntrailer-Client": "page-1"})
     t.join(timeout=60)
     assert code == 200 and result["old"][0] == 409 and "cancelled" in result["old"][1]["error"]
@@ -175,10 +172,6 @@ def test_a_run_stops_when_its_client_disconnects(httpd):
     s.sendall(b"POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:%d\r\nContent-Type: application/json\r\n"
               b"X-Ntrailer-Token: %s\r\nContent-Length: %d\r\n\r\n%s"
               % (httpd.server_address[1], httpd.token.encode(), len(body), body))
-    deadline = time.monotonic() + 60
-    while httpd.active.get("", 0) < 1 and time.monotonic() < deadline:
-        time.sleep(0.01)
+    assert httpd.wait_for(lambda: httpd.active.get("", 0) == 1, 60)  # integrating
     s.close()
-    while httpd.cancelled < 1 and time.monotonic() < deadline:
-        time.sleep(0.01)
-    assert httpd.cancelled == 1 and httpd.active.get("", 0) == 0
+    assert httpd.wait_for(lambda: httpd.cancelled == 1 and httpd.active.get("", 0) == 0, 60)

@@ -102,8 +102,6 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
         raise field_error("observables", unknown, f"a list drawn from {list(OBSERVABLES)}")
     if isinstance(t_final, bool) or not isinstance(t_final, (int, float)) or not t_final > 0 or not math.isfinite(t_final):
         raise field_error("t_final", t_final, "a finite number > 0")
-    if isinstance(engine, str) and engine not in ENSEMBLE_ENGINES:
-        raise field_error("engine", engine, f"one of {list(ENSEMBLE_ENGINES)} (the engines that integrate batches)")
     eng, tol = choose(engine, vs[0].n, tol)
     if not eng.batch:
         raise field_error("engine", engine, f"one of {list(ENSEMBLE_ENGINES)} (the engines that integrate batches)")

@@ -22,9 +22,6 @@ class Record(Mapping):
     def __eq__(self, other) -> bool:
         return isinstance(other, Mapping) and dict(self.items()) == dict(other.items())
 
-    def __hash__(self) -> int:
-        return hash(tuple((k, repr(v)) for k, v in self.items()))
-
     def __getitem__(self, key: str):
         if key not in self._keys():
             raise KeyError(key)

@@ -83,11 +83,10 @@ def limits_text() -> str:
             f"{LIMITS['wall_s']:g} s of computing")
 
 
-def check_limits(payload: Any) -> None:
-    """Refuse, before any work, a request beyond :data:`LIMITS` (the page states them too)."""
+def check_limits(s) -> None:
+    """Refuse, before any work, a scenario beyond :data:`LIMITS` (the page states them too)."""
     from ..simulation import sample_count
 
-    s = _scenario(payload)
     if s.vehicle.n > LIMITS["n"]:
         raise NTrailerError(f"`n` = {s.vehicle.n} is more than the explorer's limit of {LIMITS['n']} trailers "
                             "(use `ntrailer simulate` for longer convoys)", field="n", value=s.vehicle.n,
@@ -99,19 +98,23 @@ def check_limits(payload: Any) -> None:
                             value=s.dt, allowed=f"samples <= {LIMITS['samples']}")
 
 
-def simulate_payload(payload: dict[str, Any], *, cancelled: Callable[[], bool] | None = None) -> dict[str, Any]:
+def simulate_payload(payload: dict[str, Any], *, cancelled: Callable[[], bool] | None = None,
+                     started: Callable[[], None] | None = None) -> dict[str, Any]:
     """Run a simulation for the page: summary plus evenly picked samples (the public API only).
 
     ``cancelled`` is polled during the run (a few times a second); when it returns true, or the
-    run passes ``LIMITS["wall_s"]``, the run stops with :class:`Cancelled`.
+    run passes ``LIMITS["wall_s"]``, the run stops with :class:`Cancelled`. ``started`` is called at
+    each of those polls (the run is integrating).
     """
     from ..simulation import simulate, summary
 
-    check_limits(payload)
     s = _scenario(payload)
+    check_limits(s)
     deadline = time.monotonic() + LIMITS["wall_s"]
 
     def progress(t: float) -> None:
+        if started is not None:
+            started()
         if cancelled is not None and cancelled():
             raise Cancelled("the run was cancelled")
         if time.monotonic() > deadline:
@@ -300,6 +303,21 @@ class ExplorerServer(ThreadingHTTPServer):
         self._lock = threading.Lock()
         self.active: dict[str, int] = {}  #: simulations running now, per page
         self.cancelled = 0  #: simulations stopped early (client gone, replaced, over time)
+        self.busy = 0  #: requests being served now
+        self.changed = threading.Condition(self._lock)  #: notified whenever the counters above change
+
+    def wait_for(self, predicate: Callable[[], bool], timeout: float) -> bool:
+        """Wait until ``predicate()`` (read under the server's lock) holds, or ``timeout`` passes."""
+        with self.changed:
+            return self.changed.wait_for(predicate, timeout)
+
+    def _count(self, field: str, client: str | None = None, delta: int = 1) -> None:
+        with self.changed:
+            if client is None:
+                setattr(self, field, getattr(self, field) + delta)
+            else:
+                self.active[client] = self.active.get(client, 0) + delta
+            self.changed.notify_all()
 
     @property
     def url(self) -> str:
@@ -323,9 +341,11 @@ class ExplorerServer(ThreadingHTTPServer):
                 pass
             self.shutdown_request(request)
             return
+        self._count("busy")
         try:
             super().process_request(request, client_address)
         except BaseException:
+            self._count("busy", delta=-1)
             self.slots.release()
             raise
 
@@ -333,6 +353,7 @@ class ExplorerServer(ThreadingHTTPServer):
         try:
             super().process_request_thread(request, client_address)
         finally:
+            self._count("busy", delta=-1)
             self.slots.release()
 
     def run_latest(self, client: str, payload: Any, gone: Callable[[], bool]) -> dict[str, Any]:
@@ -340,17 +361,22 @@ class ExplorerServer(ThreadingHTTPServer):
         with self._lock:
             ticket = self._runs.get(client, 0) + 1
             self._runs[client] = ticket
-            self.active[client] = self.active.get(client, 0) + 1
+        state = {"running": False}
+
+        def started() -> None:  # the first progress report: the run is integrating
+            if not state["running"]:
+                state["running"] = True
+                self._count("active", client)
+
         try:
-            result = simulate_payload(payload, cancelled=lambda: gone() or self._runs.get(client) != ticket)
-        except BaseException as exc:
-            with self._lock:
-                self.active[client] -= 1
-                self.cancelled += isinstance(exc, Cancelled)
+            return simulate_payload(payload, cancelled=lambda: gone() or self._runs.get(client) != ticket,
+                                    started=started)
+        except Cancelled:
+            self._count("cancelled")
             raise
-        with self._lock:
-            self.active[client] -= 1
-        return result
+        finally:
+            if state["running"]:
+                self._count("active", client, -1)
 
 
 def serve(port: int = 0, host: str = "127.0.0.1", *, background: bool = False, verbose: bool = False,

@@ -11,13 +11,6 @@ from . import common  # noqa: F401
 __all__ = ["plot_sweep"]
 
 
-def _full_vehicle(partial: dict) -> dict:
-    """A sweep's base vehicle table with the built-in defaults filled in (as the sweep itself did)."""
-    from ..scenario import DEFAULTS
-
-    return {**DEFAULTS["vehicle"], **partial}
-
-
 def plot_sweep(ds, var: str | None = None):
     """Map of ``var`` (default: the first observable) over the sweep's dimensions (1-D: a curve).
 
@@ -47,9 +40,9 @@ def plot_sweep(ds, var: str | None = None):
         E = da["energy"].values[:, None] if da.dims[0] == "energy" else da["energy"].values[None, :]
         W = da["omega"].values[None, :] if da.dims[0] == "energy" else da["omega"].values[:, None]
         from ..analysis.one_trailer import critical_energy
-        from ..vehicle import Vehicle
+        from ..scenario import build_vehicle
 
-        Ec = critical_energy(Vehicle.from_dict(_full_vehicle(base)), W)
+        Ec = critical_energy(build_vehicle({"vehicle": base}), W)  # the vehicle exactly as the sweep built it
         X = np.broadcast_to(E / Ec, da.shape)
         Y = np.broadcast_to(W, da.shape)
         from matplotlib.colors import LogNorm
