@@ -60,7 +60,7 @@ def test_field_conserves_energy_pointwise(rng):
             f = vector_field(y, v.params)
 
             def E(z):
-                return 0.5 * (direct_field(z[0], z[1], z[2 : 2 + n], v)[1] * z[0] ** 2 + v.inertia * z[1] ** 2)
+                return 0.5 * (direct_field(z[0], z[1], z[2 : 2 + n], v)[1] * z[0] ** 2 + v.I0 * z[1] ** 2)
 
             h = 1e-6
             grad = np.array([(E(y + h * e) - E(y - h * e)) / (2 * h) for e in np.eye(len(y))])
@@ -109,14 +109,14 @@ def test_torus_field_is_the_chain_rule_of_the_field(rng):
         v = random_vehicle(rng, n, 1)
         E, beta, alpha = 1.7, rng.uniform(-3, 3), np.array(random_alpha(rng, n))
         R = float(inertia_R(alpha, v.params))
-        u, w = math.sqrt(2 * E / R) * math.cos(beta), math.sqrt(2 * E / v.inertia) * math.sin(beta)
+        u, w = math.sqrt(2 * E / R) * math.cos(beta), math.sqrt(2 * E / v.I0) * math.sin(beta)
         s = State(u, w, tuple(alpha))
         assert math.isclose(s.energy(v), E, rel_tol=1e-14)
         y = s.vector()
         f = vector_field(y, v.params)
 
         def b(z):
-            return math.atan2(math.sqrt(v.inertia) * z[1], math.sqrt(float(inertia_R(z[2 : 2 + n], v.params))) * z[0])
+            return math.atan2(math.sqrt(v.I0) * z[1], math.sqrt(float(inertia_R(z[2 : 2 + n], v.params))) * z[0])
 
         h = 1e-7
         bdot = (b(y + h * f) - b(y - h * f)) / (2 * h)

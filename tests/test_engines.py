@@ -27,7 +27,7 @@ def test_chaplygin_sleigh_closed_form(a):
     """n = 0: u = V tanh(k (t - t*)), omega = +-sqrt(M/I) V sech(k (t - t*)), k = a M V / I."""
     v = chaplygin_sleigh(M=1.3, J0=0.4, a=a)
     E, tstar = 0.8, 2.0
-    V, I = math.sqrt(2 * E / v.M), v.inertia
+    V, I = math.sqrt(2 * E / v.M), v.I0
     k = a * v.M * V / I
     u0, w0 = V * math.tanh(-k * tstar), math.sqrt(v.M / I) * V / math.cosh(k * tstar)
     traj = simulate(v, State(u0, w0, ()), 10.0, dt=0.1)

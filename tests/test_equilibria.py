@@ -87,8 +87,8 @@ def test_states_near_a_saddle_leave_along_its_unstable_directions(rng):
         d0 = rng.normal(size=3) * 1e-7
         s = from_torus(v, E, x0[0] + d0[0], x0[1:] + d0[1:])
         traj = simulate(v, s, 40.0, dt=0.01)
-        beta = np.arctan2(math.sqrt(v.inertia) * traj.omega.values,
-                          np.sqrt(2 * E - v.inertia * traj.omega.values**2) * np.sign(traj.u.values))
+        beta = np.arctan2(math.sqrt(v.I0) * traj.omega.values,
+                          np.sqrt(2 * E - v.I0 * traj.omega.values**2) * np.sign(traj.u.values))
         D = np.column_stack([beta - x0[0], traj.alpha.values - x0[1:]])
         dist = np.linalg.norm(D, axis=1)
         i = int(np.argmax(dist > 1e-3))

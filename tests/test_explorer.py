@@ -118,4 +118,4 @@ def test_cli_explore_prints_its_address_and_serves():
             assert r.status == 200 and b"ntrailer explorer" in page and b"n <= 100 trailers" in page
     finally:
         proc.terminate()
-        proc.wait(timeout=10)
+        proc.wait(timeout=120)  # a ceiling for a loaded machine, not a timing assumption

@@ -86,7 +86,7 @@ def test_hamel_derivation_equals_3_1_and_lemma_3_1_5(n, rng):
         ref, R, Q, _ = direct_field(u, w, list(alpha), v)
         np.testing.assert_allclose(got[: 2 + n], ref, atol=1e-12 * (1 + np.abs(ref).max()))
         np.testing.assert_allclose(got[2 + n], Q / (v.ell**2 * R), atol=1e-12)  # C^1_12
-        np.testing.assert_allclose(got[3 + n], -v.M * v.a / v.inertia, atol=1e-12)  # C^2_12
+        np.testing.assert_allclose(got[3 + n], -v.M * v.a / v.I0, atol=1e-12)  # C^2_12
 
 
 def test_cli_derive():

@@ -57,7 +57,7 @@ def test_torus_round_trip(n, E, beta, data):
     # [3.25] by hand
     R = float(inertia_R(np.array(alpha), v.params))
     assert math.isclose(s.u, math.sqrt(2 * E / R) * math.cos(beta), rel_tol=1e-14, abs_tol=1e-14)
-    assert math.isclose(0.5 * (R * s.u**2 + v.inertia * s.omega**2), E, rel_tol=1e-13)
+    assert math.isclose(0.5 * (R * s.u**2 + v.I0 * s.omega**2), E, rel_tol=1e-13)
     t = to_torus(v, s)
     assert math.isclose(t.energy, E, rel_tol=1e-13)
     assert abs(math.remainder(t.beta - beta, 2 * math.pi)) < 1e-9

@@ -125,7 +125,7 @@ def from_torus(vehicle: Vehicle, energy: float, beta: float, alpha: Sequence[flo
     if len(alpha) != vehicle.n:
         raise NTrailerError(f"`alpha` must have n = {vehicle.n} entries; got {len(alpha)}: {list(alpha)}")
     R = float(inertia_R(np.array(alpha), vehicle.params))
-    return State(u=math.sqrt(2 * E / R) * math.cos(beta), omega=math.sqrt(2 * E / vehicle.inertia) * math.sin(beta),
+    return State(u=math.sqrt(2 * E / R) * math.cos(beta), omega=math.sqrt(2 * E / vehicle.I0) * math.sin(beta),
                  alpha=alpha, x=x, y=y, theta=theta)
 
 
@@ -144,9 +144,9 @@ def from_energy_and_yaw_rate(vehicle: Vehicle, energy: float, omega: float, alph
     E, w = _finite("energy", energy), _finite("omega", omega)
     if E <= 0:
         raise field_error("energy", E, "> 0 (an energy level)")
-    ratio = w * math.sqrt(vehicle.inertia / (2 * E))
+    ratio = w * math.sqrt(vehicle.I0 / (2 * E))
     if abs(ratio) > 1:
-        raise field_error("omega", w, f"at most sqrt(2E/(J0 + M a^2)) = {math.sqrt(2 * E / vehicle.inertia):.6g} "
+        raise field_error("omega", w, f"at most sqrt(2E/(J0 + M a^2)) = {math.sqrt(2 * E / vehicle.I0):.6g} "
                           f"in magnitude for energy {E!r}")
     return from_torus(vehicle, E, math.asin(ratio), alpha, x=x, y=y, theta=theta)
 
@@ -158,5 +158,5 @@ def to_torus(vehicle: Vehicle, state: State) -> TorusState:
     if E <= 0:
         raise field_error("energy", E, "> 0 for torus angles (the convoy is at rest)")
     R = float(inertia_R(np.array(state.alpha), vehicle.params))
-    beta = math.atan2(state.omega * math.sqrt(vehicle.inertia), state.u * math.sqrt(R))
+    beta = math.atan2(state.omega * math.sqrt(vehicle.I0), state.u * math.sqrt(R))
     return TorusState(energy=E, beta=beta, alpha=state.alpha)

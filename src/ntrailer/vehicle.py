@@ -1,16 +1,18 @@
-"""The vehicle: immutable, validated parameters (spec §1), presets, TOML load/save.
+"""The vehicle: immutable, validated parameters (spec §1, §11), presets, TOML load/save.
 
-A car B0 (mass ``M``, inertia ``J0`` about its centre of mass, which lies a distance ``a`` ahead of
-its axle midpoint) tows ``n`` identical trailers (mass ``m``, inertia ``J`` about the axle
-midpoint, where each trailer's centre of mass is), each hitched to the axle midpoint of the body in
-front by a massless rod of length ``ell``.
+In the source's form a car B0 (mass ``M``, inertia ``J0`` about its centre of mass, which lies a
+distance ``a`` ahead of its axle midpoint) tows ``n`` identical trailers (mass ``m``, inertia ``J``
+about the axle midpoint, where each trailer's centre of mass is), each hitched to the axle midpoint
+of the body in front by a massless rod of length ``ell``. In general (spec §11) every body has its
+own mass, inertia and centre of mass, every trailer its own drawbar, and a hitch may sit behind
+(or ahead of) the axle of the body in front.
 """
 
 from __future__ import annotations
 
 import math
 import os
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import numpy as np
@@ -26,6 +28,7 @@ __all__ = [
     "PRESETS",
     "preset",
     "MAX_N",
+    "BODY_FIELDS",
 ]
 
 #: The longest convoy accepted: beyond it even one saved sample of every body is a memory hazard.
@@ -45,6 +48,18 @@ _MEANING = {
 }
 
 
+def _count(n: Any) -> int:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
+        if isinstance(n, float) and n.is_integer():
+            raise field_error("n", n, "an integer >= 0 (number of trailers)", "Write it without a decimal point.")
+        raise field_error("n", n, "an integer >= 0 (number of trailers)")
+    if n < 0:
+        raise field_error("n", n, "an integer >= 0 (number of trailers)")
+    if n > MAX_N:
+        raise field_error("n", n, f"at most {MAX_N:,} (number of trailers)")
+    return int(n)
+
+
 def _real(name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise field_error(name, value, f"a real number ({_MEANING[name]})")
@@ -54,9 +69,52 @@ def _real(name: str, value: Any) -> float:
     return value
 
 
-@dataclass(frozen=True)
+#: The per-body fields of the general form (spec §11): lists over B0..Bn or over hitches 1..n.
+BODY_FIELDS = ("mass", "inertia", "com", "drawbar", "hitch_offset")
+
+_BODY_MEANING = {
+    "mass": ("mass of each body B0..Bn", "> 0"),
+    "inertia": ("moment of inertia of each body about its own centre of mass", ">= 0"),
+    "com": ("distance from each body's axle midpoint forward to its centre of mass", "any real"),
+    "drawbar": ("length from each trailer's axle forward to its hitch, l_1..l_n", "> 0"),
+    "hitch_offset": ("distance of each hitch behind the axle of the body in front, b_1..b_n", "any real"),
+}
+
+
+def _body_list(name: str, values: Any, length: int) -> tuple[float, ...]:
+    meaning, rule = _BODY_MEANING[name]
+    if isinstance(values, (str, bytes, Mapping)) or not hasattr(values, "__iter__"):
+        raise field_error(name, values, f"a list of {length} real numbers ({meaning})")
+    values = list(values)
+    if len(values) != length:
+        raise field_error(name, values, f"a list of {length} real numbers ({meaning}; "
+                          f"{'n + 1' if name in ('mass', 'inertia', 'com') else 'n'} entries)")
+    out = []
+    for i, v in enumerate(values):
+        k = i + 1 if name in ("drawbar", "hitch_offset") else i
+        label = f"{name}[{k}]"
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not math.isfinite(v):
+            raise field_error(label, v, f"a finite real number ({meaning})")
+        v = float(v)
+        if (rule == "> 0" and not v > 0) or (rule == ">= 0" and not v >= 0):
+            raise NTrailerError(f"`{label}` = {v!r}: must be {rule} ({meaning})", field=label, value=v, allowed=rule)
+        out.append(v)
+    return tuple(out)
+
+
+@dataclass(frozen=True, init=False)
 class Vehicle:
-    """Parameters of an n-trailer vehicle (spec §1). Immutable and validated on construction.
+    """An articulated convoy: a car B0 towing ``n`` trailers (spec §1, §11). Immutable, validated.
+
+    Two equivalent ways to describe it:
+
+    * **the source's form** (spec §1): ``Vehicle(n, M, J0, a, m, J, ell)`` -- identical trailers
+      hitched at the axle midpoint of the body in front, each trailer's centre of mass on its axle;
+    * **per body** (spec §11): ``Vehicle(mass=[m_0..m_n], inertia=[J_0..J_n], com=[a_0..a_n],
+      drawbar=[l_1..l_n], hitch_offset=[b_1..b_n])``; ``com`` and ``hitch_offset`` default to 0.
+
+    The source's form means ``mass = [M, m, ...]``, ``inertia = [J0, J, ...]``, ``com = [a, 0, ...]``,
+    ``drawbar = [ell, ...]``, ``hitch_offset = [0, ...]``. Mixing the two forms is an error.
 
     Parameters
     ----------
@@ -75,89 +133,235 @@ class Vehicle:
         Moment of inertia of each trailer about its axle midpoint, ``>= 0``.
     ell : float
         Rod length [2.1], ``> 0``.
+    mass, inertia, com : sequence of float, keyword only
+        Per body B0..Bn (``n + 1`` entries): mass ``> 0``, moment of inertia about the body's own
+        centre of mass ``>= 0``, and the centre of mass's distance ahead of the axle midpoint.
+    drawbar, hitch_offset : sequence of float, keyword only
+        Per hitch 1..n (``n`` entries): ``l_i > 0`` from B_i's axle forward to its hitch, and
+        ``b_i``, the hitch this far behind B_(i-1)'s axle (0: on the axle; < 0: ahead of it).
+
+    Raises
+    ------
+    NTrailerError
+        A value out of range (the message names the field and body: ``mass[2] = -1.0: must be > 0``),
+        lists of the wrong length, or both forms at once.
 
     Examples
     --------
     >>> v = Vehicle(n=2, M=1.0, J0=0.5, a=0.3, m=0.5, J=0.1, ell=1.0)
-    >>> round(v.inertia, 12)
-    0.59
+    >>> round(v.I0, 12), v.mass, v.is_source
+    (0.59, (1.0, 0.5, 0.5), True)
     >>> Vehicle(n=1, M=1.0, J0=0.5, a=0.0, m=0.5, J=0.1, ell=-1.0)
     Traceback (most recent call last):
     ...
     ntrailer.errors.NTrailerError: `ell` must be > 0 (rod length); got -1.0
+    >>> w = Vehicle(mass=[2, 1], inertia=[0.5, 0.2], drawbar=[1.5], hitch_offset=[0.3])
+    >>> w.n, w.is_source, w.source_failure()
+    (1, False, 'hitch_offset[1] = 0.3')
     """
 
-    n: int
-    M: float
-    J0: float
-    a: float
-    m: float
-    J: float
-    ell: float
+    mass: tuple[float, ...]
+    inertia: tuple[float, ...]
+    com: tuple[float, ...]
+    drawbar: tuple[float, ...]
+    hitch_offset: tuple[float, ...]
+    #: for ``n = 0`` in the source's form, its (unused) ``m, J, ell``, kept so that it round-trips
+    _spare: tuple[float, float, float] = field(default=(1.0, 0.0, 1.0), compare=False, repr=False)
 
-    def __post_init__(self) -> None:
-        n = self.n
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
-            if isinstance(n, float) and n.is_integer():
-                raise field_error("n", n, "an integer >= 0 (number of trailers)", "Write it without a decimal point.")
-            raise field_error("n", n, "an integer >= 0 (number of trailers)")
-        if n < 0:
-            raise field_error("n", n, "an integer >= 0 (number of trailers)")
-        if n > MAX_N:
-            raise field_error("n", n, f"at most {MAX_N:,} (number of trailers)")
-        object.__setattr__(self, "n", int(n))
-        for name in PARAMETERS:
-            object.__setattr__(self, name, _real(name, getattr(self, name)))
-        if self.M <= 0:
-            raise field_error("M", self.M, "> 0 (mass of the car B0)")
-        if self.n >= 1 and self.m <= 0:
-            raise field_error("m", self.m, "> 0 when n >= 1 (mass of each trailer)")
-        if self.J0 < 0:
-            raise field_error("J0", self.J0, ">= 0 (moment of inertia of B0)")
-        if self.J < 0:
-            raise field_error("J", self.J, ">= 0 (moment of inertia of each trailer)")
-        if self.ell <= 0:
-            raise field_error("ell", self.ell, "> 0 (rod length)")
-        if not self.inertia > 0:
+    def __init__(self, n: Any = None, M: Any = None, J0: Any = None, a: Any = None, m: Any = None,
+                 J: Any = None, ell: Any = None, *, mass: Any = None, inertia: Any = None, com: Any = None,
+                 drawbar: Any = None, hitch_offset: Any = None) -> None:
+        source = {k: v for k, v in zip(("M", "J0", "a", "m", "J", "ell"), (M, J0, a, m, J, ell)) if v is not None}
+        general = {k: v for k, v in zip(BODY_FIELDS, (mass, inertia, com, drawbar, hitch_offset)) if v is not None}
+        if source and general:
+            raise NTrailerError(
+                f"a vehicle is given either in the source's form (n, M, J0, a, m, J, ell) or per body "
+                f"({', '.join(BODY_FIELDS)}), not both; got {sorted(source)} and {sorted(general)}",
+                field=sorted(general)[0], value=general[sorted(general)[0]], allowed="one form")
+        if general:
+            self._init_general(n, general)
+        else:
+            self._init_source(n, source)
+
+    def _init_source(self, n: Any, given: dict) -> None:
+        missing = [k for k in PARAMETERS if k not in given]
+        if n is None or missing:
+            raise NTrailerError(f"missing vehicle field(s) {(['n'] if n is None else []) + missing}; the source's "
+                                f"form needs {['n', *PARAMETERS]}", field=(["n"] + missing)[0])
+        n = _count(n)
+        v = {name: _real(name, given[name]) for name in PARAMETERS}
+        if v["M"] <= 0:
+            raise field_error("M", v["M"], "> 0 (mass of the car B0)")
+        if n >= 1 and v["m"] <= 0:
+            raise field_error("m", v["m"], "> 0 when n >= 1 (mass of each trailer)")
+        if v["J0"] < 0:
+            raise field_error("J0", v["J0"], ">= 0 (moment of inertia of B0)")
+        if v["J"] < 0:
+            raise field_error("J", v["J"], ">= 0 (moment of inertia of each trailer)")
+        if v["ell"] <= 0:
+            raise field_error("ell", v["ell"], "> 0 (rod length)")
+        if not v["J0"] + v["M"] * v["a"] ** 2 > 0:
             raise NTrailerError(
                 f"`J0 + M*a**2` must be > 0 (B0's inertia about its axle midpoint); got "
-                f"J0={self.J0!r}, M={self.M!r}, a={self.a!r}"
-            )
+                f"J0={v['J0']!r}, M={v['M']!r}, a={v['a']!r}", field="J0", value=v["J0"], allowed="J0 + M*a**2 > 0")
+        self._set((v["M"], *[v["m"]] * n), (v["J0"], *[v["J"]] * n), (v["a"], *[0.0] * n), (v["ell"],) * n,
+                  (0.0,) * n, (v["m"], v["J"], v["ell"]))
+
+    def _init_general(self, n: Any, given: dict) -> None:
+        for name in ("mass", "inertia"):
+            if name not in given:
+                raise NTrailerError(f"missing vehicle field `{name}` (the per-body form needs mass, inertia and, "
+                                    "with trailers, drawbar)", field=name)
+        raw = given["mass"]
+        if isinstance(raw, (str, bytes, Mapping)) or not hasattr(raw, "__len__") or len(raw) == 0:
+            raise field_error("mass", raw, "a list of n + 1 >= 1 masses (B0..Bn)")
+        count = len(raw) - 1
+        if n is not None and _count(n) != count:
+            raise field_error("n", n, f"{count}, the number of trailers that `mass` lists ({count + 1} bodies)")
+        _count(count)
+        if count and "drawbar" not in given:
+            raise NTrailerError("missing vehicle field `drawbar` (l_1..l_n, one per trailer)", field="drawbar")
+        mass = _body_list("mass", given["mass"], count + 1)
+        inertia = _body_list("inertia", given["inertia"], count + 1)
+        com = _body_list("com", given.get("com", [0.0] * (count + 1)), count + 1)
+        drawbar = _body_list("drawbar", given.get("drawbar", []), count)
+        hitch = _body_list("hitch_offset", given.get("hitch_offset", [0.0] * count), count)
+        if not inertia[0] + mass[0] * com[0] ** 2 > 0:
+            raise NTrailerError(f"`inertia[0] + mass[0]*com[0]**2` must be > 0 (B0's inertia about its axle "
+                                f"midpoint); got inertia[0]={inertia[0]!r}, mass[0]={mass[0]!r}, com[0]={com[0]!r}",
+                                field="inertia[0]", value=inertia[0], allowed="inertia[0] + mass[0]*com[0]**2 > 0")
+        self._set(mass, inertia, com, drawbar, hitch, (1.0, 0.0, 1.0))
+
+    def _set(self, mass, inertia, com, drawbar, hitch, spare) -> None:
+        for name, value in zip((*BODY_FIELDS, "_spare"), (mass, inertia, com, drawbar, hitch, spare)):
+            object.__setattr__(self, name, tuple(float(x) for x in value))
+
+    # -- the source's form ----------------------------------------------------------------------
+    @property
+    def n(self) -> int:
+        """Number of trailers."""
+        return len(self.mass) - 1
+
+    @property
+    def M(self) -> float:
+        """Mass of the car B0 (``mass[0]``)."""
+        return self.mass[0]
+
+    @property
+    def J0(self) -> float:
+        """B0's moment of inertia about its centre of mass (``inertia[0]``)."""
+        return self.inertia[0]
+
+    @property
+    def a(self) -> float:
+        """Distance from B0's axle midpoint forward to its centre of mass (``com[0]``) [2.3]."""
+        return self.com[0]
+
+    def _trailer(self, index: int, name: str) -> float:
+        if self.n == 0:
+            return self._spare[index]
+        self.require_source(f"`{name}` (one value for every trailer)")
+        return (self.mass, self.inertia, self.drawbar)[index][-1]
+
+    @property
+    def m(self) -> float:
+        """Mass of each trailer (the source's form only)."""
+        return self._trailer(0, "m")
+
+    @property
+    def J(self) -> float:
+        """Moment of inertia of each trailer about its axle midpoint (the source's form only)."""
+        return self._trailer(1, "J")
+
+    @property
+    def ell(self) -> float:
+        """Rod length (the source's form only)."""
+        return self._trailer(2, "ell")
+
+    def source_failure(self) -> str | None:
+        """``None`` for a vehicle of the source's form; else the first per-body value that breaks it,
+        e.g. ``"hitch_offset[1] = 0.3"`` or ``"mass[2] = 0.8 (mass[1] = 1.0)"``."""
+        for i in range(1, self.n + 1):
+            if self.hitch_offset[i - 1] != 0:
+                return f"hitch_offset[{i}] = {self.hitch_offset[i - 1]!r}"
+            if self.com[i] != 0:
+                return f"com[{i}] = {self.com[i]!r}"
+        for name, values, first in (("mass", self.mass, 1), ("inertia", self.inertia, 1), ("drawbar", self.drawbar, 1)):
+            tail = values[1:] if first and name != "drawbar" else values
+            for k, v in enumerate(tail[1:], start=2):
+                if v != tail[0]:
+                    return f"{name}[{k}] = {v!r} ({name}[1] = {tail[0]!r})"
+        return None
+
+    @property
+    def is_source(self) -> bool:
+        """Whether the vehicle is of the source's form (identical on-axle trailers, centres of mass on
+        the axles): the theory of spec §4–§9 applies."""
+        return self.source_failure() is None
+
+    @property
+    def on_axle(self) -> bool:
+        """Every hitch at the axle midpoint of the body in front (``hitch_offset`` all 0)."""
+        return not any(self.hitch_offset)
+
+    def require_source(self, what: str) -> None:
+        """Raise, naming ``what`` and the value that breaks it, unless the vehicle is of the source's form."""
+        failure = self.source_failure()
+        if failure is not None:
+            name = failure.split(" ")[0]
+            raise NTrailerError(f"{what} needs the source's vehicle (identical trailers hitched on the axle, "
+                                f"centres of mass on the axles): {failure}", field=name,
+                                value=failure, allowed="the source's form")
 
     # -- derived quantities -------------------------------------------------------------------
     @property
-    def inertia(self) -> float:
+    def I0(self) -> float:
         """``J0 + M a**2``: B0's moment of inertia about its axle midpoint ([3.1], [3.17])."""
         return self.J0 + self.M * self.a**2
 
     @property
     def params(self) -> np.ndarray:
-        """The parameters as one float vector in the order :data:`PARAMETERS`."""
-        return np.array([getattr(self, k) for k in PARAMETERS], dtype=float)
+        """The source's parameters as one float vector in the order :data:`PARAMETERS`
+        (vehicles of the source's form; the general field takes :func:`ntrailer.mechanics.parameters`)."""
+        return np.array([self.M, self.J0, self.a, self.m, self.J, self.ell], dtype=float)
 
     def replace(self, **changes: Any) -> "Vehicle":
-        """A copy with some fields changed (validated again)."""
-        unknown = set(changes) - {f.name for f in fields(self)}
+        """A copy with some fields changed (validated again), in the form the changes use."""
+        source = {"n", *PARAMETERS}
+        if set(changes) <= source and self.is_source:
+            return Vehicle(**{**self.to_dict(), **changes})
+        unknown = set(changes) - set(BODY_FIELDS)
         if unknown:
-            raise NTrailerError(f"unknown vehicle field(s) {sorted(unknown)}; allowed: {['n', *PARAMETERS]}")
-        return Vehicle(**{**asdict(self), **changes})
+            raise NTrailerError(f"unknown vehicle field(s) {sorted(unknown)}; allowed: {['n', *PARAMETERS]} "
+                                f"(source's form) or {list(BODY_FIELDS)}")
+        return Vehicle(**{**self.to_body_dict(), **changes})
 
     # -- serialisation ------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        """``{"n": ..., "M": ..., ...}``: the fields, in TOML's ``[vehicle]`` table layout."""
-        return asdict(self)
+        """TOML's ``[vehicle]`` table: ``{"n", "M", ...}`` in the source's form when the vehicle has
+        it, else the per-body lists (:meth:`to_body_dict`)."""
+        if self.is_source:
+            return {"n": self.n, "M": self.M, "J0": self.J0, "a": self.a, "m": self.m, "J": self.J, "ell": self.ell}
+        return self.to_body_dict()
+
+    def to_body_dict(self) -> dict[str, Any]:
+        """``{"mass": [...], "inertia": [...], "com": [...], "drawbar": [...], "hitch_offset": [...]}``."""
+        return {name: list(getattr(self, name)) for name in BODY_FIELDS}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], *, where: str = "vehicle") -> "Vehicle":
-        """Build from a mapping; unknown or missing keys are errors that name them."""
-        allowed = ["n", *PARAMETERS]
+        """Build from a mapping in either form; unknown, missing or mixed keys are errors that name them."""
+        allowed = ["n", *PARAMETERS, *BODY_FIELDS]
         unknown = [k for k in data if k not in allowed]
         if unknown:
-            raise NTrailerError(f"unknown key(s) {unknown} in [{where}]; allowed keys: {allowed}")
-        missing = [k for k in allowed if k not in data]
-        if missing:
-            raise NTrailerError(f"missing key(s) {missing} in [{where}]; required keys: {allowed}")
-        return cls(**{k: data[k] for k in allowed})
+            raise NTrailerError(f"unknown key(s) {unknown} in [{where}]; allowed keys: {['n', *PARAMETERS]} "
+                                f"(the source's form) or {['n', *BODY_FIELDS]} (per body)", field=unknown[0])
+        if not any(k in data for k in BODY_FIELDS):
+            missing = [k for k in ["n", *PARAMETERS] if k not in data]
+            if missing:
+                raise NTrailerError(f"missing key(s) {missing} in [{where}]; required keys: {['n', *PARAMETERS]} "
+                                    f"(or the per-body lists {list(BODY_FIELDS)})", field=missing[0])
+        return cls(**dict(data))
 
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> "Vehicle":
@@ -172,7 +376,6 @@ class Vehicle:
         from .io import save_vehicle
 
         save_vehicle(self, path, overwrite=overwrite)
-
 
 # -- presets (DESIGN.md rule 2: canonical models, shared by tests, docs and the CLI) -----------
 def chaplygin_sleigh(*, M: float = 1.0, J0: float = 0.5, a: float = 0.5) -> Vehicle:

@@ -70,7 +70,7 @@ class Equilibrium:
 def closed_form_eigenvalues(vehicle: Vehicle, energy: float, sigma: tuple[int, ...]) -> np.ndarray:
     """``lambda_0..lambda_n`` of spec §6 for the equilibrium labelled ``sigma``."""
     V = math.sqrt(2 * energy / (vehicle.M + vehicle.n * vehicle.m))
-    lam0 = -(vehicle.M * vehicle.a / vehicle.inertia) * V * sigma[0]
+    lam0 = -(vehicle.M * vehicle.a / vehicle.I0) * V * sigma[0]
     prods = np.cumprod(sigma)
     return np.concatenate([[lam0], -(V / vehicle.ell) * prods[1:]])
 
