@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["headings", "axles"]
+__all__ = ["headings", "axles", "centres_of_mass"]
 
 
 def headings(theta: Any, alpha: Any, xp: Any = np) -> Any:
@@ -21,8 +21,11 @@ def headings(theta: Any, alpha: Any, xp: Any = np) -> Any:
     return xp.concatenate([theta, theta - xp.cumsum(alpha, axis=-1)], axis=-1)
 
 
-def axles(x: Any, y: Any, heading: Any, ell: float, xp: Any = np) -> tuple[Any, Any]:
+def axles(x: Any, y: Any, heading: Any, ell: Any, xp: Any = np, hitch_offset: Any = None) -> tuple[Any, Any]:
     """Axle midpoints ``(x_i, y_i)``, i = 0..n, from the headings of all bodies [2.4].
+
+    ``ell`` is the rod length, or the drawbars ``l_1..l_n``; with ``hitch_offset`` ``b_1..b_n`` the
+    general geometry of spec §11: ``p_i = p_(i-1) - b_i e_(i-1) - l_i e_i``.
 
     >>> import numpy as np
     >>> xs, ys = axles(0.0, 0.0, np.array([0.0, np.pi / 2]), 2.0)
@@ -31,6 +34,17 @@ def axles(x: Any, y: Any, heading: Any, ell: float, xp: Any = np) -> tuple[Any, 
     """
     heading = xp.asarray(heading)
     zero = xp.zeros(heading.shape[:-1] + (1,))
-    dx = xp.concatenate([zero, xp.cumsum(xp.cos(heading[..., 1:]), axis=-1)], axis=-1)
-    dy = xp.concatenate([zero, xp.cumsum(xp.sin(heading[..., 1:]), axis=-1)], axis=-1)
-    return xp.asarray(x)[..., None] - ell * dx, xp.asarray(y)[..., None] - ell * dy
+    ell = xp.asarray(ell)
+    cx, cy = ell * xp.cos(heading[..., 1:]), ell * xp.sin(heading[..., 1:])
+    if hitch_offset is not None:
+        b = xp.asarray(hitch_offset)
+        cx, cy = cx + b * xp.cos(heading[..., :-1]), cy + b * xp.sin(heading[..., :-1])
+    dx = xp.concatenate([zero, xp.cumsum(cx, axis=-1)], axis=-1)
+    dy = xp.concatenate([zero, xp.cumsum(cy, axis=-1)], axis=-1)
+    return xp.asarray(x)[..., None] - dx, xp.asarray(y)[..., None] - dy
+
+
+def centres_of_mass(ax: Any, ay: Any, heading: Any, com: Any, xp: Any = np) -> tuple[Any, Any]:
+    """Every body's centre of mass ``p_i + a_i e_i`` ([2.3]; spec §11)."""
+    com = xp.asarray(com)
+    return ax + com * xp.cos(heading), ay + com * xp.sin(heading)

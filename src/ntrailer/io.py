@@ -363,9 +363,14 @@ def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
 
 def vehicle_of(ds):
     """The vehicle recorded in a Trajectory's attributes."""
-    from .vehicle import PARAMETERS, Vehicle
+    import numpy as np
+
+    from .vehicle import BODY_FIELDS, PARAMETERS, Vehicle
 
     n = ds.attrs["n"]
     if isinstance(n, float) and not math.isfinite(n):
         raise ValueError(f"n = {n}")
+    if "mass" in ds.attrs:  # a general convoy: per-body lists (NetCDF stores a one-element list as a scalar)
+        lists = {k: np.atleast_1d(np.asarray(ds.attrs.get(k, []), dtype=float)).tolist() for k in BODY_FIELDS}
+        return Vehicle(**{k: (v if int(n) or k in ("mass", "inertia", "com") else []) for k, v in lists.items()})
     return Vehicle(n=int(n), **{k: float(ds.attrs[k]) for k in PARAMETERS})

@@ -2,8 +2,11 @@
 
 A Trajectory is an :class:`xarray.Dataset` with coordinates ``time``, ``trailer`` (1..n) and
 ``body`` (0..n); variables ``u``, ``omega``, ``alpha(time, trailer)``, ``x``, ``y``, ``theta``,
-``heading(time, body)`` [3.3], ``axle_x``/``axle_y(time, body)`` [2.4] and ``energy(time)`` [3.17];
-attributes: every vehicle parameter, the engine, its tolerance and the package version.
+``heading(time, body)`` [3.3], ``axle_x``/``axle_y(time, body)`` [2.4], every body's
+``axle_speed``/``yaw_rate(time, body)`` (spec §11) and ``energy(time)`` ([3.17]; spec §11); with
+applied forces also ``force``/``torque(time)``, ``power(time)`` and ``work(time)`` (its integral from
+0, integrated with the state); attributes: every vehicle parameter, the inputs, the engine, its
+tolerance and the package version.
 """
 
 from __future__ import annotations
@@ -87,7 +90,7 @@ def time_grid(n: int, t_final: float, dt: float | None) -> np.ndarray:
 
 def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None = None,
              engine="auto", tol: float | None = None,
-             progress: Progress | None = None, lateral_forces: bool = False) -> xr.Dataset:
+             progress: Progress | None = None, lateral_forces: bool = False, inputs=None) -> xr.Dataset:
     """Integrate the convoy from ``state`` for ``t_final`` time units.
 
     Parameters
@@ -111,6 +114,9 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
     lateral_forces : bool
         Also store ``lateral_force(time, body)``: the side force on every axle, positive towards
         the left of the body's heading (:func:`ntrailer.forces.lateral_forces`).
+    inputs : Inputs, optional
+        Applied forces (:class:`ntrailer.applied.Inputs`): traction and yaw torque on B0, axle drag
+        and axle forces. Default: none (the source's coasting convoy).
 
     Returns
     -------
@@ -131,26 +137,43 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
     if not isinstance(state, State):
         raise field_error("state", state, "a ntrailer.State")
     state.check(vehicle)
+    if inputs is not None:
+        from .applied import Inputs
+
+        if not isinstance(inputs, Inputs):
+            raise field_error("inputs", inputs, "a ntrailer.applied.Inputs")
+        inputs = inputs.for_vehicle(vehicle.n)
+    if lateral_forces:
+        if inputs is not None and not inputs.coasting:
+            raise NTrailerError("`lateral_forces` are computed for coasting convoys; with applied forces they are "
+                                "not available yet", field="lateral_forces", value=True, allowed="False with inputs")
+        vehicle.require_source("`lateral_forces`")
     eng, tol = choose(engine, vehicle.n, tol)
     times = time_grid(vehicle.n, t_final, dt)
-    res = eng.integrate(vehicle, state.vector(), times, tol, progress)
+    res = eng.integrate(vehicle, state.vector(), times, tol, progress, inputs=inputs)
     return trajectory(vehicle, times, res.states, attrs={
         "engine": eng.name, "tol": tol, "steps": res.steps,
         "compile_s": res.compile_s, "wall_s": res.wall_s,
-    }, lateral_forces=lateral_forces)
+    }, lateral_forces=lateral_forces, inputs=inputs)
 
 
 def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: dict, *,
-               lateral_forces: bool = False) -> xr.Dataset:
-    """Label integrated states ``(T, n + 5)`` as a Trajectory dataset."""
-    from . import __version__
+               lateral_forces: bool = False, inputs=None) -> xr.Dataset:
+    """Label integrated states ``(T, n + 5)`` (with applied forces ``(T, n + 6)``, the work last) as a
+    Trajectory dataset."""
+    from . import __version__, mechanics
 
     n = vehicle.n
     u, omega, alpha = states[:, 0], states[:, 1], states[:, 2 : 2 + n]
-    x, y, theta = states[:, -3], states[:, -2], states[:, -1]
+    x, y, theta = states[:, n + 2], states[:, n + 3], states[:, n + 4]
     heading = bodies.headings(theta, alpha)
-    ax, ay = bodies.axles(x, y, heading, vehicle.ell)
-    E = dynamics.energy(u, omega, alpha, vehicle.params)
+    ax, ay = bodies.axles(x, y, heading, np.asarray(vehicle.drawbar), hitch_offset=np.asarray(vehicle.hitch_offset))
+    pg = mechanics.parameters(vehicle)
+    if vehicle.is_source:
+        E = dynamics.energy(u, omega, alpha, vehicle.params)
+    else:
+        E = mechanics.energy(u, omega, alpha, pg)
+    us, ws = mechanics.body_speeds(u, omega, alpha, pg)
     t, b = ("time",), ("time", "body")
     ds = xr.Dataset(
         {
@@ -163,17 +186,37 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
             "heading": (b, heading, {"long_name": "heading of each body [3.3]", "units": "rad"}),
             "axle_x": (b, ax, {"long_name": "x of each body's axle midpoint [2.4]"}),
             "axle_y": (b, ay, {"long_name": "y of each body's axle midpoint [2.4]"}),
-            "energy": (t, E, {"long_name": "energy [3.17]"}),
+            "energy": (t, E, {"long_name": "kinetic energy ([3.17]; spec §11)"}),
+            "axle_speed": (b, us, {"long_name": "signed speed of each axle midpoint along its body's axis"}),
+            "yaw_rate": (b, ws, {"long_name": "yaw rate of each body"}),
         },
         coords={"time": times, "trailer": np.arange(1, n + 1), "body": np.arange(0, n + 1)},
     )
+    if inputs is not None and not inputs.coasting:
+        from .applied import drag_force_arrays
+
+        F, T = (np.array([float(s(t_, y_)) for t_, y_ in zip(times, states[:, : n + 5])])
+                for s in (inputs.force, inputs.torque))
+        c, f = drag_force_arrays(inputs, n)
+        ds["force"] = (t, F, {"long_name": "traction (> 0) or braking (< 0) force along B0's axis"})
+        ds["torque"] = (t, T, {"long_name": "yaw torque on B0"})
+        ds["power"] = (t, mechanics.power(u, omega, alpha, F, T, c, f, pg),
+                       {"long_name": "power of the applied forces (spec §11)"})
+        ds["work"] = (t, states[:, n + 5], {"long_name": "work of the applied forces since t = 0 (integral of power)"})
     if lateral_forces:
         from .forces import lateral_forces as side_forces
 
         ds["lateral_force"] = (b, side_forces(vehicle, states), {
             "long_name": "side force on each axle, positive towards the left of its heading",
             "units": "N (for SI inputs: mass x length / time^2)"})
-    ds.attrs.update({"n": n, **{k: getattr(vehicle, k) for k in PARAMETERS}})
+    if vehicle.is_source:
+        ds.attrs.update({"n": n, **{k: getattr(vehicle, k) for k in PARAMETERS}})
+    else:
+        ds.attrs.update({"n": n, **vehicle.to_body_dict()})
+    if inputs is not None:
+        import json
+
+        ds.attrs["inputs"] = json.dumps(inputs.to_dict())
     ds.attrs.update(attrs)
     ds.attrs["ntrailer_version"] = __version__
     return ds
@@ -198,6 +241,8 @@ class RunSummary(Record):
     tol: float
     compile_s: float
     wall_s: float
+    #: with applied forces: max |E(t) - E(0) - work(t)| / max E (spec §11's energy balance); else None
+    max_rel_energy_balance_error: float | None = None
 
 
 def summary(ds: xr.Dataset) -> RunSummary:
@@ -222,6 +267,8 @@ def summary(ds: xr.Dataset) -> RunSummary:
         tol=float(ds.attrs["tol"]),
         compile_s=float(ds.attrs["compile_s"]),
         wall_s=float(ds.attrs["wall_s"]),
+        max_rel_energy_balance_error=(float(np.max(np.abs(E - E[0] - ds.work.values)) / max(np.max(np.abs(E)), 1e-300))
+                                      if "work" in ds else None),
     )
 
 

@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import field_error
 from ..vehicle import Vehicle
 
-__all__ = ["Engine", "EngineOptions", "EngineResult", "Progress", "PROGRESS_INTERVAL", "check_tol"]
+__all__ = ["Engine", "EngineOptions", "EngineResult", "Progress", "PROGRESS_INTERVAL", "check_tol", "pieces"]
 
 #: Called with the time reached, at most every PROGRESS_INTERVAL seconds and once at the end.
 Progress = Callable[[float], None]
@@ -23,7 +23,7 @@ PROGRESS_INTERVAL = 0.1
 class EngineResult:
     """What an engine returns: the states on the time grid and its bookkeeping."""
 
-    states: np.ndarray  #: shape (len(times), n + 5)
+    states: np.ndarray  #: shape (len(times), n + 5); with applied forces (n + 6), the work last
     steps: int  #: accepted integration steps
     compile_s: float  #: seconds spent building / compiling the integrator (0 when cached)
     wall_s: float  #: seconds spent integrating
@@ -60,6 +60,14 @@ class EngineOptions:
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(tol={self.tol!r})"
+
+
+def pieces(times: np.ndarray, knots) -> list[tuple[float, float]]:
+    """``[(t_a, t_b), ...]``: the run ``times[0]..times[-1]`` cut at the ``knots`` inside it (schedules
+    change slope there; engines stop and restart so that each piece is smooth)."""
+    t0, t1 = float(times[0]), float(times[-1])
+    cuts = [t0, *sorted(k for k in set(knots) if t0 < k < t1), t1]
+    return list(zip(cuts[:-1], cuts[1:]))
 
 
 def check_tol(engine: Engine, tol: float | None) -> float:

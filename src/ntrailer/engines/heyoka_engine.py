@@ -15,13 +15,14 @@ import time
 
 import numpy as np
 
-from .. import dynamics
+from .. import dynamics, mechanics
 from ..vehicle import Vehicle
 from . import base
 from .base import EngineOptions, EngineResult, Progress
 from .cache import cache_dir, load as load_cached, store as store_cached
 
-__all__ = ["HeyokaEngine", "build_integrator", "cache_dir", "system", "parameter_count"]
+__all__ = ["HeyokaEngine", "build_integrator", "build_general", "GeneralSystem", "uses_source_field", "cache_dir",
+           "system", "parameter_count"]
 
 #: Above this many trailers heyoka's compact mode is used: compile time grows slowly with n.
 COMPACT_MODE_N = 3
@@ -51,19 +52,102 @@ def system(n: int) -> list:
     return list(zip(vs, rhs))
 
 
-def build_integrator(n: int, tol: float):
-    """A heyoka ``taylor_adaptive`` for ``n`` trailers at tolerance ``tol``, and its build time.
+class GeneralSystem:
+    """heyoka's form of the general field (:func:`ntrailer.mechanics.field_expressions`) for one
+    *structure*: ``n``, which vehicle parameters and axle loads are zero (structural zeros, left out
+    of the expressions) and the kind of each input signal. ``pars`` maps a vehicle and its inputs to
+    the runtime parameters; every vehicle and input of one structure shares one compiled integrator.
 
-    Looked up in memory, then on disk, and compiled only when neither has it.
+    Parameter layout: the :func:`~ntrailer.mechanics.parameters` vector, ``1/l_1..1/l_n``, then the
+    inputs' parameters (a constant: its value; a sine: offset, amplitude, 2 pi / period, phase; a
+    schedule: the intercept and slope of the current piece), then ``c_0..c_n`` and ``f_0..f_n``.
     """
+
+    def __init__(self, vehicle: Vehicle, inputs) -> None:
+        from ..applied import COASTING, drag_force_arrays
+
+        n = vehicle.n
+        p = mechanics.parameters(vehicle)
+        inputs = (inputs or COASTING).for_vehicle(n)
+        c, f = drag_force_arrays(inputs, n)
+        self.n, self.size = n, len(p) + n
+        self.key = (n, tuple(p == 0), self._kind(inputs.force), self._kind(inputs.torque), tuple(c == 0), tuple(f == 0))
+        #: with applied forces the state carries one more component, the work (integral of the power)
+        self.work = not inputs.coasting
+        self.slots: dict[str, list[int]] = {}
+
+    @staticmethod
+    def _kind(s) -> str:
+        return "zero" if s.kind == "constant" and s.value == 0 else s.kind
+
+    def system(self) -> list:
+        import heyoka as hy
+
+        n, (_, zero_p, kf, kt, zero_c, zero_f) = self.n, self.key
+        names = ["u", "omega", *[f"alpha_{k}" for k in range(1, n + 1)], "x", "y", "theta"]
+        vs = hy.make_vars(*names, *(["work"] if self.work else []))
+        vs = list(vs) if isinstance(vs, (list, tuple)) else [vs]
+        k = len(zero_p)
+        p = [0 if z else hy.par[i] for i, z in enumerate(zero_p)]
+        inv = [hy.par[k + i] for i in range(n)]
+        nxt = [self.size]
+
+        def take(count: int, label: str) -> list:
+            idx = list(range(nxt[0], nxt[0] + count))
+            nxt[0] += count
+            self.slots[label] = idx
+            return [hy.par[i] for i in idx]
+
+        def sig(kind: str, label: str):
+            if kind == "zero":
+                return 0
+            if kind == "constant":
+                return take(1, label)[0]
+            if kind == "sine":
+                o, a, w, ph = take(4, label)
+                return o + a * hy.sin(w * hy.time + ph)
+            c0, c1 = take(2, label)  # schedule: intercept + slope * t on the current piece
+            return c0 + c1 * hy.time
+
+        F, T = sig(kf, "force"), sig(kt, "torque")
+        drag = [0 if z else par for z, par in zip(zero_c, take(n + 1, "axle_drag"))]
+        axle = [0 if z else par for z, par in zip(zero_f, take(n + 1, "axle_force"))]
+        self.count = nxt[0]
+        rhs = mechanics.field_expressions(vs[0], vs[1], vs[2 : 2 + n], vs[n + 4], p, hy, force=F, torque=T,
+                                          drag=drag, axle_force=axle, inv_drawbar=inv, with_power=self.work)
+        return list(zip(vs, rhs))
+
+    def pars(self, vehicle: Vehicle, inputs, t: float) -> np.ndarray:
+        """The runtime parameters for ``vehicle`` and ``inputs`` on the piece of the schedules after ``t``."""
+        from ..applied import COASTING, drag_force_arrays
+
+        inputs = (inputs or COASTING).for_vehicle(vehicle.n)
+        out = np.zeros(self.count)
+        out[: self.size] = np.concatenate([mechanics.parameters(vehicle), 1.0 / np.asarray(vehicle.drawbar)])
+        for label, s in (("force", inputs.force), ("torque", inputs.torque)):
+            idx = self.slots.get(label)
+            if not idx:
+                continue
+            if s.kind == "constant":
+                out[idx] = [s.value]
+            elif s.kind == "sine":
+                out[idx] = [s.offset, s.amplitude, 2 * np.pi / s.period, s.phase]
+            else:
+                out[idx] = s.segment(t)
+        c, f = drag_force_arrays(inputs, vehicle.n)
+        out[self.slots["axle_drag"]], out[self.slots["axle_force"]] = c, f
+        return out
+
+
+def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0):
+    """An integrator for ``key`` from memory, disk or a fresh compile; ``(integrator, seconds)``."""
     import heyoka as hy
 
-    key = (n, float(tol))
     t0 = time.perf_counter()
     if key in _MEMORY:
         SOURCES["memory"] += 1
         return copy.deepcopy(_MEMORY[key]), time.perf_counter() - t0
-    sys_ = system(n)
+    sys_ = build_system()
     # the file name carries a digest of the equations, so a changed field never loads a stale integrator
     digest = hashlib.sha256(repr(sys_).encode()).hexdigest()[:16]
     name = f"heyoka-{hy.__version__}-n{n}-tol{tol:.6e}-{digest}.pkl"
@@ -74,11 +158,39 @@ def build_integrator(n: int, tol: float):
         SOURCES["disk"] += 1
     if ta is None:
         SOURCES["compiled"] += 1
-        ta = hy.taylor_adaptive(sys_, np.zeros(n + 5), pars=np.ones(parameter_count(n)), tol=tol,
-                                compact_mode=n > COMPACT_MODE_N)
+        # heyoka counts parameters up to the highest index used; structural zeros at the end drop out
+        ta = hy.taylor_adaptive(sys_, np.zeros(n + 5 + extra), tol=tol, compact_mode=n > COMPACT_MODE_N)
         store_cached(name, ta)  # the cache is an optimisation; a read-only or unsafe one is skipped
     _MEMORY[key] = ta
     return copy.deepcopy(ta), time.perf_counter() - t0
+
+
+def build_integrator(n: int, tol: float):
+    """A heyoka ``taylor_adaptive`` of the source's field for ``n`` trailers at tolerance ``tol``, and
+    its build time. Looked up in memory, then on disk, and compiled only when neither has it."""
+    return _cached((n, float(tol)), lambda: system(n), n, tol)
+
+
+_GENERAL: dict[tuple, GeneralSystem] = {}
+
+
+def build_general(vehicle: Vehicle, inputs, tol: float):
+    """``(integrator, GeneralSystem, seconds)``: heyoka on the general field for this structure."""
+    gs = GeneralSystem(vehicle, inputs)
+    key = ("general", gs.key, float(tol))
+    if key in _GENERAL:
+        gs = _GENERAL[key]
+    else:
+        gs.system()  # fills gs.slots and gs.count
+        _GENERAL[key] = gs
+    ta, seconds = _cached(key, gs.system, vehicle.n, tol, int(gs.work))
+    return ta, gs, seconds
+
+
+def uses_source_field(vehicle: Vehicle, inputs) -> bool:
+    """The source's vehicle, coasting: today's field [3.1] (spec §4), 1.4x cheaper per Taylor step than
+    the general one at the same parameters (``benchmarks/bench_engines.py``); else the general field."""
+    return vehicle.is_source and (inputs is None or inputs.coasting)
 
 
 class HeyokaEngine(EngineOptions):
@@ -111,9 +223,21 @@ class HeyokaEngine(EngineOptions):
         return until_event(vehicle.n, kind, vehicle.params, y0, threshold, t_max, tol or self.default_tol)
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
-                  progress: Progress | None = None) -> EngineResult:
-        ta, compile_s = build_integrator(vehicle.n, tol)
-        ta.pars[:] = vehicle.params[: len(ta.pars)]
+                  progress: Progress | None = None, inputs=None) -> EngineResult:
+        if inputs is not None and inputs.calls_python:
+            from ..errors import NTrailerError
+
+            raise NTrailerError("engine 'heyoka' takes constant, sine and schedule inputs, not a Python callable; "
+                                "use engine='scipy'", field="engine", value="heyoka", allowed="scipy")
+        gs = None
+        if uses_source_field(vehicle, inputs):
+            ta, compile_s = build_integrator(vehicle.n, tol)
+            ta.pars[:] = vehicle.params[: len(ta.pars)]
+        else:
+            ta, gs, compile_s = build_general(vehicle, inputs, tol)
+            ta.pars[:] = gs.pars(vehicle, inputs, float(times[0]))[: len(ta.pars)]
+        if gs is not None and gs.work:
+            y0 = np.append(y0, 0.0)  # the work done since times[0]
         ta.state[:] = y0
         ta.time = float(times[0])
         t0 = time.perf_counter()
@@ -128,10 +252,19 @@ class HeyokaEngine(EngineOptions):
                 clock["next"] = time.perf_counter() + base.PROGRESS_INTERVAL
             return True
 
-        res = ta.propagate_grid(times, callback=step_callback)
-        outcome, steps, states = res[0], int(res[3]), np.asarray(res[-1])
-        if "time_limit" not in str(outcome):
-            raise RuntimeError(f"heyoka stopped at t = {ta.time} with outcome {outcome}")
+        out, steps = [np.asarray(y0, dtype=float)[None, :]], 0
+        # schedules: one piece at a time, stopping at each knot and loading the next piece's line
+        for a, b in base.pieces(times, () if inputs is None else inputs.knots()):
+            if gs is not None:
+                ta.pars[:] = gs.pars(vehicle, inputs, a)[: len(ta.pars)]
+            inner = times[(times > a) & (times <= b)]
+            grid = np.concatenate([[a], inner, [b]]) if not inner.size or inner[-1] < b else np.concatenate([[a], inner])
+            res = ta.propagate_grid(grid, callback=step_callback)
+            outcome, states = res[0], np.asarray(res[-1])
+            steps += int(res[3])
+            if "time_limit" not in str(outcome):
+                raise RuntimeError(f"heyoka stopped at t = {ta.time} with outcome {outcome}")
+            out.append(states[1 : 1 + inner.size])
         if progress is not None:
             progress(float(times[-1]))
-        return EngineResult(states, steps, compile_s, time.perf_counter() - t0)
+        return EngineResult(np.concatenate(out), steps, compile_s, time.perf_counter() - t0)

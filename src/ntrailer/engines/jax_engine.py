@@ -170,7 +170,13 @@ class JaxEngine(EngineOptions):
         return integrate_batch(vehicles, Y0, np.array([0.0, float(t_final)]), tol, quadratures=True)[0][:, -1]
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
-                  progress: Progress | None = None) -> EngineResult:
+                  progress: Progress | None = None, inputs=None) -> EngineResult:
+        from .heyoka_engine import uses_source_field
+
+        if not uses_source_field(vehicle, inputs):
+            what = "applied forces" if vehicle.is_source else f"general convoys ({vehicle.source_failure()})"
+            raise NTrailerError(f"engine 'jax' integrates the source's coasting convoy; {what} run on engine "
+                                "'heyoka' (or 'scipy')", field="engine", value="jax", allowed="heyoka, scipy")
         _, jnp = _jax()
         size = slots(vehicle.n, len(times))
         solve, compile_s = _compiled(vehicle.n, size)

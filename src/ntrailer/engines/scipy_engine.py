@@ -7,7 +7,7 @@ import time
 import numpy as np
 from scipy.integrate import DOP853
 
-from .. import dynamics
+from .. import dynamics, mechanics
 from ..vehicle import Vehicle
 from . import base
 from .base import EngineOptions, EngineResult, Progress
@@ -42,31 +42,56 @@ class ScipyEngine(EngineOptions):
         return sol.y.T
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
-                  progress: Progress | None = None) -> EngineResult:
-        p = vehicle.params
+                  progress: Progress | None = None, inputs=None) -> EngineResult:
+        from .heyoka_engine import uses_source_field
+
+        if uses_source_field(vehicle, inputs):
+            p = vehicle.params
+            rhs = lambda _t, y: dynamics.vector_field(y, p)  # noqa: E731
+        else:
+            from ..applied import drag_force_arrays
+
+            inputs = inputs.for_vehicle(vehicle.n) if inputs is not None else None
+            p = mechanics.parameters(vehicle)
+            c, f = drag_force_arrays(inputs, vehicle.n) if inputs is not None else (None, None)
+            F = inputs.force if inputs is not None else (lambda t, y: 0.0)
+            T = inputs.torque if inputs is not None else (lambda t, y: 0.0)
+
+            work = inputs is not None and not inputs.coasting
+            if work:
+                y0 = np.append(y0, 0.0)  # the work done since times[0], integrated beside the state
+
+            k = vehicle.n + 5
+
+            def rhs(t, y):
+                return mechanics.vector_field(y, p, force=F(t, y[:k]), torque=T(t, y[:k]), drag=c, axle_force=f,
+                                              with_power=work)
         t0 = time.perf_counter()
         out = np.empty((len(times), len(y0)))
         out[0] = y0
         if len(times) == 1:
             return EngineResult(out, 0, 0.0, 0.0)
-        solver = DOP853(lambda _t, y: dynamics.vector_field(y, p), float(times[0]), np.asarray(y0, dtype=float),
-                        float(times[-1]), rtol=tol, atol=tol)
         i, steps, next_report = 1, 0, time.perf_counter() + base.PROGRESS_INTERVAL
-        while solver.status == "running":
-            solver.step()
-            if solver.status == "failed":
-                raise RuntimeError(f"DOP853 failed at t = {solver.t}")
-            steps += 1
-            j = int(np.searchsorted(times, solver.t, side="right"))
-            if solver.status == "finished":
-                j = len(times)
-            if j > i:
-                out[i:j] = solver.dense_output()(times[i:j]).T
-                i = j
-            if progress is not None and time.perf_counter() > next_report:
-                progress(float(solver.t))
-                next_report = time.perf_counter() + base.PROGRESS_INTERVAL
-        out[-1] = solver.y
+        y = np.asarray(y0, dtype=float)
+        # schedules: one solver per piece, restarted at each knot where a schedule changes slope
+        for a, b in base.pieces(times, () if inputs is None else inputs.knots()):
+            solver = DOP853(rhs, a, y, b, rtol=tol, atol=tol)
+            while solver.status == "running":
+                solver.step()
+                if solver.status == "failed":
+                    raise RuntimeError(f"DOP853 failed at t = {solver.t}")
+                steps += 1
+                j = int(np.searchsorted(times, solver.t, side="right"))
+                if solver.status == "finished":
+                    j = int(np.searchsorted(times, b, side="right"))
+                if j > i:
+                    out[i:j] = solver.dense_output()(times[i:j]).T
+                    i = j
+                if progress is not None and time.perf_counter() > next_report:
+                    progress(float(solver.t))
+                    next_report = time.perf_counter() + base.PROGRESS_INTERVAL
+            y = solver.y
+        out[-1] = y
         if progress is not None:
             progress(float(times[-1]))
         return EngineResult(out, steps, 0.0, time.perf_counter() - t0)

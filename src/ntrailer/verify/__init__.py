@@ -21,7 +21,7 @@ from ..state import State
 from ..vehicle import Vehicle
 from .maximal import accelerations_and_multipliers, integrate_maximal, velocities_from_reduced
 
-__all__ = ["verify", "verify_suite", "VerifyReport", "random_case", "maximal_coordinates", "reduced_from_maximal",
+__all__ = ["verify", "verify_suite", "VerifyReport", "random_case", "maximal_coordinates", "reduced_from_maximal", "random_general_case",
            "accelerations_and_multipliers", "integrate_maximal", "velocities_from_reduced"]
 
 
@@ -44,12 +44,13 @@ def reduced_from_maximal(vehicle: Vehicle, Z: np.ndarray) -> np.ndarray:
 
 
 def verify(vehicle: Vehicle, state: State, t_final: float = 10.0, *, samples: int = 101,
-           tol: float = 1e-13) -> dict:
+           tol: float = 1e-13, inputs=None) -> dict:
     """Largest discrepancy between the reduced model and first-principles dynamics over a run.
 
     Returns ``{"u": ..., "omega": ..., "alpha": ..., "x": ..., "y": ..., "theta": ..., "max": ...}``
     (absolute differences, sampled at ``samples`` instants). The reduced run uses heyoka at
-    machine precision, the first-principles run DOP853 at ``rtol = atol = tol``.
+    machine precision, the first-principles run DOP853 at ``rtol = atol = tol``; both with the applied
+    forces ``inputs`` (:class:`ntrailer.applied.Inputs`) when given.
 
     Examples
     --------
@@ -59,8 +60,8 @@ def verify(vehicle: Vehicle, state: State, t_final: float = 10.0, *, samples: in
     True
     """
     q0, qd0 = maximal_coordinates(vehicle, state)
-    traj = simulate(vehicle, state, t_final, dt=t_final / (samples - 1))
-    Z, _ = integrate_maximal(vehicle, q0, qd0, traj.time.values, tol=tol)
+    traj = simulate(vehicle, state, t_final, dt=t_final / (samples - 1), inputs=inputs)
+    Z, _ = integrate_maximal(vehicle, q0, qd0, traj.time.values, tol=tol, inputs=inputs)
     R = reduced_from_maximal(vehicle, Z)
     n = vehicle.n
     out = {
@@ -86,8 +87,24 @@ def random_case(rng: np.random.Generator, n: int, a_sign: int) -> tuple[Vehicle,
     return v, s
 
 
-#: The suite's cases per n: the sign of a and its label.
-CASES = ((1, "a>0"), (0, "a=0"), (-1, "a<0"))
+def random_general_case(rng: np.random.Generator, n: int):
+    """A random general convoy (spec §11: every body its own mass, inertia, centre of mass, drawbar;
+    hitches of both signs), a random state and random applied forces of every kind: a sine traction,
+    a constant torque, drag and forces on every axle. Returns ``(vehicle, state, inputs)``."""
+    from ..applied import Inputs, Sine
+
+    v = Vehicle(mass=rng.uniform(0.5, 3, n + 1), inertia=rng.uniform(0.05, 1, n + 1), com=rng.uniform(-0.6, 0.6, n + 1),
+                drawbar=rng.uniform(0.5, 2, n), hitch_offset=rng.uniform(-0.5, 0.5, n))
+    s = State(u=rng.uniform(-1.5, 1.5), omega=rng.uniform(-1, 1), alpha=rng.uniform(-1.0, 1.0, n),
+              x=rng.normal(), y=rng.normal(), theta=rng.uniform(-np.pi, np.pi))
+    inputs = Inputs(force=Sine(rng.uniform(-0.5, 0.5), rng.uniform(0, 1), rng.uniform(1, 5), rng.uniform(0, 6)),
+                    torque=rng.uniform(-0.3, 0.3), axle_drag=rng.uniform(0, 0.3, n + 1),
+                    axle_force=rng.uniform(-0.2, 0.2, n + 1))
+    return v, s, inputs
+
+
+#: The suite's cases per n: the sign of a and its label (the source's vehicle), then a general convoy.
+CASES = ((1, "a>0"), (0, "a=0"), (-1, "a<0"), (None, "general"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,14 +135,15 @@ class VerifyReport(Record):
 
 def verify_suite(n_max: int = 6, *, seed: int = 0, t_final: float = 10.0, threshold: float = 1e-8,
                  progress: Callable[[int, int], None] | None = None) -> VerifyReport:
-    """For every n = 0..n_max, three random vehicles (a > 0, a = 0, a < 0) with random states, each
+    """For every n = 0..n_max, three random vehicles of the source's form (a > 0, a = 0, a < 0) and one
+    random general convoy with applied forces (:func:`random_general_case`), with random states, each
     checked by :func:`verify`; what ``ntrailer verify`` prints.
 
     Examples
     --------
     >>> r = verify_suite(1, t_final=1.0)
     >>> len(r.rows), r.ok
-    (6, True)
+    (8, True)
     """
     from ..errors import field_error
     from ..inputs import real
@@ -140,8 +158,11 @@ def verify_suite(n_max: int = 6, *, seed: int = 0, t_final: float = 10.0, thresh
     rows, total = [], (n_max + 1) * len(CASES)
     for n in range(n_max + 1):
         for sign, label in CASES:
-            v, s = random_case(rng, n, sign)
-            d = verify(v, s, t_final)
+            if sign is None:
+                v, s, inputs = random_general_case(rng, n)
+            else:
+                (v, s), inputs = random_case(rng, n, sign), None
+            d = verify(v, s, t_final, inputs=inputs)
             rows.append({"n": n, "case": label, **d, "ok": d["max"] <= threshold})
             if progress is not None:
                 progress(len(rows), total)

@@ -1,14 +1,17 @@
-"""First-principles dynamics of the convoy in maximal coordinates, with nothing from spec §3–§4.
+"""First-principles dynamics of the convoy in maximal coordinates, with nothing from spec §3–§4 or §11's recursion.
 
-Coordinates ``q = (x, y, theta_0, ..., theta_n)``: B0's axle midpoint and every body's heading.
-Every position comes from the hitch geometry alone: B0's centre of mass
-``r_c = (x, y) + a e_0`` [2.3] and the axle midpoints ``r_i = (x, y) - ell sum_{j<=i} e_j`` [2.1],
-[2.4], with ``e_i = (cos theta_i, sin theta_i)`` and the left normal ``l_i = (-sin theta_i, cos theta_i)``.
-The kinetic energy is summed body by body (spec §2); the n+1 knife edges [2.2] read
-``l_i . rdot_i = 0``. Lagrange–d'Alembert [1.3] gives, at every instant, the linear system
+Coordinates ``q = (x, y, theta_0, ..., theta_n)``: B0's axle midpoint and every body's heading, with
+``e_i = (cos theta_i, sin theta_i)`` and the left normal ``l_i = (-sin theta_i, cos theta_i)``.
+Every position comes from the hitch geometry alone: axle midpoints ``p_0 = (x, y)``,
+``p_i = p_(i-1) - b_i e_(i-1) - ell_i e_i`` (hitch ``b_i`` behind the front axle, drawbar ``ell_i``;
+the source: ``b_i = 0``, [2.1], [2.4]) and centres of mass ``r_i = p_i + a_i e_i`` ([2.3]). The kinetic
+energy is summed body by body (spec §2: ``m_i |rdot_i|^2 + J_i thetadot_i^2`` with ``J_i`` about the
+centre of mass); the n+1 knife edges [2.2] read ``l_i . pdot_i = 0``. Applied forces enter by their
+virtual work: traction ``F e_0`` at ``p_0``, torque ``tau`` on ``theta_0``, ``(f_i - c_i e_i . pdot_i) e_i``
+at every ``p_i``. Lagrange–d'Alembert [1.3] gives, at every instant, the linear system
 
-    [ Mq   -C^T ] [ qddot  ]   [ -sum_b m_b G_b^T (Gdot_b qdot) ]
-    [ C     0   ] [ lambda ] = [ (-l_i . Gdot_i qdot + thetadot_i e_i . rdot_i)_i ]
+    [ Mq   -C^T ] [ qddot  ]   [ Q - sum_b m_b G_b^T (Gdot_b qdot) ]
+    [ C     0   ] [ lambda ] = [ (-l_i . Gdot_i qdot + thetadot_i e_i . pdot_i)_i ]
 
 for the accelerations and the multipliers. ``lambda_i`` is the side force on axle i along l_i
 (newtons when the inputs are SI): positive towards the left of the body's heading.
@@ -25,45 +28,53 @@ __all__ = ["velocities_from_reduced", "accelerations_and_multipliers", "integrat
 
 
 def _geometry(vehicle: Vehicle, q: np.ndarray, qd: np.ndarray):
-    """Jacobians G_b (2 x (n+3)) and centripetal terms Gdot_b qdot of every point mass."""
-    n, ell, a = vehicle.n, vehicle.ell, vehicle.a
+    """Jacobians (2 x (n+3)) and centripetal terms ``Gdot qdot`` of every axle midpoint and centre of mass."""
+    n = vehicle.n
     th, thd = q[2:], qd[2:]
     N = n + 3
     c, s = np.cos(th), np.sin(th)
-    # B0's centre of mass
-    Gc = np.zeros((2, N))
-    Gc[0, 0] = Gc[1, 1] = 1.0
-    Gc[0, 2], Gc[1, 2] = -a * s[0], a * c[0]
-    hc = np.array([-a * c[0] * thd[0] ** 2, -a * s[0] * thd[0] ** 2])
-    # axle midpoints i = 0..n
-    G = np.zeros((n + 1, 2, N))
+    e = np.stack([c, s], axis=1)
+    G = np.zeros((n + 1, 2, N))  # axle midpoints
     h = np.zeros((n + 1, 2))
     G[:, 0, 0] = G[:, 1, 1] = 1.0
     for i in range(1, n + 1):
+        b, ell = vehicle.hitch_offset[i - 1], vehicle.drawbar[i - 1]
         G[i] = G[i - 1]
-        G[i, 0, 2 + i] = ell * s[i]
-        G[i, 1, 2 + i] = -ell * c[i]
-        h[i] = h[i - 1] + ell * thd[i] ** 2 * np.array([c[i], s[i]])
-    return Gc, hc, G, h, c, s
+        # - b e_(i-1): d/dtheta_(i-1) = -b l_(i-1); - ell e_i: d/dtheta_i = -ell l_i
+        G[i, :, 2 + i - 1] += -b * np.array([-s[i - 1], c[i - 1]])
+        G[i, :, 2 + i] += -ell * np.array([-s[i], c[i]])
+        h[i] = h[i - 1] + b * thd[i - 1] ** 2 * e[i - 1] + ell * thd[i] ** 2 * e[i]
+    Gc, hc = G.copy(), h.copy()  # centres of mass: + a_i e_i
+    for i in range(n + 1):
+        a = vehicle.com[i]
+        Gc[i, :, 2 + i] += a * np.array([-s[i], c[i]])
+        hc[i] = hc[i] - a * thd[i] ** 2 * e[i]
+    return G, h, Gc, hc, c, s
 
 
-def accelerations_and_multipliers(vehicle: Vehicle, q: np.ndarray, qd: np.ndarray):
-    """``(qddot, lambda)`` from the Lagrange–d'Alembert system at ``(q, qdot)``."""
+def accelerations_and_multipliers(vehicle: Vehicle, q: np.ndarray, qd: np.ndarray, *, force: float = 0.0,
+                                  torque: float = 0.0, drag=None, axle_force=None):
+    """``(qddot, lambda)`` from the Lagrange–d'Alembert system at ``(q, qdot)``, with the applied forces."""
     n = vehicle.n
     N = n + 3
-    Gc, hc, G, h, c, s = _geometry(vehicle, q, qd)
-    Mq = vehicle.M * Gc.T @ Gc
-    rhs_q = -vehicle.M * Gc.T @ hc
-    Mq[2, 2] += vehicle.J0
-    for i in range(1, n + 1):
-        Mq += vehicle.m * G[i].T @ G[i]
-        rhs_q -= vehicle.m * G[i].T @ h[i]
-        Mq[2 + i, 2 + i] += vehicle.J
+    G, h, Gc, hc, c, s = _geometry(vehicle, q, qd)
+    Mq = np.zeros((N, N))
+    rhs_q = np.zeros(N)
+    for i in range(n + 1):
+        Mq += vehicle.mass[i] * Gc[i].T @ Gc[i]
+        rhs_q -= vehicle.mass[i] * Gc[i].T @ hc[i]
+        Mq[2 + i, 2 + i] += vehicle.inertia[i]
     left = np.stack([-s, c], axis=1)  # (n+1, 2)
     fwd = np.stack([c, s], axis=1)
+    pdot = G @ qd  # (n+1, 2)
+    # applied forces by virtual work
+    rhs_q += force * G[0].T @ fwd[0]
+    rhs_q[2] += torque
+    for i in range(n + 1):
+        f = (0.0 if axle_force is None else axle_force[i]) - (0.0 if drag is None else drag[i]) * fwd[i] @ pdot[i]
+        rhs_q += f * G[i].T @ fwd[i]
     C = np.einsum("ik,ikj->ij", left, G)  # rows l_i^T G_i
-    rdot = G @ qd  # (n+1, 2)
-    rhs_c = -np.einsum("ik,ik->i", left, h) + qd[2:] * np.einsum("ik,ik->i", fwd, rdot)
+    rhs_c = -np.einsum("ik,ik->i", left, h) + qd[2:] * np.einsum("ik,ik->i", fwd, pdot)
     K = np.zeros((N + n + 1, N + n + 1))
     K[:N, :N] = Mq
     K[:N, N:] = -C.T
@@ -75,32 +86,56 @@ def accelerations_and_multipliers(vehicle: Vehicle, q: np.ndarray, qd: np.ndarra
 def velocities_from_reduced(vehicle: Vehicle, q: np.ndarray, u: float, omega: float) -> np.ndarray:
     """``qdot`` satisfying every knife edge, built body by body from B0's ``u`` and ``omega``.
 
-    Trailer i's hitch moves with axle i-1; its own axle may not slip sideways, which fixes
-    ``thetadot_i = l_i . rdot_{i-1} / ell``.
+    Hitch i moves with ``pdot_(i-1) - b_i thetadot_(i-1) l_(i-1)``; axle i may not slip sideways, which
+    fixes ``thetadot_i = l_i . hdot_i / ell_i``, and then ``pdot_i = hdot_i - ell_i thetadot_i l_i``.
     """
     th = q[2:]
     qd = np.zeros(vehicle.n + 3)
     qd[0], qd[1], qd[2] = u * np.cos(th[0]), u * np.sin(th[0]), omega
     v = qd[:2].copy()
     for i in range(1, vehicle.n + 1):
+        b, ell = vehicle.hitch_offset[i - 1], vehicle.drawbar[i - 1]
+        hd = v - b * qd[2 + i - 1] * np.array([-np.sin(th[i - 1]), np.cos(th[i - 1])])
         left = np.array([-np.sin(th[i]), np.cos(th[i])])
-        qd[2 + i] = left @ v / vehicle.ell
-        v = v + vehicle.ell * qd[2 + i] * np.array([np.sin(th[i]), -np.cos(th[i])])
+        qd[2 + i] = left @ hd / ell
+        v = hd - ell * qd[2 + i] * left
     return qd
 
 
 def integrate_maximal(vehicle: Vehicle, q0: np.ndarray, qd0: np.ndarray, times: np.ndarray,
-                      tol: float = 1e-13):
-    """Integrate the first-principles system (DOP853, ``rtol = atol = tol``).
+                      tol: float = 1e-13, inputs=None):
+    """Integrate the first-principles system (DOP853, ``rtol = atol = tol``), with ``inputs``
+    (:class:`ntrailer.applied.Inputs`) evaluated by their own ``force(t)``, ``torque(t)``; schedules
+    are integrated piece by piece between their knots.
 
     Returns the states ``(len(times), 2 (n + 3))`` = ``(q, qdot)`` and the multipliers on the grid.
     """
     N = vehicle.n + 3
+    kw: dict = {}
+    if inputs is not None:
+        inputs = inputs.for_vehicle(vehicle.n)
+        kw = {"drag": inputs.axle_drag, "axle_force": inputs.axle_force}
 
-    def rhs(_t, z):
-        qdd, _ = accelerations_and_multipliers(vehicle, z[:N], z[N:])
+    def applied(t, z):
+        if inputs is None:
+            return kw
+        return {**kw, "force": float(inputs.force(t, z)), "torque": float(inputs.torque(t, z))}
+
+    def rhs(t, z):
+        qdd, _ = accelerations_and_multipliers(vehicle, z[:N], z[N:], **applied(t, z))
         return np.concatenate([z[N:], qdd])
 
-    Z = ScipyEngine.integrate_rhs(rhs, np.concatenate([q0, qd0]), times, tol)
-    lam = np.array([accelerations_and_multipliers(vehicle, z[:N], z[N:])[1] for z in Z])
+    knots = [] if inputs is None else [k for k in inputs.knots() if times[0] < k < times[-1]]
+    edges = [times[0], *knots, times[-1]]
+    z = np.concatenate([q0, qd0])
+    Z = [z[None, :]]
+    for a, b in zip(edges[:-1], edges[1:]):
+        inner = times[(times > a) & (times <= b)]
+        grid = np.concatenate([[a], inner, [b]]) if not inner.size or inner[-1] < b else np.concatenate([[a], inner])
+        part = ScipyEngine.integrate_rhs(rhs, z, grid, tol)
+        z = part[-1]
+        Z.append(part[1 : 1 + inner.size])
+    Z = np.concatenate(Z)
+    lam = np.array([accelerations_and_multipliers(vehicle, z[:N], z[N:], **applied(t, z))[1]
+                    for t, z in zip(times, Z)])
     return Z, lam

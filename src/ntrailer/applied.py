@@ -1,0 +1,291 @@
+"""Applied forces (spec §11): traction/braking and yaw torque on B0, drag and forces on every axle.
+
+An :class:`Inputs` holds
+
+* ``force`` -- along B0's axis at its axle midpoint (traction > 0, braking < 0) -- and ``torque``
+  -- a yaw torque on B0 -- each a *signal*: a number (:class:`Constant`), a :class:`Sine`
+  ``offset + amplitude sin(2 pi t / period + phase)``, a piecewise-linear :class:`Schedule`
+  (held at its first value before its first time and at its last value after its last), or a
+  Python callable of ``(t, state)`` (:class:`Function`, on the engines that can call Python);
+* ``axle_drag`` ``c_0..c_n`` (viscous force ``-c_i u_i`` along each axle) and ``axle_force``
+  ``f_0..f_n`` (a constant force along each axle: brakes or driven axles).
+
+Their generalized forces are ``Q = (F, tau) + sum_i (f_i - c_i u_i) Phi_i[row 0]`` and their power
+``F u + tau omega + sum_i (f_i - c_i u_i) u_i`` (:func:`ntrailer.mechanics.power`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from .errors import NTrailerError, field_error
+
+__all__ = ["Constant", "Sine", "Schedule", "Function", "Inputs", "signal", "COASTING", "from_schedule_csv", "drag_force_arrays"]
+
+
+def _finite(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
+        raise field_error(name, value, "a finite real number")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Constant:
+    """A constant signal."""
+
+    value: float = 0.0
+    kind = "constant"
+
+    def __call__(self, t: Any, state: Any = None) -> Any:
+        return self.value + 0.0 * np.asarray(t, dtype=float)
+
+    def knots(self) -> tuple[float, ...]:
+        return ()
+
+
+@dataclass(frozen=True)
+class Sine:
+    """``offset + amplitude * sin(2 pi t / period + phase)``."""
+
+    offset: float = 0.0
+    amplitude: float = 0.0
+    period: float = 1.0
+    phase: float = 0.0
+    kind = "sine"
+
+    def __post_init__(self) -> None:
+        for name in ("offset", "amplitude", "period", "phase"):
+            object.__setattr__(self, name, _finite(name, getattr(self, name)))
+        if self.period <= 0:
+            raise field_error("period", self.period, "> 0 (period of the sine, in time units)")
+
+    def __call__(self, t: Any, state: Any = None) -> Any:
+        return self.offset + self.amplitude * np.sin(2 * np.pi * np.asarray(t, dtype=float) / self.period + self.phase)
+
+    def knots(self) -> tuple[float, ...]:
+        return ()
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """Piecewise linear through ``(times[k], values[k])``; constant before the first and after the last time."""
+
+    times: tuple[float, ...]
+    values: tuple[float, ...]
+    kind = "schedule"
+
+    def __post_init__(self) -> None:
+        t = tuple(_finite(f"schedule.t[{i}]", x) for i, x in enumerate(self.times))
+        v = tuple(_finite(f"schedule.value[{i}]", x) for i, x in enumerate(self.values))
+        if len(t) == 0 or len(t) != len(v):
+            raise field_error("schedule", f"{len(t)} times, {len(v)} values", "at least one row, as many values as times")
+        for i in range(1, len(t)):
+            if not t[i] > t[i - 1]:
+                raise NTrailerError(f"`schedule.t` must increase from row to row; row {i + 1} has t = {t[i]!r} after "
+                                    f"t = {t[i - 1]!r}", field="schedule.t", value=t[i], allowed="increasing times")
+        object.__setattr__(self, "times", t)
+        object.__setattr__(self, "values", v)
+
+    def __call__(self, t: Any, state: Any = None) -> Any:
+        return np.interp(np.asarray(t, dtype=float), self.times, self.values)
+
+    def segment(self, t: float) -> tuple[float, float]:
+        """``(intercept, slope)`` of the piece that holds just after time ``t``: value = intercept + slope t."""
+        T, V = self.times, self.values
+        k = int(np.searchsorted(T, t, side="right"))
+        if k == 0 or k == len(T):
+            return (V[0] if k == 0 else V[-1]), 0.0
+        slope = (V[k] - V[k - 1]) / (T[k] - T[k - 1])
+        return V[k - 1] - slope * T[k - 1], slope
+
+    def knots(self) -> tuple[float, ...]:
+        return self.times
+
+
+@dataclass(frozen=True)
+class Function:
+    """Any Python callable ``f(t, state) -> float`` (``state``: the integrated vector); scipy only."""
+
+    fn: Callable[[float, np.ndarray], float]
+    kind = "function"
+
+    def __call__(self, t: Any, state: Any = None) -> Any:
+        return self.fn(t, state)
+
+    def knots(self) -> tuple[float, ...]:
+        return ()
+
+
+Signal = Constant | Sine | Schedule | Function
+
+
+def signal(name: str, value: Any) -> Signal:
+    """A signal from a number, a signal object, a mapping ``{offset, amplitude, period, phase}`` or a callable."""
+    if isinstance(value, (Constant, Sine, Schedule, Function)):
+        return value
+    if isinstance(value, dict):
+        allowed = ("offset", "amplitude", "period", "phase")
+        unknown = [k for k in value if k not in allowed]
+        if unknown:
+            raise NTrailerError(f"unknown key(s) {unknown} in `{name}`; a sine takes {list(allowed)}", field=name,
+                                value=value, allowed=str(list(allowed)))
+        try:
+            return Sine(**value)
+        except NTrailerError as exc:
+            raise NTrailerError(f"`{name}.{exc.field}`: {exc}", field=f"{name}.{exc.field}", value=exc.value,
+                                allowed=exc.allowed) from None
+    if callable(value):
+        return Function(value)
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
+        raise field_error(name, value, "a number, a sine {offset, amplitude, period, phase}, a schedule or a callable")
+    return Constant(float(value))
+
+
+def _per_axle(name: str, values: Any, n: int) -> tuple[float, ...] | None:
+    if values is None:
+        return None
+    if isinstance(values, (int, float)) and not isinstance(values, bool):
+        values = [values] * (n + 1)
+    if isinstance(values, (str, bytes, dict)) or not hasattr(values, "__len__") or len(values) != n + 1:
+        raise field_error(name, values, f"a list of n + 1 = {n + 1} numbers (one per axle, B0..Bn) or one number for all")
+    out = []
+    for i, v in enumerate(values):
+        v = _finite(f"{name}[{i}]", v)
+        if name == "axle_drag" and v < 0:
+            raise NTrailerError(f"`axle_drag[{i}]` = {v!r}: must be >= 0 (a viscous coefficient)",
+                                field=f"axle_drag[{i}]", value=v, allowed=">= 0")
+        out.append(v)
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """The applied forces of a run (see the module docstring).
+
+    Parameters
+    ----------
+    force, torque
+        Signals (numbers, :class:`Sine`, :class:`Schedule`, mappings ``{offset, amplitude, period,
+        phase}`` or callables of ``(t, state)``).
+    axle_drag, axle_force : sequence of float, optional
+        ``n + 1`` values (or one number for every axle): ``c_i >= 0`` and ``f_i``.
+
+    Examples
+    --------
+    >>> i = Inputs(force=2.0, torque={"amplitude": 0.5, "period": 4.0})
+    >>> float(i.force(1.0)), round(float(i.torque(1.0)), 12), i.coasting
+    (2.0, 0.5, False)
+    """
+
+    force: Any = 0.0
+    torque: Any = 0.0
+    axle_drag: Any = None
+    axle_force: Any = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "force", signal("force", self.force))
+        object.__setattr__(self, "torque", signal("torque", self.torque))
+        for name in ("axle_drag", "axle_force"):
+            v = getattr(self, name)
+            if v is not None:
+                if isinstance(v, (int, float)) and not isinstance(v, bool):
+                    _finite(name, v)
+                    if name == "axle_drag" and v < 0:
+                        raise field_error(name, v, ">= 0 (a viscous coefficient)")
+                elif isinstance(v, (str, bytes, dict)) or not hasattr(v, "__len__"):
+                    raise field_error(name, v, "a list of n + 1 numbers (one per axle, B0..Bn) or one number for all")
+                else:
+                    object.__setattr__(self, name, tuple(_finite(f"{name}[{i}]", x) for i, x in enumerate(v)))
+                    if name == "axle_drag":
+                        _per_axle(name, v, len(v) - 1)
+
+    def for_vehicle(self, n: int) -> "Inputs":
+        """A copy with ``axle_drag`` and ``axle_force`` checked against (and expanded to) ``n + 1`` axles."""
+        return Inputs(self.force, self.torque, _per_axle("axle_drag", self.axle_drag, n),
+                      _per_axle("axle_force", self.axle_force, n))
+
+    @property
+    def coasting(self) -> bool:
+        """No force of any kind: the source's free motion (energy conserved)."""
+        zero = lambda s: isinstance(s, Constant) and s.value == 0  # noqa: E731
+        drags = [v for v in (self.axle_drag, self.axle_force) if v is not None]
+        return zero(self.force) and zero(self.torque) and not any(
+            (x != 0) for v in drags for x in (v if isinstance(v, tuple) else (v,)))
+
+    @property
+    def calls_python(self) -> bool:
+        """Whether a signal is a Python callable (only engines that call Python can take it)."""
+        return isinstance(self.force, Function) or isinstance(self.torque, Function)
+
+    def knots(self) -> tuple[float, ...]:
+        """Times where a schedule changes slope: engines stop there and restart."""
+        return tuple(sorted(set(self.force.knots()) | set(self.torque.knots())))
+
+    def values(self, t: Any, state: Any = None) -> tuple[Any, Any]:
+        """``(F(t), tau(t))``."""
+        return self.force(t, state), self.torque(t, state)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON/NetCDF-friendly description (callables shown by name)."""
+        def desc(s):
+            if isinstance(s, Constant):
+                return s.value
+            if isinstance(s, Sine):
+                return {"offset": s.offset, "amplitude": s.amplitude, "period": s.period, "phase": s.phase}
+            if isinstance(s, Schedule):
+                return {"t": list(s.times), "value": list(s.values)}
+            return f"python:{getattr(s.fn, '__name__', 'callable')}"
+        out: dict[str, Any] = {"force": desc(self.force), "torque": desc(self.torque)}
+        for name in ("axle_drag", "axle_force"):
+            v = getattr(self, name)
+            if v is not None:
+                out[name] = list(v) if isinstance(v, tuple) else v
+        return out
+
+
+#: No applied force: the source's coasting convoy.
+COASTING = Inputs()
+
+
+def from_schedule_csv(path: Any, *, field: str = "schedule") -> tuple[Schedule, Schedule]:
+    """``(force, torque)`` schedules from a CSV with a header row ``t,force,torque``."""
+    import csv
+
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as exc:
+        raise NTrailerError(f"`{field}` file {str(path)!r} cannot be read ({exc.strerror})", field=field,
+                            value=str(path)) from None
+    if not rows:
+        raise NTrailerError(f"`{field}` file {str(path)!r} is empty; it needs a header row t,force,torque",
+                            field=field, value=str(path))
+    header = [h.strip() for h in rows[0]]
+    missing = [c for c in ("t", "force", "torque") if c not in header]
+    if missing:
+        raise NTrailerError(f"`{field}` file {str(path)!r} lacks column(s) {missing}; its header is {header} and "
+                            "must name t, force and torque", field=field, value=str(path), allowed="columns t,force,torque")
+    cols: dict[str, list[float]] = {c: [] for c in ("t", "force", "torque")}
+    for r, row in enumerate(rows[1:], start=2):
+        if not any(cell.strip() for cell in row):
+            continue
+        for c in cols:
+            j = header.index(c)
+            text = row[j].strip() if j < len(row) else ""
+            try:
+                cols[c].append(float(text))
+            except ValueError:
+                raise NTrailerError(f"`{field}` file {str(path)!r}, row {r}, column {c}: {text!r} is not a number",
+                                    field=field, value=text) from None
+    return Schedule(tuple(cols["t"]), tuple(cols["force"])), Schedule(tuple(cols["t"]), tuple(cols["torque"]))
+
+
+def drag_force_arrays(inputs: Inputs, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(c, f)`` as arrays of ``n + 1`` (zeros where not given)."""
+    c = np.zeros(n + 1) if inputs.axle_drag is None else np.broadcast_to(np.asarray(inputs.axle_drag, float), (n + 1,))
+    f = np.zeros(n + 1) if inputs.axle_force is None else np.broadcast_to(np.asarray(inputs.axle_force, float), (n + 1,))
+    return np.array(c), np.array(f)
