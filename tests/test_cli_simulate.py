@@ -106,7 +106,7 @@ def test_bad_input(tmp_path, args, needles):
 
 
 TOML_BAD = [
-    ("[vehicle]\nn = 2\nmass = 1.0\n", ["unknown key", "'mass'", "[vehicle]", "allowed"]),
+    ("[vehicle]\nn = 2\nweight = 1.0\n", ["unknown key", "'weight'", "[vehicle]", "allowed"]),
     ("[vehicel]\nn = 2\n", ["unknown table", "'vehicel'"]),
     ("[initial]\nalpah = [0.1]\n", ["unknown key", "'alpah'", "[initial]"]),
     ("[run]\nt_finall = 3.0\n", ["unknown key", "'t_finall'", "[run]"]),

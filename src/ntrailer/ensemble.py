@@ -97,6 +97,8 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
     (5, True)
     """
     vs, Y0 = _as_inputs(vehicles, states)
+    for v in vs:
+        v.require_source("`ensemble` (and sweeps, for now)")
     unknown = [o for o in observables if o not in OBSERVABLES]
     if unknown:
         raise field_error("observables", unknown, f"a list drawn from {list(OBSERVABLES)}")

@@ -1,15 +1,18 @@
 """Scenarios: a vehicle, an initial state and run settings, read from TOML and overridden by flags.
 
-A scenario file has three tables, every key optional (the built-in default fills the rest)::
+A scenario file has up to four tables, every key optional (the built-in default fills the rest)::
 
-    [vehicle]            # n, M, J0, a, m, J, ell  (spec §1)
-    n = 3
+    [vehicle]            # n, M, J0, a, m, J, ell  (spec §1), or per body (spec §11):
+    n = 3                # mass, inertia, com (n + 1 each), drawbar, hitch_offset (n each)
     [initial]            # u, omega, alpha, x, y, theta — or energy with beta or omega, alpha, x, y, theta
     u = 1.0
     omega = 0.4
     alpha = [0.3, -0.2, 0.1]
     [run]                # t_final, dt, engine, tol
     t_final = 60.0
+    [inputs]             # applied forces (spec §11): force, torque (a number or a sine table
+    force = 0.5          # {offset, amplitude, period, phase}), axle_drag, axle_force (n + 1 each,
+    axle_drag = 0.1      # or one number), schedule (a CSV t,force,torque, relative to this file)
 
 Unknown tables or keys, wrong types and mixed state descriptions are errors that name the key.
 """
@@ -24,11 +27,13 @@ from typing import Any, Mapping
 from .inputs import check_keys, read_toml
 from .errors import NTrailerError, field_error
 from .state import State, from_energy_and_yaw_rate, from_torus
-from .vehicle import PARAMETERS, Vehicle, preset
+from .vehicle import BODY_FIELDS, PARAMETERS, Vehicle, preset
 
-__all__ = ["Scenario", "DEFAULTS", "TABLES", "scenario_tables", "load_scenario", "build_scenario", "build_vehicle", "default_alpha"]
+__all__ = ["Scenario", "DEFAULTS", "TABLES", "COASTING_TABLES", "scenario_tables", "load_scenario", "build_scenario",
+           "build_vehicle", "build_inputs", "default_alpha"]
 
-VEHICLE_KEYS = ("n", *PARAMETERS)
+VEHICLE_KEYS = ("n", *PARAMETERS, *BODY_FIELDS)
+INPUT_KEYS = ("force", "torque", "axle_drag", "axle_force", "schedule")
 VELOCITY_KEYS = ("u", "omega")
 TORUS_KEYS = ("energy", "beta")
 POSE_KEYS = ("x", "y", "theta")
@@ -58,9 +63,12 @@ class Scenario:
     dt: float | None
     engine: str
     tol: float | None
+    inputs: Any = None  #: :class:`ntrailer.applied.Inputs`, or None: coasting
 
 
-TABLES = {"vehicle": VEHICLE_KEYS, "initial": INITIAL_KEYS, "run": RUN_KEYS}
+TABLES = {"vehicle": VEHICLE_KEYS, "initial": INITIAL_KEYS, "run": RUN_KEYS, "inputs": INPUT_KEYS}
+#: The tables of a sweep's base and of the explorer's requests (they run coasting convoys).
+COASTING_TABLES = ("vehicle", "initial", "run")
 
 
 def scenario_tables(data: Any, *, prefix: str = "", where: str = "the scenario",
@@ -81,16 +89,46 @@ def scenario_tables(data: Any, *, prefix: str = "", where: str = "the scenario",
 
 
 def load_scenario(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
-    """Read a scenario file into ``{"vehicle": {...}, "initial": {...}, "run": {...}}`` (checked keys)."""
-    return scenario_tables(read_toml(path, "`config`"), where=repr(str(path)))
+    """Read a scenario file into ``{"vehicle": {...}, "initial": {...}, "run": {...}, "inputs": {...}}``
+    (checked keys); a relative ``[inputs] schedule`` is taken relative to the file's folder."""
+    tables = scenario_tables(read_toml(path, "`config`"), where=repr(str(path)))
+    sched = tables["inputs"].get("schedule")
+    if isinstance(sched, str) and not os.path.isabs(sched):
+        tables["inputs"]["schedule"] = os.path.join(os.path.dirname(os.path.abspath(path)), sched)
+    return tables
+
+
+def build_inputs(table: Mapping[str, Any] | None, n: int):
+    """The applied forces of an ``[inputs]`` table (``None`` values skipped); ``None`` when there are none."""
+    from .applied import Inputs, from_schedule_csv
+
+    table = {k: v for k, v in (table or {}).items() if v is not None}
+    if not table:
+        return None
+    kw = {k: table[k] for k in ("force", "torque", "axle_drag", "axle_force") if k in table}
+    if "schedule" in table:
+        both = [k for k in ("force", "torque") if k in table]
+        if both:
+            raise NTrailerError(f"[inputs] gives `schedule` with {both}; the schedule's CSV sets both force and torque",
+                                field="schedule", value=table["schedule"], allowed="schedule or force/torque")
+        if not isinstance(table["schedule"], (str, os.PathLike)):
+            raise field_error("schedule", table["schedule"], "the path of a CSV file with columns t,force,torque")
+        kw["force"], kw["torque"] = from_schedule_csv(table["schedule"])
+    return Inputs(**kw).for_vehicle(n)
 
 
 def build_vehicle(file: Mapping[str, Mapping[str, Any]] | None = None,
                   overrides: Mapping[str, Any] | None = None, *, defaults: Mapping[str, Any] | None = None) -> Vehicle:
-    """The vehicle of a loaded scenario file with flag overrides (``None`` values skipped)."""
-    vehicle = dict(DEFAULTS["vehicle"] if defaults is None else defaults)
-    vehicle.update({k: v for k, v in (file or {}).get("vehicle", {}).items() if v is not None})
-    vehicle.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    """The vehicle of a loaded scenario file with flag overrides (``None`` values skipped).
+
+    The built-in defaults are the source's form; a file or flags that describe the vehicle per body
+    (``mass``, ``inertia``, ...) replace them instead of merging with them.
+    """
+    given = {k: v for k, v in (file or {}).get("vehicle", {}).items() if v is not None}
+    given.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    per_body = any(k in given for k in BODY_FIELDS)
+    vehicle = {} if per_body else dict(DEFAULTS["vehicle"] if defaults is None else defaults)
+    vehicle.update(given)
     return Vehicle.from_dict(vehicle)
 
 
@@ -136,6 +174,9 @@ def build_scenario(file: Mapping[str, Mapping[str, Any]] | None = None,
     from .simulation import sample_count
 
     sample_count(veh.n, run["t_final"], run["dt"])  # t_final, dt and the memory they need, before any work
+    inputs: dict[str, Any] = {}
+    for layer in layers:
+        inputs.update({k: v for k, v in layer.get("inputs", {}).items() if v is not None})
     return Scenario(vehicle=veh, state=state, t_final=float(run["t_final"]),
                     dt=None if run["dt"] is None else float(run["dt"]), engine=engine,
-                    tol=None if run["tol"] is None else float(run["tol"]))
+                    tol=None if run["tol"] is None else float(run["tol"]), inputs=build_inputs(inputs, veh.n))

@@ -45,12 +45,38 @@ def simulate(
     json_: Json = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
     lateral_forces: Annotated[bool, typer.Option("--lateral-forces", help="Also store lateral_force(time, body), the side force on each axle (positive to the left).")] = False,
+    mass: Annotated[Optional[str], typer.Option(
+        "--mass", help="Per body (spec §11), instead of --M/--m: masses of B0..Bn, comma-separated (1.5,1,0.8). "
+        "Default: the source's form.")] = None,
+    inertia: Annotated[Optional[str], typer.Option(
+        "--inertia", help="Per body: moments of inertia of B0..Bn about their own centres of mass. Default: none.")] = None,
+    com: Annotated[Optional[str], typer.Option(
+        "--com", help="Per body: centres of mass ahead of each axle, B0..Bn. Default: 0 for every body.")] = None,
+    drawbar: Annotated[Optional[str], typer.Option(
+        "--drawbar", help="Per trailer: drawbar lengths l_1..l_n from each axle forward to its hitch. Default: none.")] = None,
+    hitch_offset: Annotated[Optional[str], typer.Option(
+        "--hitch-offset", help="Per trailer: hitch b_1..b_n behind the axle of the body in front (0: on the axle). "
+        "Default: 0 for every hitch.")] = None,
+    force: Annotated[Optional[float], typer.Option(
+        "--force", help="Traction (> 0) or braking (< 0) force along B0's axis, constant. Default: 0.")] = None,
+    torque: Annotated[Optional[float], typer.Option("--torque", help="Yaw torque on B0, constant. Default: 0.")] = None,
+    axle_drag: Annotated[Optional[str], typer.Option(
+        "--axle-drag", help="Viscous drag c_0..c_n on each axle (force -c_i u_i), comma-separated, or one value for "
+        "all. Default: 0.")] = None,
+    axle_force: Annotated[Optional[str], typer.Option(
+        "--axle-force", help="Constant force f_0..f_n along each axle (brakes < 0, driven axles > 0), or one value for "
+        "all. Default: 0.")] = None,
+    schedule: Annotated[Optional[Path], typer.Option(
+        "--schedule", help="CSV with columns t,force,torque: piecewise-linear force and torque, held after the last "
+        "row. Default: none.")] = None,
 ) -> None:
     """Integrate the convoy from an initial state and save / plot / summarise the run.
 
     Every value is optional: a flag overrides the --config file, which overrides the built-in
     scenario (examples/demo.toml): n = 3, M = 2, J0 = 0.6, a = 0.4, m = 1, J = 0.2, ell = 1;
-    u = 1, omega = 0.6, alpha = 0.3, -0.2, 0.3; t_final = 40.
+    u = 1, omega = 0.6, alpha = 0.3, -0.2, 0.3; t_final = 40. The vehicle may instead be given per body
+    (--mass, --inertia, --com, --drawbar, --hitch-offset), and forces applied (--force, --torque,
+    --axle-drag, --axle-force, --schedule); then the summary reports the energy balance E - E(0) = work.
     """
     from .. import scenario as sc
     from ..io import atomic_outputs, check_output, write_netcdf
@@ -58,8 +84,17 @@ def simulate(
 
     def body():
         file = sc.load_scenario(config) if config is not None else None
+        def one_or_many(name, text):
+            values = parse_floats(name, text)
+            return values[0] if values is not None and len(values) == 1 and "," not in text else values
+
         overrides = {
-            "vehicle": vehicle_overrides(n, M, J0, a, m, J, ell),
+            "vehicle": {**vehicle_overrides(n, M, J0, a, m, J, ell),
+                        **{k: parse_floats(k, v) for k, v in (("mass", mass), ("inertia", inertia), ("com", com),
+                                                              ("drawbar", drawbar), ("hitch_offset", hitch_offset))}},
+            "inputs": {"force": force, "torque": torque, "axle_drag": one_or_many("axle_drag", axle_drag),
+                       "axle_force": one_or_many("axle_force", axle_force),
+                       "schedule": None if schedule is None else str(schedule)},
             "initial": {"u": u, "omega": omega, "alpha": parse_floats("alpha", alpha), "energy": energy,
                         "beta": beta, "x": x, "y": y, "theta": theta},
             "run": {"t_final": t_final, "dt": dt, "engine": engine, "tol": tol},
@@ -72,7 +107,7 @@ def simulate(
         bar = ProgressBar(s.t_final, enabled=show_progress(quiet))
         try:
             traj = run_sim(s.vehicle, s.state, s.t_final, dt=s.dt, engine=s.engine, tol=s.tol, progress=bar,
-                           lateral_forces=lateral_forces)
+                           lateral_forces=lateral_forces, inputs=s.inputs)
         finally:
             bar.close()
         with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
@@ -91,7 +126,9 @@ def simulate(
                 f"n = {info['n']}, t = {info['t_final']:g}, engine {info['engine']} (tol {info['tol']:.2g}): "
                 f"{info['steps']} steps in {info['wall_s']:.3g} s (+{info['compile_s']:.3g} s compile); "
                 f"energy {info['energy_initial']:.12g} -> {info['energy_final']:.12g}, "
-                f"max relative error {info['max_rel_energy_error']:.2e}"
+                + (f"max relative error {info['max_rel_energy_error']:.2e}"
+                   if info["max_rel_energy_balance_error"] is None else
+                   f"energy balance E - E(0) - work: max relative error {info['max_rel_energy_balance_error']:.2e}")
             )
             for label, path in (("trajectory", out), ("figure", plot)):
                 if path is not None:

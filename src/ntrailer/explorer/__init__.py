@@ -66,11 +66,11 @@ def _field_of(exc: NTrailerError) -> str | None:
 
 def _scenario(payload: dict[str, Any]):
     from ..inputs import parse_floats
-    from ..scenario import build_scenario, scenario_tables
+    from ..scenario import COASTING_TABLES, build_scenario, scenario_tables
 
     if not isinstance(payload, dict):
         raise NTrailerError("the request must be a JSON object with tables vehicle, initial, run")
-    tables = scenario_tables(payload, where="the request")
+    tables = scenario_tables(payload, where="the request", only=COASTING_TABLES)
     alpha = tables["initial"].get("alpha")
     if isinstance(alpha, str):
         tables["initial"]["alpha"] = parse_floats("alpha", alpha)
@@ -142,11 +142,12 @@ def simulate_payload(payload: dict[str, Any], *, cancelled: Callable[[], bool] |
 
 def _vehicle(payload: dict[str, Any]):
     from ..inputs import check_keys
-    from ..scenario import VEHICLE_KEYS, build_vehicle
+    from ..scenario import build_vehicle
+    from ..vehicle import PARAMETERS
 
     if not isinstance(payload, dict):
         raise NTrailerError("the request must be a JSON object")
-    return build_vehicle({"vehicle": check_keys("vehicle", payload.get("vehicle", {}), VEHICLE_KEYS)})
+    return build_vehicle({"vehicle": check_keys("vehicle", payload.get("vehicle", {}), ("n", *PARAMETERS))})
 
 
 def _number(payload: dict[str, Any], key: str) -> float:

@@ -28,23 +28,32 @@ def _rect(cx, cy, heading, back, front, half_width):
 
 
 def body_outlines(ds: xr.Dataset, i: int) -> dict:
-    """Outlines at sample ``i``: body boxes, wheels, rods (segments) and B0's centre of mass."""
-    ell, a, n = float(ds.attrs["ell"]), float(ds.attrs["a"]), int(ds.attrs["n"])
+    """Outlines at sample ``i``: body boxes, wheels, rods (segments: each trailer's drawbar to its hitch,
+    and the hitch arm from the front body's axle back to it, spec §11) and every body's centre of mass."""
+    from ..io import vehicle_of
+
+    v = vehicle_of(ds)
+    ell, n = common.drawing_scale(v), v.n
     X, Y, H = ds.axle_x.values[i], ds.axle_y.values[i], ds.heading.values[i]
     w = 0.22 * ell
-    boxes, wheels, rods = [], [], []
+    boxes, wheels, rods, coms = [], [], [], []
     for k in range(n + 1):
-        front = 0.45 * ell + max(a, 0.0) if k == 0 else 0.3 * ell
-        back = 0.25 * ell + max(-a, 0.0) if k == 0 else 0.25 * ell
+        a = v.com[k]
+        front = (0.45 * ell if k == 0 else 0.3 * ell) + max(a, 0.0)
+        back = 0.25 * ell + max(-a, 0.0) + (max(v.hitch_offset[k], 0.0) if k < n else 0.0)
         boxes.append(_rect(X[k], Y[k], H[k], back, front, w))
-        l = np.array([-np.sin(H[k]), np.cos(H[k])])
+        e, l = np.array([np.cos(H[k]), np.sin(H[k])]), np.array([-np.sin(H[k]), np.cos(H[k])])
         for side in (-1, 1):
             cx, cy = np.array([X[k], Y[k]]) + side * 1.15 * w * l
             wheels.append(_rect(cx, cy, H[k], 0.12 * ell, 0.12 * ell, 0.05 * ell))
-        if k >= 1:  # rod from B_k's axle forward to the hitch, B_{k-1}'s axle [2.1]
-            rods.append(np.array([[X[k], Y[k]], [X[k - 1], Y[k - 1]]]))
-    com = (X[0] + a * np.cos(H[0]), Y[0] + a * np.sin(H[0]))  # [2.3]
-    return {"boxes": boxes, "wheels": wheels, "rods": rods, "com": com}
+        coms.append((X[k] + a * e[0], Y[k] + a * e[1]))  # [2.3]
+        if k >= 1:  # drawbar from B_k's axle forward to hitch k, b_k behind B_(k-1)'s axle [2.1]
+            b = v.hitch_offset[k - 1]
+            hx, hy = X[k - 1] - b * np.cos(H[k - 1]), Y[k - 1] - b * np.sin(H[k - 1])
+            rods.append(np.array([[X[k], Y[k]], [hx, hy]]))
+            if b != 0:
+                rods.append(np.array([[hx, hy], [X[k - 1], Y[k - 1]]]))
+    return {"boxes": boxes, "wheels": wheels, "rods": rods, "com": coms[0], "coms": coms}
 
 
 def animate(ds: xr.Dataset, path: str | os.PathLike[str], *, follow: bool = False, fps: int = 25,
@@ -80,7 +89,10 @@ def animate(ds: xr.Dataset, path: str | os.PathLike[str], *, follow: bool = Fals
             raise field_error(name, v, "an integer >= 1")
     T = ds.sizes["time"]
     idx = np.unique(np.linspace(0, T - 1, min(frames, T)).astype(int))
-    ell, n = float(ds.attrs["ell"]), int(ds.attrs["n"])
+    from ..io import vehicle_of
+
+    vehicle = vehicle_of(ds)
+    ell, n = common.drawing_scale(vehicle), vehicle.n
     AX, AY = ds.axle_x.values, ds.axle_y.values
     pad = 1.5 * ell
     fig, ax = plt.subplots(figsize=(7, 6), dpi=80)
@@ -96,9 +108,10 @@ def animate(ds: xr.Dataset, path: str | os.PathLike[str], *, follow: bool = Fals
         ax.add_collection(lc)
     boxes = [ax.fill([], [], fc=colors(k % 10), ec="k", alpha=0.55, lw=1)[0] for k in range(n + 1)]
     wheels = [ax.fill([], [], fc="k")[0] for _ in range(2 * (n + 1))]
-    rods = [ax.plot([], [], "k-", lw=2)[0] for _ in range(n)]
+    rods = [ax.plot([], [], "k-", lw=2)[0] for _ in range(n + sum(b != 0 for b in vehicle.hitch_offset))]
     axles = ax.plot([], [], "ko", ms=3)[0]
     com = ax.plot([], [], "o", color="C3", ms=6, mec="k", label="B0 centre of mass")[0]
+    coms = ax.plot([], [], "o", color="C3", ms=4, mec="k", alpha=0.8, label="trailers' centres of mass")[0]
     ax.legend(loc="upper right", fontsize=8)
     title = ax.set_title("")
     t = ds.time.values
@@ -115,6 +128,7 @@ def animate(ds: xr.Dataset, path: str | os.PathLike[str], *, follow: bool = Fals
             rods[k].set_data(r[:, 0], r[:, 1])
         axles.set_data(AX[i], AY[i])
         com.set_data([o["com"][0]], [o["com"][1]])
+        coms.set_data([c[0] for c in o["coms"][1:]], [c[1] for c in o["coms"][1:]])
         lo = max(0, i - trail_len)
         for k, lc in enumerate(traces):
             pts = np.column_stack([AX[lo : i + 1, k], AY[lo : i + 1, k]])
@@ -133,7 +147,7 @@ def animate(ds: xr.Dataset, path: str | os.PathLike[str], *, follow: bool = Fals
         title.set_text(f"n = {n}, t = {t[i]:.2f}")
         if progress is not None:
             progress(j + 1, len(idx))
-        return [*boxes, *wheels, *rods, axles, com, *traces, title]
+        return [*boxes, *wheels, *rods, axles, com, coms, *traces, title]
 
     anim = animation.FuncAnimation(fig, draw, frames=len(idx), blit=False)
     writer = animation.PillowWriter(fps=fps) if suffix == ".gif" else animation.FFMpegWriter(fps=fps)

@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 
 from ..io import atomic_path, write_figure  # noqa: E402
 
-__all__ = ["save_figure", "write_figure"]
+__all__ = ["save_figure", "write_figure", "drawing_scale"]
 
 
 def save_figure(fig, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
@@ -20,3 +20,10 @@ def save_figure(fig, path: str | os.PathLike[str], *, overwrite: bool = False) -
     with atomic_path(path, overwrite=overwrite) as tmp:
         write_figure(fig, tmp, path.suffix)
     return path
+
+
+def drawing_scale(vehicle) -> float:
+    """A length that sizes a drawing of the convoy: the mean drawbar (1 with no trailer)."""
+    import numpy as np
+
+    return float(np.mean(vehicle.drawbar)) if vehicle.n else 1.0

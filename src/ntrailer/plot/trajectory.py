@@ -28,7 +28,11 @@ def plot_trajectory(ds: xr.Dataset, *, snapshots: int = 6):
         ax.plot(ds.axle_x[:, -1], ds.axle_y[:, -1], color="0.6", lw=0.8, ls="--", label=f"B{n} axle midpoint")
     cmap = plt.get_cmap("viridis")
     idx = np.unique(np.linspace(0, len(t) - 1, snapshots).astype(int))
-    ell, a = float(ds.attrs["ell"]), float(ds.attrs["a"])
+    from ..io import vehicle_of
+    from .common import drawing_scale
+
+    v = vehicle_of(ds)
+    ell, a = drawing_scale(v), v.a
     for j, i in enumerate(idx):
         col = cmap(j / max(len(idx) - 1, 1))
         xs, ys = ds.axle_x[i].values, ds.axle_y[i].values

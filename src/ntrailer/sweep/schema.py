@@ -15,7 +15,8 @@ import numpy as np
 from ..ensemble import ENSEMBLE_ENGINES, EVENT_ENGINES, EVENT_OBSERVABLES, OBSERVABLES
 from ..errors import NTrailerError, field_error
 from ..inputs import check_keys, read_toml, real
-from ..scenario import INITIAL_KEYS, VEHICLE_KEYS, build_scenario, scenario_tables
+from ..scenario import COASTING_TABLES, INITIAL_KEYS, build_scenario, scenario_tables
+from ..vehicle import PARAMETERS
 
 #: Points per sweep (and per field) at most: a guard against a typo costing the machine's memory.
 MAX_POINTS = 10_000_000
@@ -93,7 +94,7 @@ def dim_of(path: str) -> str:
         if not k.isdigit() or int(k) < 1:
             raise field_error("vary", path, "initial.alpha[k] with k = 1..n")
         return f"alpha_{int(k)}"
-    allowed = VEHICLE_KEYS if table == "vehicle" else INITIAL_KEYS
+    allowed = ("n", *PARAMETERS) if table == "vehicle" else INITIAL_KEYS
     if key not in allowed or key == "alpha":
         raise field_error("vary", path, f"a key of [{table}] among {[k for k in allowed if k != 'alpha']}")
     if key == "n":
@@ -108,7 +109,7 @@ def parse_sweep(data: dict) -> SweepSpec:
     unknown = [k for k in data if k not in ("base", "vary", "sweep")]
     if unknown:
         raise NTrailerError(f"unknown table(s) {unknown} in the sweep; allowed: ['base', 'vary', 'sweep']")
-    base = scenario_tables(data.get("base", {}), prefix="base.", where="[base]")
+    base = scenario_tables(data.get("base", {}), prefix="base.", where="[base]", only=COASTING_TABLES)
     vary = data.get("vary", {})
     if not isinstance(vary, dict):
         raise field_error("vary", vary, "a table naming the fields to vary")

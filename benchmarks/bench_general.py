@@ -1,0 +1,133 @@
+"""General convoys (spec §11): heyoka against solve_ivp, and the general field's cost at the source's vehicle.
+
+(a) the source's vehicle, n = 10, a = 0, t = 1000, tol 1e-10: heyoka on the source's field [3.1]
+    against ``solve_ivp(method="DOP853")`` on the NumPy source field (as in bench_engines.py);
+(b) a heterogeneous off-axle n = 10 convoy (every body its own mass, inertia, centre of mass,
+    drawbar; hitches of both signs), coasting and with forces (sine traction, drag on every axle):
+    heyoka on the general field against solve_ivp on the NumPy general field;
+(c) the general field at the source's parameters against the source's field, heyoka time per
+    Taylor step (same steps: the fields agree to rounding), which decides that the source's field
+    stays as the special case for coasting source vehicles.
+(d) the NumPy fields' cost per evaluation (the peers' right-hand sides), n = 10.
+
+    python benchmarks/bench_general.py [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ntrailer import State, convoy, dynamics, mechanics
+from ntrailer.applied import Inputs, Sine, drag_force_arrays
+from ntrailer.engines.heyoka_engine import build_general, build_integrator
+from ntrailer.vehicle import Vehicle
+
+
+def hetero(n: int) -> Vehicle:
+    rng = np.random.default_rng(42)
+    return Vehicle(mass=rng.uniform(0.5, 3, n + 1), inertia=rng.uniform(0.05, 1, n + 1), com=rng.uniform(-0.5, 0.5, n + 1),
+                   drawbar=rng.uniform(0.6, 2, n), hitch_offset=rng.uniform(-0.4, 0.4, n))
+
+
+def best(fn, repeat=3):
+    out, t = None, np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        t = min(t, time.perf_counter() - t0)
+    return t, out
+
+
+def heyoka_run(ta, y0, pars, T):
+    def go():
+        ta.time, ta.state[:], ta.pars[:] = 0.0, y0, pars[: len(ta.pars)]
+        return ta.propagate_until(T)
+    t, res = best(go)
+    return t, int(res[3])
+
+
+def scipy_run(rhs, y0, T, tol):
+    t, sol = best(lambda: solve_ivp(rhs, (0.0, T), y0, method="DOP853", rtol=tol, atol=tol), repeat=1)
+    return t, len(sol.t) - 1
+
+
+def per_eval(fn, y):
+    fn(y)
+    k, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < 0.3:
+        fn(y)
+        k += 1
+    return (time.perf_counter() - t0) / k
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    n, T, tol = 10, 1000.0, 1e-10
+    y0 = State(1.0, 0.4, np.random.default_rng(n).uniform(-0.5, 0.5, n)).vector()
+    out: dict = {}
+
+    v = convoy(n, a=0.0)
+    ta, _ = build_integrator(n, tol)
+    hs, hsteps = heyoka_run(ta, y0, v.params, T)
+    p6 = v.params
+    ss, ssteps = scipy_run(lambda t, y: dynamics.vector_field(y, p6), y0, T, tol)
+    out["a_source"] = {"heyoka_s": hs, "heyoka_steps": hsteps, "scipy_s": ss, "scipy_steps": ssteps, "ratio": ss / hs}
+
+    w = hetero(n)
+    pg = mechanics.parameters(w)
+    for label, inputs in (("b_general_coasting", None),
+                          ("b_general_forced", Inputs(force=Sine(0.1, 0.3, 7.0, 0.0), axle_drag=0.02))):
+        ta, gs, _ = build_general(w, inputs, tol)
+        z0 = np.append(y0, 0.0) if gs.work else y0
+        hs, hsteps = heyoka_run(ta, z0, gs.pars(w, inputs, 0.0), T)
+        if inputs is None:
+            rhs = lambda t, y: mechanics.vector_field(y, pg)  # noqa: E731
+        else:
+            c, f = drag_force_arrays(inputs.for_vehicle(n), n)
+            rhs = lambda t, y, i=inputs, c=c, f=f: mechanics.vector_field(  # noqa: E731
+                y, pg, force=i.force(t), torque=0.0, drag=c, axle_force=f, with_power=True)
+        ss, ssteps = scipy_run(rhs, z0, T, tol)
+        out[label] = {"heyoka_s": hs, "heyoka_steps": hsteps, "scipy_s": ss, "scipy_steps": ssteps, "ratio": ss / hs}
+
+    rows = []
+    for a in (0.0, 0.4):
+        v = convoy(n, a=a)
+        ta_s, _ = build_integrator(n, tol)
+        ta_g, gs, _ = build_general(v, None, tol)
+        ts, steps_s = heyoka_run(ta_s, y0, v.params, T)
+        tg, steps_g = heyoka_run(ta_g, y0, gs.pars(v, None, 0.0), T)
+        rows.append({"a": a, "source_per_step_us": 1e6 * ts / steps_s, "general_per_step_us": 1e6 * tg / steps_g,
+                     "steps": [steps_s, steps_g], "ratio": (tg / steps_g) / (ts / steps_s)})
+    out["c_general_at_source_parameters"] = rows
+
+    v = convoy(n)
+    out["d_numpy_field_per_eval_us"] = {
+        "source": 1e6 * per_eval(lambda y: dynamics.vector_field(y, v.params), y0),
+        "general_at_source": 1e6 * per_eval(lambda y: mechanics.vector_field(y, mechanics.parameters(v)), y0),
+        "general_hetero": 1e6 * per_eval(lambda y: mechanics.vector_field(y, pg), y0)}
+
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return
+    for key, title in (("a_source", "(a) source's vehicle"), ("b_general_coasting", "(b) off-axle hetero, coasting"),
+                       ("b_general_forced", "(b) off-axle hetero, forced")):
+        r = out[key]
+        print(f"{title:34s} n=10 t=1000 tol=1e-10: heyoka {r['heyoka_s']:.4f} s ({r['heyoka_steps']} steps), "
+              f"solve_ivp {r['scipy_s']:.3f} s ({r['scipy_steps']} steps): {r['ratio']:.0f}x")
+    for r in rows:
+        print(f"(c) general field at the source's parameters (a = {r['a']}): {r['general_per_step_us']:.1f} us/step "
+              f"vs source field {r['source_per_step_us']:.1f} us/step: ratio {r['ratio']:.2f} (steps {r['steps']})")
+    d = out["d_numpy_field_per_eval_us"]
+    print(f"(d) NumPy field per evaluation, n=10: source {d['source']:.0f} us, general at the source's parameters "
+          f"{d['general_at_source']:.0f} us, general off-axle {d['general_hetero']:.0f} us")
+
+
+if __name__ == "__main__":
+    main()
