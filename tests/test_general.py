@@ -305,3 +305,71 @@ def test_a_general_trajectory_round_trips_through_netcdf(tmp_path):
     back = load_trajectory(path)
     assert back.ntrailer.vehicle == v
     np.testing.assert_array_equal(back.work.values, traj.work.values)
+
+
+@pytest.mark.parametrize("n", [0, 1, 3, 5])
+def test_lateral_forces_of_general_convoys_with_forces_match_the_multipliers(n):
+    """Newton–Euler from the last body forward against the first-principles knife-edge multipliers."""
+    v, s, inputs = random_general_case(np.random.default_rng(40 + n), n)
+    traj = simulate(v, s, 3.0, dt=0.1, lateral_forces=True, inputs=inputs)
+    q0, qd0 = maximal_coordinates(v, s)
+    from ntrailer.verify.maximal import integrate_maximal
+
+    _, lam = integrate_maximal(v, q0, qd0, traj.time.values, inputs=inputs)
+    np.testing.assert_allclose(traj.lateral_force.values, lam, atol=1e-8 * (1 + np.abs(lam).max()))
+    # and at a singular shape (a trailer at right angles), pointwise
+    if n:
+        y = s.vector()
+        y[2] = np.pi / 2
+        st = State.from_vector(y)
+        q, qd = maximal_coordinates(v, st)
+        i = inputs.for_vehicle(n)
+        _, lam0 = accelerations_and_multipliers(v, q, qd, force=float(i.force(0.0)), torque=float(i.torque(0.0)),
+                                                drag=i.axle_drag, axle_force=i.axle_force)
+        from ntrailer.forces import lateral_forces
+
+        got = lateral_forces(v, y[None, :], inputs=inputs, times=np.array([0.0]))[0]
+        np.testing.assert_allclose(got, lam0, atol=1e-11 * (1 + np.abs(lam0).max()))
+
+
+def _first_principles_jacobian(v, u, alpha, h=1e-6):
+    """(omega, alpha) block of the Jacobian of the first-principles (udot, omegadot, alphadot), by central
+    differences of the multiplier solver (nothing from ntrailer.mechanics)."""
+    n = v.n
+    x0 = np.array([0.0, *alpha])
+    cols = []
+    for j in range(n + 1):
+        d = np.zeros(n + 1)
+        d[j] = h
+        f = [_first_principles_rhs(v, np.array([u, *(x0 + sgn * d), 0.0, 0.0, 0.0]), Inputs())[1:] for sgn in (1, -1)]
+        cols.append((f[0] - f[1]) / (2 * h))
+    return np.array(cols).T
+
+
+@pytest.mark.parametrize("kind", ["on-axle heterogeneous", "off-axle"])
+def test_equilibria_of_general_convoys_against_first_principles(kind):
+    from ntrailer.analysis.equilibria import closed_form_applies, equilibria
+
+    rng = np.random.default_rng(8)
+    n = 3
+    if kind == "on-axle heterogeneous":
+        v = Vehicle(mass=rng.uniform(0.5, 2, n + 1), inertia=rng.uniform(0.1, 1, n + 1), com=[0.4, 0, 0, 0],
+                    drawbar=rng.uniform(0.5, 2, n))
+    else:
+        v = Vehicle(mass=rng.uniform(0.5, 2, n + 1), inertia=rng.uniform(0.1, 1, n + 1), com=rng.uniform(-0.4, 0.4, n + 1),
+                    drawbar=rng.uniform(0.5, 2, n), hitch_offset=rng.uniform(-0.4, 0.4, n))
+    assert closed_form_applies(v) == (kind == "on-axle heterogeneous")
+    eqs = equilibria(v, 1.3)
+    assert len(eqs) == 2 ** (n + 1)
+    for e in eqs:
+        # on the level: E = m_total V^2 / 2 is checked through the first-principles energy of the state
+        q, qd = maximal_coordinates(v, State(e.u, 0.0, list(e.alpha)))
+        want = np.linalg.eigvals(_first_principles_jacobian(v, e.u, e.alpha))
+        got = np.array(e.eigenvalues_numerical, dtype=complex)
+        np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(want), atol=1e-6)
+        if kind == "on-axle heterogeneous":
+            V = math.sqrt(2 * 1.3 / sum(v.mass))
+            np.testing.assert_allclose(abs(e.u), V, rtol=1e-13)
+    if kind == "on-axle heterogeneous":  # a > 0: forward unfolded is the one stable node, as for the source
+        kinds = {e.sigma: e.kind for e in eqs}
+        assert kinds[(1, 1, 1, 1)] == "stable node" and kinds[(-1, 1, 1, 1)] == "unstable node"

@@ -1,71 +1,73 @@
-"""Lateral axle forces from the reduced state, by Newton–Euler from the last trailer forward.
+"""Lateral axle forces from the reduced state, by Newton–Euler from the last body forward (spec §11).
 
-Each trailer i is a rigid body (mass ``m`` at its axle midpoint, inertia ``J`` there) pinned at
-distance ``ell`` ahead to B_{i-1}'s axle midpoint. With ``e_i``, ``l_i`` its axis and left normal,
-``F_i`` the side force on its axle (along ``l_i``) and ``H_i`` the pin force on it:
+Body B_i (mass ``m_i``, inertia ``J_i`` about its centre of mass ``r_i = p_i + a_i e_i``) carries the
+side force ``F_i l_i`` of its axle and the applied force ``g_i e_i`` (``g_i = f_i - c_i u_i``, plus the
+traction on B0) at its axle midpoint ``p_i``, the hitch force ``H_i`` from the body in front at its
+hitch ``p_i + l_i e_i``, and ``-H_(i+1)`` at the hitch of the body behind, ``b_(i+1)`` behind ``p_i``:
 
-    m a_i = F_i l_i + H_i - H_{i+1},      J thetaddot_i = ell e_i x H_i = ell H_i . l_i,
+    m_i rddot_i = F_i l_i + g_i e_i + H_i - H_(i+1),
+    J_i omegadot_i = -a_i F_i + (l_i - a_i) H_i . l_i + (b_(i+1) + a_i) H_(i+1) . l_i,
 
-with ``H_{n+1} = 0``; and for B0, ``M a_c = F_0 l_0 - H_1``. The accelerations follow from the
-reduced motion: axle i moves along ``e_i`` with speed ``v_i = u prod_{k<=i} cos alpha_k`` [3.15]
-and turns at ``thetadot_i = (u/ell) sin alpha_i prod_{k<i} cos alpha_k`` [3.14], so
-``a_i = vdot_i e_i + v_i thetadot_i l_i``; B0's centre of mass ``r_c = r_0 + a e_0`` [2.3] has
-``a_c = (udot - a omega^2) e_0 + (u omega + a omegadot) l_0``. The time derivatives use the field
-[3.1]. Tested against the multipliers of the first-principles solver (:mod:`ntrailer.verify`).
+with ``H_(n+1) = 0``; so, from the last body forward,
+``H_i . l_i = (J_i omegadot_i + a_i m_i rddot_i . l_i - b_(i+1) H_(i+1) . l_i) / l_i``,
+``H_i . e_i = m_i rddot_i . e_i - g_i + H_(i+1) . e_i``, ``F_i = m_i rddot_i . l_i - H_i . l_i + H_(i+1) . l_i``,
+and for B0 ``F_0 = m_0 rddot_0 . l_0 + H_1 . l_0``. The centre of mass accelerates as
+``rddot_i = (udot_i - a_i omega_i^2) e_i + (u_i omega_i + a_i omegadot_i) l_i``; every body's
+``(udot_i, omegadot_i)`` is the time derivative of :func:`ntrailer.mechanics.body_speeds` along the
+field, taken by a complex step. Tested against the multipliers of the first-principles solver
+(:mod:`ntrailer.verify`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .dynamics import vector_field
+from . import mechanics
 from .vehicle import Vehicle
 
 __all__ = ["lateral_forces"]
 
 
-def lateral_forces(vehicle: Vehicle, states: np.ndarray) -> np.ndarray:
+def lateral_forces(vehicle: Vehicle, states: np.ndarray, *, inputs=None, times=None) -> np.ndarray:
     """Side force on every axle, ``(..., n + 1)``, positive towards the left of each heading.
 
-    ``states`` has shape ``(..., n + 5)``: ``(u, omega, alpha, x, y, theta)``. Units are those
-    of mass x length / time^2 (newtons for SI inputs). The result does not depend on the pose.
+    ``states`` has shape ``(..., n + 5)``: ``(u, omega, alpha, x, y, theta)``; with applied forces
+    ``inputs`` (:class:`ntrailer.applied.Inputs`) give the sample ``times`` too. Units are those of
+    mass x length / time^2 (newtons for SI inputs). The result does not depend on the pose.
     """
-    states = np.asarray(states, dtype=float)
-    n, ell, a = vehicle.n, vehicle.ell, vehicle.a
-    f = vector_field(states, vehicle.params)
-    u, w, udot, wdot = states[..., 0], states[..., 1], f[..., 0], f[..., 1]
-    al, ald = states[..., 2 : 2 + n], f[..., 2 : 2 + n]
-    c, s = np.cos(al), np.sin(al)
-    # Work in B0's frame: body i's axis makes angle phi_i = -sum_{k<=i} alpha_k with e_0.
-    phi = -np.cumsum(al, axis=-1)
-    # prefix products pc_i = prod_{k<=i} c_k and their time derivatives
-    pc, pcd = np.ones_like(u), np.zeros_like(u)
-    v, vd, thd, thdd = [u], [udot], [w], [wdot]
-    for i in range(n):
-        pc_prev, pcd_prev = pc, pcd
-        pc = pc_prev * c[..., i]
-        pcd = pcd_prev * c[..., i] - pc_prev * s[..., i] * ald[..., i]
-        v.append(u * pc)
-        vd.append(udot * pc + u * pcd)
-        thd.append(u * s[..., i] * pc_prev / ell)
-        thdd.append((udot * s[..., i] * pc_prev + u * c[..., i] * ald[..., i] * pc_prev + u * s[..., i] * pcd_prev) / ell)
+    from .applied import COASTING, drag_force_arrays
 
-    def frame(i):
-        if i == 0:
-            return np.stack([np.ones_like(u), np.zeros_like(u)], -1), np.stack([np.zeros_like(u), np.ones_like(u)], -1)
-        e = np.stack([np.cos(phi[..., i - 1]), np.sin(phi[..., i - 1])], -1)
-        return e, np.stack([-e[..., 1], e[..., 0]], -1)
-
-    F = np.zeros(states.shape[:-1] + (n + 1,))
-    H_next = np.zeros(states.shape[:-1] + (2,))
-    dot = lambda p, q: np.sum(p * q, axis=-1)  # noqa: E731
+    n = vehicle.n
+    states = np.asarray(states, dtype=float)[..., : n + 5]
+    inputs = (inputs or COASTING).for_vehicle(n)
+    p = mechanics.parameters(vehicle)
+    if inputs.coasting:
+        F = T = np.zeros(states.shape[:-1])
+    else:
+        F, T = (np.array([float(s(t, y)) for t, y in zip(np.ravel(times), states.reshape(-1, n + 5))])
+                .reshape(states.shape[:-1]) for s in (inputs.force, inputs.torque))
+    c, f = drag_force_arrays(inputs, n)
+    rate = mechanics.vector_field(states, p, force=F, torque=T, drag=c, axle_force=f)
+    u, w, al = states[..., 0], states[..., 1], states[..., 2 : 2 + n]
+    # every body's speeds and, by a complex step along the flow, their rates
+    scale = np.maximum(1.0, np.max(np.abs(rate[..., : n + 2]), axis=-1))
+    h = 1e-20 / scale
+    us, ws = mechanics.body_speeds(u + 1j * h * rate[..., 0], w + 1j * h * rate[..., 1],
+                                   al + 1j * h[..., None] * rate[..., 2 : 2 + n], p)
+    U, W, Ud, Wd = us.real, ws.real, us.imag / h[..., None], ws.imag / h[..., None]
+    m, J, a = (np.asarray(x) for x in (vehicle.mass, vehicle.inertia, vehicle.com))
+    acc_e, acc_l = Ud - a * W**2, U * W + a * Wd
+    g = f - c * U
+    out = np.zeros(states.shape[:-1] + (n + 1,))
+    He = Hl = np.zeros(states.shape[:-1])  # H_(i+1) in body i's frame
     for i in range(n, 0, -1):
-        e, left = frame(i)
-        acc = vd[i][..., None] * e + (v[i] * thd[i])[..., None] * left
-        H_left = vehicle.J * thdd[i] / ell
-        H_fwd = vehicle.m * dot(acc, e) + dot(H_next, e)
-        F[..., i] = vehicle.m * dot(acc, left) - H_left + dot(H_next, left)
-        H_next = H_fwd[..., None] * e + H_left[..., None] * left
-    # B0 along l_0 (along e_0 no force is applied: M a_c . e_0 = -H_1 . e_0 holds by [3.1])
-    F[..., 0] = vehicle.M * (u * w + a * wdot) + H_next[..., 1]
-    return F
+        b_next = vehicle.hitch_offset[i] if i < n else 0.0
+        ell = vehicle.drawbar[i - 1]
+        hl = (J[i] * Wd[..., i] + a[i] * m[i] * acc_l[..., i] - b_next * Hl) / ell
+        he = m[i] * acc_e[..., i] - g[..., i] + He
+        out[..., i] = m[i] * acc_l[..., i] - hl + Hl
+        # H_i seen from body i-1's frame: e_i = cos(alpha_i) e_(i-1) - sin(alpha_i) l_(i-1)
+        ca, sa = np.cos(al[..., i - 1]), np.sin(al[..., i - 1])
+        He, Hl = he * ca + hl * sa, -he * sa + hl * ca
+    out[..., 0] = m[0] * acc_l[..., 0] + Hl
+    return out

@@ -30,7 +30,8 @@ Two definitions, and no third anywhere (DESIGN.md rule 8):
   products ``Phi_i`` are a prefix scan of 2x2 matrices in ``log2 n`` vectorised rounds
   (Hillis & Steele, CACM 29 (1986)); ``c_i = Phidot_i v`` is a complex step
   [Squire & Trapp, SIAM Rev. 40 (1998)] through the same scan at ``alpha + i h alphadot``, exact to
-  rounding for tiny ``h``.
+  rounding for tiny ``h``. (So the array form is not itself analytic: a complex-step Jacobian takes
+  the expression form with ``lib = numpy``, as :mod:`ntrailer.analysis.equilibria` does.)
 """
 
 from __future__ import annotations

@@ -143,11 +143,6 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
         if not isinstance(inputs, Inputs):
             raise field_error("inputs", inputs, "a ntrailer.applied.Inputs")
         inputs = inputs.for_vehicle(vehicle.n)
-    if lateral_forces:
-        if inputs is not None and not inputs.coasting:
-            raise NTrailerError("`lateral_forces` are computed for coasting convoys; with applied forces they are "
-                                "not available yet", field="lateral_forces", value=True, allowed="False with inputs")
-        vehicle.require_source("`lateral_forces`")
     eng, tol = choose(engine, vehicle.n, tol)
     times = time_grid(vehicle.n, t_final, dt)
     res = eng.integrate(vehicle, state.vector(), times, tol, progress, inputs=inputs)
@@ -206,7 +201,7 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
     if lateral_forces:
         from .forces import lateral_forces as side_forces
 
-        ds["lateral_force"] = (b, side_forces(vehicle, states), {
+        ds["lateral_force"] = (b, side_forces(vehicle, states, inputs=inputs, times=times), {
             "long_name": "side force on each axle, positive towards the left of its heading",
             "units": "N (for SI inputs: mass x length / time^2)"})
     if vehicle.is_source:

@@ -8,8 +8,21 @@ triangular with eigenvalues
     lambda_0 = -(M a/(J0 + M a^2)) V sigma_0,   lambda_k = -(V/ell) prod_{j=0}^{k} sigma_j,
     V = sqrt(2E/(M + n m)).
 
-Every eigenvalue is also computed from a complex-step Jacobian of the implemented torus field;
-the two must agree.
+Every eigenvalue is also computed from a complex-step Jacobian of the implemented field; the two
+must agree.
+
+**General convoys** (spec §11): straight-line motions (``omega = 0``, ``alpha_k`` in ``{0, pi}``) are
+equilibria of every convoy; on the level ``E`` their speed is ``V = sqrt(2E / MM_11(alpha))`` and the
+eigenvalues on the level are those of the ``(omega, alpha)`` block of the general field's Jacobian
+(the speed's column vanishes: every speed is an equilibrium). The closed form extends to on-axle
+convoys whose trailers have their centres of mass on their axles (any masses, inertias and
+drawbars): ``MM`` is then diagonal, the Jacobian stays lower triangular, and
+
+    lambda_0 = -(m_0 a_0 / (J_0 + m_0 a_0^2)) V sigma_0,   lambda_k = -(V / l_k) prod_{j=0}^{k} sigma_j,
+    V = sqrt(2E / (m_0 + m_1 + ... + m_n)),
+
+(the trailers' inertias do not enter). With off-axle hitches or trailers' centres of mass off their
+axles ``omega`` couples to the shape and only the numerical eigenvalues are reported.
 
 **Sign of a** (the source takes a > 0; the formulas above hold for any a):
 
@@ -32,12 +45,12 @@ from typing import Iterator
 
 import numpy as np
 
-from ..dynamics import torus_field
+from .. import mechanics
 from ..errors import NTrailerError, field_error
 from ..vehicle import Vehicle
 from .linear import classify, complex_step_jacobian
 
-__all__ = ["Equilibrium", "equilibria", "iter_equilibria", "MAX_LISTED_N", "closed_form_eigenvalues"]
+__all__ = ["Equilibrium", "equilibria", "iter_equilibria", "MAX_LISTED_N", "closed_form_eigenvalues", "closed_form_applies"]
 
 #: Up to this n all 2^{n+1} equilibria are listed by default; beyond, ask for physical ones or stream.
 MAX_LISTED_N = 12
@@ -52,8 +65,8 @@ class Equilibrium:
     omega: float
     alpha: tuple[float, ...]
     beta: float  #: torus angle: 0 (sigma_0 = +1) or pi
-    eigenvalues: tuple[float, ...]  #: closed form, order lambda_0..lambda_n
-    eigenvalues_numerical: tuple[float, ...]  #: diagonal of the complex-step Jacobian
+    eigenvalues: tuple[float, ...]  #: closed form, order lambda_0..lambda_n (or the numerical ones' real parts)
+    eigenvalues_numerical: tuple[float, ...]  #: of the complex-step Jacobian (its diagonal where triangular)
     kind: str
 
     @property
@@ -63,16 +76,27 @@ class Equilibrium:
 
     def to_dict(self) -> dict:
         return {"sigma": list(self.sigma), "u": self.u, "omega": self.omega, "alpha": list(self.alpha),
-                "eigenvalues": list(self.eigenvalues), "eigenvalues_numerical": list(self.eigenvalues_numerical),
+                "eigenvalues": list(self.eigenvalues),
+                "eigenvalues_numerical": [[v.real, v.imag] if isinstance(v, complex) else v
+                                          for v in self.eigenvalues_numerical],
                 "kind": self.kind}
 
 
+def closed_form_applies(vehicle: Vehicle) -> bool:
+    """On-axle hitches and trailers' centres of mass on their axles: the closed form holds."""
+    return vehicle.on_axle and not any(vehicle.com[1:])
+
+
 def closed_form_eigenvalues(vehicle: Vehicle, energy: float, sigma: tuple[int, ...]) -> np.ndarray:
-    """``lambda_0..lambda_n`` of spec §6 for the equilibrium labelled ``sigma``."""
-    V = math.sqrt(2 * energy / (vehicle.M + vehicle.n * vehicle.m))
+    """``lambda_0..lambda_n`` of spec §6 (extended to heterogeneous on-axle trailers, see the module
+    docstring) for the equilibrium labelled ``sigma``."""
+    if not closed_form_applies(vehicle):
+        raise NTrailerError("the closed-form eigenvalues need on-axle hitches and trailers' centres of mass on their "
+                            f"axles; {vehicle.source_failure()}", field="vehicle", value=vehicle.source_failure())
+    V = math.sqrt(2 * energy / sum(vehicle.mass))
     lam0 = -(vehicle.M * vehicle.a / vehicle.I0) * V * sigma[0]
     prods = np.cumprod(sigma)
-    return np.concatenate([[lam0], -(V / vehicle.ell) * prods[1:]])
+    return np.concatenate([[lam0], -(V / np.asarray(vehicle.drawbar)) * prods[1:]])
 
 
 def _check(vehicle: Vehicle, energy: float) -> float:
@@ -87,26 +111,37 @@ def _check(vehicle: Vehicle, energy: float) -> float:
 
 def _one(vehicle: Vehicle, E: float, sigma: tuple[int, ...]) -> Equilibrium:
     n = vehicle.n
-    p = vehicle.params
-    V = math.sqrt(2 * E / (vehicle.M + n * vehicle.m))
-    beta = 0.0 if sigma[0] == 1 else math.pi
+    p = mechanics.parameters(vehicle)
     alpha = tuple(0.0 if s == 1 else math.pi for s in sigma[1:])
+    m11 = float(mechanics.mass_matrix(np.array(alpha), p)[0])
+    V = math.sqrt(2 * E / m11)
+    u = sigma[0] * V
+    beta = 0.0 if sigma[0] == 1 else math.pi
 
-    def f(X):
-        b, adot = torus_field(X[:, 0], X[:, 1:], E, p)
-        return np.concatenate([b[:, None], adot], axis=1)
+    def f(X):  # (omegadot, alphadot) at speed u, as functions of (omega, alpha); the expression form of the
+        # field, which is analytic (the array form takes a complex step of its own, which a complex-step
+        # Jacobian must not nest)
+        cols = mechanics.field_expressions(u + 0 * X[:, 0], X[:, 0], [X[:, 1 + k] for k in range(n)], 0 * X[:, 0],
+                                           list(p), np)
+        return np.stack(np.broadcast_arrays(*cols[1 : n + 2], X[:, 0]), axis=1)[:, : n + 1]
 
-    Jac = complex_step_jacobian(f, np.array([beta, *alpha]))
-    num = np.linalg.eigvals(Jac)
-    diag = np.diag(Jac)
-    closed = closed_form_eigenvalues(vehicle, E, sigma)
-    scale = max(1.0, float(np.abs(closed).max()))
-    if np.max(np.abs(np.tril(Jac) - Jac)) > 1e-9 * scale or np.max(np.abs(diag - closed)) > 1e-9 * scale:
-        raise RuntimeError(f"closed-form and numerical eigenvalues disagree at sigma = {sigma}: {closed} vs {num}")
-    kind = classify(closed)
-    return Equilibrium(sigma=sigma, u=sigma[0] * V, omega=0.0, alpha=alpha, beta=beta,
-                       eigenvalues=tuple(float(v) for v in closed), eigenvalues_numerical=tuple(float(v) for v in diag),
-                       kind=kind)
+    Jac = complex_step_jacobian(f, np.array([0.0, *alpha]))
+    if closed_form_applies(vehicle):
+        diag = np.diag(Jac)
+        closed = closed_form_eigenvalues(vehicle, E, sigma)
+        scale = max(1.0, float(np.abs(closed).max()))
+        if np.max(np.abs(np.tril(Jac) - Jac)) > 1e-9 * scale or np.max(np.abs(diag - closed)) > 1e-9 * scale:
+            raise RuntimeError(f"closed-form and numerical eigenvalues disagree at sigma = {sigma}: {closed} vs {diag}")
+        eig, num = closed, diag
+    else:
+        num = np.linalg.eigvals(Jac)
+        num = num[np.lexsort((num.imag, num.real))]
+        eig = num.real
+    return Equilibrium(sigma=sigma, u=u, omega=0.0, alpha=alpha, beta=beta,
+                       eigenvalues=tuple(float(v) for v in eig),
+                       eigenvalues_numerical=tuple(float(complex(v).real) if abs(complex(v).imag) < 1e-12 * max(1.0, abs(v)) else
+                                                   complex(v) for v in num),
+                       kind=classify(num))
 
 
 def iter_equilibria(vehicle: Vehicle, energy: float, *, physical_only: bool = False) -> Iterator[Equilibrium]:
