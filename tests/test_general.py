@@ -293,7 +293,15 @@ def test_engines_that_cannot_take_an_input_say_which_can():
     np.testing.assert_allclose(traj.u.values, [1.0, 1.5, 2.0], rtol=1e-12)
     w = Vehicle(mass=[1.0, 1.0], inertia=[0.5, 0.1], drawbar=[1.0], hitch_offset=[0.2])
     with pytest.raises(NTrailerError, match="engine 'heyoka'"):
-        simulate(w, State(1.0, 0.0, [0.0]), 1.0, engine="jax")
+        simulate(w, State(1.0, 0.0, [0.0]), 1.0, engine="jax", inputs=Inputs(force=Schedule((0.0, 1.0), (0.0, 1.0))))
+
+
+def test_the_jax_engine_integrates_general_convoys_with_constant_and_sine_inputs():
+    v, s, inputs = random_general_case(np.random.default_rng(77), 3)
+    a = simulate(v, s, 3.0, dt=0.5, engine="jax", tol=1e-13, inputs=inputs)
+    b = simulate(v, s, 3.0, dt=0.5, engine="heyoka", inputs=inputs)
+    for name in ("u", "omega", "alpha", "x", "y", "theta", "work"):
+        np.testing.assert_allclose(a[name].values, b[name].values, atol=1e-9)
 
 
 def test_a_general_trajectory_round_trips_through_netcdf(tmp_path):

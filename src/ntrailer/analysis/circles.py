@@ -123,6 +123,7 @@ def circles(vehicle: Vehicle, u0: float, omega0: float, *, physical_only: bool =
     for name, val in (("u0", u0), ("omega0", omega0)):
         if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
             raise field_error(name, val, "a finite real number")
+    vehicle.require_source("circles (spec §7: a = 0 and identical trailers hitched on the axle)")
     if vehicle.a != 0:
         raise field_error("a", vehicle.a, "0 for circular motions (with a != 0 the yaw rate is not conserved "
                           "and every motion tends to an equilibrium of spec §6)")

@@ -84,6 +84,7 @@ def _check(vehicle: Vehicle, E: float, omega0: float) -> None:
         raise field_error("vehicle", vehicle, "a ntrailer.Vehicle")
     if vehicle.n != 1:
         raise field_error("n", vehicle.n, "1 for the one-trailer analysis (spec §8)")
+    vehicle.require_source("the one-trailer analysis (spec §8: a = 0, the trailer hitched on the axle)")
     if vehicle.a != 0:
         raise field_error("a", vehicle.a, "0 for the one-trailer analysis (spec §8: omega is conserved only when a = 0)")
     for name, v in (("energy", E), ("omega0", omega0)):

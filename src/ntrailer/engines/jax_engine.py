@@ -16,13 +16,13 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import dynamics
+from .. import dynamics, mechanics
 from ..errors import NTrailerError
 from ..vehicle import Vehicle
 from . import base
 from .base import EngineOptions, EngineResult, Progress
 
-__all__ = ["JaxEngine", "array_namespace", "integrate_batch", "slots", "solver_stats"]
+__all__ = ["JaxEngine", "array_namespace", "integrate_batch", "slots", "solver_stats", "general_parameters"]
 
 #: Sample times per compiled solve. Each piece of a run must end on a step, and each padded slot of a
 #: run's last piece (repeats of its final time) costs a dense-output evaluation (about 5 us at
@@ -98,18 +98,50 @@ def array_namespace():
     return _XlaCpuNumpy() if jax.default_backend() == "cpu" else jnp
 
 
+def general_parameters(vehicle: Vehicle, inputs) -> np.ndarray:
+    """The general field's parameters for the jax engine: :func:`ntrailer.mechanics.parameters`, then
+    force and torque as sines ``(offset, amplitude, 2 pi / period, phase)`` (a constant: amplitude 0),
+    then ``c_0..c_n`` and ``f_0..f_n``."""
+    from ..applied import COASTING, drag_force_arrays
+
+    inputs = (inputs or COASTING).for_vehicle(vehicle.n)
+    parts = [mechanics.parameters(vehicle)]
+    for s in (inputs.force, inputs.torque):
+        if s.kind == "constant":
+            parts.append([s.value, 0.0, 0.0, 0.0])
+        elif s.kind == "sine":
+            parts.append([s.offset, s.amplitude, 2 * np.pi / s.period, s.phase])
+        else:
+            raise NTrailerError(f"engine 'jax' takes constant and sine inputs, not a {s.kind}; use engine 'heyoka' "
+                                "(schedules) or 'scipy' (schedules and Python callables)", field="engine",
+                                value="jax", allowed="heyoka, scipy")
+    parts.extend(drag_force_arrays(inputs, vehicle.n))
+    return np.concatenate([np.asarray(x, dtype=float) for x in parts])
+
+
 @lru_cache(maxsize=None)
-def _solver(n: int, quadratures: bool = False):
+def _solver(n: int, quadratures: bool = False, general: bool = False, work: bool = False):
     """A jitted ``solve(y0, p, ts, tol) -> (ys, accepted_steps)`` for ``n`` trailers, and its vmap.
 
     With ``quadratures`` the state carries ``n + 2`` more components, the integrals of ``u``,
-    ``omega`` and ``alpha`` (time averages for :func:`ntrailer.ensemble.ensemble`).
+    ``omega`` and ``alpha`` (time averages for :func:`ntrailer.ensemble.ensemble`). With ``general``
+    the field is the general convoy's (:mod:`ntrailer.mechanics`) with the parameters of
+    :func:`general_parameters`, and with ``work`` the state carries the work of the applied forces.
     """
     jax, jnp = _jax()
     import diffrax
 
     xp = array_namespace()
-    if quadratures:
+    if general:
+        k = mechanics.parameter_count(n)
+
+        def field(t, y, p):
+            F = p[k] + p[k + 1] * jnp.sin(p[k + 2] * t + p[k + 3])
+            T = p[k + 4] + p[k + 5] * jnp.sin(p[k + 6] * t + p[k + 7])
+            c, f = p[k + 8 : k + 9 + n], p[k + 9 + n : k + 10 + 2 * n]
+            return mechanics.vector_field(y, p[:k], xp=jnp, force=F, torque=T, drag=c, axle_force=f,
+                                          with_power=work)
+    elif quadratures:
         def field(t, z, p):
             y = z[..., : n + 5]
             return jnp.concatenate([dynamics.vector_field(y, p, xp=xp), y[..., : n + 2]], axis=-1)
@@ -140,18 +172,20 @@ def slots(n: int, samples: int) -> int:
     return SHORT if samples <= SHORT else int(min(1024, max(64, LONG_FLOATS // (n + 5))))
 
 
-_COMPILED: dict[tuple[int, int], object] = {}
+_COMPILED: dict[tuple, object] = {}
 
 
-def _compiled(n: int, size: int):
+def _compiled(n: int, size: int, general: bool = False, work: bool = False):
     """The solve for ``n`` trailers compiled for ``size`` sample times; ``(executable, seconds compiling)``."""
-    if (n, size) in _COMPILED:
-        return _COMPILED[n, size], 0.0
+    key = (n, size, general, work)
+    if key in _COMPILED:
+        return _COMPILED[key], 0.0
     _, jnp = _jax()
-    solve, _ = _solver(n)
+    solve, _ = _solver(n, general=general, work=work)
     c0 = time.perf_counter()
-    exe = solve.lower(jnp.zeros(n + 5), jnp.ones(6), jnp.linspace(0.0, 1.0, size), 1e-12, 0.0).compile()
-    _COMPILED[n, size] = exe
+    npar = mechanics.parameter_count(n) + 10 + 2 * n if general else 6
+    exe = solve.lower(jnp.zeros(n + 5 + int(work)), jnp.ones(npar), jnp.linspace(0.0, 1.0, size), 1e-12, 0.0).compile()
+    _COMPILED[key] = exe
     return exe, time.perf_counter() - c0
 
 
@@ -173,14 +207,20 @@ class JaxEngine(EngineOptions):
                   progress: Progress | None = None, inputs=None) -> EngineResult:
         from .heyoka_engine import uses_source_field
 
-        if not uses_source_field(vehicle, inputs):
-            what = "applied forces" if vehicle.is_source else f"general convoys ({vehicle.source_failure()})"
-            raise NTrailerError(f"engine 'jax' integrates the source's coasting convoy; {what} run on engine "
-                                "'heyoka' (or 'scipy')", field="engine", value="jax", allowed="heyoka, scipy")
         _, jnp = _jax()
         size = slots(vehicle.n, len(times))
-        solve, compile_s = _compiled(vehicle.n, size)
-        p = jnp.asarray(vehicle.params)
+        if uses_source_field(vehicle, inputs):
+            solve, compile_s = _compiled(vehicle.n, size)
+            p = jnp.asarray(vehicle.params)
+        else:  # the general field (spec §11), with constant or sine inputs
+            if inputs is not None and inputs.calls_python:
+                raise NTrailerError("engine 'jax' takes constant and sine inputs, not a Python callable; use engine "
+                                    "'scipy'", field="engine", value="jax", allowed="scipy")
+            p = jnp.asarray(general_parameters(vehicle, inputs))
+            work = inputs is not None and not inputs.coasting
+            solve, compile_s = _compiled(vehicle.n, size, True, work)
+            if work:
+                y0 = np.append(y0, 0.0)
         y = jnp.asarray(y0, dtype=jnp.float64)
         tol_ = jnp.asarray(tol, dtype=jnp.float64)
         out = [np.asarray(y0, dtype=float)[None, :]]

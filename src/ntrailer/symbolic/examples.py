@@ -10,7 +10,7 @@ import sympy as sp
 
 from .hamel import HamelSystem, hamel_equations
 
-__all__ = ["pendulum", "chaplygin_sleigh", "n_trailer", "n_trailer_lagrangian"]
+__all__ = ["pendulum", "chaplygin_sleigh", "n_trailer", "n_trailer_lagrangian", "general_convoy", "general_convoy_lagrangian"]
 
 
 def pendulum() -> tuple[HamelSystem, dict]:
@@ -84,5 +84,65 @@ def n_trailer(n: int) -> tuple[HamelSystem, dict]:
     """Hamel's equations of the n-trailer in the quasi-velocities ``(u, omega)`` of [3.4]."""
     q, qd, params, L, constraints = n_trailer_lagrangian(n)
     frame = n_trailer_frame(n, q, params["ell"])
+    sys = hamel_equations(L, q, qd, constraints=constraints, frame=frame, v=list(sp.symbols("u omega")))
+    return sys, {**params, "q": q}
+
+
+def general_convoy_lagrangian(n: int):
+    """Coordinates, velocities, parameters, Lagrangian and knife-edge forms of the general convoy (spec §11).
+
+    Every body has its own ``m_i, J_i`` (about its centre of mass) and ``a_i``; hitch i lies ``b_i``
+    behind B_(i-1)'s axle and B_i's axle ``l_i`` behind it: ``p_i = p_(i-1) - b_i e_(i-1) - l_i e_i``,
+    centres of mass ``p_i + a_i e_i``. Coordinates ``(x, y, theta, alpha_1..alpha_n)`` as for the source.
+    """
+    x, y, th = sp.symbols("x y theta")
+    al = list(sp.symbols(f"alpha1:{n + 1}")) if n else []
+    xd, yd, thd = sp.symbols("xdot ydot thetadot")
+    ald = list(sp.symbols(f"alphadot1:{n + 1}")) if n else []
+    m = list(sp.symbols(f"m0:{n + 1}", positive=True))
+    J = list(sp.symbols(f"J0:{n + 1}", nonnegative=True))
+    a = list(sp.symbols(f"a0:{n + 1}", real=True))
+    ell = list(sp.symbols(f"l1:{n + 1}", positive=True)) if n else []
+    b = list(sp.symbols(f"b1:{n + 1}", real=True)) if n else []
+    q, qd = [x, y, th, *al], [xd, yd, thd, *ald]
+
+    def d(expr):  # time derivative along qdot
+        return sum(sp.diff(expr, qi) * qdi for qi, qdi in zip(q, qd))
+
+    heading = [th]
+    for k in range(n):
+        heading.append(heading[-1] - al[k])
+    axle = [(x, y)]
+    for k in range(1, n + 1):
+        px, py = axle[-1]
+        axle.append((px - b[k - 1] * sp.cos(heading[k - 1]) - ell[k - 1] * sp.cos(heading[k]),
+                     py - b[k - 1] * sp.sin(heading[k - 1]) - ell[k - 1] * sp.sin(heading[k])))
+    T = 0
+    for k in range(n + 1):
+        cx, cy = axle[k][0] + a[k] * sp.cos(heading[k]), axle[k][1] + a[k] * sp.sin(heading[k])
+        T += (J[k] * d(heading[k]) ** 2 + m[k] * (d(cx) ** 2 + d(cy) ** 2)) / 2
+    constraints = []
+    for k in range(n + 1):
+        form = sp.sin(heading[k]) * d(axle[k][0]) - sp.cos(heading[k]) * d(axle[k][1])
+        constraints.append([sp.expand(sp.diff(form, v)) for v in qd])
+    params = {"mass": m, "inertia": J, "com": a, "drawbar": ell, "hitch_offset": b}
+    return q, qd, params, sp.expand(T), constraints
+
+
+def general_convoy(n: int) -> tuple[HamelSystem, dict]:
+    """Hamel's equations of the general convoy in B0's ``(u, omega)``: the frame ``Z1, Z2`` of D is
+    ``xdot = u cos theta, ydot = u sin theta, thetadot = omega`` completed by the trailers' knife edges,
+    solved for the shape rates (a linear solve; nothing from spec §11's recursion)."""
+    q, qd, params, L, constraints = general_convoy_lagrangian(n)
+    th = q[2]
+    frame = []
+    for base in ([sp.cos(th), sp.sin(th), 0], [0, 0, 1]):
+        if n:
+            rates = sp.symbols(f"_r1:{n + 1}")
+            eqs = [sum(c * v for c, v in zip(row, [*base, *rates])) for row in constraints[1:]]
+            sol = sp.solve(eqs, rates, dict=True)[0]
+            frame.append([*base, *[sp.simplify(sol[r]) for r in rates]])
+        else:
+            frame.append(list(base))
     sys = hamel_equations(L, q, qd, constraints=constraints, frame=frame, v=list(sp.symbols("u omega")))
     return sys, {**params, "q": q}
