@@ -381,3 +381,24 @@ def test_equilibria_of_general_convoys_against_first_principles(kind):
     if kind == "on-axle heterogeneous":  # a > 0: forward unfolded is the one stable node, as for the source
         kinds = {e.sigma: e.kind for e in eqs}
         assert kinds[(1, 1, 1, 1)] == "stable node" and kinds[(-1, 1, 1, 1)] == "unstable node"
+
+
+@pytest.mark.parametrize("engine", ["heyoka", "jax"])
+def test_ensembles_of_general_convoys_match_single_runs(engine):
+    """Batches of general convoys (different hitches, one of them zero) against single scipy runs."""
+    from ntrailer.ensemble import ensemble
+
+    rng = np.random.default_rng(31)
+    cases = [random_general_case(rng, 2) for _ in range(5)]
+    vs = [c[0] for c in cases]
+    vs[1] = vs[1].replace(hitch_offset=[0.0, vs[1].hitch_offset[1]])  # a structural zero in one vehicle only
+    Y0 = np.stack([c[1].vector() for c in cases])
+    ds = ensemble(vs, Y0, 4.0, engine=engine, observables=("final_state", "time_average", "energy_error"))
+    for i, (v, s, _) in enumerate(cases):
+        ref = simulate(vs[i], s, 4.0, dt=0.01, engine="scipy", tol=1e-13)
+        assert abs(float(ds.u_final[i]) - float(ref.u[-1])) < 1e-9
+        np.testing.assert_allclose(ds.alpha_final[i].values, ref.alpha[-1].values, atol=1e-9)
+        from scipy.integrate import simpson
+
+        assert abs(float(ds.u_mean[i]) - simpson(ref.u.values, x=ref.time.values) / 4.0) < 1e-8
+    assert float(ds.energy_error.max()) < 1e-9

@@ -20,7 +20,7 @@ from typing import Sequence
 import numpy as np
 import xarray as xr
 
-from . import dynamics
+from . import dynamics, mechanics
 from .engines import choose, engines_that
 from .errors import NTrailerError, field_error
 from .vehicle import Vehicle
@@ -97,8 +97,6 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
     (5, True)
     """
     vs, Y0 = _as_inputs(vehicles, states)
-    for v in vs:
-        v.require_source("`ensemble` (and sweeps, for now)")
     unknown = [o for o in observables if o not in OBSERVABLES]
     if unknown:
         raise field_error("observables", unknown, f"a list drawn from {list(OBSERVABLES)}")
@@ -111,7 +109,13 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
     if events and not eng.events:
         raise field_error("engine", engine, f"one of {list(EVENT_ENGINES)} for the event observables {events}")
     n, N = vs[0].n, len(Y0)
-    P = np.stack([v.params for v in vs])
+    source = all(v.is_source for v in vs)
+    P = np.stack([v.params if source else mechanics.parameters(v) for v in vs])
+
+    def energy(Y):  # [3.17] for the source's vehicles, spec §11 for general convoys
+        if source:
+            return dynamics.energy(Y[:, 0], Y[:, 1], Y[:, 2 : 2 + n], P.T)
+        return np.array([float(mechanics.energy(y[0], y[1], y[2 : 2 + n], p)) for y, p in zip(Y, P)])
     out = xr.Dataset(coords={"trajectory": np.arange(N), "trailer": np.arange(1, n + 1)})
 
     if any(o in BATCH_OBSERVABLES for o in observables):
@@ -128,8 +132,7 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
             out["omega_mean"] = ("trajectory", Q[:, 1])
             out["alpha_mean"] = (("trajectory", "trailer"), Q[:, 2:])
         if "energy_error" in observables:
-            E0 = dynamics.energy(Y0[:, 0], Y0[:, 1], Y0[:, 2 : 2 + n], P.T)
-            E1 = dynamics.energy(Yf[:, 0], Yf[:, 1], Yf[:, 2 : 2 + n], P.T)
+            E0, E1 = energy(Y0), energy(Yf)
             out["energy_error"] = ("trajectory", np.abs(E1 - E0) / np.where(E0 != 0, np.abs(E0), 1.0))
 
     if "settle_time" in observables:
@@ -140,7 +143,8 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
     if "period" in observables or "rotation_number" in observables:
         if n == 0:
             raise NTrailerError("`period` and `rotation_number` need n >= 1 (they watch alpha_1)")
-        f0 = np.array([dynamics.vector_field(y, p)[2] for y, p in zip(Y0, P)])  # alpha_1 turns this way
+        field = dynamics.vector_field if source else mechanics.vector_field
+        f0 = np.array([field(y, p)[2] for y, p in zip(Y0, P)])  # alpha_1 turns this way
         target = Y0[:, 2] + np.where(f0 >= 0, 2 * math.pi, -2 * math.pi)
         T, Yev = eng.event_times(vs, Y0, "alpha_1", target, float(t_final), tol, max_workers=max_workers)
         theta = Yev[:, -1]

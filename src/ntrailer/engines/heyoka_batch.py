@@ -1,12 +1,12 @@
 """heyoka's many-trajectory paths: SIMD batches to a final time, and terminal events.
 
-Both are built from :func:`ntrailer.engines.heyoka_engine.system`, the one heyoka system of the
-project, with the vehicle parameters at run time:
+Both are built from the engine's systems (:func:`batch_system`: the source's field for vehicles of the
+source's form, the general field otherwise), with the vehicle parameters at run time:
 
 * :func:`final_states`: a ``taylor_adaptive_batch`` of the field augmented with the quadratures of
   ``u``, ``omega`` and ``alpha`` (for time averages), ``batch_size`` = heyoka's recommended SIMD
   width, batches shared out over threads;
-* :func:`event_times`: scalar integrators with one terminal event (``par[6]`` its threshold),
+* :func:`event_times`: scalar integrators with one terminal event (the last parameter its threshold),
   shared out over threads: ``"settle"`` -- ``omega^2 + sum alpha_k^2`` falls to ``par[6]^2`` --
   and ``"alpha_1"`` -- ``alpha_1`` reaches ``par[6]``.
 
@@ -25,42 +25,62 @@ from functools import lru_cache
 
 import numpy as np
 
-from .heyoka_engine import COMPACT_MODE_N, parameter_count, system
+from .heyoka_engine import COMPACT_MODE_N, GeneralSystem, system
 
-__all__ = ["final_states", "event_times", "until_event", "EVENT_KINDS"]
+__all__ = ["final_states", "event_times", "until_event", "EVENT_KINDS", "batch_system"]
 
 #: What a terminal event may watch (see the module docstring).
 EVENT_KINDS = ("settle", "alpha_1")
 
+#: The systems of the batch paths by key (the source's field per n, or a general structure).
+_SYSTEMS: dict[tuple, tuple] = {}
+
+
+def batch_system(vehicles) -> tuple[tuple, np.ndarray]:
+    """``(key, P)``: the heyoka system for these vehicles (all of one n) and one parameter row per
+    vehicle. Vehicles of the source's form share the source's field [3.1]; otherwise the general
+    field (spec §11) with structural zeros only where every vehicle has a zero."""
+    n = vehicles[0].n
+    if all(v.is_source for v in vehicles):
+        key = ("source", n)
+        _SYSTEMS.setdefault(key, (n, lambda: system(n)))
+        return key, np.stack([v.params for v in vehicles])
+    gs = GeneralSystem(vehicles[0], None, others=vehicles[1:])
+    key = ("general", gs.key)
+    _SYSTEMS.setdefault(key, (n, gs.system))
+    gs.system()
+    return key, np.stack([gs.pars(v, None, 0.0) for v in vehicles])
+
 
 @lru_cache(maxsize=None)
-def _batch_integrator(n: int, tol: float, batch: int):
+def _batch_integrator(key: tuple, tol: float, batch: int):
     import heyoka as hy
 
-    sys = system(n)
+    n, build = _SYSTEMS[key]
+    sys = build()
     vs = [v for v, _ in sys]
     quad = hy.make_vars(*[f"q{i}" for i in range(n + 2)])
     quad = list(quad) if isinstance(quad, (list, tuple)) else [quad]
     sys = sys + list(zip(quad, [vs[0], vs[1], *vs[2 : 2 + n]]))
-    return hy.taylor_adaptive_batch(sys, np.zeros((len(sys), batch)), pars=np.ones((parameter_count(n), batch)), tol=tol,
-                                    compact_mode=n > COMPACT_MODE_N)
+    return hy.taylor_adaptive_batch(sys, np.zeros((len(sys), batch)), tol=tol, compact_mode=n > COMPACT_MODE_N)
 
 
 @lru_cache(maxsize=None)
-def _event_integrator(n: int, tol: float, kind: str):
-    """A scalar integrator with one terminal event of ``kind``, threshold ``par[6]``. Cached: copy it."""
+def _event_integrator(key: tuple, tol: float, kind: str, npar: int):
+    """A scalar integrator with one terminal event of ``kind``, threshold ``par[npar]``. Cached: copy it."""
     import heyoka as hy
 
     if kind not in EVENT_KINDS:
         raise ValueError(f"`kind` must be one of {EVENT_KINDS}; got {kind!r}")
-    sys = system(n)
+    n, build = _SYSTEMS[key]
+    sys = build()
     vs = [v for v, _ in sys]
     if kind == "settle":
-        g = vs[1] ** 2 + sum((a**2 for a in vs[2 : 2 + n]), start=0.0) - hy.par[6] ** 2
+        g = vs[1] ** 2 + sum((a**2 for a in vs[2 : 2 + n]), start=0.0) - hy.par[npar] ** 2
         ev = hy.t_event(g, direction=hy.event_direction.negative)
     else:
-        ev = hy.t_event(vs[2] - hy.par[6])
-    return hy.taylor_adaptive(sys, np.zeros(n + 5), pars=np.zeros(7), tol=tol, t_events=[ev],
+        ev = hy.t_event(vs[2] - hy.par[npar])
+    return hy.taylor_adaptive(sys, np.zeros(n + 5), pars=np.zeros(npar + 1), tol=tol, t_events=[ev],
                               compact_mode=n > COMPACT_MODE_N)
 
 
@@ -81,16 +101,16 @@ def _threaded(ta, count: int, work, max_workers: int | None) -> None:
         list(pool.map(run, shares))
 
 
-def final_states(n: int, P: np.ndarray, Y0: np.ndarray, t_final: float, tol: float,
+def final_states(vehicles, Y0: np.ndarray, t_final: float, tol: float,
                  max_workers: int | None = None) -> np.ndarray:
-    """States at ``t_final`` with the integrals of u, omega, alpha appended: ``(N, n + 5 + n + 2)``.
-
-    ``P`` holds one parameter vector per state (``(N, 6)``, :data:`ntrailer.vehicle.PARAMETERS`).
-    """
+    """States at ``t_final`` with the integrals of u, omega, alpha appended: ``(N, n + 5 + n + 2)``,
+    one vehicle per state (:func:`batch_system`)."""
     import heyoka as hy
 
+    key, P = batch_system(vehicles)
+    n = vehicles[0].n
     N, B = len(Y0), hy.recommended_simd_size()
-    ta = _batch_integrator(n, tol, B)
+    ta = _batch_integrator(key, tol, B)
     nb = -(-N // B)
     idx = np.minimum(np.arange(nb * B), N - 1).reshape(nb, B)
     Z0 = np.concatenate([Y0, np.zeros((N, n + 2))], axis=1)
@@ -107,10 +127,12 @@ def final_states(n: int, P: np.ndarray, Y0: np.ndarray, t_final: float, tol: flo
     return Z[:N]
 
 
-def event_times(n: int, kind: str, P: np.ndarray, Y0: np.ndarray, threshold: np.ndarray, t_final: float,
+def event_times(vehicles, kind: str, Y0: np.ndarray, threshold: np.ndarray, t_final: float,
                 tol: float, max_workers: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """First time each trajectory meets its event (NaN if not before ``t_final``) and the state then."""
-    ta = _event_integrator(n, tol, kind)
+    key, P = batch_system(vehicles)
+    npar = P.shape[1]
+    ta = _event_integrator(key, tol, kind, npar)
     N = len(Y0)
     T = np.full(N, np.nan)
     Yev = np.full(Y0.shape, np.nan)
@@ -118,8 +140,8 @@ def event_times(n: int, kind: str, P: np.ndarray, Y0: np.ndarray, threshold: np.
     def work(t, i):
         t.time = 0.0
         t.state[:] = Y0[i]
-        t.pars[:6] = P[i]
-        t.pars[6] = threshold[i]
+        t.pars[:npar] = P[i]
+        t.pars[npar] = threshold[i]
         outcome = t.propagate_until(t_final)[0]
         if "time_limit" not in str(outcome) and "err" not in str(outcome):
             T[i] = t.time
@@ -129,11 +151,11 @@ def event_times(n: int, kind: str, P: np.ndarray, Y0: np.ndarray, threshold: np.
     return T, Yev
 
 
-def until_event(n: int, kind: str, params: np.ndarray, y0: np.ndarray, threshold: float, t_max: float,
+def until_event(vehicle, kind: str, y0: np.ndarray, threshold: float, t_max: float,
                 tol: float) -> tuple[float, np.ndarray]:
     """One trajectory up to its event: ``(time, state)``; an error if it does not happen by ``t_max``."""
-    T, Y = event_times(n, kind, np.asarray(params, dtype=float)[None, :], np.asarray(y0, dtype=float)[None, :],
-                       np.array([threshold]), t_max, tol, max_workers=1)
+    T, Y = event_times([vehicle], kind, np.asarray(y0, dtype=float)[None, :], np.array([threshold]), t_max, tol,
+                       max_workers=1)
     if np.isnan(T[0]):
         raise RuntimeError(f"the {kind} event did not happen before t = {t_max}")
     return float(T[0]), Y[0]

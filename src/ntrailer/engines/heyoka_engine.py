@@ -63,11 +63,14 @@ class GeneralSystem:
     schedule: the intercept and slope of the current piece), then ``c_0..c_n`` and ``f_0..f_n``.
     """
 
-    def __init__(self, vehicle: Vehicle, inputs) -> None:
+    def __init__(self, vehicle: Vehicle, inputs, *, others=()) -> None:
+        """``others``: more vehicles (same n, coasting) that the system must serve too (batches)."""
         from ..applied import COASTING, drag_force_arrays
 
         n = vehicle.n
         p = mechanics.parameters(vehicle)
+        for w in others:
+            p = np.where(mechanics.parameters(w) != 0, 1.0, p)  # a structural zero only where all are zero
         inputs = (inputs or COASTING).for_vehicle(n)
         c, f = drag_force_arrays(inputs, n)
         self.n, self.size = n, len(p) + n
@@ -207,20 +210,19 @@ class HeyokaEngine(EngineOptions):
                      max_workers: int | None = None) -> np.ndarray:
         from .heyoka_batch import final_states
 
-        return final_states(vehicles[0].n, np.stack([v.params for v in vehicles]), Y0, t_final, tol, max_workers)
+        return final_states(vehicles, Y0, t_final, tol, max_workers)
 
     def event_times(self, vehicles: list[Vehicle], Y0: np.ndarray, kind: str, threshold: np.ndarray,
                     t_final: float, tol: float, *, max_workers: int | None = None):
         from .heyoka_batch import event_times
 
-        return event_times(vehicles[0].n, kind, np.stack([v.params for v in vehicles]), Y0, threshold, t_final,
-                           tol, max_workers)
+        return event_times(vehicles, kind, Y0, threshold, t_final, tol, max_workers)
 
     def until_event(self, vehicle: Vehicle, y0: np.ndarray, kind: str, threshold: float, t_max: float,
                     tol: float | None = None) -> tuple[float, np.ndarray]:
         from .heyoka_batch import until_event
 
-        return until_event(vehicle.n, kind, vehicle.params, y0, threshold, t_max, tol or self.default_tol)
+        return until_event(vehicle, kind, y0, threshold, t_max, tol or self.default_tol)
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
                   progress: Progress | None = None, inputs=None) -> EngineResult:

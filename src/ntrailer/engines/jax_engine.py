@@ -135,12 +135,19 @@ def _solver(n: int, quadratures: bool = False, general: bool = False, work: bool
     if general:
         k = mechanics.parameter_count(n)
 
-        def field(t, y, p):
+        def general_field(t, y, p):
             F = p[k] + p[k + 1] * jnp.sin(p[k + 2] * t + p[k + 3])
             T = p[k + 4] + p[k + 5] * jnp.sin(p[k + 6] * t + p[k + 7])
             c, f = p[k + 8 : k + 9 + n], p[k + 9 + n : k + 10 + 2 * n]
             return mechanics.vector_field(y, p[:k], xp=jnp, force=F, torque=T, drag=c, axle_force=f,
                                           with_power=work)
+
+        if quadratures:
+            def field(t, z, p):
+                y = z[..., : n + 5]
+                return jnp.concatenate([general_field(t, y, p), y[..., : n + 2]], axis=-1)
+        else:
+            field = general_field
     elif quadratures:
         def field(t, z, p):
             y = z[..., : n + 5]
@@ -288,10 +295,11 @@ def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np
                          f"and states of length n + 5; got {len(vs)} vehicles for {Y0.shape} states")
     n, N = vs[0].n, len(Y0)
     Z0 = np.concatenate([Y0, np.zeros((N, n + 2))], axis=1) if quadratures else Y0
-    P = np.stack([v.params for v in vs])
+    general = not all(v.is_source for v in vs)
+    P = np.stack([general_parameters(v, None) if general else v.params for v in vs])
     size = min(b for b in (1 << (N - 1).bit_length(), 3 << max(0, (N - 1).bit_length() - 2)) if b >= N)
     rows = np.minimum(np.arange(size), N - 1)
-    _, vsolve = _solver(n, quadratures)
+    _, vsolve = _solver(n, quadratures, general)
     ys, steps = vsolve(jnp.asarray(Z0[rows]), jnp.asarray(P[rows]), jnp.asarray(np.asarray(times, dtype=float)), tol)
     return np.asarray(ys)[:N], np.asarray(steps)[:N]
 
