@@ -98,3 +98,43 @@ def test_cli_derive():
     assert "\\frac" in res.output
     res = CliRunner().invoke(app, ["derive", "--n", "2", "--form", "nope"])
     assert res.exit_code == 2 and "`form`" in res.output
+
+
+def _general_against_the_field(n, points=3):
+    """Hamel's equations of the general convoy (SymPy, from the hitch geometry and the knife edges) equal
+    the O(n) general field (ntrailer.mechanics) at random points and parameters."""
+    import math
+
+    from ntrailer import mechanics
+    from ntrailer.symbolic.examples import general_convoy
+
+    sys, p = general_convoy(n)
+    q = p["q"]
+    syms = [*p["mass"], *p["inertia"], *p["com"], *p["drawbar"], *p["hitch_offset"]]
+    u, w = sys.v
+    f = sp.lambdify([q, u, w, syms], list(sys.vdot) + list(sys.qdot[3:]), cse=True)
+    rng = np.random.default_rng(50 + n)
+    for _ in range(points):
+        pv = np.concatenate([rng.uniform(0.5, 2, n + 1), rng.uniform(0.1, 1, n + 1), rng.uniform(-0.5, 0.5, n + 1),
+                             rng.uniform(0.5, 2, n), rng.uniform(-0.5, 0.5, n)])
+        qq, uu, ww = rng.uniform(-2, 2, n + 3), rng.normal(), rng.normal()
+        got = np.array(f(qq, uu, ww, pv), dtype=float)
+        want = mechanics.field_expressions(uu, ww, list(qq[3:]), qq[2], list(pv), math)[: n + 2]
+        np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("n", [0, 1])
+def test_hamel_derivation_of_the_general_convoy(n):
+    _general_against_the_field(n)
+
+
+@pytest.mark.slow
+def test_hamel_derivation_of_the_general_convoy_with_two_trailers():
+    _general_against_the_field(2)
+
+
+def test_cli_derive_general():
+    res = CliRunner().invoke(app, ["derive", "--general", "--n", "1"])
+    assert res.exit_code == 0 and "the general convoy (spec §11), n = 1" in res.output and "udot = " in res.output
+    res = CliRunner().invoke(app, ["derive", "--general", "--n", "3"])
+    assert res.exit_code == 2 and "n <= 2" in res.output

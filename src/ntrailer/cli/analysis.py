@@ -263,6 +263,9 @@ def derive(
     n: Annotated[int, typer.Option("--n", min=0, help="Number of trailers.")] = 1,
     latex: Annotated[bool, typer.Option("--latex", help="Print LaTeX instead of plain text.")] = False,
     form: Annotated[str, typer.Option("--form", help="reduced (c_k, s_k normal form), cse, or auto.")] = "auto",
+    general: Annotated[bool, typer.Option(
+        "--general", help="The general convoy of spec §11 (every body its own mass, inertia, centre of mass, "
+        "drawbar, hitch offset), n <= 2, in the cse form.")] = False,
 ) -> None:
     """Derive the reduced equations [3.1] with Hamel's method (SymPy) from the hitch geometry.
 
@@ -273,7 +276,7 @@ def derive(
     n = 7 about 45 s); n is limited to 8.
     """
     def body():
-        from ..symbolic.display import MAX_DERIVE_N, derived_equations, derive_seconds
+        from ..symbolic.display import MAX_DERIVE_N, MAX_GENERAL_N, derived_equations, derive_seconds
 
         if form not in ("reduced", "cse", "auto"):
             raise NTrailerError(f"`form` must be one of ['reduced', 'cse', 'auto']; got {form!r}", field="form",
@@ -283,15 +286,20 @@ def derive(
                                 f"(n = {MAX_DERIVE_N} takes about {derive_seconds(MAX_DERIVE_N, form):.0f} s and the "
                                 "cost more than doubles with each trailer); the O(n) field of any n is "
                                 "ntrailer.dynamics.field_expressions", field="n", value=n)
+        if general and n > MAX_GENERAL_N:
+            raise NTrailerError(f"`n` = {n}: the general convoy is derived symbolically for n <= {MAX_GENERAL_N} "
+                                "(n = 2 takes about 50 s); the O(n) field of any convoy is "
+                                "ntrailer.mechanics.field_expressions", field="n", value=n)
         import sympy as sp
 
-        seconds = derive_seconds(n, form)
+        seconds = {0: 1.0, 1: 4.0, 2: 60.0}[n] if general else derive_seconds(n, form)
         if seconds > 5:
             typer.echo(f"deriving the equations for n = {n} (about {seconds:.0f} s on a 2-core machine)...",
                        err=True)
-        rows, subs = derived_equations(n, form)
+        rows, subs = derived_equations(n, "cse" if general else form, general=general)
         show = sp.latex if latex else sp.sstr
-        typer.echo(f"# n = {n}: Hamel's equations in the quasi-velocities (u, omega)")
+        what = "the general convoy (spec §11), " if general else ""
+        typer.echo(f"# {what}n = {n}: Hamel's equations in the quasi-velocities (u, omega)")
         for sym, e in subs:
             typer.echo(f"{show(sym)} = {show(e)}")
         for name, e in rows:

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .examples import n_trailer
+from .examples import general_convoy, n_trailer
 
-__all__ = ["derived_equations", "trig_normal_form", "derive_seconds", "MAX_DERIVE_N"]
+__all__ = ["derived_equations", "trig_normal_form", "derive_seconds", "MAX_DERIVE_N", "MAX_GENERAL_N"]
 
 #: ``ntrailer derive`` refuses larger n: the derivation's cost grows quickly with n.
 MAX_DERIVE_N = 8
+#: ... and for the general convoy (spec §11), whose every body has its own symbols: n = 2 takes ~50 s.
+MAX_GENERAL_N = 2
 #: Seconds measured for ``ntrailer derive --n N`` on the 2-core reference machine (whole command).
 _MEASURED = {("reduced", 0): 1.5, ("reduced", 1): 1.7, ("reduced", 2): 26.0, ("cse", 3): 3.5, ("cse", 4): 6.7,
              ("cse", 5): 12.8, ("cse", 6): 31.0, ("cse", 7): 45.0}
@@ -49,17 +51,19 @@ def trig_normal_form(expr: sp.Expr, alphas) -> sp.Expr:
     return sp.factor(red(num)) / sp.factor(red(den))
 
 
-def derived_equations(n: int, form: str = "auto") -> tuple[list[tuple[str, sp.Expr]], list[tuple[sp.Symbol, sp.Expr]]]:
+def derived_equations(n: int, form: str = "auto", *, general: bool = False
+                      ) -> tuple[list[tuple[str, sp.Expr]], list[tuple[sp.Symbol, sp.Expr]]]:
     """``([(name, rhs), ...], substitutions)`` of the n-trailer's equations from Hamel's method.
 
     Names are ``udot, omegadot, alphadot_k``; the structure functions ``C^1_12``, ``C^2_12`` follow.
-    ``form`` is ``reduced``, ``cse`` or ``auto`` (reduced for n <= 2).
+    ``form`` is ``reduced``, ``cse`` or ``auto`` (reduced for n <= 2). With ``general`` the general
+    convoy of spec §11 (:func:`ntrailer.symbolic.examples.general_convoy`), in the ``cse`` form.
     """
     if form == "auto":
-        form = "reduced" if n <= 2 else "cse"
+        form = "reduced" if n <= 2 and not general else "cse"
     if form not in ("reduced", "cse"):
         raise ValueError(f"`form` must be 'reduced', 'cse' or 'auto'; got {form!r}")
-    sys, p = n_trailer(n)
+    sys, p = general_convoy(n) if general else n_trailer(n)
     q = p["q"]
     at0 = {q[0]: 0, q[1]: 0, q[2]: 0}
     rows = [("udot", sys.vdot[0]), ("omegadot", sys.vdot[1])]

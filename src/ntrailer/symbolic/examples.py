@@ -94,6 +94,10 @@ def general_convoy_lagrangian(n: int):
     Every body has its own ``m_i, J_i`` (about its centre of mass) and ``a_i``; hitch i lies ``b_i``
     behind B_(i-1)'s axle and B_i's axle ``l_i`` behind it: ``p_i = p_(i-1) - b_i e_(i-1) - l_i e_i``,
     centres of mass ``p_i + a_i e_i``. Coordinates ``(x, y, theta, alpha_1..alpha_n)`` as for the source.
+    Positions are written in B0's frame (headings ``phi_k = -sum_{j<=k} alpha_j`` relative to B0), so
+    that every velocity reads ``v_0' + rdot' + thetadot J r'`` with B0's axle velocity in its own frame
+    ``v_0' = (xdot cos theta + ydot sin theta, -xdot sin theta + ydot cos theta)``: the speeds are the
+    inertial ones (a rotation keeps lengths), and theta enters only through ``v_0'``.
     """
     x, y, th = sp.symbols("x y theta")
     al = list(sp.symbols(f"alpha1:{n + 1}")) if n else []
@@ -106,24 +110,32 @@ def general_convoy_lagrangian(n: int):
     b = list(sp.symbols(f"b1:{n + 1}", real=True)) if n else []
     q, qd = [x, y, th, *al], [xd, yd, thd, *ald]
 
-    def d(expr):  # time derivative along qdot
-        return sum(sp.diff(expr, qi) * qdi for qi, qdi in zip(q, qd))
+    def d(expr):  # time derivative of a function of the shape along alphadot
+        return sum(sp.diff(expr, qi) * qdi for qi, qdi in zip(al, ald))
 
-    heading = [th]
+    phi = [sp.S.Zero]
     for k in range(n):
-        heading.append(heading[-1] - al[k])
-    axle = [(x, y)]
+        phi.append(phi[-1] - al[k])
+    cs = [(sp.expand_trig(sp.cos(f)), sp.expand_trig(sp.sin(f))) for f in phi]
+    axle = [(sp.S.Zero, sp.S.Zero)]
     for k in range(1, n + 1):
         px, py = axle[-1]
-        axle.append((px - b[k - 1] * sp.cos(heading[k - 1]) - ell[k - 1] * sp.cos(heading[k]),
-                     py - b[k - 1] * sp.sin(heading[k - 1]) - ell[k - 1] * sp.sin(heading[k])))
+        axle.append((px - b[k - 1] * cs[k - 1][0] - ell[k - 1] * cs[k][0],
+                     py - b[k - 1] * cs[k - 1][1] - ell[k - 1] * cs[k][1]))
+    v0 = (xd * sp.cos(th) + yd * sp.sin(th), -xd * sp.sin(th) + yd * sp.cos(th))
+
+    def velocity(point):  # inertial velocity of a point fixed in the shape, in B0's frame
+        return (v0[0] + d(point[0]) - thd * point[1], v0[1] + d(point[1]) + thd * point[0])
+
     T = 0
-    for k in range(n + 1):
-        cx, cy = axle[k][0] + a[k] * sp.cos(heading[k]), axle[k][1] + a[k] * sp.sin(heading[k])
-        T += (J[k] * d(heading[k]) ** 2 + m[k] * (d(cx) ** 2 + d(cy) ** 2)) / 2
     constraints = []
     for k in range(n + 1):
-        form = sp.sin(heading[k]) * d(axle[k][0]) - sp.cos(heading[k]) * d(axle[k][1])
+        c = (axle[k][0] + a[k] * cs[k][0], axle[k][1] + a[k] * cs[k][1])
+        vc = velocity(c)
+        rate = thd + d(phi[k])
+        T += (J[k] * rate**2 + m[k] * (vc[0] ** 2 + vc[1] ** 2)) / 2
+        vp = velocity(axle[k])
+        form = -cs[k][1] * vp[0] + cs[k][0] * vp[1]  # e_k^perp . pdot_k = 0 (knife edge)
         constraints.append([sp.expand(sp.diff(form, v)) for v in qd])
     params = {"mass": m, "inertia": J, "com": a, "drawbar": ell, "hitch_offset": b}
     return q, qd, params, sp.expand(T), constraints
@@ -139,9 +151,9 @@ def general_convoy(n: int) -> tuple[HamelSystem, dict]:
     for base in ([sp.cos(th), sp.sin(th), 0], [0, 0, 1]):
         if n:
             rates = sp.symbols(f"_r1:{n + 1}")
-            eqs = [sum(c * v for c, v in zip(row, [*base, *rates])) for row in constraints[1:]]
+            eqs = [sp.trigsimp(sum(c * v for c, v in zip(row, [*base, *rates]))) for row in constraints[1:]]
             sol = sp.solve(eqs, rates, dict=True)[0]
-            frame.append([*base, *[sp.simplify(sol[r]) for r in rates]])
+            frame.append([*base, *[sp.factor(sp.trigsimp(sol[r])) for r in rates]])
         else:
             frame.append(list(base))
     sys = hamel_equations(L, q, qd, constraints=constraints, frame=frame, v=list(sp.symbols("u omega")))
