@@ -402,3 +402,27 @@ def test_ensembles_of_general_convoys_match_single_runs(engine):
 
         assert abs(float(ds.u_mean[i]) - simpson(ref.u.values, x=ref.time.values) / 4.0) < 1e-8
     assert float(ds.energy_error.max()) < 1e-9
+
+
+def test_a_sweep_varies_a_per_body_field(tmp_path):
+    from ntrailer.sweep import open_results, parse_sweep, run_sweep
+
+    spec = parse_sweep({
+        "base": {"vehicle": {"mass": [2.0, 1.0, 0.8], "inertia": [0.5, 0.2, 0.1], "com": [0.3, 0.0, 0.1],
+                             "drawbar": [1.2, 1.0]},
+                 "initial": {"u": 1.0, "omega": 0.3, "alpha": [0.2, -0.1]}, "run": {"t_final": 5.0}},
+        "vary": {"vehicle.hitch_offset[1]": [-0.3, 0.0, 0.4], "vehicle.mass[2]": [0.8, 1.5]},
+        "sweep": {"observables": ["final_state", "energy_error"], "chunk": 2}})
+    assert spec.dims == ("hitch_offset_1", "mass_2")
+    run_sweep(spec, tmp_path / "s.zarr", scheduler="synchronous")
+    ds = open_results(tmp_path / "s.zarr")
+    for i, b in enumerate([-0.3, 0.0, 0.4]):
+        for j, m2 in enumerate([0.8, 1.5]):
+            v = Vehicle(mass=[2.0, 1.0, m2], inertia=[0.5, 0.2, 0.1], com=[0.3, 0.0, 0.1], drawbar=[1.2, 1.0],
+                        hitch_offset=[b, 0.0])
+            ref = simulate(v, State(1.0, 0.3, [0.2, -0.1]), 5.0, dt=5.0, engine="scipy", tol=1e-13)
+            assert abs(float(ds.u_final[i, j]) - float(ref.u[-1])) < 1e-9
+            np.testing.assert_allclose(ds.alpha_final[i, j].values, ref.alpha[-1].values, atol=1e-9)
+    assert float(ds.energy_error.max()) < 1e-10
+    with pytest.raises(NTrailerError, match=r"hitch_offset\[k\] with k >= 1"):
+        parse_sweep({**{"base": spec.base}, "vary": {"vehicle.hitch_offset[0]": [0.1]}})

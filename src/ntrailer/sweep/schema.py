@@ -16,7 +16,10 @@ from ..ensemble import ENSEMBLE_ENGINES, EVENT_ENGINES, EVENT_OBSERVABLES, OBSER
 from ..errors import NTrailerError, field_error
 from ..inputs import check_keys, read_toml, real
 from ..scenario import COASTING_TABLES, INITIAL_KEYS, build_scenario, scenario_tables
-from ..vehicle import PARAMETERS
+from ..vehicle import BODY_FIELDS, PARAMETERS
+
+#: Per-body fields indexed from B0 (the others, per hitch, from 1).
+_FROM_ZERO = ("mass", "inertia", "com")
 
 #: Points per sweep (and per field) at most: a guard against a typo costing the machine's memory.
 MAX_POINTS = 10_000_000
@@ -85,10 +88,27 @@ def field_values(path: str, spec: Any) -> np.ndarray:
     raise field_error(where, spec, "a list of numbers, {start, stop, num} or {random, low, high, seed}")
 
 
+def _body_index(path: str, key: str) -> tuple[str, int] | None:
+    """``("hitch_offset", 1)`` for ``vehicle.hitch_offset[1]``; None for a key without an index."""
+    name, br, rest = key.partition("[")
+    if not br:
+        return None
+    if name not in BODY_FIELDS or not rest.endswith("]") or not rest[:-1].isdigit():
+        raise field_error("vary", path, f"vehicle.<field>[k] with a field among {list(BODY_FIELDS)}")
+    k, low = int(rest[:-1]), 0 if name in _FROM_ZERO else 1
+    if k < low:
+        raise field_error("vary", path, f"{name}[k] with k >= {low} ({'bodies B0..Bn' if low == 0 else 'hitches 1..n'})")
+    return name, k
+
+
 def dim_of(path: str) -> str:
     table, _, key = path.partition(".")
     if table not in ("vehicle", "initial") or not key:
-        raise field_error("vary", path, "a field `vehicle.<key>` or `initial.<key>` (or `initial.alpha[k]`)")
+        raise field_error("vary", path, "a field `vehicle.<key>`, `vehicle.<field>[k]` (per body, e.g. "
+                          "vehicle.hitch_offset[1]) or `initial.<key>` (or `initial.alpha[k]`)")
+    if table == "vehicle" and "[" in key:
+        name, k = _body_index(path, key)
+        return f"{name}_{k}"
     if key.startswith("alpha[") and key.endswith("]") and table == "initial":
         k = key[6:-1]
         if not k.isdigit() or int(k) < 1:
@@ -161,7 +181,19 @@ def point_tables(spec: SweepSpec, index: tuple[int, ...]) -> dict:
     tables = {k: dict(v) for k, v in spec.base.items()}
     for (path, dim, values), i in zip(spec.fields, index):
         table, _, key = path.partition(".")
-        if dim.startswith("alpha_") and key.startswith("alpha["):
+        if table == "vehicle" and "[" in key:  # a per-body value: the base vehicle in its per-body form
+            from ..scenario import build_vehicle
+
+            name, k = _body_index(path, key)
+            if name not in tables["vehicle"]:
+                tables["vehicle"] = build_vehicle({"vehicle": tables["vehicle"]}).to_body_dict()
+            values_k = list(tables["vehicle"][name])
+            j = k if name in _FROM_ZERO else k - 1
+            if j >= len(values_k):
+                raise field_error("vary", path, f"an index within the base vehicle's `{name}` ({len(values_k)} values)")
+            values_k[j] = float(values[i])
+            tables["vehicle"][name] = values_k
+        elif dim.startswith("alpha_") and key.startswith("alpha["):
             k = int(dim[6:])
             alpha = list(tables["initial"].get("alpha", []))
             if len(alpha) < k:
