@@ -119,3 +119,59 @@ def test_cli_explore_prints_its_address_and_serves():
     finally:
         proc.terminate()
         proc.wait(timeout=120)  # a ceiling for a loaded machine, not a timing assumption
+
+
+def test_api_takes_general_convoys_and_forces_but_no_files(server):
+    from ntrailer.applied import Inputs
+
+    body = {"vehicle": {"mass": [2.0, 1.0, 0.8], "inertia": [0.5, 0.2, 0.1], "com": [0.3, 0.1, 0.0],
+                        "drawbar": [1.2, 1.0], "hitch_offset": [0.3, -0.2]},
+            "initial": {"u": 1.0, "omega": 0.3, "alpha": "0.1, 0"}, "run": {"t_final": 5},
+            "inputs": {"force": 0.2, "axle_drag": 0.05}}
+    code, out = post(server + "/api/simulate", body)
+    assert code == 200 and out["forced"] and out["bodies"]["hitch_offset"] == [0.3, -0.2]
+    v = Vehicle.from_dict(body["vehicle"])
+    want = summary(simulate(v, State(1.0, 0.3, [0.1, 0.0]), 5.0, inputs=Inputs(force=0.2, axle_drag=0.05)))
+    assert out["summary"]["energy_final"] == want["energy_final"]
+    assert out["summary"]["max_rel_energy_balance_error"] < 1e-12 and max(map(abs, out["energy_error"])) < 1e-12
+    code, out = post(server + "/api/simulate", {**body, "inputs": {"schedule": "/etc/passwd"}})
+    assert code == 400 and out["field"] == "schedule" and "no `schedule`" in out["error"]
+    code, out = post(server + "/api/simulate", {**body, "vehicle": {**body["vehicle"], "mass": [2.0, -1.0, 0.8]}})
+    assert code == 400 and out["field"] == "mass" and "`mass[1]` = -1.0: must be > 0" in out["error"]
+    code, out = post(server + "/api/equilibria", {"vehicle": body["vehicle"], "energy": 1.0})
+    assert code == 200 and len(out["equilibria"]) == 8
+
+
+@pytest.mark.slow
+def test_explorer_per_body_form_in_chromium(server, httpd):
+    if os.environ.get("NTRAILER_SKIP_BROWSER") == "1":
+        pytest.skip("NTRAILER_SKIP_BROWSER=1")
+    from playwright.sync_api import sync_playwright
+
+    from ntrailer.applied import Inputs
+
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
+        page = browser.new_page(viewport={"width": 1400, "height": 850})
+        page.goto(httpd.url)
+        page.fill("#n", "2")
+        page.dispatch_event("#n", "change")
+        page.check("#per-body")
+        assert page.is_visible("#hitch_offset_2") and not page.is_visible("#drawbar_0")
+        page.fill("#hitch_offset_1", "0.4")
+        page.fill("#com_2", "0.1")
+        page.fill("#force", "0.1")
+        page.click("#run")
+        page.wait_for_function("Number(document.getElementById('frame').textContent) > 20", timeout=30000)
+        v = Vehicle(mass=[2.0, 1.0, 1.0], inertia=[0.6, 0.2, 0.2], com=[0.4, 0.0, 0.1], drawbar=[1.0, 1.0],
+                    hitch_offset=[0.4, 0.0])
+        want = summary(simulate(v, State(1.0, 0.6, [0.3, -0.2]), 25.0, inputs=Inputs(force=0.1)))
+        assert float(page.text_content("#energy-final")) == pytest.approx(want["energy_final"], rel=1e-11)
+        assert "energy balance" in page.text_content("#energy-title")
+        page.screenshot(path=str(ARTIFACTS / "explorer-per-body.png"))
+        page.fill("#mass_2", "-1")
+        page.click("#run")
+        page.wait_for_function("document.querySelector('.err[data-for=mass]').textContent.length > 0", timeout=10000)
+        assert "`mass[2]` = -1.0: must be > 0" in page.text_content(".err[data-for=mass]")
+        browser.close()

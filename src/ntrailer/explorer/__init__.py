@@ -3,9 +3,11 @@
 ``serve(port)`` binds 127.0.0.1 and answers
 
 * ``GET /`` — the page (``static/index.html``, ``static/app.js``);
-* ``POST /api/simulate`` — ``{"vehicle": {...}, "initial": {...}, "run": {...}}``, the same tables
-  as a scenario file (``alpha`` may be text such as ``"0.1, pi/4"``); returns the run's summary and
-  its samples (at most :data:`MAX_FRAMES` of them, picked evenly);
+* ``POST /api/simulate`` — ``{"vehicle": {...}, "initial": {...}, "run": {...}, "inputs": {...}}``, the
+  same tables as a scenario file (``alpha`` may be text such as ``"0.1, pi/4"``; the vehicle in the
+  source's form or per body; ``inputs`` without ``schedule``, which would name a file on this
+  machine); returns the run's summary and its samples (at most :data:`MAX_FRAMES` of them, picked
+  evenly);
 * ``POST /api/equilibria`` — ``{"vehicle": {...}, "energy": E}``;
 * ``POST /api/circles`` — ``{"vehicle": {...}, "u0": U, "omega0": W}``.
 
@@ -69,8 +71,12 @@ def _scenario(payload: dict[str, Any]):
     from ..scenario import COASTING_TABLES, build_scenario, scenario_tables
 
     if not isinstance(payload, dict):
-        raise NTrailerError("the request must be a JSON object with tables vehicle, initial, run")
-    tables = scenario_tables(payload, where="the request", only=COASTING_TABLES)
+        raise NTrailerError("the request must be a JSON object with tables vehicle, initial, run, inputs")
+    tables = scenario_tables(payload, where="the request", only=(*COASTING_TABLES, "inputs"))
+    if "schedule" in tables["inputs"]:
+        raise NTrailerError("the explorer takes no `schedule` (a file on the server); give force and torque as "
+                            "numbers, or use `ntrailer simulate --schedule`", field="schedule",
+                            value=tables["inputs"]["schedule"], allowed="force, torque, axle_drag, axle_force")
     alpha = tables["initial"].get("alpha")
     if isinstance(alpha, str):
         tables["initial"]["alpha"] = parse_floats("alpha", alpha)
@@ -121,14 +127,20 @@ def simulate_payload(payload: dict[str, Any], *, cancelled: Callable[[], bool] |
             raise Cancelled(f"the run took longer than the explorer's limit of {LIMITS['wall_s']:g} s; "
                             "shorten t_final")
 
-    traj = simulate(s.vehicle, s.state, s.t_final, dt=s.dt, engine=s.engine, tol=s.tol, progress=progress)
+    traj = simulate(s.vehicle, s.state, s.t_final, dt=s.dt, engine=s.engine, tol=s.tol, progress=progress,
+                    inputs=s.inputs)
     idx = np.unique(np.linspace(0, traj.sizes["time"] - 1, min(MAX_FRAMES, traj.sizes["time"])).astype(int))
     t = traj.isel(time=idx)
     E = traj.energy.values
-    rel = (t.energy.values - E[0]) / (abs(E[0]) if E[0] else 1.0)
+    if "work" in traj:  # forced: the energy balance E - E(0) - work, relative to max E
+        rel = (t.energy.values - E[0] - t.work.values) / max(float(np.max(np.abs(E))), 1e-300)
+    else:
+        rel = (t.energy.values - E[0]) / (abs(E[0]) if E[0] else 1.0)
     return {
         "summary": summary(traj).to_dict(),
         "vehicle": s.vehicle.to_dict(),
+        "bodies": s.vehicle.to_body_dict(),
+        "forced": "work" in traj,
         "time": t.time.values.tolist(),
         "u": t.u.values.tolist(),
         "omega": t.omega.values.tolist(),
@@ -142,12 +154,11 @@ def simulate_payload(payload: dict[str, Any], *, cancelled: Callable[[], bool] |
 
 def _vehicle(payload: dict[str, Any]):
     from ..inputs import check_keys
-    from ..scenario import build_vehicle
-    from ..vehicle import PARAMETERS
+    from ..scenario import VEHICLE_KEYS, build_vehicle
 
     if not isinstance(payload, dict):
         raise NTrailerError("the request must be a JSON object")
-    return build_vehicle({"vehicle": check_keys("vehicle", payload.get("vehicle", {}), ("n", *PARAMETERS))})
+    return build_vehicle({"vehicle": check_keys("vehicle", payload.get("vehicle", {}), VEHICLE_KEYS)})
 
 
 def _number(payload: dict[str, Any], key: str) -> float:

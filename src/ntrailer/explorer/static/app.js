@@ -11,13 +11,42 @@ function num(id) {
   return Number.isNaN(v) ? s : v;  // pass text through: the server names the field and the value
 }
 
+const BODY = ["mass", "inertia", "com", "drawbar", "hitch_offset"];
+
+function cell(field, k) {  // a per-body value: text passes through, so the server names it
+  const s = $(`${field}_${k}`).value.trim(); const v = Number(s);
+  return s === "" || Number.isNaN(v) ? s : v;
+}
+
+function bodyTable() {  // one row per body B0..Bn; drawbar and hitch from B1 on
+  const n = Number($("n").value); if (!Number.isInteger(n) || n < 0 || n > 100) return;
+  const old = {}; document.querySelectorAll("#body-table input").forEach((e) => (old[e.id] = e.value));
+  const def = { mass: [$("M").value, $("m").value], inertia: [$("J0").value, $("J").value], com: [$("a").value, "0"],
+                drawbar: [null, $("ell").value], hitch_offset: [null, "0"] };
+  const rows = [];
+  for (let k = 0; k <= n; k++) {
+    const cells = BODY.map((f) => (k === 0 && (f === "drawbar" || f === "hitch_offset")) ? "<td></td>" :
+      `<td><input id="${f}_${k}" type="text" value="${old[`${f}_${k}`] ?? def[f][k === 0 ? 0 : 1]}"></td>`);
+    rows.push(`<tr><th>B${k}</th>${cells.join("")}</tr>`);
+  }
+  document.querySelector("#body-table tbody").innerHTML = rows.join("");
+}
+
 function payload() {
-  const vehicle = {}; VEHICLE.forEach((k) => { const v = num(k); if (v !== null) vehicle[k] = v; });
+  const vehicle = {};
+  if ($("per-body").checked) {
+    const n = Number($("n").value);
+    BODY.forEach((f) => { const from = (f === "drawbar" || f === "hitch_offset") ? 1 : 0;
+      vehicle[f] = Array.from({ length: n + 1 - from }, (_, i) => cell(f, i + from)); });
+  } else VEHICLE.forEach((k) => { const v = num(k); if (v !== null) vehicle[k] = v; });
+  const inputs = {}; ["force", "torque"].forEach((k) => { const v = num(k); if (v !== null) inputs[k] = v; });
+  const drag = $("axle_drag").value.trim();
+  if (drag !== "") inputs.axle_drag = drag.includes(",") ? drag.split(",").map((x) => Number(x.trim())) : num("axle_drag");
   const initial = { alpha: $("alpha").value };
   if ($("mode").value === "torus") { initial.energy = num("energy"); initial.beta = num("beta"); }
   else { initial.u = num("u"); initial.omega = num("omega"); }
   const runTable = { t_final: num("t_final") }; const dt = num("dt"); if (dt !== null) runTable.dt = dt;
-  return { vehicle, initial, run: runTable };
+  return { vehicle, initial, run: runTable, inputs };
 }
 
 function clearErrors() {
@@ -28,7 +57,7 @@ function clearErrors() {
 
 function showError(res) {
   const slot = res.field && document.querySelector(`.err[data-for="${res.field}"]`);
-  if (slot) { slot.textContent = res.error; $(res.field).classList.add("bad"); }
+  if (slot) { slot.textContent = res.error; if ($(res.field)) $(res.field).classList.add("bad"); }
   else $("form-error").textContent = res.error;
   $("status").textContent = "error";
 }
@@ -57,7 +86,9 @@ async function start(ev) {
   const s = run.summary;
   $("engine").textContent = s.engine; $("steps").textContent = s.steps;
   $("energy-initial").textContent = fmt(s.energy_initial); $("energy-final").textContent = fmt(s.energy_final);
-  $("max-error").textContent = Number(s.max_rel_energy_error).toExponential(3);
+  const balance = s.max_rel_energy_balance_error;
+  $("max-error").textContent = Number(balance ?? s.max_rel_energy_error).toExponential(3);
+  $("energy-title").textContent = run.forced ? "energy balance (E − E(0) − work) / max E" : "energy error E/E(0) − 1";
   $("status").textContent = `done: n = ${s.n}, ${s.samples} samples, ${s.wall_s.toFixed(3)} s`;
   extras(p);
   tick();
@@ -71,7 +102,7 @@ async function extras(p) {
       [e.sigma.map((s) => (s > 0 ? "+" : "−")).join(""), e.u.toFixed(4), e.kind])) : r.body.error;
   }
   if ($("show-circles").checked) {
-    if (run.vehicle.a !== 0) { $("circles").textContent = "circles need a = 0"; return; }
+    if (run.bodies.com[0] !== 0) { $("circles").textContent = "circles need a = 0"; return; }
     const r = await post("/api/circles", { vehicle: run.vehicle, u0: run.u[0], omega0: run.omega[0] });
     if (!r.ok) { $("circles").textContent = r.body.error; return; }
     $("circles").innerHTML = !r.body.exists ? `none: least speed ${r.body.min_speed.toFixed(4)}` :
@@ -92,7 +123,8 @@ function fit(canvas) {
 }
 
 function drawPlane() {
-  const c = $("plane"), g = fit(c), X = run.axle_x, Y = run.axle_y, H = run.heading, ell = run.vehicle.ell;
+  const B = run.bodies, c = $("plane"), g = fit(c), X = run.axle_x, Y = run.axle_y, H = run.heading;
+  const ell = B.drawbar.length ? B.drawbar.reduce((p, q) => p + q, 0) / B.drawbar.length : 1;
   let xs = X.flat(), ys = Y.flat();
   const x0 = Math.min(...xs) - 2 * ell, x1 = Math.max(...xs) + 2 * ell, y0 = Math.min(...ys) - 2 * ell, y1 = Math.max(...ys) + 2 * ell;
   const s = Math.min(c.width / (x1 - x0), c.height / (y1 - y0));
@@ -106,17 +138,22 @@ function drawPlane() {
     }
   }
   g.globalAlpha = 1;
-  for (let k = 0; k < nb; k++) {  // bodies as boxes on their axles, rods to the hitch
+  for (let k = 0; k < nb; k++) {  // bodies as boxes on their axles, drawbars to the hitch (b_k behind the front axle)
     const x = X[frame][k], y = Y[frame][k], h = H[frame][k], e = [Math.cos(h), Math.sin(h)], l = [-e[1], e[0]];
-    const front = k === 0 ? 0.45 * ell + Math.max(run.vehicle.a, 0) : 0.3 * ell, back = 0.25 * ell, w = 0.22 * ell;
+    const a = B.com[k], b = k < nb - 1 ? B.hitch_offset[k] : 0;
+    const front = (k === 0 ? 0.45 * ell : 0.3 * ell) + Math.max(a, 0), back = 0.25 * ell + Math.max(-a, 0) + Math.max(b, 0), w = 0.22 * ell;
     const pts = [[-back, -w], [front, -w], [front, w], [-back, w]].map(([p, q]) => [x + p * e[0] + q * l[0], y + p * e[1] + q * l[1]]);
     g.fillStyle = colors[k % 8] + "99"; g.strokeStyle = "#000"; g.beginPath();
-    pts.forEach(([a, b], i) => (i ? g.lineTo(px(a), py(b)) : g.moveTo(px(a), py(b)))); g.closePath(); g.fill(); g.stroke();
-    if (k > 0) { g.lineWidth = 2; g.beginPath(); g.moveTo(px(x), py(y)); g.lineTo(px(X[frame][k - 1]), py(Y[frame][k - 1])); g.stroke(); g.lineWidth = 1; }
+    pts.forEach(([p, q], i) => (i ? g.lineTo(px(p), py(q)) : g.moveTo(px(p), py(q)))); g.closePath(); g.fill(); g.stroke();
+    if (k > 0) {
+      const hb = B.hitch_offset[k - 1], hf = H[frame][k - 1];
+      const hx = X[frame][k - 1] - hb * Math.cos(hf), hy = Y[frame][k - 1] - hb * Math.sin(hf);
+      g.lineWidth = 2; g.beginPath(); g.moveTo(px(x), py(y)); g.lineTo(px(hx), py(hy));
+      g.lineTo(px(X[frame][k - 1]), py(Y[frame][k - 1])); g.stroke(); g.lineWidth = 1;
+    }
+    g.fillStyle = "#d62728"; g.beginPath();  // every body's centre of mass
+    g.arc(px(x + a * e[0]), py(y + a * e[1]), k === 0 ? 4 : 3, 0, 7); g.fill();
   }
-  const h0 = H[frame][0];
-  g.fillStyle = "#d62728"; g.beginPath();
-  g.arc(px(X[frame][0] + run.vehicle.a * Math.cos(h0)), py(Y[frame][0] + run.vehicle.a * Math.sin(h0)), 4, 0, 7); g.fill();
 }
 
 function drawSeries(id, series, upto) {
@@ -155,4 +192,10 @@ $("n").addEventListener("change", () => {  // keep one shape angle per trailer w
   const cur = $("alpha").value.split(",").map((s) => s.trim()).filter((s) => s !== "");
   $("alpha").value = Array.from({ length: n }, (_, i) => cur[i] ?? (i % 2 ? "-0.2" : "0.3")).join(", ");
 });
+$("per-body").addEventListener("change", () => {
+  $("bodies").hidden = !$("per-body").checked;
+  ["M", "J0", "a", "m", "J", "ell"].forEach((k) => ($(k).disabled = $("per-body").checked));
+  if ($("per-body").checked) bodyTable();
+});
+$("n").addEventListener("change", () => { if ($("per-body").checked) bodyTable(); });
 $("form").addEventListener("submit", start);
