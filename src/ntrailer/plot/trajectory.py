@@ -65,8 +65,15 @@ def plot_trajectory(ds: xr.Dataset, *, snapshots: int = 6):
     a_.tick_params(labelbottom=False)
     a_ = fig.add_subplot(grid[3, 1])
     E = ds.energy.values
-    a_.plot(t, E / E[0] - 1 if E[0] else E - E[0], lw=1, color="C3")
-    a_.set_ylabel("E/E(0) − 1")
+    if "work" in ds:  # forced: energy and work, and the balance's error (spec §11)
+        a_.plot(t, E - E[0], lw=1, color="C3", label="E − E(0)")
+        a_.plot(t, ds.work.values, lw=1, ls="--", color="k", label="work")
+        err = np.max(np.abs(E - E[0] - ds.work.values)) / max(np.max(np.abs(E)), 1e-300)
+        a_.legend(fontsize=7, title=f"max |E − E(0) − work| / max E = {err:.1e}", title_fontsize=7)
+        a_.set_ylabel("energy")
+    else:
+        a_.plot(t, E / E[0] - 1 if E[0] else E - E[0], lw=1, color="C3")
+        a_.set_ylabel("E/E(0) − 1")
     a_.set_xlabel("time")
     fig.suptitle(f"engine {ds.attrs['engine']}, tol {float(ds.attrs['tol']):.2g}", fontsize=9)
     return fig
