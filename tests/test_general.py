@@ -426,3 +426,29 @@ def test_a_sweep_varies_a_per_body_field(tmp_path):
     assert float(ds.energy_error.max()) < 1e-10
     with pytest.raises(NTrailerError, match=r"hitch_offset\[k\] with k >= 1"):
         parse_sweep({**{"base": spec.base}, "vary": {"vehicle.hitch_offset[0]": [0.1]}})
+
+
+def test_the_truck_example_runs_from_its_scenario_file(tmp_path):
+    """examples/truck.toml: per-body vehicle, a schedule CSV found next to the file, drag; through the CLI."""
+    import json
+    from pathlib import Path
+
+    from typer.testing import CliRunner
+
+    from ntrailer.cli import app
+
+    cfg = Path(__file__).parent.parent / "examples" / "truck.toml"
+    out = tmp_path / "truck.nc"
+    res = CliRunner().invoke(app, ["simulate", "--config", str(cfg), "--out", str(out), "--json", "--quiet"])
+    assert res.exit_code == 0, res.output
+    info = json.loads(res.output)
+    assert info["n"] == 3 and info["max_rel_energy_balance_error"] < 1e-12
+    from ntrailer.io import load_trajectory
+
+    ds = load_trajectory(out)
+    F, T = from_schedule_csv(cfg.parent / "truck-schedule.csv")
+    np.testing.assert_allclose(ds.force.values, F(ds.time.values), atol=1e-15)
+    np.testing.assert_allclose(ds.torque.values, T(ds.time.values), atol=1e-15)
+    assert ds.ntrailer.vehicle.hitch_offset == (0.6, -0.2, 0.5)
+    res = CliRunner().invoke(app, ["equilibria", "--config", str(cfg), "--energy", "1", "--physical-only"])
+    assert res.exit_code == 0 and "numerical: Jacobian of the general field" in res.output

@@ -30,9 +30,11 @@ def equilibria(
     folded (sigma_1 = -1). a = 0: omega is conserved, lambda_0 = 0: all are non-hyperbolic, lying
     on families of circles (see `ntrailer circles`). All 2^(n+1) are listed up to n = 12; beyond,
     use --physical-only or --stream. The built-in vehicle is simulate's: n = 3, M = 2, J0 = 0.6,
-    a = 0.4, m = 1, J = 0.2, ell = 1.
+    a = 0.4, m = 1, J = 0.2, ell = 1. A general convoy (per-body [vehicle] in --config, spec §11)
+    has the same straight-line equilibria; its eigenvalues come from the general field's Jacobian,
+    in closed form when the hitches are on the axles and the trailers' centres of mass on theirs.
     """
-    from ..analysis.equilibria import MAX_LISTED_N, iter_equilibria
+    from ..analysis.equilibria import MAX_LISTED_N, closed_form_applies, iter_equilibria
 
     def body():
         v = vehicle_from(config, n, M, J0, a, m, J, ell)
@@ -45,8 +47,9 @@ def equilibria(
         items = iter_equilibria(v, energy, physical_only=physical_only)
         first = next(items, None)  # bad input fails here, before anything is printed
         items = itertools.chain([] if first is None else [first], items)
+        closed = closed_form_applies(v)
         note = ("a = 0: omega is conserved and lambda_0 = 0; these equilibria are not isolated nodes but "
-                "the omega = 0 members of families of relative equilibria") if v.a == 0 else None
+                "the omega = 0 members of families of relative equilibria") if v.a == 0 and closed else None
         if json_:
             head = {"energy": float(energy), "a": v.a, "n": v.n, "note": note}
             typer.echo(json.dumps(head)[:-1] + ', "equilibria": [', nl=False)
@@ -56,11 +59,15 @@ def equilibria(
             return
         typer.echo(f"n = {v.n}, a = {v.a:g}, energy {energy:g}" + (f"\n{note}" if note else ""))
         width = min(v.n + 1, 24) + 2
-        typer.echo(f"{'sigma':<{width}} {'u':>10}  kind            eigenvalues (closed form)")
+        label = "closed form" if closed else "numerical: Jacobian of the general field"
+        typer.echo(f"{'sigma':<{width}} {'u':>10}  kind            eigenvalues ({label})")
         for e in items:
             sig = "".join("+" if s > 0 else "-" for s in e.sigma)
             sig = sig if len(sig) <= 24 else f"{sig[:10]}...{sig[-10:]}"
-            typer.echo(f"{sig:<{width}} {e.u:>+10.5g}  {e.kind:<15} {fmt_values(e.eigenvalues)}")
+            values = fmt_values(e.eigenvalues) if closed else "[" + ", ".join(
+                f"{complex(z).real:+.4g}{complex(z).imag:+.4g}j" if isinstance(z, complex) else f"{z:+.4g}"
+                for z in e.eigenvalues_numerical) + "]"
+            typer.echo(f"{sig:<{width}} {e.u:>+10.5g}  {e.kind:<15} {values}")
 
     run_guarded(body)
 

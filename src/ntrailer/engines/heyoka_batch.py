@@ -25,7 +25,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .heyoka_engine import COMPACT_MODE_N, GeneralSystem, system
+from .heyoka_engine import COMPACT_MODE_N, GENERAL_COMPACT_MODE_N, GeneralSystem, system
 
 __all__ = ["final_states", "event_times", "until_event", "EVENT_KINDS", "batch_system"]
 
@@ -43,11 +43,11 @@ def batch_system(vehicles) -> tuple[tuple, np.ndarray]:
     n = vehicles[0].n
     if all(v.is_source for v in vehicles):
         key = ("source", n)
-        _SYSTEMS.setdefault(key, (n, lambda: system(n)))
+        _SYSTEMS.setdefault(key, (n, lambda: system(n), COMPACT_MODE_N))
         return key, np.stack([v.params for v in vehicles])
     gs = GeneralSystem(vehicles[0], None, others=vehicles[1:])
     key = ("general", gs.key)
-    _SYSTEMS.setdefault(key, (n, gs.system))
+    _SYSTEMS.setdefault(key, (n, gs.system, GENERAL_COMPACT_MODE_N))
     gs.system()
     return key, np.stack([gs.pars(v, None, 0.0) for v in vehicles])
 
@@ -56,13 +56,13 @@ def batch_system(vehicles) -> tuple[tuple, np.ndarray]:
 def _batch_integrator(key: tuple, tol: float, batch: int):
     import heyoka as hy
 
-    n, build = _SYSTEMS[key]
+    n, build, compact_n = _SYSTEMS[key]
     sys = build()
     vs = [v for v, _ in sys]
     quad = hy.make_vars(*[f"q{i}" for i in range(n + 2)])
     quad = list(quad) if isinstance(quad, (list, tuple)) else [quad]
     sys = sys + list(zip(quad, [vs[0], vs[1], *vs[2 : 2 + n]]))
-    return hy.taylor_adaptive_batch(sys, np.zeros((len(sys), batch)), tol=tol, compact_mode=n > COMPACT_MODE_N)
+    return hy.taylor_adaptive_batch(sys, np.zeros((len(sys), batch)), tol=tol, compact_mode=n > compact_n)
 
 
 @lru_cache(maxsize=None)
@@ -72,7 +72,7 @@ def _event_integrator(key: tuple, tol: float, kind: str, npar: int):
 
     if kind not in EVENT_KINDS:
         raise ValueError(f"`kind` must be one of {EVENT_KINDS}; got {kind!r}")
-    n, build = _SYSTEMS[key]
+    n, build, compact_n = _SYSTEMS[key]
     sys = build()
     vs = [v for v, _ in sys]
     if kind == "settle":
@@ -81,7 +81,7 @@ def _event_integrator(key: tuple, tol: float, kind: str, npar: int):
     else:
         ev = hy.t_event(vs[2] - hy.par[npar])
     return hy.taylor_adaptive(sys, np.zeros(n + 5), pars=np.zeros(npar + 1), tol=tol, t_events=[ev],
-                              compact_mode=n > COMPACT_MODE_N)
+                              compact_mode=n > compact_n)
 
 
 def _threaded(ta, count: int, work, max_workers: int | None) -> None:

@@ -26,6 +26,9 @@ __all__ = ["HeyokaEngine", "build_integrator", "build_general", "GeneralSystem",
 
 #: Above this many trailers heyoka's compact mode is used: compile time grows slowly with n.
 COMPACT_MODE_N = 3
+#: ... and for the general field, whose expressions are larger: a first compile of the n = 3 truck of
+#: examples/truck.toml (forces on) takes 13 s in full mode and 1.8 s in compact mode.
+GENERAL_COMPACT_MODE_N = 1
 
 _MEMORY: dict[tuple[int, float], object] = {}
 #: Where this process's integrators came from: counts of "memory", "disk" and "compiled".
@@ -142,7 +145,7 @@ class GeneralSystem:
         return out
 
 
-def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0):
+def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0, compact_n: int = COMPACT_MODE_N):
     """An integrator for ``key`` from memory, disk or a fresh compile; ``(integrator, seconds)``."""
     import heyoka as hy
 
@@ -162,7 +165,7 @@ def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0):
     if ta is None:
         SOURCES["compiled"] += 1
         # heyoka counts parameters up to the highest index used; structural zeros at the end drop out
-        ta = hy.taylor_adaptive(sys_, np.zeros(n + 5 + extra), tol=tol, compact_mode=n > COMPACT_MODE_N)
+        ta = hy.taylor_adaptive(sys_, np.zeros(n + 5 + extra), tol=tol, compact_mode=n > compact_n)
         store_cached(name, ta)  # the cache is an optimisation; a read-only or unsafe one is skipped
     _MEMORY[key] = ta
     return copy.deepcopy(ta), time.perf_counter() - t0
@@ -186,7 +189,7 @@ def build_general(vehicle: Vehicle, inputs, tol: float):
     else:
         gs.system()  # fills gs.slots and gs.count
         _GENERAL[key] = gs
-    ta, seconds = _cached(key, gs.system, vehicle.n, tol, int(gs.work))
+    ta, seconds = _cached(key, gs.system, vehicle.n, tol, int(gs.work), GENERAL_COMPACT_MODE_N)
     return ta, gs, seconds
 
 
