@@ -9,6 +9,9 @@
     Taylor step (same steps: the fields agree to rounding), which decides that the source's field
     stays as the special case for coasting source vehicles.
 (d) the NumPy fields' cost per evaluation (the peers' right-hand sides), n = 10.
+(e) ensembles of general convoys (n = 3, every body its own parameters, offset hitches; t = 100,
+    tol 1e-10): trajectories per second on one thread against a loop of solve_ivp on the NumPy
+    general field (target >= 300x per core).
 
     python benchmarks/bench_general.py [--json]
 """
@@ -113,6 +116,26 @@ def main() -> None:
         "general_at_source": 1e6 * per_eval(lambda y: mechanics.vector_field(y, mechanics.parameters(v)), y0),
         "general_hetero": 1e6 * per_eval(lambda y: mechanics.vector_field(y, pg), y0)}
 
+    from ntrailer.ensemble import ensemble
+
+    rng = np.random.default_rng(3)
+    vs = [hetero(3).replace(hitch_offset=list(rng.uniform(-0.4, 0.4, 3))) for _ in range(1000)]
+    Y = np.column_stack([rng.uniform(0.5, 1.5, 1000), rng.uniform(-0.8, 0.8, 1000), rng.uniform(-1, 1, (1000, 3)),
+                         np.zeros((1000, 3))])
+    ensemble(vs[:8], Y[:8], 100.0, tol=tol, max_workers=1)  # compile outside the timing
+    t0 = time.perf_counter()
+    ds = ensemble(vs, Y, 100.0, tol=tol, max_workers=1, observables=["final_state"])
+    ens_rate = len(vs) / (time.perf_counter() - t0)
+    t0, finals = time.perf_counter(), []
+    for v_, y0 in zip(vs[:20], Y[:20]):
+        p_ = mechanics.parameters(v_)
+        sol = solve_ivp(lambda t, y, p_=p_: mechanics.vector_field(y, p_), (0, 100.0), y0, method="DOP853",
+                        rtol=tol, atol=tol)
+        finals.append(sol.y[0, -1])
+    sc_rate = 20 / (time.perf_counter() - t0)
+    out["e_ensemble"] = {"ensemble_per_s": ens_rate, "scipy_loop_per_s": sc_rate, "ratio": ens_rate / sc_rate,
+                         "max_u_final_difference": float(np.max(np.abs(np.array(finals) - ds.u_final.values[:20])))}
+
     if args.json:
         print(json.dumps(out, indent=2))
         return
@@ -127,6 +150,10 @@ def main() -> None:
     d = out["d_numpy_field_per_eval_us"]
     print(f"(d) NumPy field per evaluation, n=10: source {d['source']:.0f} us, general at the source's parameters "
           f"{d['general_at_source']:.0f} us, general off-axle {d['general_hetero']:.0f} us")
+    e = out["e_ensemble"]
+    print(f"(e) ensemble of general convoys, n=3, t=100: {e['ensemble_per_s']:.0f} trajectories/s on one thread, "
+          f"solve_ivp loop {e['scipy_loop_per_s']:.1f}/s: {e['ratio']:.0f}x per core "
+          f"(final u agree to {e['max_u_final_difference']:.1e})")
 
 
 if __name__ == "__main__":

@@ -8,8 +8,8 @@ triangular with eigenvalues
     lambda_0 = -(M a/(J0 + M a^2)) V sigma_0,   lambda_k = -(V/ell) prod_{j=0}^{k} sigma_j,
     V = sqrt(2E/(M + n m)).
 
-Every eigenvalue is also computed from a complex-step Jacobian of the implemented field; the two
-must agree.
+Every eigenvalue is also computed from a complex-step Jacobian of the implemented torus field (the
+source's vehicle) or of the general field (every other convoy); the two must agree.
 
 **General convoys** (spec §11): straight-line motions (``omega = 0``, ``alpha_k`` in ``{0, pi}``) are
 equilibria of every convoy; on the level ``E`` their speed is ``V = sqrt(2E / MM_11(alpha))`` and the
@@ -46,6 +46,7 @@ from typing import Iterator
 import numpy as np
 
 from .. import mechanics
+from ..dynamics import torus_field
 from ..errors import NTrailerError, field_error
 from ..vehicle import Vehicle
 from .linear import classify, complex_step_jacobian
@@ -118,14 +119,24 @@ def _one(vehicle: Vehicle, E: float, sigma: tuple[int, ...]) -> Equilibrium:
     u = sigma[0] * V
     beta = 0.0 if sigma[0] == 1 else math.pi
 
-    def f(X):  # (omegadot, alphadot) at speed u, as functions of (omega, alpha); the expression form of the
-        # field, which is analytic (the array form takes a complex step of its own, which a complex-step
-        # Jacobian must not nest)
-        cols = mechanics.field_expressions(u + 0 * X[:, 0], X[:, 0], [X[:, 1 + k] for k in range(n)], 0 * X[:, 0],
-                                           list(p), np)
-        return np.stack(np.broadcast_arrays(*cols[1 : n + 2], X[:, 0]), axis=1)[:, : n + 1]
+    if vehicle.is_source:  # the torus field [3.26]-[3.27] in (beta, alpha): vectorised, fast for 2^(n+1) points
+        p6 = vehicle.params
 
-    Jac = complex_step_jacobian(f, np.array([0.0, *alpha]))
+        def f(X):
+            bd, adot = torus_field(X[:, 0], X[:, 1:], E, p6)
+            return np.concatenate([bd[:, None], adot], axis=1)
+
+        x0 = np.array([beta, *alpha])
+    else:
+        def f(X):  # (omegadot, alphadot) at speed u, as functions of (omega, alpha); the expression form of the
+            # field, which is analytic (the array form takes a complex step of its own, which a complex-step
+            # Jacobian must not nest)
+            cols = mechanics.field_expressions(u + 0 * X[:, 0], X[:, 0], [X[:, 1 + k] for k in range(n)],
+                                               0 * X[:, 0], list(p), np)
+            return np.stack(np.broadcast_arrays(*cols[1 : n + 2], X[:, 0]), axis=1)[:, : n + 1]
+
+        x0 = np.array([0.0, *alpha])
+    Jac = complex_step_jacobian(f, x0)
     if closed_form_applies(vehicle):
         diag = np.diag(Jac)
         closed = closed_form_eigenvalues(vehicle, E, sigma)
