@@ -37,7 +37,7 @@ def hetero(n: int) -> Vehicle:
                    drawbar=rng.uniform(0.6, 2, n), hitch_offset=rng.uniform(-0.4, 0.4, n))
 
 
-def best(fn, repeat=3):
+def best(fn, repeat=7):
     out, t = None, np.inf
     for _ in range(repeat):
         t0 = time.perf_counter()
