@@ -235,8 +235,10 @@ def verify(
 ) -> None:
     """Reduced model [3.1] against first-principles Lagrange–d'Alembert dynamics in maximal coordinates.
 
-    For every n = 0..n_max, three random vehicles (a > 0, a = 0, a < 0) with random states; prints
-    the largest discrepancy of u, omega, alpha, x, y, theta, and exits 1 when any exceeds the threshold.
+    For every n = 0..n_max, three random vehicles of the source's form (a > 0, a = 0, a < 0) and one
+    random general convoy (spec §11: every body its own parameters, hitches of both signs) with every
+    kind of applied force, each from a random state; prints the largest discrepancy of u, omega,
+    alpha, x, y, theta, and exits 1 when any exceeds the threshold.
     """
     from ..verify import verify_suite
 
