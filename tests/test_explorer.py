@@ -1,5 +1,6 @@
 """The explorer in a real browser (Debian's chromium driven by Playwright), and its API."""
 
+import contextlib
 import json
 import os
 import shutil
@@ -63,8 +64,9 @@ def test_api_matches_the_python_api_and_names_bad_fields(server):
     assert code == 200 and out["exists"] and len(out["circles"]) == 4
 
 
-@pytest.mark.slow
-def test_explorer_in_chromium(server, httpd):
+@contextlib.contextmanager
+def chromium_page(httpd, n: int):
+    """The explorer's page in headless chromium, with ``n`` typed in (and its change event fired)."""
     if os.environ.get("NTRAILER_SKIP_BROWSER") == "1":
         pytest.skip("NTRAILER_SKIP_BROWSER=1")
     if not os.path.exists(CHROMIUM):
@@ -76,8 +78,15 @@ def test_explorer_in_chromium(server, httpd):
         browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
         page = browser.new_page(viewport={"width": 1400, "height": 850})
         page.goto(httpd.url)
-        page.fill("#n", "2")
+        page.fill("#n", str(n))
         page.dispatch_event("#n", "change")
+        yield page
+        browser.close()
+
+
+@pytest.mark.slow
+def test_explorer_in_chromium(server, httpd):
+    with chromium_page(httpd, 2) as page:
         assert page.input_value("#alpha") == "0.3, -0.2"
         page.fill("#M", "1.5")
         page.click("#run")
@@ -99,7 +108,6 @@ def test_explorer_in_chromium(server, httpd):
         page.wait_for_function("document.querySelector('.err[data-for=ell]').textContent.length > 0", timeout=10000)
         assert "`ell` must be > 0" in page.text_content(".err[data-for=ell]")
         page.screenshot(path=str(ARTIFACTS / "explorer-error.png"))
-        browser.close()
 
 
 def test_cli_explore_prints_its_address_and_serves():
@@ -144,19 +152,9 @@ def test_api_takes_general_convoys_and_forces_but_no_files(server):
 
 @pytest.mark.slow
 def test_explorer_per_body_form_in_chromium(server, httpd):
-    if os.environ.get("NTRAILER_SKIP_BROWSER") == "1":
-        pytest.skip("NTRAILER_SKIP_BROWSER=1")
-    from playwright.sync_api import sync_playwright
-
     from ntrailer.applied import Inputs
 
-    ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
-        page = browser.new_page(viewport={"width": 1400, "height": 850})
-        page.goto(httpd.url)
-        page.fill("#n", "2")
-        page.dispatch_event("#n", "change")
+    with chromium_page(httpd, 2) as page:
         page.check("#per-body")
         assert page.is_visible("#hitch_offset_2") and not page.is_visible("#drawbar_0")
         page.fill("#hitch_offset_1", "0.4")
@@ -174,4 +172,3 @@ def test_explorer_per_body_form_in_chromium(server, httpd):
         page.click("#run")
         page.wait_for_function("document.querySelector('.err[data-for=mass]').textContent.length > 0", timeout=10000)
         assert "`mass[2]` = -1.0: must be > 0" in page.text_content(".err[data-for=mass]")
-        browser.close()
