@@ -452,3 +452,46 @@ def test_the_truck_example_runs_from_its_scenario_file(tmp_path):
     assert ds.ntrailer.vehicle.hitch_offset == (0.6, -0.2, 0.5)
     res = CliRunner().invoke(app, ["equilibria", "--config", str(cfg), "--energy", "1", "--physical-only"])
     assert res.exit_code == 0 and "numerical: Jacobian of the general field" in res.output
+
+
+def test_ensembles_with_applied_forces_match_single_runs():
+    """Per-trajectory forces (constants and sines mixed in one batch, drag on some axles) against scipy runs;
+    energy_error is then the energy balance's."""
+    from ntrailer.ensemble import ensemble
+
+    rng = np.random.default_rng(12)
+    cases = [random_general_case(rng, 2) for _ in range(4)]
+    vs, Y0 = [c[0] for c in cases], np.stack([c[1].vector() for c in cases])
+    per = [cases[0][2], Inputs(force=0.3), Inputs(torque=Sine(0.0, 0.2, 3.0, 0.0), axle_drag=[0.0, 0.1, 0.0]),
+           Inputs()]
+    ds = ensemble(vs, Y0, 4.0, inputs=per, observables=("final_state", "time_average", "energy_error"))
+    for i in range(4):
+        ref = simulate(vs[i], State.from_vector(Y0[i]), 4.0, dt=4.0, engine="scipy", tol=1e-13, inputs=per[i])
+        assert abs(float(ds.u_final[i]) - float(ref.u[-1])) < 1e-9
+        np.testing.assert_allclose(ds.alpha_final[i].values, ref.alpha[-1].values, atol=1e-9)
+    assert float(ds.energy_error.max()) < 1e-10
+    with pytest.raises(NTrailerError, match="constant and sine"):
+        ensemble(vs, Y0, 1.0, inputs=Inputs(force=Schedule((0.0, 1.0), (0.0, 1.0))))
+
+
+def test_a_sweep_varies_an_input_parameter(tmp_path):
+    from ntrailer.sweep import open_results, parse_sweep, run_sweep
+
+    base = {"vehicle": {"n": 1}, "initial": {"u": 1.0, "omega": 0.2, "alpha": [0.1]}, "run": {"t_final": 6.0},
+            "inputs": {"force": {"offset": 0.1, "period": 2.0}, "axle_drag": 0.05}}
+    spec = parse_sweep({"base": base, "vary": {"inputs.force.amplitude": [0.0, 0.5], "inputs.axle_drag[1]": [0.0, 0.3]},
+                        "sweep": {"observables": ["final_state", "energy_error"]}})
+    assert spec.dims == ("force_amplitude", "axle_drag_1")
+    run_sweep(spec, tmp_path / "f.zarr", scheduler="synchronous")
+    ds = open_results(tmp_path / "f.zarr")
+    from ntrailer.scenario import DEFAULTS
+
+    v = Vehicle.from_dict({**DEFAULTS["vehicle"], "n": 1})
+    for i, amp in enumerate([0.0, 0.5]):
+        for j, c1 in enumerate([0.0, 0.3]):
+            inputs = Inputs(force=Sine(0.1, amp, 2.0, 0.0), axle_drag=[0.05, c1])
+            ref = simulate(v, State(1.0, 0.2, [0.1]), 6.0, dt=6.0, engine="scipy", tol=1e-13, inputs=inputs)
+            assert abs(float(ds.u_final[i, j]) - float(ref.u[-1])) < 1e-9
+    assert float(ds.energy_error.max()) < 1e-10
+    with pytest.raises(NTrailerError, match=r"inputs.force.<offset\|amplitude"):
+        parse_sweep({"base": base, "vary": {"inputs.force.speed": [1.0]}})

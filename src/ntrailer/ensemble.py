@@ -67,7 +67,8 @@ def _as_inputs(vehicles, states) -> tuple[list[Vehicle], np.ndarray]:
 
 def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
              observables: Sequence[str] = ("final_state", "energy_error"), tol: float | None = None,
-             settle_eps: float = 1e-3, max_workers: int | None = None, engine: str = "heyoka") -> xr.Dataset:
+             settle_eps: float = 1e-3, max_workers: int | None = None, engine: str = "heyoka",
+             inputs=None) -> xr.Dataset:
     """Integrate every (vehicle, state) pair to ``t_final`` and return per-trajectory observables.
 
     Parameters
@@ -82,6 +83,10 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
         Radius of the ``settle_time`` neighbourhood (in ``(omega, alpha)``).
     engine : {"heyoka", "jax"}
         Who integrates the batch observables; ``tol`` defaults to that engine's default.
+    inputs : Inputs or sequence of Inputs, optional
+        Applied forces (:class:`ntrailer.applied.Inputs`), one for all or one per state: constants and
+        sines (heyoka). Then ``energy_error`` is the energy balance's,
+        ``|E(t_final) - E(0) - work| / max(|E(0)|, |E(t_final)|)`` (spec §11).
 
     Returns
     -------
@@ -109,7 +114,16 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
     if events and not eng.events:
         raise field_error("engine", engine, f"one of {list(EVENT_ENGINES)} for the event observables {events}")
     n, N = vs[0].n, len(Y0)
-    source = all(v.is_source for v in vs)
+    if inputs is not None:
+        from .applied import Inputs
+
+        per = list(inputs) if isinstance(inputs, (list, tuple)) else [inputs] * N
+        if len(per) != N or not all(isinstance(i, Inputs) for i in per):
+            raise field_error("inputs", type(inputs).__name__, f"one ntrailer.applied.Inputs or {N} of them")
+        inputs = [i.for_vehicle(n) for i in per]
+        if all(i.coasting for i in inputs):
+            inputs = None
+    source = all(v.is_source for v in vs) and inputs is None
     P = np.stack([v.params if source else mechanics.parameters(v) for v in vs])
 
     def energy(Y):  # [3.17] for the source's vehicles, spec §11 for general convoys
@@ -119,8 +133,9 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
     out = xr.Dataset(coords={"trajectory": np.arange(N), "trailer": np.arange(1, n + 1)})
 
     if any(o in BATCH_OBSERVABLES for o in observables):
-        Z = eng.final_states(vs, Y0, float(t_final), tol, max_workers=max_workers)
-        Yf, Q = Z[:, : n + 5], Z[:, n + 5 :] / t_final
+        Z = eng.final_states(vs, Y0, float(t_final), tol, max_workers=max_workers, inputs=inputs)
+        Yf, Q = Z[:, : n + 5], Z[:, n + 5 : 2 * n + 7] / t_final
+        W = Z[:, 2 * n + 7] if inputs is not None else 0.0
         if "final_state" in observables:
             out["u_final"] = ("trajectory", Yf[:, 0])
             out["omega_final"] = ("trajectory", Yf[:, 1])
@@ -133,10 +148,12 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
             out["alpha_mean"] = (("trajectory", "trailer"), Q[:, 2:])
         if "energy_error" in observables:
             E0, E1 = energy(Y0), energy(Yf)
-            out["energy_error"] = ("trajectory", np.abs(E1 - E0) / np.where(E0 != 0, np.abs(E0), 1.0))
+            scale = np.maximum(np.abs(E0), np.abs(E1)) if inputs is not None else np.abs(E0)
+            out["energy_error"] = ("trajectory", np.abs(E1 - E0 - W) / np.where(scale != 0, scale, 1.0))
 
     if "settle_time" in observables:
-        T, _ = eng.event_times(vs, Y0, "settle", np.full(N, settle_eps), float(t_final), tol, max_workers=max_workers)
+        T, _ = eng.event_times(vs, Y0, "settle", np.full(N, settle_eps), float(t_final), tol, max_workers=max_workers,
+                               inputs=inputs)
         inside = Y0[:, 1] ** 2 + np.sum(Y0[:, 2 : 2 + n] ** 2, axis=1) <= settle_eps**2
         T[inside] = 0.0  # already settled at t = 0
         out["settle_time"] = ("trajectory", T)
@@ -144,9 +161,10 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
         if n == 0:
             raise NTrailerError("`period` and `rotation_number` need n >= 1 (they watch alpha_1)")
         field = dynamics.vector_field if source else mechanics.vector_field
-        f0 = np.array([field(y, p)[2] for y, p in zip(Y0, P)])  # alpha_1 turns this way
+        f0 = np.array([field(y, p)[2] for y, p in zip(Y0, P)])  # alpha_1 turns this way (forces act on B0's speeds)
         target = Y0[:, 2] + np.where(f0 >= 0, 2 * math.pi, -2 * math.pi)
-        T, Yev = eng.event_times(vs, Y0, "alpha_1", target, float(t_final), tol, max_workers=max_workers)
+        T, Yev = eng.event_times(vs, Y0, "alpha_1", target, float(t_final), tol, max_workers=max_workers,
+                                 inputs=inputs)
         theta = Yev[:, -1]
         if "period" in observables:
             out["period"] = ("trajectory", T)

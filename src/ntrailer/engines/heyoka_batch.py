@@ -25,6 +25,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..errors import NTrailerError
 from .heyoka_engine import COMPACT_MODE_N, GENERAL_COMPACT_MODE_N, GeneralSystem, system
 
 __all__ = ["final_states", "event_times", "until_event", "EVENT_KINDS", "batch_system"]
@@ -36,20 +37,27 @@ EVENT_KINDS = ("settle", "alpha_1")
 _SYSTEMS: dict[tuple, tuple] = {}
 
 
-def batch_system(vehicles) -> tuple[tuple, np.ndarray]:
-    """``(key, P)``: the heyoka system for these vehicles (all of one n) and one parameter row per
-    vehicle. Vehicles of the source's form share the source's field [3.1]; otherwise the general
-    field (spec §11) with structural zeros only where every vehicle has a zero."""
+def batch_system(vehicles, inputs=None) -> tuple[tuple, np.ndarray, bool]:
+    """``(key, P, work)``: the heyoka system for these vehicles (all of one n) and applied forces
+    (``inputs``: None, one :class:`~ntrailer.applied.Inputs` for all, or one per vehicle; constants and
+    sines), one parameter row per vehicle, and whether the state carries the work. Coasting vehicles of
+    the source's form share the source's field [3.1]; otherwise the general field (spec §11) with
+    structural zeros only where every vehicle has a zero."""
     n = vehicles[0].n
-    if all(v.is_source for v in vehicles):
+    per = list(inputs) if isinstance(inputs, (list, tuple)) else [inputs] * len(vehicles)
+    if all(v.is_source for v in vehicles) and all(i is None or i.coasting for i in per):
         key = ("source", n)
         _SYSTEMS.setdefault(key, (n, lambda: system(n), COMPACT_MODE_N))
-        return key, np.stack([v.params for v in vehicles])
-    gs = GeneralSystem(vehicles[0], None, others=vehicles[1:])
+        return key, np.stack([v.params for v in vehicles]), False
+    for i in per:
+        if i is not None and (i.calls_python or i.knots()):
+            raise NTrailerError("ensembles take constant and sine forces; a schedule or a Python callable runs "
+                                "one trajectory at a time (`simulate`)", field="inputs", value=i.to_dict())
+    gs = GeneralSystem(vehicles[0], per[0], others=vehicles[1:], other_inputs=per[1:])
     key = ("general", gs.key)
     _SYSTEMS.setdefault(key, (n, gs.system, GENERAL_COMPACT_MODE_N))
     gs.system()
-    return key, np.stack([gs.pars(v, None, 0.0) for v in vehicles])
+    return key, np.stack([gs.pars(v, i, 0.0) for v, i in zip(vehicles, per)]), gs.work
 
 
 @lru_cache(maxsize=None)
@@ -66,7 +74,7 @@ def _batch_integrator(key: tuple, tol: float, batch: int):
 
 
 @lru_cache(maxsize=None)
-def _event_integrator(key: tuple, tol: float, kind: str, npar: int):
+def _event_integrator(key: tuple, tol: float, kind: str, npar: int, extra: int = 0):
     """A scalar integrator with one terminal event of ``kind``, threshold ``par[npar]``. Cached: copy it."""
     import heyoka as hy
 
@@ -80,7 +88,7 @@ def _event_integrator(key: tuple, tol: float, kind: str, npar: int):
         ev = hy.t_event(g, direction=hy.event_direction.negative)
     else:
         ev = hy.t_event(vs[2] - hy.par[npar])
-    return hy.taylor_adaptive(sys, np.zeros(n + 5), pars=np.zeros(npar + 1), tol=tol, t_events=[ev],
+    return hy.taylor_adaptive(sys, np.zeros(n + 5 + extra), pars=np.zeros(npar + 1), tol=tol, t_events=[ev],
                               compact_mode=n > compact_n)
 
 
@@ -102,52 +110,57 @@ def _threaded(ta, count: int, work, max_workers: int | None) -> None:
 
 
 def final_states(vehicles, Y0: np.ndarray, t_final: float, tol: float,
-                 max_workers: int | None = None) -> np.ndarray:
+                 max_workers: int | None = None, inputs=None) -> np.ndarray:
     """States at ``t_final`` with the integrals of u, omega, alpha appended: ``(N, n + 5 + n + 2)``,
-    one vehicle per state (:func:`batch_system`)."""
+    one vehicle per state (:func:`batch_system`); with applied forces the work done follows last."""
     import heyoka as hy
 
-    key, P = batch_system(vehicles)
+    key, P, work = batch_system(vehicles, inputs)
     n = vehicles[0].n
     N, B = len(Y0), hy.recommended_simd_size()
     ta = _batch_integrator(key, tol, B)
     nb = -(-N // B)
     idx = np.minimum(np.arange(nb * B), N - 1).reshape(nb, B)
-    Z0 = np.concatenate([Y0, np.zeros((N, n + 2))], axis=1)
+    Z0 = np.concatenate([Y0, np.zeros((N, int(work) + n + 2))], axis=1)
     Z = np.empty((nb * B, Z0.shape[1]))
 
-    def work(t, i):
+    def step(t, i):
         t.set_time(np.zeros(B))
         t.state[:] = Z0[idx[i]].T
         t.pars[:] = P[idx[i]].T[: t.pars.shape[0]]
         t.propagate_until(t_final)
         Z[i * B : (i + 1) * B] = np.asarray(t.state).T
 
-    _threaded(ta, nb, work, max_workers)
-    return Z[:N]
+    _threaded(ta, nb, step, max_workers)
+    Z = Z[:N]
+    if work:  # (state, work, quadratures) -> (state, quadratures, work)
+        Z = np.concatenate([Z[:, : n + 5], Z[:, n + 6 :], Z[:, n + 5 : n + 6]], axis=1)
+    return Z
 
 
 def event_times(vehicles, kind: str, Y0: np.ndarray, threshold: np.ndarray, t_final: float,
-                tol: float, max_workers: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+                tol: float, max_workers: int | None = None, inputs=None) -> tuple[np.ndarray, np.ndarray]:
     """First time each trajectory meets its event (NaN if not before ``t_final``) and the state then."""
-    key, P = batch_system(vehicles)
+    key, P, with_work = batch_system(vehicles, inputs)
     npar = P.shape[1]
-    ta = _event_integrator(key, tol, kind, npar)
+    ta = _event_integrator(key, tol, kind, npar, int(with_work))
     N = len(Y0)
     T = np.full(N, np.nan)
     Yev = np.full(Y0.shape, np.nan)
 
-    def work(t, i):
+    k = Y0.shape[1]
+
+    def step(t, i):
         t.time = 0.0
-        t.state[:] = Y0[i]
+        t.state[:] = np.concatenate([Y0[i], np.zeros(int(with_work))])  # with forces, the work from 0
         t.pars[:npar] = P[i]
         t.pars[npar] = threshold[i]
         outcome = t.propagate_until(t_final)[0]
         if "time_limit" not in str(outcome) and "err" not in str(outcome):
             T[i] = t.time
-            Yev[i] = t.state
+            Yev[i] = t.state[:k]
 
-    _threaded(ta, N, work, max_workers)
+    _threaded(ta, N, step, max_workers)
     return T, Yev
 
 

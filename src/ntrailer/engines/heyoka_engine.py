@@ -66,20 +66,35 @@ class GeneralSystem:
     schedule: the intercept and slope of the current piece), then ``c_0..c_n`` and ``f_0..f_n``.
     """
 
-    def __init__(self, vehicle: Vehicle, inputs, *, others=()) -> None:
-        """``others``: more vehicles (same n, coasting) that the system must serve too (batches)."""
+    def __init__(self, vehicle: Vehicle, inputs, *, others=(), other_inputs=()) -> None:
+        """``others``, ``other_inputs``: more vehicles (same n) and their inputs that the system must serve
+        too (batches): a zero is structural only where all have it, and a constant signal rides in a sine
+        slot (amplitude 0) where another trajectory's signal is a sine."""
         from ..applied import COASTING, drag_force_arrays
 
         n = vehicle.n
         p = mechanics.parameters(vehicle)
         for w in others:
             p = np.where(mechanics.parameters(w) != 0, 1.0, p)  # a structural zero only where all are zero
-        inputs = (inputs or COASTING).for_vehicle(n)
-        c, f = drag_force_arrays(inputs, n)
+        all_inputs = [(i or COASTING).for_vehicle(n) for i in (inputs, *other_inputs)]
+        c = np.any([drag_force_arrays(i, n)[0] != 0 for i in all_inputs], axis=0)
+        f = np.any([drag_force_arrays(i, n)[1] != 0 for i in all_inputs], axis=0)
+        rank = {"zero": 0, "constant": 1, "sine": 2}
+
+        def kind(label):
+            kinds = {self._kind(getattr(i, label)) for i in all_inputs}
+            if len(kinds) == 1:
+                return kinds.pop()
+            if not kinds <= set(rank):
+                raise NTrailerError(f"one batch mixes {sorted(kinds)} signals for `{label}`; batches take "
+                                    "constants and sines", field=label, value=sorted(kinds))
+            return max(kinds, key=rank.get)
+
         self.n, self.size = n, len(p) + n
-        self.key = (n, tuple(p == 0), self._kind(inputs.force), self._kind(inputs.torque), tuple(c == 0), tuple(f == 0))
+        self.kinds = {"force": kind("force"), "torque": kind("torque")}
+        self.key = (n, tuple(p == 0), self.kinds["force"], self.kinds["torque"], tuple(~c), tuple(~f))
         #: with applied forces the state carries one more component, the work (integral of the power)
-        self.work = not inputs.coasting
+        self.work = not all(i.coasting for i in all_inputs)
         self.slots: dict[str, list[int]] = {}
 
     @staticmethod
@@ -134,8 +149,9 @@ class GeneralSystem:
             idx = self.slots.get(label)
             if not idx:
                 continue
+            slot = self.kinds[label]
             if s.kind == "constant":
-                out[idx] = [s.value]
+                out[idx] = [s.value] if slot == "constant" else [s.value, 0.0, 0.0, 0.0]
             elif s.kind == "sine":
                 out[idx] = [s.offset, s.amplitude, 2 * np.pi / s.period, s.phase]
             else:
@@ -210,16 +226,16 @@ class HeyokaEngine(EngineOptions):
     events = True
 
     def final_states(self, vehicles: list[Vehicle], Y0: np.ndarray, t_final: float, tol: float, *,
-                     max_workers: int | None = None) -> np.ndarray:
+                     max_workers: int | None = None, inputs=None) -> np.ndarray:
         from .heyoka_batch import final_states
 
-        return final_states(vehicles, Y0, t_final, tol, max_workers)
+        return final_states(vehicles, Y0, t_final, tol, max_workers, inputs=inputs)
 
     def event_times(self, vehicles: list[Vehicle], Y0: np.ndarray, kind: str, threshold: np.ndarray,
-                    t_final: float, tol: float, *, max_workers: int | None = None):
+                    t_final: float, tol: float, *, max_workers: int | None = None, inputs=None):
         from .heyoka_batch import event_times
 
-        return event_times(vehicles, kind, Y0, threshold, t_final, tol, max_workers)
+        return event_times(vehicles, kind, Y0, threshold, t_final, tol, max_workers, inputs=inputs)
 
     def until_event(self, vehicle: Vehicle, y0: np.ndarray, kind: str, threshold: float, t_max: float,
                     tol: float | None = None) -> tuple[float, np.ndarray]:

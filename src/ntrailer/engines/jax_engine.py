@@ -206,8 +206,12 @@ class JaxEngine(EngineOptions):
     events = False
 
     def final_states(self, vehicles: list[Vehicle], Y0: np.ndarray, t_final: float, tol: float, *,
-                     max_workers: int | None = None) -> np.ndarray:
+                     max_workers: int | None = None, inputs=None) -> np.ndarray:
         """States at ``t_final`` with the integrals of u, omega, alpha appended (vmapped solve)."""
+        per = inputs if isinstance(inputs, (list, tuple)) else [inputs]
+        if any(i is not None and not i.coasting for i in per):
+            raise NTrailerError("the jax engine's ensembles are coasting; ensembles with applied forces run on "
+                                "engine 'heyoka'", field="engine", value="jax", allowed="heyoka")
         return integrate_batch(vehicles, Y0, np.array([0.0, float(t_final)]), tol, quadratures=True)[0][:, -1]
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,

@@ -13,6 +13,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..applied import COASTING
 from ..ensemble import ensemble, observable_variables
 from ..errors import NTrailerError, field_error
 from ..records import Record
@@ -53,9 +54,10 @@ def compute_block(spec: SweepSpec, block: tuple[int, int]):
     out = {}
     if ok:
         t_final = ok[0].t_final
+        forced = any(s.inputs is not None for s in ok)
         ds = ensemble([s.vehicle for s in ok], np.stack([s.state.vector() for s in ok]), t_final,
                       observables=spec.observables, tol=ok[0].tol, settle_eps=spec.settle_eps, max_workers=1,
-                      engine=spec.engine)
+                      engine=spec.engine, inputs=[s.inputs or COASTING for s in ok] if forced else None)
     mask = np.array([s is not None for s in scen])
     for name, trailer in observable_variables(spec.observables):
         full = np.full((len(scen),) + ((n,) if trailer else ()), np.nan)

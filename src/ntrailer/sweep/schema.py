@@ -101,11 +101,31 @@ def _body_index(path: str, key: str) -> tuple[str, int] | None:
     return name, k
 
 
+#: Sweepable input parameters: a constant force or torque, a sine's parameters, one axle's drag or force.
+_SINE_KEYS = ("offset", "amplitude", "period", "phase")
+
+
+def _input_path(path: str, key: str) -> tuple[str, str | int | None]:
+    """``("force", "amplitude")``, ``("force", None)`` (a constant) or ``("axle_drag", 2)``."""
+    name, dot, rest = key.partition(".")
+    if name in ("force", "torque") and (not dot or rest in _SINE_KEYS):
+        return name, rest or None
+    base, br, idx = key.partition("[")
+    if base in ("axle_drag", "axle_force") and br and idx.endswith("]") and idx[:-1].isdigit():
+        return base, int(idx[:-1])
+    raise field_error("vary", path, "inputs.force or inputs.torque (constants), inputs.force.<offset|amplitude|"
+                      "period|phase> (a sine), or inputs.axle_drag[k] / inputs.axle_force[k] (k = 0..n)")
+
+
 def dim_of(path: str) -> str:
     table, _, key = path.partition(".")
+    if table == "inputs" and key:
+        name, part = _input_path(path, key)
+        return name if part is None else f"{name}_{part}"
     if table not in ("vehicle", "initial") or not key:
         raise field_error("vary", path, "a field `vehicle.<key>`, `vehicle.<field>[k]` (per body, e.g. "
-                          "vehicle.hitch_offset[1]) or `initial.<key>` (or `initial.alpha[k]`)")
+                          "vehicle.hitch_offset[1]), `initial.<key>` (or `initial.alpha[k]`) or `inputs.<...>` "
+                          "(e.g. inputs.force.amplitude)")
     if table == "vehicle" and "[" in key:
         name, k = _body_index(path, key)
         return f"{name}_{k}"
@@ -129,7 +149,10 @@ def parse_sweep(data: dict) -> SweepSpec:
     unknown = [k for k in data if k not in ("base", "vary", "sweep")]
     if unknown:
         raise NTrailerError(f"unknown table(s) {unknown} in the sweep; allowed: ['base', 'vary', 'sweep']")
-    base = scenario_tables(data.get("base", {}), prefix="base.", where="[base]", only=COASTING_TABLES)
+    base = scenario_tables(data.get("base", {}), prefix="base.", where="[base]", only=(*COASTING_TABLES, "inputs"))
+    if "schedule" in base["inputs"]:
+        raise NTrailerError("a sweep's [base.inputs] takes constants and sines, not a `schedule` (ensembles integrate "
+                            "smooth forces in batches)", field="base.inputs.schedule", value=base["inputs"]["schedule"])
     vary = data.get("vary", {})
     if not isinstance(vary, dict):
         raise field_error("vary", vary, "a table naming the fields to vary")
@@ -181,7 +204,27 @@ def point_tables(spec: SweepSpec, index: tuple[int, ...]) -> dict:
     tables = {k: dict(v) for k, v in spec.base.items()}
     for (path, dim, values), i in zip(spec.fields, index):
         table, _, key = path.partition(".")
-        if table == "vehicle" and "[" in key:  # a per-body value: the base vehicle in its per-body form
+        if table == "inputs":
+            name, part = _input_path(path, key)
+            inputs = tables.setdefault("inputs", {})
+            if part is None:
+                inputs[name] = float(values[i])
+            elif isinstance(part, str):
+                sine = dict(inputs.get(name, {})) if isinstance(inputs.get(name), dict) else (
+                    {"offset": float(inputs[name])} if name in inputs else {})
+                sine[part] = float(values[i])
+                inputs[name] = sine
+            else:
+                from ..scenario import build_vehicle
+
+                count = build_vehicle({"vehicle": tables["vehicle"]}).n + 1
+                current = inputs.get(name, 0.0)
+                per = list(current) if isinstance(current, (list, tuple)) else [float(current)] * count
+                if part >= len(per):
+                    raise field_error("vary", path, f"an axle index below n + 1 = {len(per)}")
+                per[part] = float(values[i])
+                inputs[name] = per
+        elif table == "vehicle" and "[" in key:  # a per-body value: the base vehicle in its per-body form
             from ..scenario import build_vehicle
 
             name, k = _body_index(path, key)
