@@ -113,7 +113,7 @@ def _sub(x: Any, y: Any) -> Any:
 def field_expressions(u: Any, omega: Any, alpha: Sequence[Any], theta: Any, p: Sequence[Any], lib: Any, *,
                       force: Any = 0, torque: Any = 0, drag: Sequence[Any] | None = None,
                       axle_force: Sequence[Any] | None = None, inv_drawbar: Sequence[Any] | None = None,
-                      with_power: bool = False) -> list[Any]:
+                      with_power: bool = False, derived: dict | None = None) -> list[Any]:
     """Right-hand side of the general convoy (spec §11) and the kinematics [3.12], O(n) in size.
 
     Parameters
@@ -131,6 +131,10 @@ def field_expressions(u: Any, omega: Any, alpha: Sequence[Any], theta: Any, p: S
         Viscous drag coefficients ``c_0..c_n`` and forces ``f_0..f_n`` along each axle (``None``: none).
     inv_drawbar
         ``1/l_i`` when the caller has them as parameters (heyoka: multiplying is cheaper than dividing).
+    derived
+        Parameter combinations the caller holds as parameters of their own (heyoka: each saves
+        operations in every Taylor step): ``axis`` (``J_i + m_i a_i^2``), ``ma`` (``m_i a_i``), ``ilb``
+        (``b_i / l_i``).
     with_power
         Append the applied forces' power ``F u + tau omega + sum_i (f_i - c_i u_i) u_i``, the rate of
         the work integrated beside the state.
@@ -152,32 +156,24 @@ def field_expressions(u: Any, omega: Any, alpha: Sequence[Any], theta: Any, p: S
     drag = [0] * (n + 1) if drag is None else list(drag)
     axle_force = [0] * (n + 1) if axle_force is None else list(axle_force)
 
-    def axis(i: int) -> Any:  # I_i = J_i + m_i a_i^2, B_i's inertia about its axle midpoint
-        return _add(inertia[i], _mul(mass[i], com[i], com[i]))
+    derived = derived or {}
+    axis = derived.get("axis") or [_add(inertia[i], _mul(mass[i], com[i], com[i])) for i in range(n + 1)]
+    ma = derived.get("ma") or [_mul(mass[i], com[i]) for i in range(n + 1)]
+    ilb = derived.get("ilb")
 
-    def body_terms(i, U, W, C1, C2):  # g_i, the body's part of h before projection by Phi_i^T
-        m, a = mass[i], com[i]
-        g1 = _mul(m, _sub(C1, _mul(a, W, W)))
-        g2 = _add(_mul(m, a, U, W), _mul(axis(i), C2))
-        return g1, g2
-
-    def axle_load(i, U):  # f_i - c_i u_i
-        return _sub(axle_force[i], _mul(drag[i], U))
-
-    # B0: Phi_0 = I, c_0 = 0
-    P = [[1, 0], [0, 1]]
+    # forward: every body's speeds (u_i, omega_i), shape rates and c_i = Phidot_i v; its own terms
+    # y_i = g_i - (f_i - c_i u_i, 0) (and -(F, tau) at B0), and the entries of K_i
     U, W, C1, C2 = u, omega, 0, 0
-    M11, M12, M22 = mass[0], 0, axis(0)
-    h1, h2 = body_terms(0, U, W, 0, 0)
-    q = axle_load(0, U)
-    Q1, Q2 = _add(force, q), torque
-    pw = _add(_mul(force, u), _mul(torque, omega), _mul(q, U))
-    alphadot = []
+    load = _sub(axle_force[0], _mul(drag[0], U))  # f_i - c_i u_i
+    pw = _add(_mul(force, u), _mul(torque, omega), _mul(load, U))
+    y = [(_sub(_sub(_mul(-1, ma[0], W, W), load), force), _sub(_mul(ma[0], U, W), torque))]
+    Ks, alphadot = [], []
     for i in range(1, n + 1):
         c, s = lib.cos(alpha[i - 1]), lib.sin(alpha[i - 1])
         b, ell = hitch[i - 1], drawbar[i - 1]
         il = (1 / ell) if inv_drawbar is None else inv_drawbar[i - 1]
         bs, bc = _mul(b, s), _mul(b, c)
+        ils, ilbc = _mul(il, s), (_mul(il, bc) if ilb is None else _mul(ilb[i - 1], c))
         Ui = _add(_mul(c, U), _mul(bs, W))
         LW = _sub(_mul(s, U), _mul(bc, W))  # l_i omega_i
         Wi = _mul(il, LW)
@@ -186,20 +182,24 @@ def field_expressions(u: Any, omega: Any, alpha: Sequence[Any], theta: Any, p: S
         # c_i = alphadot_i (-l_i omega_i, u_i / l_i) + K_i c_(i-1), with 1/l_i factored out of row 2
         C1, C2 = (_sub(_add(_mul(c, C1), _mul(bs, C2)), _mul(ad, LW)),
                   _mul(il, _add(_mul(ad, Ui), _sub(_mul(s, C1), _mul(bc, C2)))))
-        P = [[_add(_mul(c, P[0][0]), _mul(bs, P[1][0])), _add(_mul(c, P[0][1]), _mul(bs, P[1][1]))],
-             [_mul(il, _sub(_mul(s, P[0][0]), _mul(bc, P[1][0]))), _mul(il, _sub(_mul(s, P[0][1]), _mul(bc, P[1][1])))]]
         U, W = Ui, Wi
-        m, I = mass[i], axis(i)
-        M11 = _add(M11, _mul(m, P[0][0], P[0][0]), _mul(I, P[1][0], P[1][0]))
-        M12 = _add(M12, _mul(m, P[0][0], P[0][1]), _mul(I, P[1][0], P[1][1]))
-        M22 = _add(M22, _mul(m, P[0][1], P[0][1]), _mul(I, P[1][1], P[1][1]))
-        g1, g2 = body_terms(i, U, W, C1, C2)
-        h1 = _add(h1, _mul(P[0][0], g1), _mul(P[1][0], g2))
-        h2 = _add(h2, _mul(P[0][1], g1), _mul(P[1][1], g2))
-        q = axle_load(i, U)
-        Q1, Q2 = _add(Q1, _mul(q, P[0][0])), _add(Q2, _mul(q, P[0][1]))
-        pw = _add(pw, _mul(q, U))
-    r1, r2 = _sub(Q1, h1), _sub(Q2, h2)
+        load = _sub(axle_force[i], _mul(drag[i], U))
+        pw = _add(pw, _mul(load, U))
+        y.append((_sub(_sub(_mul(mass[i], C1), _mul(ma[i], W, W)), load), _add(_mul(ma[i], U, W), _mul(axis[i], C2))))
+        Ks.append((c, bs, ils, ilbc))  # K_i = [[c, bs], [ils, -ilbc]]
+    # backward: MM = D_0 + K_1^T (D_1 + K_2^T (...) K_2) K_1 and h - Q = y_0 + K_1^T (y_1 + K_2^T (...))
+    x11, x12, x22 = mass[n], 0, axis[n]
+    Y1, Y2 = y[n]
+    for i in range(n, 0, -1):
+        c, bs, ils, ilbc = Ks[i - 1]
+        A1, A2 = _add(_mul(c, x11), _mul(ils, x12)), _add(_mul(c, x12), _mul(ils, x22))  # X K_i[:, 0]
+        B1, B2 = _sub(_mul(bs, x11), _mul(ilbc, x12)), _sub(_mul(bs, x12), _mul(ilbc, x22))  # X K_i[:, 1]
+        x11 = _add(mass[i - 1], _mul(c, A1), _mul(ils, A2))
+        x12 = _add(_mul(c, B1), _mul(ils, B2))
+        x22 = _add(axis[i - 1], _sub(_mul(bs, B1), _mul(ilbc, B2)))
+        Y1, Y2 = (_add(y[i - 1][0], _mul(c, Y1), _mul(ils, Y2)), _add(y[i - 1][1], _sub(_mul(bs, Y1), _mul(ilbc, Y2))))
+    M11, M12, M22 = x11, x12, x22
+    r1, r2 = _mul(-1, Y1), _mul(-1, Y2)
     if _zero(M12):
         udot = r1 / M11 if not _one(M11) else r1
         omegadot = r2 / M22 if not _one(M22) else r2

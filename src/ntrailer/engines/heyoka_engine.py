@@ -61,7 +61,8 @@ class GeneralSystem:
     of the expressions) and the kind of each input signal. ``pars`` maps a vehicle and its inputs to
     the runtime parameters; every vehicle and input of one structure shares one compiled integrator.
 
-    Parameter layout: the :func:`~ntrailer.mechanics.parameters` vector, ``1/l_1..1/l_n``, then the
+    Parameter layout: the :func:`~ntrailer.mechanics.parameters` vector, ``1/l_1..1/l_n``, the
+    combinations ``J_i + m_i a_i^2``, ``m_i a_i`` (i = 0..n) and ``b_i / l_i`` (i = 1..n), then the
     inputs' parameters (a constant: its value; a sine: offset, amplitude, 2 pi / period, phase; a
     schedule: the intercept and slope of the current piece), then ``c_0..c_n`` and ``f_0..f_n``.
     """
@@ -90,7 +91,7 @@ class GeneralSystem:
                                     "constants and sines", field=label, value=sorted(kinds))
             return max(kinds, key=rank.get)
 
-        self.n, self.size = n, len(p) + n
+        self.n, self.size = n, len(p) + 4 * n + 2
         self.kinds = {"force": kind("force"), "torque": kind("torque")}
         self.key = (n, tuple(p == 0), self.kinds["force"], self.kinds["torque"], tuple(~c), tuple(~f))
         #: with applied forces the state carries one more component, the work (integral of the power)
@@ -111,6 +112,11 @@ class GeneralSystem:
         k = len(zero_p)
         p = [0 if z else hy.par[i] for i, z in enumerate(zero_p)]
         inv = [hy.par[k + i] for i in range(n)]
+        zJ, za, zb = zero_p[n + 1 : 2 * n + 2], zero_p[2 * n + 2 : 3 * n + 3], zero_p[4 * n + 3 :]
+        j0 = k + n
+        derived = {"axis": [0 if zJ[i] and za[i] else hy.par[j0 + i] for i in range(n + 1)],
+                   "ma": [0 if za[i] else hy.par[j0 + n + 1 + i] for i in range(n + 1)],
+                   "ilb": [0 if zb[i] else hy.par[j0 + 2 * n + 2 + i] for i in range(n)]}
         nxt = [self.size]
 
         def take(count: int, label: str) -> list:
@@ -135,7 +141,8 @@ class GeneralSystem:
         axle = [0 if z else par for z, par in zip(zero_f, take(n + 1, "axle_force"))]
         self.count = nxt[0]
         rhs = mechanics.field_expressions(vs[0], vs[1], vs[2 : 2 + n], vs[n + 4], p, hy, force=F, torque=T,
-                                          drag=drag, axle_force=axle, inv_drawbar=inv, with_power=self.work)
+                                          drag=drag, axle_force=axle, inv_drawbar=inv, with_power=self.work,
+                                          derived=derived)
         return list(zip(vs, rhs))
 
     def pars(self, vehicle: Vehicle, inputs, t: float) -> np.ndarray:
@@ -144,7 +151,9 @@ class GeneralSystem:
 
         inputs = (inputs or COASTING).for_vehicle(vehicle.n)
         out = np.zeros(self.count)
-        out[: self.size] = np.concatenate([mechanics.parameters(vehicle), 1.0 / np.asarray(vehicle.drawbar)])
+        m, J, a = (np.asarray(x) for x in (vehicle.mass, vehicle.inertia, vehicle.com))
+        ell, b = np.asarray(vehicle.drawbar), np.asarray(vehicle.hitch_offset)
+        out[: self.size] = np.concatenate([mechanics.parameters(vehicle), 1.0 / ell, J + m * a * a, m * a, b / ell])
         for label, s in (("force", inputs.force), ("torque", inputs.torque)):
             idx = self.slots.get(label)
             if not idx:
