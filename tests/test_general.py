@@ -495,3 +495,45 @@ def test_a_sweep_varies_an_input_parameter(tmp_path):
     assert float(ds.energy_error.max()) < 1e-10
     with pytest.raises(NTrailerError, match=r"inputs.force.<offset\|amplitude"):
         parse_sweep({"base": base, "vary": {"inputs.force.speed": [1.0]}})
+
+
+def test_the_source_field_kept_as_the_special_case_agrees_with_the_general_field():
+    """Coasting source vehicles integrate the source's field [3.1] (cheaper per step); both fields agree
+    to rounding at random points, singular shapes included, in both representations."""
+    from ntrailer import dynamics
+
+    rng = np.random.default_rng(21)
+    for n in range(0, 12):
+        v = source_vehicle(rng, n)
+        Y = np.column_stack([rng.normal(size=(20, 2)), rng.uniform(-3, 3, (20, n)), rng.normal(size=(20, 3))])
+        if n:
+            Y[::4, 2 + rng.integers(n)] = np.pi / 2
+        a, b = dynamics.vector_field(Y, v.params), mk.vector_field(Y, mk.parameters(v))
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-13)
+        for y in Y[:3]:
+            e1 = dynamics.field_expressions(y[0], y[1], list(y[2 : 2 + n]), y[-1], tuple(v.params), math)
+            e2 = mk.field_expressions(y[0], y[1], list(y[2 : 2 + n]), y[-1], list(mk.parameters(v)), math)
+            np.testing.assert_allclose(np.array(e1, float), np.array(e2, float), rtol=1e-12, atol=1e-13)
+
+
+@pytest.mark.parametrize("args, text", [
+    (["--mass", "2,-1", "--inertia", "0.5,0.2", "--drawbar", "1"], "`mass[1]` = -1.0: must be > 0"),
+    (["--mass", "2,1", "--inertia", "0.5,0.2", "--drawbar", "1,1"], "`drawbar` must be a list of 1 real numbers"),
+    (["--mass", "2,1", "--inertia", "0.5,0.2", "--drawbar", "1", "--axle-drag", "0.1,0.1,0.1"], "n + 1 = 2"),
+    (["--mass", "2,1", "--inertia", "0.5,0.2", "--drawbar", "1", "--M", "3"], "not both"),
+    (["--schedule", "SCHED"], "must increase"),
+    (["--schedule", "NOCOLS"], "lacks column(s) ['torque']"),
+])
+def test_cli_errors_for_general_convoys_write_nothing(tmp_path, args, text):
+    from typer.testing import CliRunner
+
+    from ntrailer.cli import app
+
+    (tmp_path / "s.csv").write_text("t,force,torque\n0,0,0\n2,1,0\n1,0,0\n")
+    (tmp_path / "c.csv").write_text("t,force\n0,1\n")
+    args = [str(tmp_path / "s.csv") if a == "SCHED" else str(tmp_path / "c.csv") if a == "NOCOLS" else a for a in args]
+    out = tmp_path / "out"
+    out.mkdir()
+    res = CliRunner().invoke(app, ["simulate", *args, "--out", str(out / "r.nc"), "--plot", str(out / "r.png")])
+    assert res.exit_code == 2 and text in res.output, res.output
+    assert list(out.iterdir()) == []

@@ -40,6 +40,9 @@ class Constant:
     value: float = 0.0
     kind = "constant"
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "value", _finite("value", self.value))
+
     def __call__(self, t: Any, state: Any = None) -> Any:
         return self.value + 0.0 * np.asarray(t, dtype=float)
 
@@ -145,21 +148,32 @@ def signal(name: str, value: Any) -> Signal:
     return Constant(float(value))
 
 
-def _per_axle(name: str, values: Any, n: int) -> tuple[float, ...] | None:
+def _axle_values(name: str, values: Any) -> float | tuple[float, ...] | None:
+    """One number for every axle or a list of them, each finite (drag ``>= 0``); lengths come later."""
     if values is None:
         return None
-    if isinstance(values, (int, float)) and not isinstance(values, bool):
-        values = [values] * (n + 1)
-    if isinstance(values, (str, bytes, dict)) or not hasattr(values, "__len__") or len(values) != n + 1:
-        raise field_error(name, values, f"a list of n + 1 = {n + 1} numbers (one per axle, B0..Bn) or one number for all")
+    scalar = isinstance(values, (int, float, np.integer, np.floating)) and not isinstance(values, bool)
+    if not scalar and (isinstance(values, (str, bytes, dict)) or not hasattr(values, "__len__")):
+        raise field_error(name, values, "a list of n + 1 numbers (one per axle, B0..Bn) or one number for all")
     out = []
-    for i, v in enumerate(values):
-        v = _finite(f"{name}[{i}]", v)
+    for i, v in enumerate([values] if scalar else values):
+        label = name if scalar else f"{name}[{i}]"
+        v = _finite(label, v)
         if name == "axle_drag" and v < 0:
-            raise NTrailerError(f"`axle_drag[{i}]` = {v!r}: must be >= 0 (a viscous coefficient)",
-                                field=f"axle_drag[{i}]", value=v, allowed=">= 0")
+            raise NTrailerError(f"`{label}` = {v!r}: must be >= 0 (a viscous coefficient)", field=label, value=v,
+                                allowed=">= 0")
         out.append(v)
-    return tuple(out)
+    return out[0] if scalar else tuple(out)
+
+
+def _per_axle(name: str, values: float | tuple[float, ...] | None, n: int) -> tuple[float, ...] | None:
+    """Checked values expanded to (and their count checked against) the ``n + 1`` axles."""
+    if values is None or isinstance(values, tuple) and len(values) == n + 1:
+        return values
+    if isinstance(values, float):
+        return (values,) * (n + 1)
+    raise field_error(name, list(values), f"a list of n + 1 = {n + 1} numbers (one per axle, B0..Bn) or one number "
+                      "for all")
 
 
 @dataclass(frozen=True)
@@ -190,18 +204,7 @@ class Inputs:
         object.__setattr__(self, "force", signal("force", self.force))
         object.__setattr__(self, "torque", signal("torque", self.torque))
         for name in ("axle_drag", "axle_force"):
-            v = getattr(self, name)
-            if v is not None:
-                if isinstance(v, (int, float)) and not isinstance(v, bool):
-                    _finite(name, v)
-                    if name == "axle_drag" and v < 0:
-                        raise field_error(name, v, ">= 0 (a viscous coefficient)")
-                elif isinstance(v, (str, bytes, dict)) or not hasattr(v, "__len__"):
-                    raise field_error(name, v, "a list of n + 1 numbers (one per axle, B0..Bn) or one number for all")
-                else:
-                    object.__setattr__(self, name, tuple(_finite(f"{name}[{i}]", x) for i, x in enumerate(v)))
-                    if name == "axle_drag":
-                        _per_axle(name, v, len(v) - 1)
+            object.__setattr__(self, name, _axle_values(name, getattr(self, name)))
 
     def for_vehicle(self, n: int) -> "Inputs":
         """A copy with ``axle_drag`` and ``axle_force`` checked against (and expanded to) ``n + 1`` axles."""

@@ -148,7 +148,7 @@ def field_expressions(u: Any, omega: Any, alpha: Sequence[Any], theta: Any, p: S
     --------
     >>> import math
     >>> f = field_expressions(1.0, 0.0, [0.0], 0.0, (1.0, 1.0, 1.0, 0.1, 0.0, 0.0, 1.0, 0.0), math)
-    >>> [round(v, 12) for v in f]
+    >>> [round(float(v), 12) for v in f]   # a parameter 0.0 is a structural zero: its terms are not built
     [0.0, 0.0, 0.0, 1.0, 0.0, 0.0]
     """
     n = len(alpha)
@@ -299,7 +299,7 @@ def vector_field(y: Any, p: Any, xp: Any = np, *, force: Any = 0.0, torque: Any 
     >>> import numpy as np
     >>> p = np.array([1.0, 1.0, 0.5])   # n = 0: m_0, J_0, a_0; udot = a omega^2
     >>> vector_field(np.array([0.0, 1.0, 0.0, 0.0, 0.0]), p).tolist()
-    [0.5, -0.0, 0.0, 0.0, 1.0]
+    [0.5, 0.0, 0.0, 0.0, 1.0]
     """
     y = xp.asarray(y)
     if with_power:
