@@ -46,12 +46,21 @@ def best(fn, repeat=7):
     return t, out
 
 
-def heyoka_run(ta, y0, pars, T):
+def heyoka_run(ta, y0, pars, T, repeat=7):
     def go():
         ta.time, ta.state[:], ta.pars[:] = 0.0, y0, pars[: len(ta.pars)]
         return ta.propagate_until(T)
-    t, res = best(go)
+    t, res = best(go, repeat)
     return t, int(res[3])
+
+
+def against_scipy(ta, z0, pars, T, rhs, tol):
+    """heyoka (best of 7 before and 7 after) and one solve_ivp run between them."""
+    h1, steps = heyoka_run(ta, z0, pars, T)
+    ss, ssteps = scipy_run(rhs, z0, T, tol)
+    h2, _ = heyoka_run(ta, z0, pars, T)
+    hs = min(h1, h2)
+    return {"heyoka_s": hs, "heyoka_steps": steps, "scipy_s": ss, "scipy_steps": ssteps, "ratio": ss / hs}
 
 
 def scipy_run(rhs, y0, T, tol):
@@ -78,10 +87,8 @@ def main() -> None:
 
     v = convoy(n, a=0.0)
     ta, _ = build_integrator(n, tol)
-    hs, hsteps = heyoka_run(ta, y0, v.params, T)
     p6 = v.params
-    ss, ssteps = scipy_run(lambda t, y: dynamics.vector_field(y, p6), y0, T, tol)
-    out["a_source"] = {"heyoka_s": hs, "heyoka_steps": hsteps, "scipy_s": ss, "scipy_steps": ssteps, "ratio": ss / hs}
+    out["a_source"] = against_scipy(ta, y0, p6, T, lambda t, y: dynamics.vector_field(y, p6), tol)
 
     w = hetero(n)
     pg = mechanics.parameters(w)
@@ -89,23 +96,24 @@ def main() -> None:
                           ("b_general_forced", Inputs(force=Sine(0.1, 0.3, 7.0, 0.0), axle_drag=0.02))):
         ta, gs, _ = build_general(w, inputs, tol)
         z0 = np.append(y0, 0.0) if gs.work else y0
-        hs, hsteps = heyoka_run(ta, z0, gs.pars(w, inputs, 0.0), T)
         if inputs is None:
             rhs = lambda t, y: mechanics.vector_field(y, pg)  # noqa: E731
         else:
             c, f = drag_force_arrays(inputs.for_vehicle(n), n)
             rhs = lambda t, y, i=inputs, c=c, f=f: mechanics.vector_field(  # noqa: E731
                 y, pg, force=i.force(t), torque=0.0, drag=c, axle_force=f, with_power=True)
-        ss, ssteps = scipy_run(rhs, z0, T, tol)
-        out[label] = {"heyoka_s": hs, "heyoka_steps": hsteps, "scipy_s": ss, "scipy_steps": ssteps, "ratio": ss / hs}
+        out[label] = against_scipy(ta, z0, gs.pars(w, inputs, 0.0), T, rhs, tol)
 
     rows = []
     for a in (0.0, 0.4):
         v = convoy(n, a=a)
         ta_s, _ = build_integrator(n, tol)
         ta_g, gs, _ = build_general(v, None, tol)
-        ts, steps_s = heyoka_run(ta_s, y0, v.params, T)
-        tg, steps_g = heyoka_run(ta_g, y0, gs.pars(v, None, 0.0), T)
+        ts = tg = np.inf
+        for _ in range(9):  # interleaved, so that a drift of the machine's speed hits both alike
+            t1, steps_s = heyoka_run(ta_s, y0, v.params, T, repeat=1)
+            t2, steps_g = heyoka_run(ta_g, y0, gs.pars(v, None, 0.0), T, repeat=1)
+            ts, tg = min(ts, t1), min(tg, t2)
         rows.append({"a": a, "source_per_step_us": 1e6 * ts / steps_s, "general_per_step_us": 1e6 * tg / steps_g,
                      "steps": [steps_s, steps_g], "ratio": (tg / steps_g) / (ts / steps_s)})
     out["c_general_at_source_parameters"] = rows
