@@ -114,7 +114,9 @@ class Vehicle:
       drawbar=[l_1..l_n], hitch_offset=[b_1..b_n])``; ``com`` and ``hitch_offset`` default to 0.
 
     The source's form means ``mass = [M, m, ...]``, ``inertia = [J0, J, ...]``, ``com = [a, 0, ...]``,
-    ``drawbar = [ell, ...]``, ``hitch_offset = [0, ...]``. Mixing the two forms is an error.
+    ``drawbar = [ell, ...]``, ``hitch_offset = [0, ...]``. Mixing the two forms is an error. Messages
+    (and sweeps) name entries by body: ``mass[2]`` is B2's, ``drawbar[1]`` and ``hitch_offset[1]``
+    belong to hitch 1 (the first entries of their lists).
 
     Parameters
     ----------
@@ -286,11 +288,10 @@ class Vehicle:
                 return f"hitch_offset[{i}] = {self.hitch_offset[i - 1]!r}"
             if self.com[i] != 0:
                 return f"com[{i}] = {self.com[i]!r}"
-        for name, values, first in (("mass", self.mass, 1), ("inertia", self.inertia, 1), ("drawbar", self.drawbar, 1)):
-            tail = values[1:] if first and name != "drawbar" else values
-            for k, v in enumerate(tail[1:], start=2):
-                if v != tail[0]:
-                    return f"{name}[{k}] = {v!r} ({name}[1] = {tail[0]!r})"
+        for name, trailers in (("mass", self.mass[1:]), ("inertia", self.inertia[1:]), ("drawbar", self.drawbar)):
+            for k, v in enumerate(trailers[1:], start=2):  # every trailer like the first
+                if v != trailers[0]:
+                    return f"{name}[{k}] = {v!r} ({name}[1] = {trailers[0]!r})"
         return None
 
     @property
