@@ -29,7 +29,7 @@ from .errors import NTrailerError, field_error
 from .state import State, from_energy_and_yaw_rate, from_torus
 from .vehicle import BODY_FIELDS, PARAMETERS, Vehicle, preset
 
-__all__ = ["Scenario", "DEFAULTS", "TABLES", "COASTING_TABLES", "scenario_tables", "load_scenario", "build_scenario",
+__all__ = ["Scenario", "DEFAULTS", "TABLES", "scenario_tables", "load_scenario", "build_scenario",
            "build_vehicle", "build_inputs", "default_alpha"]
 
 VEHICLE_KEYS = ("n", *PARAMETERS, *BODY_FIELDS)
@@ -67,8 +67,6 @@ class Scenario:
 
 
 TABLES = {"vehicle": VEHICLE_KEYS, "initial": INITIAL_KEYS, "run": RUN_KEYS, "inputs": INPUT_KEYS}
-#: The tables of a sweep's base and of the explorer's requests (they run coasting convoys).
-COASTING_TABLES = ("vehicle", "initial", "run")
 
 
 def scenario_tables(data: Any, *, prefix: str = "", where: str = "the scenario",

@@ -57,9 +57,10 @@ def sample_count(n: int, t_final: float, dt: float | None) -> int:
     if not 0 < dt <= t_final:
         raise field_error("dt", dt, f"in (0, t_final] = (0, {t_final:.6g}] (time between saved samples)")
     ratio = t_final / dt  # may be inf for a subnormal dt
-    # per sample: u, omega, x, y, theta, energy, time + alpha (n) + heading, axle_x, axle_y (3(n+1)),
-    # and the engine's own copy of the state (n + 5)
-    per_sample = (7 + n + 3 * (n + 1) + n + 5) * 8
+    # per sample: u, omega, x, y, theta, energy, time + alpha (n) + heading, axle_x, axle_y, axle_speed,
+    # yaw_rate (5(n+1)), with forces force, torque, power, work (4), and the engine's own copy of the
+    # state (n + 6)
+    per_sample = (7 + n + 5 * (n + 1) + 4 + n + 6) * 8
     have = _physical_memory()
     limit = int(MEMORY_FRACTION * have // per_sample)
     if not ratio < limit:

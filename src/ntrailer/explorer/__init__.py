@@ -68,11 +68,11 @@ def _field_of(exc: NTrailerError) -> str | None:
 
 def _scenario(payload: dict[str, Any]):
     from ..inputs import parse_floats
-    from ..scenario import COASTING_TABLES, build_scenario, scenario_tables
+    from ..scenario import build_scenario, scenario_tables
 
     if not isinstance(payload, dict):
         raise NTrailerError("the request must be a JSON object with tables vehicle, initial, run, inputs")
-    tables = scenario_tables(payload, where="the request", only=(*COASTING_TABLES, "inputs"))
+    tables = scenario_tables(payload, where="the request")
     if "schedule" in tables["inputs"]:
         raise NTrailerError("the explorer takes no `schedule` (a file on the server); give force and torque as "
                             "numbers, or use `ntrailer simulate --schedule`", field="schedule",

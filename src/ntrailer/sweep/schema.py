@@ -15,7 +15,7 @@ import numpy as np
 from ..ensemble import ENSEMBLE_ENGINES, EVENT_ENGINES, EVENT_OBSERVABLES, OBSERVABLES
 from ..errors import NTrailerError, field_error
 from ..inputs import check_keys, read_toml, real
-from ..scenario import COASTING_TABLES, INITIAL_KEYS, build_scenario, scenario_tables
+from ..scenario import INITIAL_KEYS, build_scenario, scenario_tables
 from ..vehicle import BODY_FIELDS, PARAMETERS
 
 #: Per-body fields indexed from B0 (the others, per hitch, from 1).
@@ -149,7 +149,7 @@ def parse_sweep(data: dict) -> SweepSpec:
     unknown = [k for k in data if k not in ("base", "vary", "sweep")]
     if unknown:
         raise NTrailerError(f"unknown table(s) {unknown} in the sweep; allowed: ['base', 'vary', 'sweep']")
-    base = scenario_tables(data.get("base", {}), prefix="base.", where="[base]", only=(*COASTING_TABLES, "inputs"))
+    base = scenario_tables(data.get("base", {}), prefix="base.", where="[base]")
     if "schedule" in base["inputs"]:
         raise NTrailerError("a sweep's [base.inputs] takes constants and sines, not a `schedule` (ensembles integrate "
                             "smooth forces in batches)", field="base.inputs.schedule", value=base["inputs"]["schedule"])
