@@ -44,8 +44,10 @@ def lateral_forces(vehicle: Vehicle, states: np.ndarray, *, inputs=None, times=N
     if inputs.coasting:
         F = T = np.zeros(states.shape[:-1])
     else:
-        F, T = (np.array([float(s(t, y)) for t, y in zip(np.ravel(times), states.reshape(-1, n + 5))])
-                .reshape(states.shape[:-1]) for s in (inputs.force, inputs.torque))
+        flat_t, flat_y = np.ravel(times), states.reshape(-1, n + 5)
+        F, T = ((np.array([float(s(t, y)) for t, y in zip(flat_t, flat_y)]) if s.kind == "function" else
+                 np.broadcast_to(s(flat_t), flat_t.shape).astype(float)).reshape(states.shape[:-1])
+                for s in (inputs.force, inputs.torque))
     c, f = drag_force_arrays(inputs, n)
     rate = mechanics.vector_field(states, p, force=F, torque=T, drag=c, axle_force=f)
     u, w, al = states[..., 0], states[..., 1], states[..., 2 : 2 + n]

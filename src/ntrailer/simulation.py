@@ -191,8 +191,8 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
     if inputs is not None and not inputs.coasting:
         from .applied import drag_force_arrays
 
-        F, T = (np.array([float(s(t_, y_)) for t_, y_ in zip(times, states[:, : n + 5])])
-                for s in (inputs.force, inputs.torque))
+        F, T = (np.array([float(s(t_, y_)) for t_, y_ in zip(times, states[:, : n + 5])]) if s.kind == "function"
+                else np.broadcast_to(s(times), times.shape).astype(float) for s in (inputs.force, inputs.torque))
         c, f = drag_force_arrays(inputs, n)
         ds["force"] = (t, F, {"long_name": "traction (> 0) or braking (< 0) force along B0's axis"})
         ds["torque"] = (t, T, {"long_name": "yaw torque on B0"})
