@@ -1,4 +1,10 @@
-"""The reduced dynamics of the n-trailer, written once per representation (spec §3–§5).
+"""The reduced dynamics of the source's n-trailer, written once per representation (spec §3–§5).
+
+The general convoy's field (spec §11) is :mod:`ntrailer.mechanics`; it contains this one as its
+special case. This one stays for coasting vehicles of the source's form because it costs 1.3–1.5x
+less per Taylor step (``benchmarks/bench_general.py``); ``tests/test_general.py`` shows the two
+agree to rounding. The source's theory (R [3.2], A_k [3.6], energy [3.17], the torus field
+[3.26]–[3.27]) lives here too.
 
 The integrated state vector is ``y = (u, omega, alpha_1..alpha_n, x, y, theta)``:
 B0's forward speed, its yaw rate, the shape angles [2.9] and B0's planar pose. The vehicle
