@@ -24,7 +24,7 @@ import numpy as np
 
 from .errors import NTrailerError, field_error
 
-__all__ = ["Constant", "Sine", "Schedule", "Function", "Inputs", "signal", "COASTING", "from_schedule_csv", "drag_force_arrays"]
+__all__ = ["Constant", "Sine", "Schedule", "Function", "Inputs", "signal", "COASTING", "from_schedule_csv", "drag_force_arrays", "sine_parameters"]
 
 
 def _finite(name: str, value: Any) -> float:
@@ -228,10 +228,6 @@ class Inputs:
         """Times where a schedule changes slope: engines stop there and restart."""
         return tuple(sorted(set(self.force.knots()) | set(self.torque.knots())))
 
-    def values(self, t: Any, state: Any = None) -> tuple[Any, Any]:
-        """``(F(t), tau(t))``."""
-        return self.force(t, state), self.torque(t, state)
-
     def to_dict(self) -> dict[str, Any]:
         """A JSON/NetCDF-friendly description (callables shown by name)."""
         def desc(s):
@@ -285,6 +281,14 @@ def from_schedule_csv(path: Any, *, field: str = "schedule") -> tuple[Schedule, 
                 raise NTrailerError(f"`{field}` file {str(path)!r}, row {r}, column {c}: {text!r} is not a number",
                                     field=field, value=text) from None
     return Schedule(tuple(cols["t"]), tuple(cols["force"])), Schedule(tuple(cols["t"]), tuple(cols["torque"]))
+
+
+def sine_parameters(s: Constant | Sine) -> tuple[float, float, float, float]:
+    """``(offset, amplitude, 2 pi / period, phase)`` of a sine, a constant being a sine of amplitude 0: how the
+    engines carry a smooth signal as runtime parameters (``offset + amplitude sin(omega t + phase)``)."""
+    if isinstance(s, Constant):
+        return s.value, 0.0, 0.0, 0.0
+    return s.offset, s.amplitude, 2 * math.pi / s.period, s.phase
 
 
 def drag_force_arrays(inputs: Inputs, n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -20,7 +20,7 @@ from typing import Sequence
 import numpy as np
 import xarray as xr
 
-from . import dynamics, mechanics
+from . import mechanics
 from .engines import choose, engines_that
 from .errors import NTrailerError, field_error
 from .vehicle import Vehicle
@@ -123,13 +123,7 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
         inputs = [i.for_vehicle(n) for i in per]
         if all(i.coasting for i in inputs):
             inputs = None
-    source = all(v.is_source for v in vs) and inputs is None
-    P = np.stack([v.params if source else mechanics.parameters(v) for v in vs])
-
-    def energy(Y):  # [3.17] for the source's vehicles, spec §11 for general convoys
-        if source:
-            return dynamics.energy(Y[:, 0], Y[:, 1], Y[:, 2 : 2 + n], P.T)
-        return np.array([float(mechanics.energy(y[0], y[1], y[2 : 2 + n], p)) for y, p in zip(Y, P)])
+    P = np.stack([mechanics.parameters(v) for v in vs])  # one row per trajectory (spec §11's layout)
     out = xr.Dataset(coords={"trajectory": np.arange(N), "trailer": np.arange(1, n + 1)})
 
     if any(o in BATCH_OBSERVABLES for o in observables):
@@ -147,7 +141,7 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
             out["omega_mean"] = ("trajectory", Q[:, 1])
             out["alpha_mean"] = (("trajectory", "trailer"), Q[:, 2:])
         if "energy_error" in observables:
-            E0, E1 = energy(Y0), energy(Yf)
+            E0, E1 = (mechanics.energy(Y[:, 0], Y[:, 1], Y[:, 2 : 2 + n], P) for Y in (Y0, Yf))
             scale = np.maximum(np.abs(E0), np.abs(E1)) if inputs is not None else np.abs(E0)
             out["energy_error"] = ("trajectory", np.abs(E1 - E0 - W) / np.where(scale != 0, scale, 1.0))
 
@@ -160,8 +154,7 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
     if "period" in observables or "rotation_number" in observables:
         if n == 0:
             raise NTrailerError("`period` and `rotation_number` need n >= 1 (they watch alpha_1)")
-        field = dynamics.vector_field if source else mechanics.vector_field
-        f0 = np.array([field(y, p)[2] for y, p in zip(Y0, P)])  # alpha_1 turns this way (forces act on B0's speeds)
+        f0 = mechanics.vector_field(Y0, P)[:, 2]  # alpha_1 turns this way (forces act on B0's speeds only)
         target = Y0[:, 2] + np.where(f0 >= 0, 2 * math.pi, -2 * math.pi)
         T, Yev = eng.event_times(vs, Y0, "alpha_1", target, float(t_final), tol, max_workers=max_workers,
                                  inputs=inputs)

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import accessor, bodies, dynamics  # noqa: F401  (accessor: registers traj.ntrailer)
+from . import accessor, bodies, mechanics  # noqa: F401  (accessor: registers traj.ntrailer)
 from .engines import choose
 from .engines.base import Progress
 from .errors import NTrailerError, field_error
@@ -157,7 +157,7 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
                lateral_forces: bool = False, inputs=None) -> xr.Dataset:
     """Label integrated states ``(T, n + 5)`` (with applied forces ``(T, n + 6)``, the work last) as a
     Trajectory dataset."""
-    from . import __version__, mechanics
+    from . import __version__
 
     n = vehicle.n
     u, omega, alpha = states[:, 0], states[:, 1], states[:, 2 : 2 + n]
@@ -165,10 +165,7 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
     heading = bodies.headings(theta, alpha)
     ax, ay = bodies.axles(x, y, heading, np.asarray(vehicle.drawbar), hitch_offset=np.asarray(vehicle.hitch_offset))
     pg = mechanics.parameters(vehicle)
-    if vehicle.is_source:
-        E = dynamics.energy(u, omega, alpha, vehicle.params)
-    else:
-        E = mechanics.energy(u, omega, alpha, pg)
+    E = mechanics.energy(u, omega, alpha, pg)
     us, ws = mechanics.body_speeds(u, omega, alpha, pg)
     t, b = ("time",), ("time", "body")
     ds = xr.Dataset(

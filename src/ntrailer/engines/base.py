@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import field_error
 from ..vehicle import Vehicle
 
-__all__ = ["Engine", "EngineOptions", "EngineResult", "Progress", "PROGRESS_INTERVAL", "check_tol", "pieces"]
+__all__ = ["Engine", "EngineOptions", "EngineResult", "Progress", "PROGRESS_INTERVAL", "check_tol", "pieces", "uses_source_field"]
 
 #: Called with the time reached, at most every PROGRESS_INTERVAL seconds and once at the end.
 Progress = Callable[[float], None]
@@ -60,6 +60,13 @@ class EngineOptions:
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(tol={self.tol!r})"
+
+
+def uses_source_field(vehicle: Vehicle, inputs) -> bool:
+    """Whether a run integrates the source's field [3.1] (spec §4): a coasting vehicle of the source's
+    form, for which it is 1.3-1.5x cheaper per Taylor step than the general field at the same parameters
+    (``benchmarks/bench_general.py``); every other run integrates the general field (spec §11)."""
+    return vehicle.is_source and (inputs is None or inputs.coasting)
 
 
 def pieces(times: np.ndarray, knots) -> list[tuple[float, float]]:

@@ -26,7 +26,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..errors import NTrailerError
-from .heyoka_engine import COMPACT_MODE_N, GENERAL_COMPACT_MODE_N, GeneralSystem, system
+from .heyoka_engine import COMPACT_MODE_N, GENERAL_COMPACT_MODE_N, general_system, system
 
 __all__ = ["final_states", "event_times", "until_event", "EVENT_KINDS", "batch_system"]
 
@@ -53,10 +53,9 @@ def batch_system(vehicles, inputs=None) -> tuple[tuple, np.ndarray, bool]:
         if i is not None and (i.calls_python or i.knots()):
             raise NTrailerError("ensembles take constant and sine forces; a schedule or a Python callable runs "
                                 "one trajectory at a time (`simulate`)", field="inputs", value=i.to_dict())
-    gs = GeneralSystem(vehicles[0], per[0], others=vehicles[1:], other_inputs=per[1:])
+    gs = general_system(vehicles[0], per[0], others=vehicles[1:], other_inputs=per[1:])
     key = ("general", gs.key)
     _SYSTEMS.setdefault(key, (n, gs.system, GENERAL_COMPACT_MODE_N))
-    gs.system()
     return key, np.stack([gs.pars(v, i, 0.0) for v, i in zip(vehicles, per)]), gs.work
 
 

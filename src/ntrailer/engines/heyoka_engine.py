@@ -18,11 +18,11 @@ import numpy as np
 from .. import dynamics, mechanics
 from ..vehicle import Vehicle
 from . import base
-from .base import EngineOptions, EngineResult, Progress
+from .base import EngineOptions, EngineResult, Progress, uses_source_field
 from .cache import cache_dir, load as load_cached, store as store_cached
 
-__all__ = ["HeyokaEngine", "build_integrator", "build_general", "GeneralSystem", "uses_source_field", "cache_dir",
-           "system", "parameter_count"]
+__all__ = ["HeyokaEngine", "build_integrator", "build_general", "general_system", "GeneralSystem", "cache_dir",
+           "system"]
 
 #: Above this many trailers heyoka's compact mode is used: compile time grows slowly with n.
 COMPACT_MODE_N = 3
@@ -33,11 +33,6 @@ GENERAL_COMPACT_MODE_N = 1
 _MEMORY: dict[tuple[int, float], object] = {}
 #: Where this process's integrators came from: counts of "memory", "disk" and "compiled".
 SOURCES = {"memory": 0, "disk": 0, "compiled": 0}
-
-
-def parameter_count(n: int) -> int:
-    """How many of the parameters enter the field: all six, or with no trailer only M, J0, a."""
-    return 6 if n else 3
 
 
 def system(n: int) -> list:
@@ -78,8 +73,8 @@ class GeneralSystem:
         for w in others:
             p = np.where(mechanics.parameters(w) != 0, 1.0, p)  # a structural zero only where all are zero
         all_inputs = [(i or COASTING).for_vehicle(n) for i in (inputs, *other_inputs)]
-        c = np.any([drag_force_arrays(i, n)[0] != 0 for i in all_inputs], axis=0)
-        f = np.any([drag_force_arrays(i, n)[1] != 0 for i in all_inputs], axis=0)
+        loads = np.array([drag_force_arrays(i, n) for i in all_inputs]) != 0  # (inputs, c / f, axle)
+        c, f = loads[:, 0].any(axis=0), loads[:, 1].any(axis=0)
         rank = {"zero": 0, "constant": 1, "sine": 2}
 
         def kind(label):
@@ -103,6 +98,12 @@ class GeneralSystem:
         return "zero" if s.kind == "constant" and s.value == 0 else s.kind
 
     def system(self) -> list:
+        """The heyoka system (built once; building it also assigns the parameter slots)."""
+        if getattr(self, "_system", None) is None:
+            self._system = self._build()
+        return self._system
+
+    def _build(self) -> list:
         import heyoka as hy
 
         n, (_, zero_p, kf, kt, zero_c, zero_f) = self.n, self.key
@@ -147,7 +148,7 @@ class GeneralSystem:
 
     def pars(self, vehicle: Vehicle, inputs, t: float) -> np.ndarray:
         """The runtime parameters for ``vehicle`` and ``inputs`` on the piece of the schedules after ``t``."""
-        from ..applied import COASTING, drag_force_arrays
+        from ..applied import COASTING, drag_force_arrays, sine_parameters
 
         inputs = (inputs or COASTING).for_vehicle(vehicle.n)
         out = np.zeros(self.count)
@@ -158,11 +159,10 @@ class GeneralSystem:
             idx = self.slots.get(label)
             if not idx:
                 continue
-            slot = self.kinds[label]
-            if s.kind == "constant":
-                out[idx] = [s.value] if slot == "constant" else [s.value, 0.0, 0.0, 0.0]
-            elif s.kind == "sine":
-                out[idx] = [s.offset, s.amplitude, 2 * np.pi / s.period, s.phase]
+            if self.kinds[label] == "constant":
+                out[idx] = [s.value]
+            elif self.kinds[label] == "sine":
+                out[idx] = sine_parameters(s)
             else:
                 out[idx] = s.segment(t)
         c, f = drag_force_arrays(inputs, vehicle.n)
@@ -205,23 +205,20 @@ def build_integrator(n: int, tol: float):
 _GENERAL: dict[tuple, GeneralSystem] = {}
 
 
+def general_system(vehicle: Vehicle, inputs, *, others=(), other_inputs=()) -> GeneralSystem:
+    """The :class:`GeneralSystem` of this structure, built once per process (its expressions too)."""
+    gs = GeneralSystem(vehicle, inputs, others=others, other_inputs=other_inputs)
+    gs = _GENERAL.setdefault(gs.key, gs)
+    gs.system()
+    return gs
+
+
 def build_general(vehicle: Vehicle, inputs, tol: float):
     """``(integrator, GeneralSystem, seconds)``: heyoka on the general field for this structure."""
-    gs = GeneralSystem(vehicle, inputs)
-    key = ("general", gs.key, float(tol))
-    if key in _GENERAL:
-        gs = _GENERAL[key]
-    else:
-        gs.system()  # fills gs.slots and gs.count
-        _GENERAL[key] = gs
-    ta, seconds = _cached(key, gs.system, vehicle.n, tol, int(gs.work), GENERAL_COMPACT_MODE_N)
+    gs = general_system(vehicle, inputs)
+    ta, seconds = _cached(("general", gs.key, float(tol)), gs.system, vehicle.n, tol, int(gs.work),
+                          GENERAL_COMPACT_MODE_N)
     return ta, gs, seconds
-
-
-def uses_source_field(vehicle: Vehicle, inputs) -> bool:
-    """The source's vehicle, coasting: today's field [3.1] (spec §4), 1.4x cheaper per Taylor step than
-    the general one at the same parameters (``benchmarks/bench_engines.py``); else the general field."""
-    return vehicle.is_source and (inputs is None or inputs.coasting)
 
 
 class HeyokaEngine(EngineOptions):

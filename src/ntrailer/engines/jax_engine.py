@@ -20,7 +20,7 @@ from .. import dynamics, mechanics
 from ..errors import NTrailerError
 from ..vehicle import Vehicle
 from . import base
-from .base import EngineOptions, EngineResult, Progress
+from .base import EngineOptions, EngineResult, Progress, uses_source_field
 
 __all__ = ["JaxEngine", "array_namespace", "integrate_batch", "slots", "solver_stats", "general_parameters"]
 
@@ -102,15 +102,13 @@ def general_parameters(vehicle: Vehicle, inputs) -> np.ndarray:
     """The general field's parameters for the jax engine: :func:`ntrailer.mechanics.parameters`, then
     force and torque as sines ``(offset, amplitude, 2 pi / period, phase)`` (a constant: amplitude 0),
     then ``c_0..c_n`` and ``f_0..f_n``."""
-    from ..applied import COASTING, drag_force_arrays
+    from ..applied import COASTING, drag_force_arrays, sine_parameters
 
     inputs = (inputs or COASTING).for_vehicle(vehicle.n)
     parts = [mechanics.parameters(vehicle)]
     for s in (inputs.force, inputs.torque):
-        if s.kind == "constant":
-            parts.append([s.value, 0.0, 0.0, 0.0])
-        elif s.kind == "sine":
-            parts.append([s.offset, s.amplitude, 2 * np.pi / s.period, s.phase])
+        if s.kind in ("constant", "sine"):
+            parts.append(sine_parameters(s))
         else:
             raise NTrailerError(f"engine 'jax' takes constant and sine inputs, not a {s.kind}; use engine 'heyoka' "
                                 "(schedules) or 'scipy' (schedules and Python callables)", field="engine",
@@ -216,8 +214,6 @@ class JaxEngine(EngineOptions):
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
                   progress: Progress | None = None, inputs=None) -> EngineResult:
-        from .heyoka_engine import uses_source_field
-
         _, jnp = _jax()
         size = slots(vehicle.n, len(times))
         if uses_source_field(vehicle, inputs):

@@ -10,7 +10,7 @@ from scipy.integrate import DOP853
 from .. import dynamics, mechanics
 from ..vehicle import Vehicle
 from . import base
-from .base import EngineOptions, EngineResult, Progress
+from .base import EngineOptions, EngineResult, Progress, uses_source_field
 
 __all__ = ["ScipyEngine"]
 
@@ -43,25 +43,19 @@ class ScipyEngine(EngineOptions):
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
                   progress: Progress | None = None, inputs=None) -> EngineResult:
-        from .heyoka_engine import uses_source_field
-
         if uses_source_field(vehicle, inputs):
             p = vehicle.params
             rhs = lambda _t, y: dynamics.vector_field(y, p)  # noqa: E731
         else:
-            from ..applied import drag_force_arrays
+            from ..applied import COASTING, drag_force_arrays
 
-            inputs = inputs.for_vehicle(vehicle.n) if inputs is not None else None
+            inputs = (inputs or COASTING).for_vehicle(vehicle.n)
             p = mechanics.parameters(vehicle)
-            c, f = drag_force_arrays(inputs, vehicle.n) if inputs is not None else (None, None)
-            F = inputs.force if inputs is not None else (lambda t, y: 0.0)
-            T = inputs.torque if inputs is not None else (lambda t, y: 0.0)
-
-            work = inputs is not None and not inputs.coasting
+            c, f = drag_force_arrays(inputs, vehicle.n)
+            F, T, k = inputs.force, inputs.torque, vehicle.n + 5
+            work = not inputs.coasting
             if work:
                 y0 = np.append(y0, 0.0)  # the work done since times[0], integrated beside the state
-
-            k = vehicle.n + 5
 
             def rhs(t, y):
                 return mechanics.vector_field(y, p, force=F(t, y[:k]), torque=T(t, y[:k]), drag=c, axle_force=f,
