@@ -107,6 +107,25 @@ def _simpson(t, f):
     return cumulative_simpson(f, x=t, initial=0.0)
 
 
+def _geometric_speeds_and_energy(v, state):
+    """Every axle's speed u_i, yaw rate omega_i and the kinetic energy, from the hitch geometry alone:
+    thetadot_i from the knife edges (the first-principles solver's velocities_from_reduced), axle
+    velocities pdot_i = pdot_(i-1) - b_i thetadot_(i-1) l_(i-1) - l_i thetadot_i l_i, centres of mass
+    pdot_i + a_i thetadot_i l_i, energy summed body by body (nothing from ntrailer.mechanics)."""
+    q, qd = maximal_coordinates(v, state)
+    th, thd = q[2:], qd[2:]
+    e = np.stack([np.cos(th), np.sin(th)], axis=1)
+    left = np.stack([-np.sin(th), np.cos(th)], axis=1)
+    pd = [qd[:2]]
+    for i in range(1, v.n + 1):
+        pd.append(pd[-1] - v.hitch_offset[i - 1] * thd[i - 1] * left[i - 1] - v.drawbar[i - 1] * thd[i] * left[i])
+    pd = np.array(pd)
+    speeds = np.einsum("ik,ik->i", e, pd)
+    vc = pd + (np.array(v.com) * thd)[:, None] * left
+    E = 0.5 * np.sum(np.array(v.mass) * np.sum(vc**2, axis=1) + np.array(v.inertia) * thd**2)
+    return speeds, thd, E
+
+
 def test_energy_balance_with_every_kind_of_input():
     """E(t) - E(0) = work(t), the work found by quadrature of the power the test computes from the saved
     per-body speeds and the inputs' own values (not from the code's `power` or `work`)."""
@@ -132,10 +151,13 @@ def test_energy_balance_with_every_kind_of_input():
     E = traj.energy.values
     scale = np.max(np.abs(E))
     assert np.max(np.abs(E - E[0] - work)) / scale < 1e-10
-    # the energy itself, body by body from the saved speeds: sum m_i |v_ci|^2 + J_i omega_i^2
-    m, J, a = (np.array(x) for x in (v.mass, v.inertia, v.com))
-    E_bodies = 0.5 * np.sum(m * (us**2 + (a * ws) ** 2) + J * ws**2, axis=1)
-    np.testing.assert_allclose(E, E_bodies, rtol=1e-13)
+    # the saved speeds and the energy against the hitch geometry, along the run
+    for i in range(0, len(t), 250):
+        st = State(float(traj.u[i]), float(traj.omega[i]), traj.alpha[i].values.tolist(), theta=float(traj.theta[i]))
+        speeds, rates, E_geo = _geometric_speeds_and_energy(v, st)
+        np.testing.assert_allclose(us[i], speeds, rtol=1e-12, atol=1e-13)
+        np.testing.assert_allclose(ws[i], rates, rtol=1e-12, atol=1e-13)
+        assert math.isclose(E[i], E_geo, rel_tol=1e-12)
     assert abs(E[-1] - E[0]) / scale > 1e-3  # the forces did work: the check above is not vacuous
     info = traj.ntrailer.summary()
     assert info["max_rel_energy_balance_error"] < 1e-10
@@ -230,7 +252,7 @@ def test_mass_matrix_is_the_energy_form_and_reduces_to_R():
         v, s, _ = random_general_case(rng, n)
         m11, m12, m22 = mk.mass_matrix(np.array(s.alpha), mk.parameters(v))
         E = 0.5 * (m11 * s.u**2 + 2 * m12 * s.u * s.omega + m22 * s.omega**2)
-        assert math.isclose(E, float(mk.energy(s.u, s.omega, np.array(s.alpha), mk.parameters(v))), rel_tol=1e-12)
+        assert math.isclose(E, _geometric_speeds_and_energy(v, s)[2], rel_tol=1e-12)  # the kinetic energy
 
 
 # -- the vehicle's two forms and its errors --------------------------------------------------------

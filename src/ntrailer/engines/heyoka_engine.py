@@ -16,6 +16,7 @@ import time
 import numpy as np
 
 from .. import dynamics, mechanics
+from ..errors import NTrailerError
 from ..vehicle import Vehicle
 from . import base
 from .base import EngineOptions, EngineResult, Progress, uses_source_field
