@@ -23,14 +23,9 @@ from typing import Any, Callable
 import numpy as np
 
 from .errors import NTrailerError, field_error
+from .inputs import real
 
 __all__ = ["Constant", "Sine", "Schedule", "Function", "Inputs", "signal", "COASTING", "from_schedule_csv", "drag_force_arrays", "sine_parameters"]
-
-
-def _finite(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
-        raise field_error(name, value, "a finite real number")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -41,7 +36,7 @@ class Constant:
     kind = "constant"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "value", _finite("value", self.value))
+        object.__setattr__(self, "value", real("value", self.value))
 
     def __call__(self, t: Any, state: Any = None) -> Any:
         return self.value + 0.0 * np.asarray(t, dtype=float)
@@ -62,7 +57,7 @@ class Sine:
 
     def __post_init__(self) -> None:
         for name in ("offset", "amplitude", "period", "phase"):
-            object.__setattr__(self, name, _finite(name, getattr(self, name)))
+            object.__setattr__(self, name, real(name, getattr(self, name)))
         if self.period <= 0:
             raise field_error("period", self.period, "> 0 (period of the sine, in time units)")
 
@@ -82,8 +77,8 @@ class Schedule:
     kind = "schedule"
 
     def __post_init__(self) -> None:
-        t = tuple(_finite(f"schedule.t[{i}]", x) for i, x in enumerate(self.times))
-        v = tuple(_finite(f"schedule.value[{i}]", x) for i, x in enumerate(self.values))
+        t = tuple(real(f"schedule.t[{i}]", x) for i, x in enumerate(self.times))
+        v = tuple(real(f"schedule.value[{i}]", x) for i, x in enumerate(self.values))
         if len(t) == 0 or len(t) != len(v):
             raise field_error("schedule", f"{len(t)} times, {len(v)} values", "at least one row, as many values as times")
         for i in range(1, len(t)):
@@ -158,7 +153,7 @@ def _axle_values(name: str, values: Any) -> float | tuple[float, ...] | None:
     out = []
     for i, v in enumerate([values] if scalar else values):
         label = name if scalar else f"{name}[{i}]"
-        v = _finite(label, v)
+        v = real(label, v)
         if name == "axle_drag" and v < 0:
             raise NTrailerError(f"`{label}` = {v!r}: must be >= 0 (a viscous coefficient)", field=label, value=v,
                                 allowed=">= 0")

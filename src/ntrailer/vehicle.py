@@ -18,6 +18,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .errors import NTrailerError, field_error
+from .inputs import real
 
 __all__ = [
     "Vehicle",
@@ -93,9 +94,7 @@ def _body_list(name: str, values: Any, length: int) -> tuple[float, ...]:
     for i, v in enumerate(values):
         k = i + 1 if name in ("drawbar", "hitch_offset") else i
         label = f"{name}[{k}]"
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not math.isfinite(v):
-            raise field_error(label, v, f"a finite real number ({meaning})")
-        v = float(v)
+        v = real(label, v, f"a finite real number ({meaning})")
         if (rule == "> 0" and not v > 0) or (rule == ">= 0" and not v >= 0):
             raise NTrailerError(f"`{label}` = {v!r}: must be {rule} ({meaning})", field=label, value=v, allowed=rule)
         out.append(v)
