@@ -92,6 +92,7 @@ def main() -> None:
 
     w = hetero(n)
     pg = mechanics.parameters(w)
+    runs = {}
     for label, inputs in (("b_general_coasting", None),
                           ("b_general_forced", Inputs(force=Sine(0.1, 0.3, 7.0, 0.0), axle_drag=0.02))):
         ta, gs, _ = build_general(w, inputs, tol)
@@ -103,6 +104,15 @@ def main() -> None:
             rhs = lambda t, y, i=inputs, c=c, f=f: mechanics.vector_field(  # noqa: E731
                 y, pg, force=i.force(t), torque=0.0, drag=c, axle_force=f, with_power=True)
         out[label] = against_scipy(ta, z0, gs.pars(w, inputs, 0.0), T, rhs, tol)
+        out[label]["decomposition"] = len(ta.decomposition)
+        runs[label] = (ta, z0, gs.pars(w, inputs, 0.0))
+    per_step = {k: np.inf for k in runs}
+    for _ in range(7):  # interleaved: the cost of one Taylor step, coasting against forced
+        for k, (ta, z0, pars) in runs.items():
+            t, steps = heyoka_run(ta, z0, pars, 200.0, repeat=1)
+            per_step[k] = min(per_step[k], t / steps)
+    for k in runs:
+        out[k]["per_step_us_interleaved"] = 1e6 * per_step[k]
 
     rows = []
     for a in (0.0, 0.4):
@@ -151,7 +161,9 @@ def main() -> None:
                        ("b_general_forced", "(b) off-axle hetero, forced")):
         r = out[key]
         print(f"{title:34s} n=10 t=1000 tol=1e-10: heyoka {r['heyoka_s']:.4f} s ({r['heyoka_steps']} steps), "
-              f"solve_ivp {r['scipy_s']:.3f} s ({r['scipy_steps']} steps): {r['ratio']:.0f}x")
+              f"solve_ivp {r['scipy_s']:.3f} s ({r['scipy_steps']} steps): {r['ratio']:.0f}x"
+              + (f"; {r['decomposition']} operations, {r['per_step_us_interleaved']:.1f} us/step interleaved"
+                 if "decomposition" in r else ""))
     for r in rows:
         print(f"(c) general field at the source's parameters (a = {r['a']}): {r['general_per_step_us']:.1f} us/step "
               f"vs source field {r['source_per_step_us']:.1f} us/step: ratio {r['ratio']:.2f} (steps {r['steps']})")
