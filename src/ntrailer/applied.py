@@ -106,16 +106,20 @@ class Schedule:
 
 @dataclass(frozen=True)
 class Function:
-    """Any Python callable ``f(t, state) -> float`` (``state``: the integrated vector); scipy only."""
+    """Any Python callable ``f(t, state) -> float`` (``state``: the integrated vector); scipy only.
+
+    ``breaks``: times where ``f`` is not smooth (engines stop and restart there, as at a schedule's knots).
+    """
 
     fn: Callable[[float, np.ndarray], float]
+    breaks: tuple[float, ...] = ()
     kind = "function"
 
     def __call__(self, t: Any, state: Any = None) -> Any:
         return self.fn(t, state)
 
     def knots(self) -> tuple[float, ...]:
-        return ()
+        return tuple(self.breaks)
 
 
 Signal = Constant | Sine | Schedule | Function

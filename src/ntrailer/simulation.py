@@ -154,9 +154,11 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
 
 
 def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: dict, *,
-               lateral_forces: bool = False, inputs=None) -> xr.Dataset:
+               lateral_forces: bool = False, inputs=None, applied: tuple[np.ndarray, np.ndarray] | None = None
+               ) -> xr.Dataset:
     """Label integrated states ``(T, n + 5)`` (with applied forces ``(T, n + 6)``, the work last) as a
-    Trajectory dataset."""
+    Trajectory dataset. ``applied``: the traction and torque samples when they are not ``inputs``'
+    signals (a plan's, found by inverse dynamics)."""
     from . import __version__
 
     n = vehicle.n
@@ -185,11 +187,12 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
         },
         coords={"time": times, "trailer": np.arange(1, n + 1), "body": np.arange(0, n + 1)},
     )
-    if inputs is not None and not inputs.coasting:
+    if inputs is not None and (applied is not None or not inputs.coasting):
         from .applied import drag_force_arrays
 
-        F, T = (np.array([float(s(t_, y_)) for t_, y_ in zip(times, states[:, : n + 5])]) if s.kind == "function"
-                else np.broadcast_to(s(times), times.shape).astype(float) for s in (inputs.force, inputs.torque))
+        F, T = applied if applied is not None else (
+            np.array([float(s(t_, y_)) for t_, y_ in zip(times, states[:, : n + 5])]) if s.kind == "function"
+            else np.broadcast_to(s(times), times.shape).astype(float) for s in (inputs.force, inputs.torque))
         c, f = drag_force_arrays(inputs, n)
         ds["force"] = (t, F, {"long_name": "traction (> 0) or braking (< 0) force along B0's axis"})
         ds["torque"] = (t, T, {"long_name": "yaw torque on B0"})

@@ -1,0 +1,381 @@
+"""Plan a maneuver by flat outputs, find the forces that make it, and replay them (spec §12).
+
+``plan(vehicle, path, ...)`` takes a path for the last axle's midpoint (:mod:`ntrailer.plan.paths`)
+and a time law (:mod:`ntrailer.plan.timing`) and returns the whole motion of an on-axle convoy —
+every body's pose, ``alpha``, ``u``, ``omega`` — with the traction ``F(t)`` and torque ``tau(t)`` on
+B0 that make it (inverse dynamics, :mod:`ntrailer.plan.flat`), as a Trajectory with the variables of
+:func:`ntrailer.simulate` plus ``arc_length(time)``. ``replay(plan)`` integrates those inputs forward
+with the simulate engines and reports how far the last axle strays from the path.
+
+Examples
+--------
+>>> from ntrailer import Vehicle
+>>> from ntrailer.plan import plan, lane_change
+>>> v = Vehicle(mass=[2.0, 1.0], inertia=[0.6, 0.2], com=[0.4, 0.0], drawbar=[1.0], hitch_offset=[0.0])
+>>> p = plan(v, lane_change(3.0, 30.0), duration=40.0, dt=0.5)
+>>> float(p.axle_x[-1, -1]), round(float(p.axle_y[-1, -1]), 12), float(p.u[0]), float(p.u[-1])
+(30.0, 3.0, 0.0, 0.0)
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import NTrailerError, field_error
+from ..inputs import real
+from . import flat
+from .paths import (MANEUVERS, Curve, Path, Waypoints, from_description, lane_change, maneuver, reverse_into_bay,
+                    u_turn)
+from .timing import TimeLaw, time_law
+
+__all__ = ["plan", "replay", "Motion", "PlanSummary", "summarize", "Path", "Curve", "Waypoints", "lane_change",
+           "u_turn", "reverse_into_bay", "maneuver", "MANEUVERS", "TimeLaw"]
+
+DIRECTIONS = {"forward": 1, "reverse": -1}
+
+
+def _direction(direction: Any, path: Path) -> int:
+    if direction is None:
+        return path.direction
+    if direction not in DIRECTIONS:
+        raise field_error("direction", direction, "forward or reverse")
+    return DIRECTIONS[direction]
+
+
+def _passive(inputs, n: int) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Drag and axle forces ``(n + 1,)`` from ``inputs`` (the traction and torque are what a plan finds)."""
+    from ..applied import Constant, Inputs, drag_force_arrays
+
+    if inputs is None:
+        return None, None
+    if not isinstance(inputs, Inputs):
+        raise field_error("inputs", inputs, "a ntrailer.Inputs (its axle_drag and axle_force)")
+    for name in ("force", "torque"):
+        s = getattr(inputs, name)
+        if not (isinstance(s, Constant) and s.value == 0):
+            raise NTrailerError(f"`inputs.{name}` is what a plan finds (inverse dynamics); give only axle_drag "
+                                "and axle_force", field=f"inputs.{name}", value=inputs.to_dict()[name],
+                                allowed="0 (not given)")
+    inputs = inputs.for_vehicle(n)
+    c, f = drag_force_arrays(inputs, n)
+    return (None if inputs.axle_drag is None else c), (None if inputs.axle_force is None else f)
+
+
+@dataclass(frozen=True, eq=False)
+class Motion:
+    """The planned motion of ``vehicle`` along ``path`` with ``law``; evaluates at any times.
+
+    Built by :func:`plan`; :meth:`at` gives every quantity of the motion at given times exactly (no
+    interpolation between samples), which :func:`replay` uses for the inputs.
+    """
+
+    vehicle: Any
+    path: Path
+    law: TimeLaw
+    direction: int
+    arc: flat.ArcLength
+    drag: Any = None
+    axle_force: Any = None
+
+    def at(self, times: np.ndarray) -> dict[str, np.ndarray]:
+        """Every quantity of the motion at ``times``: ``sigma``, ``s``, the chain's arrays (:func:`flat.chain`),
+        ``u, omega, udot, omegadot`` and the inputs ``force, torque``."""
+        v, n = self.vehicle, self.vehicle.n
+        t = np.atleast_1d(np.asarray(times, dtype=float))
+        s, sd, sdd = self.law(t)
+        sigma = self.arc.inverse(s)
+        D = self.path.derivatives(sigma, n + 3)
+        out = flat.chain(D, v.drawbar, self.direction)
+        rho = np.hypot(D[1, :, 0], D[1, :, 1])
+        drho = np.sum(D[1] * D[2], -1) / rho
+        sig_d = sd / rho
+        sig_dd = (sdd - drho * sig_d**2) / rho
+        out.update(sigma=sigma, s=s, time=t)
+        out["u"], out["omega"] = out["g"] * sig_d, out["kappa"] * sig_d
+        out["udot"] = out["dg"] * sig_d**2 + out["g"] * sig_dd
+        out["omegadot"] = out["dkappa"] * sig_d**2 + out["kappa"] * sig_dd
+        out["force"], out["torque"] = flat.inverse_dynamics(v, out["alpha"], out["u"], out["omega"], out["udot"],
+                                                            out["omegadot"], self.drag, self.axle_force)
+        return out
+
+    def check(self, out: dict[str, np.ndarray], margin: float | None) -> None:
+        """Raise where the plan is impossible: a cusp, a jack-knife, a non-finite value (naming time and body)."""
+        n, t = self.vehicle.n, out["time"]
+        rates = out["rates"]
+        scale = self.arc.length
+        bad = ~np.isfinite(out["force"]) | ~np.isfinite(out["torque"]) | ~np.all(np.isfinite(out["alpha"]), -1)
+        cusp = rates < 1e-9 * scale
+        if np.any(cusp):
+            j, k = np.argwhere(cusp)[0]
+            raise NTrailerError(f"the plan is impossible: B{k}'s path has a cusp (its speed along the path "
+                                f"vanishes) at t = {t[j]:.6g}, {out['s'][j]:.6g} of {scale:.6g} along the path",
+                                field="path", value=float(t[j]), allowed="a regular path (no cusp)")
+        limit = 0.5 * math.pi - (margin or 0.0)
+        over = (np.abs(out["alpha"]) >= limit) if n else np.zeros((len(t), 0), bool)
+        if np.any(over) or np.any(bad):
+            j = int(np.argmax(np.any(over, -1) | bad))
+            k = int(np.argmax(over[j])) + 1 if n and np.any(over[j]) else 0
+            what = (f"|alpha_{k}| = {abs(out['alpha'][j, k - 1]):.6g} reaches pi/2 - margin = {limit:.6g}" if k else
+                    "the motion is singular there (a non-finite value)")
+            raise NTrailerError(f"the plan is impossible: the convoy jack-knifes at t = {t[j]:.6g} ({out['s'][j]:.6g} "
+                                f"of {scale:.6g} along the path), body B{k}: {what}; the path turns too tightly "
+                                "for the drawbars", field="path", value=float(t[j]),
+                                allowed=f"|alpha_k| < {limit:.6g}")
+
+    def state(self, t: float = 0.0):
+        """The convoy's :class:`~ntrailer.State` at time ``t``."""
+        from ..state import State
+
+        o = self.at(np.array([t]))
+        x, y = o["points"][0, 0]
+        return State(u=float(o["u"][0]), omega=float(o["omega"][0]), alpha=[float(a) for a in o["alpha"][0]],
+                     x=float(x), y=float(y), theta=float(o["theta"][0]))
+
+    def describe(self) -> dict[str, Any]:
+        return {"path": self.path.describe(), "direction": "forward" if self.direction > 0 else "reverse",
+                "length": self.arc.length, "duration": self.law.duration, "ramp": self.law.ramp,
+                "speed": self.law.speed}
+
+
+def _on_axle(vehicle) -> None:
+    from ..vehicle import Vehicle
+
+    if not isinstance(vehicle, Vehicle):
+        raise field_error("vehicle", vehicle, "a ntrailer.Vehicle")
+    for k, b in enumerate(vehicle.hitch_offset, start=1):
+        if b != 0:
+            raise NTrailerError(f"planning by flat outputs (spec §12) needs an on-axle convoy: hitch_offset[{k}] = "
+                                f"{b!r}; with off-axle hitches the last axle is not a flat output",
+                                field=f"hitch_offset[{k}]", value=b, allowed="0 (every hitch on the axle in front)")
+
+
+def motion(vehicle, path: Path, *, direction: str | None = None, speed: float | None = None,
+           duration: float | None = None, ramp: float = 0.25, inputs=None) -> Motion:
+    """The :class:`Motion` that :func:`plan` samples (arguments as there)."""
+    _on_axle(vehicle)
+    if not isinstance(path, Path):
+        if callable(path):
+            path = Curve(path)
+        else:
+            path = Waypoints(path)
+    d = _direction(direction, path)
+    path = path.prepared(vehicle.n)
+    c, f = _passive(inputs, vehicle.n)
+    arc = flat.ArcLength(path, vehicle.n + 3)
+    if not arc.length > 0 or not math.isfinite(arc.length):
+        raise field_error("path", arc.length, "a path of positive, finite length")
+    law = time_law(arc.length, speed=speed, duration=duration, ramp=ramp)
+    return Motion(vehicle, path, law, d, arc, c, f)
+
+
+def plan(vehicle, path, *, direction: str | None = None, speed: float | None = None, duration: float | None = None,
+         ramp: float = 0.25, dt: float | None = None, inputs=None, margin: float | None = None):
+    """Plan the motion of an on-axle convoy whose last axle follows ``path`` (spec §12).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Any masses, inertias, centres of mass and drawbars; every ``hitch_offset`` 0.
+    path : Path, callable or array
+        The last axle midpoint's path: a :class:`~ntrailer.plan.paths.Path` (a maneuver,
+        :class:`Waypoints`, :class:`Curve`), a JAX-traceable callable ``sigma -> (x, y)`` on ``[0, 1]``, or
+        an ``(m, 2)`` array of waypoints.
+    direction : {"forward", "reverse"}, optional
+        The sign of the speeds (default: the path's own; maneuvers know theirs).
+    speed, duration : float, optional
+        Cruise speed of the last axle, or the maneuver's duration (one of them; default speed 1).
+    ramp : float
+        Fraction of the duration spent speeding up from rest, and again slowing to rest (0 to 0.5; 0:
+        constant speed throughout). Default 0.25.
+    dt : float, optional
+        Time between samples (default ``duration / 1000``).
+    inputs : Inputs, optional
+        Passive forces (``axle_drag``, ``axle_force``) the traction and torque must overcome.
+    margin : float, optional
+        Refuse plans where some ``|alpha_k|`` comes within ``margin`` of ``pi/2`` (default: only where the
+        motion is singular).
+
+    Returns
+    -------
+    xarray.Dataset
+        A Trajectory (:func:`ntrailer.simulate`'s variables, with ``force``, ``torque``, ``power``,
+        ``work``) plus ``arc_length(time)``; ``attrs["plan"]`` describes the path and time law.
+
+    Raises
+    ------
+    NTrailerError
+        Off-axle hitches; a cusp or a jack-knife along the path (the message says when, where and which
+        body); bad arguments.
+    """
+    from ..simulation import time_grid
+
+    mo = motion(vehicle, path, direction=direction, speed=speed, duration=duration, ramp=ramp, inputs=inputs)
+    if margin is not None:
+        margin = real("margin", margin)
+        if not 0 <= margin < 0.5 * math.pi:
+            raise field_error("margin", margin, "in [0, pi/2) (radians from pi/2)")
+    times = time_grid(vehicle.n, mo.law.duration, dt)
+    out = mo.at(times)
+    mo.check(out, margin)
+    return _dataset(mo, out, {"dt": mo.law.duration / 1000 if dt is None else float(dt)})
+
+
+def _dataset(mo: Motion, out: dict, extra: dict):
+    from scipy.integrate import cumulative_simpson
+
+    from .. import mechanics
+    from ..applied import Inputs
+    from ..simulation import trajectory
+
+    v, n = mo.vehicle, mo.vehicle.n
+    t = out["time"]
+    theta = np.unwrap(out["theta"])
+    x, y = out["points"][:, 0, 0], out["points"][:, 0, 1]
+    states = np.concatenate([out["u"][:, None], out["omega"][:, None], out["alpha"], x[:, None], y[:, None],
+                             theta[:, None]], axis=1)
+    p = mechanics.parameters(v)
+    c = np.zeros(n + 1) if mo.drag is None else mo.drag
+    f = np.zeros(n + 1) if mo.axle_force is None else mo.axle_force
+    pw = mechanics.power(out["u"], out["omega"], out["alpha"], out["force"], out["torque"], c, f, p)
+    work = cumulative_simpson(pw, x=t, initial=0.0) if len(t) > 2 else np.zeros_like(t)
+    passive = Inputs(axle_drag=None if mo.drag is None else tuple(mo.drag),
+                     axle_force=None if mo.axle_force is None else tuple(mo.axle_force))
+    ds = trajectory(v, t, np.concatenate([states, work[:, None]], axis=1),
+                    attrs={"engine": "plan", "tol": 0.0, "steps": 0, "compile_s": 0.0, "wall_s": 0.0},
+                    inputs=passive, applied=(out["force"], out["torque"]))
+    ds["work"].attrs["long_name"] = "work of the applied forces since t = 0 (Simpson's rule on the samples)"
+    ds["arc_length"] = (("time",), out["s"], {"long_name": "arc length of the last axle's path covered"})
+    ds.attrs["plan"] = json.dumps({**mo.describe(), **extra})
+    return ds
+
+
+# -- summaries and replay --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PlanSummary:
+    """What ``ntrailer plan --json`` reports of a plan (and its replay)."""
+
+    n: int
+    path_length: float
+    duration: float
+    direction: str
+    max_abs_force: float
+    max_abs_torque: float
+    max_abs_alpha: list
+    max_deviation: float | None = None  #: replay: max |p_n(t) - plan p_n(t)|
+    max_rel_deviation: float | None = None  #: the same over the path length
+
+    def to_dict(self) -> dict[str, Any]:
+        from dataclasses import asdict
+
+        return asdict(self)
+
+
+def summarize(ds, replayed=None) -> PlanSummary:
+    """The figures of a plan (and of its replay): length, duration, max |F|, |tau|, every max |alpha_k|."""
+    info = json.loads(ds.attrs["plan"])
+    dev = None if replayed is None else float(replayed.attrs["max_deviation"])
+    return PlanSummary(
+        n=int(ds.attrs["n"]), path_length=float(info["length"]), duration=float(info["duration"]),
+        direction=info["direction"], max_abs_force=float(np.max(np.abs(ds.force))),
+        max_abs_torque=float(np.max(np.abs(ds.torque))),
+        max_abs_alpha=[float(a) for a in np.max(np.abs(ds.alpha.values), axis=0)] if ds.sizes["trailer"] else [],
+        max_deviation=dev, max_rel_deviation=None if dev is None else dev / float(info["length"]))
+
+
+def motion_of(ds, path: Path | None = None) -> Motion:
+    """Rebuild the :class:`Motion` a plan Trajectory was sampled from (``path``: for a Python curve)."""
+    from ..applied import Inputs
+    from ..io import vehicle_of
+
+    if "plan" not in ds.attrs:
+        raise field_error("plan", "a trajectory without attrs['plan']", "a plan made by ntrailer.plan.plan")
+    info = json.loads(ds.attrs["plan"])
+    inp = json.loads(ds.attrs.get("inputs", "{}"))
+    passive = Inputs(axle_drag=inp.get("axle_drag"), axle_force=inp.get("axle_force"))
+    return motion(vehicle_of(ds), path if path is not None else from_description(info["path"]),
+                  direction=info["direction"], duration=info["duration"], ramp=info["ramp"], inputs=passive)
+
+
+class Interpolant:
+    """The plan's ``F(t)`` and ``tau(t)`` for an integrator: Chebyshev interpolants of degree ``degree`` on panels
+    between the motion's breaks (the time law's ramp ends, a spline's knots), from exact evaluations of the
+    motion at the Chebyshev points. ``error`` is the largest difference from the exact inputs at the points
+    halfway between the nodes, relative to the largest input (a measured bound, reported by :func:`replay`).
+    """
+
+    def __init__(self, mo: Motion, *, degree: int = 24, panel: float | None = None):
+        T = mo.law.duration
+        cuts = {0.0, T, *mo.law.breaks()}
+        knots = mo.path.breaks()
+        if knots:
+            cuts |= set(mo.law.inverse(mo.arc(np.array(knots))).tolist())
+        cuts = np.array(sorted(cuts))
+        self.breaks = tuple(float(c) for c in cuts[1:-1])
+        h = T / 64 if panel is None else panel
+        edges = [cuts[0]]
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            k = max(1, int(np.ceil((b - a) / h)))
+            edges.extend(np.linspace(a, b, k + 1)[1:].tolist())
+        self.edges = np.array(edges)
+        x = np.cos(np.pi * (np.arange(degree + 1) + 0.5) / (degree + 1))  # Chebyshev points of the first kind
+        a, w = self.edges[:-1, None], np.diff(self.edges)[:, None]
+        o = mo.at((a + 0.5 * w * (x + 1)).ravel())
+        V = np.polynomial.chebyshev.chebvander(x, degree)
+        self.coef = [np.linalg.solve(V, o[k].reshape(len(a), degree + 1).T).T for k in ("force", "torque")]
+        mid = np.cos(np.pi * np.arange(1, degree + 1) / (degree + 1))  # between the nodes
+        check = mo.at((a + 0.5 * w * (mid + 1)).ravel())
+        scale = max(float(np.max(np.abs(o["force"]))), float(np.max(np.abs(o["torque"]))), 1e-300)
+        err = [np.max(np.abs(np.polynomial.chebyshev.chebval(mid, c.T).ravel() - check[k]))
+               for c, k in zip(self.coef, ("force", "torque"))]
+        self.error = float(max(err)) / scale
+
+    def __call__(self, t: float, which: int) -> float:
+        j = min(max(int(np.searchsorted(self.edges, t, side="right")) - 1, 0), len(self.edges) - 2)
+        a, b = self.edges[j], self.edges[j + 1]
+        return float(np.polynomial.chebyshev.chebval((2 * t - a - b) / (b - a), self.coef[which][j]))
+
+
+def replay(ds, *, path: Path | None = None, engine: Any = "scipy", tol: float | None = None,
+           dt: float | None = None, progress=None):
+    """Integrate a plan's own ``F(t)``, ``tau(t)`` forward from its initial state (spec §12).
+
+    The inputs are the plan's as piecewise Chebyshev interpolants of its exact values (:class:`Interpolant`;
+    their measured relative error is ``attrs["input_interpolation_error"]``, about 1e-13 for the built-in
+    maneuvers), called from Python, so only engines that call Python take them: scipy. Returns the simulated Trajectory with ``deviation(time)``,
+    ``|p_n(t) - p_n^plan(t)|`` of the last axle midpoint, and ``attrs["max_deviation"]``.
+    Forward motion is stable and replays to the integrator's tolerance; reversing is not stable
+    without feedback, and the deviation grows (it is reported, not corrected).
+
+    ``path``: the path again when the plan's is a Python function (a file cannot hold one).
+    """
+    from ..applied import Function, Inputs
+    from ..simulation import simulate
+
+    mo = motion_of(ds, path)
+    f = Interpolant(mo)
+
+    def planned_force(t, _y):
+        return f(t, 0)
+
+    def planned_torque(t, _y):
+        return f(t, 1)
+
+    inputs = Inputs(force=Function(planned_force, f.breaks), torque=Function(planned_torque, f.breaks),
+                    axle_drag=None if mo.drag is None else tuple(mo.drag),
+                    axle_force=None if mo.axle_force is None else tuple(mo.axle_force))
+    if dt is None:
+        dt = json.loads(ds.attrs["plan"]).get("dt")
+    run = simulate(mo.vehicle, mo.state(0.0), mo.law.duration, dt=dt, engine=engine, tol=tol, inputs=inputs,
+                   progress=progress)
+    want = mo.at(run.time.values)["points"][:, -1]
+    dev = np.hypot(run.axle_x[:, -1].values - want[:, 0], run.axle_y[:, -1].values - want[:, 1])
+    run["deviation"] = (("time",), dev, {"long_name": "distance of the last axle midpoint from its planned position"})
+    run.attrs["max_deviation"] = float(np.max(dev))
+    run.attrs["input_interpolation_error"] = f.error
+    run.attrs["plan"] = ds.attrs["plan"]
+    return run

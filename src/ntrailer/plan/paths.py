@@ -1,0 +1,341 @@
+"""Paths for the last axle's midpoint (the flat output, spec §12), parameterised by their geometry.
+
+A path is a plane curve ``p(sigma)``, ``sigma`` in ``[0, 1]``; its speed along the way is a separate
+time law (:mod:`ntrailer.plan.timing`), so starting and stopping at rest is not a singularity: the
+headings come from the path's shape, ``p'(sigma) / |p'(sigma)|``, never from a velocity that vanishes.
+The planner needs the derivatives ``p, p', ..., p^(N)`` up to ``N = n + 3`` (spec §12); every path
+answers :meth:`Path.derivatives` with them.
+
+* :class:`Curve`: any callable ``sigma -> (x, y)`` that JAX can trace; the derivatives come from JAX's
+  Taylor mode (``jax.experimental.jet``: one pass propagating a truncated Taylor series, exact to
+  rounding at every order, instead of nested finite differences or nested ``jvp``).
+* :class:`Waypoints`: points ``(x, y)`` the path passes through, joined by an interpolating B-spline
+  (:func:`scipy.interpolate.make_interp_spline`) over the chord-length parameter. Its degree is the
+  smallest odd ``k >= max(n + 4, 2 n + 1)``: ``n + 4`` makes the curve ``C^(n+3)``, as the forces need;
+  the ``(k - 1) / 2`` end conditions ``p'' = ... = p^((k+1)/2) = 0`` at both ends (``k >= 2 n + 1``
+  gives at least ``n`` of them) make the convoy start and end straight, every ``alpha_k = 0``. Why a
+  B-spline: it is local, smooth to the order asked, passes through the points, and scipy evaluates it
+  and its derivatives stably (de Boor), with no Runge oscillation of one global polynomial.
+* Built-in maneuvers (:func:`lane_change`, :func:`u_turn`, :func:`reverse_into_bay`), each smooth
+  (``C^inf``) and straight at both ends, so they serve every ``n``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import NTrailerError, field_error
+from ..inputs import real
+
+__all__ = ["chunked", "Path", "Curve", "Waypoints", "lane_change", "u_turn", "reverse_into_bay", "smooth_step", "MANEUVERS",
+           "maneuver", "from_description"]
+
+
+class Path:
+    """A plane curve ``p(sigma)``, ``sigma`` in ``[0, 1]``, and its derivatives with respect to ``sigma``."""
+
+    #: the direction a maneuver is meant to be driven in (``+1`` forward, ``-1`` reverse)
+    direction: int = 1
+
+    def derivatives(self, sigma: np.ndarray, order: int) -> np.ndarray:
+        """``(order + 1, len(sigma), 2)``: ``p, p', ..., p^(order)`` at every ``sigma``."""
+        raise NotImplementedError
+
+    def describe(self) -> dict[str, Any]:
+        """A JSON-ready description from which :func:`from_description` rebuilds the path."""
+        raise NotImplementedError
+
+    def prepared(self, n: int) -> "Path":
+        """The path as the planner of an ``n``-trailer convoy uses it (``n + 3`` derivatives)."""
+        return self
+
+    def breaks(self) -> tuple[float, ...]:
+        """Values of ``sigma`` inside ``(0, 1)`` where a derivative beyond those the planner uses jumps."""
+        return ()
+
+
+def _jax():
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    return jax
+
+
+CHUNK = 512
+
+
+def chunked(fn: Callable, x: np.ndarray, axis: int = 0) -> np.ndarray:
+    """``fn`` (a jitted function of a 1-d array) applied in blocks of :data:`CHUNK` samples, the last one padded,
+    so that JAX compiles it once, whatever the number of samples; results joined along ``axis``."""
+    x = np.ravel(x)
+    if x.size == 0:
+        return np.asarray(fn(np.zeros(1)))[(slice(None),) * axis + (slice(0, 0),)]
+    parts = []
+    size = CHUNK if x.size > 8 else 8  # single points (an integrator's calls) get a small block of their own
+    for i in range(0, x.size, size):
+        block = x[i : i + size]
+        pad = np.concatenate([block, np.full(size - block.size, block[-1])])
+        parts.append(np.asarray(fn(pad))[(slice(None),) * axis + (slice(0, block.size),)])
+    return np.concatenate(parts, axis=axis)
+
+
+@lru_cache(maxsize=None)
+def _taylor(fn: Callable, order: int) -> Callable:
+    """A jitted, vectorised ``sigma -> (order + 1, len(sigma), 2)`` of the derivatives of ``fn`` by Taylor mode."""
+    jax = _jax()
+    import jax.numpy as jnp
+    from jax.experimental.jet import jet
+
+    def one(s):
+        if order == 0:
+            return jnp.asarray(fn(s), dtype=float)[None]
+        p, series = jet(lambda x: jnp.asarray(fn(x), dtype=float), (s,), ([1.0] + [0.0] * (order - 1),))
+        return jnp.stack([p, *series])
+
+    return jax.jit(jax.vmap(one, out_axes=1))
+
+
+@dataclass(frozen=True, eq=False)
+class Curve(Path):
+    """A path given as a function ``fn(sigma) -> (x, y)`` of ``jax.numpy`` operations, ``sigma`` in ``[0, 1]``.
+
+    Examples
+    --------
+    >>> import jax.numpy as jnp
+    >>> c = Curve(lambda s: jnp.array([10.0 * s, 2.0 * s * s]))
+    >>> c.derivatives(np.array([0.5]), 2)[:, 0].round(12).tolist()
+    [[5.0, 0.5], [10.0, 2.0], [0.0, 4.0]]
+    """
+
+    fn: Callable[[Any], Any]
+    name: str = ""
+    params: dict = field(default_factory=dict)
+    direction: int = 1
+
+    def derivatives(self, sigma: np.ndarray, order: int) -> np.ndarray:
+        return chunked(_taylor(self.fn, order), np.asarray(sigma, dtype=float), axis=1)
+
+    def describe(self) -> dict[str, Any]:
+        if self.name:
+            return {"maneuver": self.name, **self.params}
+        return {"curve": f"python:{getattr(self.fn, '__name__', 'callable')}"}
+
+
+def spline_degree(order: int) -> int:
+    """Smallest odd degree ``k >= max(order + 1, 2 (order - 3) + 1)``: ``C^order`` and straight ends (``n = order - 3``)."""
+    k = max(order + 1, 2 * (order - 3) + 1, 3)
+    return k if k % 2 else k + 1
+
+
+@dataclass(frozen=True, eq=False)
+class Waypoints(Path):
+    """The B-spline through ``points`` (``(m, 2)``, at least two, consecutive points distinct), in chord length.
+
+    Examples
+    --------
+    >>> w = Waypoints([[0, 0], [10, 0], [20, 3], [30, 3]])
+    >>> d = w.derivatives(np.array([0.0, 1.0]), 3)    # straight at both ends: p'' = 0 there
+    >>> (d[0].round(12) + 0.0).tolist(), bool(abs(d[2]).max() < 1e-9)
+    ([[0.0, 0.0], [30.0, 3.0]], True)
+    """
+
+    points: Any
+    direction: int = 1
+    name: str = ""
+    params: dict = field(default_factory=dict)
+    #: continuous derivatives of the spline (its degree follows, :func:`spline_degree`); ``None``: 3
+    smoothness: int | None = None
+
+    def __post_init__(self) -> None:
+        pts = np.asarray(self.points, dtype=float) if not isinstance(self.points, np.ndarray) else self.points
+        if pts.ndim != 2 or pts.shape[1] != 2 or pts.shape[0] < 2:
+            raise field_error("waypoints", np.shape(pts), "an (m, 2) array of points (x, y), m >= 2")
+        if not np.all(np.isfinite(pts)):
+            raise field_error("waypoints", "a non-finite value", "finite numbers")
+        gaps = np.hypot(*np.diff(pts, axis=0).T)
+        if np.any(gaps <= 1e-12 * max(1.0, float(np.abs(pts).max()))):
+            j = int(np.argmax(gaps <= 1e-12 * max(1.0, float(np.abs(pts).max()))))
+            raise NTrailerError(f"`waypoints` rows {j} and {j + 1} are the same point {pts[j].tolist()}: "
+                                "consecutive points must differ", field="waypoints", value=pts[j].tolist(),
+                                allowed="distinct consecutive points")
+        object.__setattr__(self, "points", pts)
+
+    def prepared(self, n: int) -> "Waypoints":
+        return Waypoints(self.points, self.direction, self.name, self.params, smoothness=n + 3)
+
+    @property
+    def spline(self):
+        """The interpolating spline with :attr:`smoothness` continuous derivatives (the module docstring)."""
+        if "_spline" not in self.__dict__:
+            from scipy.interpolate import make_interp_spline
+
+            pts = self.points
+            chord = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+            k = spline_degree(self.smoothness or 3)
+            ends = [(j, np.zeros(2)) for j in range(2, (k + 1) // 2 + 1)]
+            self.__dict__["_spline"] = make_interp_spline(chord / chord[-1], pts, k=k, bc_type=(ends, ends))
+        return self.__dict__["_spline"]
+
+    def breaks(self) -> tuple[float, ...]:
+        t = self.spline.t
+        return tuple(float(x) for x in np.unique(t) if 0 < x < 1)
+
+    def derivatives(self, sigma: np.ndarray, order: int) -> np.ndarray:
+        s = self.spline
+        if order > s.k - 1:
+            raise NTrailerError(f"the waypoints' spline has {s.k - 1} continuous derivatives, not {order}: "
+                                f"use `.prepared(n)`", field="waypoints", value=order, allowed=f"<= {s.k - 1}")
+        x = np.clip(np.asarray(sigma, dtype=float), 0.0, 1.0)
+        return np.stack([s(x, nu=j) for j in range(order + 1)])
+
+    def describe(self) -> dict[str, Any]:
+        if self.name:
+            return {"maneuver": self.name, **self.params}
+        return {"waypoints": self.points.tolist()}
+
+
+# -- built-in maneuvers ------------------------------------------------------------------------------
+def smooth_step(x: Any) -> Any:
+    """``0`` for ``x <= 0``, ``1`` for ``x >= 1``, ``C^inf`` between: ``psi(x) / (psi(x) + psi(1 - x))``,
+    ``psi(x) = exp(-1/x)``, with every derivative zero at both ends (in ``jax.numpy``, for Taylor mode)."""
+    import jax.numpy as jnp
+
+    def psi(z):
+        safe = jnp.where(z > 0, z, 1.0)
+        return jnp.where(z > 0, jnp.exp(-1.0 / safe), 0.0)
+
+    a, b = psi(x), psi(1.0 - x)
+    return a / (a + b)
+
+
+def _positive(name: str, value: Any) -> float:
+    v = real(name, value)
+    if v <= 0:
+        raise field_error(name, v, "> 0")
+    return v
+
+
+def lane_change(width: float = 3.0, length: float = 30.0) -> Curve:
+    """The last axle moves ``length`` along x while shifting ``width`` sideways: ``(length s, width S(s))``,
+    with ``S`` the :func:`smooth_step` (straight at both ends, ``C^inf``).
+
+    >>> lane_change(3.0, 30.0).derivatives(np.array([0.0, 1.0]), 0)[0].tolist()
+    [[0.0, 0.0], [30.0, 3.0]]
+    """
+    w = real("width", width)
+    L = _positive("length", length)
+    return Curve(_Lane(w, L), name="lane-change", params={"width": w, "length": L})
+
+
+@dataclass(frozen=True)
+class _Lane:
+    """``s -> (length s, width S(s))``; equal lanes hash alike, so JAX compiles each shape once."""
+
+    width: float
+    length: float
+
+    def __call__(self, s):
+        import jax.numpy as jnp
+
+        return jnp.stack([self.length * s, self.width * smooth_step(s)])
+
+
+def _tangent_curve(angle: Callable[[np.ndarray], np.ndarray], length: float, samples: int = 2049) -> np.ndarray:
+    """Points of the curve of given length whose direction of motion is ``angle(s)``, ``s`` in [0, 1], from
+    the origin, by Simpson's rule on a fine grid (used to place waypoints on smooth maneuvers)."""
+    from scipy.integrate import cumulative_simpson
+
+    s = np.linspace(0.0, 1.0, samples)
+    phi = angle(s)
+    x = cumulative_simpson(length * np.cos(phi), x=s, initial=0.0)
+    y = cumulative_simpson(length * np.sin(phi), x=s, initial=0.0)
+    return np.stack([x, y], axis=1)
+
+
+def _smooth_step_np(x: np.ndarray) -> np.ndarray:
+    x = np.clip(x, 0.0, 1.0)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        a = np.where(x > 0, np.exp(-1.0 / np.where(x > 0, x, 1.0)), 0.0)
+        b = np.where(x < 1, np.exp(-1.0 / np.where(x < 1, 1.0 - x, 1.0)), 0.0)
+    return a / (a + b)
+
+
+def u_turn(radius: float = 6.0, lead: float | None = None, points: int = 41) -> Waypoints:
+    """Turn back onto the parallel lane ``2 radius`` to the left: straight ``lead`` (default ``radius``), a turn
+    whose direction of motion goes from 0 to pi smoothly (:func:`smooth_step` of the arc length, so the
+    curvature starts and ends at 0), straight ``lead`` back; ``points`` waypoints placed on that curve."""
+    R = _positive("radius", radius)
+    lead = R if lead is None else _positive("lead", lead)
+    # the turn's length L makes its sideways extent 2 R: L * int_0^1 sin(pi S(s)) ds = 2 R
+    grid = np.linspace(0.0, 1.0, 4097)
+    from scipy.integrate import simpson
+
+    L = 2 * R / simpson(np.sin(np.pi * _smooth_step_np(grid)), x=grid)
+    total = 2 * lead + L
+    a, b = lead / total, (lead + L) / total
+    pts = _tangent_curve(lambda s: np.pi * _smooth_step_np((s - a) / (b - a)), total)
+    keep = np.unique(np.linspace(0, len(pts) - 1, points).astype(int))
+    return Waypoints(pts[keep], name="u-turn", params={"radius": R, "lead": lead})
+
+
+def reverse_into_bay(radius: float = 6.0, lead: float | None = None, depth: float | None = None,
+                     points: int = 41) -> Waypoints:
+    """Back the last trailer into a bay at right angles to the road: the convoy faces +x; its last axle
+    reverses ``lead`` (default ``radius``) along the road, turns a quarter (direction of motion from pi to
+    3 pi / 2, smoothly, about ``radius``) and backs ``depth`` (default ``radius``) straight into the bay.
+    Driven in reverse."""
+    R = _positive("radius", radius)
+    lead = R if lead is None else _positive("lead", lead)
+    depth = R if depth is None else _positive("depth", depth)
+    L = 0.5 * np.pi * R  # a quarter turn of mean radius R
+    total = lead + L + depth
+    a, b = lead / total, (lead + L) / total
+    pts = _tangent_curve(lambda s: np.pi + 0.5 * np.pi * _smooth_step_np((s - a) / (b - a)), total)
+    keep = np.unique(np.linspace(0, len(pts) - 1, points).astype(int))
+    return Waypoints(pts[keep], direction=-1, name="reverse-into-bay",
+                     params={"radius": R, "lead": lead, "depth": depth})
+
+
+#: the built-in maneuvers by name and the parameters each takes
+MANEUVERS: dict[str, tuple[Callable[..., Path], tuple[str, ...]]] = {
+    "lane-change": (lane_change, ("width", "length")),
+    "u-turn": (u_turn, ("radius", "lead")),
+    "reverse-into-bay": (reverse_into_bay, ("radius", "lead", "depth")),
+}
+
+
+def maneuver(name: str, **params: Any) -> Path:
+    """A built-in maneuver by name (:data:`MANEUVERS`); parameters left ``None`` take their defaults."""
+    if name not in MANEUVERS:
+        raise field_error("maneuver", name, f"one of {', '.join(MANEUVERS)}")
+    fn, allowed = MANEUVERS[name]
+    extra = [k for k, v in params.items() if v is not None and k not in allowed]
+    if extra:
+        raise NTrailerError(f"`{extra[0]}` does not apply to the {name} maneuver, which takes {', '.join(allowed)}",
+                            field=extra[0], value=params[extra[0]], allowed=", ".join(allowed))
+    return fn(**{k: v for k, v in params.items() if v is not None})
+
+
+def from_description(desc: dict[str, Any]) -> Path:
+    """Rebuild a path from :meth:`Path.describe` (a Python curve cannot be: pass it again)."""
+    desc = dict(desc)
+    if "maneuver" in desc:
+        return maneuver(desc.pop("maneuver"), **desc)
+    if "waypoints" in desc:
+        return Waypoints(desc["waypoints"])
+    raise NTrailerError(f"the plan's path is a Python function ({desc.get('curve')}), which a file cannot hold: "
+                        "pass it again as `path=`", field="path", value=desc.get("curve"), allowed="a Path")
+
+
+def finite_length(path: Path, samples: int = 1025) -> float:
+    """Arc length of ``path`` by Simpson's rule on ``|p'|`` (for messages and scales)."""
+    from scipy.integrate import simpson
+
+    s = np.linspace(0.0, 1.0, samples)
+    d = path.derivatives(s, 1)[1]
+    return float(simpson(np.hypot(d[:, 0], d[:, 1]), x=s))
+
