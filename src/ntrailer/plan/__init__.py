@@ -92,15 +92,16 @@ class Motion:
         D = self.path.derivatives(sigma, n + 3)
         out = flat.chain(D, v.drawbar, self.direction)
         rho = np.hypot(D[1, :, 0], D[1, :, 1])
-        drho = np.sum(D[1] * D[2], -1) / rho
-        sig_d = sd / rho
-        sig_dd = (sdd - drho * sig_d**2) / rho
-        out.update(sigma=sigma, s=s, time=t)
-        out["u"], out["omega"] = out["g"] * sig_d, out["kappa"] * sig_d
-        out["udot"] = out["dg"] * sig_d**2 + out["g"] * sig_dd
-        out["omegadot"] = out["dkappa"] * sig_d**2 + out["kappa"] * sig_dd
-        out["force"], out["torque"] = flat.inverse_dynamics(v, out["alpha"], out["u"], out["omega"], out["udot"],
-                                                            out["omegadot"], self.drag, self.axle_force)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # a cusp (rho = 0): check() names it
+            drho = np.sum(D[1] * D[2], -1) / rho
+            sig_d = sd / rho
+            sig_dd = (sdd - drho * sig_d**2) / rho
+            out.update(sigma=sigma, s=s, time=t)
+            out["u"], out["omega"] = out["g"] * sig_d, out["kappa"] * sig_d
+            out["udot"] = out["dg"] * sig_d**2 + out["g"] * sig_dd
+            out["omegadot"] = out["dkappa"] * sig_d**2 + out["kappa"] * sig_dd
+            out["force"], out["torque"] = flat.inverse_dynamics(v, out["alpha"], out["u"], out["omega"], out["udot"],
+                                                                out["omegadot"], self.drag, self.axle_force)
         return out
 
     def check(self, out: dict[str, np.ndarray], margin: float | None) -> None:
