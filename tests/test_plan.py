@@ -135,11 +135,16 @@ def test_the_a0_circle_at_steady_speed_needs_the_drag_only():
     assert np.allclose(free.force, 0.0, atol=1e-11) and np.allclose(free.torque, 0.0, atol=1e-11)
 
 
-def test_replay_of_a_forward_lane_change_stays_on_the_path():
-    p = plan(truck(), lane_change(3.0, 30.0), duration=60.0, inputs=Inputs(axle_drag=0.03))
+@pytest.mark.parametrize("path", [lane_change(3.0, 30.0), Waypoints([[0, 0], [8, 0], [16, 2], [24, 2], [30, -1]]),
+                                  u_turn(6.0)], ids=["lane-change", "waypoints", "u-turn"])
+def test_replay_of_a_forward_maneuver_stays_on_the_path(path):
+    """A curve by Taylor mode, a spline through waypoints (its knots are breaks of the inputs), a turn by its
+    tangent: each replayed by scipy from the plan's initial state, within 1e-6 of the path's length."""
+    p = plan(truck(), path, duration=60.0, inputs=Inputs(axle_drag=0.03))
     r = replay(p)
+    length = float(p.arc_length[-1])
     assert r.attrs["input_interpolation_error"] < 1e-10
-    assert r.attrs["max_deviation"] / 30.0 < 1e-6
+    assert r.attrs["max_deviation"] / length < 1e-6
     info = summarize(p, r)
     assert info.max_rel_deviation < 1e-6 and info.direction == "forward"
     # the replay's energy balance (scipy's own integration of the work) holds as for any forced run
@@ -163,9 +168,8 @@ def test_u_turn_comes_back_on_the_parallel_lane():
     p = plan(truck(), u_turn(5.0), speed=1.5)
     n = 3
     X, Y, H = p.axle_x.values, p.axle_y.values, p.heading.values
-    assert np.allclose([Y[-1, n], X[-1, n] - X[0, n]], [10.0, 0.0], atol=1e-6)  # 2 radius to the left, same x
-    # the spline through the waypoints is not local: it leaves the lead-in's line by ~1e-7 rad
-    assert np.allclose(H[0], 0.0, atol=1e-6) and np.allclose(np.abs(H[-1]), math.pi, atol=1e-6)
+    assert np.allclose([Y[-1, n], X[-1, n] - X[0, n]], [10.0, 0.0], atol=1e-12)  # 2 radius to the left, same x
+    assert np.allclose(H[0], 0.0, atol=1e-12) and np.allclose(np.abs(H[-1]), math.pi, atol=1e-12)
     assert np.allclose(p.alpha[[0, -1]], 0.0, atol=1e-9)  # straight at both ends
 
 

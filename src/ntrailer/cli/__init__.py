@@ -1,8 +1,8 @@
 """The ``ntrailer`` command line (Typer). Every command is a call of the public API plus formatting.
 
 ``common`` holds the app and what the commands share; ``run`` the commands that integrate the
-convoy; ``analysis`` those that compute the theory's answers. A new command goes in one of those
-two; it parses, calls the library and formats, nothing more.
+convoy; ``plan`` the planner's; ``analysis`` those that compute the theory's answers. A new command
+goes in one of those; it parses, calls the library and formats, nothing more.
 
 :func:`main` installs the signal handlers before anything heavy is imported, so that Ctrl-C or
 SIGTERM at any moment (even while a library is importing) ends with one line and exit 130 / 143.
@@ -17,7 +17,7 @@ __all__ = ["app", "main", "parse_floats", "run_guarded", "ProgressBar", "show_pr
 
 def __getattr__(name: str):
     if name in __all__ and name != "main":
-        from . import analysis, run  # noqa: F401  (registers the commands: running ones first)
+        from . import analysis, plan, run  # noqa: F401  (registers the commands: running ones first)
         from . import common
 
         return getattr(common, name)
@@ -31,7 +31,7 @@ def main(argv: list[str] | None = None) -> None:  # console-script entry point
     signals.install()
     code = 0
     try:
-        from . import analysis, common, run  # noqa: F401
+        from . import analysis, common, plan, run  # noqa: F401
 
         rv = common.app(args=argv, standalone_mode=False)
         code = rv if isinstance(rv, int) else 0

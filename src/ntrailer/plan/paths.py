@@ -16,6 +16,8 @@ answers :meth:`Path.derivatives` with them.
   gives at least ``n`` of them) make the convoy start and end straight, every ``alpha_k = 0``. Why a
   B-spline: it is local, smooth to the order asked, passes through the points, and scipy evaluates it
   and its derivatives stably (de Boor), with no Runge oscillation of one global polynomial.
+* :class:`Tangent`: a path by its direction of motion as a function of arc length (the points by
+  quadrature), for turns whose curvature rises and falls smoothly.
 * Built-in maneuvers (:func:`lane_change`, :func:`u_turn`, :func:`reverse_into_bay`), each smooth
   (``C^inf``) and straight at both ends, so they serve every ``n``.
 """
@@ -31,7 +33,7 @@ import numpy as np
 from ..errors import NTrailerError, field_error
 from ..inputs import real
 
-__all__ = ["chunked", "Path", "Curve", "Waypoints", "lane_change", "u_turn", "reverse_into_bay", "smooth_step", "MANEUVERS",
+__all__ = ["chunked", "Path", "Curve", "Tangent", "Waypoints", "from_waypoints_csv", "lane_change", "u_turn", "reverse_into_bay", "smooth_step", "MANEUVERS",
            "maneuver", "from_description"]
 
 
@@ -198,10 +200,40 @@ class Waypoints(Path):
         return {"waypoints": self.points.tolist()}
 
 
+def from_waypoints_csv(path: Any, *, field: str = "waypoints") -> Waypoints:
+    """:class:`Waypoints` from a CSV file with a header row naming columns ``x`` and ``y``."""
+    import csv
+
+    try:
+        with open(path, newline="") as fh:
+            rows = [r for r in csv.reader(fh) if any(c.strip() for c in r)]
+    except OSError as exc:
+        raise NTrailerError(f"`{field}` file {str(path)!r} cannot be read ({exc.strerror})", field=field,
+                            value=str(path)) from None
+    header = [h.strip() for h in rows[0]] if rows else []
+    missing = [c for c in ("x", "y") if c not in header]
+    if missing:
+        raise NTrailerError(f"`{field}` file {str(path)!r} lacks column(s) {missing}; its header is {header} and "
+                            "must name x and y", field=field, value=str(path), allowed="columns x,y")
+    jx, jy = header.index("x"), header.index("y")
+    pts = []
+    for r, row in enumerate(rows[1:], start=2):
+        try:
+            pts.append([float(row[jx]), float(row[jy])])
+        except (ValueError, IndexError):
+            raise NTrailerError(f"`{field}` file {str(path)!r}, row {r}: {row!r} does not give numbers x, y",
+                                field=field, value=row) from None
+    if len(pts) < 2:
+        raise NTrailerError(f"`{field}` file {str(path)!r} has {len(pts)} point(s); a path needs at least 2",
+                            field=field, value=len(pts), allowed=">= 2 rows")
+    return Waypoints(pts)
+
+
 # -- built-in maneuvers ------------------------------------------------------------------------------
 def smooth_step(x: Any) -> Any:
     """``0`` for ``x <= 0``, ``1`` for ``x >= 1``, ``C^inf`` between: ``psi(x) / (psi(x) + psi(1 - x))``,
     ``psi(x) = exp(-1/x)``, with every derivative zero at both ends (in ``jax.numpy``, for Taylor mode)."""
+    _jax()
     import jax.numpy as jnp
 
     def psi(z):
@@ -244,60 +276,116 @@ class _Lane:
         return jnp.stack([self.length * s, self.width * smooth_step(s)])
 
 
-def _tangent_curve(angle: Callable[[np.ndarray], np.ndarray], length: float, samples: int = 2049) -> np.ndarray:
-    """Points of the curve of given length whose direction of motion is ``angle(s)``, ``s`` in [0, 1], from
-    the origin, by Simpson's rule on a fine grid (used to place waypoints on smooth maneuvers)."""
-    from scipy.integrate import cumulative_simpson
+@dataclass(frozen=True)
+class _Turn:
+    """Direction of motion ``start + turn S((s - a) / (b - a))``: straight, a smooth turn, straight."""
 
-    s = np.linspace(0.0, 1.0, samples)
-    phi = angle(s)
-    x = cumulative_simpson(length * np.cos(phi), x=s, initial=0.0)
-    y = cumulative_simpson(length * np.sin(phi), x=s, initial=0.0)
-    return np.stack([x, y], axis=1)
+    start: float
+    turn: float
+    a: float
+    b: float
 
-
-def _smooth_step_np(x: np.ndarray) -> np.ndarray:
-    x = np.clip(x, 0.0, 1.0)
-    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-        a = np.where(x > 0, np.exp(-1.0 / np.where(x > 0, x, 1.0)), 0.0)
-        b = np.where(x < 1, np.exp(-1.0 / np.where(x < 1, 1.0 - x, 1.0)), 0.0)
-    return a / (a + b)
+    def __call__(self, s):
+        return self.start + self.turn * smooth_step((s - self.a) / (self.b - self.a))
 
 
-def u_turn(radius: float = 6.0, lead: float | None = None, points: int = 41) -> Waypoints:
+@dataclass(frozen=True)
+class _Velocity:
+    """``p'(s) = length (cos phi(s), sin phi(s))`` of a :class:`Tangent` path (hashable: one compile per shape)."""
+
+    angle: Callable
+    length: float
+
+    def __call__(self, s):
+        import jax.numpy as jnp
+
+        phi = self.angle(s)
+        return jnp.stack([self.length * jnp.cos(phi), self.length * jnp.sin(phi)])
+
+
+@dataclass(frozen=True, eq=False)
+class Tangent(Path):
+    """A path of given ``length`` from ``(0, 0)`` by its direction of motion ``angle(sigma)`` (``jax.numpy``),
+    ``sigma`` the arc length over ``length``. Derivatives from the first on come from Taylor mode on
+    ``p' = length (cos, sin)(angle)``; the points by 16-point Gauss–Legendre quadrature of ``p'`` on 256 panels
+    (to rounding for smooth angles)."""
+
+    angle: Callable
+    length: float
+    direction: int = 1
+    name: str = ""
+    params: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.__dict__["_velocity"] = _Velocity(self.angle, float(self.length))
+        x, w = np.polynomial.legendre.leggauss(16)
+        edges = np.linspace(0.0, 1.0, 257)
+        nodes = (0.5 * (edges[:-1, None] + edges[1:, None]) + 0.5 * np.diff(edges)[:, None] * x).ravel()
+        v = self._speed(nodes).reshape(256, 16, 2)
+        steps = 0.5 * np.diff(edges)[:, None] * np.einsum("pjk,j->pk", v, w)
+        self.__dict__.update(_edges=edges, _x=x, _w=w, _table=np.concatenate([np.zeros((1, 2)), np.cumsum(steps, 0)]))
+
+    def _speed(self, sigma: np.ndarray) -> np.ndarray:
+        return chunked(_taylor(self.__dict__["_velocity"], 0), np.asarray(sigma, dtype=float), axis=1)[0]
+
+    def points(self, sigma: np.ndarray) -> np.ndarray:
+        """``p(sigma)``, ``(len(sigma), 2)``, by quadrature from the table."""
+        sigma = np.clip(np.asarray(sigma, dtype=float), 0.0, 1.0)
+        edges = self.__dict__["_edges"]
+        j = np.clip(np.searchsorted(edges, sigma, side="right") - 1, 0, len(edges) - 2)
+        a = edges[j]
+        nodes = 0.5 * (a + sigma)[:, None] + 0.5 * (sigma - a)[:, None] * self.__dict__["_x"]
+        v = self._speed(nodes.ravel()).reshape(len(sigma), -1, 2)
+        return self.__dict__["_table"][j] + 0.5 * (sigma - a)[:, None] * np.einsum("tjk,j->tk", v, self.__dict__["_w"])
+
+    def derivatives(self, sigma: np.ndarray, order: int) -> np.ndarray:
+        sigma = np.asarray(sigma, dtype=float)
+        out = [self.points(sigma)[None]]
+        if order:
+            out.append(chunked(_taylor(self.__dict__["_velocity"], order - 1), sigma, axis=1))
+        return np.concatenate(out)
+
+    def describe(self) -> dict[str, Any]:
+        return {"maneuver": self.name, **self.params} if self.name else {"curve": "python:tangent"}
+
+
+def _turn_length(turn: float, extent: Callable[[np.ndarray], np.ndarray]) -> float:
+    """``int_0^1 extent(turn S(x)) dx`` by Gauss–Legendre (how far a smooth turn of unit length reaches)."""
+    x, w = np.polynomial.legendre.leggauss(16)
+    edges = np.linspace(0.0, 1.0, 65)
+    nodes = 0.5 * (edges[:-1, None] + edges[1:, None]) + 0.5 * np.diff(edges)[:, None] * x
+    return float(np.sum(0.5 * np.diff(edges)[:, None] * w * extent(turn * np.asarray(smooth_step(nodes)))))
+
+
+def u_turn(radius: float = 6.0, lead: float | None = None) -> Tangent:
     """Turn back onto the parallel lane ``2 radius`` to the left: straight ``lead`` (default ``radius``), a turn
-    whose direction of motion goes from 0 to pi smoothly (:func:`smooth_step` of the arc length, so the
-    curvature starts and ends at 0), straight ``lead`` back; ``points`` waypoints placed on that curve."""
+    whose direction of motion goes from 0 to pi as the :func:`smooth_step` of the arc length (the curvature
+    starts and ends at 0), straight ``lead`` back.
+
+    >>> p = u_turn(5.0).derivatives(np.array([0.0, 1.0]), 1)
+    >>> (p[0].round(9) + 0.0).tolist(), (p[1].round(9) / 15.0 + 0.0).round(3).tolist()[0][0] > 0
+    ([[0.0, 0.0], [0.0, 10.0]], True)
+    """
     R = _positive("radius", radius)
     lead = R if lead is None else _positive("lead", lead)
-    # the turn's length L makes its sideways extent 2 R: L * int_0^1 sin(pi S(s)) ds = 2 R
-    grid = np.linspace(0.0, 1.0, 4097)
-    from scipy.integrate import simpson
-
-    L = 2 * R / simpson(np.sin(np.pi * _smooth_step_np(grid)), x=grid)
+    L = 2 * R / _turn_length(np.pi, np.sin)  # the turn's length makes its sideways extent 2 R
     total = 2 * lead + L
-    a, b = lead / total, (lead + L) / total
-    pts = _tangent_curve(lambda s: np.pi * _smooth_step_np((s - a) / (b - a)), total)
-    keep = np.unique(np.linspace(0, len(pts) - 1, points).astype(int))
-    return Waypoints(pts[keep], name="u-turn", params={"radius": R, "lead": lead})
+    return Tangent(_Turn(0.0, float(np.pi), lead / total, (lead + L) / total), total, name="u-turn",
+                   params={"radius": R, "lead": lead})
 
 
-def reverse_into_bay(radius: float = 6.0, lead: float | None = None, depth: float | None = None,
-                     points: int = 41) -> Waypoints:
+def reverse_into_bay(radius: float = 6.0, lead: float | None = None, depth: float | None = None) -> Tangent:
     """Back the last trailer into a bay at right angles to the road: the convoy faces +x; its last axle
     reverses ``lead`` (default ``radius``) along the road, turns a quarter (direction of motion from pi to
-    3 pi / 2, smoothly, about ``radius``) and backs ``depth`` (default ``radius``) straight into the bay.
-    Driven in reverse."""
+    3 pi / 2 as the :func:`smooth_step` of the arc length, over ``pi radius / 2``) and backs ``depth``
+    (default ``radius``) straight into the bay. Driven in reverse."""
     R = _positive("radius", radius)
     lead = R if lead is None else _positive("lead", lead)
     depth = R if depth is None else _positive("depth", depth)
-    L = 0.5 * np.pi * R  # a quarter turn of mean radius R
+    L = 0.5 * np.pi * R
     total = lead + L + depth
-    a, b = lead / total, (lead + L) / total
-    pts = _tangent_curve(lambda s: np.pi + 0.5 * np.pi * _smooth_step_np((s - a) / (b - a)), total)
-    keep = np.unique(np.linspace(0, len(pts) - 1, points).astype(int))
-    return Waypoints(pts[keep], direction=-1, name="reverse-into-bay",
-                     params={"radius": R, "lead": lead, "depth": depth})
+    return Tangent(_Turn(float(np.pi), 0.5 * float(np.pi), lead / total, (lead + L) / total), total, direction=-1,
+                   name="reverse-into-bay", params={"radius": R, "lead": lead, "depth": depth})
 
 
 #: the built-in maneuvers by name and the parameters each takes

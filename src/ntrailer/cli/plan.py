@@ -1,0 +1,128 @@
+"""The command that plans a maneuver (spec §12): plan."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from ..errors import NTrailerError
+from .common import Config, Json, ProgressBar, app, run_guarded, show_progress
+
+
+@app.command()
+def plan(
+    config: Config = None,
+    waypoints: Annotated[Optional[Path], typer.Option(
+        "--waypoints", help="CSV with columns x,y: points the last axle passes through, joined by a smooth "
+        "B-spline. Default: none (a maneuver).")] = None,
+    maneuver: Annotated[Optional[str], typer.Option(
+        "--maneuver", help="A built-in maneuver: lane-change, u-turn or reverse-into-bay. Default: lane-change "
+        "(when no --waypoints).")] = None,
+    width: Annotated[Optional[float], typer.Option("--width", help="lane-change: sideways shift. Default: 3.")] = None,
+    length: Annotated[Optional[float], typer.Option(
+        "--length", help="lane-change: distance along the road. Default: 30.")] = None,
+    radius: Annotated[Optional[float], typer.Option(
+        "--radius", help="u-turn (half the sideways shift) and reverse-into-bay (the quarter turn). Default: 6.")] = None,
+    lead: Annotated[Optional[float], typer.Option(
+        "--lead", help="u-turn, reverse-into-bay: straight run before the turn. Default: the radius.")] = None,
+    depth: Annotated[Optional[float], typer.Option(
+        "--depth", help="reverse-into-bay: how far into the bay. Default: the radius.")] = None,
+    direction: Annotated[Optional[str], typer.Option(
+        "--direction", help="forward or reverse: the sign of the speeds. Default: the maneuver's own (reverse for "
+        "reverse-into-bay, forward otherwise).")] = None,
+    speed: Annotated[Optional[float], typer.Option(
+        "--speed", help="Cruise speed of the last axle (> 0). Default: 1, unless --duration is given.")] = None,
+    duration: Annotated[Optional[float], typer.Option(
+        "--duration", help="Duration of the maneuver, instead of --speed. Default: from the speed.")] = None,
+    ramp: Annotated[float, typer.Option(
+        "--ramp", help="Fraction of the duration spent speeding up from rest, and again slowing to rest "
+        "(0 to 0.5).")] = 0.25,
+    margin: Annotated[Optional[float], typer.Option(
+        "--margin", help="Refuse the plan where some |alpha_k| comes within this many radians of pi/2. "
+        "Default: only where the motion is singular.")] = None,
+    dt: Annotated[Optional[float], typer.Option(
+        "--dt", help="Time between saved samples. Default: duration / 1000.")] = None,
+    out: Annotated[Optional[Path], typer.Option(
+        "--out", help="Write the plan (a trajectory with force and torque) to this NetCDF file (.nc). "
+        "Default: not written.")] = None,
+    plot: Annotated[Optional[Path], typer.Option(
+        "--plot", help="Figure of the path, snapshots of the convoy and F(t), tau(t) (.png, .pdf, .svg). "
+        "Default: not drawn.")] = None,
+    replay_: Annotated[bool, typer.Option(
+        "--replay", help="Integrate the plan's own F(t), tau(t) forward (scipy) and report the last axle's "
+        "deviation from the path.")] = False,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace existing output files.")] = False,
+    json_: Json = False,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+) -> None:
+    """Plan a maneuver of an on-axle convoy by flat outputs and find the traction and torque that make it.
+
+    The last axle's midpoint follows the path (a built-in maneuver or --waypoints); the time law starts
+    and ends at rest. The vehicle and any axle_drag / axle_force come from the --config file's [vehicle]
+    and [inputs] tables (default: the built-in convoy, n = 3, no drag). Every hitch must be on the axle in
+    front (hitch_offset 0). An impossible plan (a cusp, a jack-knife) is an error saying when and which
+    body; nothing is written.
+    """
+    from .. import scenario as sc
+    from ..io import atomic_outputs, check_output, write_netcdf
+    from ..plan import maneuver as make_maneuver
+    from ..plan import plan as make_plan
+    from ..plan import replay, summarize
+    from ..plan.paths import from_waypoints_csv
+
+    def body():
+        file = sc.load_scenario(config) if config is not None else None
+        vehicle = sc.build_vehicle(file)
+        inputs = sc.build_inputs((file or {}).get("inputs"), vehicle.n)
+        shape = {"width": width, "length": length, "radius": radius, "lead": lead, "depth": depth}
+        if waypoints is not None:
+            if maneuver is not None:
+                raise NTrailerError("give --waypoints or --maneuver, not both", field="maneuver", value=maneuver)
+            given = [k for k, v in shape.items() if v is not None]
+            if given:
+                raise NTrailerError(f"--{given[0]} shapes a maneuver; --waypoints fixes the path itself",
+                                    field=given[0], value=shape[given[0]])
+            path = from_waypoints_csv(waypoints)
+        else:
+            path = make_maneuver(maneuver or "lane-change", **shape)
+        check_output(out, overwrite=overwrite, suffixes=(".nc",), field="out")
+        check_output(plot, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="plot")
+        if out is not None and plot is not None and out.resolve() == plot.resolve():
+            raise NTrailerError("`out` and `plot` name the same file", field="plot", value=str(plot))
+        ds = make_plan(vehicle, path, direction=direction, speed=speed, duration=duration, ramp=ramp, dt=dt,
+                       inputs=inputs, margin=margin)
+        run = None
+        if replay_:
+            bar = ProgressBar(float(ds.time[-1]), enabled=show_progress(quiet), label="replaying")
+            try:
+                run = replay(ds, progress=bar)
+            finally:
+                bar.close()
+        with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
+            if tmp_out is not None:
+                write_netcdf(ds, tmp_out)
+            if tmp_plot is not None:
+                from ..plot.common import write_figure
+                from ..plot.plan import plot_plan
+
+                write_figure(plot_plan(ds, run), tmp_plot, plot.suffix)
+        info = summarize(ds, run).to_dict()
+        if json_:
+            typer.echo(json.dumps({**info, "out": str(out) if out else None, "plot": str(plot) if plot else None}))
+            return
+        alphas = ", ".join(f"{a:.3g}" for a in info["max_abs_alpha"]) or "none"
+        typer.echo(f"n = {info['n']}, {info['direction']}: path {info['path_length']:.6g} long in "
+                   f"{info['duration']:.6g}; max |F| = {info['max_abs_force']:.4g}, max |tau| = "
+                   f"{info['max_abs_torque']:.4g}, max |alpha_k| = [{alphas}] rad")
+        if run is not None:
+            typer.echo(f"replay: the last axle strays at most {info['max_deviation']:.3g} from the path "
+                       f"({info['max_rel_deviation']:.2e} of its length)"
+                       + ("; reversing is unstable without feedback" if info["direction"] == "reverse" else ""))
+        for label, p in (("plan", out), ("figure", plot)):
+            if p is not None:
+                typer.echo(f"{label}: {p}")
+
+    run_guarded(body)

@@ -1,0 +1,82 @@
+"""The picture of a plan (spec §12): the path with snapshots of the convoy, and F(t), tau(t) below."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import xarray as xr
+
+from . import common  # noqa: F401  (selects the headless backend)
+
+__all__ = ["plot_plan"]
+
+
+def plot_plan(ds: xr.Dataset, replayed: xr.Dataset | None = None, *, snapshots: int = 7):
+    """Figure of a plan made by :func:`ntrailer.plan.plan`: the plane (the last axle's path, B0's path, the
+    convoy at ``snapshots`` instants, every body an outline with its axle), and below the traction
+    ``F(t)`` and torque ``tau(t)`` found by inverse dynamics; with ``replayed`` (:func:`ntrailer.plan.replay`)
+    also the replay's deviation from the path, on a log scale.
+
+    Returns the matplotlib Figure.
+    """
+    import matplotlib.pyplot as plt
+
+    from ..io import vehicle_of
+    from .common import drawing_scale
+
+    info = json.loads(ds.attrs["plan"])
+    v, n = vehicle_of(ds), int(ds.attrs["n"])
+    t = ds.time.values
+    rows = 3 if replayed is not None else 2
+    fig = plt.figure(figsize=(11, 4.2 + 1.9 * rows), layout="constrained")
+    grid = fig.add_gridspec(2 + rows, 1, height_ratios=[2.2, 2.2] + [1] * rows)
+    ax = fig.add_subplot(grid[:2, 0])
+    ax.plot(ds.axle_x[:, n], ds.axle_y[:, n], color="k", lw=1.4, label=f"B{n}'s axle: the planned path")
+    if n:
+        ax.plot(ds.axle_x[:, 0], ds.axle_y[:, 0], color="0.55", lw=0.9, ls="--", label="B0's axle")
+    if replayed is not None:
+        ax.plot(replayed.axle_x[:, n], replayed.axle_y[:, n], color="C3", lw=0.9, ls=":",
+                label=f"B{n}'s axle, replayed")
+    ell = drawing_scale(v)
+    half = 0.18 * ell
+    cmap = plt.get_cmap("viridis")
+    idx = np.unique(np.linspace(0, len(t) - 1, snapshots).astype(int))
+    for j, i in enumerate(idx):
+        col = cmap(j / max(len(idx) - 1, 1))
+        xs, ys, hs = ds.axle_x[i].values, ds.axle_y[i].values, ds.heading[i].values
+        for k in range(n + 1):  # each body: a box from its axle to its hitch (B0: a nose ahead)
+            front = (0.45 * ell + max(v.com[0], 0.0)) if k == 0 else 0.8 * v.drawbar[k - 1]
+            back = 0.25 * ell
+            e, l_ = np.array([np.cos(hs[k]), np.sin(hs[k])]), np.array([-np.sin(hs[k]), np.cos(hs[k])])
+            c = np.array([xs[k], ys[k]])
+            box = np.array([c - back * e - half * l_, c + front * e - half * l_, c + front * e + half * l_,
+                            c - back * e + half * l_, c - back * e - half * l_])
+            ax.plot(box[:, 0], box[:, 1], color=col, lw=1.2 if k else 1.8)
+        ax.plot(xs, ys, "-o", color=col, ms=2.5, lw=0.8, label=f"t = {t[i]:.3g}")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (length units)")
+    ax.set_ylabel("y (length units)")
+    desc = info["path"].get("maneuver") or ("waypoints" if "waypoints" in info["path"] else "curve")
+    ax.set_title(f"n = {n}: {desc}, {info['direction']}, {info['length']:.4g} long in {info['duration']:.4g}")
+    ax.legend(fontsize=7, loc="best", ncol=2)
+
+    a1 = fig.add_subplot(grid[2, 0])
+    a1.plot(t, ds.force, lw=1.2, color="C0")
+    a1.axhline(0, color="0.7", lw=0.6)
+    a1.set_ylabel("F (traction)")
+    a1.tick_params(labelbottom=False)
+    a2 = fig.add_subplot(grid[3, 0], sharex=a1)
+    a2.plot(t, ds.torque, lw=1.2, color="C1")
+    a2.axhline(0, color="0.7", lw=0.6)
+    a2.set_ylabel("τ (yaw torque)")
+    if replayed is not None:
+        a2.tick_params(labelbottom=False)
+        a3 = fig.add_subplot(grid[4, 0], sharex=a1)
+        dev = np.maximum(replayed.deviation.values, 1e-17)
+        a3.semilogy(replayed.time, dev, lw=1.1, color="C3")
+        a3.set_ylabel("replay: |Δp_n|")
+        a3.set_xlabel("time")
+    else:
+        a2.set_xlabel("time")
+    return fig

@@ -1,0 +1,77 @@
+"""`ntrailer plan`: maneuvers and waypoints to a plan file, a figure and a replay; every bad input."""
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+from typer.testing import CliRunner
+
+from ntrailer.cli import app
+
+runner = CliRunner(env={"COLUMNS": "250", "NO_COLOR": "1"})
+
+
+def run(*args):
+    return runner.invoke(app, ["plan", *map(str, args)])
+
+
+def test_lane_change_to_file_figure_and_replay(tmp_path):
+    out, fig = tmp_path / "plan.nc", tmp_path / "plan.png"
+    res = run("--maneuver", "lane-change", "--width", 3, "--length", 30, "--duration", 60, "--out", out,
+              "--plot", fig, "--replay", "--json", "--quiet")
+    assert res.exit_code == 0, res.output
+    info = json.loads(res.output)
+    assert info["n"] == 3 and info["duration"] == 60 and info["direction"] == "forward"
+    assert 30 < info["path_length"] < 30.5  # longer than the road by the sideways shift
+    assert len(info["max_abs_alpha"]) == 3 and info["max_abs_force"] > 0 and info["max_abs_torque"] > 0
+    assert info["max_rel_deviation"] < 1e-6
+    assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with xr.open_dataset(out) as ds:
+        assert float(np.max(np.abs(ds.force))) == pytest.approx(info["max_abs_force"])
+        assert float(ds.axle_y[-1, -1]) == pytest.approx(3.0, abs=1e-10)
+    anim = tmp_path / "plan.gif"
+    res = runner.invoke(app, ["animate", str(out), "--out", str(anim), "--frames", "5", "--quiet"])
+    assert res.exit_code == 0, res.output and anim.exists()
+
+
+def test_waypoints_and_the_scenario_vehicle(tmp_path):
+    (tmp_path / "path.csv").write_text("x,y\n0,0\n8,0\n16,2\n24,2\n")
+    (tmp_path / "truck.toml").write_text(
+        "[vehicle]\nmass = [2.0, 1.0]\ninertia = [0.6, 0.3]\ncom = [0.4, 0.0]\ndrawbar = [1.5]\n"
+        "[inputs]\naxle_drag = 0.05\n")
+    res = run("--config", tmp_path / "truck.toml", "--waypoints", tmp_path / "path.csv", "--speed", 2, "--json")
+    assert res.exit_code == 0, res.output
+    info = json.loads(res.output)
+    assert info["n"] == 1 and info["max_deviation"] is None
+    assert info["duration"] == pytest.approx(info["path_length"] / (2 * 0.75))  # ramps of 25 % at each end
+    res = run("--config", tmp_path / "truck.toml", "--maneuver", "reverse-into-bay", "--replay")
+    assert res.exit_code == 0, res.output
+    assert "reverse" in res.output and "reversing is unstable without feedback" in res.output
+
+
+@pytest.mark.parametrize("files, args, needle", [
+    ({"p.csv": "x,z\n0,0\n1,1\n"}, ["--waypoints", "p.csv"], "lacks column(s) ['y']"),
+    ({"p.csv": "x,y\n0,0\n1,1\n1,1\n"}, ["--waypoints", "p.csv"], "rows 1 and 2 are the same point"),
+    ({"p.csv": "x,y\n0,0\nfar,1\n"}, ["--waypoints", "p.csv"], "row 3"),
+    ({"p.csv": "x,y\n0,0\n5,1\n"}, ["--waypoints", "p.csv", "--maneuver", "u-turn"], "not both"),
+    ({"p.csv": "x,y\n0,0\n5,1\n"}, ["--waypoints", "p.csv", "--radius", "2"], "--radius shapes a maneuver"),
+    ({}, ["--maneuver", "parallel-park"], "`maneuver` must be one of lane-change, u-turn, reverse-into-bay"),
+    ({}, ["--maneuver", "lane-change", "--depth", "3"], "`depth` does not apply to the lane-change maneuver"),
+    ({}, ["--direction", "up"], "`direction` must be forward or reverse"),
+    ({}, ["--speed", "1", "--duration", "5"], "not given together with `speed`"),
+    ({}, ["--maneuver", "u-turn", "--radius", "1", "--margin", "0.6"], "jack-knifes at t ="),
+    ({"v.toml": "[vehicle]\nmass = [2, 1]\ninertia = [1, 1]\ncom = [0, 0]\ndrawbar = [1]\nhitch_offset = [0.5]\n"},
+     ["--config", "v.toml"], "needs an on-axle convoy: hitch_offset[1] = 0.5"),
+    ({"v.toml": "[inputs]\nforce = 2.0\n"}, ["--config", "v.toml"], "`inputs.force` is what a plan finds"),
+])
+def test_bad_input_is_one_clear_line_and_nothing_is_written(tmp_path, files, args, needle):
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    args = [str(tmp_path / a) if a in files else a for a in args]
+    out, fig = tmp_path / "plan.nc", tmp_path / "plan.png"
+    res = run(*args, "--out", out, "--plot", fig)
+    assert res.exit_code == 2, res.output
+    assert needle in res.output, res.output
+    assert not out.exists() and not fig.exists()
+    assert [p.name for p in tmp_path.iterdir()] == sorted(files) or set(p.name for p in tmp_path.iterdir()) == set(files)
