@@ -83,7 +83,7 @@ def test_plan_satisfies_every_knife_edge_and_hitch_and_follows_the_path(lane):
 def test_inverse_dynamics_against_first_principles(lane):
     """The first-principles accelerations under the plan's F and tau reproduce the plan's udot, omegadot."""
     v, drag, p = lane
-    n, dt = v.n, 0.004
+    dt = 0.004
     U, W = p.u.values, p.omega.values
     Ud, Wd = rate(U, dt), rate(W, dt)
     scale = max(np.abs(Ud).max(), np.abs(Wd).max())

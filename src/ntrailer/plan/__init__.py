@@ -345,12 +345,13 @@ def replay(ds, *, path: Path | None = None, engine: Any = "scipy", tol: float | 
            dt: float | None = None, progress=None):
     """Integrate a plan's own ``F(t)``, ``tau(t)`` forward from its initial state (spec §12).
 
-    The inputs are the plan's as piecewise Chebyshev interpolants of its exact values (:class:`Interpolant`;
-    their measured relative error is ``attrs["input_interpolation_error"]``, about 1e-13 for the built-in
-    maneuvers), called from Python, so only engines that call Python take them: scipy. Returns the simulated Trajectory with ``deviation(time)``,
-    ``|p_n(t) - p_n^plan(t)|`` of the last axle midpoint, and ``attrs["max_deviation"]``.
-    Forward motion is stable and replays to the integrator's tolerance; reversing is not stable
-    without feedback, and the deviation grows (it is reported, not corrected).
+    The inputs reach the integrator as piecewise Chebyshev interpolants of their exact values
+    (:class:`Interpolant`; their measured relative error is ``attrs["input_interpolation_error"]``,
+    about 1e-15 for the built-in maneuvers), called from Python, so only engines that call Python take
+    them: scipy. Returns the simulated Trajectory with ``deviation(time)``, ``|p_n(t) - p_n^plan(t)|`` of
+    the last axle midpoint, and ``attrs["max_deviation"]``. Forward motion is stable and replays to the
+    integrator's tolerance; reversing is not stable without feedback, and the deviation grows (it is
+    reported, not corrected).
 
     ``path``: the path again when the plan's is a Python function (a file cannot hold one).
     """

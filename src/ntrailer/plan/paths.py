@@ -417,13 +417,3 @@ def from_description(desc: dict[str, Any]) -> Path:
         return Waypoints(desc["waypoints"])
     raise NTrailerError(f"the plan's path is a Python function ({desc.get('curve')}), which a file cannot hold: "
                         "pass it again as `path=`", field="path", value=desc.get("curve"), allowed="a Path")
-
-
-def finite_length(path: Path, samples: int = 1025) -> float:
-    """Arc length of ``path`` by Simpson's rule on ``|p'|`` (for messages and scales)."""
-    from scipy.integrate import simpson
-
-    s = np.linspace(0.0, 1.0, samples)
-    d = path.derivatives(s, 1)[1]
-    return float(simpson(np.hypot(d[:, 0], d[:, 1]), x=s))
-
