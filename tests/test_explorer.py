@@ -172,3 +172,97 @@ def test_explorer_per_body_form_in_chromium(server, httpd):
         page.click("#run")
         page.wait_for_function("document.querySelector('.err[data-for=mass]').textContent.length > 0", timeout=10000)
         assert "`mass[2]` = -1.0: must be > 0" in page.text_content(".err[data-for=mass]")
+
+
+def post_as(url, obj, client):
+    req = urllib.request.Request(url, data=json.dumps(obj).encode(), headers={
+        "Content-Type": "application/json", "X-Ntrailer-Token": TOKEN["value"], "X-Ntrailer-Client": client})
+    try:
+        with urllib.request.urlopen(req) as r:
+            return r.status, json.loads(r.read())
+    except urllib.error.HTTPError as e:
+        return e.code, json.loads(e.read())
+
+
+def test_drive_and_plan_api_are_the_python_api(server):
+    from ntrailer.drive import Drive
+    from ntrailer.plan import maneuver, plan
+
+    code, out = post_as(server + "/api/drive/step", {"force": 1.0}, "nobody")
+    assert code == 400 and "start one first" in out["error"]
+    code, out = post_as(server + "/api/drive/start", {"vehicle": {"n": 2}, "inputs": {"axle_drag": 0.1}}, "p1")
+    assert code == 200 and out["frame"]["axle_x"] == [0.0, -1.0, -2.0] and out["frames"] == 5
+    steps = [(1.5, 0.0), (1.5, 0.4), (-1.0, -0.4)]
+    got = [post_as(server + "/api/drive/step", {"force": F, "torque": T}, "p1")[1] for F, T in steps]
+    d = Drive(Vehicle.from_dict({**DEFAULTS["vehicle"], "n": 2}), axle_drag=0.1)
+    for (F, T), g in zip(steps, got):
+        want = d.step(F, T)
+        assert g["time"] == want.time.values.tolist() and len(g["time"]) == 6  # 50 frames per time unit
+        assert g["u"] == want.u.values.tolist() and g["alpha"] == want.alpha.values.tolist()
+    code, out = post_as(server + "/api/drive/step", {"force": "fast"}, "p1")
+    assert code == 400 and out["field"] == "force"
+    code, out = post(server + "/api/plan", {"vehicle": {"n": 2}, "maneuver": "u-turn", "radius": 5, "speed": 1.5})
+    assert code == 200 and len(out["time"]) <= 600
+    want = plan(Vehicle.from_dict({**DEFAULTS["vehicle"], "n": 2}), maneuver("u-turn", radius=5), speed=1.5)
+    assert out["summary"]["max_abs_force"] == float(abs(want.force).max())
+    code, out = post(server + "/api/plan", {"vehicle": {"mass": [1, 1], "inertia": [1, 1], "com": [0, 0],
+                                                        "drawbar": [1], "hitch_offset": [0.3]}})
+    assert code == 400 and out["field"] == "hitch_offset" and "on-axle" in out["error"]
+
+
+def _shown(page):
+    return json.loads(page.evaluate("document.body.dataset.driveState"))
+
+
+def _hold(page, key, until_t):
+    """Hold ``key`` until the page shows simulated time ``until_t`` (an observable event, not a sleep)."""
+    page.keyboard.down(key)
+    page.wait_for_function(f"JSON.parse(document.body.dataset.driveState || '{{\"t\": -1}}').t >= {until_t}",
+                           timeout=60000)
+    page.keyboard.up(key)
+    return _shown(page)
+
+
+@pytest.mark.slow
+def test_explorer_drive_and_plan_modes_in_chromium(server, httpd):
+    from ntrailer.drive import Drive
+    from ntrailer.plan import maneuver, plan
+
+    with chromium_page(httpd, 2) as page:
+        page.check("#mode-drive")
+        page.fill("#axle_drag", "0.1")
+        page.click("#drive-start")
+        page.wait_for_function("document.body.dataset.driveState !== undefined", timeout=30000)
+        s1 = _hold(page, "ArrowUp", 1.0)  # traction for a second from rest: forward
+        assert s1["u"] > 0.05
+        s2 = _hold(page, "ArrowLeft", s1["t"] + 1.0)  # steering torque to the left while moving
+        s3 = _hold(page, "ArrowDown", s2["t"] + 1.5)  # braking
+        assert s3["u"] < s2["u"]
+        page.screenshot(path=str(ARTIFACTS / "explorer-drive.png"))
+        client = page.evaluate("CLIENT")
+        drive, _ = httpd.drives.get(client)
+        history = list(drive.history)
+        assert {h["force"] for h in history} >= {2.0, -2.0} and {h["torque"] for h in history} >= {1.0}
+        # the state the page shows is the Python API's for the same inputs, chunk by chunk
+        again = Drive(Vehicle.from_dict({**DEFAULTS["vehicle"], "n": 2}), axle_drag=0.1)
+        frames = {}
+        for h in history:
+            tr = again.step(h["force"], h["torque"])
+            frames.update({round(float(t), 9): tr.isel(time=i) for i, t in enumerate(tr.time.values)})
+        for s in (s1, s2, s3):
+            f = frames[round(s["t"], 9)]
+            assert s["u"] == pytest.approx(float(f.u), rel=1e-12, abs=1e-15)
+            assert s["omega"] == pytest.approx(float(f.omega), rel=1e-12, abs=1e-15)
+            assert s["alpha"] == pytest.approx(f.alpha.values.tolist(), rel=1e-12, abs=1e-15)
+        assert any(abs(float(f.omega)) > 1e-3 for f in frames.values())  # the torque turned it
+        # plan mode: a maneuver drawn and played, with the inputs the Python API finds
+        page.check("#mode-plan")
+        page.select_option("#maneuver", "u-turn")
+        page.fill("#radius", "5")
+        page.click("#plan-run")
+        page.wait_for_function("document.getElementById('status').textContent.startsWith('plan:')", timeout=60000)
+        page.wait_for_function("Number(document.getElementById('frame').textContent) > 20", timeout=30000)
+        want = plan(Vehicle.from_dict({**DEFAULTS["vehicle"], "n": 2}), maneuver("u-turn", radius=5), speed=1.5,
+                    inputs=__import__("ntrailer").Inputs(axle_drag=0.1))
+        assert f"max |F| {float(abs(want.force).max()):.4g}" in page.text_content("#status")
+        page.screenshot(path=str(ARTIFACTS / "explorer-plan.png"))

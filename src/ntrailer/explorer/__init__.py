@@ -9,7 +9,9 @@
   machine); returns the run's summary and its samples (at most :data:`MAX_FRAMES` of them, picked
   evenly);
 * ``POST /api/equilibria`` — ``{"vehicle": {...}, "energy": E}``;
-* ``POST /api/circles`` — ``{"vehicle": {...}, "u0": U, "omega0": W}``.
+* ``POST /api/circles`` — ``{"vehicle": {...}, "u0": U, "omega0": W}``;
+* ``POST /api/drive/start``, ``/api/drive/step``, ``/api/plan`` — the drive and plan modes
+  (:mod:`ntrailer.explorer.drive`).
 
 Bad input answers 400 with ``{"error": message, "field": name}``: the library's own message, and
 the field it names so the page can show it next to that field.
@@ -183,7 +185,16 @@ def circles_payload(payload: dict[str, Any]) -> dict[str, Any]:
     return circles(v, _number(payload, "u0"), _number(payload, "omega0"), physical_only=v.n > 6).to_dict()
 
 
-ROUTES = {"/api/simulate": simulate_payload, "/api/equilibria": equilibria_payload, "/api/circles": circles_payload}
+def _plan(payload: dict[str, Any]) -> dict[str, Any]:
+    from .drive import plan_payload
+
+    return plan_payload(payload)
+
+
+ROUTES = {"/api/simulate": simulate_payload, "/api/equilibria": equilibria_payload, "/api/circles": circles_payload,
+          "/api/plan": _plan}
+#: routes answered by the page's own drive (``ExplorerServer.drives``), by method name
+DRIVE_ROUTES = {"/api/drive/start": "start", "/api/drive/step": "step"}
 STATIC = {"/": ("index.html", "text/html; charset=utf-8"), "/app.js": ("app.js", "text/javascript; charset=utf-8")}
 
 
@@ -252,7 +263,7 @@ class Handler(BaseHTTPRequestHandler):
     def do_POST(self) -> None:  # noqa: N802
         if not self._trusted(self.headers.get("X-Ntrailer-Token")):
             return
-        fn = ROUTES.get(self.path)
+        fn = ROUTES.get(self.path) or DRIVE_ROUTES.get(self.path)
         if fn is None:
             self._json(404, {"error": f"no endpoint {self.path!r}", "field": None})
             return
@@ -285,9 +296,11 @@ class Handler(BaseHTTPRequestHandler):
             self._json(400, {"error": "the request is nested too deeply", "field": None})
             return
         try:
+            client = self.headers.get("X-Ntrailer-Client", "")
             if fn is simulate_payload:
-                self._json(200, self.server.run_latest(self.headers.get("X-Ntrailer-Client", ""), payload,
-                                                       self._client_gone))
+                self._json(200, self.server.run_latest(client, payload, self._client_gone))
+            elif isinstance(fn, str):
+                self._json(200, getattr(self.server.drives, fn)(client, payload))
             else:
                 self._json(200, fn(payload))
         except NTrailerError as exc:
@@ -309,7 +322,10 @@ class ExplorerServer(ThreadingHTTPServer):
 
     def __init__(self, address, handler, *, token: str):
         super().__init__(address, handler)
+        from .drive import DriveSessions
+
         self.token = token
+        self.drives = DriveSessions()  #: one live drive per page (the drive mode)
         self.slots = threading.BoundedSemaphore(MAX_CONNECTIONS)
         self._runs: dict[str, int] = {}
         self._lock = threading.Lock()

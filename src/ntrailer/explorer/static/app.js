@@ -122,38 +122,54 @@ function fit(canvas) {
   return canvas.getContext("2d");
 }
 
-function drawPlane() {
-  const B = run.bodies, c = $("plane"), g = fit(c), X = run.axle_x, Y = run.axle_y, H = run.heading;
-  const ell = B.drawbar.length ? B.drawbar.reduce((p, q) => p + q, 0) / B.drawbar.length : 1;
-  let xs = X.flat(), ys = Y.flat();
-  const x0 = Math.min(...xs) - 2 * ell, x1 = Math.max(...xs) + 2 * ell, y0 = Math.min(...ys) - 2 * ell, y1 = Math.max(...ys) + 2 * ell;
+function view(c, x0, x1, y0, y1) {  // world -> canvas, the box [x0, x1] x [y0, y1] fitted and centred
   const s = Math.min(c.width / (x1 - x0), c.height / (y1 - y0));
-  const px = (x) => (x - x0) * s + (c.width - (x1 - x0) * s) / 2, py = (y) => c.height - ((y - y0) * s + (c.height - (y1 - y0) * s) / 2);
-  g.clearRect(0, 0, c.width, c.height);
-  const nb = X[0].length, colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"];
-  for (let k = 0; k < nb; k++) {  // fading traces
-    for (let i = Math.max(1, frame - 200); i <= frame; i++) {
-      g.strokeStyle = colors[k % 8]; g.globalAlpha = 0.1 + 0.9 * (1 - (frame - i) / 200);
-      g.beginPath(); g.moveTo(px(X[i - 1][k]), py(Y[i - 1][k])); g.lineTo(px(X[i][k]), py(Y[i][k])); g.stroke();
-    }
-  }
-  g.globalAlpha = 1;
+  return [(x) => (x - x0) * s + (c.width - (x1 - x0) * s) / 2, (y) => c.height - ((y - y0) * s + (c.height - (y1 - y0) * s) / 2)];
+}
+
+const COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"];
+
+function drawConvoy(g, B, X, Y, H, px, py, ell) {  // one instant: X, Y, H per body
+  const nb = X.length;
   for (let k = 0; k < nb; k++) {  // bodies as boxes on their axles, drawbars to the hitch (b_k behind the front axle)
-    const x = X[frame][k], y = Y[frame][k], h = H[frame][k], e = [Math.cos(h), Math.sin(h)], l = [-e[1], e[0]];
+    const x = X[k], y = Y[k], h = H[k], e = [Math.cos(h), Math.sin(h)], l = [-e[1], e[0]];
     const a = B.com[k], b = k < nb - 1 ? B.hitch_offset[k] : 0;
     const front = (k === 0 ? 0.45 * ell : 0.3 * ell) + Math.max(a, 0), back = 0.25 * ell + Math.max(-a, 0) + Math.max(b, 0), w = 0.22 * ell;
     const pts = [[-back, -w], [front, -w], [front, w], [-back, w]].map(([p, q]) => [x + p * e[0] + q * l[0], y + p * e[1] + q * l[1]]);
-    g.fillStyle = colors[k % 8] + "99"; g.strokeStyle = "#000"; g.beginPath();
+    g.fillStyle = COLORS[k % 8] + "99"; g.strokeStyle = "#000"; g.beginPath();
     pts.forEach(([p, q], i) => (i ? g.lineTo(px(p), py(q)) : g.moveTo(px(p), py(q)))); g.closePath(); g.fill(); g.stroke();
     if (k > 0) {
-      const hb = B.hitch_offset[k - 1], hf = H[frame][k - 1];
-      const hx = X[frame][k - 1] - hb * Math.cos(hf), hy = Y[frame][k - 1] - hb * Math.sin(hf);
+      const hb = B.hitch_offset[k - 1], hf = H[k - 1];
+      const hx = X[k - 1] - hb * Math.cos(hf), hy = Y[k - 1] - hb * Math.sin(hf);
       g.lineWidth = 2; g.beginPath(); g.moveTo(px(x), py(y)); g.lineTo(px(hx), py(hy));
-      g.lineTo(px(X[frame][k - 1]), py(Y[frame][k - 1])); g.stroke(); g.lineWidth = 1;
+      g.lineTo(px(X[k - 1]), py(Y[k - 1])); g.stroke(); g.lineWidth = 1;
     }
     g.fillStyle = "#d62728"; g.beginPath();  // every body's centre of mass
     g.arc(px(x + a * e[0]), py(y + a * e[1]), k === 0 ? 4 : 3, 0, 7); g.fill();
   }
+}
+
+function meanDrawbar(B) { return B.drawbar.length ? B.drawbar.reduce((p, q) => p + q, 0) / B.drawbar.length : 1; }
+
+function drawPlane() {
+  const B = run.bodies, c = $("plane"), g = fit(c), X = run.axle_x, Y = run.axle_y, H = run.heading;
+  const ell = meanDrawbar(B);
+  let xs = X.flat(), ys = Y.flat();
+  const [px, py] = view(c, Math.min(...xs) - 2 * ell, Math.max(...xs) + 2 * ell, Math.min(...ys) - 2 * ell, Math.max(...ys) + 2 * ell);
+  g.clearRect(0, 0, c.width, c.height);
+  if (run.path) {  // a plan: the last axle's path, dashed
+    g.setLineDash([6, 4]); g.strokeStyle = "#444"; g.beginPath();
+    run.path.x.forEach((x, i) => (i ? g.lineTo(px(x), py(run.path.y[i])) : g.moveTo(px(x), py(run.path.y[i])))); g.stroke(); g.setLineDash([]);
+  }
+  const nb = X[0].length;
+  for (let k = 0; k < nb; k++) {  // fading traces
+    for (let i = Math.max(1, frame - 200); i <= frame; i++) {
+      g.strokeStyle = COLORS[k % 8]; g.globalAlpha = 0.1 + 0.9 * (1 - (frame - i) / 200);
+      g.beginPath(); g.moveTo(px(X[i - 1][k]), py(Y[i - 1][k])); g.lineTo(px(X[i][k]), py(Y[i][k])); g.stroke();
+    }
+  }
+  g.globalAlpha = 1;
+  drawConvoy(g, B, X[frame], Y[frame], H[frame], px, py, ell);
 }
 
 function drawSeries(id, series, upto) {
@@ -176,7 +192,8 @@ function tick() {
   const k = run.alpha[0].length, colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"];
   drawSeries("plot-alpha", Array.from({ length: k }, (_, j) => ({ values: run.alpha.map((a) => a[j]), color: colors[j % 5] })), frame);
   drawSeries("plot-uw", [{ values: run.u, color: "#1f77b4" }, { values: run.omega, color: "#d62728" }], frame);
-  drawSeries("plot-energy", [{ values: run.energy_error, color: "#d62728" }], frame);
+  if (run.force) drawSeries("plot-energy", [{ values: run.force, color: "#1f77b4" }, { values: run.torque, color: "#ff7f0e" }], frame);
+  else drawSeries("plot-energy", [{ values: run.energy_error, color: "#d62728" }], frame);
   $("frame").textContent = frame; $("time").textContent = run.time[frame].toFixed(3);
   $("u-now").textContent = run.u[frame].toFixed(4); $("omega-now").textContent = run.omega[frame].toFixed(4);
   if (frame < run.time.length - 1) { frame += 1; timer = requestAnimationFrame(tick); }
@@ -199,3 +216,115 @@ $("per-body").addEventListener("change", () => {
 });
 $("n").addEventListener("change", () => { if ($("per-body").checked) bodyTable(); });
 $("form").addEventListener("submit", start);
+
+// -- modes: simulate (above), drive (arrow keys, chunks simulated on the server), plan (a maneuver played) --
+function mode() { return document.querySelector("input[name=mode-pick]:checked").value; }
+document.querySelectorAll("input[name=mode-pick]").forEach((r) => r.addEventListener("change", () => {
+  const m = mode();
+  document.querySelectorAll(".sim-only").forEach((e) => (e.hidden = m !== "simulate"));
+  document.querySelectorAll(".drive-only").forEach((e) => (e.hidden = m !== "drive"));
+  document.querySelectorAll(".plan-only").forEach((e) => (e.hidden = m !== "plan"));
+  $("drive-readout").hidden = m !== "drive"; $("readout").hidden = m === "drive";
+  if (m !== "drive") stopDrive();
+}));
+
+const keys = { ArrowUp: false, ArrowDown: false, ArrowLeft: false, ArrowRight: false };
+let drive = null;
+
+function setKey(key, on) {
+  if (!(key in keys)) return false;
+  keys[key] = on; document.querySelector(`#pad button[data-key=${key}]`).classList.toggle("on", on);
+  return true;
+}
+document.addEventListener("keydown", (e) => { if (drive && setKey(e.key, true)) e.preventDefault(); });
+document.addEventListener("keyup", (e) => { if (setKey(e.key, false)) e.preventDefault(); });
+document.querySelectorAll("#pad button").forEach((b) => {
+  b.addEventListener("pointerdown", () => setKey(b.dataset.key, true));
+  ["pointerup", "pointerleave", "pointercancel"].forEach((ev) => b.addEventListener(ev, () => setKey(b.dataset.key, false)));
+});
+
+function inputsNow() {  // traction and torque the keys held now ask for
+  const F = Number($("drive-force").value) || 0, T = Number($("drive-torque").value) || 0;
+  return { force: F * (keys.ArrowUp - keys.ArrowDown), torque: T * (keys.ArrowLeft - keys.ArrowRight) };
+}
+
+function stopDrive() { if (drive) drive.running = false; drive = null; }
+
+async function startDrive() {
+  clearErrors(); stopDrive(); if (timer) cancelAnimationFrame(timer);
+  const p = payload(), inputs = {};
+  if (p.inputs.axle_drag !== undefined) inputs.axle_drag = p.inputs.axle_drag;
+  const r = await post("/api/drive/start", { vehicle: p.vehicle, inputs });
+  if (!r.ok) { showError(r.body); return; }
+  const f = r.body.frame;
+  drive = { B: r.body.bodies, queue: [], trail: [], running: true, clock: 0, last: performance.now(),
+            shown: { t: 0, u: f.u, omega: f.omega, alpha: f.alpha, X: f.axle_x, Y: f.axle_y, H: f.heading, F: 0, T: 0 } };
+  $("status").textContent = "driving: hold the arrow keys";
+  pump(drive); requestAnimationFrame((now) => driveTick(drive, now));
+}
+
+async function pump(d) {  // keep about 0.2 time units of frames ahead of the display
+  while (d.running) {
+    if (d.queue.length > 10) { await new Promise((ok) => requestAnimationFrame(ok)); continue; }
+    const inp = inputsNow(), r = await post("/api/drive/step", inp);
+    if (!d.running) return;
+    if (!r.ok) { showError(r.body); d.running = false; return; }
+    const f = r.body;
+    for (let i = 1; i < f.time.length; i++)
+      d.queue.push({ t: f.time[i], u: f.u[i], omega: f.omega[i], alpha: f.alpha[i], X: f.axle_x[i], Y: f.axle_y[i],
+                     H: f.heading[i], F: inp.force, T: inp.torque });
+  }
+}
+
+function driveTick(d, now) {  // show the frame of the simulated time that has passed in real time
+  if (!d.running) return;
+  d.clock += Math.min(0.1, (now - d.last) / 1000); d.last = now;
+  while (d.queue.length && d.queue[0].t <= d.clock + 1e-9) { d.shown = d.queue.shift(); d.trail.push(d.shown); }
+  if (d.trail.length > 400) d.trail.splice(0, d.trail.length - 400);
+  if (!d.queue.length) d.clock = Math.min(d.clock, d.shown.t);  // the server is behind: wait for it
+  drawDrive(d);
+  requestAnimationFrame((t) => driveTick(d, t));
+}
+
+function drawDrive(d) {  // the camera follows B0
+  const c = $("plane"), g = fit(c), s = d.shown, ell = meanDrawbar(d.B), n = s.X.length - 1;
+  const half = Math.max(8, 2.2 * (n + 1) * ell);
+  const [px, py] = view(c, s.X[0] - half, s.X[0] + half, s.Y[0] - half, s.Y[0] + half);
+  g.clearRect(0, 0, c.width, c.height);
+  g.strokeStyle = "#eee";  // a grid, so that motion shows when the camera follows
+  for (let k = Math.floor((s.X[0] - 2 * half) / 2) * 2; k < s.X[0] + 2 * half; k += 2) { g.beginPath(); g.moveTo(px(k), 0); g.lineTo(px(k), c.height); g.stroke(); }
+  for (let k = Math.floor((s.Y[0] - 2 * half) / 2) * 2; k < s.Y[0] + 2 * half; k += 2) { g.beginPath(); g.moveTo(0, py(k)); g.lineTo(c.width, py(k)); g.stroke(); }
+  for (let k = 0; k <= n; k++) {
+    g.strokeStyle = COLORS[k % 8]; g.beginPath();
+    d.trail.forEach((f, i) => (i ? g.lineTo(px(f.X[k]), py(f.Y[k])) : g.moveTo(px(f.X[k]), py(f.Y[k])))); g.stroke();
+  }
+  drawConvoy(g, d.B, s.X, s.Y, s.H, px, py, ell);
+  const warn = Number($("drive-warn").value) || Infinity, worst = Math.max(0, ...s.alpha.map(Math.abs));
+  $("drive-time").textContent = s.t.toFixed(2); $("drive-u").textContent = s.u.toFixed(4);
+  $("drive-omega").textContent = s.omega.toFixed(4);
+  $("drive-alpha").textContent = s.alpha.map((a) => a.toFixed(3)).join(", ");
+  $("drive-F").textContent = s.F.toFixed(3); $("drive-T").textContent = s.T.toFixed(3);
+  $("jackknife").hidden = !(worst > warn);
+  document.body.dataset.driveState = JSON.stringify({ t: s.t, u: s.u, omega: s.omega, alpha: s.alpha });
+}
+
+$("drive-start").addEventListener("click", startDrive);
+$("drive-stop").addEventListener("click", () => { stopDrive(); $("status").textContent = "stopped"; });
+
+async function startPlan() {
+  clearErrors(); stopDrive(); if (timer) cancelAnimationFrame(timer);
+  const p = payload(), body = { vehicle: p.vehicle, maneuver: $("maneuver").value };
+  if (p.inputs.axle_drag !== undefined) body.inputs = { axle_drag: p.inputs.axle_drag };
+  ["width", "length", "radius"].forEach((k) => { const v = num(k); if (v !== null) body[k] = v; });
+  const v = num("plan-speed"); if (v !== null) body.speed = v;
+  $("status").textContent = "planning…";
+  const r = await post("/api/plan", body);
+  if (!r.ok) { showError(r.body); return; }
+  run = r.body; frame = 0;
+  const s = run.summary;
+  $("energy-title").textContent = "F(t) (blue), τ(t) (orange): the inputs found by inverse dynamics";
+  $("status").textContent = `plan: ${s.direction}, ${s.path_length.toFixed(2)} long in ${s.duration.toFixed(2)}; ` +
+    `max |F| ${s.max_abs_force.toPrecision(4)}, max |τ| ${s.max_abs_torque.toPrecision(4)}`;
+  tick();
+}
+$("plan-run").addEventListener("click", startPlan);

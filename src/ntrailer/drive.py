@@ -1,0 +1,88 @@
+"""Drive the convoy live: traction and yaw torque on B0 set chunk by chunk, the motion integrated in between.
+
+A :class:`Drive` holds the convoy's current state and time. Each :meth:`Drive.step` integrates one
+short chunk with constant traction ``F`` and torque ``tau`` (and the drive's passive forces: axle drag
+and axle forces) through :func:`ntrailer.simulate`, returns the chunk's samples and moves on from its
+last one. The explorer's drive mode is this class behind the page's arrow keys; the same sequence of
+inputs gives the same states in Python (the integrators are deterministic).
+
+Examples
+--------
+>>> from ntrailer import convoy
+>>> d = Drive(convoy(2), axle_drag=0.1)
+>>> chunk = d.step(force=1.0, torque=0.0)          # 0.1 time units of traction from rest
+>>> d.time, chunk.sizes["time"], bool(d.state.u > 0)
+(0.1, 6, True)
+>>> [round(h["force"], 3) for h in d.history]
+[1.0]
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .errors import field_error
+from .inputs import real
+
+__all__ = ["Drive"]
+
+
+class Drive:
+    """A convoy driven in chunks of ``chunk`` time units, ``frames`` samples each (see the module docstring).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    state : State, optional
+        Where to start (default: at rest, straight, at the origin facing +x).
+    axle_drag, axle_force : optional
+        Passive forces on every axle (as in :class:`ntrailer.Inputs`).
+    chunk : float
+        Simulated time per :meth:`step` (default 0.1).
+    frames : int
+        Samples per chunk after its first (default 5: 50 per unit of simulated time).
+    engine, tol
+        As for :func:`ntrailer.simulate`.
+    """
+
+    def __init__(self, vehicle, state=None, *, axle_drag: Any = None, axle_force: Any = None, chunk: float = 0.1,
+                 frames: int = 5, engine: Any = "auto", tol: float | None = None):
+        from .applied import Inputs
+        from .state import State
+
+        self.vehicle = vehicle
+        self.state = state if state is not None else State(0.0, 0.0, [0.0] * vehicle.n)
+        self.state.check(vehicle)
+        self.passive = Inputs(axle_drag=axle_drag, axle_force=axle_force).for_vehicle(vehicle.n)
+        self.chunk = real("chunk", chunk)
+        if not self.chunk > 0:
+            raise field_error("chunk", self.chunk, "> 0 (simulated time per step)")
+        if isinstance(frames, bool) or not isinstance(frames, int) or frames < 1:
+            raise field_error("frames", frames, "an integer >= 1 (samples per chunk)")
+        self.frames, self.engine, self.tol = frames, engine, tol
+        self.time = 0.0
+        #: every chunk driven so far: ``{"t": start, "duration", "force", "torque"}``
+        self.history: list[dict[str, float]] = []
+
+    def step(self, force: float = 0.0, torque: float = 0.0, duration: float | None = None):
+        """Integrate one chunk with constant ``force`` and ``torque``; return its Trajectory (times from
+        :attr:`time`), and move :attr:`state` and :attr:`time` to its end."""
+        from .applied import Inputs
+        from .simulation import simulate
+        from .state import State
+
+        F, T = real("force", force), real("torque", torque)
+        dt = self.chunk if duration is None else real("duration", duration)
+        inputs = Inputs(force=F, torque=T, axle_drag=self.passive.axle_drag, axle_force=self.passive.axle_force)
+        traj = simulate(self.vehicle, self.state, dt, dt=dt / self.frames, engine=self.engine, tol=self.tol,
+                        inputs=inputs)
+        last = traj.isel(time=-1)
+        self.state = State(u=float(last.u), omega=float(last.omega),
+                           alpha=[float(a) for a in np.atleast_1d(last.alpha.values)],
+                           x=float(last.x), y=float(last.y), theta=float(last.theta))
+        traj = traj.assign_coords(time=traj.time.values + self.time)
+        self.history.append({"t": self.time, "duration": dt, "force": F, "torque": T})
+        self.time = self.time + dt
+        return traj

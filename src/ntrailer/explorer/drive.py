@@ -1,0 +1,123 @@
+"""The explorer's drive and plan modes: the payloads of ``/api/drive/start``, ``/api/drive/step`` and ``/api/plan``.
+
+* ``POST /api/drive/start`` — ``{"vehicle": {...}, "inputs": {"axle_drag": ..., "axle_force": ...}}``:
+  a :class:`ntrailer.drive.Drive` for this page (one per page; starting again replaces it), the convoy
+  at rest; answers the first frame.
+* ``POST /api/drive/step`` — ``{"force": F, "torque": tau}``: one chunk (0.1 time units, 5 frames)
+  with those inputs; answers its frames (time, u, omega, alpha, heading, axles, force, torque).
+* ``POST /api/plan`` — ``{"vehicle": {...}, "inputs": {...}, "maneuver": name, "width"/"length"/
+  "radius": ..., "speed": V}``: :func:`ntrailer.plan.plan`; answers its samples like a simulation,
+  with ``force`` and ``torque``.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+import numpy as np
+
+from ..errors import NTrailerError
+
+__all__ = ["DriveSessions", "frames", "plan_payload"]
+
+#: drive chunks: simulated time per request and frames in it (50 per unit of simulated time)
+CHUNK, FRAMES = 0.1, 5
+
+
+def frames(traj, idx=None) -> dict[str, Any]:
+    """The samples the page draws, as lists (all of them, or those at ``idx``)."""
+    t = traj if idx is None else traj.isel(time=idx)
+    out = {k: t[k].values.tolist() for k in ("u", "omega", "alpha", "heading", "axle_x", "axle_y")}
+    out["time"] = t.time.values.tolist()
+    for k in ("force", "torque"):
+        if k in t:
+            out[k] = t[k].values.tolist()
+    return out
+
+
+def _tables(payload: Any, allowed: tuple[str, ...]) -> dict[str, Any]:
+    from ..inputs import check_keys
+
+    if not isinstance(payload, dict):
+        raise NTrailerError("the request must be a JSON object")
+    return check_keys("the request", payload, allowed)
+
+
+def _vehicle_and_passive(payload: dict[str, Any]):
+    from ..explorer import LIMITS
+    from ..inputs import check_keys
+    from ..scenario import VEHICLE_KEYS, build_vehicle
+
+    vehicle = build_vehicle({"vehicle": check_keys("vehicle", payload.get("vehicle", {}), VEHICLE_KEYS)})
+    if vehicle.n > LIMITS["n"]:
+        raise NTrailerError(f"`n` = {vehicle.n} is more than the explorer's limit of {LIMITS['n']} trailers",
+                            field="n", value=vehicle.n, allowed=f"<= {LIMITS['n']}")
+    inputs = check_keys("inputs", payload.get("inputs", {}) or {}, ("axle_drag", "axle_force"))
+    return vehicle, {k: v for k, v in inputs.items() if v is not None}
+
+
+class DriveSessions:
+    """One :class:`ntrailer.drive.Drive` per page (by its client id), each used by one request at a time."""
+
+    def __init__(self, limit: int = 8):
+        self._drives: dict[str, Any] = {}
+        self._locks: dict[str, threading.Lock] = {}
+        self._lock = threading.Lock()
+        self.limit = limit
+
+    def get(self, client: str):
+        with self._lock:
+            return self._drives.get(client), self._locks.get(client)
+
+    def start(self, client: str, payload: Any) -> dict[str, Any]:
+        from ..drive import Drive
+
+        p = _tables(payload, ("vehicle", "inputs"))
+        vehicle, passive = _vehicle_and_passive(p)
+        drive = Drive(vehicle, chunk=CHUNK, frames=FRAMES, **passive)
+        with self._lock:
+            if client not in self._drives and len(self._drives) >= self.limit:
+                self._drives.pop(next(iter(self._drives)))  # the oldest page's drive makes room
+            self._drives[client], self._locks[client] = drive, threading.Lock()
+        from ..bodies import axles, headings
+
+        st = drive.state
+        h = headings(np.array(st.theta), np.array(st.alpha))
+        ax, ay = axles(np.array(st.x), np.array(st.y), h, np.asarray(vehicle.drawbar),
+                       hitch_offset=np.asarray(vehicle.hitch_offset))
+        frame = {"time": 0.0, "u": st.u, "omega": st.omega, "alpha": list(st.alpha), "heading": np.ravel(h).tolist(),
+                 "axle_x": np.ravel(ax).tolist(), "axle_y": np.ravel(ay).tolist()}
+        return {"vehicle": vehicle.to_dict(), "bodies": vehicle.to_body_dict(), "chunk": CHUNK, "frames": FRAMES,
+                "frame": frame}
+
+    def step(self, client: str, payload: Any) -> dict[str, Any]:
+        from ..inputs import real
+
+        p = _tables(payload, ("force", "torque"))
+        drive, lock = self.get(client)
+        if drive is None:
+            raise NTrailerError("no drive for this page: start one first (/api/drive/start)", field="drive")
+        F, T = real("force", p.get("force", 0.0)), real("torque", p.get("torque", 0.0))
+        with lock:
+            traj = drive.step(F, T)
+        return frames(traj)
+
+
+def plan_payload(payload: Any) -> dict[str, Any]:
+    """A plan for the page (:func:`ntrailer.plan.plan`), its samples picked evenly like a simulation's."""
+    from ..applied import Inputs
+    from ..explorer import MAX_FRAMES
+    from ..plan import maneuver, plan, summarize
+    from ..plan.paths import MANEUVERS
+
+    shape = ("width", "length", "radius")
+    p = _tables(payload, ("vehicle", "inputs", "maneuver", "speed", *shape))
+    vehicle, passive = _vehicle_and_passive(p)
+    name = p.get("maneuver", "lane-change")
+    params = {k: p[k] for k in shape if p.get(k) is not None and k in MANEUVERS.get(name, (None, ()))[1]}
+    ds = plan(vehicle, maneuver(name, **params), speed=p.get("speed"), inputs=Inputs(**passive) if passive else None)
+    idx = np.unique(np.linspace(0, ds.sizes["time"] - 1, min(MAX_FRAMES, ds.sizes["time"])).astype(int))
+    return {"vehicle": vehicle.to_dict(), "bodies": vehicle.to_body_dict(), "summary": summarize(ds).to_dict(),
+            "path": {"x": ds.axle_x[:, -1].values.tolist(), "y": ds.axle_y[:, -1].values.tolist()},
+            **frames(ds, idx)}
