@@ -60,6 +60,7 @@ def test_waypoints_and_the_scenario_vehicle(tmp_path):
     ({}, ["--maneuver", "lane-change", "--depth", "3"], "`depth` does not apply to the lane-change maneuver"),
     ({}, ["--direction", "up"], "`direction` must be forward or reverse"),
     ({}, ["--speed", "1", "--duration", "5"], "not given together with `speed`"),
+    ({}, ["--feedback"], "--feedback and --offset shape the replay: add --replay"),
     ({}, ["--maneuver", "u-turn", "--radius", "1", "--margin", "0.6"], "jack-knifes at t ="),
     ({"v.toml": "[vehicle]\nmass = [2, 1]\ninertia = [1, 1]\ncom = [0, 0]\ndrawbar = [1]\nhitch_offset = [0.5]\n"},
      ["--config", "v.toml"], "needs an on-axle convoy: hitch_offset[1] = 0.5"),

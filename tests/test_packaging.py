@@ -118,4 +118,4 @@ def test_a_fresh_venv_with_the_wheel_runs_every_command(tmp_path):
             assert r.status == 200 and b"ntrailer explorer" in r.read()
     finally:
         proc.terminate()
-        proc.wait(timeout=30)
+        proc.wait(timeout=120)  # a ceiling for a loaded machine (as in test_explorer), not a timing assumption

@@ -216,3 +216,37 @@ def test_forces_do_not_depend_on_where_the_maneuver_is(angle, shift):
     b = plan(truck(2), Waypoints(moved), duration=20.0, dt=0.5)
     for var in ("force", "torque", "alpha", "u", "omega"):
         assert np.allclose(a[var], b[var], atol=1e-9), var
+
+
+def test_linearisation_is_the_fields_derivative():
+    """The complex-step Jacobians equal central differences of the array form of the field (spec §11)."""
+    from ntrailer import mechanics
+    from ntrailer.plan.feedback import linearisation
+
+    v = truck()
+    y = np.array([-0.8, 0.3, 0.2, -0.1, 0.15, 1.0, 2.0, 0.4])
+    drag = np.array([0.05, 0.02, 0.03, 0.04])
+    A, B = linearisation(v, y, 0.7, -0.2, drag)
+    p = mechanics.parameters(v)
+    f = lambda y_, F, T: mechanics.vector_field(y_, p, force=F, torque=T, drag=drag)  # noqa: E731
+    h = 1e-6
+    Afd = np.stack([(f(y + h * e, 0.7, -0.2) - f(y - h * e, 0.7, -0.2)) / (2 * h) for e in np.eye(8)], axis=1)
+    Bfd = np.stack([(f(y, 0.7 + h, -0.2) - f(y, 0.7 - h, -0.2)) / (2 * h),
+                    (f(y, 0.7, -0.2 + h) - f(y, 0.7, -0.2 - h)) / (2 * h)], axis=1)
+    assert np.allclose(A, Afd, atol=1e-8) and np.allclose(B, Bfd, atol=1e-8)
+
+
+@pytest.mark.slow
+def test_lqr_feedback_holds_a_reversing_convoy_on_its_plan():
+    """Backing into the bay from 0.05 l to the side of the plan: open loop the offset stays (or grows); with
+    the scheduled LQR gains it dies out."""
+    v = truck()
+    offset = 0.05 * v.drawbar[-1]
+    p = plan(v, reverse_into_bay(6.0), speed=1.0)
+    free = replay(p, offset=offset)
+    held = replay(p, offset=offset, feedback="lqr")
+    assert free.attrs["final_deviation"] > 0.9 * offset
+    dev = held.deviation.values
+    assert dev[0] == pytest.approx(offset, rel=1e-9)
+    assert held.attrs["final_deviation"] < 1e-3 * offset and dev[len(dev) // 2] < 0.2 * offset
+    assert held.attrs["feedback"] == "lqr" and summarize(p, held).final_deviation == held.attrs["final_deviation"]

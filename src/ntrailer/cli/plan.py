@@ -54,6 +54,12 @@ def plan(
     replay_: Annotated[bool, typer.Option(
         "--replay", help="Integrate the plan's own F(t), tau(t) forward (scipy) and report the last axle's "
         "deviation from the path.")] = False,
+    feedback: Annotated[bool, typer.Option(
+        "--feedback", help="With --replay: hold the convoy on the plan with LQR gains on the linearised field "
+        "(python-control), as reversing needs.")] = False,
+    offset: Annotated[float, typer.Option(
+        "--offset", help="With --replay: start the replay this far to the left of the plan (the whole convoy moved "
+        "sideways).")] = 0.0,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace existing output files.")] = False,
     json_: Json = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
@@ -95,10 +101,13 @@ def plan(
         ds = make_plan(vehicle, path, direction=direction, speed=speed, duration=duration, ramp=ramp, dt=dt,
                        inputs=inputs, margin=margin)
         run = None
+        if (feedback or offset) and not replay_:
+            raise NTrailerError("--feedback and --offset shape the replay: add --replay", field="replay",
+                                value=False, allowed="--replay")
         if replay_:
             bar = ProgressBar(float(ds.time[-1]), enabled=show_progress(quiet), label="replaying")
             try:
-                run = replay(ds, progress=bar)
+                run = replay(ds, progress=bar, feedback="lqr" if feedback else None, offset=offset)
             finally:
                 bar.close()
         with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
@@ -118,9 +127,12 @@ def plan(
                    f"{info['duration']:.6g}; max |F| = {info['max_abs_force']:.4g}, max |tau| = "
                    f"{info['max_abs_torque']:.4g}, max |alpha_k| = [{alphas}] rad")
         if run is not None:
-            typer.echo(f"replay: the last axle strays at most {info['max_deviation']:.3g} from the path "
-                       f"({info['max_rel_deviation']:.2e} of its length)"
-                       + ("; reversing is unstable without feedback" if info["direction"] == "reverse" else ""))
+            how = "with LQR feedback" if feedback else "open loop"
+            start = f" from an offset of {offset:g}" if offset else ""
+            typer.echo(f"replay ({how}{start}): the last axle strays at most {info['max_deviation']:.3g} from the "
+                       f"path ({info['max_rel_deviation']:.2e} of its length), {info['final_deviation']:.3g} at the end"
+                       + ("; reversing is unstable without feedback" if info["direction"] == "reverse" and not feedback
+                          else ""))
         for label, p in (("plan", out), ("figure", plot)):
             if p is not None:
                 typer.echo(f"{label}: {p}")

@@ -109,7 +109,7 @@ def plan_payload(payload: Any) -> dict[str, Any]:
     from ..applied import Inputs
     from ..explorer import MAX_FRAMES
     from ..plan import maneuver, plan, summarize
-    from ..plan.paths import MANEUVERS
+    from ..plan.maneuvers import MANEUVERS
 
     shape = ("width", "length", "radius")
     p = _tables(payload, ("vehicle", "inputs", "maneuver", "speed", *shape))

@@ -29,12 +29,12 @@ import numpy as np
 from ..errors import NTrailerError, field_error
 from ..inputs import real
 from . import flat
-from .paths import (MANEUVERS, Curve, Path, Waypoints, from_description, lane_change, maneuver, reverse_into_bay,
-                    u_turn)
+from .maneuvers import MANEUVERS, lane_change, maneuver, reverse_into_bay, u_turn
+from .paths import Curve, Path, Tangent, Waypoints, from_description
 from .timing import TimeLaw, time_law
 
-__all__ = ["plan", "replay", "Motion", "PlanSummary", "summarize", "Path", "Curve", "Waypoints", "lane_change",
-           "u_turn", "reverse_into_bay", "maneuver", "MANEUVERS", "TimeLaw"]
+__all__ = ["plan", "replay", "motion", "motion_of", "Motion", "PlanSummary", "summarize", "Path", "Curve", "Tangent",
+           "Waypoints", "Interpolant", "lane_change", "u_turn", "reverse_into_bay", "maneuver", "MANEUVERS", "TimeLaw"]
 
 DIRECTIONS = {"forward": 1, "reverse": -1}
 
@@ -269,6 +269,8 @@ class PlanSummary:
     max_abs_alpha: list
     max_deviation: float | None = None  #: replay: max |p_n(t) - plan p_n(t)|
     max_rel_deviation: float | None = None  #: the same over the path length
+    final_deviation: float | None = None  #: replay: |p_n - plan p_n| at the end
+    feedback: str | None = None  #: replay: "none" or "lqr"
 
     def to_dict(self) -> dict[str, Any]:
         from dataclasses import asdict
@@ -285,7 +287,9 @@ def summarize(ds, replayed=None) -> PlanSummary:
         direction=info["direction"], max_abs_force=float(np.max(np.abs(ds.force))),
         max_abs_torque=float(np.max(np.abs(ds.torque))),
         max_abs_alpha=[float(a) for a in np.max(np.abs(ds.alpha.values), axis=0)] if ds.sizes["trailer"] else [],
-        max_deviation=dev, max_rel_deviation=None if dev is None else dev / float(info["length"]))
+        max_deviation=dev, max_rel_deviation=None if dev is None else dev / float(info["length"]),
+        final_deviation=None if replayed is None else float(replayed.attrs["final_deviation"]),
+        feedback=None if replayed is None else str(replayed.attrs["feedback"]))
 
 
 def motion_of(ds, path: Path | None = None) -> Motion:
@@ -302,82 +306,4 @@ def motion_of(ds, path: Path | None = None) -> Motion:
                   direction=info["direction"], duration=info["duration"], ramp=info["ramp"], inputs=passive)
 
 
-class Interpolant:
-    """The plan's ``F(t)`` and ``tau(t)`` for an integrator: Chebyshev interpolants of degree ``degree`` on panels
-    between the motion's breaks (the time law's ramp ends, a spline's knots), from exact evaluations of the
-    motion at the Chebyshev points. ``error`` is the largest difference from the exact inputs at the points
-    halfway between the nodes, relative to the largest input (a measured bound, reported by :func:`replay`).
-    """
-
-    def __init__(self, mo: Motion, *, degree: int = 24, panel: float | None = None):
-        T = mo.law.duration
-        cuts = {0.0, T, *mo.law.breaks()}
-        knots = mo.path.breaks()
-        if knots:
-            cuts |= set(mo.law.inverse(mo.arc(np.array(knots))).tolist())
-        cuts = np.array(sorted(cuts))
-        self.breaks = tuple(float(c) for c in cuts[1:-1])
-        h = T / 64 if panel is None else panel
-        edges = [cuts[0]]
-        for a, b in zip(cuts[:-1], cuts[1:]):
-            k = max(1, int(np.ceil((b - a) / h)))
-            edges.extend(np.linspace(a, b, k + 1)[1:].tolist())
-        self.edges = np.array(edges)
-        x = np.cos(np.pi * (np.arange(degree + 1) + 0.5) / (degree + 1))  # Chebyshev points of the first kind
-        a, w = self.edges[:-1, None], np.diff(self.edges)[:, None]
-        o = mo.at((a + 0.5 * w * (x + 1)).ravel())
-        V = np.polynomial.chebyshev.chebvander(x, degree)
-        self.coef = [np.linalg.solve(V, o[k].reshape(len(a), degree + 1).T).T for k in ("force", "torque")]
-        mid = np.cos(np.pi * np.arange(1, degree + 1) / (degree + 1))  # between the nodes
-        check = mo.at((a + 0.5 * w * (mid + 1)).ravel())
-        scale = max(float(np.max(np.abs(o["force"]))), float(np.max(np.abs(o["torque"]))), 1e-300)
-        err = [np.max(np.abs(np.polynomial.chebyshev.chebval(mid, c.T).ravel() - check[k]))
-               for c, k in zip(self.coef, ("force", "torque"))]
-        self.error = float(max(err)) / scale
-
-    def __call__(self, t: float, which: int) -> float:
-        j = min(max(int(np.searchsorted(self.edges, t, side="right")) - 1, 0), len(self.edges) - 2)
-        a, b = self.edges[j], self.edges[j + 1]
-        return float(np.polynomial.chebyshev.chebval((2 * t - a - b) / (b - a), self.coef[which][j]))
-
-
-def replay(ds, *, path: Path | None = None, engine: Any = "scipy", tol: float | None = None,
-           dt: float | None = None, progress=None):
-    """Integrate a plan's own ``F(t)``, ``tau(t)`` forward from its initial state (spec §12).
-
-    The inputs reach the integrator as piecewise Chebyshev interpolants of their exact values
-    (:class:`Interpolant`; their measured relative error is ``attrs["input_interpolation_error"]``,
-    about 1e-15 for the built-in maneuvers), called from Python, so only engines that call Python take
-    them: scipy. Returns the simulated Trajectory with ``deviation(time)``, ``|p_n(t) - p_n^plan(t)|`` of
-    the last axle midpoint, and ``attrs["max_deviation"]``. Forward motion is stable and replays to the
-    integrator's tolerance; reversing is not stable without feedback, and the deviation grows (it is
-    reported, not corrected).
-
-    ``path``: the path again when the plan's is a Python function (a file cannot hold one).
-    """
-    from ..applied import Function, Inputs
-    from ..simulation import simulate
-
-    mo = motion_of(ds, path)
-    f = Interpolant(mo)
-
-    def planned_force(t, _y):
-        return f(t, 0)
-
-    def planned_torque(t, _y):
-        return f(t, 1)
-
-    inputs = Inputs(force=Function(planned_force, f.breaks), torque=Function(planned_torque, f.breaks),
-                    axle_drag=None if mo.drag is None else tuple(mo.drag),
-                    axle_force=None if mo.axle_force is None else tuple(mo.axle_force))
-    if dt is None:
-        dt = json.loads(ds.attrs["plan"]).get("dt")
-    run = simulate(mo.vehicle, mo.state(0.0), mo.law.duration, dt=dt, engine=engine, tol=tol, inputs=inputs,
-                   progress=progress)
-    want = mo.at(run.time.values)["points"][:, -1]
-    dev = np.hypot(run.axle_x[:, -1].values - want[:, 0], run.axle_y[:, -1].values - want[:, 1])
-    run["deviation"] = (("time",), dev, {"long_name": "distance of the last axle midpoint from its planned position"})
-    run.attrs["max_deviation"] = float(np.max(dev))
-    run.attrs["input_interpolation_error"] = f.error
-    run.attrs["plan"] = ds.attrs["plan"]
-    return run
+from .replay import Interpolant, replay  # noqa: E402  (they build on Motion)

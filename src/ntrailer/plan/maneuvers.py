@@ -1,0 +1,136 @@
+"""The built-in maneuvers (``ntrailer plan --maneuver``), each ``C^inf`` and straight at both ends, so they serve
+every ``n``: :func:`lane_change` (a :class:`~ntrailer.plan.paths.Curve`), :func:`u_turn` and
+:func:`reverse_into_bay` (:class:`~ntrailer.plan.paths.Tangent` turns whose direction of motion rises as the
+:func:`smooth_step` of the arc length, so the curvature starts and ends at 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import NTrailerError, field_error
+from ..inputs import real
+from .paths import Curve, Path, Tangent, jax_x64
+
+__all__ = ["smooth_step", "lane_change", "u_turn", "reverse_into_bay", "MANEUVERS", "maneuver"]
+
+
+def smooth_step(x: Any) -> Any:
+    """``0`` for ``x <= 0``, ``1`` for ``x >= 1``, ``C^inf`` between: ``psi(x) / (psi(x) + psi(1 - x))``,
+    ``psi(x) = exp(-1/x)``, with every derivative zero at both ends (in ``jax.numpy``, for Taylor mode)."""
+    jax_x64()
+    import jax.numpy as jnp
+
+    def psi(z):
+        safe = jnp.where(z > 0, z, 1.0)
+        return jnp.where(z > 0, jnp.exp(-1.0 / safe), 0.0)
+
+    a, b = psi(x), psi(1.0 - x)
+    return a / (a + b)
+
+
+def _positive(name: str, value: Any) -> float:
+    v = real(name, value)
+    if v <= 0:
+        raise field_error(name, v, "> 0")
+    return v
+
+
+def lane_change(width: float = 3.0, length: float = 30.0) -> Curve:
+    """The last axle moves ``length`` along x while shifting ``width`` sideways: ``(length s, width S(s))``,
+    with ``S`` the :func:`smooth_step` (straight at both ends, ``C^inf``).
+
+    >>> lane_change(3.0, 30.0).derivatives(np.array([0.0, 1.0]), 0)[0].tolist()
+    [[0.0, 0.0], [30.0, 3.0]]
+    """
+    w = real("width", width)
+    L = _positive("length", length)
+    return Curve(_Lane(w, L), name="lane-change", params={"width": w, "length": L})
+
+
+@dataclass(frozen=True)
+class _Lane:
+    """``s -> (length s, width S(s))``; equal lanes hash alike, so JAX compiles each shape once."""
+
+    width: float
+    length: float
+
+    def __call__(self, s):
+        import jax.numpy as jnp
+
+        return jnp.stack([self.length * s, self.width * smooth_step(s)])
+
+
+@dataclass(frozen=True)
+class _Turn:
+    """Direction of motion ``start + turn S((s - a) / (b - a))``: straight, a smooth turn, straight."""
+
+    start: float
+    turn: float
+    a: float
+    b: float
+
+    def __call__(self, s):
+        return self.start + self.turn * smooth_step((s - self.a) / (self.b - self.a))
+
+
+def _turn_length(turn: float, extent: Callable[[np.ndarray], np.ndarray]) -> float:
+    """``int_0^1 extent(turn S(x)) dx`` by Gauss–Legendre (how far a smooth turn of unit length reaches)."""
+    x, w = np.polynomial.legendre.leggauss(16)
+    edges = np.linspace(0.0, 1.0, 65)
+    nodes = 0.5 * (edges[:-1, None] + edges[1:, None]) + 0.5 * np.diff(edges)[:, None] * x
+    return float(np.sum(0.5 * np.diff(edges)[:, None] * w * extent(turn * np.asarray(smooth_step(nodes)))))
+
+
+def u_turn(radius: float = 6.0, lead: float | None = None) -> Tangent:
+    """Turn back onto the parallel lane ``2 radius`` to the left: straight ``lead`` (default ``radius``), a turn
+    whose direction of motion goes from 0 to pi as the :func:`smooth_step` of the arc length (the curvature
+    starts and ends at 0), straight ``lead`` back.
+
+    >>> p = u_turn(5.0).derivatives(np.array([0.0, 1.0]), 1)
+    >>> (p[0].round(9) + 0.0).tolist(), (p[1].round(9) / 15.0 + 0.0).round(3).tolist()[0][0] > 0
+    ([[0.0, 0.0], [0.0, 10.0]], True)
+    """
+    R = _positive("radius", radius)
+    lead = R if lead is None else _positive("lead", lead)
+    L = 2 * R / _turn_length(np.pi, np.sin)  # the turn's length makes its sideways extent 2 R
+    total = 2 * lead + L
+    return Tangent(_Turn(0.0, float(np.pi), lead / total, (lead + L) / total), total, name="u-turn",
+                   params={"radius": R, "lead": lead})
+
+
+def reverse_into_bay(radius: float = 6.0, lead: float | None = None, depth: float | None = None) -> Tangent:
+    """Back the last trailer into a bay at right angles to the road: the convoy faces +x; its last axle
+    reverses ``lead`` (default ``radius``) along the road, turns a quarter (direction of motion from pi to
+    3 pi / 2 as the :func:`smooth_step` of the arc length, over ``pi radius / 2``) and backs ``depth``
+    (default ``radius``) straight into the bay. Driven in reverse."""
+    R = _positive("radius", radius)
+    lead = R if lead is None else _positive("lead", lead)
+    depth = R if depth is None else _positive("depth", depth)
+    L = 0.5 * np.pi * R
+    total = lead + L + depth
+    return Tangent(_Turn(float(np.pi), 0.5 * float(np.pi), lead / total, (lead + L) / total), total, direction=-1,
+                   name="reverse-into-bay", params={"radius": R, "lead": lead, "depth": depth})
+
+
+#: the built-in maneuvers by name and the parameters each takes
+MANEUVERS: dict[str, tuple[Callable[..., Path], tuple[str, ...]]] = {
+    "lane-change": (lane_change, ("width", "length")),
+    "u-turn": (u_turn, ("radius", "lead")),
+    "reverse-into-bay": (reverse_into_bay, ("radius", "lead", "depth")),
+}
+
+
+def maneuver(name: str, **params: Any) -> Path:
+    """A built-in maneuver by name (:data:`MANEUVERS`); parameters left ``None`` take their defaults."""
+    if name not in MANEUVERS:
+        raise field_error("maneuver", name, f"one of {', '.join(MANEUVERS)}")
+    fn, allowed = MANEUVERS[name]
+    extra = [k for k, v in params.items() if v is not None and k not in allowed]
+    if extra:
+        raise NTrailerError(f"`{extra[0]}` does not apply to the {name} maneuver, which takes {', '.join(allowed)}",
+                            field=extra[0], value=params[extra[0]], allowed=", ".join(allowed))
+    return fn(**{k: v for k, v in params.items() if v is not None})

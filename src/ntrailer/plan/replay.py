@@ -1,0 +1,160 @@
+"""Replay a plan: its own ``F(t)``, ``tau(t)`` integrated forward with the simulate engines (spec §12).
+
+The integrator asks for the inputs at times of its own choosing, so the plan's inputs (and, for
+feedback, its state) reach it as :class:`Interpolant` s: piecewise Chebyshev interpolants of degree 24
+between the motion's breaks (the time law's ramp ends, a spline's knots), from exact evaluations of
+the motion at the Chebyshev points, with their measured error. Open loop, forward maneuvers replay
+to the integrator's tolerance and reversing ones drift; with ``feedback="lqr"``
+(:mod:`ntrailer.plan.feedback`) the replay is held on the plan.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import field_error
+from ..inputs import real
+
+__all__ = ["Interpolant", "input_columns", "state_columns", "replay"]
+
+
+def input_columns(out: dict[str, np.ndarray]) -> np.ndarray:
+    """``(T, 2)``: the plan's traction and torque."""
+    return np.stack([out["force"], out["torque"]], axis=1)
+
+
+def state_columns(out: dict[str, np.ndarray]) -> np.ndarray:
+    """``(T, n + 5)``: the plan's integrated state ``(u, omega, alpha, x, y, theta)``, ``theta`` continuous in time."""
+    order = np.argsort(out["time"], kind="stable")
+    theta = np.empty_like(out["theta"])
+    theta[order] = np.unwrap(out["theta"][order])
+    return np.concatenate([out["u"][:, None], out["omega"][:, None], out["alpha"], out["points"][:, 0],
+                           theta[:, None]], axis=1)
+
+
+class Interpolant:
+    """Chebyshev interpolants of some ``columns`` of a :class:`~ntrailer.plan.Motion` over its duration.
+
+    ``error`` is the largest difference from the exact values at the points halfway between the nodes,
+    relative to each column's largest value (a measured bound).
+    """
+
+    def __init__(self, mo, columns: Callable[[dict], np.ndarray] = input_columns, *, degree: int = 24,
+                 panel: float | None = None):
+        T = mo.law.duration
+        cuts = {0.0, T, *mo.law.breaks()}
+        knots = mo.path.breaks()
+        if knots:
+            cuts |= set(mo.law.inverse(mo.arc(np.array(knots))).tolist())
+        cuts = np.array(sorted(cuts))
+        self.breaks = tuple(float(c) for c in cuts[1:-1])
+        h = T / 64 if panel is None else panel
+        edges = [cuts[0]]
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            k = max(1, int(np.ceil((b - a) / h)))
+            edges.extend(np.linspace(a, b, k + 1)[1:].tolist())
+        self.edges = np.array(edges)
+        x = np.cos(np.pi * (np.arange(degree + 1) + 0.5) / (degree + 1))  # Chebyshev points of the first kind
+        mid = np.cos(np.pi * np.arange(1, degree + 1) / (degree + 1))  # halfway between them
+        a, w = self.edges[:-1, None], np.diff(self.edges)[:, None]
+        P = len(a)
+        both = columns(mo.at(np.concatenate([(a + 0.5 * w * (x + 1)).ravel(), (a + 0.5 * w * (mid + 1)).ravel()])))
+        vals, check = both[: P * (degree + 1)], both[P * (degree + 1) :]
+        V = np.polynomial.chebyshev.chebvander(x, degree)
+        self.coef = np.linalg.solve(V[None], vals.reshape(P, degree + 1, -1))  # (panels, degree + 1, columns)
+        got = np.polynomial.chebyshev.chebval(mid, np.moveaxis(self.coef, 1, 0))  # (panels, columns, degree)
+        err = np.abs(np.moveaxis(got, 2, 1).reshape(-1, vals.shape[1]) - check).max(axis=0)
+        self.error = float(np.max(err / np.maximum(np.abs(vals).max(axis=0), 1e-300)))
+
+    def __call__(self, t: float) -> np.ndarray:
+        """Every column at time ``t``."""
+        j = min(max(int(np.searchsorted(self.edges, t, side="right")) - 1, 0), len(self.edges) - 2)
+        a, b = self.edges[j], self.edges[j + 1]
+        return np.polynomial.chebyshev.chebval((2 * t - a - b) / (b - a), self.coef[j])
+
+
+class _Memo:
+    """The latest value of ``fn(t, y)``: force and torque ask for the same ``(t, y)`` one after the other."""
+
+    def __init__(self, fn: Callable[[float, np.ndarray], np.ndarray]):
+        self.fn, self.key, self.value = fn, None, None
+
+    def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
+        key = (t, None if y is None else np.asarray(y).tobytes())
+        if key != self.key:
+            self.key, self.value = key, self.fn(t, y)
+        return self.value
+
+
+def replay(ds, *, path=None, engine: Any = "scipy", tol: float | None = None, dt: float | None = None,
+           progress=None, feedback: Any = None, offset: float = 0.0):
+    """Integrate a plan's own ``F(t)``, ``tau(t)`` forward from its initial state (spec §12).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A plan made by :func:`ntrailer.plan.plan` (or loaded from its file).
+    path : Path, optional
+        The path again when the plan's is a Python function (a file cannot hold one).
+    engine, tol, dt, progress
+        As for :func:`ntrailer.simulate`; the engine must take Python callables (scipy).
+    feedback : {None, "lqr"} or Tracker
+        ``None``: open loop, the plan's inputs only. ``"lqr"``: hold the convoy on the plan with LQR
+        gains on the linearised field (:class:`ntrailer.plan.feedback.Tracker`, its defaults), or a
+        ``Tracker`` of your own.
+    offset : float
+        Start the replay this far to the left of the plan's initial position (the whole convoy moved
+        sideways, perpendicular to B0's heading; negative: to the right).
+
+    Returns
+    -------
+    xarray.Dataset
+        The simulated Trajectory with ``deviation(time)``, ``|p_n(t) - p_n^plan(t)|`` of the last axle
+        midpoint; ``attrs``: ``max_deviation``, ``final_deviation``, ``input_interpolation_error``,
+        ``feedback``, ``offset``. Forward motion is stable and replays to the integrator's tolerance;
+        reversing is not stable without feedback, and the deviation grows (reported, not corrected).
+    """
+    from ..applied import Function, Inputs
+    from ..simulation import simulate
+    from ..state import State
+    from . import motion_of
+
+    mo = motion_of(ds, path)
+    offset = real("offset", offset)
+    f = Interpolant(mo)
+    if feedback is None:
+        law, kind = _Memo(lambda t, _y: f(t)), "none"
+    else:
+        from .feedback import Tracker
+
+        if feedback == "lqr":
+            feedback = Tracker(mo, inputs=f)
+        elif not isinstance(feedback, Tracker):
+            raise field_error("feedback", feedback, "None, 'lqr' or a ntrailer.plan.feedback.Tracker")
+        law, kind = _Memo(feedback), "lqr"
+
+    def planned_force(t, y):
+        return float(law(t, y)[0])
+
+    def planned_torque(t, y):
+        return float(law(t, y)[1])
+
+    inputs = Inputs(force=Function(planned_force, f.breaks), torque=Function(planned_torque, f.breaks),
+                    axle_drag=None if mo.drag is None else tuple(mo.drag),
+                    axle_force=None if mo.axle_force is None else tuple(mo.axle_force))
+    if dt is None:
+        dt = json.loads(ds.attrs["plan"]).get("dt")
+    s = mo.state(0.0)
+    if offset:
+        s = State(s.u, s.omega, s.alpha, x=s.x - offset * np.sin(s.theta), y=s.y + offset * np.cos(s.theta),
+                  theta=s.theta)
+    run = simulate(mo.vehicle, s, mo.law.duration, dt=dt, engine=engine, tol=tol, inputs=inputs, progress=progress)
+    want = mo.at(run.time.values)["points"][:, -1]
+    dev = np.hypot(run.axle_x[:, -1].values - want[:, 0], run.axle_y[:, -1].values - want[:, 1])
+    run["deviation"] = (("time",), dev, {"long_name": "distance of the last axle midpoint from its planned position"})
+    run.attrs.update(max_deviation=float(np.max(dev)), final_deviation=float(dev[-1]),
+                     input_interpolation_error=f.error, feedback=kind, offset=offset, plan=ds.attrs["plan"])
+    return run
