@@ -36,9 +36,12 @@ def server(httpd):
     return f"http://127.0.0.1:{httpd.server_address[1]}"
 
 
-def post(url, obj):
-    req = urllib.request.Request(url, data=json.dumps(obj).encode(), headers={
-        "Content-Type": "application/json", "X-Ntrailer-Token": TOKEN["value"]})
+def post(url, obj, client=None):
+    """POST ``obj`` as JSON with this server's token (and, as a page does, its client id)."""
+    headers = {"Content-Type": "application/json", "X-Ntrailer-Token": TOKEN["value"]}
+    if client is not None:
+        headers["X-Ntrailer-Client"] = client
+    req = urllib.request.Request(url, data=json.dumps(obj).encode(), headers=headers)
     try:
         with urllib.request.urlopen(req) as r:
             return r.status, json.loads(r.read())
@@ -174,32 +177,22 @@ def test_explorer_per_body_form_in_chromium(server, httpd):
         assert "`mass[2]` = -1.0: must be > 0" in page.text_content(".err[data-for=mass]")
 
 
-def post_as(url, obj, client):
-    req = urllib.request.Request(url, data=json.dumps(obj).encode(), headers={
-        "Content-Type": "application/json", "X-Ntrailer-Token": TOKEN["value"], "X-Ntrailer-Client": client})
-    try:
-        with urllib.request.urlopen(req) as r:
-            return r.status, json.loads(r.read())
-    except urllib.error.HTTPError as e:
-        return e.code, json.loads(e.read())
-
-
 def test_drive_and_plan_api_are_the_python_api(server):
     from ntrailer.drive import Drive
     from ntrailer.plan import maneuver, plan
 
-    code, out = post_as(server + "/api/drive/step", {"force": 1.0}, "nobody")
+    code, out = post(server + "/api/drive/step", {"force": 1.0}, "nobody")
     assert code == 400 and "start one first" in out["error"]
-    code, out = post_as(server + "/api/drive/start", {"vehicle": {"n": 2}, "inputs": {"axle_drag": 0.1}}, "p1")
+    code, out = post(server + "/api/drive/start", {"vehicle": {"n": 2}, "inputs": {"axle_drag": 0.1}}, "p1")
     assert code == 200 and out["frame"]["axle_x"] == [0.0, -1.0, -2.0] and out["frames"] == 5
     steps = [(1.5, 0.0), (1.5, 0.4), (-1.0, -0.4)]
-    got = [post_as(server + "/api/drive/step", {"force": F, "torque": T}, "p1")[1] for F, T in steps]
+    got = [post(server + "/api/drive/step", {"force": F, "torque": T}, "p1")[1] for F, T in steps]
     d = Drive(Vehicle.from_dict({**DEFAULTS["vehicle"], "n": 2}), axle_drag=0.1)
     for (F, T), g in zip(steps, got):
         want = d.step(F, T)
         assert g["time"] == want.time.values.tolist() and len(g["time"]) == 6  # 50 frames per time unit
         assert g["u"] == want.u.values.tolist() and g["alpha"] == want.alpha.values.tolist()
-    code, out = post_as(server + "/api/drive/step", {"force": "fast"}, "p1")
+    code, out = post(server + "/api/drive/step", {"force": "fast"}, "p1")
     assert code == 400 and out["field"] == "force"
     code, out = post(server + "/api/plan", {"vehicle": {"n": 2}, "maneuver": "u-turn", "radius": 5, "speed": 1.5})
     assert code == 200 and len(out["time"]) <= 600
