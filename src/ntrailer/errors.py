@@ -23,6 +23,7 @@ class NTrailerError(ValueError):
 
     def __init__(self, message: str, *, field: str | None = None, value: object = _UNSET,
                  allowed: str | None = None) -> None:
+        """The message, and the field, the value received and what is allowed as attributes."""
         super().__init__(message)
         self.field = field
         self.value = None if value is _UNSET else value

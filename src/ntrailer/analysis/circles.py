@@ -16,7 +16,7 @@ body turns at ``omega_0``, so it traces a circle of radius ``sqrt(u_0^2 - i ell^
 ``(E, omega_0)`` — the torus field [3.26]–[3.27] at fixed ``(E, beta)`` — the circle is an
 equilibrium of the n shape angles alone. The eigenvalues of that n x n Jacobian (complex step on
 the implemented field) are the ones transverse to the family of circles; the family's own
-direction (changing u_0, hence E) is neutral. See ``docs/circles.md`` for the finding.
+direction (changing u_0, hence E) is neutral. See ``docs/findings/circles.md`` for the finding.
 """
 
 from __future__ import annotations

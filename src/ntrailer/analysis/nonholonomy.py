@@ -32,7 +32,7 @@ from ..errors import NTrailerError, field_error
 
 __all__ = ["Nonholonomy", "nonholonomy", "joint_code", "TOLERANCE"]
 
-#: |cos alpha_k| <= TOLERANCE counts as perpendicular; likewise for the tangency condition.
+#: ``|cos alpha_k| <= TOLERANCE`` counts as perpendicular; likewise for the tangency condition.
 TOLERANCE = 1e-9
 
 

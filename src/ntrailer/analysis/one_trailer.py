@@ -37,7 +37,7 @@ __all__ = ["OneTrailer", "one_trailer_analysis", "critical_energy", "period_quad
            "energy_for_rotation_number",
            "one_period", "f_level", "HOMOCLINIC_RTOL", "PhysicalAssumptionWarning"]
 
-#: |E - E_c| <= HOMOCLINIC_RTOL * E_c counts as the homoclinic level.
+#: ``|E - E_c| <= HOMOCLINIC_RTOL * E_c`` counts as the homoclinic level.
 HOMOCLINIC_RTOL = 1e-12
 #: A rotation number within this of p/q (q <= MAX_Q) is called rational.
 RATIONAL_TOL = 1e-9
@@ -250,7 +250,7 @@ def one_trailer_analysis(vehicle: Vehicle, energy: float, omega0: float, *, annu
 
 
 def energy_for_rotation_number(vehicle: Vehicle, omega0: float, rho: float) -> float:
-    """The energy in the periodic regime whose rotation number |delta_theta| / 2 pi equals ``rho`` (> 1)."""
+    """The energy in the periodic regime whose rotation number ``|delta_theta| / 2 pi`` equals ``rho`` (> 1)."""
     if not rho > 1:
         raise field_error("rho", rho, "> 1 (the rotation number is 1 at E = J0 omega0^2/2 and grows to infinity at E_c)")
     Emin, Ec = 0.5 * vehicle.J0 * omega0**2, critical_energy(vehicle, omega0)

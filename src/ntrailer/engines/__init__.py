@@ -25,7 +25,7 @@ from .scipy_engine import ScipyEngine
 __all__ = ["Engine", "EngineResult", "ENGINES", "get_engine", "check_tol", "resolve_engine", "AUTO_JAX_N",
            "engines_that", "choose", "Heyoka", "Jax", "Scipy"]
 
-#: The engines as option objects (diffrax's solver objects): ``simulate(..., engine=Heyoka(tol=1e-12))``.
+# The engines as option objects (diffrax's solver objects): ``simulate(..., engine=Heyoka(tol=1e-12))``.
 Heyoka, Jax, Scipy = HeyokaEngine, JaxEngine, ScipyEngine
 
 #: ``engine="auto"`` uses heyoka for n <= AUTO_JAX_N and jax above.

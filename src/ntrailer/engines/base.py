@@ -52,10 +52,15 @@ class Engine(Protocol):
 
 
 class EngineOptions:
-    """What every engine object holds: its options (``Heyoka(tol=1e-12)``)."""
+    """What every engine object holds: its options (``Heyoka(tol=1e-12)``).
+
+    Parameters
+    ----------
+    tol : float, optional
+        This engine's tolerance (``None``: its ``default_tol``); checked when a run starts.
+    """
 
     def __init__(self, tol: float | None = None) -> None:
-        """``tol``: this engine's tolerance (``None``: its ``default_tol``); checked when a run starts."""
         self.tol = tol
 
     def __repr__(self) -> str:

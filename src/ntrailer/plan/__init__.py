@@ -279,7 +279,7 @@ class PlanSummary:
 
 
 def summarize(ds, replayed=None) -> PlanSummary:
-    """The figures of a plan (and of its replay): length, duration, max |F|, |tau|, every max |alpha_k|."""
+    """The figures of a plan (and of its replay): length, duration, ``max |F|``, ``max |tau|``, every ``max |alpha_k|``."""
     info = json.loads(ds.attrs["plan"])
     dev = None if replayed is None else float(replayed.attrs["max_deviation"])
     return PlanSummary(

@@ -1,7 +1,7 @@
 """The flat chain of an on-axle convoy and its inverse dynamics (spec §12), along a path and a time law.
 
 For ``b_i = 0`` the last axle's midpoint ``p_n`` is a flat output. Along the path parameter ``sigma``
-(':' below is ``d/dsigma``), with the direction ``d = +1`` (forward) or ``-1`` (reversing):
+(a prime ``'`` below is ``d/dsigma``), with the direction ``d = +1`` (forward) or ``-1`` (reversing):
 
 * ``e_k = d p_k' / |p_k'|`` (B_k's heading), then ``p_(k-1) = p_k + l_k e_k``, for ``k = n .. 1``, and
   ``e_0`` from ``p_0`` the same way. Each step takes one derivative, so ``p_0`` needs ``n`` of ``p_n``,
@@ -72,7 +72,7 @@ def _chain(n: int):
 
 
 def chain(derivs: np.ndarray, drawbar, direction: int) -> dict[str, np.ndarray]:
-    """The flat chain at the samples of ``derivs`` (``(n + 4, T, 2)``: ``p_n .. p_n^(n+3)`` in ``sigma``).
+    """The flat chain at the samples of ``derivs`` (``(n + 4, T, 2)``: ``p_n`` and its derivatives to ``p_n^(n+3)`` in ``sigma``).
 
     Returns arrays: ``points`` (T, n + 1, 2) every axle midpoint, ``theta`` (T,) B0's heading in
     ``(-pi, pi]``, ``alpha`` (T, n), ``rates`` (T, n + 1) every ``|p_k'|``, and B0's ``g, dg, kappa,

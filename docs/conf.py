@@ -1,0 +1,65 @@
+"""Sphinx configuration: the PyData theme, numpydoc, sphinx-gallery (its examples are executed), MyST for the
+Markdown pages, and the project's own directive for the scenario reference (docs/_ext)."""
+
+from __future__ import annotations
+
+import os
+import sys
+from importlib.metadata import version as _version
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "_ext"))
+os.environ.setdefault("NTRAILER_CACHE", os.path.join(os.path.dirname(__file__), "..", "out", "docs-cache"))
+
+project = "ntrailer"
+author = "the ntrailer developers"
+copyright = "2026, " + author
+release = version = _version("ntrailer")
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.mathjax",
+    "matplotlib.sphinxext.plot_directive",
+    "numpydoc",
+    "sphinx_gallery.gen_gallery",
+    "myst_parser",
+    "scenario_reference",
+]
+source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
+exclude_patterns = ["_build", "auto_examples/*.ipynb", "auto_examples/*.py", "auto_examples/*.zip",
+                    "auto_examples/*.md5", "auto_examples/*.json"]
+myst_heading_anchors = 3
+
+templates_path = ["_templates"]
+autosummary_generate = True
+autodoc_default_options = {"members": False}
+numpydoc_show_class_members = False
+numpydoc_xref_param_type = False
+numpydoc_validation_checks: set[str] = set()
+
+plot_html_show_source_link = False
+plot_html_show_formats = False
+plot_formats = [("png", 110)]
+
+sphinx_gallery_conf = {
+    "examples_dirs": "../examples/gallery",
+    "gallery_dirs": "auto_examples",
+    "filename_pattern": r"/plot_",
+    "download_all_examples": False,
+    "remove_config_comments": True,
+    "matplotlib_animations": False,
+    "within_subsection_order": "FileNameSortKey",
+    "show_memory": False,
+    "abort_on_example_error": True,
+}
+
+html_theme = "pydata_sphinx_theme"
+html_title = f"ntrailer {version}"
+html_theme_options = {
+    "navigation_with_keys": False,
+    "show_toc_level": 2,
+    "secondary_sidebar_items": ["page-toc"],
+}
+html_static_path: list[str] = []
+suppress_warnings = ["config.cache"]
+smartquotes = False  # option names keep their two hyphens (--config)
