@@ -59,6 +59,7 @@ class Path:
 
 
 def jax_x64():
+    """JAX with 64-bit floats enabled (the planner's Taylor series need double precision); returns ``jax``."""
     import jax
 
     jax.config.update("jax_enable_x64", True)
