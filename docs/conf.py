@@ -32,7 +32,6 @@ myst_heading_anchors = 3
 
 templates_path = ["_templates"]
 autosummary_generate = True
-autodoc_default_options = {"members": False}
 numpydoc_show_class_members = False
 numpydoc_xref_param_type = False
 numpydoc_validation_checks: set[str] = set()
@@ -62,4 +61,10 @@ html_theme_options = {
 }
 html_static_path: list[str] = []
 suppress_warnings = ["config.cache"]
+nitpicky = True
+# offline builds have no inventories of other projects: their names are not cross-referenced
+nitpick_ignore_regex = [(r"py:.*", r"(xarray|numpy|np|scipy|control|jax|heyoka|sympy|matplotlib|dask|os|pathlib|typing"
+                         r"|collections|fractions)(\..*)?"), (r"py:class", r"(Path|PathLike|Figure|Callable|Any|Sequence)"),
+                        # type hints name the defining submodules of what ntrailer.analysis exports
+                        (r"py:class", r"ntrailer\.analysis\.(equilibria|circles)\.\w+")]
 smartquotes = False  # option names keep their two hyphens (--config)

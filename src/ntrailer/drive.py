@@ -68,7 +68,7 @@ class Drive:
 
     def step(self, force: float = 0.0, torque: float = 0.0, duration: float | None = None):
         """Integrate one chunk with constant ``force`` and ``torque``; return its Trajectory (times from
-        :attr:`time`), and move :attr:`state` and :attr:`time` to its end."""
+        ``time``), and move ``state`` and ``time`` to its end."""
         from .applied import Inputs
         from .simulation import simulate
         from .state import State

@@ -30,6 +30,7 @@ __all__ = ["ensemble", "OBSERVABLES", "BATCH_OBSERVABLES", "EVENT_OBSERVABLES", 
 
 BATCH_OBSERVABLES = ("final_state", "time_average", "energy_error")
 EVENT_OBSERVABLES = ("settle_time", "period", "rotation_number")
+#: Every observable an ensemble computes (those of a batch, then those that need events).
 OBSERVABLES = BATCH_OBSERVABLES + EVENT_OBSERVABLES
 #: Engines an ensemble runs on (those with ``batch``), and those that also give the event observables.
 ENSEMBLE_ENGINES = tuple(engines_that("batch"))
@@ -78,7 +79,7 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
     states : array (N, n + 5)
         Initial states ``(u, omega, alpha, x, y, theta)``.
     observables : sequence of str
-        Any of :data:`OBSERVABLES`.
+        Any of :data:`~ntrailer.ensemble.OBSERVABLES`.
     settle_eps : float
         Radius of the ``settle_time`` neighbourhood (in ``(omega, alpha)``).
     engine : {"heyoka", "jax"}

@@ -77,7 +77,7 @@ def real(field: str, value: Any, allowed: str = "a finite real number") -> float
 
 def read_toml(path: str | os.PathLike[str], label: str) -> dict:
     """The parsed file; a missing file, a folder, a binary or non-UTF-8 file or bad TOML is an
-    :class:`NTrailerError` naming ``label``."""
+    :class:`~ntrailer.errors.NTrailerError` naming ``label``."""
     where = f"{label} file {str(path)!r}"
     try:
         with open(path, "rb") as fh:

@@ -223,7 +223,7 @@ class RunSummary(Record):
     """Energy bookkeeping and run statistics of a Trajectory (:func:`summary`).
 
     A frozen record that also reads as a mapping (``info["steps"]``, ``dict(info)``, ``{**info}``),
-    so that it is JSON-ready with :meth:`to_dict`.
+    so that it is JSON-ready with ``to_dict()``.
     """
 
     n: int
@@ -231,13 +231,13 @@ class RunSummary(Record):
     samples: int
     energy_initial: float
     energy_final: float
-    max_rel_energy_error: float  #: max |E(t) - E(0)| / |E(0)| [3.17]
+    max_rel_energy_error: float  #: ``max |E(t) - E(0)| / |E(0)|`` [3.17]
     steps: int
     engine: str
     tol: float
     compile_s: float
     wall_s: float
-    #: with applied forces: max |E(t) - E(0) - work(t)| / max E (spec §11's energy balance); else None
+    #: with applied forces: ``max |E(t) - E(0) - work(t)| / max E`` (spec §11's energy balance); else None
     max_rel_energy_balance_error: float | None = None
 
 

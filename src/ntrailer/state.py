@@ -152,7 +152,7 @@ def from_energy_and_yaw_rate(vehicle: Vehicle, energy: float, omega: float, alph
 
 
 def to_torus(vehicle: Vehicle, state: State) -> TorusState:
-    """Energy and torus angles of ``state`` (inverse of :func:`from_torus`, ``beta`` in (-pi, pi])."""
+    """Energy and torus angles of ``state`` (inverse of :func:`~ntrailer.state.from_torus`, ``beta`` in (-pi, pi])."""
     state.check(vehicle)
     E = state.energy(vehicle)
     if E <= 0:

@@ -321,7 +321,7 @@ class Vehicle:
 
     @property
     def params(self) -> np.ndarray:
-        """The source's parameters as one float vector in the order :data:`PARAMETERS`
+        """The source's parameters as one float vector in the order :data:`~ntrailer.vehicle.PARAMETERS`
         (vehicles of the source's form; the general field takes :func:`ntrailer.mechanics.parameters`)."""
         return np.array([self.M, self.J0, self.a, self.m, self.J, self.ell], dtype=float)
 

@@ -46,7 +46,7 @@ class Circle:
 
     cos_sign: tuple[int, ...]  #: sign of each cos alpha_k (0 where cos alpha_k = 0)
     alpha: tuple[float, ...]
-    radius: float  #: B0's axle circle, |u_0/omega_0|
+    radius: float  #: B0's axle circle, ``|u_0 / omega_0|``
     axle_radii: tuple[float, ...]  #: every body's axle circle, i = 0..n
     energy: float
     eigenvalues: tuple[complex, ...]  #: transverse, within the level set (E, omega_0)
@@ -66,7 +66,7 @@ class CircleSet:
     u0: float
     omega0: float
     exists: bool
-    min_speed: float  #: sqrt(n) ell |omega_0| [3.31]
+    min_speed: float  #: ``sqrt(n) ell |omega_0|`` [3.31]
     circles: list[Circle] = field(default_factory=list)
 
     def to_dict(self) -> dict:

@@ -167,7 +167,7 @@ def iter_equilibria(vehicle: Vehicle, energy: float, *, physical_only: bool = Fa
 def equilibria(vehicle: Vehicle, energy: float, *, physical_only: bool = False) -> list[Equilibrium]:
     """The 2^{n+1} equilibria [3.28] on the level ``energy`` (or the two physical ones).
 
-    Above ``n = 12`` (8,192 equilibria) pass ``physical_only=True`` or use :func:`iter_equilibria`.
+    Above ``n = 12`` (8,192 equilibria) pass ``physical_only=True`` or use :func:`~ntrailer.analysis.iter_equilibria`.
 
     Examples
     --------

@@ -24,6 +24,7 @@ import math
 import warnings
 from dataclasses import asdict, dataclass
 from fractions import Fraction
+from typing import Any, Callable
 
 import numpy as np
 from scipy.integrate import quad
@@ -112,7 +113,7 @@ def circle_speed(vehicle: Vehicle, E: float, omega0: float, alpha):
     return np.sqrt((2 * E - vehicle.J0 * omega0**2) / _R(vehicle, alpha))
 
 
-def f_level(vehicle: Vehicle, E: float, omega0: float) -> tuple[callable, float]:
+def f_level(vehicle: Vehicle, E: float, omega0: float) -> tuple[Callable[[Any], Any], float]:
     """``f(alpha) = sin^2 alpha / R(alpha)`` and the level ``ell^2 omega_0^2 / (2E - J0 omega_0^2)`` of [3.41]."""
     def f(alpha):
         return np.sin(alpha) ** 2 / _R(vehicle, alpha)

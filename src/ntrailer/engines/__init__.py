@@ -1,7 +1,7 @@
 """Integration engines behind one interface (:class:`~ntrailer.engines.base.Engine`).
 
 Only this package imports an ODE integrator. A new engine is one module here with an Engine
-class (its capabilities as class attributes), added to :data:`ENGINES`.
+class (its capabilities as class attributes), added to ``ENGINES``.
 
 ``heyoka`` (Taylor method at machine precision), ``jax`` (diffrax Dopri8, long convoys and
 batches) and ``scipy`` (``solve_ivp`` DOP853, the reference). ``auto`` (the default) picks heyoka

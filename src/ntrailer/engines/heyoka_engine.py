@@ -3,7 +3,7 @@
 The field is :func:`ntrailer.dynamics.field_expressions` with the vehicle parameters as runtime
 parameters ``par[0..5]``, so every vehicle with the same ``n`` shares one compiled integrator.
 Integrators are cached per ``(n, tol)`` in memory and, pickled with their compiled code, on disk
-(``$NTRAILER_CACHE`` or ``~/.cache/ntrailer``; signed and owner-only, :mod:`.cache`), so a new
+(``$NTRAILER_CACHE`` or ``~/.cache/ntrailer``; signed and owner-only, :mod:`ntrailer.engines.cache`), so a new
 process does not compile again.
 """
 

@@ -267,9 +267,9 @@ class PlanSummary:
     max_abs_force: float
     max_abs_torque: float
     max_abs_alpha: list
-    max_deviation: float | None = None  #: replay: max |p_n(t) - plan p_n(t)|
+    max_deviation: float | None = None  #: replay: ``max |p_n(t) - p_n^plan(t)|``
     max_rel_deviation: float | None = None  #: the same over the path length
-    final_deviation: float | None = None  #: replay: |p_n - plan p_n| at the end
+    final_deviation: float | None = None  #: replay: ``|p_n - p_n^plan|`` at the end
     feedback: str | None = None  #: replay: "none" or "lqr"
 
     def to_dict(self) -> dict[str, Any]:
@@ -306,4 +306,4 @@ def motion_of(ds, path: Path | None = None) -> Motion:
                   direction=info["direction"], duration=info["duration"], ramp=info["ramp"], inputs=passive)
 
 
-from .replay import Interpolant, replay  # noqa: E402  (they build on Motion)
+from .playback import Interpolant, replay  # noqa: E402  (they build on Motion)

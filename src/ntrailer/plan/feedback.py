@@ -63,7 +63,7 @@ class Tracker:
     def __init__(self, mo, *, inputs=None, q: Any = None, r: Any = None, knots: int = 128, min_speed: float = 0.2):
         import control
 
-        from .replay import Interpolant, state_columns
+        from .playback import Interpolant, state_columns
 
         v, n = mo.vehicle, mo.vehicle.n
         Q = np.diag([1.0, 1.0] + [10.0] * n + [10.0, 10.0, 10.0]) if q is None else np.diag(np.asarray(q, float))

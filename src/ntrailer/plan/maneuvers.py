@@ -1,7 +1,7 @@
 """The built-in maneuvers (``ntrailer plan --maneuver``), each ``C^inf`` and straight at both ends, so they serve
-every ``n``: :func:`lane_change` (a :class:`~ntrailer.plan.paths.Curve`), :func:`u_turn` and
-:func:`reverse_into_bay` (:class:`~ntrailer.plan.paths.Tangent` turns whose direction of motion rises as the
-:func:`smooth_step` of the arc length, so the curvature starts and ends at 0).
+every ``n``: ``lane_change`` (a :class:`~ntrailer.plan.paths.Curve`), ``u_turn`` and
+``reverse_into_bay`` (:class:`~ntrailer.plan.paths.Tangent` turns whose direction of motion rises as the
+:func:`~ntrailer.plan.maneuvers.smooth_step` of the arc length, so the curvature starts and ends at 0).
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ def _positive(name: str, value: Any) -> float:
 
 def lane_change(width: float = 3.0, length: float = 30.0) -> Curve:
     """The last axle moves ``length`` along x while shifting ``width`` sideways: ``(length s, width S(s))``,
-    with ``S`` the :func:`smooth_step` (straight at both ends, ``C^inf``).
+    with ``S`` the :func:`~ntrailer.plan.maneuvers.smooth_step` (straight at both ends, ``C^inf``).
 
     >>> lane_change(3.0, 30.0).derivatives(np.array([0.0, 1.0]), 0)[0].tolist()
     [[0.0, 0.0], [30.0, 3.0]]
@@ -87,7 +87,7 @@ def _turn_length(turn: float, extent: Callable[[np.ndarray], np.ndarray]) -> flo
 
 def u_turn(radius: float = 6.0, lead: float | None = None) -> Tangent:
     """Turn back onto the parallel lane ``2 radius`` to the left: straight ``lead`` (default ``radius``), a turn
-    whose direction of motion goes from 0 to pi as the :func:`smooth_step` of the arc length (the curvature
+    whose direction of motion goes from 0 to pi as the :func:`~ntrailer.plan.maneuvers.smooth_step` of the arc length (the curvature
     starts and ends at 0), straight ``lead`` back.
 
     >>> p = u_turn(5.0).derivatives(np.array([0.0, 1.0]), 1)
@@ -105,7 +105,7 @@ def u_turn(radius: float = 6.0, lead: float | None = None) -> Tangent:
 def reverse_into_bay(radius: float = 6.0, lead: float | None = None, depth: float | None = None) -> Tangent:
     """Back the last trailer into a bay at right angles to the road: the convoy faces +x; its last axle
     reverses ``lead`` (default ``radius``) along the road, turns a quarter (direction of motion from pi to
-    3 pi / 2 as the :func:`smooth_step` of the arc length, over ``pi radius / 2``) and backs ``depth``
+    3 pi / 2 as the :func:`~ntrailer.plan.maneuvers.smooth_step` of the arc length, over ``pi radius / 2``) and backs ``depth``
     (default ``radius``) straight into the bay. Driven in reverse."""
     R = _positive("radius", radius)
     lead = R if lead is None else _positive("lead", lead)
@@ -125,7 +125,7 @@ MANEUVERS: dict[str, tuple[Callable[..., Path], tuple[str, ...]]] = {
 
 
 def maneuver(name: str, **params: Any) -> Path:
-    """A built-in maneuver by name (:data:`MANEUVERS`); parameters left ``None`` take their defaults."""
+    """A built-in maneuver by name (:data:`~ntrailer.plan.maneuvers.MANEUVERS`); parameters left ``None`` take their defaults."""
     if name not in MANEUVERS:
         raise field_error("maneuver", name, f"one of {', '.join(MANEUVERS)}")
     fn, allowed = MANEUVERS[name]

@@ -31,7 +31,7 @@ import numpy as np
 
 from ..errors import NTrailerError, field_error
 
-__all__ = ["jax_x64", "chunked", "Path", "Curve", "Tangent", "Waypoints", "from_waypoints_csv", "spline_degree",
+__all__ = ["jax_x64", "CHUNK", "chunked", "Path", "Curve", "Tangent", "Waypoints", "from_waypoints_csv", "spline_degree",
            "from_description"]
 
 
@@ -46,7 +46,7 @@ class Path:
         raise NotImplementedError
 
     def describe(self) -> dict[str, Any]:
-        """A JSON-ready description from which :func:`from_description` rebuilds the path."""
+        """A JSON-ready description from which :func:`~ntrailer.plan.paths.from_description` rebuilds the path."""
         raise NotImplementedError
 
     def prepared(self, n: int) -> "Path":
@@ -66,11 +66,12 @@ def jax_x64():
     return jax
 
 
+#: Samples per block of a jitted evaluation (one compile whatever the number of samples).
 CHUNK = 512
 
 
 def chunked(fn: Callable, x: np.ndarray, axis: int = 0) -> np.ndarray:
-    """``fn`` (a jitted function of a 1-d array) applied in blocks of :data:`CHUNK` samples, the last one padded,
+    """``fn`` (a jitted function of a 1-d array) applied in blocks of :data:`~ntrailer.plan.paths.CHUNK` samples, the last one padded,
     so that JAX compiles it once, whatever the number of samples; results joined along ``axis``."""
     x = np.ravel(x)
     if x.size == 0:
@@ -148,7 +149,7 @@ class Waypoints(Path):
     direction: int = 1
     name: str = ""
     params: dict = field(default_factory=dict)
-    #: continuous derivatives of the spline (its degree follows, :func:`spline_degree`); ``None``: 3
+    #: continuous derivatives of the spline (its degree follows, :func:`~ntrailer.plan.paths.spline_degree`); ``None``: 3
     smoothness: int | None = None
 
     def __post_init__(self) -> None:

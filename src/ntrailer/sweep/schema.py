@@ -1,4 +1,4 @@
-"""The sweep file: its schema, parsed and checked into a :class:`SweepSpec` before any work.
+"""The sweep file: its schema, parsed and checked into a :class:`~ntrailer.sweep.schema.SweepSpec` before any work.
 
 Where a new kind of swept value or a new sweep option goes.
 """

@@ -1,4 +1,4 @@
-"""Replay a plan: its own ``F(t)``, ``tau(t)`` integrated forward with the simulate engines (spec §12).
+"""Playing a plan back (replay): its own ``F(t)``, ``tau(t)`` integrated forward with the simulate engines (spec §12).
 
 The integrator asks for the inputs at times of its own choosing, so the plan's inputs (and, for
 feedback, its state) reach it as :class:`Interpolant` s: piecewise Chebyshev interpolants of degree 24
