@@ -71,7 +71,8 @@ class Motion:
     """The planned motion of ``vehicle`` along ``path`` with ``law``; evaluates at any times.
 
     Built by :func:`plan`; :meth:`at` gives every quantity of the motion at given times exactly (no
-    interpolation between samples), which :func:`replay` uses for the inputs.
+    interpolation between samples): the plan's samples, and the nodes of the interpolants through which
+    :func:`replay` hands the inputs to an integrator.
     """
 
     vehicle: Any
