@@ -30,7 +30,18 @@ __all__ = ["Constant", "Sine", "Schedule", "Function", "Inputs", "signal", "COAS
 
 @dataclass(frozen=True)
 class Constant:
-    """A constant signal."""
+    """A constant signal.
+
+    Parameters
+    ----------
+    value : float
+        The force or torque, at every time.
+
+    Examples
+    --------
+    >>> float(Constant(2.5)(7.0))
+    2.5
+    """
 
     value: float = 0.0
     kind = "constant"
@@ -47,7 +58,22 @@ class Constant:
 
 @dataclass(frozen=True)
 class Sine:
-    """``offset + amplitude * sin(2 pi t / period + phase)``."""
+    """``offset + amplitude * sin(2 pi t / period + phase)``.
+
+    Parameters
+    ----------
+    offset, amplitude : float
+        Mean value and amplitude.
+    period : float
+        Period in time units (> 0).
+    phase : float
+        Phase in radians.
+
+    Examples
+    --------
+    >>> round(float(Sine(offset=1.0, amplitude=0.5, period=4.0)(1.0)), 12)   # a quarter period: the crest
+    1.5
+    """
 
     offset: float = 0.0
     amplitude: float = 0.0
@@ -70,7 +96,21 @@ class Sine:
 
 @dataclass(frozen=True)
 class Schedule:
-    """Piecewise linear through ``(times[k], values[k])``; constant before the first and after the last time."""
+    """Piecewise linear through ``(times[k], values[k])``; constant before the first and after the last time.
+
+    Parameters
+    ----------
+    times : sequence of float
+        Increasing times (at least one).
+    values : sequence of float
+        The signal at those times.
+
+    Examples
+    --------
+    >>> s = Schedule((0.0, 2.0), (0.0, 4.0))
+    >>> float(s(1.0)), float(s(5.0)), s.knots()      # held after the last row
+    (2.0, 4.0, (0.0, 2.0))
+    """
 
     times: tuple[float, ...]
     values: tuple[float, ...]

@@ -149,7 +149,27 @@ def _R_from_P(P: Any, p: Any, xp: Any) -> Any:
 
 
 def rod_coefficients(alpha: Any, ell: float, xp: Any = np) -> Any:
-    """``A_k(alpha)`` of [3.6] for k = 1..n, along the last axis (``alpha_0 := 0``)."""
+    """``A_k(alpha)`` of [3.6] for k = 1..n, along the last axis (``alpha_0 := 0``).
+
+    Parameters
+    ----------
+    alpha : array_like, shape (..., n)
+        Shape angles [2.9].
+    ell : float
+        Rod length.
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+
+    Returns
+    -------
+    array, shape (..., n)
+        ``A_k``, so that ``alphadot_1 = omega + u A_1`` and ``alphadot_k = u A_k`` for k >= 2 [3.12].
+
+    Examples
+    --------
+    >>> rod_coefficients(np.array([0.0, 0.0]), 1.0).tolist()   # a straight convoy: no shape change
+    [0.0, 0.0]
+    """
     alpha = xp.asarray(alpha)
     if alpha.shape[-1] == 0:
         return alpha
@@ -157,7 +177,28 @@ def rod_coefficients(alpha: Any, ell: float, xp: Any = np) -> Any:
 
 
 def inertia_R(alpha: Any, p: Any, xp: Any = np) -> Any:
-    """``R(alpha)`` of [3.2] along the last axis: the convoy's effective mass seen by ``u``."""
+    """``R(alpha)`` of [3.2] along the last axis: the convoy's effective mass seen by ``u``.
+
+    Parameters
+    ----------
+    alpha : array_like, shape (..., n)
+        Shape angles [2.9].
+    p : array_like
+        The source's parameters ``(M, J0, a, m, J, ell)`` (:attr:`ntrailer.Vehicle.params`).
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+
+    Returns
+    -------
+    array, shape (...)
+        ``R(alpha) = M + m sum_k P_k + (J / ell^2)(1 - P_n)`` [3.2], with the prefix products
+        ``P_k = prod_{j<=k} cos^2 alpha_j``; at least ``M`` for every shape.
+
+    Examples
+    --------
+    >>> float(inertia_R(np.array([0.0]), np.array([2.0, 0.6, 0.4, 1.0, 0.2, 1.0])))   # straight: M + m
+    3.0
+    """
     alpha = xp.asarray(alpha)
     if alpha.shape[-1] == 0:
         return p[0] + 0.0 * xp.sum(alpha, axis=-1)
@@ -172,6 +213,20 @@ def vector_field(y: Any, p: Any, xp: Any = np) -> Any:
     complex step taken on the cosines directly: ``cos(alpha + i h alphadot) = c - i h s alphadot +
     O(h^2)``, so the cumulative product of ``c - i h s alphadot`` carries ``h dG/dt`` in its imaginary
     part, exact to rounding for tiny h, with one cosine and one sine per trailer and no division.
+
+    Parameters
+    ----------
+    y : array_like, shape (..., n + 5)
+        States ``(u, omega, alpha_1..alpha_n, x, y, theta)``.
+    p : array_like
+        The source's parameters ``(M, J0, a, m, J, ell)`` (:attr:`ntrailer.Vehicle.params`).
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+
+    Returns
+    -------
+    array, shape (..., n + 5)
+        ``dy/dt``: ``(udot, omegadot)`` of [3.1], the shape rates and B0's pose rates [3.12].
 
     Examples
     --------
@@ -206,13 +261,60 @@ def vector_field(y: Any, p: Any, xp: Any = np) -> Any:
 
 
 def energy(u: Any, omega: Any, alpha: Any, p: Any, xp: Any = np) -> Any:
-    """Energy ``E = (R(alpha) u^2 + (J0 + M a^2) omega^2) / 2`` [3.17], [3.24]."""
+    """Energy ``E = (R(alpha) u^2 + (J0 + M a^2) omega^2) / 2`` [3.17], [3.24].
+
+    Parameters
+    ----------
+    u, omega : array_like
+        B0's speed and yaw rate.
+    alpha : array_like, shape (..., n)
+        Shape angles [2.9].
+    p : array_like
+        The source's parameters ``(M, J0, a, m, J, ell)`` (:attr:`ntrailer.Vehicle.params`).
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+
+    Returns
+    -------
+    array
+        The kinetic energy, a first integral of the coasting convoy.
+
+    Examples
+    --------
+    >>> float(energy(1.0, 0.0, np.array([0.0]), np.array([2.0, 0.6, 0.4, 1.0, 0.2, 1.0])))   # (M + m) u^2 / 2
+    1.5
+    """
     M, J0, a = p[0], p[1], p[2]
     return 0.5 * (inertia_R(alpha, p, xp) * u**2 + (J0 + M * a * a) * omega**2)
 
 
 def torus_field(beta: Any, alpha: Any, E: float, p: Any, xp: Any = np) -> tuple[Any, Any]:
-    """``(betadot, alphadot)`` on the energy torus, [3.26]–[3.27], along the last axis of alpha."""
+    """``(betadot, alphadot)`` on the energy torus, [3.26]–[3.27], along the last axis of alpha.
+
+    Parameters
+    ----------
+    beta : array_like
+        The torus angle [3.25].
+    alpha : array_like, shape (..., n)
+        Shape angles [2.9].
+    E : float
+        The energy level (> 0).
+    p : array_like
+        The source's parameters ``(M, J0, a, m, J, ell)`` (:attr:`ntrailer.Vehicle.params`).
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+
+    Returns
+    -------
+    betadot, alphadot : array
+        The field on the (n+1)-torus of energy ``E``.
+
+    Examples
+    --------
+    >>> bd, ad = torus_field(0.0, np.array([0.0]), 1.0, np.array([2.0, 0.6, 0.4, 1.0, 0.2, 1.0]))
+    >>> float(bd), ad.tolist()           # beta = 0, straight: an equilibrium [3.28]
+    (-0.0, [0.0])
+    """
     M, J0, a, ell = p[0], p[1], p[2], p[5]
     alpha = xp.asarray(alpha)
     I = J0 + M * a * a

@@ -16,6 +16,15 @@ _UNSET = object()
 class NTrailerError(ValueError):
     """Bad input: the message names the field, the value received and what is allowed.
 
+    Parameters
+    ----------
+    message : str
+        The whole message, naming the field (in backticks), the value and what is allowed.
+    field, value, allowed : optional
+        The same, as attributes for front-ends (the explorer shows the message next to ``field``).
+
+    Examples
+    --------
     >>> e = NTrailerError("`ell` must be > 0; got -1.0", field="ell", value=-1.0, allowed="> 0")
     >>> e.field, e.value, e.allowed
     ('ell', -1.0, '> 0')

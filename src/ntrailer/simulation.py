@@ -244,6 +244,19 @@ class RunSummary(Record):
 def summary(ds: xr.Dataset) -> RunSummary:
     """Energy bookkeeping and run statistics of a Trajectory.
 
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A Trajectory (:func:`simulate`, or loaded with :func:`ntrailer.io.load_trajectory`).
+
+    Returns
+    -------
+    RunSummary
+        Energies, the largest relative energy error [3.17] (and, with forces, of the energy balance,
+        spec §11), step count, engine, tolerance and timings.
+
+    Examples
+    --------
     >>> from ntrailer import State, convoy, simulate
     >>> info = summary(simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0))
     >>> info.samples, info["n"], sorted(info.to_dict())[:2]
@@ -269,7 +282,35 @@ def summary(ds: xr.Dataset) -> RunSummary:
 
 
 def save(ds: xr.Dataset, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
-    """Write a Trajectory to NetCDF, all or nothing (:func:`ntrailer.io.save_trajectory`)."""
+    """Write a Trajectory to NetCDF, all or nothing (:func:`ntrailer.io.save_trajectory`).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The Trajectory.
+    path : str or os.PathLike
+        The ``.nc`` file; written to a temporary name first, then renamed.
+    overwrite : bool
+        Replace an existing file (default: refuse).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    NTrailerError
+        The file exists and ``overwrite`` is false, or its folder cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> from ntrailer import State, convoy, simulate
+    >>> folder = tempfile.mkdtemp()
+    >>> save(simulate(convoy(1), State(1.0, 0.1, [0.0]), 1.0, dt=0.5), os.path.join(folder, "run.nc")).name
+    'run.nc'
+    """
     from .io import save_trajectory
 
     return save_trajectory(ds, path, overwrite=overwrite)

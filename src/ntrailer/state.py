@@ -98,7 +98,17 @@ class State:
 
 @dataclass(frozen=True)
 class TorusState:
-    """A point of an energy torus: ``(E, beta, alpha)`` [3.25]."""
+    """A point of an energy torus: ``(E, beta, alpha)`` [3.25].
+
+    Parameters
+    ----------
+    energy : float
+        The energy level ``E > 0`` [3.17].
+    beta : float
+        The torus angle: ``u = sqrt(2E/R(alpha)) cos beta``, ``omega = sqrt(2E/(J0 + M a^2)) sin beta``.
+    alpha : tuple of float
+        The shape angles [2.9].
+    """
 
     energy: float
     beta: float
@@ -108,6 +118,28 @@ class TorusState:
 def from_torus(vehicle: Vehicle, energy: float, beta: float, alpha: Sequence[float], *,
                x: float = 0.0, y: float = 0.0, theta: float = 0.0) -> State:
     """The state with energy ``E`` and torus angles ``(beta, alpha)`` [3.25].
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        A vehicle of the source's form (the torus map uses ``R`` [3.2]).
+    energy : float
+        The energy level ``E > 0``.
+    beta : float
+        The torus angle.
+    alpha : sequence of float
+        The ``n`` shape angles.
+    x, y, theta : float
+        B0's pose (default 0).
+
+    Returns
+    -------
+    State
+
+    Raises
+    ------
+    NTrailerError
+        ``E <= 0``, a non-finite value, or ``len(alpha) != n``.
 
     Examples
     --------
@@ -134,6 +166,25 @@ def from_energy_and_yaw_rate(vehicle: Vehicle, energy: float, omega: float, alph
     """The forward (``u >= 0``) state of energy ``E`` and yaw rate ``omega``: [3.25] with
     ``sin(beta) = omega sqrt((J0 + M a^2) / (2 E))``, which needs ``|omega| <= sqrt(2 E / (J0 + M a^2))``.
 
+    Parameters
+    ----------
+    vehicle : Vehicle
+    energy, omega : float
+        The energy level (> 0) and B0's yaw rate.
+    alpha : sequence of float
+        The ``n`` shape angles.
+    x, y, theta : float
+        B0's pose (default 0).
+
+    Returns
+    -------
+    State
+
+    Raises
+    ------
+    NTrailerError
+        A yaw rate the energy cannot carry, ``E <= 0``, or a non-finite value.
+
     Examples
     --------
     >>> from ntrailer.vehicle import one_trailer
@@ -152,7 +203,32 @@ def from_energy_and_yaw_rate(vehicle: Vehicle, energy: float, omega: float, alph
 
 
 def to_torus(vehicle: Vehicle, state: State) -> TorusState:
-    """Energy and torus angles of ``state`` (inverse of :func:`~ntrailer.state.from_torus`, ``beta`` in (-pi, pi])."""
+    """Energy and torus angles of ``state`` (inverse of :func:`~ntrailer.state.from_torus`, ``beta`` in (-pi, pi]).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        A vehicle of the source's form.
+    state : State
+        A state with energy > 0.
+
+    Returns
+    -------
+    TorusState
+        ``(E, beta, alpha)`` [3.25].
+
+    Raises
+    ------
+    NTrailerError
+        The convoy is at rest (``E = 0``: no torus), or ``state`` does not fit ``vehicle``.
+
+    Examples
+    --------
+    >>> from ntrailer.vehicle import one_trailer
+    >>> t = to_torus(one_trailer(), from_torus(one_trailer(), 2.0, 0.3, [0.4]))
+    >>> round(t.energy, 12), round(t.beta, 12), t.alpha
+    (2.0, 0.3, (0.4,))
+    """
     state.check(vehicle)
     E = state.energy(vehicle)
     if E <= 0:

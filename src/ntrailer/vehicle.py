@@ -379,19 +379,73 @@ class Vehicle:
 
 # -- presets (DESIGN.md rule 2: canonical models, shared by tests, docs and the CLI) -----------
 def chaplygin_sleigh(*, M: float = 1.0, J0: float = 0.5, a: float = 0.5) -> Vehicle:
-    """The Chaplygin sleigh: the car alone, ``n = 0`` (closed form in the tests)."""
+    """The Chaplygin sleigh: the car alone, ``n = 0`` (closed form in the tests).
+
+    Parameters
+    ----------
+    M, J0, a
+        Mass, moment of inertia about the centre of mass, and the distance from the axle forward to the
+        centre of mass.
+
+    Returns
+    -------
+    Vehicle
+
+    Examples
+    --------
+    >>> chaplygin_sleigh(a=0.3).n
+    0
+    """
     return Vehicle(n=0, M=M, J0=J0, a=a, m=1.0, J=0.0, ell=1.0)
 
 
 def one_trailer(*, M: float = 1.0, J0: float = 0.5, a: float = 0.0, m: float = 1.0,
                 J: float = 0.2, ell: float = 1.0) -> Vehicle:
-    """A one-trailer vehicle; ``a = 0`` by default, the case of spec §8 (J < m ell**2 [3.35])."""
+    """A one-trailer vehicle; ``a = 0`` by default, the case of spec §8 (J < m ell**2 [3.35]).
+
+    Parameters
+    ----------
+    M, J0, a
+        B0's mass, moment of inertia about its centre of mass, and the distance from its axle forward to
+        its centre of mass.
+    m, J, ell
+        Each trailer's mass, moment of inertia about its axle, and rod length.
+
+    Returns
+    -------
+    Vehicle
+
+    Examples
+    --------
+    >>> one_trailer().a, one_trailer(a=0.5).n
+    (0.0, 1)
+    """
     return Vehicle(n=1, M=M, J0=J0, a=a, m=m, J=J, ell=ell)
 
 
 def convoy(n: int, *, M: float = 2.0, J0: float = 0.6, a: float = 0.4, m: float = 1.0,
            J: float = 0.2, ell: float = 1.0) -> Vehicle:
-    """A car towing ``n`` trailers, with parameters of order one and ``a > 0``."""
+    """A car towing ``n`` trailers, with parameters of order one and ``a > 0``.
+
+    Parameters
+    ----------
+    n : int
+        The number of trailers (>= 0).
+    M, J0, a
+        B0's mass, moment of inertia about its centre of mass, and the distance from its axle forward to
+        its centre of mass.
+    m, J, ell
+        Each trailer's mass, moment of inertia about its axle, and rod length.
+
+    Returns
+    -------
+    Vehicle
+
+    Examples
+    --------
+    >>> convoy(3).params.tolist()
+    [2.0, 0.6, 0.4, 1.0, 0.2, 1.0]
+    """
     return Vehicle(n=n, M=M, J0=J0, a=a, m=m, J=J, ell=ell)
 
 

@@ -224,7 +224,19 @@ def build_general(vehicle: Vehicle, inputs, tol: float):
 
 class HeyokaEngine(EngineOptions):
     """Taylor integration with heyoka; tolerance defaults to machine precision. Batches and
-    terminal events: :mod:`.heyoka_batch`."""
+    terminal events: :mod:`ntrailer.engines.heyoka_batch`.
+
+    Parameters
+    ----------
+    tol : float, optional
+        The Taylor method's tolerance (default machine epsilon).
+
+    Examples
+    --------
+    >>> from ntrailer import Heyoka, State, convoy, simulate
+    >>> simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, engine=Heyoka(tol=1e-12)).attrs["tol"]
+    1e-12
+    """
 
     name = "heyoka"
     default_tol = float(np.finfo(float).eps)

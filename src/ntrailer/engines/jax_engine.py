@@ -195,7 +195,19 @@ def _compiled(n: int, size: int, general: bool = False, work: bool = False):
 
 
 class JaxEngine(EngineOptions):
-    """Dormand–Prince 8(7) in diffrax, float64, ``rtol = atol = tol``."""
+    """Dormand–Prince 8(7) in diffrax, float64, ``rtol = atol = tol``: long convoys, batches, accelerators.
+
+    Parameters
+    ----------
+    tol : float, optional
+        ``rtol = atol`` (default 1e-12).
+
+    Examples
+    --------
+    >>> from ntrailer import Jax
+    >>> Jax(tol=1e-10)
+    JaxEngine(tol=1e-10)
+    """
 
     name = "jax"
     default_tol = 1e-12

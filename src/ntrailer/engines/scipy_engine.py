@@ -21,6 +21,17 @@ class ScipyEngine(EngineOptions):
     One integration over the whole run, stepped as ``solve_ivp`` steps it, with the samples taken
     from each step's dense output (so the step count is the method's own, and a progress report
     or Ctrl-C can come between steps).
+
+    Parameters
+    ----------
+    tol : float, optional
+        ``rtol = atol`` (default 1e-12).
+
+    Examples
+    --------
+    >>> from ntrailer import Scipy, State, convoy, simulate
+    >>> simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, engine=Scipy()).attrs["engine"]
+    'scipy'
     """
 
     name = "scipy"
