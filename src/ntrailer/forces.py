@@ -34,6 +34,28 @@ def lateral_forces(vehicle: Vehicle, states: np.ndarray, *, inputs=None, times=N
     ``states`` has shape ``(..., n + 5)``: ``(u, omega, alpha, x, y, theta)``; with applied forces
     ``inputs`` (:class:`ntrailer.applied.Inputs`) give the sample ``times`` too. Units are those of
     mass x length / time^2 (newtons for SI inputs). The result does not depend on the pose.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    states : array_like, shape (..., n + 5)
+        Integrated states.
+    inputs : Inputs, optional
+        Applied forces (default: none).
+    times : array_like, optional
+        The states' times (needed with time-dependent inputs).
+
+    Returns
+    -------
+    array, shape (..., n + 1)
+        The side force on every axle.
+
+    Examples
+    --------
+    >>> from ntrailer import chaplygin_sleigh
+    >>> # a sleigh with its centre of mass on the axle, turning steadily: the centripetal force m u omega
+    >>> lateral_forces(chaplygin_sleigh(M=2.0, J0=0.5, a=0.0), np.array([1.0, 0.5, 0.0, 0.0, 0.0])).tolist()
+    [1.0]
     """
     from .applied import COASTING, drag_force_arrays
 

@@ -236,7 +236,31 @@ def _create_new(tmp: Path, target: Path, field: str) -> None:
 
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike[str], *, overwrite: bool = False, field: str = "out") -> Iterator[Path]:
-    """:func:`atomic_outputs` for one file."""
+    """:func:`atomic_outputs` for one file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The target.
+    overwrite : bool
+        Replace an existing target (default: refuse).
+    field : str
+        The name an error calls the target by.
+
+    Yields
+    ------
+    pathlib.Path
+        A temporary name beside ``path``; renamed onto it when the block succeeds, removed otherwise.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "notes.txt"
+    >>> with atomic_path(target) as tmp:
+    ...     _ = tmp.write_text("done")
+    >>> target.read_text(), [p.name for p in target.parent.iterdir()]
+    ('done', ['notes.txt'])
+    """
     with atomic_outputs([path], overwrite=overwrite, field=field) as (tmp,):
         yield tmp
 

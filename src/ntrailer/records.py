@@ -14,7 +14,19 @@ __all__ = ["Record"]
 
 
 class Record(Mapping):
-    """Mixin for frozen dataclasses: read-only mapping access to the fields, and :meth:`to_dict`."""
+    """Mixin for frozen dataclasses: read-only mapping access to the fields, and ``to_dict()``.
+
+    Examples
+    --------
+    >>> from dataclasses import dataclass
+    >>> @dataclass(frozen=True, eq=False)
+    ... class Point(Record):
+    ...     x: float
+    ...     y: float
+    >>> p = Point(1.0, 2.0)
+    >>> p["y"], dict(p), p.to_dict() == {"x": 1.0, "y": 2.0}
+    (2.0, {'x': 1.0, 'y': 2.0}, True)
+    """
 
     def to_dict(self) -> dict:
         return {k: getattr(self, k) for k in self._keys()}

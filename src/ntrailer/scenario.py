@@ -132,7 +132,31 @@ def build_vehicle(file: Mapping[str, Mapping[str, Any]] | None = None,
 
 def build_scenario(file: Mapping[str, Mapping[str, Any]] | None = None,
                    overrides: Mapping[str, Mapping[str, Any]] | None = None) -> Scenario:
-    """Merge the defaults, a loaded file and flag overrides (``None`` values are skipped)."""
+    """Merge the defaults, a loaded file and flag overrides (``None`` values are skipped).
+
+    Parameters
+    ----------
+    file : mapping, optional
+        The tables of a scenario file (:func:`load_scenario`).
+    overrides : mapping, optional
+        Tables of values given on the command line (or by a front-end); they win over the file.
+
+    Returns
+    -------
+    Scenario
+        The vehicle, the initial state, the inputs and the run's settings, each validated.
+
+    Raises
+    ------
+    NTrailerError
+        Unknown keys, wrong types, out-of-range values; the message names the field.
+
+    Examples
+    --------
+    >>> s = build_scenario(overrides={"vehicle": {"n": 1}, "run": {"t_final": 5.0}})
+    >>> s.vehicle.n, s.state.alpha, s.t_final, s.engine
+    (1, (0.3,), 5.0, 'auto')
+    """
     layers = [file or {}, overrides or {}]
     veh = build_vehicle(file, (overrides or {}).get("vehicle", {}))
     initial: dict[str, Any] = {}

@@ -108,6 +108,11 @@ class TorusState:
         The torus angle: ``u = sqrt(2E/R(alpha)) cos beta``, ``omega = sqrt(2E/(J0 + M a^2)) sin beta``.
     alpha : tuple of float
         The shape angles [2.9].
+
+    Examples
+    --------
+    >>> TorusState(energy=2.0, beta=0.3, alpha=(0.4,)).beta
+    0.3
     """
 
     energy: float

@@ -14,6 +14,11 @@ def complex_step_jacobian(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, 
 
     Exact to rounding (no subtractive cancellation). ``f`` must accept complex arrays of shape
     ``(k, len(x))`` and return ``(k, m)``; all columns are evaluated in one call.
+
+    Examples
+    --------
+    >>> complex_step_jacobian(lambda X: X**2, np.array([1.0, 3.0])).tolist()
+    [[2.0, 0.0], [0.0, 6.0]]
     """
     x = np.asarray(x, dtype=float)
     X = x[None, :] + 1j * h * np.eye(len(x))

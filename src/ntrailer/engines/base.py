@@ -76,7 +76,13 @@ def uses_source_field(vehicle: Vehicle, inputs) -> bool:
 
 def pieces(times: np.ndarray, knots) -> list[tuple[float, float]]:
     """``[(t_a, t_b), ...]``: the run ``times[0]..times[-1]`` cut at the ``knots`` inside it (schedules
-    change slope there; engines stop and restart so that each piece is smooth)."""
+    change slope there; engines stop and restart so that each piece is smooth).
+
+    Examples
+    --------
+    >>> pieces(np.array([0.0, 10.0]), [5.0, 2.0, 12.0])
+    [(0.0, 2.0), (2.0, 5.0), (5.0, 10.0)]
+    """
     t0, t1 = float(times[0]), float(times[-1])
     cuts = [t0, *sorted(k for k in set(knots) if t0 < k < t1), t1]
     return list(zip(cuts[:-1], cuts[1:]))

@@ -33,7 +33,14 @@ class CacheWarning(UserWarning):
 
 
 def cache_dir() -> Path:
-    """Where compiled integrators are kept between processes."""
+    """Where compiled integrators are kept between processes: ``$NTRAILER_CACHE``, else ``~/.cache/ntrailer``.
+
+    Examples
+    --------
+    >>> import os
+    >>> cache_dir() == Path(os.environ.get("NTRAILER_CACHE", Path.home() / ".cache" / "ntrailer"))
+    True
+    """
     return Path(os.environ.get("NTRAILER_CACHE", Path.home() / ".cache" / "ntrailer"))
 
 

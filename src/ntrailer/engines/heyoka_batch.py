@@ -111,7 +111,15 @@ def _threaded(ta, count: int, work, max_workers: int | None) -> None:
 def final_states(vehicles, Y0: np.ndarray, t_final: float, tol: float,
                  max_workers: int | None = None, inputs=None) -> np.ndarray:
     """States at ``t_final`` with the integrals of u, omega, alpha appended: ``(N, n + 5 + n + 2)``,
-    one vehicle per state (:func:`batch_system`); with applied forces the work done follows last."""
+    one vehicle per state (:func:`batch_system`); with applied forces the work done follows last.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> out = final_states([convoy(1)] * 2, np.array([[1.0, 0.0, 0.0, 0, 0, 0], [0.5, 0.0, 0.0, 0, 0, 0]]), 2.0, 1e-12)
+    >>> out.shape, out[:, 3].round(12).tolist()      # straight runs: x = u t
+    ((2, 9), [2.0, 1.0])
+    """
     import heyoka as hy
 
     key, P, work = batch_system(vehicles, inputs)

@@ -24,7 +24,31 @@ __all__ = ["Tracker", "linearisation"]
 
 def linearisation(vehicle, y: np.ndarray, force: float, torque: float, drag=None, axle_force=None):
     """``(A, B)``: the Jacobians of the general field (spec §11) with respect to the state and to ``(F, tau)``
-    at ``y``, by complex steps of :func:`ntrailer.mechanics.field_expressions` (exact to rounding)."""
+    at ``y``, by complex steps of :func:`ntrailer.mechanics.field_expressions` (exact to rounding).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    y : array, shape (n + 5,)
+        The state ``(u, omega, alpha, x, y, theta)``.
+    force, torque : float
+        The inputs on B0 there.
+    drag, axle_force : array, optional
+        The passive forces (``n + 1`` each).
+
+    Returns
+    -------
+    A : array, shape (n + 5, n + 5)
+    B : array, shape (n + 5, 2)
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> sleigh = Vehicle(mass=[2.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+    >>> A, B = linearisation(sleigh, np.array([1.0, 0.0, 0.0, 0.0, 0.0]), 0.0, 0.0)
+    >>> B[:2].tolist()          # udot = F / m, omegadot = tau / J
+    [[0.5, 0.0], [0.0, 2.0]]
+    """
     from .. import mechanics
     from ..analysis.linear import complex_step_jacobian
 

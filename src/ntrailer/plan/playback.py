@@ -6,6 +6,15 @@ between the motion's breaks (the time law's ramp ends, a spline's knots), from e
 the motion at the Chebyshev points, with their measured error. Open loop, forward maneuvers replay
 to the integrator's tolerance and reversing ones drift; with ``feedback="lqr"``
 (:mod:`ntrailer.plan.feedback`) the replay is held on the plan.
+
+Examples
+--------
+>>> from ntrailer import Vehicle
+>>> from ntrailer.plan import Waypoints, plan, replay
+>>> sleigh = Vehicle(mass=[1.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+>>> r = replay(plan(sleigh, Waypoints([[0.0, 0.0], [4.0, 0.0]]), speed=1.0, dt=0.5))
+>>> bool(r.attrs["max_deviation"] < 1e-9), r.attrs["feedback"]
+(True, 'none')
 """
 
 from __future__ import annotations

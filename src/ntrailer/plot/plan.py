@@ -19,6 +19,15 @@ def plot_plan(ds: xr.Dataset, replayed: xr.Dataset | None = None, *, snapshots: 
     also the replay's deviation from the path, on a log scale.
 
     Returns the matplotlib Figure.
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> from ntrailer.plan import Waypoints, plan
+    >>> v = Vehicle(mass=[2.0, 1.0], inertia=[0.6, 0.2], com=[0.4, 0.0], drawbar=[1.0], hitch_offset=[0.0])
+    >>> fig = plot_plan(plan(v, Waypoints([[0, 0], [6, 1], [12, 1]]), speed=1.0, dt=0.5))
+    >>> len(fig.axes)                   # the plane, F(t), tau(t)
+    3
     """
     import matplotlib.pyplot as plt
 

@@ -2,6 +2,12 @@
 
 Every function returns ``(figure, data)``: ``data`` holds the numbers drawn (equilibria, levels,
 closure errors), so tests can check what the picture shows. :func:`all_figures` writes them all.
+
+Examples
+--------
+>>> fig, data = fig_3_2a()                 # the torus field of one trailer with a > 0
+>>> sorted(data), len(data["equilibria"])  # its four equilibria, drawn and listed
+(['equilibria'], 4)
 """
 
 from __future__ import annotations

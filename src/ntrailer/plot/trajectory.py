@@ -12,9 +12,27 @@ __all__ = ["plot_trajectory"]
 
 def plot_trajectory(ds: xr.Dataset, *, snapshots: int = 6):
     """Figure of a Trajectory: the plane (B0's path, the whole convoy at ``snapshots`` instants)
-    beside time series of u, omega, the shape angles and the relative energy error.
+    beside time series of u, omega, the shape angles and the relative energy error (with forces: the
+    energy balance).
 
-    Returns the matplotlib Figure; save it with :func:`ntrailer.plot.save_figure`.
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A Trajectory.
+    snapshots : int
+        How many instants of the convoy to draw (default 6).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Save it with :func:`ntrailer.plot.save_figure`.
+
+    Examples
+    --------
+    >>> from ntrailer import State, convoy, simulate
+    >>> fig = plot_trajectory(simulate(convoy(2), State(1.0, 0.3, [0.2, 0.1]), 5.0, dt=0.1))
+    >>> len(fig.axes)              # the plane and four time series
+    5
     """
     import matplotlib.pyplot as plt
 

@@ -39,7 +39,18 @@ def compute_block(spec: SweepSpec, block: tuple[int, int]):
     """Observables for rows ``block`` of dimension 0 (all of the other dimensions).
 
     Points whose scenario is impossible (say an energy below J0 omega^2 / 2) get NaN; any other bad
-    input fails the sweep when it is parsed, before any work."""
+    input fails the sweep when it is parsed, before any work.
+
+    Examples
+    --------
+    >>> from ntrailer.sweep import parse_sweep
+    >>> spec = parse_sweep({"base": {"vehicle": {"n": 1}, "run": {"t_final": 10.0}},
+    ...                    "vary": {"initial.omega": {"start": 0.2, "stop": 0.8, "num": 4}},
+    ...                    "sweep": {"observables": ["energy_error"]}})
+    >>> out, n = compute_block(spec, (0, 4))       # the observables, and the number of trailers
+    >>> out["energy_error"].shape, n, bool(abs(out["energy_error"]).max() < 1e-12)
+    ((4,), 1, True)
+    """
     i0, i1 = block
     grids = [range(i0, i1)] + [range(s) for s in spec.shape[1:]]
     scen = []

@@ -143,7 +143,16 @@ def dim_of(path: str) -> str:
 
 
 def parse_sweep(data: dict) -> SweepSpec:
-    """Validate a sweep given as the dict of its TOML file: every value, before any work."""
+    """Validate a sweep given as the dict of its TOML file: every value, before any work.
+
+    Examples
+    --------
+    >>> s = parse_sweep({"base": {"vehicle": {"n": 1}, "run": {"t_final": 10.0}},
+    ...                    "vary": {"initial.omega": {"start": 0.2, "stop": 0.8, "num": 4}},
+    ...                    "sweep": {"observables": ["energy_error"]}})
+    >>> s.dims, s.shape, len(s.blocks)
+    (('omega',), (4,), 1)
+    """
     if not isinstance(data, dict):
         raise field_error("sweep", data, "a table with tables base, vary, sweep")
     unknown = [k for k in data if k not in ("base", "vary", "sweep")]

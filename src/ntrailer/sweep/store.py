@@ -49,7 +49,14 @@ def create_store(spec: SweepSpec, store: Path, n: int) -> None:
 def store_kind(store: str | os.PathLike[str], spec: SweepSpec | None = None) -> str:
     """What ``store`` is: ``"same"`` (this sweep, complete), ``"other"`` (another ntrailer sweep),
     ``"unfinished"`` (an ntrailer store with variables missing) or ``"foreign"`` (anything else:
-    a file, a folder of other things, another program's Zarr store)."""
+    a file, a folder of other things, another program's Zarr store).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> store_kind(tempfile.mkdtemp())          # an empty folder is nobody's sweep
+    'foreign'
+    """
     import xarray as xr
 
     p = Path(store)

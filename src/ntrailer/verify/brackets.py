@@ -142,7 +142,13 @@ class _Jets:
 
 
 def lyndon_words(max_len: int) -> list[str]:
-    """Lyndon words on the letters '1' < '2' up to ``max_len`` (Duval's algorithm)."""
+    """Lyndon words on the letters '1' < '2' up to ``max_len`` (Duval's algorithm).
+
+    Examples
+    --------
+    >>> lyndon_words(3)          # the Hall basis of brackets of two fields up to length 3
+    ['1', '112', '12', '122', '2']
+    """
     words, w = [], [-1]
     while w:
         w[-1] += 1

@@ -88,6 +88,12 @@ def velocities_from_reduced(vehicle: Vehicle, q: np.ndarray, u: float, omega: fl
 
     Hitch i moves with ``pdot_(i-1) - b_i thetadot_(i-1) l_(i-1)``; axle i may not slip sideways, which
     fixes ``thetadot_i = l_i . hdot_i / ell_i``, and then ``pdot_i = hdot_i - ell_i thetadot_i l_i``.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> velocities_from_reduced(convoy(1), np.array([0.0, 0.0, 0.0, 0.0]), 1.0, 0.0).tolist()  # straight
+    [1.0, 0.0, 0.0, 0.0]
     """
     th = q[2:]
     qd = np.zeros(vehicle.n + 3)

@@ -1,0 +1,64 @@
+"""The API reference's promises (issue: docs): numpydoc sections and a doctested example per public module.
+
+Read with numpydoc's own parser, so a section that numpydoc would not render does not count.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import re
+from pathlib import Path
+
+import pytest
+from numpydoc.docscrape import ClassDoc, FunctionDoc
+
+API = Path(__file__).resolve().parent.parent / "docs" / "api.rst"
+#: modules whose every public function and class has its sections; a module joins when it is complete
+COMPLETE = ["ntrailer"]
+
+
+def documented_modules() -> list[str]:
+    """The modules the API reference lists (``ntrailer.x.y`` entries of docs/api.rst that are modules)."""
+    names = re.findall(r"^\s{3}(ntrailer(?:\.\w+)*)\s*$", API.read_text(), re.M)
+    out = []
+    for name in names:
+        try:
+            importlib.import_module(name)
+        except ImportError:  # a name inside the package (ntrailer.Vehicle), not a module
+            continue
+        out.append(name)
+    return out
+
+
+def public(module):
+    for name in getattr(module, "__all__", []):
+        obj = getattr(module, name, None)
+        if inspect.isfunction(obj) or inspect.isclass(obj):
+            yield name, obj
+
+
+@pytest.mark.parametrize("name", documented_modules())
+def test_every_public_module_has_a_doctested_example(name):
+    mod = importlib.import_module(name)
+    docs = [mod.__doc__ or ""] + [obj.__doc__ or "" for _, obj in public(mod)]
+    assert any(">>>" in d for d in docs), f"{name}: no example (>>>) in its docstring or its public names'"
+
+
+@pytest.mark.parametrize("name", COMPLETE)
+def test_public_functions_and_classes_have_numpydoc_sections(name):
+    mod = importlib.import_module(name)
+    lacking = []
+    for attr, obj in public(mod):
+        parsed = (ClassDoc if inspect.isclass(obj) else FunctionDoc)(obj, config={"show_class_members": False})
+        try:
+            params = [p for p in inspect.signature(obj).parameters if p not in ("self", "cls")]
+        except (TypeError, ValueError):
+            params = []
+        if params and not parsed["Parameters"]:
+            lacking.append(f"{attr}: Parameters")
+        if inspect.isfunction(obj) and not (parsed["Returns"] or parsed["Yields"]):
+            lacking.append(f"{attr}: Returns")
+        if not parsed["Examples"] and ">>>" not in (obj.__doc__ or ""):
+            lacking.append(f"{attr}: Examples")
+    assert not lacking, f"{name}: " + ", ".join(lacking)
