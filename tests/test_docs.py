@@ -15,7 +15,9 @@ from numpydoc.docscrape import ClassDoc, FunctionDoc
 
 API = Path(__file__).resolve().parent.parent / "docs" / "api.rst"
 #: modules whose every public function and class has its sections; a module joins when it is complete
-COMPLETE = ["ntrailer"]
+COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive", "ntrailer.plan", "ntrailer.plan.paths",
+            "ntrailer.plan.maneuvers", "ntrailer.plan.timing", "ntrailer.plan.flat", "ntrailer.plan.playback",
+            "ntrailer.plan.feedback"]
 
 
 def documented_modules() -> list[str]:

@@ -15,7 +15,26 @@ __all__ = ["headings", "axles", "centres_of_mass"]
 
 
 def headings(theta: Any, alpha: Any, xp: Any = np) -> Any:
-    """Headings ``(theta_0, ..., theta_n)`` of all bodies [3.3]; shape ``(..., n + 1)``."""
+    """Headings ``(theta_0, ..., theta_n)`` of all bodies [3.3]; shape ``(..., n + 1)``.
+
+    Parameters
+    ----------
+    theta : array_like, shape (...)
+        B0's heading.
+    alpha : array_like, shape (..., n)
+        Shape angles [2.9].
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+
+    Returns
+    -------
+    array, shape (..., n + 1)
+
+    Examples
+    --------
+    >>> headings(0.5, np.array([0.2, -0.1])).round(12).tolist()
+    [0.5, 0.3, 0.4]
+    """
     theta = xp.asarray(theta)[..., None]
     alpha = xp.asarray(alpha)
     return xp.concatenate([theta, theta - xp.cumsum(alpha, axis=-1)], axis=-1)
@@ -27,6 +46,25 @@ def axles(x: Any, y: Any, heading: Any, ell: Any, xp: Any = np, hitch_offset: An
     ``ell`` is the rod length, or the drawbars ``l_1..l_n``; with ``hitch_offset`` ``b_1..b_n`` the
     general geometry of spec §11: ``p_i = p_(i-1) - b_i e_(i-1) - l_i e_i``.
 
+    Parameters
+    ----------
+    x, y : array_like, shape (...)
+        B0's axle midpoint.
+    heading : array_like, shape (..., n + 1)
+        Every body's heading (:func:`headings`).
+    ell : float or array_like, shape (n,)
+        The rod length, or every drawbar.
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+    hitch_offset : array_like, shape (n,), optional
+        Each hitch this far behind the axle in front (default: on the axle).
+
+    Returns
+    -------
+    x_i, y_i : array, shape (..., n + 1)
+
+    Examples
+    --------
     >>> import numpy as np
     >>> xs, ys = axles(0.0, 0.0, np.array([0.0, np.pi / 2]), 2.0)
     >>> np.round(xs, 12).tolist(), np.round(ys, 12).tolist()   # B1 hangs 2 below B0
@@ -45,6 +83,28 @@ def axles(x: Any, y: Any, heading: Any, ell: Any, xp: Any = np, hitch_offset: An
 
 
 def centres_of_mass(ax: Any, ay: Any, heading: Any, com: Any, xp: Any = np) -> tuple[Any, Any]:
-    """Every body's centre of mass ``p_i + a_i e_i`` ([2.3]; spec §11)."""
+    """Every body's centre of mass ``p_i + a_i e_i`` ([2.3]; spec §11).
+
+    Parameters
+    ----------
+    ax, ay : array_like, shape (..., n + 1)
+        Axle midpoints (:func:`axles`).
+    heading : array_like, shape (..., n + 1)
+        Headings.
+    com : array_like, shape (n + 1,)
+        Each centre of mass's distance ahead of its axle.
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+
+    Returns
+    -------
+    x_c, y_c : array, shape (..., n + 1)
+
+    Examples
+    --------
+    >>> cx, cy = centres_of_mass(np.array([0.0]), np.array([0.0]), np.array([np.pi / 2]), np.array([0.5]))
+    >>> cx.round(12).tolist(), cy.tolist()
+    ([0.0], [0.5])
+    """
     com = xp.asarray(com)
     return ax + com * xp.cos(heading), ay + com * xp.sin(heading)

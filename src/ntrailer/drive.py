@@ -45,6 +45,13 @@ class Drive:
         Samples per chunk after its first (default 5: 50 per unit of simulated time).
     engine, tol
         As for :func:`ntrailer.simulate`.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> d = Drive(convoy(1))
+    >>> d.time, d.state.u, d.chunk
+    (0.0, 0.0, 0.1)
     """
 
     def __init__(self, vehicle, state=None, *, axle_drag: Any = None, axle_force: Any = None, chunk: float = 0.1,

@@ -54,18 +54,67 @@ __all__ = [
 
 
 def parameter_count(n: int) -> int:
-    """Length of :func:`parameters` for ``n`` trailers: ``5 n + 3``."""
+    """Length of :func:`parameters` for ``n`` trailers: ``5 n + 3``.
+
+    Parameters
+    ----------
+    n : int
+        The number of trailers.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> parameter_count(1)
+    8
+    """
     return 5 * n + 3
 
 
 def parameters(vehicle: Any) -> np.ndarray:
-    """``(m_0..m_n, J_0..J_n, a_0..a_n, l_1..l_n, b_1..b_n)`` of a :class:`~ntrailer.Vehicle`."""
+    """``(m_0..m_n, J_0..J_n, a_0..a_n, l_1..l_n, b_1..b_n)`` of a :class:`~ntrailer.Vehicle`.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Any convoy (the source's form is the special case of spec §11).
+
+    Returns
+    -------
+    numpy.ndarray, shape (5 n + 3,)
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> p = parameters(Vehicle(mass=[2, 1], inertia=[0.5, 0.2], com=[0.3, 0], drawbar=[1], hitch_offset=[0]))
+    >>> p.tolist()
+    [2.0, 1.0, 0.5, 0.2, 0.3, 0.0, 1.0, 0.0]
+    """
     return np.array([*vehicle.mass, *vehicle.inertia, *vehicle.com, *vehicle.drawbar, *vehicle.hitch_offset],
                     dtype=float)
 
 
 def unpack(p: Sequence[Any], n: int) -> tuple[list, list, list, list, list]:
-    """Split a parameter vector into ``mass, inertia, com`` (n + 1 each) and ``drawbar, hitch`` (n each)."""
+    """Split a parameter vector into ``mass, inertia, com`` (n + 1 each) and ``drawbar, hitch`` (n each).
+
+    Parameters
+    ----------
+    p : sequence
+        The :func:`parameters` layout (numbers, symbols or expressions).
+    n : int
+        The number of trailers.
+
+    Returns
+    -------
+    mass, inertia, com, drawbar, hitch : list
+
+    Examples
+    --------
+    >>> unpack([2.0, 1.0, 0.5, 0.2, 0.3, 0.0, 1.0, 0.0], 1)
+    ([2.0, 1.0], [0.5, 0.2], [0.3, 0.0], [1.0], [0.0])
+    """
     k = n + 1
     return (list(p[0:k]), list(p[k : 2 * k]), list(p[2 * k : 3 * k]), list(p[3 * k : 3 * k + n]),
             list(p[3 * k + n : 3 * k + 2 * n]))
@@ -242,7 +291,31 @@ def _split(p: Any, n: int) -> tuple:
 
 
 def body_speeds(u: Any, omega: Any, alpha: Any, p: Any, xp: Any = np) -> tuple[Any, Any]:
-    """Every body's axle speed ``u_i`` and yaw rate ``omega_i``, i = 0..n, shape ``(..., n + 1)`` (spec §11)."""
+    """Every body's axle speed ``u_i`` and yaw rate ``omega_i``, i = 0..n, shape ``(..., n + 1)`` (spec §11).
+
+    Parameters
+    ----------
+    u, omega : array_like, shape (...)
+        B0's speed and yaw rate.
+    alpha : array_like, shape (..., n)
+        Shape angles [2.9].
+    p : array_like, shape (5 n + 3,)
+        The :func:`parameters` vector.
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+
+    Returns
+    -------
+    u_i, omega_i : array, shape (..., n + 1)
+        By the velocity recursion ``(u_i, omega_i) = K_i(alpha_i) (u_(i-1), omega_(i-1))``.
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> p = parameters(Vehicle(mass=[2, 1], inertia=[0.5, 0.2], com=[0.3, 0], drawbar=[1], hitch_offset=[0]))
+    >>> [x.tolist() for x in body_speeds(1.0, 0.0, np.array([0.0]), p)]   # straight: every axle at u
+    [[1.0, 1.0], [0.0, 0.0]]
+    """
     alpha = xp.asarray(alpha)
     n = alpha.shape[-1]
     u, omega = xp.asarray(u)[..., None], xp.asarray(omega)[..., None]
@@ -254,7 +327,29 @@ def body_speeds(u: Any, omega: Any, alpha: Any, p: Any, xp: Any = np) -> tuple[A
 
 
 def mass_matrix(alpha: Any, p: Any, xp: Any = np) -> tuple[Any, Any, Any]:
-    """``(MM_11, MM_12, MM_22)`` of the convoy's mass matrix (spec §11) along the last axis of ``alpha``."""
+    """``(MM_11, MM_12, MM_22)`` of the convoy's mass matrix (spec §11) along the last axis of ``alpha``.
+
+    Parameters
+    ----------
+    alpha : array_like, shape (..., n)
+        Shape angles [2.9].
+    p : array_like, shape (5 n + 3,)
+        The :func:`parameters` vector.
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+
+    Returns
+    -------
+    m11, m12, m22 : array, shape (...)
+        ``MM = sum_i Phi_i^T diag(m_i, J_i + m_i a_i^2) Phi_i``, symmetric and positive definite.
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> p = parameters(Vehicle(mass=[2, 1], inertia=[0.5, 0.2], com=[0.3, 0], drawbar=[1], hitch_offset=[0]))
+    >>> [round(float(x), 12) for x in mass_matrix(np.array([0.0]), p)]   # straight: sum m_i; J_0 + m_0 a_0^2
+    [3.0, 0.0, 0.68]
+    """
     alpha = xp.asarray(alpha)
     n = alpha.shape[-1]
     mass, inertia, com, ell, b = _split(xp.asarray(p), n)
@@ -273,7 +368,30 @@ def mass_matrix(alpha: Any, p: Any, xp: Any = np) -> tuple[Any, Any, Any]:
 
 
 def energy(u: Any, omega: Any, alpha: Any, p: Any, xp: Any = np) -> Any:
-    """Kinetic energy ``E = v^T MM v / 2 = sum_i (m_i |rdot_ci|^2 + J_i omega_i^2) / 2`` (spec §11)."""
+    """Kinetic energy ``E = v^T MM v / 2 = sum_i (m_i |rdot_ci|^2 + J_i omega_i^2) / 2`` (spec §11).
+
+    Parameters
+    ----------
+    u, omega : array_like, shape (...)
+        B0's speed and yaw rate.
+    alpha : array_like, shape (..., n)
+        Shape angles [2.9].
+    p : array_like, shape (5 n + 3,)
+        The :func:`parameters` vector.
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+
+    Returns
+    -------
+    array, shape (...)
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> p = parameters(Vehicle(mass=[2, 1], inertia=[0.5, 0.2], com=[0.3, 0], drawbar=[1], hitch_offset=[0]))
+    >>> float(energy(1.0, 0.0, np.array([0.0]), p))
+    1.5
+    """
     mass, inertia, com, _, _ = _split(xp.asarray(p), xp.asarray(alpha).shape[-1])
     ui, wi = body_speeds(u, omega, alpha, p, xp)
     return 0.5 * xp.sum(mass * (ui**2 + (com * wi) ** 2) + inertia * wi**2, axis=-1)
@@ -281,7 +399,35 @@ def energy(u: Any, omega: Any, alpha: Any, p: Any, xp: Any = np) -> Any:
 
 def power(u: Any, omega: Any, alpha: Any, force: Any, torque: Any, drag: Any, axle_force: Any, p: Any,
           xp: Any = np) -> Any:
-    """Power of the applied forces, ``F u + tau omega + sum_i (f_i - c_i u_i) u_i`` (spec §11)."""
+    """Power of the applied forces, ``F u + tau omega + sum_i (f_i - c_i u_i) u_i`` (spec §11).
+
+    Parameters
+    ----------
+    u, omega : array_like, shape (...)
+        B0's speed and yaw rate.
+    alpha : array_like, shape (..., n)
+        Shape angles [2.9].
+    force, torque : array_like, shape (...)
+        Traction and yaw torque on B0.
+    drag, axle_force : array_like, shape (n + 1,)
+        Viscous drag coefficients and forces along each axle.
+    p : array_like, shape (5 n + 3,)
+        The :func:`parameters` vector.
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+
+    Returns
+    -------
+    array, shape (...)
+        ``dE/dt`` along the motion (the energy balance).
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> p = parameters(Vehicle(mass=[2, 1], inertia=[0.5, 0.2], com=[0.3, 0], drawbar=[1], hitch_offset=[0]))
+    >>> round(float(power(1.0, 0.5, np.array([0.0]), 2.0, 1.0, np.array([0.1, 0.1]), np.zeros(2), p)), 12)
+    2.3
+    """
     ui, _ = body_speeds(u, omega, alpha, p, xp)
     return force * u + torque * omega + xp.sum((axle_force - drag * ui) * ui, axis=-1)
 
@@ -293,6 +439,26 @@ def vector_field(y: Any, p: Any, xp: Any = np, *, force: Any = 0.0, torque: Any 
     ``p`` is the :func:`parameters` vector; ``force`` and ``torque`` broadcast against ``y[..., 0]``;
     ``drag`` and ``axle_force`` are ``(n + 1,)`` arrays (``None``: zero). With ``with_power`` the state
     carries one more component, the work, and its rate (the power) is appended.
+
+    Parameters
+    ----------
+    y : array_like, shape (..., n + 5) or (..., n + 6)
+        States ``(u, omega, alpha_1..alpha_n, x, y, theta)`` (and the work).
+    p : array_like, shape (5 n + 3,)
+        The :func:`parameters` vector.
+    xp : module, optional
+        The array namespace (``numpy``, default, or ``jax.numpy``).
+    force, torque : array_like
+        Traction and yaw torque on B0.
+    drag, axle_force : array_like, shape (n + 1,), optional
+        Viscous drag and axle forces.
+    with_power : bool
+        The state carries the work; its rate is appended.
+
+    Returns
+    -------
+    array, shape like ``y``
+        ``dy/dt``.
 
     Examples
     --------

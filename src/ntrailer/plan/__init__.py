@@ -73,6 +73,30 @@ class Motion:
     Built by :func:`plan`; :meth:`at` gives every quantity of the motion at given times exactly (no
     interpolation between samples): the plan's samples, and the nodes of the interpolants through which
     :func:`replay` hands the inputs to an integrator.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        An on-axle convoy.
+    path : Path
+        The last axle's path (prepared for ``vehicle.n``).
+    law : TimeLaw
+        The arc length over time.
+    direction : int
+        ``+1`` forward, ``-1`` reversing.
+    arc : ArcLength
+        The path's arc length and its inverse.
+    drag, axle_force : array, optional
+        Passive forces (``n + 1`` each).
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> sleigh = Vehicle(mass=[1.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+    >>> mo = motion(sleigh, Waypoints([[0.0, 0.0], [4.0, 0.0]]), speed=1.0, ramp=0.0)
+    >>> o = mo.at(np.array([1.0]))
+    >>> o["points"][0, 0].round(12).tolist(), o["u"].round(12).tolist()     # at constant speed 1
+    ([1.0, 0.0], [1.0])
     """
 
     vehicle: Any
@@ -158,7 +182,29 @@ def _on_axle(vehicle) -> None:
 
 def motion(vehicle, path: Path, *, direction: str | None = None, speed: float | None = None,
            duration: float | None = None, ramp: float = 0.25, inputs=None) -> Motion:
-    """The :class:`Motion` that :func:`plan` samples (arguments as there)."""
+    """The :class:`Motion` that :func:`plan` samples.
+
+    Parameters
+    ----------
+    vehicle, path, direction, speed, duration, ramp, inputs
+        As for :func:`plan`.
+
+    Returns
+    -------
+    Motion
+
+    Raises
+    ------
+    NTrailerError
+        As :func:`plan` (off-axle hitches, bad arguments).
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> sleigh = Vehicle(mass=[1.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+    >>> round(motion(sleigh, Waypoints([[0.0, 0.0], [3.0, 4.0]]), duration=10.0).arc.length, 12)
+    5.0
+    """
     _on_axle(vehicle)
     if not isinstance(path, Path):
         if callable(path):
@@ -213,6 +259,14 @@ def plan(vehicle, path, *, direction: str | None = None, speed: float | None = N
     NTrailerError
         Off-axle hitches; a cusp or a jack-knife along the path (the message says when, where and which
         body); bad arguments.
+
+    Examples
+    --------
+    >>> from ntrailer import Inputs, Vehicle
+    >>> v = Vehicle(mass=[2.0, 1.0], inertia=[0.6, 0.2], com=[0.4, 0.0], drawbar=[1.0], hitch_offset=[0.0])
+    >>> p = plan(v, Waypoints([[0.0, 0.0], [10.0, 0.0]]), speed=1.0, ramp=0.0, dt=1.0, inputs=Inputs(axle_drag=0.1))
+    >>> p.force.values.round(12).tolist()[:3]   # straight at constant speed: the drag of both axles, 0.1 + 0.1
+    [0.2, 0.2, 0.2]
     """
     from ..simulation import time_grid
 
@@ -259,7 +313,28 @@ def _dataset(mo: Motion, out: dict, extra: dict):
 # -- summaries and replay --------------------------------------------------------------------------
 @dataclass(frozen=True)
 class PlanSummary:
-    """What ``ntrailer plan --json`` reports of a plan (and its replay)."""
+    """What ``ntrailer plan --json`` reports of a plan (and its replay); built by :func:`summarize`.
+
+    Parameters
+    ----------
+    n : int
+        Trailers.
+    path_length, duration : float
+        The last axle's path length and the maneuver's duration.
+    direction : str
+        ``forward`` or ``reverse``.
+    max_abs_force, max_abs_torque : float
+        The largest traction and torque the plan needs.
+    max_abs_alpha : list of float
+        Every shape angle's largest magnitude.
+    max_deviation, max_rel_deviation, final_deviation, feedback : optional
+        The replay's figures, when there is one.
+
+    Examples
+    --------
+    >>> PlanSummary(1, 30.0, 40.0, "forward", 0.5, 0.1, [0.2]).to_dict()["path_length"]
+    30.0
+    """
 
     n: int
     path_length: float
@@ -280,7 +355,27 @@ class PlanSummary:
 
 
 def summarize(ds, replayed=None) -> PlanSummary:
-    """The figures of a plan (and of its replay): length, duration, ``max |F|``, ``max |tau|``, every ``max |alpha_k|``."""
+    """The figures of a plan (and of its replay): length, duration, ``max |F|``, ``max |tau|``, every ``max |alpha_k|``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A plan (:func:`plan`).
+    replayed : xarray.Dataset, optional
+        Its replay (:func:`replay`).
+
+    Returns
+    -------
+    PlanSummary
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> sleigh = Vehicle(mass=[1.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+    >>> s = summarize(plan(sleigh, Waypoints([[0.0, 0.0], [3.0, 4.0]]), duration=10.0, dt=0.5))
+    >>> round(s.path_length, 12), s.duration, s.direction, s.max_abs_alpha
+    (5.0, 10.0, 'forward', [])
+    """
     info = json.loads(ds.attrs["plan"])
     dev = None if replayed is None else float(replayed.attrs["max_deviation"])
     return PlanSummary(
@@ -294,7 +389,32 @@ def summarize(ds, replayed=None) -> PlanSummary:
 
 
 def motion_of(ds, path: Path | None = None) -> Motion:
-    """Rebuild the :class:`Motion` a plan Trajectory was sampled from (``path``: for a Python curve)."""
+    """Rebuild the :class:`Motion` a plan Trajectory was sampled from (``path``: for a Python curve).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A plan, in memory or loaded from its file.
+    path : Path, optional
+        The path again, when the plan's is a Python function.
+
+    Returns
+    -------
+    Motion
+
+    Raises
+    ------
+    NTrailerError
+        ``ds`` is not a plan, or its path is a Python function and ``path`` is not given.
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> sleigh = Vehicle(mass=[1.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+    >>> p = plan(sleigh, Waypoints([[0.0, 0.0], [3.0, 4.0]]), duration=10.0, dt=0.5)
+    >>> motion_of(p).law.duration
+    10.0
+    """
     from ..applied import Inputs
     from ..io import vehicle_of
 

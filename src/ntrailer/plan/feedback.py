@@ -82,6 +82,15 @@ class Tracker:
         Times at which the gains are computed (default 128).
     min_speed : float
         Fraction of the largest ``|u|`` below which the gains are held (default 0.2).
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> from ntrailer.plan import Waypoints, motion
+    >>> sleigh = Vehicle(mass=[1.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+    >>> k = Tracker(motion(sleigh, Waypoints([[0.0, 0.0], [4.0, 0.0]]), speed=1.0), knots=8)
+    >>> k.gains.shape[1:], k(2.0, k.state(2.0)).round(9).tolist() == k.inputs(2.0).round(9).tolist()
+    ((2, 5), True)
     """
 
     def __init__(self, mo, *, inputs=None, q: Any = None, r: Any = None, knots: int = 128, min_speed: float = 0.2):

@@ -72,11 +72,23 @@ def _chain(n: int):
 
 
 def chain(derivs: np.ndarray, drawbar, direction: int) -> dict[str, np.ndarray]:
-    """The flat chain at the samples of ``derivs`` (``(n + 4, T, 2)``: ``p_n`` and its derivatives to ``p_n^(n+3)`` in ``sigma``).
+    """The flat chain at the samples of ``derivs``: every body's pose from the last axle's path (spec §12).
 
-    Returns arrays: ``points`` (T, n + 1, 2) every axle midpoint, ``theta`` (T,) B0's heading in
-    ``(-pi, pi]``, ``alpha`` (T, n), ``rates`` (T, n + 1) every ``|p_k'|``, and B0's ``g, dg, kappa,
-    dkappa`` (T,) as in the module docstring.
+    Parameters
+    ----------
+    derivs : array, shape (n + 4, T, 2)
+        ``p_n`` and its derivatives up to ``p_n^(n+3)`` with respect to ``sigma``, at T samples.
+    drawbar : sequence of float
+        ``l_1..l_n``.
+    direction : int
+        ``+1`` forward, ``-1`` reversing.
+
+    Returns
+    -------
+    dict of arrays
+        ``points`` (T, n + 1, 2) every axle midpoint, ``theta`` (T,) B0's heading in ``(-pi, pi]``,
+        ``alpha`` (T, n), ``rates`` (T, n + 1) every ``|p_k'|``, and B0's ``g, dg, kappa, dkappa`` (T,) as in
+        the module docstring.
 
     Examples
     --------
@@ -110,7 +122,23 @@ def chain(derivs: np.ndarray, drawbar, direction: int) -> dict[str, np.ndarray]:
 
 class ArcLength:
     """Arc length ``S(sigma) = int_0^sigma |p'|`` of a path and its inverse, by 16-point Gauss–Legendre
-    quadrature on ``panels`` equal panels (to rounding for the smooth paths here) and Newton's method."""
+    quadrature on ``panels`` equal panels (to rounding for the smooth paths here) and Newton's method.
+
+    Parameters
+    ----------
+    path : Path
+    order : int
+        The derivatives the planner takes of the path (kept for reference).
+    panels : int
+        Quadrature panels over ``[0, 1]`` (default 256).
+
+    Examples
+    --------
+    >>> from ntrailer.plan.paths import Waypoints
+    >>> arc = ArcLength(Waypoints([[0, 0], [3, 4]]), 3)
+    >>> round(arc.length, 12), round(float(arc.inverse(np.array([2.5]))[0]), 12)
+    (5.0, 0.5)
+    """
 
     def __init__(self, path, order: int, panels: int = 256):
         self.path, self.order = path, order
@@ -153,6 +181,21 @@ def inverse_dynamics(vehicle, alpha: np.ndarray, u: np.ndarray, omega: np.ndarra
 
     ``vdot_free`` is the general field (spec §11) with the passive forces ``drag``, ``axle_force``
     (``(n + 1,)`` or ``None``) and no traction or torque.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    alpha : array, shape (T, n)
+        Shape angles along the motion.
+    u, omega, udot, omegadot : array, shape (T,)
+        B0's speeds and their rates.
+    drag, axle_force : array, shape (n + 1,), optional
+        Passive forces.
+
+    Returns
+    -------
+    F, tau : array, shape (T,)
+        The traction and yaw torque on B0 that make the motion.
 
     Examples
     --------

@@ -20,7 +20,21 @@ __all__ = ["smooth_step", "lane_change", "u_turn", "reverse_into_bay", "MANEUVER
 
 def smooth_step(x: Any) -> Any:
     """``0`` for ``x <= 0``, ``1`` for ``x >= 1``, ``C^inf`` between: ``psi(x) / (psi(x) + psi(1 - x))``,
-    ``psi(x) = exp(-1/x)``, with every derivative zero at both ends (in ``jax.numpy``, for Taylor mode)."""
+    ``psi(x) = exp(-1/x)``, with every derivative zero at both ends (in ``jax.numpy``, for Taylor mode).
+
+    Parameters
+    ----------
+    x : array_like
+
+    Returns
+    -------
+    jax.Array
+
+    Examples
+    --------
+    >>> [float(smooth_step(x)) for x in (-1.0, 0.5, 2.0)]
+    [0.0, 0.5, 1.0]
+    """
     jax_x64()
     import jax.numpy as jnp
 
@@ -43,6 +57,19 @@ def lane_change(width: float = 3.0, length: float = 30.0) -> Curve:
     """The last axle moves ``length`` along x while shifting ``width`` sideways: ``(length s, width S(s))``,
     with ``S`` the :func:`~ntrailer.plan.maneuvers.smooth_step` (straight at both ends, ``C^inf``).
 
+    Parameters
+    ----------
+    width : float
+        The sideways shift (either sign; default 3).
+    length : float
+        The distance along the road (> 0; default 30).
+
+    Returns
+    -------
+    Curve
+
+    Examples
+    --------
     >>> lane_change(3.0, 30.0).derivatives(np.array([0.0, 1.0]), 0)[0].tolist()
     [[0.0, 0.0], [30.0, 3.0]]
     """
@@ -87,9 +114,22 @@ def _turn_length(turn: float, extent: Callable[[np.ndarray], np.ndarray]) -> flo
 
 def u_turn(radius: float = 6.0, lead: float | None = None) -> Tangent:
     """Turn back onto the parallel lane ``2 radius`` to the left: straight ``lead`` (default ``radius``), a turn
-    whose direction of motion goes from 0 to pi as the :func:`~ntrailer.plan.maneuvers.smooth_step` of the arc length (the curvature
-    starts and ends at 0), straight ``lead`` back.
+    whose direction of motion goes from 0 to pi as the :func:`~ntrailer.plan.maneuvers.smooth_step` of the arc
+    length (the curvature starts and ends at 0), straight ``lead`` back.
 
+    Parameters
+    ----------
+    radius : float
+        Half the sideways shift (> 0; default 6).
+    lead : float, optional
+        The straight runs before and after the turn (default ``radius``).
+
+    Returns
+    -------
+    Tangent
+
+    Examples
+    --------
     >>> p = u_turn(5.0).derivatives(np.array([0.0, 1.0]), 1)
     >>> (p[0].round(9) + 0.0).tolist(), (p[1].round(9) / 15.0 + 0.0).round(3).tolist()[0][0] > 0
     ([[0.0, 0.0], [0.0, 10.0]], True)
@@ -105,8 +145,28 @@ def u_turn(radius: float = 6.0, lead: float | None = None) -> Tangent:
 def reverse_into_bay(radius: float = 6.0, lead: float | None = None, depth: float | None = None) -> Tangent:
     """Back the last trailer into a bay at right angles to the road: the convoy faces +x; its last axle
     reverses ``lead`` (default ``radius``) along the road, turns a quarter (direction of motion from pi to
-    3 pi / 2 as the :func:`~ntrailer.plan.maneuvers.smooth_step` of the arc length, over ``pi radius / 2``) and backs ``depth``
-    (default ``radius``) straight into the bay. Driven in reverse."""
+    3 pi / 2 as the :func:`~ntrailer.plan.maneuvers.smooth_step` of the arc length, over ``pi radius / 2``) and
+    backs ``depth`` (default ``radius``) straight into the bay. Driven in reverse.
+
+    Parameters
+    ----------
+    radius : float
+        The quarter turn's mean radius (> 0; default 6).
+    lead, depth : float, optional
+        The straight runs before the turn and into the bay (default ``radius``).
+
+    Returns
+    -------
+    Tangent
+        With ``direction = -1``.
+
+    Examples
+    --------
+    >>> bay = reverse_into_bay(4.0)
+    >>> d = bay.derivatives(np.array([0.0, 1.0]), 1)[1]        # the last axle moves -x, then -y (into the bay)
+    >>> bay.direction, ((d / np.hypot(*d.T)[:, None]).round(12) + 0.0).tolist()
+    (-1, [[-1.0, 0.0], [0.0, -1.0]])
+    """
     R = _positive("radius", radius)
     lead = R if lead is None else _positive("lead", lead)
     depth = R if depth is None else _positive("depth", depth)
@@ -125,7 +185,29 @@ MANEUVERS: dict[str, tuple[Callable[..., Path], tuple[str, ...]]] = {
 
 
 def maneuver(name: str, **params: Any) -> Path:
-    """A built-in maneuver by name (:data:`~ntrailer.plan.maneuvers.MANEUVERS`); parameters left ``None`` take their defaults."""
+    """A built-in maneuver by name (:data:`~ntrailer.plan.maneuvers.MANEUVERS`); parameters left ``None`` take
+    their defaults.
+
+    Parameters
+    ----------
+    name : {"lane-change", "u-turn", "reverse-into-bay"}
+    **params
+        That maneuver's parameters.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    NTrailerError
+        An unknown name, or a parameter the maneuver does not take.
+
+    Examples
+    --------
+    >>> maneuver("u-turn", radius=5.0, width=None).describe()
+    {'maneuver': 'u-turn', 'radius': 5.0, 'lead': 5.0}
+    """
     if name not in MANEUVERS:
         raise field_error("maneuver", name, f"one of {', '.join(MANEUVERS)}")
     fn, allowed = MANEUVERS[name]

@@ -36,7 +36,16 @@ __all__ = ["jax_x64", "CHUNK", "chunked", "Path", "Curve", "Tangent", "Waypoints
 
 
 class Path:
-    """A plane curve ``p(sigma)``, ``sigma`` in ``[0, 1]``, and its derivatives with respect to ``sigma``."""
+    """A plane curve ``p(sigma)``, ``sigma`` in ``[0, 1]``, and its derivatives with respect to ``sigma``.
+
+    The kinds: :class:`Curve`, :class:`Tangent`, :class:`Waypoints`.
+
+    Examples
+    --------
+    >>> w = Waypoints([[0.0, 0.0], [2.0, 0.0]])
+    >>> isinstance(w, Path), w.direction, w.derivatives(np.array([0.5]), 1)[:, 0].round(12).tolist()
+    (True, 1, [[1.0, 0.0], [2.0, 0.0]])
+    """
 
     #: the direction a maneuver is meant to be driven in (``+1`` forward, ``-1`` reverse)
     direction: int = 1
@@ -59,7 +68,18 @@ class Path:
 
 
 def jax_x64():
-    """JAX with 64-bit floats enabled (the planner's Taylor series need double precision); returns ``jax``."""
+    """JAX with 64-bit floats enabled (the planner's Taylor series need double precision).
+
+    Returns
+    -------
+    module
+        ``jax``.
+
+    Examples
+    --------
+    >>> bool(jax_x64().config.jax_enable_x64)
+    True
+    """
     import jax
 
     jax.config.update("jax_enable_x64", True)
@@ -71,8 +91,27 @@ CHUNK = 512
 
 
 def chunked(fn: Callable, x: np.ndarray, axis: int = 0) -> np.ndarray:
-    """``fn`` (a jitted function of a 1-d array) applied in blocks of :data:`~ntrailer.plan.paths.CHUNK` samples, the last one padded,
-    so that JAX compiles it once, whatever the number of samples; results joined along ``axis``."""
+    """``fn`` (a jitted function of a 1-d array) applied in blocks of :data:`~ntrailer.plan.paths.CHUNK` samples,
+    the last one padded, so that JAX compiles it once, whatever the number of samples.
+
+    Parameters
+    ----------
+    fn : callable
+        A function of a 1-d array of samples, returning arrays with the samples along ``axis``.
+    x : array_like
+        The samples (flattened).
+    axis : int
+        Where the samples are in ``fn``'s result; the blocks are joined along it.
+
+    Returns
+    -------
+    numpy.ndarray
+
+    Examples
+    --------
+    >>> chunked(lambda s: 2 * s, np.arange(3.0)).tolist()
+    [0.0, 2.0, 4.0]
+    """
     x = np.ravel(x)
     if x.size == 0:
         return np.asarray(fn(np.zeros(1)))[(slice(None),) * axis + (slice(0, 0),)]
@@ -105,6 +144,15 @@ def _taylor(fn: Callable, order: int) -> Callable:
 class Curve(Path):
     """A path given as a function ``fn(sigma) -> (x, y)`` of ``jax.numpy`` operations, ``sigma`` in ``[0, 1]``.
 
+    Parameters
+    ----------
+    fn : callable
+        ``sigma -> (x, y)``, traceable by JAX (its derivatives come from Taylor mode).
+    name, params : optional
+        A maneuver's name and parameters (what :meth:`describe` records).
+    direction : int
+        ``+1`` (forward, default) or ``-1``: how the path is meant to be driven.
+
     Examples
     --------
     >>> import jax.numpy as jnp
@@ -128,7 +176,22 @@ class Curve(Path):
 
 
 def spline_degree(order: int) -> int:
-    """Smallest odd degree ``k >= max(order + 1, 2 (order - 3) + 1)``: ``C^order`` and straight ends (``n = order - 3``)."""
+    """Smallest odd degree ``k >= max(order + 1, 2 (order - 3) + 1)``: ``C^order`` and straight ends (``n = order - 3``).
+
+    Parameters
+    ----------
+    order : int
+        The derivatives the planner needs (``n + 3``).
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> spline_degree(6), spline_degree(13)      # n = 3 and n = 10
+    (7, 21)
+    """
     k = max(order + 1, 2 * (order - 3) + 1, 3)
     return k if k % 2 else k + 1
 
@@ -136,6 +199,22 @@ def spline_degree(order: int) -> int:
 @dataclass(frozen=True, eq=False)
 class Waypoints(Path):
     """The B-spline through ``points`` (``(m, 2)``, at least two, consecutive points distinct), in chord length.
+
+    Parameters
+    ----------
+    points : array_like, shape (m, 2)
+        The waypoints, in order.
+    direction : int
+        ``+1`` (forward, default) or ``-1``.
+    name, params : optional
+        A maneuver's name and parameters.
+    smoothness : int, optional
+        Continuous derivatives of the spline (:meth:`prepared` sets ``n + 3``; default 3).
+
+    Raises
+    ------
+    NTrailerError
+        Fewer than two points, non-finite values, or two consecutive points alike.
 
     Examples
     --------
@@ -201,7 +280,32 @@ class Waypoints(Path):
 
 
 def from_waypoints_csv(path: Any, *, field: str = "waypoints") -> Waypoints:
-    """:class:`Waypoints` from a CSV file with a header row naming columns ``x`` and ``y``."""
+    """:class:`Waypoints` from a CSV file with a header row naming columns ``x`` and ``y``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file.
+    field : str
+        The name errors call it by.
+
+    Returns
+    -------
+    Waypoints
+
+    Raises
+    ------
+    NTrailerError
+        The file cannot be read, lacks a column, has a row that is not two numbers, or fewer than two rows.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "path.csv"
+    >>> _ = f.write_text("x,y\\n0,0\\n5,1\\n")
+    >>> from_waypoints_csv(f).points.tolist()
+    [[0.0, 0.0], [5.0, 1.0]]
+    """
     import csv
 
     try:
@@ -248,7 +352,27 @@ class Tangent(Path):
     """A path of given ``length`` from ``(0, 0)`` by its direction of motion ``angle(sigma)`` (``jax.numpy``),
     ``sigma`` the arc length over ``length``. Derivatives from the first on come from Taylor mode on
     ``p' = length (cos, sin)(angle)``; the points by 16-point Gauss–Legendre quadrature of ``p'`` on 256 panels
-    (to rounding for smooth angles)."""
+    (to rounding for smooth angles).
+
+    Parameters
+    ----------
+    angle : callable
+        ``sigma -> phi``, the direction of motion (``jax.numpy``; hashable, so that JAX compiles it once).
+    length : float
+        The path's length.
+    direction : int
+        ``+1`` (forward, default) or ``-1``.
+    name, params : optional
+        A maneuver's name and parameters.
+
+    Examples
+    --------
+    >>> import jax.numpy as jnp
+    >>> quarter = Tangent(jnp.sin, 2.0)            # any smooth direction of motion
+    >>> d = quarter.derivatives(np.array([0.0, 1.0]), 1)
+    >>> (d[0, 0] + 0.0).tolist(), bool(np.allclose(np.hypot(*d[1].T), 2.0))   # |p'| = length throughout
+    ([0.0, 0.0], True)
+    """
 
     angle: Callable
     length: float
@@ -291,7 +415,27 @@ class Tangent(Path):
 
 
 def from_description(desc: dict[str, Any]) -> Path:
-    """Rebuild a path from :meth:`Path.describe` (a Python curve cannot be: pass it again)."""
+    """Rebuild a path from :meth:`Path.describe` (a Python curve cannot be: pass it again).
+
+    Parameters
+    ----------
+    desc : dict
+        ``{"maneuver": name, ...}`` or ``{"waypoints": [[x, y], ...]}``.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    NTrailerError
+        The description is of a Python curve.
+
+    Examples
+    --------
+    >>> from_description({"waypoints": [[0, 0], [3, 4]]}).points.tolist()
+    [[0.0, 0.0], [3.0, 4.0]]
+    """
     from .maneuvers import maneuver
 
     desc = dict(desc)

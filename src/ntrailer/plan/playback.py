@@ -31,12 +31,44 @@ __all__ = ["Interpolant", "input_columns", "state_columns", "replay"]
 
 
 def input_columns(out: dict[str, np.ndarray]) -> np.ndarray:
-    """``(T, 2)``: the plan's traction and torque."""
+    """``(T, 2)``: the plan's traction and torque.
+
+    Parameters
+    ----------
+    out : dict
+        :meth:`ntrailer.plan.Motion.at`'s arrays.
+
+    Returns
+    -------
+    numpy.ndarray, shape (T, 2)
+
+    Examples
+    --------
+    >>> input_columns({"force": np.array([1.0, 2.0]), "torque": np.array([0.0, 0.5])}).tolist()
+    [[1.0, 0.0], [2.0, 0.5]]
+    """
     return np.stack([out["force"], out["torque"]], axis=1)
 
 
 def state_columns(out: dict[str, np.ndarray]) -> np.ndarray:
-    """``(T, n + 5)``: the plan's integrated state ``(u, omega, alpha, x, y, theta)``, ``theta`` continuous in time."""
+    """``(T, n + 5)``: the plan's integrated state ``(u, omega, alpha, x, y, theta)``, ``theta`` continuous in time.
+
+    Parameters
+    ----------
+    out : dict
+        :meth:`ntrailer.plan.Motion.at`'s arrays (``time`` among them, for the continuity of ``theta``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (T, n + 5)
+
+    Examples
+    --------
+    >>> out = {"time": np.array([0.0, 1.0]), "u": np.ones(2), "omega": np.zeros(2), "alpha": np.zeros((2, 0)),
+    ...        "points": np.array([[[0.0, 0.0]], [[1.0, 0.0]]]), "theta": np.array([3.1, -3.1])}
+    >>> state_columns(out)[:, -1].round(4).tolist()          # across -pi: unwrapped
+    [3.1, 3.1832]
+    """
     order = np.argsort(out["time"], kind="stable")
     theta = np.empty_like(out["theta"])
     theta[order] = np.unwrap(out["theta"][order])
@@ -49,6 +81,26 @@ class Interpolant:
 
     ``error`` is the largest difference from the exact values at the points halfway between the nodes,
     relative to each column's largest value (a measured bound).
+
+    Parameters
+    ----------
+    mo : Motion
+    columns : callable
+        :meth:`~ntrailer.plan.Motion.at`'s arrays to a ``(T, m)`` array (default
+        :func:`~ntrailer.plan.playback.input_columns`: F and tau).
+    degree : int
+        Chebyshev degree per panel (default 24).
+    panel : float, optional
+        Longest panel (default: the duration / 64); panels also end at the motion's breaks.
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> from ntrailer.plan import Waypoints, motion
+    >>> sleigh = Vehicle(mass=[1.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+    >>> f = Interpolant(motion(sleigh, Waypoints([[0.0, 0.0], [4.0, 0.0]]), speed=1.0))
+    >>> bool(f.error < 1e-12), (f(0.0).round(12) + 0.0).tolist()      # at rest, no force yet
+    (True, [0.0, 0.0])
     """
 
     def __init__(self, mo, columns: Callable[[dict], np.ndarray] = input_columns, *, degree: int = 24,
@@ -125,6 +177,15 @@ def replay(ds, *, path=None, engine: Any = "scipy", tol: float | None = None, dt
         midpoint; ``attrs``: ``max_deviation``, ``final_deviation``, ``input_interpolation_error``,
         ``feedback``, ``offset``. Forward motion is stable and replays to the integrator's tolerance;
         reversing is not stable without feedback, and the deviation grows (reported, not corrected).
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> from ntrailer.plan import Waypoints, plan
+    >>> sleigh = Vehicle(mass=[1.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+    >>> r = replay(plan(sleigh, Waypoints([[0.0, 0.0], [4.0, 0.0]]), speed=1.0, dt=0.5), offset=0.01)
+    >>> round(r.attrs["final_deviation"], 9)       # open loop, a sideways offset stays where it started
+    0.01
     """
     from ..applied import Function, Inputs
     from ..simulation import simulate

@@ -36,6 +36,15 @@ def _intR(x):  # int_0^x R
 class TimeLaw:
     """Arc length ``s(t)`` over ``[0, duration]``: ``length`` in all, ramps of ``ramp * duration`` at each end.
 
+    Parameters
+    ----------
+    length : float
+        The arc length covered.
+    duration : float
+        How long it takes.
+    ramp : float
+        Fraction of the duration spent speeding up from rest, and again slowing to rest (0: constant speed).
+
     Examples
     --------
     >>> law = TimeLaw(length=30.0, duration=40.0, ramp=0.25)
@@ -84,7 +93,31 @@ class TimeLaw:
 
 def time_law(length: float, *, speed: float | None = None, duration: float | None = None,
              ramp: float = 0.25) -> TimeLaw:
-    """The time law over ``length`` at a cruise ``speed`` or over a ``duration`` (one of the two; default speed 1)."""
+    """The time law over ``length`` at a cruise ``speed`` or over a ``duration`` (one of the two; default speed 1).
+
+    Parameters
+    ----------
+    length : float
+        The path's arc length.
+    speed, duration : float, optional
+        The cruise speed (> 0) or the duration (> 0); not both.
+    ramp : float
+        Fraction of the duration spent speeding up, and again slowing down (0 to 0.5).
+
+    Returns
+    -------
+    TimeLaw
+
+    Raises
+    ------
+    NTrailerError
+        Both of speed and duration, a non-positive one, or a ramp outside [0, 0.5].
+
+    Examples
+    --------
+    >>> time_law(30.0, speed=2.0, ramp=0.25).duration      # 30 / (2 (1 - 0.25))
+    20.0
+    """
     ramp = real("ramp", ramp)
     if not 0 <= ramp <= 0.5:
         raise field_error("ramp", ramp, "in [0, 0.5] (the fraction of the duration spent speeding up, and again "
