@@ -17,7 +17,7 @@ API = Path(__file__).resolve().parent.parent / "docs" / "api.rst"
 #: modules whose every public function and class has its sections; a module joins when it is complete
 COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive", "ntrailer.plan", "ntrailer.plan.paths",
             "ntrailer.plan.maneuvers", "ntrailer.plan.timing", "ntrailer.plan.flat", "ntrailer.plan.playback",
-            "ntrailer.plan.feedback"]
+            "ntrailer.plan.feedback", "ntrailer.analysis", "ntrailer.analysis.nonholonomy"]
 
 
 def documented_modules() -> list[str]:

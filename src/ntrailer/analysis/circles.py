@@ -42,7 +42,33 @@ NEUTRAL = "non-hyperbolic (neutral to first order)"
 
 @dataclass(frozen=True)
 class Circle:
-    """One branch of circular motion."""
+    """One branch of circular motion.
+
+    Parameters
+    ----------
+    cos_sign : tuple of int
+        The branch: the sign of each ``cos alpha_k`` [3.32].
+    alpha : tuple of float
+        Its shape angles.
+    radius : float
+        B0's axle circle.
+    axle_radii : tuple of float
+        Every body's axle circle.
+    energy : float
+        Its energy [3.17].
+    eigenvalues : tuple of complex
+        Transverse eigenvalues within the level set ``(E, omega_0)``.
+    stability : str
+        What the eigenvalues say.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> v = convoy(2, a=0.0)
+    >>> c = circles(v, 2.0, 0.5).circles[0]
+    >>> c.cos_sign, c.radius, c.stability
+    ((1, 1), 4.0, 'asymptotically stable within its energy level')
+    """
 
     cos_sign: tuple[int, ...]  #: sign of each cos alpha_k (0 where cos alpha_k = 0)
     alpha: tuple[float, ...]
@@ -61,7 +87,27 @@ class Circle:
 
 @dataclass(frozen=True)
 class CircleSet:
-    """Answer of :func:`circles`: whether circles exist, the least speed, and the branches."""
+    """Answer of :func:`circles`: whether circles exist, the least speed, and the branches.
+
+    Parameters
+    ----------
+    u0, omega0 : float
+        B0's speed and yaw rate.
+    exists : bool
+        Whether ``n ell^2 omega_0^2 <= u_0^2`` [3.31].
+    min_speed : float
+        The least speed with circles.
+    circles : list of Circle
+        The branches.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> v = convoy(2, a=0.0)
+    >>> s = circles(v, 2.0, 0.5)
+    >>> s.exists, round(s.min_speed, 12), len(s.circles)
+    (True, 0.707106781187, 4)
+    """
 
     u0: float
     omega0: float
@@ -75,7 +121,28 @@ class CircleSet:
 
 
 def circle_alpha(vehicle: Vehicle, u0: float, omega0: float, cos_sign) -> tuple[float, ...]:
-    """Shape angles of the branch ``cos_sign`` from [3.32]–[3.33]."""
+    """Shape angles of the branch ``cos_sign`` from [3.32]–[3.33].
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The ``a = 0`` convoy.
+    u0, omega0 : float
+        B0's speed and yaw rate.
+    cos_sign : sequence of int
+        The branch.
+
+    Returns
+    -------
+    tuple of float
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> v = convoy(2, a=0.0)
+    >>> [round(a, 6) for a in circle_alpha(v, 2.0, 0.5, (1, 1))]
+    [0.25268, 0.261157]
+    """
     r2 = (vehicle.ell * omega0) ** 2
     alpha, prod_c = [], 1.0
     for k, sgn in enumerate(cos_sign, start=1):
@@ -88,7 +155,30 @@ def circle_alpha(vehicle: Vehicle, u0: float, omega0: float, cos_sign) -> tuple[
 
 
 def transverse_eigenvalues(vehicle: Vehicle, energy: float, beta: float, alpha) -> np.ndarray:
-    """Eigenvalues of d(alphadot)/d(alpha) of [3.27] at fixed (E, beta): the shape dynamics on a level set."""
+    """Eigenvalues of d(alphadot)/d(alpha) of [3.27] at fixed (E, beta): the shape dynamics on a level set.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    energy, beta : float
+        The level set.
+    alpha : sequence of float
+        The shape where the Jacobian is taken (complex steps, exact to rounding).
+
+    Returns
+    -------
+    numpy.ndarray of complex, shape (n,)
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> v = convoy(2, a=0.0)
+    >>> c = circles(v, 2.0, 0.5).circles[0]
+    >>> from ntrailer import State, to_torus
+    >>> t = to_torus(v, State(2.0, 0.5, list(c.alpha)))
+    >>> bool(np.all(transverse_eigenvalues(v, t.energy, t.beta, c.alpha).real < 0))   # the stable branch
+    True
+    """
     p = vehicle.params
 
     def f(X):
@@ -108,6 +198,24 @@ def _stability(eig: np.ndarray, scale: float) -> str:
 
 def circles(vehicle: Vehicle, u0: float, omega0: float, *, physical_only: bool = False) -> CircleSet:
     """Circular motions of the ``a = 0`` convoy with B0's speed ``u0`` and yaw rate ``omega0``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The source's vehicle with ``a = 0``.
+    u0, omega0 : float
+        B0's speed and yaw rate.
+    physical_only : bool
+        Only the branch with every ``cos alpha_k > 0``.
+
+    Returns
+    -------
+    CircleSet
+
+    Raises
+    ------
+    NTrailerError
+        ``a != 0`` or a vehicle not of the source's form.
 
     Examples
     --------

@@ -59,7 +59,30 @@ MAX_LISTED_N = 12
 
 @dataclass(frozen=True)
 class Equilibrium:
-    """One equilibrium [3.28] with its labels [3.30] and linear stability."""
+    """One equilibrium [3.28] with its labels [3.30] and linear stability.
+
+    Parameters
+    ----------
+    sigma : tuple of int
+        The labels ``(sigma_0, sigma_1..sigma_n)`` [3.30]: the sign of ``u`` and of every ``cos alpha_k``.
+    u, omega : float
+        B0's speed (``±sqrt(2E/R)``) and yaw rate (0).
+    alpha : tuple of float
+        Every shape angle (0 or pi).
+    beta : float
+        The torus angle (0 or pi).
+    eigenvalues, eigenvalues_numerical : tuple of float
+        In closed form (spec §6) and of the complex-step Jacobian of the torus field.
+    kind : str
+        ``stable node``, ``unstable node``, ``saddle`` or ``non-hyperbolic``.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> e = equilibria(convoy(1), 1.0)[0]
+    >>> e.sigma, e.alpha, e.physical, e.kind         # forward, unfolded: the stable node when a > 0
+    ((1, 1), (0.0,), True, 'stable node')
+    """
 
     sigma: tuple[int, ...]  #: (sigma_0, sigma_1..sigma_n)
     u: float
@@ -84,13 +107,49 @@ class Equilibrium:
 
 
 def closed_form_applies(vehicle: Vehicle) -> bool:
-    """On-axle hitches and trailers' centres of mass on their axles: the closed form holds."""
+    """On-axle hitches and trailers' centres of mass on their axles: the closed form holds.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle, convoy
+    >>> closed_form_applies(convoy(2)), closed_form_applies(Vehicle(mass=[1, 1], inertia=[1, 1], com=[0, 0],
+    ...                                                                drawbar=[1], hitch_offset=[0.3]))
+    (True, False)
+    """
     return vehicle.on_axle and not any(vehicle.com[1:])
 
 
 def closed_form_eigenvalues(vehicle: Vehicle, energy: float, sigma: tuple[int, ...]) -> np.ndarray:
     """``lambda_0..lambda_n`` of spec §6 (extended to heterogeneous on-axle trailers, see the module
-    docstring) for the equilibrium labelled ``sigma``."""
+    docstring) for the equilibrium labelled ``sigma``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        A vehicle for which :func:`closed_form_applies`.
+    energy : float
+        The level (> 0).
+    sigma : tuple of int
+        The labels [3.30].
+
+    Returns
+    -------
+    numpy.ndarray, shape (n + 1,)
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> closed_form_eigenvalues(convoy(1), 1.0, (1, 1)).round(6).tolist()   # both negative: a stable node
+    [-0.709997, -0.816497]
+    """
     if not closed_form_applies(vehicle):
         raise NTrailerError("the closed-form eigenvalues need on-axle hitches and trailers' centres of mass on their "
                             f"axles; {vehicle.source_failure()}", field="vehicle", value=vehicle.source_failure())
@@ -156,7 +215,26 @@ def _one(vehicle: Vehicle, E: float, sigma: tuple[int, ...]) -> Equilibrium:
 
 
 def iter_equilibria(vehicle: Vehicle, energy: float, *, physical_only: bool = False) -> Iterator[Equilibrium]:
-    """All equilibria on the level ``energy``, one at a time (memory O(n) for any n)."""
+    """All equilibria on the level ``energy``, one at a time (memory O(n) for any n).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    energy : float
+        The level (> 0).
+    physical_only : bool
+        Only the two with every trailer unfolded (``alpha = 0``), forward and backward.
+
+    Yields
+    ------
+    Equilibrium
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> [e.sigma for e in iter_equilibria(convoy(1), 1.0, physical_only=True)]
+    [(1, 1), (-1, 1)]
+    """
     E = _check(vehicle, energy)
     trailer_signs = [(1,) * vehicle.n] if physical_only else itertools.product((1, -1), repeat=vehicle.n)
     for rest in trailer_signs:
@@ -166,6 +244,24 @@ def iter_equilibria(vehicle: Vehicle, energy: float, *, physical_only: bool = Fa
 
 def equilibria(vehicle: Vehicle, energy: float, *, physical_only: bool = False) -> list[Equilibrium]:
     """The 2^{n+1} equilibria [3.28] on the level ``energy`` (or the two physical ones).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Any convoy (the torus route for the source's form, the general field's Jacobian otherwise).
+    energy : float
+        The level (> 0).
+    physical_only : bool
+        Only the two unfolded ones.
+
+    Returns
+    -------
+    list of Equilibrium
+
+    Raises
+    ------
+    NTrailerError
+        ``energy <= 0``, or more than 8,192 equilibria asked for as a list.
 
     Above ``n = 12`` (8,192 equilibria) pass ``physical_only=True`` or use :func:`~ntrailer.analysis.iter_equilibria`.
 

@@ -38,6 +38,27 @@ TOLERANCE = 1e-9
 
 @dataclass(frozen=True)
 class Nonholonomy:
+    """What :func:`nonholonomy` finds at one shape (Appendix A).
+
+    Parameters
+    ----------
+    growth_vector : tuple of int
+        The dimensions of the distributions spanned by brackets of length 1, 2, ... up to ``n + 3``.
+    degree : int
+        How many bracket lengths it takes to span the tangent space.
+    singular : bool
+        Whether the shape is singular: some joint is V (some ``cos alpha_k = 0``, k < n).
+    code : str
+        The joints' letters (:func:`joint_code`).
+    weights : tuple of int
+        The length of bracket each new direction needs.
+
+    Examples
+    --------
+    >>> nonholonomy(2, [0.0, 0.0]).growth_vector
+    (2, 3, 4, 5)
+    """
+
     growth_vector: tuple[int, ...]
     degree: int
     singular: bool
@@ -54,6 +75,23 @@ def joint_code(alpha: Sequence[float], tol: float = TOLERANCE) -> str:
 
     A joint in front of a V or T joint is T when ``|sin alpha_k - cos alpha_k sin alpha_{k+1}| <= tol``:
     moving B_{k-1} along its axis leaves alpha_{k+1} stationary (``alphadot_{k+1} = 0`` in [3.12]).
+
+    Parameters
+    ----------
+    alpha : sequence of float
+        The shape angles.
+    tol : float
+        Below this, a cosine counts as zero (perpendicular) and a tangency as met.
+
+    Returns
+    -------
+    str
+        One letter per joint alpha_1 .. alpha_{n-1}.
+
+    Examples
+    --------
+    >>> joint_code([0.3, math.pi / 2, 0.2])      # the second joint at right angles
+    'RV'
     """
     n = len(alpha)
     letters = ["V" if abs(math.cos(a)) <= tol else "R" for a in alpha[: max(n - 1, 0)]]
@@ -79,6 +117,19 @@ def _weights(code: str) -> list[int]:
 
 def nonholonomy(n: int, alpha: Sequence[float], *, tol: float = TOLERANCE) -> Nonholonomy:
     """Growth vector, degree of nonholonomy and regularity of the n-trailer at shape ``alpha``.
+
+    Parameters
+    ----------
+    n : int
+        Trailers.
+    alpha : sequence of float
+        The shape angles (n of them).
+    tol : float
+        Tolerance of the perpendicularity and tangency tests.
+
+    Returns
+    -------
+    Nonholonomy
 
     Examples
     --------
