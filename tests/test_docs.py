@@ -17,7 +17,9 @@ API = Path(__file__).resolve().parent.parent / "docs" / "api.rst"
 #: modules whose every public function and class has its sections; a module joins when it is complete
 COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive", "ntrailer.plan", "ntrailer.plan.paths",
             "ntrailer.plan.maneuvers", "ntrailer.plan.timing", "ntrailer.plan.flat", "ntrailer.plan.playback",
-            "ntrailer.plan.feedback", "ntrailer.analysis", "ntrailer.analysis.nonholonomy"]
+            "ntrailer.plan.feedback", "ntrailer.analysis", "ntrailer.analysis.nonholonomy", "ntrailer.applied",
+            "ntrailer.simulation", "ntrailer.inputs", "ntrailer.vehicle", "ntrailer.state", "ntrailer.dynamics",
+            "ntrailer.errors"]
 
 
 def documented_modules() -> list[str]:

@@ -149,6 +149,19 @@ class Function:
     """Any Python callable ``f(t, state) -> float`` (``state``: the integrated vector); scipy only.
 
     ``breaks``: times where ``f`` is not smooth (engines stop and restart there, as at a schedule's knots).
+
+    Parameters
+    ----------
+    fn : callable
+        ``f(t, state) -> float``.
+    breaks : tuple of float
+        Times where ``f`` is not smooth.
+
+    Examples
+    --------
+    >>> f = Function(lambda t, y: 2 * t, breaks=(1.0,))
+    >>> f(3.0), f.knots()
+    (6.0, (1.0,))
     """
 
     fn: Callable[[float, np.ndarray], float]
@@ -166,7 +179,28 @@ Signal = Constant | Sine | Schedule | Function
 
 
 def signal(name: str, value: Any) -> Signal:
-    """A signal from a number, a signal object, a mapping ``{offset, amplitude, period, phase}`` or a callable."""
+    """A signal from a number, a signal object, a mapping ``{offset, amplitude, period, phase}`` or a callable.
+
+    Parameters
+    ----------
+    name : str
+        The field, for error messages (``force``, ``torque``).
+    value : number, mapping, signal or callable
+
+    Returns
+    -------
+    Constant, Sine, Schedule or Function
+
+    Raises
+    ------
+    NTrailerError
+        Anything else, or a mapping with unknown or bad keys.
+
+    Examples
+    --------
+    >>> signal("force", 2.0), signal("torque", {"amplitude": 1.0, "period": 2.0})
+    (Constant(value=2.0), Sine(offset=0.0, amplitude=1.0, period=2.0, phase=0.0))
+    """
     if isinstance(value, (Constant, Sine, Schedule, Function)):
         return value
     if isinstance(value, dict):
@@ -290,7 +324,34 @@ COASTING = Inputs()
 
 
 def from_schedule_csv(path: Any, *, field: str = "schedule") -> tuple[Schedule, Schedule]:
-    """``(force, torque)`` schedules from a CSV with a header row ``t,force,torque``."""
+    """``(force, torque)`` schedules from a CSV with a header row ``t,force,torque``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file.
+    field : str
+        The name errors call it by.
+
+    Returns
+    -------
+    force, torque : Schedule
+
+    Raises
+    ------
+    NTrailerError
+        The file cannot be read, is empty, lacks a column or has a cell that is not a number; times that do
+        not increase.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "s.csv"
+    >>> _ = f.write_text("t,force,torque\\n0,0,0\\n2,1,0.5\\n")
+    >>> F, T = from_schedule_csv(f)
+    >>> float(F(1.0)), float(T(5.0))
+    (0.5, 0.5)
+    """
     import csv
 
     try:
@@ -324,14 +385,45 @@ def from_schedule_csv(path: Any, *, field: str = "schedule") -> tuple[Schedule, 
 
 def sine_parameters(s: Constant | Sine) -> tuple[float, float, float, float]:
     """``(offset, amplitude, 2 pi / period, phase)`` of a sine, a constant being a sine of amplitude 0: how the
-    engines carry a smooth signal as runtime parameters (``offset + amplitude sin(omega t + phase)``)."""
+    engines carry a smooth signal as runtime parameters (``offset + amplitude sin(omega t + phase)``).
+
+    Parameters
+    ----------
+    s : Constant or Sine
+
+    Returns
+    -------
+    offset, amplitude, angular_frequency, phase : float
+
+    Examples
+    --------
+    >>> [round(x, 12) for x in sine_parameters(Sine(offset=1.0, amplitude=0.5, period=4.0))]
+    [1.0, 0.5, 1.570796326795, 0.0]
+    """
     if isinstance(s, Constant):
         return s.value, 0.0, 0.0, 0.0
     return s.offset, s.amplitude, 2 * math.pi / s.period, s.phase
 
 
 def drag_force_arrays(inputs: Inputs, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """``(c, f)`` as arrays of ``n + 1`` (zeros where not given)."""
+    """``(c, f)`` as arrays of ``n + 1`` (zeros where not given).
+
+    Parameters
+    ----------
+    inputs : Inputs
+    n : int
+        Trailers.
+
+    Returns
+    -------
+    c, f : numpy.ndarray, shape (n + 1,)
+        Axle drag coefficients and axle forces.
+
+    Examples
+    --------
+    >>> [a.tolist() for a in drag_force_arrays(Inputs(axle_drag=0.1), 2)]
+    [[0.1, 0.1, 0.1], [0.0, 0.0, 0.0]]
+    """
     c = np.zeros(n + 1) if inputs.axle_drag is None else np.broadcast_to(np.asarray(inputs.axle_drag, float), (n + 1,))
     f = np.zeros(n + 1) if inputs.axle_force is None else np.broadcast_to(np.asarray(inputs.axle_force, float), (n + 1,))
     return np.array(c), np.array(f)

@@ -42,6 +42,23 @@ class NTrailerError(ValueError):
 def field_error(field: str, got: object, allowed: str, hint: str = "") -> NTrailerError:
     """Build an :class:`NTrailerError` in the project's one message format.
 
+    Parameters
+    ----------
+    field : str
+        The field's name (a key, a flag's name, ``mass[2]``).
+    got : object
+        The value received.
+    allowed : str
+        What is allowed, in words.
+    hint : str
+        How to fix it, appended as a sentence (optional).
+
+    Returns
+    -------
+    NTrailerError
+
+    Examples
+    --------
     >>> str(field_error("ell", -1.0, "> 0 (rod length)"))
     '`ell` must be > 0 (rod length); got -1.0'
     """

@@ -24,6 +24,24 @@ _ALLOWED_NUMBER = "a number or a multiple of pi such as pi/2 or -3*pi/4"
 def parse_number(field: str, text: str) -> float:
     """A finite number: ``"0.25"``, ``"pi"``, ``"-pi/4"``, ``"3*pi/2"``, ``"0.5pi"``.
 
+    Parameters
+    ----------
+    field : str
+        The field, for error messages.
+    text : str
+        What the user typed.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    NTrailerError
+        Not a number or a multiple of pi, or not finite.
+
+    Examples
+    --------
     >>> parse_number("alpha[0]", "-pi/2")
     -1.5707963267948966
     >>> parse_number("alpha[0]", "pi/0")
@@ -50,6 +68,19 @@ def parse_number(field: str, text: str) -> float:
 def parse_floats(field: str, text: str | None) -> list[float] | None:
     """``"0.1,0.2"`` -> ``[0.1, 0.2]``, each element by :func:`parse_number` (``None`` stays ``None``).
 
+    Parameters
+    ----------
+    field : str
+        The field, for error messages (elements are named ``field[k]``).
+    text : str or None
+        Comma-separated numbers.
+
+    Returns
+    -------
+    list of float or None
+
+    Examples
+    --------
     >>> parse_floats("alpha", "0.1, pi/4")
     [0.1, 0.7853981633974483]
     """
@@ -61,7 +92,30 @@ def parse_floats(field: str, text: str | None) -> list[float] | None:
 
 
 def real(field: str, value: Any, allowed: str = "a finite real number") -> float:
-    """``value`` as a float when it is a finite real number (not a bool), else an error naming ``field``."""
+    """``value`` as a float when it is a finite real number (not a bool), else an error naming ``field``.
+
+    Parameters
+    ----------
+    field : str
+        The field, for the message.
+    value : object
+    allowed : str
+        What the message says is allowed.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    NTrailerError
+        A bool, a non-number or a non-finite number.
+
+    Examples
+    --------
+    >>> real("dt", 0.5)
+    0.5
+    """
     import numpy as np
 
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
@@ -77,7 +131,27 @@ def real(field: str, value: Any, allowed: str = "a finite real number") -> float
 
 def read_toml(path: str | os.PathLike[str], label: str) -> dict:
     """The parsed file; a missing file, a folder, a binary or non-UTF-8 file or bad TOML is an
-    :class:`~ntrailer.errors.NTrailerError` naming ``label``."""
+    :class:`~ntrailer.errors.NTrailerError` naming ``label``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The TOML file.
+    label : str
+        How messages call it, such as ``'`config`'``.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "s.toml"
+    >>> _ = f.write_text("[run]\\nt_final = 5.0\\n")
+    >>> read_toml(f, "`config`")
+    {'run': {'t_final': 5.0}}
+    """
     where = f"{label} file {str(path)!r}"
     try:
         with open(path, "rb") as fh:
@@ -101,7 +175,31 @@ def read_toml(path: str | os.PathLike[str], label: str) -> dict:
 
 
 def check_keys(table: str, data: Any, allowed: tuple[str, ...]) -> dict[str, Any]:
-    """``data`` as a dict when it is a table whose keys are all in ``allowed``; else an error."""
+    """``data`` as a dict when it is a table whose keys are all in ``allowed``; else an error.
+
+    Parameters
+    ----------
+    table : str
+        The table's name, for messages.
+    data : mapping
+        The table.
+    allowed : tuple of str
+        Its keys.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    NTrailerError
+        ``data`` is not a table, or has a key not in ``allowed`` (the message lists them).
+
+    Examples
+    --------
+    >>> check_keys("run", {"t_final": 5.0}, ("t_final", "dt"))
+    {'t_final': 5.0}
+    """
     if not isinstance(data, Mapping):
         raise field_error(table, data, "a TOML table")
     unknown = [k for k in data if k not in allowed]

@@ -44,8 +44,29 @@ def _physical_memory() -> int:
 def sample_count(n: int, t_final: float, dt: float | None) -> int:
     """How many samples ``0, dt, ..., t_final`` a run saves, checked before anything is allocated.
 
-    Raises when ``t_final`` or ``dt`` is out of range or the samples would not fit in memory
-    (:data:`MEMORY_FRACTION` of the machine's).
+    Parameters
+    ----------
+    n : int
+        Trailers (the size of a sample).
+    t_final : float
+        Length of the run (> 0).
+    dt : float or None
+        Time between samples (default ``t_final / 1000``).
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    NTrailerError
+        ``t_final`` or ``dt`` out of range, or more samples than fit in :data:`MEMORY_FRACTION` of the
+        machine's memory.
+
+    Examples
+    --------
+    >>> sample_count(1, 1.0, 0.25), sample_count(3, 40.0, None)
+    (5, 1001)
     """
     for name, v in (("t_final", t_final), ("dt", dt)):
         if v is None and name == "dt":
@@ -76,8 +97,25 @@ def sample_count(n: int, t_final: float, dt: float | None) -> int:
 def time_grid(n: int, t_final: float, dt: float | None) -> np.ndarray:
     """The sample times ``0, dt, 2 dt, ..., t_final`` (``dt`` defaults to ``t_final / 1000``).
 
-    Raises when ``t_final`` or ``dt`` is out of range or the samples would not fit in memory
-    (:func:`sample_count`).
+    Parameters
+    ----------
+    n, t_final, dt
+        As for :func:`sample_count`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Ending exactly at ``t_final`` (a last, shorter interval when ``dt`` does not divide it).
+
+    Raises
+    ------
+    NTrailerError
+        As :func:`sample_count`.
+
+    Examples
+    --------
+    >>> time_grid(1, 1.0, 0.3).round(12).tolist()
+    [0.0, 0.3, 0.6, 0.9, 1.0]
     """
     samples = sample_count(n, t_final, dt)
     dt = t_final / 1000 if dt is None else float(dt)
@@ -224,6 +262,24 @@ class RunSummary(Record):
 
     A frozen record that also reads as a mapping (``info["steps"]``, ``dict(info)``, ``{**info}``),
     so that it is JSON-ready with ``to_dict()``.
+
+    Parameters
+    ----------
+    n, t_final, samples : int, float, int
+        Trailers, the run's length and its saved samples.
+    energy_initial, energy_final, max_rel_energy_error : float
+        The energy [3.17] at both ends and its largest relative drift.
+    steps, engine, tol, compile_s, wall_s
+        The integrator's steps, name, tolerance and timings.
+    max_rel_energy_balance_error : float, optional
+        With applied forces: the energy balance's largest error (spec §11).
+
+    Examples
+    --------
+    >>> from ntrailer import State, convoy, simulate
+    >>> info = summary(simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5))
+    >>> info.samples, info["engine"], info.max_rel_energy_balance_error is None
+    (3, 'heyoka', True)
     """
 
     n: int

@@ -463,6 +463,22 @@ PRESETS: dict[str, Vehicle] = {
 def preset(name: str) -> Vehicle:
     """The canonical vehicle called ``name`` (:data:`PRESETS`).
 
+    Parameters
+    ----------
+    name : {"demo", "circles", "one-trailer", ...}
+        A key of :data:`PRESETS`.
+
+    Returns
+    -------
+    Vehicle
+
+    Raises
+    ------
+    NTrailerError
+        An unknown name.
+
+    Examples
+    --------
     >>> preset("circles").a
     0.0
     """
