@@ -19,7 +19,7 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.plan.maneuvers", "ntrailer.plan.timing", "ntrailer.plan.flat", "ntrailer.plan.playback",
             "ntrailer.plan.feedback", "ntrailer.analysis", "ntrailer.analysis.nonholonomy", "ntrailer.applied",
             "ntrailer.simulation", "ntrailer.inputs", "ntrailer.vehicle", "ntrailer.state", "ntrailer.dynamics",
-            "ntrailer.errors"]
+            "ntrailer.errors", "ntrailer.analysis.one_trailer"]
 
 
 def documented_modules() -> list[str]:

@@ -46,12 +46,49 @@ MAX_Q = 64
 
 
 class PhysicalAssumptionWarning(UserWarning):
-    """[3.35] J < m ell^2 fails for this vehicle."""
+    """[3.35] J < m ell^2 fails for this vehicle.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> from ntrailer import one_trailer
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     r = one_trailer_analysis(one_trailer(J=2.0), 0.5, 1.0)
+    >>> [w.category.__name__ for w in caught], r.warning[:24]
+    (['PhysicalAssumptionWarning'], '[3.35] J < m ell^2 fails')
+    """
 
 
 @dataclass
 class OneTrailer:
-    """What :func:`one_trailer_analysis` returns (``None`` where a field does not apply)."""
+    """What :func:`one_trailer_analysis` returns (``None`` where a field does not apply).
+
+    Parameters
+    ----------
+    E, omega0, E_c : float
+        The energy, the yaw rate and the critical energy [3.39].
+    regime : str
+        ``periodic`` (E < E_c), ``homoclinic`` (E = E_c) or ``asymptotic`` (E > E_c).
+    period, period_event : float, optional
+        The period by quadrature of [3.40] and by heyoka's event detection.
+    rotation_number, delta_theta, delta_xy : optional
+        B0's turn and displacement over one period.
+    motion, periods_to_close, rotation_center, annulus : optional
+        The planar motion: quasi-periodic in an annulus, periodic after q periods, or a drift.
+    alpha_eq, u_eq, stability, limit_radius : optional
+        The asymptotic regime's equilibria [3.41], speeds [3.42] and limit circle.
+    warning : str, optional
+        Set when [3.35] fails for the vehicle.
+
+    Examples
+    --------
+    >>> from ntrailer import one_trailer
+    >>> v = one_trailer()                      # M = 1, J0 = 0.5, a = 0, m = 1, J = 0.2, ell = 1
+    >>> r = one_trailer_analysis(v, 0.6, 1.0)
+    >>> r.regime, round(r.E_c, 12), round(r.period, 6)
+    ('periodic', 0.85, 9.215338)
+    """
 
     E: float
     omega0: float
@@ -99,7 +136,24 @@ def _check(vehicle: Vehicle, E: float, omega0: float) -> None:
 
 
 def critical_energy(vehicle: Vehicle, omega0: float) -> float:
-    """``E_c = (J0 + J + M ell^2) omega_0^2 / 2``."""
+    """``E_c = (J0 + J + M ell^2) omega_0^2 / 2`` [3.39]: below it the periodic regime, above it the asymptotic.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    omega0 : float
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from ntrailer import one_trailer
+    >>> v = one_trailer()                      # M = 1, J0 = 0.5, a = 0, m = 1, J = 0.2, ell = 1
+    >>> critical_energy(v, 1.0)               # (0.5 + 0.2 + 1) / 2
+    0.85
+    """
     return 0.5 * (vehicle.J0 + vehicle.J + vehicle.M * vehicle.ell**2) * omega0**2
 
 
@@ -114,7 +168,31 @@ def circle_speed(vehicle: Vehicle, E: float, omega0: float, alpha):
 
 
 def f_level(vehicle: Vehicle, E: float, omega0: float) -> tuple[Callable[[Any], Any], float]:
-    """``f(alpha) = sin^2 alpha / R(alpha)`` and the level ``ell^2 omega_0^2 / (2E - J0 omega_0^2)`` of [3.41]."""
+    """``f(alpha) = sin^2 alpha / R(alpha)`` and the level ``ell^2 omega_0^2 / (2E - J0 omega_0^2)`` of [3.41].
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        One trailer, ``a = 0``.
+    E : float
+        The energy (below ``E_c``: the periodic regime).
+    omega0 : float
+        B0's yaw rate (a first integral when ``a = 0``).
+
+    Returns
+    -------
+    f : callable
+    level : float
+        Where ``f`` meets the level are the asymptotic regime's equilibria.
+
+    Examples
+    --------
+    >>> from ntrailer import one_trailer
+    >>> v = one_trailer()                      # M = 1, J0 = 0.5, a = 0, m = 1, J = 0.2, ell = 1
+    >>> f, level = f_level(v, 0.9, 1.0)
+    >>> round(level, 6), float(f(0.0))
+    (0.769231, 0.0)
+    """
     def f(alpha):
         return np.sin(alpha) ** 2 / _R(vehicle, alpha)
 
@@ -129,6 +207,25 @@ def period_quadrature(vehicle: Vehicle, E: float, omega0: float) -> float:
     ``D / (ell w sqrt(R) + K sin(alpha))`` with, from R = M + m cos^2 + (J/ell^2) sin^2 (spec §8),
     ``D = ell^2 w^2 R - K^2 sin^2 = 2 (E_c - E) + cos^2(alpha) (w^2 (m ell^2 - J) + K^2)``, which has
     no cancellation.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        One trailer, ``a = 0``.
+    E : float
+        The energy (below ``E_c``: the periodic regime).
+    omega0 : float
+        B0's yaw rate (a first integral when ``a = 0``).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from ntrailer import one_trailer
+    >>> round(period_quadrature(one_trailer(), 0.6, 1.0), 6)
+    9.215338
     """
     w, ell = abs(omega0), vehicle.ell
     K2 = 2 * E - vehicle.J0 * omega0**2
@@ -158,7 +255,32 @@ def _start(vehicle: Vehicle, E: float, omega0: float) -> np.ndarray:
 
 
 def period_event(vehicle: Vehicle, E: float, omega0: float, t_max: float = 1e6):
-    """Integrate from alpha = 0 until alpha = +-2 pi (heyoka event); return (T, state at T)."""
+    """Integrate from alpha = 0 until alpha = +-2 pi (heyoka event); return (T, state at T).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        One trailer, ``a = 0``.
+    E : float
+        The energy (below ``E_c``: the periodic regime).
+    omega0 : float
+        B0's yaw rate (a first integral when ``a = 0``).
+    t_max : float
+        Give up after this long.
+
+    Returns
+    -------
+    T : float
+    state : numpy.ndarray, shape (6,)
+
+    Examples
+    --------
+    >>> from ntrailer import one_trailer
+    >>> v = one_trailer()                      # M = 1, J0 = 0.5, a = 0, m = 1, J = 0.2, ell = 1
+    >>> T, state = period_event(v, 0.6, 1.0)
+    >>> round(T, 6) == round(period_quadrature(v, 0.6, 1.0), 6)    # the event agrees with the quadrature
+    True
+    """
     from ..engines import get_engine
 
     return get_engine("heyoka").until_event(vehicle, _start(vehicle, E, omega0), "alpha_1",
@@ -166,7 +288,34 @@ def period_event(vehicle: Vehicle, E: float, omega0: float, t_max: float = 1e6):
 
 
 def one_period(vehicle: Vehicle, E: float, omega0: float, T: float, periods: int = 1, samples: int = 2000):
-    """Times and states ``(samples, 6)`` over ``periods`` periods from alpha = 0 at the origin (heyoka)."""
+    """Times and states ``(samples, 6)`` over ``periods`` periods from alpha = 0 at the origin (heyoka).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        One trailer, ``a = 0``.
+    E : float
+        The energy (below ``E_c``: the periodic regime).
+    omega0 : float
+        B0's yaw rate (a first integral when ``a = 0``).
+    T : float
+        The period.
+    periods, samples : int
+        How many periods, and samples over them.
+
+    Returns
+    -------
+    times : numpy.ndarray, shape (samples,)
+    states : numpy.ndarray, shape (samples, 6)
+
+    Examples
+    --------
+    >>> from ntrailer import one_trailer
+    >>> v = one_trailer()                      # M = 1, J0 = 0.5, a = 0, m = 1, J = 0.2, ell = 1
+    >>> t, Y = one_period(v, 0.6, 1.0, period_quadrature(v, 0.6, 1.0), samples=5)
+    >>> Y.shape, round(float(abs(Y[-1, 2])), 6)   # alpha has turned once round
+    ((5, 6), 6.283185)
+    """
     from ..engines import get_engine
 
     eng = get_engine("heyoka")
@@ -181,6 +330,24 @@ def _rational(rho: float) -> Fraction | None:
 
 def one_trailer_analysis(vehicle: Vehicle, energy: float, omega0: float, *, annulus_samples: int = 4000) -> OneTrailer:
     """The regime and its quantities for a one-trailer convoy with a = 0 (spec §8).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        One trailer, ``a = 0``.
+    energy, omega0 : float
+        The energy and B0's yaw rate.
+    annulus_samples : int
+        Samples of the planar motion used to measure its annulus.
+
+    Returns
+    -------
+    OneTrailer
+
+    Raises
+    ------
+    NTrailerError
+        Not one trailer, ``a != 0``, or an energy the yaw rate does not allow.
 
     Examples
     --------
@@ -251,7 +418,26 @@ def one_trailer_analysis(vehicle: Vehicle, energy: float, omega0: float, *, annu
 
 
 def energy_for_rotation_number(vehicle: Vehicle, omega0: float, rho: float) -> float:
-    """The energy in the periodic regime whose rotation number ``|delta_theta| / 2 pi`` equals ``rho`` (> 1)."""
+    """The energy in the periodic regime whose rotation number ``|delta_theta| / 2 pi`` equals ``rho`` (> 1).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    omega0 : float
+    rho : float
+        The rotation number wanted.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from ntrailer import one_trailer
+    >>> v = one_trailer()                      # M = 1, J0 = 0.5, a = 0, m = 1, J = 0.2, ell = 1
+    >>> round(energy_for_rotation_number(v, 1.0, 1.5), 6)
+    0.61246
+    """
     if not rho > 1:
         raise field_error("rho", rho, "> 1 (the rotation number is 1 at E = J0 omega0^2/2 and grows to infinity at E_c)")
     Emin, Ec = 0.5 * vehicle.J0 * omega0**2, critical_energy(vehicle, omega0)
