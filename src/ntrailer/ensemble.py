@@ -38,7 +38,22 @@ EVENT_ENGINES = tuple(engines_that("events"))
 
 
 def observable_variables(observables: Sequence[str]) -> list[tuple[str, bool]]:
-    """``[(variable name, has a trailer dimension), ...]`` that :func:`ensemble` returns for ``observables``."""
+    """``[(variable name, has a trailer dimension), ...]`` that :func:`ensemble` returns for ``observables``.
+
+    Parameters
+    ----------
+    observables : sequence of str
+        Names in :data:`~ntrailer.ensemble.OBSERVABLES`.
+
+    Returns
+    -------
+    list of (str, bool)
+
+    Examples
+    --------
+    >>> observable_variables(["energy_error", "period"])
+    [('energy_error', False), ('period', False)]
+    """
     table = {
         "final_state": [("u_final", False), ("omega_final", False), ("alpha_final", True), ("x_final", False),
                         ("y_final", False), ("theta_final", False)],

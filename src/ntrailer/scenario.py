@@ -49,13 +49,44 @@ DEFAULTS: dict[str, dict[str, Any]] = {
 
 
 def default_alpha(n: int) -> list[float]:
-    """Shape angles used when none are given: a gentle zig-zag, ``0.3, -0.2, 0.3, -0.2, ...``."""
+    """Shape angles used when none are given: a gentle zig-zag, ``0.3, -0.2, 0.3, -0.2, ...``.
+
+    Parameters
+    ----------
+    n : int
+
+    Returns
+    -------
+    list of float
+
+    Examples
+    --------
+    >>> default_alpha(3)
+    [0.3, -0.2, 0.3]
+    """
     return [0.3 if k % 2 == 0 else -0.2 for k in range(n)]
 
 
 @dataclass(frozen=True)
 class Scenario:
-    """A vehicle, its initial state and the run settings."""
+    """A vehicle, its initial state and the run settings.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    state : State
+    t_final : float
+    dt : float or None
+    engine : str
+    tol : float or None
+    inputs : Inputs, optional
+
+    Examples
+    --------
+    >>> s = build_scenario()
+    >>> s.vehicle.n, s.t_final, s.dt, s.engine          # the built-in scenario (examples/demo.toml)
+    (3, 40.0, None, 'auto')
+    """
 
     vehicle: Vehicle
     state: State
@@ -75,6 +106,32 @@ def scenario_tables(data: Any, *, prefix: str = "", where: str = "the scenario",
 
     ``prefix`` names the tables in messages (``"base."`` in a sweep); ``only`` restricts the
     tables allowed (the explorer's equilibria request has only a vehicle).
+
+    Parameters
+    ----------
+    data : mapping
+        The tables.
+    prefix : str
+        How messages name the tables.
+    where : str
+        How messages name the source.
+    only : tuple of str, optional
+        The tables allowed (default all of ``TABLES``).
+
+    Returns
+    -------
+    dict of dict
+        Every table (empty where absent).
+
+    Raises
+    ------
+    NTrailerError
+        An unknown table or key.
+
+    Examples
+    --------
+    >>> scenario_tables({"run": {"t_final": 5}})
+    {'vehicle': {}, 'initial': {}, 'run': {'t_final': 5}, 'inputs': {}}
     """
     allowed = only or tuple(TABLES)
     if not isinstance(data, Mapping):
@@ -88,7 +145,30 @@ def scenario_tables(data: Any, *, prefix: str = "", where: str = "the scenario",
 
 def load_scenario(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
     """Read a scenario file into ``{"vehicle": {...}, "initial": {...}, "run": {...}, "inputs": {...}}``
-    (checked keys); a relative ``[inputs] schedule`` is taken relative to the file's folder."""
+    (checked keys); a relative ``[inputs] schedule`` is taken relative to the file's folder.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The TOML file.
+
+    Returns
+    -------
+    dict of dict
+
+    Raises
+    ------
+    NTrailerError
+        An unreadable file, bad TOML, unknown tables or keys.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "s.toml"
+    >>> _ = f.write_text("[vehicle]\\nn = 2\\n")
+    >>> load_scenario(f)["vehicle"]
+    {'n': 2}
+    """
     tables = scenario_tables(read_toml(path, "`config`"), where=repr(str(path)))
     sched = tables["inputs"].get("schedule")
     if isinstance(sched, str) and not os.path.isabs(sched):
@@ -97,7 +177,24 @@ def load_scenario(path: str | os.PathLike[str]) -> dict[str, dict[str, Any]]:
 
 
 def build_inputs(table: Mapping[str, Any] | None, n: int):
-    """The applied forces of an ``[inputs]`` table (``None`` values skipped); ``None`` when there are none."""
+    """The applied forces of an ``[inputs]`` table (``None`` values skipped); ``None`` when there are none.
+
+    Parameters
+    ----------
+    table : mapping, optional
+        The ``[inputs]`` table.
+    n : int
+        Trailers.
+
+    Returns
+    -------
+    Inputs or None
+
+    Examples
+    --------
+    >>> build_inputs({"axle_drag": 0.1}, 1).axle_drag, build_inputs({}, 1)
+    ((0.1, 0.1), None)
+    """
     from .applied import Inputs, from_schedule_csv
 
     table = {k: v for k, v in (table or {}).items() if v is not None}
@@ -121,6 +218,25 @@ def build_vehicle(file: Mapping[str, Mapping[str, Any]] | None = None,
 
     The built-in defaults are the source's form; a file or flags that describe the vehicle per body
     (``mass``, ``inertia``, ...) replace them instead of merging with them.
+
+    Parameters
+    ----------
+    file : mapping, optional
+        The tables of a scenario file.
+    overrides : mapping, optional
+        ``[vehicle]`` values that win over the file.
+    defaults : mapping, optional
+        Replaces the built-in defaults.
+
+    Returns
+    -------
+    Vehicle
+
+    Examples
+    --------
+    >>> per_body = {"vehicle": {"mass": [2, 1], "inertia": [1, 1], "com": [0, 0.2], "drawbar": [1]}}
+    >>> build_vehicle(overrides={"n": 1, "a": 0.0}).a, build_vehicle(per_body).com   # the file replaces the defaults
+    (0.0, (0.0, 0.2))
     """
     given = {k: v for k, v in (file or {}).get("vehicle", {}).items() if v is not None}
     given.update({k: v for k, v in (overrides or {}).items() if v is not None})

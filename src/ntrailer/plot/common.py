@@ -15,7 +15,27 @@ __all__ = ["save_figure", "write_figure", "drawing_scale"]
 
 
 def save_figure(fig, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
-    """Save ``fig`` to ``path`` (format from its suffix) through a temporary file."""
+    """Save ``fig`` to ``path`` (format from its suffix) through a temporary file.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str or os.PathLike
+        ``.png``, ``.pdf`` or ``.svg``.
+    overwrite : bool
+        Replace an existing file (default: refuse).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import matplotlib.pyplot as plt
+    >>> save_figure(plt.figure(), pathlib.Path(tempfile.mkdtemp()) / "empty.png").suffix
+    '.png'
+    """
     path = Path(path)
     with atomic_path(path, overwrite=overwrite) as tmp:
         write_figure(fig, tmp, path.suffix)

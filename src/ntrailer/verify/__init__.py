@@ -26,7 +26,25 @@ __all__ = ["verify", "verify_suite", "VerifyReport", "random_case", "maximal_coo
 
 
 def maximal_coordinates(vehicle: Vehicle, state: State) -> tuple[np.ndarray, np.ndarray]:
-    """``(q, qdot)`` of a reduced state: headings by subtracting shape angles, velocities body by body."""
+    """``(q, qdot)`` of a reduced state: headings by subtracting shape angles, velocities body by body.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    state : State
+
+    Returns
+    -------
+    q : numpy.ndarray, shape (n + 3,)
+        ``(x, y, theta_0..theta_n)``.
+    qdot : numpy.ndarray, shape (n + 3,)
+
+    Examples
+    --------
+    >>> from ntrailer import State, convoy
+    >>> [a.tolist() for a in maximal_coordinates(convoy(1), State(1.0, 0.0, [0.0]))]
+    [[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]]
+    """
     state.check(vehicle)
     th = np.concatenate([[state.theta], state.theta - np.cumsum(state.alpha)])
     q = np.concatenate([[state.x, state.y], th])
@@ -34,7 +52,25 @@ def maximal_coordinates(vehicle: Vehicle, state: State) -> tuple[np.ndarray, np.
 
 
 def reduced_from_maximal(vehicle: Vehicle, Z: np.ndarray) -> np.ndarray:
-    """``(u, omega, alpha, x, y, theta)`` from maximal states ``(q, qdot)``; shape ``(..., n + 5)``."""
+    """``(u, omega, alpha, x, y, theta)`` from maximal states ``(q, qdot)``; shape ``(..., n + 5)``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    Z : array, shape (..., 2 (n + 3))
+        Maximal states ``(q, qdot)``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., n + 5)
+
+    Examples
+    --------
+    >>> from ntrailer import State, convoy
+    >>> q, qd = maximal_coordinates(convoy(1), State(1.0, 0.0, [0.0]))
+    >>> reduced_from_maximal(convoy(1), np.concatenate([q, qd])).tolist()
+    [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    """
     N = vehicle.n + 3
     q, qd = Z[..., :N], Z[..., N:]
     th = q[..., 2:]
@@ -52,12 +88,30 @@ def verify(vehicle: Vehicle, state: State, t_final: float = 10.0, *, samples: in
     machine precision, the first-principles run DOP853 at ``rtol = atol = tol``; both with the applied
     forces ``inputs`` (:class:`ntrailer.applied.Inputs`) when given.
 
+    Parameters
+    ----------
+    vehicle : Vehicle
+    state : State
+    t_final : float
+        Length of the run.
+    samples : int
+        Instants compared.
+    tol : float
+        The first-principles integrator's tolerance.
+    inputs : Inputs, optional
+        Applied forces, in both models.
+
+    Returns
+    -------
+    dict
+        The largest absolute differences of ``u, omega, alpha, x, y, theta`` and their ``max``.
+
     Examples
     --------
     >>> from ntrailer import State, convoy
     >>> d = verify(convoy(2), State(1.0, 0.4, [0.3, -0.2]), 2.0)
-    >>> d["max"] < 1e-9
-    True
+    >>> sorted(d), d["max"] < 1e-9
+    (['alpha', 'max', 'omega', 'theta', 'u', 'x', 'y'], True)
     """
     q0, qd0 = maximal_coordinates(vehicle, state)
     traj = simulate(vehicle, state, t_final, dt=t_final / (samples - 1), inputs=inputs)
@@ -78,7 +132,25 @@ def verify(vehicle: Vehicle, state: State, t_final: float = 10.0, *, samples: in
 
 
 def random_case(rng: np.random.Generator, n: int, a_sign: int) -> tuple[Vehicle, State]:
-    """A random vehicle with ``sign(a) = a_sign`` and a random state, parameters of order one."""
+    """A random vehicle with ``sign(a) = a_sign`` and a random state, parameters of order one.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    n : int
+    a_sign : {1, 0, -1}
+
+    Returns
+    -------
+    vehicle : Vehicle
+    state : State
+
+    Examples
+    --------
+    >>> v, s = random_case(np.random.default_rng(0), 2, 1)
+    >>> v.n, v.a > 0, len(s.alpha)
+    (2, True, 2)
+    """
     a = {1: rng.uniform(0.1, 0.8), 0: 0.0, -1: -rng.uniform(0.1, 0.8)}[a_sign]
     v = Vehicle(n=n, M=rng.uniform(0.5, 3), J0=rng.uniform(0.1, 1), a=a, m=rng.uniform(0.3, 2),
                 J=rng.uniform(0.01, 0.5), ell=rng.uniform(0.5, 2))
@@ -90,7 +162,25 @@ def random_case(rng: np.random.Generator, n: int, a_sign: int) -> tuple[Vehicle,
 def random_general_case(rng: np.random.Generator, n: int):
     """A random general convoy (spec §11: every body its own mass, inertia, centre of mass, drawbar;
     hitches of both signs), a random state and random applied forces of every kind: a sine traction,
-    a constant torque, drag and forces on every axle. Returns ``(vehicle, state, inputs)``."""
+    a constant torque, drag and forces on every axle. Returns ``(vehicle, state, inputs)``.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    n : int
+
+    Returns
+    -------
+    vehicle : Vehicle
+    state : State
+    inputs : Inputs
+
+    Examples
+    --------
+    >>> v, s, i = random_general_case(np.random.default_rng(0), 2)
+    >>> v.n, v.is_source, type(i).__name__
+    (2, False, 'Inputs')
+    """
     from ..applied import Inputs, Sine
 
     v = Vehicle(mass=rng.uniform(0.5, 3, n + 1), inertia=rng.uniform(0.05, 1, n + 1), com=rng.uniform(-0.6, 0.6, n + 1),
@@ -109,7 +199,21 @@ CASES = ((1, "a>0"), (0, "a=0"), (-1, "a<0"), (None, "general"))
 
 @dataclass(frozen=True, eq=False)
 class VerifyReport(Record):
-    """What :func:`verify_suite` found: one row per case, and whether every one is within ``threshold``."""
+    """What :func:`verify_suite` found: one row per case, and whether every one is within ``threshold``.
+
+    Parameters
+    ----------
+    seed, t_final, threshold
+        As given to :func:`verify_suite`.
+    rows : tuple of dict
+        One per case: n, case, the discrepancies of :func:`verify`, ok.
+
+    Examples
+    --------
+    >>> r = verify_suite(0, t_final=1.0)
+    >>> [row["case"] for row in r.rows], r.ok
+    (['a>0', 'a=0', 'a<0', 'general'], True)
+    """
 
     seed: int
     t_final: float
@@ -138,6 +242,23 @@ def verify_suite(n_max: int = 6, *, seed: int = 0, t_final: float = 10.0, thresh
     """For every n = 0..n_max, three random vehicles of the source's form (a > 0, a = 0, a < 0) and one
     random general convoy with applied forces (:func:`random_general_case`), with random states, each
     checked by :func:`verify`; what ``ntrailer verify`` prints.
+
+    Parameters
+    ----------
+    n_max : int
+        The largest n.
+    seed : int
+        Of the random cases.
+    t_final : float
+        Length of each run.
+    threshold : float
+        The largest discrepancy a case may have.
+    progress : callable, optional
+        Called with ``(done, total)``.
+
+    Returns
+    -------
+    VerifyReport
 
     Examples
     --------

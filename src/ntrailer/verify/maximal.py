@@ -54,7 +54,31 @@ def _geometry(vehicle: Vehicle, q: np.ndarray, qd: np.ndarray):
 
 def accelerations_and_multipliers(vehicle: Vehicle, q: np.ndarray, qd: np.ndarray, *, force: float = 0.0,
                                   torque: float = 0.0, drag=None, axle_force=None):
-    """``(qddot, lambda)`` from the Lagrange–d'Alembert system at ``(q, qdot)``, with the applied forces."""
+    """``(qddot, lambda)`` from the Lagrange–d'Alembert system at ``(q, qdot)``, with the applied forces.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    q, qd : numpy.ndarray, shape (n + 3,)
+        Maximal coordinates and velocities (satisfying the knife edges).
+    force, torque : float
+        Traction and yaw torque on B0.
+    drag, axle_force : sequence of float, optional
+        Viscous drag and axle forces (``n + 1`` each).
+
+    Returns
+    -------
+    qddot : numpy.ndarray, shape (n + 3,)
+    lam : numpy.ndarray, shape (n + 1,)
+        The side force on every axle.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> qdd, lam = accelerations_and_multipliers(convoy(1), np.zeros(4), np.array([1.0, 0.0, 0.0, 0.0]))
+    >>> (qdd.round(12) + 0.0).tolist(), (lam.round(12) + 0.0).tolist()   # straight and steady: no force
+    ([0.0, 0.0, 0.0, 0.0], [0.0, 0.0])
+    """
     n = vehicle.n
     N = n + 3
     G, h, Gc, hc, c, s = _geometry(vehicle, q, qd)
@@ -89,6 +113,17 @@ def velocities_from_reduced(vehicle: Vehicle, q: np.ndarray, u: float, omega: fl
     Hitch i moves with ``pdot_(i-1) - b_i thetadot_(i-1) l_(i-1)``; axle i may not slip sideways, which
     fixes ``thetadot_i = l_i . hdot_i / ell_i``, and then ``pdot_i = hdot_i - ell_i thetadot_i l_i``.
 
+    Parameters
+    ----------
+    vehicle : Vehicle
+    q : numpy.ndarray, shape (n + 3,)
+    u, omega : float
+        B0's speed and yaw rate.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n + 3,)
+
     Examples
     --------
     >>> from ntrailer import convoy
@@ -115,6 +150,29 @@ def integrate_maximal(vehicle: Vehicle, q0: np.ndarray, qd0: np.ndarray, times: 
     are integrated piece by piece between their knots.
 
     Returns the states ``(len(times), 2 (n + 3))`` = ``(q, qdot)`` and the multipliers on the grid.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    q0, qd0 : numpy.ndarray, shape (n + 3,)
+        Initial coordinates and velocities.
+    times : numpy.ndarray
+        Sample times.
+    tol : float
+        ``rtol = atol``.
+    inputs : Inputs, optional
+
+    Returns
+    -------
+    Z : numpy.ndarray, shape (len(times), 2 (n + 3))
+    lam : numpy.ndarray, shape (len(times), n + 1)
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> Z, lam = integrate_maximal(convoy(1), np.zeros(4), np.array([1.0, 0.0, 0.0, 0.0]), np.array([0.0, 1.0]))
+    >>> Z.shape, round(float(Z[-1, 0]), 9)           # one unit of straight motion
+    ((2, 8), 1.0)
     """
     N = vehicle.n + 3
     kw: dict = {}
