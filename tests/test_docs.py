@@ -20,7 +20,7 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.plan.feedback", "ntrailer.analysis", "ntrailer.analysis.nonholonomy", "ntrailer.applied",
             "ntrailer.simulation", "ntrailer.inputs", "ntrailer.vehicle", "ntrailer.state", "ntrailer.dynamics",
             "ntrailer.errors", "ntrailer.analysis.one_trailer", "ntrailer.verify", "ntrailer.verify.maximal",
-            "ntrailer.scenario", "ntrailer.ensemble", "ntrailer.plot"]
+            "ntrailer.scenario", "ntrailer.ensemble", "ntrailer.plot", "ntrailer.engines"]
 
 
 def documented_modules() -> list[str]:
@@ -59,6 +59,8 @@ def test_public_functions_and_classes_have_numpydoc_sections(name):
         try:
             params = [p for p in inspect.signature(obj).parameters if p not in ("self", "cls")]
         except (TypeError, ValueError):
+            params = []
+        if getattr(obj, "_is_protocol", False):  # an interface (typing.Protocol) is not constructed
             params = []
         if params and not parsed["Parameters"]:
             lacking.append(f"{attr}: Parameters")

@@ -35,20 +35,77 @@ ENGINES: dict[str, type] = {"heyoka": HeyokaEngine, "scipy": ScipyEngine, "jax":
 
 
 def resolve_engine(name: str, n: int) -> str:
-    """``auto`` -> ``heyoka`` or ``jax`` by the number of trailers; other names unchanged."""
+    """``auto`` -> ``heyoka`` or ``jax`` by the number of trailers; other names unchanged.
+
+    Parameters
+    ----------
+    name : str
+        ``auto`` or an engine's name.
+    n : int
+        Trailers.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> resolve_engine("auto", 3), resolve_engine("auto", 200), resolve_engine("scipy", 3)
+    ('heyoka', 'jax', 'scipy')
+    """
     if name == "auto":
         return "heyoka" if n <= AUTO_JAX_N else "jax"
     return name
 
 
 def engines_that(capability: str) -> list[str]:
-    """Names of the engines with ``capability`` (``"batch"`` or ``"events"``), e.g. for error messages."""
+    """Names of the engines with ``capability`` (``"batch"`` or ``"events"``), e.g. for error messages.
+
+    Parameters
+    ----------
+    capability : {"batch", "events"}
+
+    Returns
+    -------
+    list of str
+
+    Examples
+    --------
+    >>> engines_that("batch"), engines_that("events")
+    (['heyoka', 'jax'], ['heyoka'])
+    """
     return [name for name, cls in ENGINES.items() if getattr(cls, capability, False)]
 
 
 def choose(engine, n: int, tol: float | None = None) -> tuple[Engine, float]:
     """The engine and tolerance of a run: ``engine`` is a name (``"auto"`` by ``n``) or an engine
-    object such as ``Heyoka(tol=1e-12)``; ``tol`` may be given here or in the object, not in both."""
+    object such as ``Heyoka(tol=1e-12)``; ``tol`` may be given here or in the object, not in both.
+
+    Parameters
+    ----------
+    engine : str or Engine
+        A name, ``"auto"``, or an engine object with its options.
+    n : int
+        Trailers (for ``auto``).
+    tol : float, optional
+        The tolerance, if the engine object does not carry one.
+
+    Returns
+    -------
+    engine : Engine
+    tol : float
+
+    Raises
+    ------
+    NTrailerError
+        An unknown engine, a bad tolerance, or a tolerance given twice.
+
+    Examples
+    --------
+    >>> from ntrailer import Heyoka
+    >>> [(e.name, t) for e, t in (choose("auto", 3), choose(Heyoka(tol=1e-10), 3))]
+    [('heyoka', 2.220446049250313e-16), ('heyoka', 1e-10)]
+    """
     if isinstance(engine, str):
         eng = get_engine(resolve_engine(engine, n))
     elif isinstance(engine, tuple(ENGINES.values())):
@@ -64,7 +121,26 @@ def choose(engine, n: int, tol: float | None = None) -> tuple[Engine, float]:
 
 
 def get_engine(name: str) -> Engine:
-    """The engine called ``name``; an unknown name is an error listing the known ones."""
+    """The engine called ``name``; an unknown name is an error listing the known ones.
+
+    Parameters
+    ----------
+    name : {"heyoka", "jax", "scipy"}
+
+    Returns
+    -------
+    Engine
+
+    Raises
+    ------
+    NTrailerError
+        An unknown name (the message lists the known ones).
+
+    Examples
+    --------
+    >>> type(get_engine("scipy")).__name__
+    'ScipyEngine'
+    """
     if name not in ENGINES:
         raise field_error("engine", name, f"one of {sorted(ENGINES) + ['auto']}")
     return ENGINES[name]()

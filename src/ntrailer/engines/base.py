@@ -21,7 +21,25 @@ PROGRESS_INTERVAL = 0.1
 
 @dataclass
 class EngineResult:
-    """What an engine returns: the states on the time grid and its bookkeeping."""
+    """What an engine returns: the states on the time grid and its bookkeeping.
+
+    Parameters
+    ----------
+    states : numpy.ndarray
+        ``(len(times), n + 5)``; with applied forces ``n + 6``, the work last.
+    steps : int
+        Accepted integration steps.
+    compile_s, wall_s : float
+        Seconds spent building the integrator and integrating.
+
+    Examples
+    --------
+    >>> from ntrailer import State, convoy
+    >>> from ntrailer.engines import get_engine
+    >>> r = get_engine("scipy").integrate(convoy(1), State(1.0, 0.0, [0.0]).vector(), np.array([0.0, 1.0]), 1e-12)
+    >>> r.states.shape, round(float(r.states[-1, 3]), 9)      # x after one unit of straight motion
+    ((2, 6), 1.0)
+    """
 
     states: np.ndarray  #: shape (len(times), n + 5); with applied forces (n + 6), the work last
     steps: int  #: accepted integration steps
@@ -39,6 +57,12 @@ class Engine(Protocol):
     * ``events``: ``event_times(vehicles, Y0, kind, threshold, t_final, tol, max_workers=...)`` and
       ``until_event(vehicle, y0, kind, threshold, t_max)`` -- terminal events (``kind`` as in
       :data:`ntrailer.engines.heyoka_batch.EVENT_KINDS`).
+
+    Examples
+    --------
+    >>> from ntrailer.engines import ENGINES
+    >>> sorted((e.name, e.batch, e.events) for e in ENGINES.values())
+    [('heyoka', True, True), ('jax', True, False), ('scipy', False, False)]
     """
 
     name: str
@@ -89,7 +113,28 @@ def pieces(times: np.ndarray, knots) -> list[tuple[float, float]]:
 
 
 def check_tol(engine: Engine, tol: float | None) -> float:
-    """The tolerance to use: ``engine.default_tol`` for ``None``, else a validated value."""
+    """The tolerance to use: ``engine.default_tol`` for ``None``, else a validated value.
+
+    Parameters
+    ----------
+    engine : Engine
+    tol : float or None
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    NTrailerError
+        Not a finite number, or outside ``[engine.min_tol, 1)``.
+
+    Examples
+    --------
+    >>> from ntrailer.engines import get_engine
+    >>> check_tol(get_engine("scipy"), None), check_tol(get_engine("scipy"), 1e-10)
+    (1e-12, 1e-10)
+    """
     if tol is None:
         return engine.default_tol
     if isinstance(tol, bool) or not isinstance(tol, (int, float, np.floating)) or not np.isfinite(tol):
