@@ -20,7 +20,7 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.plan.feedback", "ntrailer.analysis", "ntrailer.analysis.nonholonomy", "ntrailer.applied",
             "ntrailer.simulation", "ntrailer.inputs", "ntrailer.vehicle", "ntrailer.state", "ntrailer.dynamics",
             "ntrailer.errors", "ntrailer.analysis.one_trailer", "ntrailer.verify", "ntrailer.verify.maximal",
-            "ntrailer.scenario", "ntrailer.ensemble", "ntrailer.plot", "ntrailer.engines"]
+            "ntrailer.scenario", "ntrailer.ensemble", "ntrailer.plot", "ntrailer.engines", "ntrailer.plot.thesis"]
 
 
 def documented_modules() -> list[str]:

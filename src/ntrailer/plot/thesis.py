@@ -42,7 +42,27 @@ def _u_circle(v: Vehicle, E: float, w: float, alpha):
 
 
 def fig_3_2a(vehicle: Vehicle | None = None, energy: float = 1.0):
-    """Phase portrait on the torus (alpha_1, beta), n = 1, a > 0, with the four equilibria."""
+    """Phase portrait on the torus (alpha_1, beta), n = 1, a > 0, with the four equilibria.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        One trailer (default: ``one_trailer(a=0.5)``).
+    energy : float
+        The energy level (default 1).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    data : dict
+        The equilibria drawn.
+
+    Examples
+    --------
+    >>> fig, data = fig_3_2a()
+    >>> sorted(data)
+    ['equilibria']
+    """
     import matplotlib.pyplot as plt
 
     v = vehicle or _a_pos()
@@ -68,7 +88,27 @@ def fig_3_2a(vehicle: Vehicle | None = None, energy: float = 1.0):
 
 
 def fig_3_2b(vehicle: Vehicle | None = None, t_final: float = 40.0):
-    """B0's path (n = 1, a > 0) tending to a straight line."""
+    """B0's path (n = 1, a > 0) tending to a straight line.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        One trailer (default: ``one_trailer(a=0.5)``).
+    t_final : float
+        Length of the run (default 40).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    data : dict
+        The final yaw rate and shape angle, and the heading's limit.
+
+    Examples
+    --------
+    >>> fig, data = fig_3_2b()
+    >>> sorted(data)
+    ['final_alpha', 'final_omega', 'heading_limit']
+    """
     import matplotlib.pyplot as plt
 
     v = vehicle or _a_pos()
@@ -86,7 +126,29 @@ def fig_3_2b(vehicle: Vehicle | None = None, t_final: float = 40.0):
 
 
 def fig_3_3(vehicle: Vehicle | None = None, energy: float = 1.2, omega0: float = OMEGA0):
-    """f(alpha) = sin^2 alpha / R(alpha) and the level of [3.41] for E > E_c."""
+    """f(alpha) = sin^2 alpha / R(alpha) and the level of [3.41] for E > E_c.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        One trailer (default: ``one_trailer()``, a = 0).
+    energy : float
+        Above ``E_c`` (default 1.2).
+    omega0 : float
+        B0's yaw rate (default 1).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    data : dict
+        The level, the equilibria where ``f`` meets it, and ``f`` there.
+
+    Examples
+    --------
+    >>> fig, data = fig_3_3()
+    >>> sorted(data)
+    ['alpha_eq', 'f_at_eq', 'level']
+    """
     import matplotlib.pyplot as plt
 
     v = vehicle or one_trailer()
@@ -108,7 +170,27 @@ def fig_3_3(vehicle: Vehicle | None = None, energy: float = 1.2, omega0: float =
 
 def fig_3_5(vehicle: Vehicle | None = None, omega0: float = OMEGA0):
     """The invariant circles for E below, at and above E_c, drawn at radius u and angle alpha;
-    equilibria lie on the line u sin(alpha) = ell omega0."""
+    equilibria lie on the line u sin(alpha) = ell omega0.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        One trailer (default: ``one_trailer()``, a = 0).
+    omega0 : float
+        B0's yaw rate (default 1).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    data : dict
+        The circles drawn, by regime.
+
+    Examples
+    --------
+    >>> fig, data = fig_3_5()
+    >>> sorted(data)
+    ['E < E_c', 'E = E_c', 'E > E_c']
+    """
     import matplotlib.pyplot as plt
 
     v = vehicle or one_trailer()
@@ -136,7 +218,27 @@ def fig_3_5(vehicle: Vehicle | None = None, omega0: float = OMEGA0):
 
 
 def fig_3_6(vehicle: Vehicle | None = None, omega0: float = OMEGA0):
-    """The cylinder omega = omega0: (alpha, u) with the curve of equilibria and one orbit per regime."""
+    """The cylinder omega = omega0: (alpha, u) with the curve of equilibria and one orbit per regime.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        One trailer (default: ``one_trailer()``, a = 0).
+    omega0 : float
+        B0's yaw rate (default 1).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    data : dict
+        The orbits drawn, by regime.
+
+    Examples
+    --------
+    >>> fig, data = fig_3_6()
+    >>> sorted(data)
+    ['asymptotic', 'periodic']
+    """
     import matplotlib.pyplot as plt
 
     v = vehicle or one_trailer()
@@ -182,7 +284,31 @@ def _path_plot(title, paths, extra=None):
 
 
 def fig_3_7a(vehicle: Vehicle | None = None, energy_fraction: float = 0.55, omega0: float = OMEGA0, periods: int = 40):
-    """A quasi-periodic path of B0 (E < E_c) inside its annulus."""
+    """A quasi-periodic path of B0 (E < E_c) inside its annulus.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        One trailer (default: ``one_trailer()``, a = 0).
+    energy_fraction : float
+        ``E / E_c`` (default 0.55).
+    omega0 : float
+        B0's yaw rate (default 1).
+    periods : int
+        Periods drawn (default 40).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    data : dict
+        The energy, the kind of motion, its annulus and the path's least and largest distance from its centre.
+
+    Examples
+    --------
+    >>> fig, data = fig_3_7a()
+    >>> sorted(data)
+    ['E', 'annulus', 'max_dist', 'min_dist', 'motion']
+    """
     v = vehicle or one_trailer()
     E = energy_fraction * critical_energy(v, omega0)
     r = one_trailer_analysis(v, E, omega0)
@@ -202,7 +328,29 @@ def fig_3_7a(vehicle: Vehicle | None = None, energy_fraction: float = 0.55, omeg
 
 
 def fig_3_7b(vehicle: Vehicle | None = None, p: int = 7, q: int = 3, omega0: float = OMEGA0):
-    """A closed periodic path: E chosen by root finding so that delta_theta / 2 pi = p/q; closes after q periods."""
+    """A closed periodic path: E chosen by root finding so that delta_theta / 2 pi = p/q; closes after q periods.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        One trailer (default: ``one_trailer()``, a = 0).
+    p, q : int
+        The rotation number ``p/q`` (default 7/3).
+    omega0 : float
+        B0's yaw rate (default 1).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    data : dict
+        The energy found, the rotation number, and how well the path closes after ``q`` periods.
+
+    Examples
+    --------
+    >>> fig, data = fig_3_7b()
+    >>> sorted(data)
+    ['E', 'alpha_closure', 'closure', 'heading_closure', 'periods', 'rotation_number']
+    """
     v = vehicle or one_trailer()
     E = energy_for_rotation_number(v, omega0, p / q)
     r = one_trailer_analysis(v, E, omega0)
@@ -216,7 +364,29 @@ def fig_3_7b(vehicle: Vehicle | None = None, p: int = 7, q: int = 3, omega0: flo
 
 
 def fig_3_7c(vehicle: Vehicle | None = None, omega0: float = OMEGA0, t_final: float = 60.0):
-    """Paths tending to the limit circles (E > E_c), for two energies."""
+    """Paths tending to the limit circles (E > E_c), for two energies.
+
+    Parameters
+    ----------
+    vehicle : Vehicle, optional
+        One trailer (default: ``one_trailer()``, a = 0).
+    omega0 : float
+        B0's yaw rate (default 1).
+    t_final : float
+        Length of each run (default 60).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    data : dict
+        The paths drawn, with their limit circles.
+
+    Examples
+    --------
+    >>> fig, data = fig_3_7c()
+    >>> sorted(data)
+    ['paths']
+    """
     v = vehicle or one_trailer()
     Ec = critical_energy(v, omega0)
     paths, data = [], []
@@ -253,6 +423,35 @@ def all_figures(out_dir: str | Path, *, pdf: bool = False, overwrite: bool = Fal
 
     All or nothing: every target is checked before any figure is drawn, and the files are renamed
     into place only when all of them are written.
+
+    Parameters
+    ----------
+    out_dir : str or os.PathLike
+        The folder (made when missing).
+    pdf : bool
+        Also write PDFs.
+    overwrite : bool
+        Replace existing files (default: refuse, before drawing anything).
+    progress : callable, optional
+        Called with ``(done, total)``.
+
+    Returns
+    -------
+    dict
+        Every figure's data, by name.
+
+    Raises
+    ------
+    NTrailerError
+        ``out_dir`` is a file, or a target exists without ``overwrite``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> all_figures(tempfile.NamedTemporaryFile(suffix=".png", delete=False).name)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ntrailer.errors.NTrailerError: `out` '...' is a file; the figures need a folder
     """
     from ..io import atomic_outputs, check_output
     from .common import write_figure
