@@ -20,7 +20,8 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.plan.feedback", "ntrailer.analysis", "ntrailer.analysis.nonholonomy", "ntrailer.applied",
             "ntrailer.simulation", "ntrailer.inputs", "ntrailer.vehicle", "ntrailer.state", "ntrailer.dynamics",
             "ntrailer.errors", "ntrailer.analysis.one_trailer", "ntrailer.verify", "ntrailer.verify.maximal",
-            "ntrailer.scenario", "ntrailer.ensemble", "ntrailer.plot", "ntrailer.engines", "ntrailer.plot.thesis"]
+            "ntrailer.scenario", "ntrailer.ensemble", "ntrailer.plot", "ntrailer.engines", "ntrailer.plot.thesis",
+            "ntrailer.io"]
 
 
 def documented_modules() -> list[str]:
@@ -64,7 +65,8 @@ def test_public_functions_and_classes_have_numpydoc_sections(name):
             params = []
         if params and not parsed["Parameters"]:
             lacking.append(f"{attr}: Parameters")
-        if inspect.isfunction(obj) and not (parsed["Returns"] or parsed["Yields"]):
+        returns_none = inspect.isfunction(obj) and inspect.signature(obj).return_annotation in (None, "None")
+        if inspect.isfunction(obj) and not returns_none and not (parsed["Returns"] or parsed["Yields"]):
             lacking.append(f"{attr}: Returns")
         if not parsed["Examples"] and ">>>" not in (obj.__doc__ or ""):
             lacking.append(f"{attr}: Examples")

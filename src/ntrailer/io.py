@@ -63,6 +63,21 @@ def remove_stale(folder: str | os.PathLike[str]) -> list[Path]:
 
     Only names of our own pattern (:data:`TMP_TAG`), owned by this user, are touched. Returns what
     was removed.
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+
+    Returns
+    -------
+    list of pathlib.Path
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> remove_stale(folder)          # nothing of ours there
+    []
     """
     removed = []
     try:
@@ -93,6 +108,35 @@ def check_output(path: str | os.PathLike[str] | None, *, overwrite: bool, suffix
 
     Checks the suffix, an existing file (``overwrite``), an existing folder in the way, and that
     the parent folder exists and is writable.
+
+    Parameters
+    ----------
+    path : str or os.PathLike or None
+        The target (``None``: nothing to check).
+    overwrite : bool
+        Whether an existing file may be replaced.
+    suffixes : tuple of str
+        The suffixes allowed (empty: any).
+    field : str
+        The name errors call the target by.
+    folder : bool
+        The target is a folder (a store).
+
+    Raises
+    ------
+    NTrailerError
+        A wrong suffix, an existing target without ``overwrite``, a folder in the way, or a parent that
+        does not exist or cannot be written.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> check_output(folder / "run.nc", overwrite=False, suffixes=(".nc",))      # fine: nothing raised
+    >>> check_output(folder / "run.txt", overwrite=False, suffixes=(".nc",))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ntrailer.errors.NTrailerError: `out` must be a file name ending in .nc; got ...
     """
     if path is None:
         return
@@ -119,6 +163,17 @@ def deferred_interrupts() -> Iterator[None]:
     A second signal inside the block removes this process's temporary files and exits at once
     (130 for SIGINT, 143 for SIGTERM). Outside the main thread signals cannot be caught and the
     block runs as it is.
+
+    Yields
+    ------
+    None
+
+    Examples
+    --------
+    >>> with deferred_interrupts():
+    ...     done = True               # a signal arriving here would be raised after the block
+    >>> done
+    True
     """
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -163,6 +218,29 @@ def atomic_outputs(paths: Sequence[str | os.PathLike[str] | None], *, overwrite:
     On success every temporary file is moved onto its target; if one cannot be (say the file
     appeared meanwhile and ``overwrite`` is false), the ones already moved are undone and the
     previous files restored. Whatever interrupts the block leaves no file behind.
+
+    Parameters
+    ----------
+    paths : sequence of (str or os.PathLike or None)
+        The targets.
+    overwrite : bool
+        Replace existing targets.
+    field : str or sequence of str
+        The names errors call them by.
+
+    Yields
+    ------
+    list of (pathlib.Path or None)
+        Temporary paths, one per target.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> with atomic_outputs([folder / "a.txt", None, folder / "b.txt"]) as (a, none, b):
+    ...     _ = a.write_text("1"), b.write_text("2")
+    >>> sorted(p.name for p in folder.iterdir()), none
+    (['a.txt', 'b.txt'], None)
     """
     fields = [field] * len(paths) if isinstance(field, str) else list(field)
     targets = [None if p is None else Path(p) for p in paths]
@@ -272,6 +350,27 @@ def atomic_dir(path: str | os.PathLike[str], *, field: str = "out") -> Iterator[
     ``path`` must not exist when the block ends (remove a store being replaced first): a folder is
     either complete under its name or absent, and a killed run leaves only a stale temporary
     folder, which :func:`remove_stale` clears.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The folder to create (it must not exist when the block ends).
+    field : str
+        The name errors call it by.
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary folder.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> with atomic_dir(folder / "store") as tmp:
+    ...     _ = (tmp / "part").write_text("done")
+    >>> [p.name for p in (folder / "store").iterdir()]
+    ['part']
     """
     target = Path(path)
     remove_stale(target.parent)
@@ -291,20 +390,82 @@ def atomic_dir(path: str | os.PathLike[str], *, field: str = "out") -> Iterator[
 
 # -- trajectories -----------------------------------------------------------------------------------
 def save_trajectory(ds, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
-    """Write a Trajectory to NetCDF, through a temporary file renamed on success."""
+    """Write a Trajectory to NetCDF, through a temporary file renamed on success.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The Trajectory.
+    path : str or os.PathLike
+        The ``.nc`` file.
+    overwrite : bool
+        Replace an existing file.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> from ntrailer import State, convoy, simulate
+    >>> run = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
+    >>> save_trajectory(run, folder / "run.nc").name
+    'run.nc'
+    """
     with atomic_path(path, overwrite=overwrite) as tmp:
         write_netcdf(ds, tmp)
     return Path(path)
 
 
 def write_netcdf(ds, tmp: Path) -> None:
-    """``ds.to_netcdf(tmp)`` with Ctrl-C and SIGTERM held until the library has closed the file."""
+    """``ds.to_netcdf(tmp)`` with Ctrl-C and SIGTERM held until the library has closed the file.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+    tmp : pathlib.Path
+        A temporary path (from :func:`atomic_outputs`).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> from ntrailer import State, convoy, simulate
+    >>> run = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
+    >>> with atomic_path(folder / "run.nc") as tmp:
+    ...     write_netcdf(run, tmp)
+    >>> (folder / "run.nc").exists()
+    True
+    """
     with deferred_interrupts():
         ds.to_netcdf(tmp, engine="netcdf4")
 
 
 def write_figure(fig, tmp: str | os.PathLike[str], suffix: str, *, close: bool = True) -> None:
-    """Write a matplotlib figure to the (temporary) path ``tmp`` in the format of ``suffix``."""
+    """Write a matplotlib figure to the (temporary) path ``tmp`` in the format of ``suffix``.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    tmp : str or os.PathLike
+        A temporary path.
+    suffix : str
+        ``.png``, ``.pdf`` or ``.svg``: the format.
+    close : bool
+        Close the figure afterwards.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> import matplotlib.pyplot as plt
+    >>> with atomic_path(folder / "f.png") as tmp:
+    ...     write_figure(plt.figure(), tmp, ".png")
+    >>> (folder / "f.png").read_bytes()[:4]
+    b'\\x89PNG'
+    """
     fmt = suffix.lstrip(".").lower() or "png"
     fig.savefig(tmp, format=fmt, dpi=120, bbox_inches="tight")
     if close:
@@ -314,18 +475,71 @@ def write_figure(fig, tmp: str | os.PathLike[str], suffix: str, *, close: bool =
 
 
 def write_animation(anim, tmp: str | os.PathLike[str], writer) -> None:
-    """Write a matplotlib animation to the (temporary) path ``tmp`` with ``writer``."""
+    """Write a matplotlib animation to the (temporary) path ``tmp`` with ``writer``.
+
+    Parameters
+    ----------
+    anim : matplotlib.animation.Animation
+    tmp : str or os.PathLike
+        A temporary path.
+    writer : matplotlib.animation.AbstractMovieWriter
+        The writer (pillow for GIF, ffmpeg for MP4).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import matplotlib.pyplot as plt
+    >>> from matplotlib.animation import FuncAnimation, PillowWriter
+    >>> fig = plt.figure()
+    >>> anim = FuncAnimation(fig, lambda i: [], frames=2)
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "a.gif"
+    >>> with atomic_path(target) as tmp:
+    ...     write_animation(anim, tmp, PillowWriter(fps=2))
+    >>> target.read_bytes()[:3]
+    b'GIF'
+    """
     anim.save(tmp, writer=writer)
 
 
 def write_zarr(ds, store: str | os.PathLike[str], **options) -> None:
-    """``ds.to_zarr(store, consolidated=False, **options)``: a sweep store's creation or one region of it."""
+    """``ds.to_zarr(store, consolidated=False, **options)``: a sweep store's creation or one region of it.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+    store : str or os.PathLike
+        The Zarr store.
+    **options
+        Passed to :meth:`xarray.Dataset.to_zarr` (``mode``, ``region``, ...).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import xarray as xr
+    >>> store = pathlib.Path(tempfile.mkdtemp()) / "r.zarr"
+    >>> write_zarr(xr.Dataset({"x": ("i", [1.0, 2.0])}), store, mode="w")
+    >>> xr.open_zarr(store, consolidated=False).x.values.tolist()
+    [1.0, 2.0]
+    """
     ds.to_zarr(store, consolidated=False, **options)
 
 
 def discard_folder(path: str | os.PathLike[str]) -> None:
     """Remove a folder of ours: renamed aside first to a temporary name (which a later run clears if
-    this one is killed), then deleted."""
+    this one is killed), then deleted.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> (folder / "old").mkdir()
+    >>> discard_folder(folder / "old"); (folder / "old").exists()
+    False
+    """
     p = Path(path)
     aside = _temp_name(p)
     os.rename(p, aside)
@@ -333,7 +547,28 @@ def discard_folder(path: str | os.PathLike[str]) -> None:
 
 
 def save_vehicle(vehicle, path: str | os.PathLike[str], *, overwrite: bool = True) -> Path:
-    """Write a ``[vehicle]`` table (TOML), through a temporary file renamed on success."""
+    """Write a ``[vehicle]`` table (TOML), through a temporary file renamed on success.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    path : str or os.PathLike
+        The TOML file.
+    overwrite : bool
+        Replace an existing file (default: yes).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> from ntrailer import convoy
+    >>> print(save_vehicle(convoy(1), folder / "v.toml").read_text().splitlines()[0])
+    [vehicle]
+    """
     import tomli_w
 
     with atomic_path(path, overwrite=overwrite, field="path") as tmp:
@@ -351,6 +586,33 @@ def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
 
     A missing file, a file that is not NetCDF (or is truncated), missing variables or vehicle
     attributes, or non-finite samples are :class:`~ntrailer.errors.NTrailerError` naming the file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    field : str
+        The name errors call it by.
+
+    Returns
+    -------
+    xarray.Dataset
+        With the ``ntrailer`` accessor.
+
+    Raises
+    ------
+    NTrailerError
+        As above.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> from ntrailer import State, convoy, simulate
+    >>> run = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
+    >>> back = load_trajectory(save_trajectory(run, folder / "run.nc"))
+    >>> back.sizes["time"], float(back.energy[0]) == float(run.energy[0])
+    (3, True)
     """
     import numpy as np
     import xarray as xr
@@ -386,7 +648,24 @@ def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
 
 
 def vehicle_of(ds):
-    """The vehicle recorded in a Trajectory's attributes."""
+    """The vehicle recorded in a Trajectory's attributes.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A Trajectory (or a plan).
+
+    Returns
+    -------
+    Vehicle
+
+    Examples
+    --------
+    >>> from ntrailer import State, convoy, simulate
+    >>> run = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
+    >>> vehicle_of(run) == convoy(1)
+    True
+    """
     import numpy as np
 
     from .vehicle import BODY_FIELDS, PARAMETERS, Vehicle

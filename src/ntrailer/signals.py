@@ -14,7 +14,13 @@ REPORTED: list[bool] = []
 
 
 class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised like Ctrl-C's KeyboardInterrupt so that the same clean-up runs."""
+    """SIGTERM, raised like Ctrl-C's KeyboardInterrupt so that the same clean-up runs.
+
+    Examples
+    --------
+    >>> issubclass(Terminated, KeyboardInterrupt)
+    True
+    """
 
 
 def seen() -> list[int]:
