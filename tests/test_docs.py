@@ -21,7 +21,7 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.simulation", "ntrailer.inputs", "ntrailer.vehicle", "ntrailer.state", "ntrailer.dynamics",
             "ntrailer.errors", "ntrailer.analysis.one_trailer", "ntrailer.verify", "ntrailer.verify.maximal",
             "ntrailer.scenario", "ntrailer.ensemble", "ntrailer.plot", "ntrailer.engines", "ntrailer.plot.thesis",
-            "ntrailer.io"]
+            "ntrailer.io", "ntrailer.symbolic"]
 
 
 def documented_modules() -> list[str]:
@@ -63,7 +63,7 @@ def test_public_functions_and_classes_have_numpydoc_sections(name):
             params = []
         if getattr(obj, "_is_protocol", False):  # an interface (typing.Protocol) is not constructed
             params = []
-        if params and not parsed["Parameters"]:
+        if params and not (parsed["Parameters"] or (inspect.isclass(obj) and parsed["Attributes"])):
             lacking.append(f"{attr}: Parameters")
         returns_none = inspect.isfunction(obj) and inspect.signature(obj).return_annotation in (None, "None")
         if inspect.isfunction(obj) and not returns_none and not (parsed["Returns"] or parsed["Yields"]):

@@ -14,7 +14,20 @@ __all__ = ["pendulum", "chaplygin_sleigh", "n_trailer", "n_trailer_lagrangian", 
 
 
 def pendulum() -> tuple[HamelSystem, dict]:
-    """Planar pendulum [1.7]–[1.8]: ``m r^2 thetaddot + m g r sin theta = 0`` (holonomic: no constraint)."""
+    """Planar pendulum [1.7]–[1.8]: ``m r^2 thetaddot + m g r sin theta = 0`` (holonomic: no constraint).
+
+    Returns
+    -------
+    system : HamelSystem
+    symbols : dict
+        The symbols used, by name.
+
+    Examples
+    --------
+    >>> system, symbols = pendulum()
+    >>> system.vdot[0]
+    -g*sin(theta)/r
+    """
     th, thd, m, r, g = sp.symbols("theta thetadot m r g", positive=True)
     x, y = r * sp.sin(th), -r * sp.cos(th)
     xd, yd = sp.diff(x, th) * thd, sp.diff(y, th) * thd
@@ -23,7 +36,20 @@ def pendulum() -> tuple[HamelSystem, dict]:
 
 
 def chaplygin_sleigh() -> tuple[HamelSystem, dict]:
-    """The sleigh with its centre of mass on the blade's contact point [1.9]–[1.12] (J/2 thetadot^2)."""
+    """The sleigh with its centre of mass on the blade's contact point [1.9]–[1.12] (J/2 thetadot^2).
+
+    Returns
+    -------
+    system : HamelSystem
+    symbols : dict
+        The symbols used, by name.
+
+    Examples
+    --------
+    >>> system, symbols = chaplygin_sleigh()
+    >>> list(system.vdot)        # its centre of mass on the blade: uniform motion
+    [0, 0]
+    """
     x, y, th = sp.symbols("x y theta")
     xd, yd, thd = sp.symbols("xdot ydot thetadot")
     M, J = sp.symbols("M J", positive=True)
@@ -38,6 +64,25 @@ def n_trailer_lagrangian(n: int):
 
     Coordinates ``(x, y, theta, alpha_1..alpha_n)``; headings ``theta_k = theta - sum_{j<=k} alpha_j``;
     positions from the hitch [2.1], [2.3]; kinetic energy body by body (spec §2); knife edges [2.2].
+
+    Parameters
+    ----------
+    n : int
+        Trailers.
+
+    Returns
+    -------
+    q, qdot : list of sympy.Symbol
+    params : dict
+    L : sympy.Expr
+    constraints : list
+        The ``n + 1`` knife-edge one-forms.
+
+    Examples
+    --------
+    >>> q, qdot, params, L, constraints = n_trailer_lagrangian(1)
+    >>> [str(s) for s in q], len(constraints)
+    (['x', 'y', 'theta', 'alpha1'], 2)
     """
     x, y, th = sp.symbols("x y theta")
     al = list(sp.symbols(f"alpha1:{n + 1}")) if n else []
@@ -81,7 +126,25 @@ def n_trailer_frame(n: int, q, ell):
 
 
 def n_trailer(n: int) -> tuple[HamelSystem, dict]:
-    """Hamel's equations of the n-trailer in the quasi-velocities ``(u, omega)`` of [3.4]."""
+    """Hamel's equations of the n-trailer in the quasi-velocities ``(u, omega)`` of [3.4].
+
+    Parameters
+    ----------
+    n : int
+        Trailers.
+
+    Returns
+    -------
+    system : HamelSystem
+    symbols : dict
+        The symbols used, by name.
+
+    Examples
+    --------
+    >>> system, symbols = n_trailer(1)
+    >>> system.v, sorted(symbols)
+    ([u, omega], ['J', 'J0', 'M', 'a', 'ell', 'm', 'q'])
+    """
     q, qd, params, L, constraints = n_trailer_lagrangian(n)
     frame = n_trailer_frame(n, q, params["ell"])
     sys = hamel_equations(L, q, qd, constraints=constraints, frame=frame, v=list(sp.symbols("u omega")))

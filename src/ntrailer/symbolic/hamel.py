@@ -30,6 +30,19 @@ __all__ = ["lie_bracket", "HamelSystem", "hamel_equations"]
 def lie_bracket(X: Sequence[sp.Expr], Y: Sequence[sp.Expr], q: Sequence[sp.Symbol]) -> list[sp.Expr]:
     """``[X, Y]^k = X^l d_l Y^k - Y^l d_l X^k`` for vector fields given by components in ``q``.
 
+    Parameters
+    ----------
+    X, Y : sequence of sympy.Expr
+        The fields' components.
+    q : sequence of sympy.Symbol
+        The coordinates.
+
+    Returns
+    -------
+    list of sympy.Expr
+
+    Examples
+    --------
     >>> import sympy as sp
     >>> x, y, th = sp.symbols("x y theta")
     >>> lie_bracket([sp.cos(th), sp.sin(th), 0], [0, 0, 1], [x, y, th])
@@ -74,6 +87,13 @@ class HamelSystem:
         The constrained Lagrangian ``L_c(q, v)``.
     frame : list
         The frame used.
+
+    Examples
+    --------
+    >>> from ntrailer.symbolic import pendulum
+    >>> system, _ = pendulum()
+    >>> system.v, system.qdot          # one quasi-velocity, the angular speed itself
+    ([omega], Matrix([[omega]]))
     """
 
     v: list
@@ -104,6 +124,17 @@ def hamel_equations(L: sp.Expr, q: Sequence[sp.Symbol], qdot: Sequence[sp.Symbol
         Names of the quasi-velocities (default ``v1, v2, ...``).
     simplify : bool
         Simplify the results (slow for large systems).
+
+    Returns
+    -------
+    HamelSystem
+        The quasi-velocities, their equations, the reconstruction, the structure functions, the
+        constrained Lagrangian and the frame.
+
+    Raises
+    ------
+    ValueError
+        A frame that does not annihilate the constraints, or of the wrong size.
 
     Examples
     --------
