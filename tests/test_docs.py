@@ -21,7 +21,8 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.simulation", "ntrailer.inputs", "ntrailer.vehicle", "ntrailer.state", "ntrailer.dynamics",
             "ntrailer.errors", "ntrailer.analysis.one_trailer", "ntrailer.verify", "ntrailer.verify.maximal",
             "ntrailer.scenario", "ntrailer.ensemble", "ntrailer.plot", "ntrailer.engines", "ntrailer.plot.thesis",
-            "ntrailer.io", "ntrailer.symbolic"]
+            "ntrailer.io", "ntrailer.symbolic", "ntrailer.sweep", "ntrailer.sweep.schema", "ntrailer.sweep.store",
+            "ntrailer.sweep.runner"]
 
 
 def documented_modules() -> list[str]:

@@ -27,7 +27,19 @@ __all__ = ["compute_block", "run_block", "run_sweep", "SweepResult"]
 
 @dataclass(frozen=True, eq=False)
 class SweepResult(Record):
-    """What :func:`run_sweep` did: blocks in all, computed now, already done before, and the store."""
+    """What :func:`run_sweep` did: blocks in all, computed now, already done before, and the store.
+
+    Parameters
+    ----------
+    blocks, computed, skipped : int
+        Blocks in all, computed now, and already done before.
+    store : str
+
+    Examples
+    --------
+    >>> SweepResult(blocks=4, computed=1, skipped=3, store="r.zarr")["skipped"]
+    3
+    """
 
     blocks: int
     computed: int
@@ -40,6 +52,18 @@ def compute_block(spec: SweepSpec, block: tuple[int, int]):
 
     Points whose scenario is impossible (say an energy below J0 omega^2 / 2) get NaN; any other bad
     input fails the sweep when it is parsed, before any work.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    block : (int, int)
+        Rows ``[i0, i1)`` of dimension 0.
+
+    Returns
+    -------
+    observables : dict of numpy.ndarray
+    n : int
+        Trailers.
 
     Examples
     --------
@@ -79,7 +103,37 @@ def compute_block(spec: SweepSpec, block: tuple[int, int]):
 
 
 def run_block(store: str, source: str, block: tuple[int, int], index: int) -> int:
-    """One Dask task: compute a block, write its region, then mark it done. Idempotent."""
+    """One Dask task: compute a block, write its region, then mark it done. Idempotent.
+
+    Parameters
+    ----------
+    store : str
+        The Zarr store.
+    source : str
+        The sweep's source text (a task carries text, not objects).
+    block : (int, int)
+        Rows of dimension 0.
+    index : int
+        The block's number (what is marked done).
+
+    Returns
+    -------
+    int
+        ``index``.
+
+    Examples
+    --------
+    >>> from ntrailer.sweep import parse_sweep
+    >>> spec = parse_sweep({"base": {"vehicle": {"n": 1}, "run": {"t_final": 10.0}},
+    ...                     "vary": {"initial.omega": {"start": 0.2, "stop": 0.8, "num": 4}},
+    ...                     "sweep": {"observables": ["energy_error"]}})
+    >>> import pathlib, tempfile
+    >>> from ntrailer.sweep.store import create_store, done_blocks
+    >>> store = pathlib.Path(tempfile.mkdtemp()) / "r.zarr"
+    >>> create_store(spec, store, 1)
+    >>> run_block(str(store), spec.source, (0, 4), 0), done_blocks(store)
+    (0, {0})
+    """
     import xarray as xr
 
     spec = parse_sweep(from_source(source))
@@ -106,6 +160,44 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
     ``scheduler``: ``None`` (a new ``LocalCluster`` of ``workers`` processes), an address of a running
     Dask scheduler, or ``"synchronous"`` (in this process, no Dask). ``client``: an existing
     ``dask.distributed.Client`` to use instead. ``limit``: compute at most this many blocks (then stop).
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    store : str or os.PathLike
+        The Zarr store (created, or resumed when it holds this sweep).
+    scheduler : str, optional
+        As above.
+    workers : int
+        Processes of the local cluster.
+    client : dask.distributed.Client, optional
+        A client to use.
+    overwrite : bool
+        Discard a store that holds another sweep.
+    progress : callable, optional
+        Called with ``(done, total)`` blocks.
+    limit : int, optional
+        Compute at most this many blocks, then stop.
+
+    Returns
+    -------
+    SweepResult
+
+    Raises
+    ------
+    NTrailerError
+        The store holds another sweep (without ``overwrite``) or something else.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from ntrailer.sweep import parse_sweep
+    >>> spec = parse_sweep({"base": {"vehicle": {"n": 1}, "run": {"t_final": 10.0}},
+    ...                     "vary": {"initial.omega": {"start": 0.2, "stop": 0.8, "num": 4}},
+    ...                     "sweep": {"observables": ["energy_error"]}})
+    >>> store = pathlib.Path(tempfile.mkdtemp()) / "r.zarr"
+    >>> run_sweep(spec, store, scheduler="synchronous").computed, run_sweep(spec, store, scheduler="synchronous").skipped
+    (1, 1)
     """
     store = Path(store)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:

@@ -30,7 +30,33 @@ __all__ = ["SweepSpec", "parse_sweep", "load_sweep", "point_tables", "from_sourc
 
 @dataclass(frozen=True)
 class SweepSpec:
-    """A parsed sweep: base tables, swept fields ``(path, dim, values)``, observables, chunk size."""
+    """A parsed sweep: base tables, swept fields ``(path, dim, values)``, observables, chunk size.
+
+    Parameters
+    ----------
+    base : dict
+        The base scenario's tables.
+    fields : tuple
+        ``(path, dim, values)`` of every swept field.
+    observables : tuple of str
+        What each point reports (:data:`ntrailer.ensemble.OBSERVABLES`).
+    chunk : int
+        Rows of dimension 0 per task.
+    settle_eps : float
+        The threshold of ``settle_time``.
+    source : str
+        The sweep file's text (JSON), kept in the store.
+    engine : str
+        The ensemble engine.
+
+    Examples
+    --------
+    >>> spec = parse_sweep({"base": {"vehicle": {"n": 1}, "run": {"t_final": 10.0}},
+    ...                     "vary": {"initial.omega": {"start": 0.2, "stop": 0.8, "num": 4}},
+    ...                     "sweep": {"observables": ["energy_error"]}})
+    >>> spec.fields[0][:2], spec.observables, spec.chunk > 0
+    (('initial.omega', 'omega'), ('energy_error',), True)
+    """
 
     base: dict
     fields: tuple
@@ -60,6 +86,24 @@ class SweepSpec:
 
 
 def field_values(path: str, spec: Any) -> np.ndarray:
+    """The values of one swept field: a grid ``{start, stop, num}``, a list, or ``{random, low, high, seed}``.
+
+    Parameters
+    ----------
+    path : str
+        The field (for messages).
+    spec : mapping or list
+        Its values as the file gives them.
+
+    Returns
+    -------
+    numpy.ndarray
+
+    Examples
+    --------
+    >>> field_values("initial.omega", {"start": 0.2, "stop": 0.8, "num": 4}).round(12).tolist()
+    [0.2, 0.4, 0.6, 0.8]
+    """
     where = f"vary.{path}"
     if isinstance(spec, list):
         if not spec:
@@ -118,6 +162,21 @@ def _input_path(path: str, key: str) -> tuple[str, str | int | None]:
 
 
 def dim_of(path: str) -> str:
+    """The dimension name of a swept field: its last part, ``[k]`` as ``_k``.
+
+    Parameters
+    ----------
+    path : str
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> dim_of("initial.alpha[1]"), dim_of("vehicle.mass[2]"), dim_of("initial.omega")
+    ('alpha_1', 'mass_2', 'omega')
+    """
     table, _, key = path.partition(".")
     if table == "inputs" and key:
         name, part = _input_path(path, key)
@@ -144,6 +203,20 @@ def dim_of(path: str) -> str:
 
 def parse_sweep(data: dict) -> SweepSpec:
     """Validate a sweep given as the dict of its TOML file: every value, before any work.
+
+    Parameters
+    ----------
+    data : dict
+        Tables ``base``, ``vary``, ``sweep``.
+
+    Returns
+    -------
+    SweepSpec
+
+    Raises
+    ------
+    NTrailerError
+        Unknown tables or keys, bad grids, too many points, an observable the engine cannot give.
 
     Examples
     --------
@@ -205,11 +278,48 @@ def parse_sweep(data: dict) -> SweepSpec:
 
 
 def load_sweep(path: str | os.PathLike[str]) -> SweepSpec:
-    """Read and validate a sweep TOML file."""
+    """Read and validate a sweep TOML file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The sweep TOML.
+
+    Returns
+    -------
+    SweepSpec
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> spec = load_sweep(Path(__file__).parents[3] / "examples" / "sweeps" / "one_trailer_rotation.toml")
+    >>> spec.shape
+    (64, 24)
+    """
     return parse_sweep(read_toml(path, "sweep"))
 
 
 def point_tables(spec: SweepSpec, index: tuple[int, ...]) -> dict:
+    """The scenario tables of one point of the sweep: the base with every swept field set.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    index : tuple of int
+        The point's index along every dimension.
+
+    Returns
+    -------
+    dict of dict
+
+    Examples
+    --------
+    >>> spec = parse_sweep({"base": {"vehicle": {"n": 1}, "run": {"t_final": 10.0}},
+    ...                     "vary": {"initial.omega": {"start": 0.2, "stop": 0.8, "num": 4}},
+    ...                     "sweep": {"observables": ["energy_error"]}})
+    >>> point_tables(spec, (1,))["initial"]
+    {'omega': 0.4}
+    """
     tables = {k: dict(v) for k, v in spec.base.items()}
     for (path, dim, values), i in zip(spec.fields, index):
         table, _, key = path.partition(".")
@@ -258,5 +368,23 @@ def point_tables(spec: SweepSpec, index: tuple[int, ...]) -> dict:
 
 
 def from_source(source: str) -> dict:
+    """The tables of a sweep from its kept source text (the inverse of what :class:`SweepSpec` keeps).
+
+    Parameters
+    ----------
+    source : str
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> spec = parse_sweep({"base": {"vehicle": {"n": 1}, "run": {"t_final": 10.0}},
+    ...                     "vary": {"initial.omega": {"start": 0.2, "stop": 0.8, "num": 4}},
+    ...                     "sweep": {"observables": ["energy_error"]}})
+    >>> sorted(from_source(spec.source))
+    ['base', 'sweep', 'vary']
+    """
     d = json.loads(source)
     return {"base": d["base"], "vary": d["vary"], "sweep": d["sweep"]}

@@ -23,6 +23,28 @@ __all__ = ["STORE_MARK", "create_store", "store_kind", "done_blocks", "open_resu
 
 
 def create_store(spec: SweepSpec, store: Path, n: int) -> None:
+    """Create the sweep's Zarr store: every variable filled with NaN, its coordinates, the sweep's source and
+    the package version in its attributes, and no block marked done.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    store : pathlib.Path
+    n : int
+        Trailers (the size of per-trailer observables).
+
+    Examples
+    --------
+    >>> from ntrailer.sweep import parse_sweep
+    >>> spec = parse_sweep({"base": {"vehicle": {"n": 1}, "run": {"t_final": 10.0}},
+    ...                     "vary": {"initial.omega": {"start": 0.2, "stop": 0.8, "num": 4}},
+    ...                     "sweep": {"observables": ["energy_error"]}})
+    >>> import pathlib, tempfile
+    >>> store = pathlib.Path(tempfile.mkdtemp()) / "r.zarr"
+    >>> create_store(spec, store, 1)
+    >>> store_kind(store, spec), done_blocks(store)
+    ('same', set())
+    """
     import dask.array as da
     import xarray as xr
 
@@ -51,6 +73,16 @@ def store_kind(store: str | os.PathLike[str], spec: SweepSpec | None = None) -> 
     ``"unfinished"`` (an ntrailer store with variables missing) or ``"foreign"`` (anything else:
     a file, a folder of other things, another program's Zarr store).
 
+    Parameters
+    ----------
+    store : str or os.PathLike
+    spec : SweepSpec, optional
+        The sweep to compare with (``same`` or ``other``).
+
+    Returns
+    -------
+    str
+
     Examples
     --------
     >>> import tempfile
@@ -76,7 +108,28 @@ def store_kind(store: str | os.PathLike[str], spec: SweepSpec | None = None) -> 
 
 
 def done_blocks(store: str | os.PathLike[str]) -> set[int]:
-    """Indices of the blocks marked done in a sweep store."""
+    """Indices of the blocks marked done in a sweep store.
+
+    Parameters
+    ----------
+    store : str or os.PathLike
+
+    Returns
+    -------
+    set of int
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from ntrailer.sweep import parse_sweep, run_sweep
+    >>> spec = parse_sweep({"base": {"vehicle": {"n": 1}, "run": {"t_final": 10.0}},
+    ...                     "vary": {"initial.omega": {"start": 0.2, "stop": 0.8, "num": 4}},
+    ...                     "sweep": {"observables": ["energy_error"]}})
+    >>> store = pathlib.Path(tempfile.mkdtemp()) / "r.zarr"
+    >>> _ = run_sweep(spec, store, scheduler="synchronous")
+    >>> done_blocks(store)
+    {0}
+    """
     import xarray as xr
 
     try:
@@ -87,7 +140,35 @@ def done_blocks(store: str | os.PathLike[str]) -> set[int]:
 
 
 def open_results(store: str | os.PathLike[str]):
-    """The sweep's results as an xarray Dataset (lazily, from the Zarr store)."""
+    """The sweep's results as an xarray Dataset (lazily, from the Zarr store).
+
+    Parameters
+    ----------
+    store : str or os.PathLike
+
+    Returns
+    -------
+    xarray.Dataset
+        One variable per observable, one dimension per swept field; ``attrs["blocks_missing"]`` counts the
+        blocks not computed yet (their points are NaN).
+
+    Raises
+    ------
+    NTrailerError
+        Not a sweep store of ours.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from ntrailer.sweep import parse_sweep, run_sweep
+    >>> spec = parse_sweep({"base": {"vehicle": {"n": 1}, "run": {"t_final": 10.0}},
+    ...                     "vary": {"initial.omega": {"start": 0.2, "stop": 0.8, "num": 4}},
+    ...                     "sweep": {"observables": ["energy_error"]}})
+    >>> store = pathlib.Path(tempfile.mkdtemp()) / "r.zarr"
+    >>> _ = run_sweep(spec, store, scheduler="synchronous")
+    >>> open_results(store).energy_error.dims
+    ('omega',)
+    """
     import xarray as xr
 
     if not Path(store).exists():
