@@ -15,6 +15,19 @@ def complex_step_jacobian(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, 
     Exact to rounding (no subtractive cancellation). ``f`` must accept complex arrays of shape
     ``(k, len(x))`` and return ``(k, m)``; all columns are evaluated in one call.
 
+    Parameters
+    ----------
+    f : callable
+        ``(k, len(x))`` complex arrays to ``(k, m)``.
+    x : array_like
+        Where.
+    h : float
+        The step (default 1e-30).
+
+    Returns
+    -------
+    numpy.ndarray, shape (m, len(x))
+
     Examples
     --------
     >>> complex_step_jacobian(lambda X: X**2, np.array([1.0, 3.0])).tolist()
@@ -27,7 +40,23 @@ def complex_step_jacobian(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, 
 
 def classify(eigenvalues: np.ndarray, tol: float = 1e-9) -> str:
     """``stable node``, ``unstable node``, ``saddle`` or ``non-hyperbolic`` from real parts
-    (real eigenvalues; complex ones are labelled by the signs of their real parts as well)."""
+    (real eigenvalues; complex ones are labelled by the signs of their real parts as well).
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+    tol : float
+        Real parts within ``tol`` (relative to the largest) count as zero.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> classify([-1.0, -2.0]), classify([1.0, -2.0]), classify([0.0, -1.0])
+    ('stable node', 'saddle', 'non-hyperbolic')
+    """
     re = np.real(np.asarray(eigenvalues))
     scale = max(1.0, float(np.max(np.abs(re)))) if re.size else 1.0
     if re.size == 0 or np.any(np.abs(re) <= tol * scale):

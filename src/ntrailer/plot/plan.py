@@ -20,6 +20,19 @@ def plot_plan(ds: xr.Dataset, replayed: xr.Dataset | None = None, *, snapshots: 
 
     Returns the matplotlib Figure.
 
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A plan.
+    replayed : xarray.Dataset, optional
+        Its replay (adds the replayed path and the deviation panel).
+    snapshots : int
+        Instants of the convoy drawn (default 7).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
     Examples
     --------
     >>> from ntrailer import Vehicle
