@@ -22,7 +22,8 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.errors", "ntrailer.analysis.one_trailer", "ntrailer.verify", "ntrailer.verify.maximal",
             "ntrailer.scenario", "ntrailer.ensemble", "ntrailer.plot", "ntrailer.engines", "ntrailer.plot.thesis",
             "ntrailer.io", "ntrailer.symbolic", "ntrailer.sweep", "ntrailer.sweep.schema", "ntrailer.sweep.store",
-            "ntrailer.sweep.runner", "ntrailer.plot.plan", "ntrailer.analysis.linear"]
+            "ntrailer.sweep.runner", "ntrailer.plot.plan", "ntrailer.analysis.linear", "ntrailer.engines.base",
+            "ntrailer.engines.cache", "ntrailer.verify.brackets"]
 
 
 def documented_modules() -> list[str]:

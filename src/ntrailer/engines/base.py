@@ -82,6 +82,11 @@ class EngineOptions:
     ----------
     tol : float, optional
         This engine's tolerance (``None``: its ``default_tol``); checked when a run starts.
+
+    Examples
+    --------
+    >>> EngineOptions(tol=1e-9)
+    EngineOptions(tol=1e-09)
     """
 
     def __init__(self, tol: float | None = None) -> None:
@@ -94,13 +99,40 @@ class EngineOptions:
 def uses_source_field(vehicle: Vehicle, inputs) -> bool:
     """Whether a run integrates the source's field [3.1] (spec §4): a coasting vehicle of the source's
     form, for which it is 1.3-1.5x cheaper per Taylor step than the general field at the same parameters
-    (``benchmarks/bench_general.py``); every other run integrates the general field (spec §11)."""
+    (``benchmarks/bench_general.py``); every other run integrates the general field (spec §11).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    inputs : Inputs or None
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from ntrailer import Inputs, convoy
+    >>> uses_source_field(convoy(2), None), uses_source_field(convoy(2), Inputs(force=1.0))
+    (True, False)
+    """
     return vehicle.is_source and (inputs is None or inputs.coasting)
 
 
 def pieces(times: np.ndarray, knots) -> list[tuple[float, float]]:
     """``[(t_a, t_b), ...]``: the run ``times[0]..times[-1]`` cut at the ``knots`` inside it (schedules
     change slope there; engines stop and restart so that each piece is smooth).
+
+    Parameters
+    ----------
+    times : numpy.ndarray
+        The run's sample times.
+    knots : iterable of float
+        Times where an input changes slope.
+
+    Returns
+    -------
+    list of (float, float)
 
     Examples
     --------

@@ -29,11 +29,21 @@ _WARNED: set[str] = set()
 
 
 class CacheWarning(UserWarning):
-    """The compiled-integrator cache was not used because it is not safe (or not writable)."""
+    """The compiled-integrator cache was not used because it is not safe (or not writable).
+
+    Examples
+    --------
+    >>> issubclass(CacheWarning, UserWarning)
+    True
+    """
 
 
 def cache_dir() -> Path:
     """Where compiled integrators are kept between processes: ``$NTRAILER_CACHE``, else ``~/.cache/ntrailer``.
+
+    Returns
+    -------
+    pathlib.Path
 
     Examples
     --------
@@ -119,7 +129,26 @@ def _usable(create: bool) -> tuple[Path, bytes] | None:
 
 
 def load(name: str):
-    """The object cached under ``name``, or ``None`` (absent, unsafe, unsigned or damaged)."""
+    """The object cached under ``name``, or ``None`` (absent, unsafe, unsigned or damaged).
+
+    Parameters
+    ----------
+    name : str
+        The entry.
+
+    Returns
+    -------
+    object or None
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> saved = os.environ.get("NTRAILER_CACHE")
+    >>> os.environ["NTRAILER_CACHE"] = tempfile.mkdtemp()      # a cache of its own for the example
+    >>> load("nothing-here") is None
+    True
+    >>> _ = os.environ.pop("NTRAILER_CACHE") if saved is None else os.environ.update(NTRAILER_CACHE=saved)
+    """
     usable = _usable(create=False)
     if usable is None:
         return None
@@ -145,7 +174,29 @@ def load(name: str):
 
 def store(name: str, obj) -> bool:
     """Sign and write ``obj`` under ``name`` (temporary file, then rename); ``False`` when the cache
-    cannot be used (a read-only home must not stop a run)."""
+    cannot be used (a read-only home must not stop a run).
+
+    Parameters
+    ----------
+    name : str
+        The entry.
+    obj : object
+        Anything picklable.
+
+    Returns
+    -------
+    bool
+        Whether it was stored.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> saved = os.environ.get("NTRAILER_CACHE")
+    >>> os.environ["NTRAILER_CACHE"] = tempfile.mkdtemp()      # a cache of its own for the example
+    >>> store("example", {"x": 1}), load("example")
+    (True, {'x': 1})
+    >>> _ = os.environ.pop("NTRAILER_CACHE") if saved is None else os.environ.update(NTRAILER_CACHE=saved)
+    """
     usable = _usable(create=True)
     if usable is None:
         return False

@@ -49,6 +49,18 @@ class Angle:
     """An angle with exactly known cosine and sine in Q(sqrt 2), as residues mod p.
 
     ``Angle.quarter_pi(k)`` is k pi / 4; ``Angle.rational(c, s)`` has cos = c, sin = s (c^2 + s^2 = 1).
+
+    Parameters
+    ----------
+    c, s : int
+        Cosine and sine as residues.
+    label : str
+        How it prints.
+
+    Examples
+    --------
+    >>> Angle.quarter_pi(2)
+    Angle(2*pi/4)
     """
 
     def __init__(self, c: int, s: int, label: str):
@@ -144,6 +156,14 @@ class _Jets:
 def lyndon_words(max_len: int) -> list[str]:
     """Lyndon words on the letters '1' < '2' up to ``max_len`` (Duval's algorithm).
 
+    Parameters
+    ----------
+    max_len : int
+
+    Returns
+    -------
+    list of str
+
     Examples
     --------
     >>> lyndon_words(3)          # the Hall basis of brackets of two fields up to length 3
@@ -175,6 +195,24 @@ def growth_vector_bruteforce(n: int, alpha: list[Angle], max_length: int | None 
 
     Bracket lengths are tried up to n + 2 first, then doubled up to ``max_length`` (default
     F_{n+3}, the largest degree there is), since jets must be set up for the longest length.
+
+    Parameters
+    ----------
+    n : int
+        Trailers.
+    alpha : list of Angle
+        The shape, exactly.
+    max_length : int, optional
+        The longest bracket tried.
+
+    Returns
+    -------
+    list of int
+
+    Examples
+    --------
+    >>> growth_vector_bruteforce(1, [Angle.quarter_pi(0)])     # one trailer, straight: (2, 3, 4)
+    [2, 3, 4]
     """
     if len(alpha) != n:
         raise NTrailerError(f"`alpha` must have n = {n} angles; got {len(alpha)}")
