@@ -1,4 +1,3 @@
-import os
 import sys
 from pathlib import Path
 
@@ -6,8 +5,6 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-# Compiled integrators are cached per test session, not in the user's home.
-os.environ.setdefault("NTRAILER_CACHE", str(Path(__file__).parent.parent / ".pytest_cache" / "ntrailer"))
 
 from ntrailer import Vehicle  # noqa: E402
 
