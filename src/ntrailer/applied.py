@@ -352,34 +352,9 @@ def from_schedule_csv(path: Any, *, field: str = "schedule") -> tuple[Schedule, 
     >>> float(F(1.0)), float(T(5.0))
     (0.5, 0.5)
     """
-    import csv
+    from .inputs import read_csv_columns
 
-    try:
-        with open(path, newline="") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise NTrailerError(f"`{field}` file {str(path)!r} cannot be read ({exc.strerror})", field=field,
-                            value=str(path)) from None
-    if not rows:
-        raise NTrailerError(f"`{field}` file {str(path)!r} is empty; it needs a header row t,force,torque",
-                            field=field, value=str(path))
-    header = [h.strip() for h in rows[0]]
-    missing = [c for c in ("t", "force", "torque") if c not in header]
-    if missing:
-        raise NTrailerError(f"`{field}` file {str(path)!r} lacks column(s) {missing}; its header is {header} and "
-                            "must name t, force and torque", field=field, value=str(path), allowed="columns t,force,torque")
-    cols: dict[str, list[float]] = {c: [] for c in ("t", "force", "torque")}
-    for r, row in enumerate(rows[1:], start=2):
-        if not any(cell.strip() for cell in row):
-            continue
-        for c in cols:
-            j = header.index(c)
-            text = row[j].strip() if j < len(row) else ""
-            try:
-                cols[c].append(float(text))
-            except ValueError:
-                raise NTrailerError(f"`{field}` file {str(path)!r}, row {r}, column {c}: {text!r} is not a number",
-                                    field=field, value=text) from None
+    cols = read_csv_columns(path, ("t", "force", "torque"), field=field)
     return Schedule(tuple(cols["t"]), tuple(cols["force"])), Schedule(tuple(cols["t"]), tuple(cols["torque"]))
 
 

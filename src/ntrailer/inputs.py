@@ -15,7 +15,7 @@ from typing import Any, Mapping
 
 from .errors import NTrailerError, field_error
 
-__all__ = ["parse_number", "parse_floats", "read_toml", "check_keys", "real"]
+__all__ = ["read_csv_columns", "parse_number", "parse_floats", "read_toml", "check_keys", "real"]
 
 _PI = re.compile(r"([+-]?)(\d+\.?\d*|\.\d+)?\s*\*?\s*pi\s*(?:/\s*(\d+\.?\d*|\.\d+))?")
 _ALLOWED_NUMBER = "a number or a multiple of pi such as pi/2 or -3*pi/4"
@@ -172,6 +172,68 @@ def read_toml(path: str | os.PathLike[str], label: str) -> dict:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise NTrailerError(f"{where} is not valid TOML: {exc}", field=label.strip("`"), value=str(path)) from None
+
+
+def read_csv_columns(path: str | os.PathLike[str], columns: tuple[str, ...], *, field: str) -> dict[str, list[float]]:
+    """The named numeric ``columns`` of a CSV file with a header row (other columns ignored, blank rows skipped).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file.
+    columns : tuple of str
+        The columns wanted, each a number in every row.
+    field : str
+        The name errors call the file by.
+
+    Returns
+    -------
+    dict of list of float
+
+    Raises
+    ------
+    NTrailerError
+        The file cannot be read, is empty, lacks a column, or has a cell that is not a number (row and column
+        named).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "p.csv"
+    >>> _ = f.write_text("x,y,note\\n0,1,a\\n\\n2,3,b\\n")
+    >>> read_csv_columns(f, ("x", "y"), field="waypoints")
+    {'x': [0.0, 2.0], 'y': [1.0, 3.0]}
+    """
+    import csv
+
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as exc:
+        raise NTrailerError(f"`{field}` file {str(path)!r} cannot be read ({exc.strerror})", field=field,
+                            value=str(path)) from None
+    named = ",".join(columns)
+    if not rows:
+        raise NTrailerError(f"`{field}` file {str(path)!r} is empty; it needs a header row {named}",
+                            field=field, value=str(path))
+    header = [h.strip() for h in rows[0]]
+    missing = [c for c in columns if c not in header]
+    if missing:
+        raise NTrailerError(f"`{field}` file {str(path)!r} lacks column(s) {missing}; its header is {header} and "
+                            f"must name {', '.join(columns)}", field=field, value=str(path), allowed=f"columns {named}")
+    out: dict[str, list[float]] = {c: [] for c in columns}
+    for r, row in enumerate(rows[1:], start=2):
+        if not any(cell.strip() for cell in row):
+            continue
+        for c in columns:
+            j = header.index(c)
+            text = row[j].strip() if j < len(row) else ""
+            try:
+                out[c].append(float(text))
+            except ValueError:
+                raise NTrailerError(f"`{field}` file {str(path)!r}, row {r}, column {c}: {text!r} is not a number",
+                                    field=field, value=text) from None
+    return out
 
 
 def check_keys(table: str, data: Any, allowed: tuple[str, ...]) -> dict[str, Any]:

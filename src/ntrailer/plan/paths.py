@@ -306,27 +306,10 @@ def from_waypoints_csv(path: Any, *, field: str = "waypoints") -> Waypoints:
     >>> from_waypoints_csv(f).points.tolist()
     [[0.0, 0.0], [5.0, 1.0]]
     """
-    import csv
+    from ..inputs import read_csv_columns
 
-    try:
-        with open(path, newline="") as fh:
-            rows = [r for r in csv.reader(fh) if any(c.strip() for c in r)]
-    except OSError as exc:
-        raise NTrailerError(f"`{field}` file {str(path)!r} cannot be read ({exc.strerror})", field=field,
-                            value=str(path)) from None
-    header = [h.strip() for h in rows[0]] if rows else []
-    missing = [c for c in ("x", "y") if c not in header]
-    if missing:
-        raise NTrailerError(f"`{field}` file {str(path)!r} lacks column(s) {missing}; its header is {header} and "
-                            "must name x and y", field=field, value=str(path), allowed="columns x,y")
-    jx, jy = header.index("x"), header.index("y")
-    pts = []
-    for r, row in enumerate(rows[1:], start=2):
-        try:
-            pts.append([float(row[jx]), float(row[jy])])
-        except (ValueError, IndexError):
-            raise NTrailerError(f"`{field}` file {str(path)!r}, row {r}: {row!r} does not give numbers x, y",
-                                field=field, value=row) from None
+    cols = read_csv_columns(path, ("x", "y"), field=field)
+    pts = list(zip(cols["x"], cols["y"]))
     if len(pts) < 2:
         raise NTrailerError(f"`{field}` file {str(path)!r} has {len(pts)} point(s); a path needs at least 2",
                             field=field, value=len(pts), allowed=">= 2 rows")
