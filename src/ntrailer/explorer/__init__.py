@@ -44,7 +44,7 @@ import numpy as np
 
 from ..errors import NTrailerError
 
-__all__ = ["serve", "simulate_payload", "MAX_FRAMES", "LIMITS", "Cancelled"]
+__all__ = ["serve", "simulate_payload", "vehicle_payload", "MAX_FRAMES", "LIMITS", "Cancelled"]
 
 #: Samples sent to the page per run.
 MAX_FRAMES = 600
@@ -138,29 +138,30 @@ def simulate_payload(payload: dict[str, Any], *, cancelled: Callable[[], bool] |
         rel = (t.energy.values - E[0] - t.work.values) / max(float(np.max(np.abs(E))), 1e-300)
     else:
         rel = (t.energy.values - E[0]) / (abs(E[0]) if E[0] else 1.0)
+    from .drive import frames
+
     return {
         "summary": summary(traj).to_dict(),
         "vehicle": s.vehicle.to_dict(),
         "bodies": s.vehicle.to_body_dict(),
         "forced": "work" in traj,
-        "time": t.time.values.tolist(),
-        "u": t.u.values.tolist(),
-        "omega": t.omega.values.tolist(),
-        "alpha": t.alpha.values.tolist(),
-        "heading": t.heading.values.tolist(),
-        "axle_x": t.axle_x.values.tolist(),
-        "axle_y": t.axle_y.values.tolist(),
+        **{k: v for k, v in frames(t).items() if k not in ("force", "torque")},
         "energy_error": rel.tolist(),
     }
 
 
-def _vehicle(payload: dict[str, Any]):
+def vehicle_payload(payload: dict[str, Any]):
+    """The vehicle of a request's ``vehicle`` table (keys checked), within :data:`LIMITS`' ``n``."""
     from ..inputs import check_keys
     from ..scenario import VEHICLE_KEYS, build_vehicle
 
     if not isinstance(payload, dict):
         raise NTrailerError("the request must be a JSON object")
-    return build_vehicle({"vehicle": check_keys("vehicle", payload.get("vehicle", {}), VEHICLE_KEYS)})
+    vehicle = build_vehicle({"vehicle": check_keys("vehicle", payload.get("vehicle", {}), VEHICLE_KEYS)})
+    if vehicle.n > LIMITS["n"]:
+        raise NTrailerError(f"`n` = {vehicle.n} is more than the explorer's limit of {LIMITS['n']} trailers",
+                            field="n", value=vehicle.n, allowed=f"<= {LIMITS['n']}")
+    return vehicle
 
 
 def _number(payload: dict[str, Any], key: str) -> float:
@@ -173,7 +174,7 @@ def _number(payload: dict[str, Any], key: str) -> float:
 def equilibria_payload(payload: dict[str, Any]) -> dict[str, Any]:
     from ..analysis.equilibria import equilibria
 
-    v = _vehicle(payload)
+    v = vehicle_payload(payload)
     E = _number(payload, "energy")
     return {"energy": E, "equilibria": [e.to_dict() for e in equilibria(v, E, physical_only=v.n > 6)]}
 
@@ -181,7 +182,7 @@ def equilibria_payload(payload: dict[str, Any]) -> dict[str, Any]:
 def circles_payload(payload: dict[str, Any]) -> dict[str, Any]:
     from ..analysis.circles import circles
 
-    v = _vehicle(payload)
+    v = vehicle_payload(payload)
     return circles(v, _number(payload, "u0"), _number(payload, "omega0"), physical_only=v.n > 6).to_dict()
 
 

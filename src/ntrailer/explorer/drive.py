@@ -45,16 +45,11 @@ def _tables(payload: Any, allowed: tuple[str, ...]) -> dict[str, Any]:
 
 
 def _vehicle_and_passive(payload: dict[str, Any]):
-    from ..explorer import LIMITS
+    from ..explorer import vehicle_payload
     from ..inputs import check_keys
-    from ..scenario import VEHICLE_KEYS, build_vehicle
 
-    vehicle = build_vehicle({"vehicle": check_keys("vehicle", payload.get("vehicle", {}), VEHICLE_KEYS)})
-    if vehicle.n > LIMITS["n"]:
-        raise NTrailerError(f"`n` = {vehicle.n} is more than the explorer's limit of {LIMITS['n']} trailers",
-                            field="n", value=vehicle.n, allowed=f"<= {LIMITS['n']}")
     inputs = check_keys("inputs", payload.get("inputs", {}) or {}, ("axle_drag", "axle_force"))
-    return vehicle, {k: v for k, v in inputs.items() if v is not None}
+    return vehicle_payload(payload), {k: v for k, v in inputs.items() if v is not None}
 
 
 class DriveSessions:

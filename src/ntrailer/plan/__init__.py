@@ -28,6 +28,7 @@ import numpy as np
 
 from ..errors import NTrailerError, field_error
 from ..inputs import real
+from ..records import Record
 from . import flat
 from .maneuvers import MANEUVERS, lane_change, maneuver, reverse_into_bay, u_turn
 from .paths import Curve, Path, Tangent, Waypoints, from_description
@@ -311,8 +312,8 @@ def _dataset(mo: Motion, out: dict, extra: dict):
 
 
 # -- summaries and replay --------------------------------------------------------------------------
-@dataclass(frozen=True)
-class PlanSummary:
+@dataclass(frozen=True, eq=False)
+class PlanSummary(Record):
     """What ``ntrailer plan --json`` reports of a plan (and its replay); built by :func:`summarize`.
 
     Parameters
@@ -347,11 +348,6 @@ class PlanSummary:
     max_rel_deviation: float | None = None  #: the same over the path length
     final_deviation: float | None = None  #: replay: ``|p_n - p_n^plan|`` at the end
     feedback: str | None = None  #: replay: "none" or "lqr"
-
-    def to_dict(self) -> dict[str, Any]:
-        from dataclasses import asdict
-
-        return asdict(self)
 
 
 def summarize(ds, replayed=None) -> PlanSummary:
