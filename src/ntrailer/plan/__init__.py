@@ -215,7 +215,7 @@ def motion(vehicle, path: Path, *, direction: str | None = None, speed: float | 
     d = _direction(direction, path)
     path = path.prepared(vehicle.n)
     c, f = _passive(inputs, vehicle.n)
-    arc = flat.ArcLength(path, vehicle.n + 3)
+    arc = flat.ArcLength(path)
     if not arc.length > 0 or not math.isfinite(arc.length):
         raise field_error("path", arc.length, "a path of positive, finite length")
     law = time_law(arc.length, speed=speed, duration=duration, ramp=ramp)

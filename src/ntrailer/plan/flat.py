@@ -32,9 +32,9 @@ __all__ = ["chain", "ArcLength", "inverse_dynamics"]
 
 @lru_cache(maxsize=None)
 def _chain(n: int):
-    import jax
+    from .paths import jax_x64
 
-    jax.config.update("jax_enable_x64", True)
+    jax = jax_x64()
     import jax.numpy as jnp
     from jax.experimental.jet import jet
 
@@ -121,52 +121,42 @@ def chain(derivs: np.ndarray, drawbar, direction: int) -> dict[str, np.ndarray]:
 
 
 class ArcLength:
-    """Arc length ``S(sigma) = int_0^sigma |p'|`` of a path and its inverse, by 16-point Gauss–Legendre
-    quadrature on ``panels`` equal panels (to rounding for the smooth paths here) and Newton's method.
+    """Arc length ``S(sigma) = int_0^sigma |p'|`` of a path (:class:`~ntrailer.plan.paths.Cumulative`) and its
+    inverse by Newton's method.
 
     Parameters
     ----------
     path : Path
-    order : int
-        The derivatives the planner takes of the path (kept for reference).
     panels : int
         Quadrature panels over ``[0, 1]`` (default 256).
 
     Examples
     --------
     >>> from ntrailer.plan.paths import Waypoints
-    >>> arc = ArcLength(Waypoints([[0, 0], [3, 4]]), 3)
+    >>> arc = ArcLength(Waypoints([[0, 0], [3, 4]]))
     >>> round(arc.length, 12), round(float(arc.inverse(np.array([2.5]))[0]), 12)
     (5.0, 0.5)
     """
 
-    def __init__(self, path, order: int, panels: int = 256):
-        self.path, self.order = path, order
-        self.edges = np.linspace(0.0, 1.0, panels + 1)
-        x, w = np.polynomial.legendre.leggauss(16)
-        self._x, self._w = x, w
-        a, b = self.edges[:-1, None], self.edges[1:, None]
-        nodes = 0.5 * (a + b) + 0.5 * (b - a) * x
-        speed = self.speed(nodes.ravel()).reshape(nodes.shape)
-        self.table = np.concatenate([[0.0], np.cumsum(0.5 * (b - a)[:, 0] * (speed @ w))])
-        self.length = float(self.table[-1])
+    def __init__(self, path, panels: int = 256):
+        from .paths import Cumulative
+
+        self.path = path
+        self._S = Cumulative(self.speed, panels)
+        self.length = self._S.total
 
     def speed(self, sigma: np.ndarray) -> np.ndarray:
+        """``|p'(sigma)|``."""
         d = self.path.derivatives(np.asarray(sigma, dtype=float), 1)[1]
         return np.hypot(d[..., 0], d[..., 1])
 
     def __call__(self, sigma: np.ndarray) -> np.ndarray:
-        sigma = np.clip(np.asarray(sigma, dtype=float), 0.0, 1.0)
-        j = np.clip(np.searchsorted(self.edges, sigma, side="right") - 1, 0, len(self.edges) - 2)
-        a = self.edges[j]
-        nodes = 0.5 * (a + sigma)[..., None] + 0.5 * (sigma - a)[..., None] * self._x
-        part = 0.5 * (sigma - a) * (self.speed(nodes.ravel()).reshape(nodes.shape) @ self._w)
-        return self.table[j] + part
+        return self._S(np.atleast_1d(sigma))
 
     def inverse(self, s: np.ndarray, iterations: int = 8) -> np.ndarray:
         """``sigma`` with ``S(sigma) = s`` (Newton's method from the table's linear interpolation)."""
-        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
-        sigma = np.interp(s, self.table, self.edges)
+        s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, self.length)
+        sigma = np.interp(s, self._S.table, self._S.edges)
         for _ in range(iterations):
             step = (self(sigma) - s) / np.maximum(self.speed(sigma), 1e-300)
             sigma = np.clip(sigma - step, 0.0, 1.0)

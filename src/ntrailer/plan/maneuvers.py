@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import NTrailerError, field_error
 from ..inputs import real
-from .paths import Curve, Path, Tangent, jax_x64
+from .paths import Cumulative, Curve, Path, Tangent, jax_x64
 
 __all__ = ["smooth_step", "lane_change", "u_turn", "reverse_into_bay", "MANEUVERS", "maneuver"]
 
@@ -106,10 +106,7 @@ class _Turn:
 
 def _turn_length(turn: float, extent: Callable[[np.ndarray], np.ndarray]) -> float:
     """``int_0^1 extent(turn S(x)) dx`` by Gauss–Legendre (how far a smooth turn of unit length reaches)."""
-    x, w = np.polynomial.legendre.leggauss(16)
-    edges = np.linspace(0.0, 1.0, 65)
-    nodes = 0.5 * (edges[:-1, None] + edges[1:, None]) + 0.5 * np.diff(edges)[:, None] * x
-    return float(np.sum(0.5 * np.diff(edges)[:, None] * w * extent(turn * np.asarray(smooth_step(nodes)))))
+    return Cumulative(lambda x: extent(turn * np.asarray(smooth_step(x))), panels=64).total
 
 
 def u_turn(radius: float = 6.0, lead: float | None = None) -> Tangent:

@@ -31,8 +31,49 @@ import numpy as np
 
 from ..errors import NTrailerError, field_error
 
-__all__ = ["jax_x64", "CHUNK", "chunked", "Path", "Curve", "Tangent", "Waypoints", "from_waypoints_csv", "spline_degree",
+__all__ = ["jax_x64", "CHUNK", "chunked", "Cumulative", "Path", "Curve", "Tangent", "Waypoints", "from_waypoints_csv", "spline_degree",
            "from_description"]
+
+
+class Cumulative:
+    """``F(sigma) = int_0^sigma f`` on ``[0, 1]`` by 16-point Gauss–Legendre quadrature on ``panels`` equal panels:
+    a table at the panel edges, and one more panel's quadrature to ``sigma`` (to rounding for smooth ``f``).
+
+    Parameters
+    ----------
+    f : callable
+        A vectorised integrand, ``(m,) -> (m,)`` or ``(m, k)``.
+    panels : int
+        Panels over ``[0, 1]`` (default 256).
+
+    Examples
+    --------
+    >>> F = Cumulative(lambda s: 3 * s**2, panels=4)
+    >>> round(F.total, 12), F(np.array([0.5])).round(12).tolist()
+    (1.0, [0.125])
+    """
+
+    def __init__(self, f: Callable[[np.ndarray], np.ndarray], panels: int = 256):
+        self.f = f
+        self.edges = np.linspace(0.0, 1.0, panels + 1)
+        self._x, self._w = np.polynomial.legendre.leggauss(16)
+        a, h = self.edges[:-1], np.diff(self.edges)
+        steps = self._panel(a, h)
+        self.table = np.concatenate([np.zeros((1,) + steps.shape[1:]), np.cumsum(steps, axis=0)])
+        self.total = self.table[-1] if self.table.ndim > 1 else float(self.table[-1])
+
+    def _panel(self, a: np.ndarray, h: np.ndarray) -> np.ndarray:
+        """``int_a^(a+h) f`` for every pair."""
+        nodes = (a[:, None] + 0.5 * h[:, None] * (self._x + 1)).ravel()
+        v = np.asarray(self.f(nodes))
+        v = v.reshape((len(a), len(self._x)) + v.shape[1:])
+        return 0.5 * h.reshape((-1,) + (1,) * (v.ndim - 2)) * np.einsum("pj...,j->p...", v, self._w)
+
+    def __call__(self, sigma: np.ndarray) -> np.ndarray:
+        sigma = np.clip(np.asarray(sigma, dtype=float), 0.0, 1.0)
+        j = np.clip(np.searchsorted(self.edges, sigma, side="right") - 1, 0, len(self.edges) - 2)
+        a = self.edges[j]
+        return self.table[j] + self._panel(a, sigma - a)
 
 
 class Path:
@@ -364,26 +405,12 @@ class Tangent(Path):
     params: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        self.__dict__["_velocity"] = _Velocity(self.angle, float(self.length))
-        x, w = np.polynomial.legendre.leggauss(16)
-        edges = np.linspace(0.0, 1.0, 257)
-        nodes = (0.5 * (edges[:-1, None] + edges[1:, None]) + 0.5 * np.diff(edges)[:, None] * x).ravel()
-        v = self._speed(nodes).reshape(256, 16, 2)
-        steps = 0.5 * np.diff(edges)[:, None] * np.einsum("pjk,j->pk", v, w)
-        self.__dict__.update(_edges=edges, _x=x, _w=w, _table=np.concatenate([np.zeros((1, 2)), np.cumsum(steps, 0)]))
-
-    def _speed(self, sigma: np.ndarray) -> np.ndarray:
-        return chunked(_taylor(self.__dict__["_velocity"], 0), np.asarray(sigma, dtype=float), axis=1)[0]
+        self.__dict__["_velocity"] = velocity = _Velocity(self.angle, float(self.length))
+        self.__dict__["_points"] = Cumulative(lambda s: chunked(_taylor(velocity, 0), s, axis=1)[0])
 
     def points(self, sigma: np.ndarray) -> np.ndarray:
-        """``p(sigma)``, ``(len(sigma), 2)``, by quadrature from the table."""
-        sigma = np.clip(np.asarray(sigma, dtype=float), 0.0, 1.0)
-        edges = self.__dict__["_edges"]
-        j = np.clip(np.searchsorted(edges, sigma, side="right") - 1, 0, len(edges) - 2)
-        a = edges[j]
-        nodes = 0.5 * (a + sigma)[:, None] + 0.5 * (sigma - a)[:, None] * self.__dict__["_x"]
-        v = self._speed(nodes.ravel()).reshape(len(sigma), -1, 2)
-        return self.__dict__["_table"][j] + 0.5 * (sigma - a)[:, None] * np.einsum("tjk,j->tk", v, self.__dict__["_w"])
+        """``p(sigma)``, ``(len(sigma), 2)``, by quadrature of ``p'``."""
+        return self.__dict__["_points"](sigma)
 
     def derivatives(self, sigma: np.ndarray, order: int) -> np.ndarray:
         sigma = np.asarray(sigma, dtype=float)
