@@ -18,7 +18,8 @@ from hypothesis import strategies as st
 
 from ntrailer import Inputs, Vehicle
 from ntrailer.errors import NTrailerError
-from ntrailer.plan import Curve, Waypoints, lane_change, plan, replay, reverse_into_bay, summarize, u_turn
+from ntrailer.plan import (Curve, Waypoints, lane_change, motion_of, plan, replay, reverse_into_bay, summarize,
+                           u_turn)
 from ntrailer.plan.timing import TimeLaw
 from ntrailer.verify.maximal import accelerations_and_multipliers, velocities_from_reduced
 
@@ -62,11 +63,10 @@ def test_plan_satisfies_every_knife_edge_and_hitch_and_follows_the_path(lane):
     side = -np.sin(H[4:-4]) * Xd + np.cos(H[4:-4]) * Yd
     speed = np.hypot(Xd, Yd).max()
     assert np.max(np.abs(side)) < 1e-9 * speed
-    # hitches: B_(k-1)'s axle is l_k ahead of B_k's, along B_k's heading
-    for k in range(1, n + 1):
-        dx, dy = X[:, k - 1] - X[:, k], Y[:, k - 1] - Y[:, k]
-        assert np.allclose(dx, v.drawbar[k - 1] * np.cos(H[:, k]), atol=1e-12)
-        assert np.allclose(dy, v.drawbar[k - 1] * np.sin(H[:, k]), atol=1e-12)
+    # hitches: the saved axles are placed from B0's pose and the shape angles, backwards (bodies.axles); the
+    # flat chain built every axle forwards from the last one, p_(k-1) = p_k + l_k e_k: the two must agree
+    chain = motion_of(p).at(p.time.values)["points"]
+    assert np.allclose(chain[..., 0], X, atol=1e-10) and np.allclose(chain[..., 1], Y, atol=1e-10)
     # the last axle runs on the lane change y = w S(x / L), from (0, 0) to (L, w), starting and ending at rest
     assert np.allclose(Y[:, n], 3.0 * smooth_step(X[:, n] / 30.0), atol=1e-10)
     assert np.allclose([X[0, n], Y[0, n], X[-1, n], Y[-1, n]], [0, 0, 30, 3], atol=1e-10)
