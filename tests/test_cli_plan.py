@@ -25,7 +25,7 @@ def test_lane_change_to_file_figure_and_replay(tmp_path):
     assert info["n"] == 3 and info["duration"] == 60 and info["direction"] == "forward"
     assert 30 < info["path_length"] < 30.5  # longer than the road by the sideways shift
     assert len(info["max_abs_alpha"]) == 3 and info["max_abs_force"] > 0 and info["max_abs_torque"] > 0
-    assert info["max_rel_deviation"] < 1e-6
+    assert info["max_rel_deviation"] < 1e-6 and info["input_interpolation_error"] < 1e-10
     assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with xr.open_dataset(out) as ds:
         assert float(np.max(np.abs(ds.force))) == pytest.approx(info["max_abs_force"])

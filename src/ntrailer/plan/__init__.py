@@ -328,7 +328,7 @@ class PlanSummary(Record):
         The largest traction and torque the plan needs.
     max_abs_alpha : list of float
         Every shape angle's largest magnitude.
-    max_deviation, max_rel_deviation, final_deviation, feedback : optional
+    max_deviation, max_rel_deviation, final_deviation, feedback, input_interpolation_error : optional
         The replay's figures, when there is one.
 
     Examples
@@ -348,6 +348,7 @@ class PlanSummary(Record):
     max_rel_deviation: float | None = None  #: the same over the path length
     final_deviation: float | None = None  #: replay: ``|p_n - p_n^plan|`` at the end
     feedback: str | None = None  #: replay: "none" or "lqr"
+    input_interpolation_error: float | None = None  #: replay: the inputs' interpolants' measured relative error
 
 
 def summarize(ds, replayed=None) -> PlanSummary:
@@ -381,7 +382,8 @@ def summarize(ds, replayed=None) -> PlanSummary:
         max_abs_alpha=[float(a) for a in np.max(np.abs(ds.alpha.values), axis=0)] if ds.sizes["trailer"] else [],
         max_deviation=dev, max_rel_deviation=None if dev is None else dev / float(info["length"]),
         final_deviation=None if replayed is None else float(replayed.attrs["final_deviation"]),
-        feedback=None if replayed is None else str(replayed.attrs["feedback"]))
+        feedback=None if replayed is None else str(replayed.attrs["feedback"]),
+        input_interpolation_error=None if replayed is None else float(replayed.attrs["input_interpolation_error"]))
 
 
 def motion_of(ds, path: Path | None = None) -> Motion:
