@@ -23,7 +23,8 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.scenario", "ntrailer.ensemble", "ntrailer.plot", "ntrailer.engines", "ntrailer.plot.thesis",
             "ntrailer.io", "ntrailer.symbolic", "ntrailer.sweep", "ntrailer.sweep.schema", "ntrailer.sweep.store",
             "ntrailer.sweep.runner", "ntrailer.plot.plan", "ntrailer.analysis.linear", "ntrailer.engines.base",
-            "ntrailer.engines.cache", "ntrailer.verify.brackets"]
+            "ntrailer.engines.cache", "ntrailer.verify.brackets", "ntrailer.forces", "ntrailer.engines.scipy_engine",
+            "ntrailer.records"]
 
 
 def documented_modules() -> list[str]:
