@@ -19,26 +19,67 @@ __all__ = ["TrajectoryAccessor"]
 
 @xr.register_dataset_accessor("ntrailer")
 class TrajectoryAccessor:
-    """Methods of a Trajectory: ``vehicle``, ``summary()``, ``plot()``, ``save(path)``, ``animate(path)``."""
+    """Methods of a Trajectory: ``vehicle``, ``summary()``, ``plot()``, ``save(path)``, ``animate(path)``.
+
+    Reached as ``traj.ntrailer`` on any Trajectory (xarray builds it; it is not constructed by hand).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The Trajectory (:func:`ntrailer.simulate`, :func:`ntrailer.plan.plan` or
+        :func:`ntrailer.io.load_trajectory`).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from ntrailer import State, convoy, simulate
+    >>> traj = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
+    >>> traj.ntrailer.vehicle == convoy(1)
+    True
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     traj.ntrailer.save(pathlib.Path(d) / "run.nc").name
+    'run.nc'
+    >>> len(traj.ntrailer.plot().axes) > 0
+    True
+    """
 
     def __init__(self, ds: xr.Dataset) -> None:
         self._ds = ds
 
     @property
     def vehicle(self):
-        """The :class:`~ntrailer.Vehicle` recorded in the attributes."""
+        """The :class:`~ntrailer.Vehicle` recorded in the attributes (:func:`ntrailer.io.vehicle_of`)."""
         from .io import vehicle_of
 
         return vehicle_of(self._ds)
 
     def summary(self) -> dict:
-        """Energy bookkeeping and run statistics (:func:`ntrailer.summary`)."""
+        """Energy bookkeeping and run statistics (:func:`ntrailer.summary`).
+
+        Returns
+        -------
+        dict
+            As :func:`ntrailer.summary` returns it.
+        """
         from .simulation import summary
 
         return summary(self._ds)
 
     def plot(self, path: str | os.PathLike[str] | None = None, *, overwrite: bool = False):
-        """The run's figure (:func:`ntrailer.plot.plot_trajectory`); saved to ``path`` when given."""
+        """The run's figure (:func:`ntrailer.plot.plot_trajectory`), saved to ``path`` when given.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            Where to save it (suffix .png, .pdf or .svg; all or nothing).
+        overwrite : bool, optional
+            Replace an existing file (default: refuse).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure.
+        """
         from .plot import plot_trajectory, save_figure
 
         fig = plot_trajectory(self._ds)
@@ -47,13 +88,39 @@ class TrajectoryAccessor:
         return fig
 
     def save(self, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
-        """Write NetCDF, all or nothing (:func:`ntrailer.io.save_trajectory`)."""
+        """Write NetCDF, all or nothing (:func:`ntrailer.io.save_trajectory`).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The ``.nc`` file.
+        overwrite : bool, optional
+            Replace an existing file (default: refuse).
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+        """
         from .io import save_trajectory
 
         return save_trajectory(self._ds, path, overwrite=overwrite)
 
     def animate(self, path: str | os.PathLike[str], **options) -> Path:
-        """An animation (.gif, or .mp4 with ffmpeg); options as :func:`ntrailer.plot.animate.animate`."""
+        """An animation (.gif, or .mp4 with ffmpeg).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file.
+        **options
+            As for :func:`ntrailer.plot.animate.animate`.
+
+        Returns
+        -------
+        pathlib.Path
+            The file written.
+        """
         from .plot.animate import animate
 
         return animate(self._ds, path, **options)

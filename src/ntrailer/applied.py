@@ -69,6 +69,11 @@ class Sine:
     phase : float
         Phase in radians.
 
+    Raises
+    ------
+    NTrailerError
+        When ``period`` is not > 0 or a field is not a finite real.
+
     Examples
     --------
     >>> round(float(Sine(offset=1.0, amplitude=0.5, period=4.0)(1.0)), 12)   # a quarter period: the crest
@@ -104,6 +109,12 @@ class Schedule:
         Increasing times (at least one).
     values : sequence of float
         The signal at those times.
+
+    Raises
+    ------
+    NTrailerError
+        When there are no rows, the values do not match the times, or the times do not increase (naming
+        the row).
 
     Examples
     --------
@@ -251,7 +262,7 @@ def _per_axle(name: str, values: float | tuple[float, ...] | None, n: int) -> tu
 
 @dataclass(frozen=True)
 class Inputs:
-    """The applied forces of a run (see the module docstring).
+    """The applied forces of a run (spec §11; see the module docstring).
 
     Parameters
     ----------
@@ -381,7 +392,7 @@ def sine_parameters(s: Constant | Sine) -> tuple[float, float, float, float]:
 
 
 def drag_force_arrays(inputs: Inputs, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """``(c, f)`` as arrays of ``n + 1`` (zeros where not given).
+    """``(c, f)`` as arrays of ``n + 1`` (zeros where not given): spec §11's axle loads.
 
     Parameters
     ----------

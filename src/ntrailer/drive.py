@@ -46,6 +46,11 @@ class Drive:
     engine, tol
         As for :func:`ntrailer.simulate`.
 
+    Raises
+    ------
+    NTrailerError
+        When ``chunk`` is not > 0 or ``frames`` is not an integer >= 1.
+
     Examples
     --------
     >>> from ntrailer import convoy

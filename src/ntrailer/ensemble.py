@@ -109,6 +109,13 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
     xarray.Dataset
         Dimension ``trajectory`` (and ``trailer``); variables per observable.
 
+    Raises
+    ------
+    NTrailerError
+        When an observable is unknown, ``t_final`` is not > 0, the engine cannot integrate batches (or
+        events, for the event observables), the inputs are neither one nor one per state, or
+        ``period``/``rotation_number`` is asked with n = 0.
+
     Examples
     --------
     >>> import numpy as np

@@ -144,6 +144,12 @@ def read_toml(path: str | os.PathLike[str], label: str) -> dict:
     -------
     dict
 
+    Raises
+    ------
+    NTrailerError
+        When the file does not exist, is a folder, cannot be read, is not UTF-8 or is not valid TOML;
+        ``field`` is the label.
+
     Examples
     --------
     >>> import pathlib, tempfile

@@ -168,6 +168,13 @@ def deferred_interrupts() -> Iterator[None]:
     ------
     None
 
+    Raises
+    ------
+    KeyboardInterrupt
+        On leaving the block, when Ctrl-C arrived inside it.
+    ntrailer.signals.Terminated
+        On leaving the block, when SIGTERM arrived inside it.
+
     Examples
     --------
     >>> with deferred_interrupts():
@@ -362,6 +369,11 @@ def atomic_dir(path: str | os.PathLike[str], *, field: str = "out") -> Iterator[
     ------
     pathlib.Path
         The temporary folder.
+
+    Raises
+    ------
+    NTrailerError
+        When ``path`` appears while the work is being done (nothing is replaced).
 
     Examples
     --------
@@ -658,6 +670,15 @@ def vehicle_of(ds):
     Returns
     -------
     Vehicle
+
+    Raises
+    ------
+    KeyError
+        When an attribute of the vehicle is missing (a Dataset that no ntrailer function wrote).
+    ValueError
+        When ``n`` is not finite.
+    NTrailerError
+        When the recorded values are not a valid vehicle.
 
     Examples
     --------

@@ -54,7 +54,7 @@ __all__ = [
 
 
 def parameter_count(n: int) -> int:
-    """Length of :func:`parameters` for ``n`` trailers: ``5 n + 3``.
+    """Length of :func:`parameters` for ``n`` trailers: ``5 n + 3`` (spec §11's per-body fields).
 
     Parameters
     ----------

@@ -190,6 +190,12 @@ def build_inputs(table: Mapping[str, Any] | None, n: int):
     -------
     Inputs or None
 
+    Raises
+    ------
+    NTrailerError
+        When a value of ``[inputs]`` is out of range (naming the key), or ``schedule`` is given with
+        ``force`` or ``torque``, or is not the path of a CSV with columns t,force,torque.
+
     Examples
     --------
     >>> build_inputs({"axle_drag": 0.1}, 1).axle_drag, build_inputs({}, 1)

@@ -162,6 +162,13 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
     xarray.Dataset
         The trajectory; ``attrs`` hold the vehicle, engine, tolerance, step count, timings.
 
+    Raises
+    ------
+    NTrailerError
+        When ``vehicle``, ``state`` or ``inputs`` is not of its type, or a time, tolerance or engine
+        option is out of range (the error names the field); when an engine cannot take the inputs,
+        naming the engine that can.
+
     Examples
     --------
     >>> from ntrailer import convoy, State, simulate

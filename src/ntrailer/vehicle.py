@@ -379,7 +379,8 @@ class Vehicle:
 
 # -- presets (DESIGN.md rule 2: canonical models, shared by tests, docs and the CLI) -----------
 def chaplygin_sleigh(*, M: float = 1.0, J0: float = 0.5, a: float = 0.5) -> Vehicle:
-    """The Chaplygin sleigh: the car alone, ``n = 0`` (closed form in the tests).
+    """The Chaplygin sleigh: the car alone, ``n = 0``, [3.1] with no trailer (closed form in the tests; with
+    ``a = 0`` it is the source's worked example [1.9]–[1.12]).
 
     Parameters
     ----------
@@ -425,7 +426,7 @@ def one_trailer(*, M: float = 1.0, J0: float = 0.5, a: float = 0.0, m: float = 1
 
 def convoy(n: int, *, M: float = 2.0, J0: float = 0.6, a: float = 0.4, m: float = 1.0,
            J: float = 0.2, ell: float = 1.0) -> Vehicle:
-    """A car towing ``n`` trailers, with parameters of order one and ``a > 0``.
+    """A car towing ``n`` trailers (spec §1), with parameters of order one and ``a > 0``.
 
     Parameters
     ----------

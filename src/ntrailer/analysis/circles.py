@@ -197,7 +197,7 @@ def _stability(eig: np.ndarray, scale: float) -> str:
 
 
 def circles(vehicle: Vehicle, u0: float, omega0: float, *, physical_only: bool = False) -> CircleSet:
-    """Circular motions of the ``a = 0`` convoy with B0's speed ``u0`` and yaw rate ``omega0``.
+    """Circular motions [3.31]–[3.33] of the ``a = 0`` convoy with B0's speed ``u0`` and yaw rate ``omega0``.
 
     Parameters
     ----------

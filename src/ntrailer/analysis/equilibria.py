@@ -107,7 +107,7 @@ class Equilibrium:
 
 
 def closed_form_applies(vehicle: Vehicle) -> bool:
-    """On-axle hitches and trailers' centres of mass on their axles: the closed form holds.
+    """On-axle hitches and trailers' centres of mass on their axles: the closed form of spec §6 holds.
 
     Parameters
     ----------
@@ -143,6 +143,12 @@ def closed_form_eigenvalues(vehicle: Vehicle, energy: float, sigma: tuple[int, .
     Returns
     -------
     numpy.ndarray, shape (n + 1,)
+
+    Raises
+    ------
+    NTrailerError
+        When the vehicle is not one the closed form covers (on-axle hitches, the trailers' centres of
+        mass on their axles), saying which assumption fails.
 
     Examples
     --------
@@ -215,7 +221,7 @@ def _one(vehicle: Vehicle, E: float, sigma: tuple[int, ...]) -> Equilibrium:
 
 
 def iter_equilibria(vehicle: Vehicle, energy: float, *, physical_only: bool = False) -> Iterator[Equilibrium]:
-    """All equilibria on the level ``energy``, one at a time (memory O(n) for any n).
+    """All equilibria [3.28]–[3.30] on the level ``energy``, one at a time (memory O(n) for any n).
 
     Parameters
     ----------

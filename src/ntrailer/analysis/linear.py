@@ -1,4 +1,4 @@
-"""Linearisation helpers shared by the analyses."""
+"""Linearisation helpers shared by the analyses: Jacobians and the stability of equilibria (spec §6, §7)."""
 
 from __future__ import annotations
 

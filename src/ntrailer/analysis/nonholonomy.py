@@ -38,7 +38,7 @@ TOLERANCE = 1e-9
 
 @dataclass(frozen=True)
 class Nonholonomy:
-    """What :func:`nonholonomy` finds at one shape (Appendix A).
+    """What :func:`nonholonomy` finds at one shape (Appendix A, spec §9).
 
     Parameters
     ----------
@@ -116,7 +116,7 @@ def _weights(code: str) -> list[int]:
 
 
 def nonholonomy(n: int, alpha: Sequence[float], *, tol: float = TOLERANCE) -> Nonholonomy:
-    """Growth vector, degree of nonholonomy and regularity of the n-trailer at shape ``alpha``.
+    """Growth vector, degree of nonholonomy and regularity (spec §9) of the n-trailer at shape ``alpha``.
 
     Parameters
     ----------
@@ -130,6 +130,11 @@ def nonholonomy(n: int, alpha: Sequence[float], *, tol: float = TOLERANCE) -> No
     Returns
     -------
     Nonholonomy
+
+    Raises
+    ------
+    NTrailerError
+        When ``n`` is not an integer >= 0, or ``alpha`` does not give ``n`` finite angles.
 
     Examples
     --------

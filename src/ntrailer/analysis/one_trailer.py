@@ -255,7 +255,7 @@ def _start(vehicle: Vehicle, E: float, omega0: float) -> np.ndarray:
 
 
 def period_event(vehicle: Vehicle, E: float, omega0: float, t_max: float = 1e6):
-    """Integrate from alpha = 0 until alpha = +-2 pi (heyoka event); return (T, state at T).
+    """Integrate [3.34] from alpha = 0 until alpha = +-2 pi (heyoka event); return (T, state at T): the period [3.40].
 
     Parameters
     ----------
@@ -288,7 +288,7 @@ def period_event(vehicle: Vehicle, E: float, omega0: float, t_max: float = 1e6):
 
 
 def one_period(vehicle: Vehicle, E: float, omega0: float, T: float, periods: int = 1, samples: int = 2000):
-    """Times and states ``(samples, 6)`` over ``periods`` periods from alpha = 0 at the origin (heyoka).
+    """Times and states ``(samples, 6)`` of [3.34] over ``periods`` periods [3.40] from alpha = 0 at the origin (heyoka).
 
     Parameters
     ----------
@@ -418,7 +418,7 @@ def one_trailer_analysis(vehicle: Vehicle, energy: float, omega0: float, *, annu
 
 
 def energy_for_rotation_number(vehicle: Vehicle, omega0: float, rho: float) -> float:
-    """The energy in the periodic regime whose rotation number ``|delta_theta| / 2 pi`` equals ``rho`` (> 1).
+    """The energy in the periodic regime (spec §8) whose rotation number ``|delta_theta| / 2 pi`` equals ``rho`` (> 1).
 
     Parameters
     ----------
@@ -430,6 +430,11 @@ def energy_for_rotation_number(vehicle: Vehicle, omega0: float, rho: float) -> f
     Returns
     -------
     float
+
+    Raises
+    ------
+    NTrailerError
+        When ``rho`` is not > 1, or is too large to be reached below E_c in floating point.
 
     Examples
     --------

@@ -38,11 +38,40 @@ _SYSTEMS: dict[tuple, tuple] = {}
 
 
 def batch_system(vehicles, inputs=None) -> tuple[tuple, np.ndarray, bool]:
-    """``(key, P, work)``: the heyoka system for these vehicles (all of one n) and applied forces
-    (``inputs``: None, one :class:`~ntrailer.applied.Inputs` for all, or one per vehicle; constants and
-    sines), one parameter row per vehicle, and whether the state carries the work. Coasting vehicles of
-    the source's form share the source's field [3.1]; otherwise the general field (spec §11) with
-    structural zeros only where every vehicle has a zero."""
+    """The heyoka system that serves all these vehicles, and their parameter rows.
+
+    Coasting vehicles of the source's form share the source's field [3.1]; otherwise the general
+    field (spec §11), with structural zeros only where every vehicle has a zero.
+
+    Parameters
+    ----------
+    vehicles : sequence of Vehicle
+        All of one ``n``.
+    inputs : Inputs, sequence of Inputs or None, optional
+        Applied forces: None (coasting), one :class:`~ntrailer.applied.Inputs` for all, or one per
+        vehicle; constants and sines.
+
+    Returns
+    -------
+    key : tuple
+        The system's key (``("source", n)`` or ``("general", structure)``).
+    P : numpy.ndarray
+        One row of runtime parameters per vehicle.
+    work : bool
+        Whether the state carries the work of the applied forces.
+
+    Raises
+    ------
+    NTrailerError
+        When an input is a schedule or a Python callable (those run one trajectory at a time).
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> key, P, work = batch_system([convoy(2), convoy(2, a=0.0)])
+    >>> key, P.shape, work
+    (('source', 2), (2, 6), False)
+    """
     n = vehicles[0].n
     per = list(inputs) if isinstance(inputs, (list, tuple)) else [inputs] * len(vehicles)
     if all(v.is_source for v in vehicles) and all(i is None or i.coasting for i in per):
@@ -110,8 +139,28 @@ def _threaded(ta, count: int, work, max_workers: int | None) -> None:
 
 def final_states(vehicles, Y0: np.ndarray, t_final: float, tol: float,
                  max_workers: int | None = None, inputs=None) -> np.ndarray:
-    """States at ``t_final`` with the integrals of u, omega, alpha appended: ``(N, n + 5 + n + 2)``,
-    one vehicle per state (:func:`batch_system`); with applied forces the work done follows last.
+    """States at ``t_final`` of many trajectories, by SIMD batches shared out over threads.
+
+    Parameters
+    ----------
+    vehicles : sequence of Vehicle
+        One per state, all of one ``n`` (:func:`batch_system`).
+    Y0 : numpy.ndarray
+        Initial states ``(N, n + 5)`` at ``t = 0``.
+    t_final : float
+        The final time.
+    tol : float
+        The Taylor method's tolerance.
+    max_workers : int, optional
+        Threads (default: the machine's cores).
+    inputs : Inputs, sequence of Inputs or None, optional
+        As for :func:`batch_system`.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(N, n + 5 + n + 2)``: the state at ``t_final``, then the integrals of ``u``, ``omega`` and
+        ``alpha`` from 0; with applied forces the work done follows last.
 
     Examples
     --------
@@ -147,7 +196,42 @@ def final_states(vehicles, Y0: np.ndarray, t_final: float, tol: float,
 
 def event_times(vehicles, kind: str, Y0: np.ndarray, threshold: np.ndarray, t_final: float,
                 tol: float, max_workers: int | None = None, inputs=None) -> tuple[np.ndarray, np.ndarray]:
-    """First time each trajectory meets its event (NaN if not before ``t_final``) and the state then."""
+    """The first time each trajectory meets a terminal event, and its state then.
+
+    Parameters
+    ----------
+    vehicles : sequence of Vehicle
+        One per state, all of one ``n``.
+    kind : {"settle", "alpha_1"}
+        The event (see the module docstring).
+    Y0 : numpy.ndarray
+        Initial states ``(N, n + 5)`` at ``t = 0``.
+    threshold : numpy.ndarray
+        The event's threshold, one per state.
+    t_final : float
+        How long to look.
+    tol : float
+        The Taylor method's tolerance.
+    max_workers : int, optional
+        Threads (default: the machine's cores).
+    inputs : Inputs, sequence of Inputs or None, optional
+        As for :func:`batch_system`.
+
+    Returns
+    -------
+    times : numpy.ndarray
+        ``(N,)``, NaN where the event does not happen before ``t_final``.
+    states : numpy.ndarray
+        ``(N, n + 5)``, the state at the event (NaN where none).
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> Y0 = np.array([[1.0, 0.0, 0.5, 0, 0, 0], [1.0, 0.0, -0.5, 0, 0, 0]])
+    >>> T, Y = event_times([convoy(1, a=0.3)] * 2, "alpha_1", Y0, np.array([0.25, 2.0]), 50.0, 1e-12)
+    >>> bool(np.isfinite(T[0])), bool(np.isnan(T[1])), round(float(Y[0, 2]), 12)
+    (True, True, 0.25)
+    """
     key, P, with_work = batch_system(vehicles, inputs)
     npar = P.shape[1]
     ta = _event_integrator(key, tol, kind, npar, int(with_work))
@@ -173,7 +257,42 @@ def event_times(vehicles, kind: str, Y0: np.ndarray, threshold: np.ndarray, t_fi
 
 def until_event(vehicle, kind: str, y0: np.ndarray, threshold: float, t_max: float,
                 tol: float) -> tuple[float, np.ndarray]:
-    """One trajectory up to its event: ``(time, state)``; an error if it does not happen by ``t_max``."""
+    """One trajectory up to its terminal event.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The convoy.
+    kind : {"settle", "alpha_1"}
+        The event (see the module docstring).
+    y0 : numpy.ndarray
+        The initial state at ``t = 0``.
+    threshold : float
+        The event's threshold.
+    t_max : float
+        How long to look.
+    tol : float
+        The Taylor method's tolerance.
+
+    Returns
+    -------
+    time : float
+        When the event happens.
+    state : numpy.ndarray
+        The state then.
+
+    Raises
+    ------
+    RuntimeError
+        When the event does not happen by ``t_max``.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> t, y = until_event(convoy(1, a=0.3), "alpha_1", np.array([1.0, 0.0, 0.5, 0, 0, 0]), 0.25, 50.0, 1e-12)
+    >>> round(float(y[2]), 12)
+    0.25
+    """
     T, Y = event_times([vehicle], kind, np.asarray(y0, dtype=float)[None, :], np.array([threshold]), t_max, tol,
                        max_workers=1)
     if np.isnan(T[0]):

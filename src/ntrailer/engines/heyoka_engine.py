@@ -37,9 +37,28 @@ SOURCES = {"memory": 0, "disk": 0, "compiled": 0}
 
 
 def system(n: int) -> list:
-    """``[(variable, rhs), ...]``: heyoka's form of :func:`ntrailer.dynamics.field_expressions`,
-    state ``(u, omega, alpha_1..alpha_n, x, y, theta)``, parameters ``par[0..5]``. Every heyoka
-    integrator of the project (engine, ensembles, events) is built from this one system."""
+    """heyoka's form of the source's field [3.1] (:func:`ntrailer.dynamics.field_expressions`).
+
+    State ``(u, omega, alpha_1..alpha_n, x, y, theta)``, parameters ``par[0..5]`` (the vehicle's
+    ``params``). Every heyoka integrator of the source's vehicle (engine, ensembles, events) is
+    built from this one system.
+
+    Parameters
+    ----------
+    n : int
+        The number of trailers.
+
+    Returns
+    -------
+    list of (heyoka.expression, heyoka.expression)
+        ``[(variable, rhs), ...]``, ``n + 5`` pairs, in the state's order.
+
+    Examples
+    --------
+    >>> sys_ = system(2)
+    >>> len(sys_), str(sys_[0][0]), str(sys_[-1][0])
+    (7, 'u', 'theta')
+    """
     import heyoka as hy
 
     names = ["u", "omega", *[f"alpha_{k}" for k in range(1, n + 1)], "x", "y", "theta"]
@@ -52,21 +71,59 @@ def system(n: int) -> list:
 
 
 class GeneralSystem:
-    """heyoka's form of the general field (:func:`ntrailer.mechanics.field_expressions`) for one
-    *structure*: ``n``, which vehicle parameters and axle loads are zero (structural zeros, left out
-    of the expressions) and the kind of each input signal. ``pars`` maps a vehicle and its inputs to
-    the runtime parameters; every vehicle and input of one structure shares one compiled integrator.
+    """heyoka's form of the general field (spec §11, :func:`ntrailer.mechanics.field_expressions`)
+    for one *structure*.
+
+    A structure is ``n``, which vehicle parameters and axle loads are zero (structural zeros, left
+    out of the expressions) and the kind of each input signal. :meth:`pars` maps a vehicle and its
+    inputs to the runtime parameters; every vehicle and input of one structure shares one compiled
+    integrator.
 
     Parameter layout: the :func:`~ntrailer.mechanics.parameters` vector, ``1/l_1..1/l_n``, the
     combinations ``J_i + m_i a_i^2``, ``m_i a_i`` (i = 0..n) and ``b_i / l_i`` (i = 1..n), then the
     inputs' parameters (a constant: its value; a sine: offset, amplitude, 2 pi / period, phase; a
     schedule: the intercept and slope of the current piece), then ``c_0..c_n`` and ``f_0..f_n``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        A vehicle of the structure.
+    inputs : Inputs or None
+        Its applied forces (None: coasting).
+    others : sequence of Vehicle, optional
+        More vehicles (same ``n``) that the system must serve too (batches): a zero is structural
+        only where all have it.
+    other_inputs : sequence of Inputs, optional
+        Their inputs; a constant signal rides in a sine slot (amplitude 0) where another
+        trajectory's signal is a sine.
+
+    Attributes
+    ----------
+    n : int
+        The number of trailers.
+    key : tuple
+        What identifies the structure (the cache key of its integrators).
+    kinds : dict
+        The kind of the ``force`` and ``torque`` slots: ``"zero"``, ``"constant"``, ``"sine"`` or
+        ``"schedule"``.
+    work : bool
+        Whether the state carries a last component, the work of the applied forces.
+
+    Raises
+    ------
+    NTrailerError
+        When a batch mixes schedules with other signals.
+
+    Examples
+    --------
+    >>> from ntrailer import Inputs, Sine, Vehicle
+    >>> truck = Vehicle(mass=[2.0, 1.0], inertia=[1.0, 0.5], com=[0.3, 0.1], drawbar=[1.0], hitch_offset=[0.2])
+    >>> gs = GeneralSystem(truck, Inputs(force=Sine(offset=0.5, amplitude=0.2, period=3.0)))
+    >>> gs.kinds, gs.work
+    ({'force': 'sine', 'torque': 'zero'}, True)
     """
 
     def __init__(self, vehicle: Vehicle, inputs, *, others=(), other_inputs=()) -> None:
-        """``others``, ``other_inputs``: more vehicles (same n) and their inputs that the system must serve
-        too (batches): a zero is structural only where all have it, and a constant signal rides in a sine
-        slot (amplitude 0) where another trajectory's signal is a sine."""
         from ..applied import COASTING, drag_force_arrays
 
         n = vehicle.n
@@ -198,8 +255,31 @@ def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0, compac
 
 
 def build_integrator(n: int, tol: float):
-    """A heyoka ``taylor_adaptive`` of the source's field for ``n`` trailers at tolerance ``tol``, and
-    its build time. Looked up in memory, then on disk, and compiled only when neither has it."""
+    """A heyoka integrator of the source's field [3.1] for ``n`` trailers, and its build time.
+
+    Looked up in memory, then on disk (:mod:`ntrailer.engines.cache`), and compiled only when
+    neither has it.
+
+    Parameters
+    ----------
+    n : int
+        The number of trailers.
+    tol : float
+        The Taylor method's tolerance.
+
+    Returns
+    -------
+    integrator : heyoka.taylor_adaptive
+        A copy of the cached integrator (its state and parameters are the caller's to set).
+    seconds : float
+        The time the lookup or the compile took.
+
+    Examples
+    --------
+    >>> ta, seconds = build_integrator(1, 1e-12)
+    >>> len(ta.state), ta.tol
+    (6, 1e-12)
+    """
     return _cached((n, float(tol)), lambda: system(n), n, tol)
 
 
@@ -207,7 +287,25 @@ _GENERAL: dict[tuple, GeneralSystem] = {}
 
 
 def general_system(vehicle: Vehicle, inputs, *, others=(), other_inputs=()) -> GeneralSystem:
-    """The :class:`GeneralSystem` of this structure, built once per process (its expressions too)."""
+    """The :class:`GeneralSystem` of this structure, built once per process (its expressions too).
+
+    Parameters
+    ----------
+    vehicle, inputs, others, other_inputs
+        As for :class:`GeneralSystem`.
+
+    Returns
+    -------
+    GeneralSystem
+        The process's one system of this structure, its expressions built.
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> truck = Vehicle(mass=[2.0, 1.0], inertia=[1.0, 0.5], com=[0.3, 0.1], drawbar=[1.0], hitch_offset=[0.2])
+    >>> general_system(truck, None) is general_system(truck.replace(hitch_offset=[0.4]), None)
+    True
+    """
     gs = GeneralSystem(vehicle, inputs, others=others, other_inputs=other_inputs)
     gs = _GENERAL.setdefault(gs.key, gs)
     gs.system()
@@ -215,7 +313,34 @@ def general_system(vehicle: Vehicle, inputs, *, others=(), other_inputs=()) -> G
 
 
 def build_general(vehicle: Vehicle, inputs, tol: float):
-    """``(integrator, GeneralSystem, seconds)``: heyoka on the general field for this structure."""
+    """heyoka on the general field (spec §11) for the structure of ``vehicle`` and ``inputs``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Any convoy.
+    inputs : Inputs or None
+        Its applied forces (None: coasting).
+    tol : float
+        The Taylor method's tolerance.
+
+    Returns
+    -------
+    integrator : heyoka.taylor_adaptive
+        A copy of the cached integrator; set its parameters with ``system.pars(vehicle, inputs, t)``.
+    system : GeneralSystem
+        The structure's system.
+    seconds : float
+        The time the lookup or the compile took.
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> truck = Vehicle(mass=[2.0, 1.0], inertia=[1.0, 0.5], com=[0.3, 0.1], drawbar=[1.0], hitch_offset=[0.2])
+    >>> ta, gs, seconds = build_general(truck, None, 1e-12)
+    >>> len(ta.state), gs.work
+    (6, False)
+    """
     gs = general_system(vehicle, inputs)
     ta, seconds = _cached(("general", gs.key, float(tol)), gs.system, vehicle.n, tol, int(gs.work),
                           GENERAL_COMPACT_MODE_N)

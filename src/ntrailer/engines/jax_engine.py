@@ -93,15 +93,58 @@ class _XlaCpuNumpy:
 
 
 def array_namespace():
-    """The namespace the jax engine evaluates the field with: ``jax.numpy``, adapted on a CPU."""
+    """The namespace the jax engine evaluates the field with: ``jax.numpy``, adapted on a CPU.
+
+    On a CPU, ``cos``, ``sin`` and ``cumprod`` are routed around XLA's slow paths for them; on an
+    accelerator it is ``jax.numpy`` itself.
+
+    Returns
+    -------
+    module or object
+        An array namespace with NumPy's names, for :func:`ntrailer.dynamics.vector_field`'s ``xp``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ntrailer import convoy, dynamics
+    >>> y = np.array([1.0, 0.2, 0.1, -0.1, 0.0, 0.0, 0.3])
+    >>> p = convoy(2).params
+    >>> bool(np.allclose(dynamics.vector_field(y, p, xp=array_namespace()), dynamics.vector_field(y, p), rtol=1e-14))
+    True
+    """
     jax, jnp = _jax()
     return _XlaCpuNumpy() if jax.default_backend() == "cpu" else jnp
 
 
 def general_parameters(vehicle: Vehicle, inputs) -> np.ndarray:
-    """The general field's parameters for the jax engine: :func:`ntrailer.mechanics.parameters`, then
-    force and torque as sines ``(offset, amplitude, 2 pi / period, phase)`` (a constant: amplitude 0),
-    then ``c_0..c_n`` and ``f_0..f_n``."""
+    """The general field's parameters (spec §11) for the jax engine.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Any convoy.
+    inputs : Inputs or None
+        Its applied forces: constants and sines (None: coasting).
+
+    Returns
+    -------
+    numpy.ndarray
+        :func:`ntrailer.mechanics.parameters`, then force and torque as sines ``(offset, amplitude,
+        2 pi / period, phase)`` (a constant: amplitude 0), then ``c_0..c_n`` and ``f_0..f_n``.
+
+    Raises
+    ------
+    NTrailerError
+        When an input is a schedule or a Python callable, naming the engines that take it.
+
+    Examples
+    --------
+    >>> from ntrailer import Inputs, convoy, mechanics
+    >>> p = general_parameters(convoy(1), Inputs(force=0.5, axle_drag=[0.0, 0.1]))
+    >>> k = mechanics.parameter_count(1)
+    >>> p[k:k + 4].tolist(), p[k + 8:].tolist()
+    ([0.5, 0.0, 0.0, 0.0], [0.0, 0.1, 0.0, 0.0])
+    """
     from ..applied import COASTING, drag_force_arrays, sine_parameters
 
     inputs = (inputs or COASTING).for_vehicle(vehicle.n)
@@ -173,7 +216,25 @@ def _solver(n: int, quadratures: bool = False, general: bool = False, work: bool
 
 
 def slots(n: int, samples: int) -> int:
-    """Sample slots of the compiled solve that integrates ``samples`` sample times for ``n`` trailers."""
+    """Sample slots of the compiled solve that integrates ``samples`` sample times for ``n`` trailers.
+
+    Parameters
+    ----------
+    n : int
+        The number of trailers.
+    samples : int
+        The run's number of sample times.
+
+    Returns
+    -------
+    int
+        ``SHORT`` for short runs; otherwise ``LONG_FLOATS / (n + 5)`` clipped to 64..1024.
+
+    Examples
+    --------
+    >>> slots(3, 10), slots(3, 10_000), slots(10_000, 10_000)
+    (16, 1024, 104)
+    """
     return SHORT if samples <= SHORT else int(min(1024, max(64, LONG_FLOATS // (n + 5))))
 
 
@@ -280,16 +341,37 @@ class JaxEngine(EngineOptions):
 
 def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np.ndarray, tol: float = 1e-12,
                     *, quadratures: bool = False):
-    """Integrate many states of one n at once (``jax.vmap``); returns ``(states (B, T, n+5), steps (B,))``.
+    """Integrate many coasting states of one n at once (``jax.vmap``).
 
-    ``vehicles`` is one Vehicle for all, or one per state (same n). With ``quadratures`` each state
-    carries ``n + 2`` more components, the integrals of ``u``, ``omega`` and ``alpha`` from
-    ``times[0]`` (what :func:`ntrailer.ensemble.ensemble` turns into time averages). Runs on an
-    accelerator when JAX sees one, on the CPU otherwise.
-
-    The batch is padded (repeating its last row) to the next size of the form 2^k or 3 2^k, so that
+    Runs on an accelerator when JAX sees one, on the CPU otherwise. The batch is padded (repeating its last row) to the next size of the form 2^k or 3 2^k, so that
     batches of varying size (a sweep's blocks) share a few compiled solves instead of compiling one
     each, for at most a third more work.
+
+    Parameters
+    ----------
+    vehicles : Vehicle or sequence of Vehicle
+        One for all states, or one per state (all of one ``n``).
+    Y0 : numpy.ndarray
+        Initial states ``(B, n + 5)``.
+    times : numpy.ndarray
+        Sample times, increasing.
+    tol : float, optional
+        ``rtol = atol`` of the step controller (default 1e-12).
+    quadratures : bool, optional
+        Whether each state carries ``n + 2`` more components, the integrals of ``u``, ``omega`` and
+        ``alpha`` from ``times[0]`` (what :func:`ntrailer.ensemble.ensemble` turns into time averages).
+
+    Returns
+    -------
+    states : numpy.ndarray
+        ``(B, len(times), n + 5)`` (``2 n + 7`` with quadratures).
+    steps : numpy.ndarray
+        ``(B,)``, accepted steps per trajectory.
+
+    Raises
+    ------
+    ValueError
+        When the vehicles and states do not match.
 
     Examples
     --------
@@ -317,6 +399,17 @@ def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np
 
 
 def solver_stats() -> dict:
-    """Which JAX backend is in use (``cpu``, ``gpu``, ...) and its devices."""
+    """Which JAX backend is in use and its devices.
+
+    Returns
+    -------
+    dict
+        ``{"backend": "cpu" | "gpu" | ..., "devices": [str, ...]}``.
+
+    Examples
+    --------
+    >>> sorted(solver_stats())
+    ['backend', 'devices']
+    """
     jax, _ = _jax()
     return {"backend": jax.default_backend(), "devices": [str(d) for d in jax.devices()]}

@@ -83,6 +83,12 @@ class Tracker:
     min_speed : float
         Fraction of the largest ``|u|`` below which the gains are held (default 0.2).
 
+    Raises
+    ------
+    NTrailerError
+        When the weights are not ``n + 5`` values >= 0 on the state and 2 values > 0 on the inputs, or
+        ``min_speed`` leaves no knot to linearise at.
+
     Examples
     --------
     >>> from ntrailer import Vehicle

@@ -178,6 +178,11 @@ def replay(ds, *, path=None, engine: Any = "scipy", tol: float | None = None, dt
         ``feedback``, ``offset``. Forward motion is stable and replays to the integrator's tolerance;
         reversing is not stable without feedback, and the deviation grows (reported, not corrected).
 
+    Raises
+    ------
+    NTrailerError
+        When ``feedback`` is not None, ``"lqr"`` or a :class:`~ntrailer.plan.feedback.Tracker`.
+
     Examples
     --------
     >>> from ntrailer import Vehicle

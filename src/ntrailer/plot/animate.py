@@ -28,8 +28,31 @@ def _rect(cx, cy, heading, back, front, half_width):
 
 
 def body_outlines(ds: xr.Dataset, i: int) -> dict:
-    """Outlines at sample ``i``: body boxes, wheels, rods (segments: each trailer's drawbar to its hitch,
-    and the hitch arm from the front body's axle back to it, spec §11) and every body's centre of mass."""
+    """What an animation frame draws at sample ``i``, placed by the hitch geometry [2.1] and [2.3].
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A Trajectory.
+    i : int
+        The sample.
+
+    Returns
+    -------
+    dict
+        ``boxes`` (one closed 5 x 2 outline per body), ``wheels`` (two per body), ``rods`` (segments:
+        each trailer's drawbar from its axle to its hitch, and the hitch arm from the front body's axle
+        back to it where the hitch is off the axle, spec §11), ``coms`` (every body's centre of mass)
+        and ``com`` (B0's).
+
+    Examples
+    --------
+    >>> from ntrailer import State, Vehicle, simulate
+    >>> truck = Vehicle(mass=[2.0, 1.0], inertia=[1.0, 0.5], com=[0.3, 0.1], drawbar=[1.0], hitch_offset=[0.2])
+    >>> out = body_outlines(simulate(truck, State(1.0, 0.0, [0.0]), 1.0, dt=0.5), 0)
+    >>> len(out["boxes"]), len(out["wheels"]), [r.tolist() for r in out["rods"]]
+    (2, 4, [[[-1.2, 0.0], [-0.2, 0.0]], [[-0.2, 0.0], [0.0, 0.0]]])
+    """
     from ..io import vehicle_of
 
     v = vehicle_of(ds)
@@ -71,6 +94,28 @@ def animate(ds: xr.Dataset, path: str | os.PathLike[str], *, follow: bool = Fals
         Length of the fading axle traces, as a fraction of the run.
     progress : callable, optional
         Called as ``progress(frame, total)`` while frames are rendered.
+    overwrite : bool
+        Replace an existing file (default: refuse).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written (all or nothing: rendered to a temporary file, then renamed).
+
+    Raises
+    ------
+    NTrailerError
+        When ``path`` exists and ``overwrite`` is false, or its suffix is not ``.gif``/``.mp4``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from ntrailer import State, convoy, simulate
+    >>> traj = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.25)
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     out = animate(traj, pathlib.Path(d) / "run.gif", frames=3)
+    ...     out.name, out.stat().st_size > 0
+    ('run.gif', True)
     """
     import matplotlib.pyplot as plt
     from matplotlib import animation

@@ -13,9 +13,37 @@ __all__ = ["plot_circle_families"]
 
 def plot_circle_families(vehicle: Vehicle, omega0: float = 1.0, ns=(1, 2, 3), *, speed_factor: float = 4.0,
                          samples: int = 160):
-    """For each n in ``ns``: every branch's shape angles against u0 / u_min (u_min = sqrt(n) ell |omega0|),
+    """How the circles of the a = 0 convoy (spec §7) change with speed, for each n in ``ns``.
+
+    Above: every branch's shape angles against ``u0 / u_min`` (``u_min = sqrt(n) ell |omega0|``, from [3.31]),
     solid where the circle is asymptotically stable within its energy level, dotted where unstable;
-    below, the largest real part of the transverse eigenvalues. Returns the Figure."""
+    below, the largest real part of the transverse eigenvalues.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The convoy of the source's form; its ``n`` and ``a`` are replaced by each n and 0.
+    omega0 : float, optional
+        The circles' yaw rate.
+    ns : sequence of int, optional
+        The numbers of trailers, one column each.
+    speed_factor : float, optional
+        The largest speed, as a multiple of u_min.
+    samples : int, optional
+        Speeds per column.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, two rows by ``len(ns)`` columns.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> fig = plot_circle_families(convoy(1), ns=(1, 2), samples=5)
+    >>> len(fig.axes)
+    4
+    """
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, len(ns), figsize=(4.6 * len(ns), 7), sharex=True, layout="constrained",

@@ -43,7 +43,24 @@ def save_figure(fig, path: str | os.PathLike[str], *, overwrite: bool = False) -
 
 
 def drawing_scale(vehicle) -> float:
-    """A length that sizes a drawing of the convoy: the mean drawbar (1 with no trailer)."""
+    """A length that sizes a drawing of the convoy.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The convoy.
+
+    Returns
+    -------
+    float
+        The mean drawbar (1 with no trailer).
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle, convoy
+    >>> drawing_scale(convoy(0)), drawing_scale(convoy(2, ell=1.5))
+    (1.0, 1.5)
+    """
     import numpy as np
 
     return float(np.mean(vehicle.drawbar)) if vehicle.n else 1.0

@@ -13,9 +13,38 @@ __all__ = ["degree_map", "plot_degree_map", "plot_degree_maps"]
 
 
 def degree_map(n: int, samples: int = 64, rest: float | list[float] = 0.3):
-    """Degrees on the grid alpha_1, alpha_2 = k 2 pi / samples (exact multiples of pi/4 included when
-    ``samples`` is a multiple of 8); the other angles alpha_3..alpha_n are ``rest`` (one value for all,
-    or a list of n - 2). Returns (grid, degrees) with ``degrees[j, i]`` at (alpha_1, alpha_2) = (g[i], g[j])."""
+    """The degree of nonholonomy (spec §9) on a grid of the (alpha_1, alpha_2) torus.
+
+    Parameters
+    ----------
+    n : int
+        The number of trailers, ``n >= 2``.
+    samples : int, optional
+        Grid points per angle: ``alpha = -pi + k 2 pi / samples`` (exact multiples of pi/4 included
+        when ``samples`` is a multiple of 8).
+    rest : float or list of float, optional
+        The other angles alpha_3..alpha_n: one value for all, or a list of ``n - 2``.
+
+    Returns
+    -------
+    grid : numpy.ndarray
+        ``(samples,)``, the angles.
+    degrees : numpy.ndarray
+        ``(samples, samples)`` of int, ``degrees[j, i]`` at (alpha_1, alpha_2) = (grid[i], grid[j]).
+
+    Raises
+    ------
+    ValueError
+        When ``rest`` does not give ``n - 2`` angles.
+
+    Examples
+    --------
+    n = 2: degree 4 (= n + 2) off the singular lines, 5 where cos alpha_1 = 0:
+
+    >>> g, D = degree_map(2, samples=8)
+    >>> sorted(set(D.ravel().tolist())), int(D[4, 2]), round(float(g[2]), 6)
+    ([4, 5], 5, -1.570796)
+    """
     others = [float(rest)] * (n - 2) if np.isscalar(rest) else [float(r) for r in rest]
     if len(others) != n - 2:
         raise ValueError(f"`rest` must give the n - 2 = {n - 2} angles alpha_3..alpha_n; got {len(others)}")
@@ -28,9 +57,35 @@ def degree_map(n: int, samples: int = 64, rest: float | list[float] = 0.3):
 
 
 def plot_degree_map(n: int, alpha, samples: int = 64):
-    """The degree over the (alpha_1, alpha_2) torus for ``n >= 2`` trailers, the other angles fixed at
-    ``alpha[2:]``, with the configuration ``alpha`` marked. Returns the figure and
-    ``{"grid", "degree", "rest", "point"}``."""
+    """The degree of nonholonomy (spec §9) over the (alpha_1, alpha_2) torus, a configuration marked.
+
+    Parameters
+    ----------
+    n : int
+        The number of trailers, ``n >= 2``.
+    alpha : sequence of float
+        A configuration (``n`` angles): it is marked, and ``alpha[2:]`` fixes the other angles.
+    samples : int, optional
+        Grid points per angle (:func:`degree_map`).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The map.
+    data : dict
+        What is drawn: ``{"grid", "degree", "rest", "point"}``.
+
+    Raises
+    ------
+    NTrailerError
+        When ``n < 2`` or ``alpha`` does not give ``n`` angles.
+
+    Examples
+    --------
+    >>> fig, data = plot_degree_map(3, [0.0, 0.5, 0.3], samples=8)
+    >>> data["rest"], data["point"], data["degree"].shape
+    ([0.3], (0.0, 0.5), (8, 8))
+    """
     import matplotlib.pyplot as plt
 
     from ..errors import NTrailerError
@@ -58,7 +113,28 @@ def plot_degree_map(n: int, alpha, samples: int = 64):
 
 
 def plot_degree_maps(samples: int = 64):
-    """Side-by-side maps for n = 2 and n = 3 (alpha_3 = 0.3); singular lines show as bands."""
+    """Side-by-side maps of the degree of nonholonomy (spec §9) for n = 2 and n = 3 (alpha_3 = 0.3).
+
+    Singular lines show as bands.
+
+    Parameters
+    ----------
+    samples : int, optional
+        Grid points per angle (:func:`degree_map`).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The two maps.
+    data : dict
+        ``{2: degrees, 3: degrees}``, as :func:`degree_map` returns them.
+
+    Examples
+    --------
+    >>> fig, data = plot_degree_maps(samples=8)
+    >>> sorted(data), int(data[3].max())
+    ([2, 3], 8)
+    """
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 5), layout="constrained")

@@ -12,10 +12,34 @@ __all__ = ["plot_sweep"]
 
 
 def plot_sweep(ds, var: str | None = None):
-    """Map of ``var`` (default: the first observable) over the sweep's dimensions (1-D: a curve).
+    """Map of one observable over a sweep's dimensions (1-D: a curve).
 
     For the one-trailer rotation-number sweep (dimensions ``energy`` and ``omega``, a = 0, n = 1) the
     horizontal axis is E / E_c with E_c = (J0 + J + M ell^2) omega^2 / 2, as in spec §8.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A sweep's results (:func:`ntrailer.sweep.run_sweep`, or the store opened again).
+    var : str, optional
+        The observable (default: the first).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The map.
+
+    Raises
+    ------
+    ValueError
+        When ``var`` is not one of the sweep's observables.
+
+    Examples
+    --------
+    >>> import xarray as xr
+    >>> ds = xr.Dataset({"mean_u": ("speed", [0.5, 1.0, 1.5])}, coords={"speed": [0.5, 1.0, 1.5]})
+    >>> plot_sweep(ds).axes[0].get_xlabel()
+    'speed'
     """
     import matplotlib.pyplot as plt
 

@@ -99,6 +99,12 @@ def field_values(path: str, spec: Any) -> np.ndarray:
     -------
     numpy.ndarray
 
+    Raises
+    ------
+    NTrailerError
+        When the specification is not a non-empty list of numbers, ``{start, stop, num}`` or ``{random,
+        low, high, seed}``, or asks for more than ``MAX_POINTS`` points.
+
     Examples
     --------
     >>> field_values("initial.omega", {"start": 0.2, "stop": 0.8, "num": 4}).round(12).tolist()
@@ -171,6 +177,12 @@ def dim_of(path: str) -> str:
     Returns
     -------
     str
+
+    Raises
+    ------
+    NTrailerError
+        When the path names no field a sweep may vary (``vehicle.n`` included: one ensemble integrates
+        one n).
 
     Examples
     --------
@@ -311,6 +323,11 @@ def point_tables(spec: SweepSpec, index: tuple[int, ...]) -> dict:
     Returns
     -------
     dict of dict
+
+    Raises
+    ------
+    NTrailerError
+        When an index in ``vary`` is outside the base vehicle's lists or ``initial.alpha``.
 
     Examples
     --------

@@ -24,7 +24,25 @@ _MEASURED = {("reduced", 0): 1.5, ("reduced", 1): 1.7, ("reduced", 2): 26.0, ("c
 
 
 def derive_seconds(n: int, form: str = "auto") -> float:
-    """A rough duration of the derivation for ``n`` trailers (measured up to 7, doubling beyond)."""
+    """A rough duration of ``ntrailer derive`` for ``n`` trailers (measured up to 7, doubling beyond).
+
+    Parameters
+    ----------
+    n : int
+        The number of trailers.
+    form : {"auto", "reduced", "cse"}, optional
+        As for :func:`derived_equations`.
+
+    Returns
+    -------
+    float
+        Seconds on the 2-core reference machine.
+
+    Examples
+    --------
+    >>> derive_seconds(2), derive_seconds(3), derive_seconds(9)
+    (26.0, 3.5, 180.0)
+    """
     if form == "auto":
         form = "reduced" if n <= 2 else "cse"
     if (form, n) in _MEASURED:
@@ -35,7 +53,27 @@ def derive_seconds(n: int, form: str = "auto") -> float:
 
 
 def trig_normal_form(expr: sp.Expr, alphas) -> sp.Expr:
-    """``expr`` as a rational function of ``c_k, s_k`` reduced modulo ``s_k^2 + c_k^2 - 1``."""
+    """``expr`` as a rational function of ``c_k, s_k`` reduced modulo ``s_k^2 + c_k^2 - 1``.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        A trigonometric expression in the angles.
+    alphas : sequence of sympy.Symbol
+        The angles ``alpha_1..alpha_n``.
+
+    Returns
+    -------
+    sympy.Expr
+        Numerator and denominator each reduced (a Groebner normal form) and factored.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> a = sp.Symbol("alpha1")
+    >>> trig_normal_form(sp.sin(a)**2 / (1 - sp.cos(a)**2) + sp.sin(2 * a), [a])
+    2*c1*s1 + 1
+    """
     n = len(alphas)
     s = sp.symbols(f"s1:{n + 1}")
     c = sp.symbols(f"c1:{n + 1}")
@@ -53,11 +91,39 @@ def trig_normal_form(expr: sp.Expr, alphas) -> sp.Expr:
 
 def derived_equations(n: int, form: str = "auto", *, general: bool = False
                       ) -> tuple[list[tuple[str, sp.Expr]], list[tuple[sp.Symbol, sp.Expr]]]:
-    """``([(name, rhs), ...], substitutions)`` of the n-trailer's equations from Hamel's method.
+    """The n-trailer's equations [3.1] derived by Hamel's method [1.34], in a readable form.
 
-    Names are ``udot, omegadot, alphadot_k``; the structure functions ``C^1_12``, ``C^2_12`` follow.
-    ``form`` is ``reduced``, ``cse`` or ``auto`` (reduced for n <= 2). With ``general`` the general
-    convoy of spec §11 (:func:`ntrailer.symbolic.examples.general_convoy`), in the ``cse`` form.
+    Parameters
+    ----------
+    n : int
+        The number of trailers.
+    form : {"auto", "reduced", "cse"}, optional
+        ``reduced``: a trigonometric normal form (:func:`trig_normal_form`; slow beyond n = 2);
+        ``cse``: common subexpressions (fast for any n); ``auto``: reduced for n <= 2.
+    general : bool, optional
+        The general convoy of spec §11 (:func:`ntrailer.symbolic.examples.general_convoy`), in the
+        ``cse`` form.
+
+    Returns
+    -------
+    rows : list of (str, sympy.Expr)
+        ``udot``, ``omegadot``, ``alphadot_k``, then the structure functions ``C^1_12``, ``C^2_12``,
+        at ``x = y = theta = 0``.
+    substitutions : list of (sympy.Symbol, sympy.Expr)
+        The common subexpressions (empty in the reduced form).
+
+    Raises
+    ------
+    ValueError
+        When ``form`` is not one of the three.
+
+    Examples
+    --------
+    The Chaplygin sleigh (n = 0): ``udot = a omega^2``, [3.1] with no trailer:
+
+    >>> rows, subs = derived_equations(0)
+    >>> rows[0], rows[1]
+    (('udot', a*omega**2), ('omegadot', -M*a*omega*u/(J0 + M*a**2)))
     """
     if form == "auto":
         form = "reduced" if n <= 2 and not general else "cse"

@@ -161,6 +161,26 @@ def general_convoy_lagrangian(n: int):
     that every velocity reads ``v_0' + rdot' + thetadot J r'`` with B0's axle velocity in its own frame
     ``v_0' = (xdot cos theta + ydot sin theta, -xdot sin theta + ydot cos theta)``: the speeds are the
     inertial ones (a rotation keeps lengths), and theta enters only through ``v_0'``.
+
+    Parameters
+    ----------
+    n : int
+        Trailers.
+
+    Returns
+    -------
+    q, qdot : list of sympy.Symbol
+    params : dict
+        The symbols ``mass``, ``inertia``, ``com`` (``n + 1`` each), ``drawbar``, ``hitch_offset`` (``n`` each).
+    L : sympy.Expr
+    constraints : list
+        The ``n + 1`` knife-edge one-forms.
+
+    Examples
+    --------
+    >>> q, qdot, params, L, constraints = general_convoy_lagrangian(1)
+    >>> [str(s) for s in q], sorted(params), len(constraints)
+    (['x', 'y', 'theta', 'alpha1'], ['com', 'drawbar', 'hitch_offset', 'inertia', 'mass'], 2)
     """
     x, y, th = sp.symbols("x y theta")
     al = list(sp.symbols(f"alpha1:{n + 1}")) if n else []
@@ -205,9 +225,35 @@ def general_convoy_lagrangian(n: int):
 
 
 def general_convoy(n: int) -> tuple[HamelSystem, dict]:
-    """Hamel's equations of the general convoy in B0's ``(u, omega)``: the frame ``Z1, Z2`` of D is
-    ``xdot = u cos theta, ydot = u sin theta, thetadot = omega`` completed by the trailers' knife edges,
-    solved for the shape rates (a linear solve; nothing from spec §11's recursion)."""
+    """Hamel's equations [1.34] of the general convoy (spec §11) in B0's ``(u, omega)``.
+
+    The frame ``Z1, Z2`` of D is ``xdot = u cos theta, ydot = u sin theta, thetadot = omega``
+    completed by the trailers' knife edges, solved for the shape rates (a linear solve; nothing from
+    spec §11's recursion).
+
+    Parameters
+    ----------
+    n : int
+        Trailers.
+
+    Returns
+    -------
+    system : HamelSystem
+        The equations (``vdot``, ``qdot``, the structure functions ``C``).
+    params : dict
+        The parameter symbols (as :func:`general_convoy_lagrangian`) and the coordinates ``q``.
+
+    Examples
+    --------
+    The sleigh (n = 0) with its centre of mass ``a0`` ahead of the axle: ``udot = a0 omega^2``, as [3.1] with n = 0:
+
+    >>> import sympy as sp
+    >>> system, params = general_convoy(0)
+    >>> u, omega = sp.symbols("u omega")
+    >>> a0 = params["com"][0]
+    >>> sp.simplify(system.vdot[0] - a0 * omega**2)
+    0
+    """
     q, qd, params, L, constraints = general_convoy_lagrangian(n)
     th = q[2]
     frame = []

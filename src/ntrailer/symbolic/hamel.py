@@ -71,7 +71,7 @@ def _vanishes(expr: sp.Expr, points: int = 5) -> bool:
 
 @dataclass
 class HamelSystem:
-    """Result of :func:`hamel_equations`.
+    """Result of :func:`hamel_equations`: Hamel's equations [1.34] and the structure functions of [1.30].
 
     Attributes
     ----------

@@ -260,6 +260,11 @@ def verify_suite(n_max: int = 6, *, seed: int = 0, t_final: float = 10.0, thresh
     -------
     VerifyReport
 
+    Raises
+    ------
+    NTrailerError
+        When ``n_max`` is not an integer >= 0, or ``t_final`` or ``threshold`` is not > 0.
+
     Examples
     --------
     >>> r = verify_suite(1, t_final=1.0)

@@ -209,6 +209,12 @@ def growth_vector_bruteforce(n: int, alpha: list[Angle], max_length: int | None 
     -------
     list of int
 
+    Raises
+    ------
+    NTrailerError
+        When ``alpha`` does not give ``n`` angles, or the brackets up to the longest length tried do not
+        span.
+
     Examples
     --------
     >>> growth_vector_bruteforce(1, [Angle.quarter_pi(0)])     # one trailer, straight: (2, 3, 4)

@@ -54,7 +54,7 @@ def _geometry(vehicle: Vehicle, q: np.ndarray, qd: np.ndarray):
 
 def accelerations_and_multipliers(vehicle: Vehicle, q: np.ndarray, qd: np.ndarray, *, force: float = 0.0,
                                   torque: float = 0.0, drag=None, axle_force=None):
-    """``(qddot, lambda)`` from the Lagrange–d'Alembert system at ``(q, qdot)``, with the applied forces.
+    """``(qddot, lambda)`` from the Lagrange–d'Alembert system [1.3] at ``(q, qdot)``, with the applied forces.
 
     Parameters
     ----------
@@ -108,7 +108,7 @@ def accelerations_and_multipliers(vehicle: Vehicle, q: np.ndarray, qd: np.ndarra
 
 
 def velocities_from_reduced(vehicle: Vehicle, q: np.ndarray, u: float, omega: float) -> np.ndarray:
-    """``qdot`` satisfying every knife edge, built body by body from B0's ``u`` and ``omega``.
+    """``qdot`` satisfying every knife edge [2.2], built body by body from B0's ``u`` and ``omega``.
 
     Hitch i moves with ``pdot_(i-1) - b_i thetadot_(i-1) l_(i-1)``; axle i may not slip sideways, which
     fixes ``thetadot_i = l_i . hdot_i / ell_i``, and then ``pdot_i = hdot_i - ell_i thetadot_i l_i``.
@@ -145,7 +145,7 @@ def velocities_from_reduced(vehicle: Vehicle, q: np.ndarray, u: float, omega: fl
 
 def integrate_maximal(vehicle: Vehicle, q0: np.ndarray, qd0: np.ndarray, times: np.ndarray,
                       tol: float = 1e-13, inputs=None):
-    """Integrate the first-principles system (DOP853, ``rtol = atol = tol``), with ``inputs``
+    """Integrate the first-principles system [1.3] (DOP853, ``rtol = atol = tol``), with ``inputs``
     (:class:`ntrailer.applied.Inputs`) evaluated by their own ``force(t)``, ``torque(t)``; schedules
     are integrated piece by piece between their knots.
 
