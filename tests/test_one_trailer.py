@@ -10,8 +10,8 @@ from scipy.integrate import solve_ivp
 from typer.testing import CliRunner
 
 from ntrailer import NTrailerError, State, Vehicle, convoy, one_trailer, simulate
-from ntrailer.analysis.one_trailer import (PhysicalAssumptionWarning, energy_for_rotation_number, one_period,
-                                           one_trailer_analysis)
+from ntrailer.analysis.one_trailer import (KEYS, Asymptotic, Homoclinic, Periodic, PhysicalAssumptionWarning,
+                                           energy_for_rotation_number, one_period, one_trailer_analysis)
 from ntrailer.cli import app
 
 V = Vehicle(n=1, M=1.3, J0=0.6, a=0.0, m=0.8, J=0.25, ell=1.1)
@@ -147,3 +147,17 @@ def test_cli_one_trailer():
     assert out["regime"] == "periodic" and out["alpha_eq"] is None
     res = runner.invoke(app, ["one-trailer", "--n", "2", "--energy", "1", "--omega0", "1"])
     assert res.exit_code == 2 and "`n` must be 1" in res.output
+
+
+def test_each_regime_is_its_own_frozen_type_with_one_json_schema():
+    w = 1.0
+    below, at, above = (one_trailer_analysis(V, f * E_c(V, w), w) for f in (0.9, 1.0, 1.2))
+    assert (type(below), type(at), type(above)) == (Periodic, Homoclinic, Asymptotic)
+    assert [r.regime for r in (below, at, above)] == ["periodic", "homoclinic", "asymptotic"]
+    assert not hasattr(below, "alpha_eq") and not hasattr(above, "period")  # only the regime's own fields
+    with pytest.raises(AttributeError):
+        below.period = 1.0  # frozen
+    for r in (below, at, above):  # the JSON form lists the same keys whatever the regime
+        d = r.to_dict()
+        assert tuple(d) == KEYS and json.loads(json.dumps(d)) == d
+    assert below["alpha_eq"] is None and above["period"] is None and above["alpha_eq"] == above.alpha_eq

@@ -22,9 +22,9 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any, Callable
+from typing import Any, Callable, ClassVar
 
 import numpy as np
 from scipy.integrate import quad
@@ -32,9 +32,10 @@ from scipy.optimize import brentq
 
 from ..dynamics import inertia_R
 from ..errors import NTrailerError, field_error
+from ..records import Record
 from ..vehicle import Vehicle
 
-__all__ = ["OneTrailer", "one_trailer_analysis", "critical_energy", "period_quadrature", "period_event",
+__all__ = ["OneTrailer", "Periodic", "Converging", "Homoclinic", "Asymptotic", "KEYS", "one_trailer_analysis", "critical_energy", "period_quadrature", "period_event",
            "energy_for_rotation_number",
            "one_period", "f_level", "HOMOCLINIC_RTOL", "PhysicalAssumptionWarning"]
 
@@ -60,61 +61,178 @@ class PhysicalAssumptionWarning(UserWarning):
     """
 
 
-@dataclass
-class OneTrailer:
-    """What :func:`one_trailer_analysis` returns (``None`` where a field does not apply).
+@dataclass(frozen=True, eq=False, kw_only=True)
+class OneTrailer(Record):
+    """What :func:`one_trailer_analysis` returns: one frozen type per regime of spec §8.
+
+    A :class:`Periodic`, :class:`Homoclinic` or :class:`Asymptotic`, each with only the fields its
+    regime has. As a mapping (and in :meth:`to_dict`, the CLI's JSON) every regime lists the same
+    keys, :data:`KEYS`, ``None`` where a field does not apply, so a reader of the JSON finds the same
+    schema whatever the regime.
 
     Parameters
     ----------
     E, omega0, E_c : float
-        The energy, the yaw rate and the critical energy [3.39].
-    regime : str
-        ``periodic`` (E < E_c), ``homoclinic`` (E = E_c) or ``asymptotic`` (E > E_c).
-    period, period_event : float, optional
-        The period by quadrature of [3.40] and by heyoka's event detection.
-    rotation_number, delta_theta, delta_xy : optional
-        B0's turn and displacement over one period.
-    motion, periods_to_close, rotation_center, annulus : optional
-        The planar motion: quasi-periodic in an annulus, periodic after q periods, or a drift.
-    alpha_eq, u_eq, stability, limit_radius : optional
-        The asymptotic regime's equilibria [3.41], speeds [3.42] and limit circle.
+        The energy, the yaw rate and the critical energy (spec §8).
     warning : str, optional
         Set when [3.35] fails for the vehicle.
+
+    Attributes
+    ----------
+    regime : str
+        ``periodic`` (E < E_c), ``homoclinic`` (E = E_c) or ``asymptotic`` (E > E_c).
 
     Examples
     --------
     >>> from ntrailer import one_trailer
     >>> v = one_trailer()                      # M = 1, J0 = 0.5, a = 0, m = 1, J = 0.2, ell = 1
     >>> r = one_trailer_analysis(v, 0.6, 1.0)
-    >>> r.regime, round(r.E_c, 12), round(r.period, 6)
-    ('periodic', 0.85, 9.215338)
+    >>> type(r).__name__, r.regime, round(r.E_c, 12), round(r.period, 6)
+    ('Periodic', 'periodic', 0.85, 9.215338)
+    >>> r["alpha_eq"] is None, hasattr(r, "alpha_eq")    # the key is there; the attribute is not
+    (True, False)
     """
 
     E: float
     omega0: float
     E_c: float
-    regime: str
-    period: float | None = None
-    period_event: float | None = None
-    rotation_number: float | None = None
-    delta_theta: float | None = None
-    delta_xy: tuple[float, float] | None = None
-    motion: str | None = None
-    periods_to_close: int | None = None
-    rotation_center: tuple[float, float] | None = None
-    annulus: tuple[float, float] | None = None
-    alpha_eq: list[float] | None = None
-    u_eq: list[float] | None = None
-    stability: list[str] | None = None
-    limit_radius: float | None = None
     warning: str | None = None
+    regime: ClassVar[str] = ""
+
+    @classmethod
+    def _keys(cls) -> tuple[str, ...]:
+        return KEYS
+
+    def __getitem__(self, key: str):
+        if key not in KEYS:
+            raise KeyError(key)
+        return getattr(self, key, None)
 
     def to_dict(self) -> dict:
-        d = asdict(self)
+        d = {k: self[k] for k in KEYS}
         for k in ("delta_xy", "annulus", "rotation_center"):
             if d[k] is not None:
                 d[k] = list(d[k])
         return d
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Periodic(OneTrailer):
+    """The periodic regime, ``J0 omega_0^2/2 <= E < E_c``: alpha turns round with period [3.40].
+
+    Parameters
+    ----------
+    E, omega0, E_c, warning
+        As for :class:`OneTrailer`.
+    period, period_event : float
+        The period by quadrature of [3.40] and by heyoka's event detection.
+    rotation_number, delta_theta : float
+        B0's turn over one period, ``delta_theta = omega_0 T``, in turns and in radians.
+    delta_xy : tuple of float
+        B0's displacement over one period (from alpha = 0, theta = 0, at the origin).
+    motion : str
+        The planar motion: ``periodic``, ``quasi-periodic`` (in an annulus) or ``unbounded drift``.
+    periods_to_close : int, optional
+        Periods until the planar motion closes (None: it does not close).
+    rotation_center, annulus : tuple of float, optional
+        The centre of the per-period rotation and the radii between which B0 stays (None when the
+        rotation number is an integer).
+
+    Examples
+    --------
+    >>> from ntrailer import one_trailer
+    >>> r = one_trailer_analysis(one_trailer(), 0.6, 1.0)
+    >>> r.motion, r.periods_to_close, round(r.rotation_number, 6)     # 22/15 turns a period
+    ('periodic', 15, 1.466667)
+    """
+
+    regime: ClassVar[str] = "periodic"
+    period: float
+    period_event: float
+    rotation_number: float
+    delta_theta: float
+    delta_xy: tuple[float, float]
+    motion: str
+    periods_to_close: int | None = None
+    rotation_center: tuple[float, float] | None = None
+    annulus: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Converging(OneTrailer):
+    """The regimes with equilibria on the level, ``E >= E_c``: :class:`Homoclinic` and :class:`Asymptotic`.
+
+    Parameters
+    ----------
+    E, omega0, E_c, warning
+        As for :class:`OneTrailer`.
+    alpha_eq : list of float
+        The equilibria on the invariant circle [3.41].
+    u_eq : list of float
+        Their speeds [3.42].
+    stability : list of str
+        Each one's stability.
+    limit_radius : float
+        The radius of the circle B0 tends to.
+
+    Examples
+    --------
+    >>> from ntrailer import one_trailer
+    >>> isinstance(one_trailer_analysis(one_trailer(), 2.0, 1.0), Converging)
+    True
+    """
+
+    alpha_eq: list[float]
+    u_eq: list[float]
+    stability: list[str]
+    limit_radius: float
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Homoclinic(Converging):
+    """The homoclinic level ``E = E_c``: one equilibrium ``alpha = pi/2``, ``u = ell omega_0``.
+
+    Parameters
+    ----------
+    E, omega0, E_c, warning, alpha_eq, u_eq, stability, limit_radius
+        As for :class:`Converging`.
+
+    Examples
+    --------
+    >>> from ntrailer import one_trailer
+    >>> r = one_trailer_analysis(one_trailer(), 0.85, 1.0)
+    >>> r.regime, round(r.alpha_eq[0], 12), r.limit_radius
+    ('homoclinic', 1.570796326795, 1.0)
+    """
+
+    regime: ClassVar[str] = "homoclinic"
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Asymptotic(Converging):
+    """The asymptotic regime ``E > E_c``: alpha tends to ``alpha^(1)`` forward in time, to ``alpha^(2)`` backward.
+
+    Parameters
+    ----------
+    E, omega0, E_c, warning, alpha_eq, u_eq, stability, limit_radius
+        As for :class:`Converging`; ``alpha_eq = [alpha^(1), alpha^(2)]`` of [3.41] with speeds
+        [3.42], and B0 tends to a circle of radius ``ell / sin alpha^(1)``.
+
+    Examples
+    --------
+    >>> from ntrailer import one_trailer
+    >>> r = one_trailer_analysis(one_trailer(), 2.0, 1.0)
+    >>> r.regime, r.stability
+    ('asymptotic', ['asymptotically stable', 'unstable'])
+    """
+
+    regime: ClassVar[str] = "asymptotic"
+
+
+#: The keys every regime lists as a mapping and in its JSON form, in this order.
+KEYS = ("E", "omega0", "E_c", "regime", "period", "period_event", "rotation_number", "delta_theta", "delta_xy",
+        "motion", "periods_to_close", "rotation_center", "annulus", "alpha_eq", "u_eq", "stability", "limit_radius",
+        "warning")
 
 
 def _check(vehicle: Vehicle, E: float, omega0: float) -> None:
@@ -342,7 +460,8 @@ def one_trailer_analysis(vehicle: Vehicle, energy: float, omega0: float, *, annu
 
     Returns
     -------
-    OneTrailer
+    Periodic, Homoclinic or Asymptotic
+        The regime's :class:`OneTrailer`.
 
     Raises
     ------
@@ -361,60 +480,45 @@ def one_trailer_analysis(vehicle: Vehicle, energy: float, omega0: float, *, annu
     """
     _check(vehicle, energy, omega0)
     E, w, ell = float(energy), float(omega0), vehicle.ell
-    Ec = critical_energy(vehicle, w)
-    out = OneTrailer(E=E, omega0=w, E_c=Ec, regime="")
+    level = {"E": E, "omega0": w, "E_c": critical_energy(vehicle, w), "warning": None}
+    Ec = level["E_c"]
     if not vehicle.J < vehicle.m * ell**2:
-        out.warning = (
+        level["warning"] = (
             f"[3.35] J < m ell^2 fails (J = {vehicle.J}, m ell^2 = {vehicle.m * ell**2}): the regimes, periods "
             "and equilibria computed here do not use it, but the source's picture of the speed along the "
             "invariant circles no longer follows (R(alpha) = M + m + (J/ell^2 - m) sin^2 alpha then grows "
             "towards alpha = pi/2, so u is smallest, not largest, when the trailer is perpendicular)")
-        warnings.warn(out.warning, PhysicalAssumptionWarning, stacklevel=2)
+        warnings.warn(level["warning"], PhysicalAssumptionWarning, stacklevel=2)
     sgn = 1.0 if w > 0 else -1.0
     if abs(E - Ec) <= HOMOCLINIC_RTOL * Ec:
-        out.regime = "homoclinic"
-        out.alpha_eq = [sgn * math.pi / 2]
-        out.u_eq = [ell * abs(w)]
-        out.stability = ["non-hyperbolic (homoclinic)"]
-        out.limit_radius = ell
-        return out
+        return Homoclinic(**level, alpha_eq=[sgn * math.pi / 2], u_eq=[ell * abs(w)],
+                          stability=["non-hyperbolic (homoclinic)"], limit_radius=ell)
     if E > Ec:
-        out.regime = "asymptotic"
-        f, level = f_level(vehicle, E, w)
-        g = lambda a: float(f(a)) - level  # noqa: E731
+        f, lev = f_level(vehicle, E, w)
+        g = lambda a: float(f(a)) - lev  # noqa: E731
         a1 = brentq(g, 0.0, math.pi / 2, xtol=1e-15, rtol=1e-15)
         a2 = brentq(g, math.pi / 2, math.pi, xtol=1e-15, rtol=1e-15)
-        out.alpha_eq = [sgn * a1, sgn * a2]
-        out.u_eq = [abs(w) * ell / math.sin(a1), abs(w) * ell / math.sin(a2)]  # [3.42]
-        out.stability = ["asymptotically stable", "unstable"]
-        out.limit_radius = ell / math.sin(a1)
-        return out
-    out.regime = "periodic"
+        return Asymptotic(**level, alpha_eq=[sgn * a1, sgn * a2],
+                          u_eq=[abs(w) * ell / math.sin(a1), abs(w) * ell / math.sin(a2)],  # [3.42]
+                          stability=["asymptotically stable", "unstable"], limit_radius=ell / math.sin(a1))
     T = period_quadrature(vehicle, E, w)
     T_ev, end = period_event(vehicle, E, w)
-    out.period, out.period_event = T, T_ev
-    out.delta_theta = w * T
-    out.rotation_number = out.delta_theta / (2 * math.pi)
+    dtheta = w * T
     dz = complex(end[3], end[4])
-    out.delta_xy = (dz.real, dz.imag)
-    rho = abs(out.rotation_number)
-    fr = _rational(rho)
+    turn = {"period": T, "period_event": T_ev, "delta_theta": dtheta, "rotation_number": dtheta / (2 * math.pi),
+            "delta_xy": (dz.real, dz.imag)}
+    fr = _rational(abs(turn["rotation_number"]))
     if fr is not None and fr.denominator == 1:
-        out.motion = "unbounded drift" if abs(dz) > 1e-9 * ell else "periodic"
-        out.periods_to_close = 1 if abs(dz) <= 1e-9 * ell else None
-        return out
-    rot = complex(math.cos(out.delta_theta), math.sin(out.delta_theta))
+        closes = abs(dz) <= 1e-9 * ell
+        return Periodic(**level, **turn, motion="periodic" if closes else "unbounded drift",
+                        periods_to_close=1 if closes else None)
+    rot = complex(math.cos(dtheta), math.sin(dtheta))
     c = dz / (1 - rot)
-    out.rotation_center = (c.real, c.imag)
     _, states = one_period(vehicle, E, w, T, samples=annulus_samples)
     r = np.abs(states[:, 3] + 1j * states[:, 4] - c)
-    out.annulus = (float(r.min()), float(r.max()))
-    if fr is not None:
-        out.motion = "periodic"
-        out.periods_to_close = fr.denominator
-    else:
-        out.motion = "quasi-periodic"
-    return out
+    return Periodic(**level, **turn, motion="quasi-periodic" if fr is None else "periodic",
+                    periods_to_close=None if fr is None else fr.denominator, rotation_center=(c.real, c.imag),
+                    annulus=(float(r.min()), float(r.max())))
 
 
 def energy_for_rotation_number(vehicle: Vehicle, omega0: float, rho: float) -> float:

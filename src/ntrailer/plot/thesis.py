@@ -19,8 +19,8 @@ import numpy as np
 
 from . import common  # noqa: F401
 from ..analysis.equilibria import equilibria
-from ..analysis.one_trailer import (circle_speed, critical_energy, energy_for_rotation_number, f_level, one_period,
-                                    one_trailer_analysis)
+from ..analysis.one_trailer import (Converging, circle_speed, critical_energy, energy_for_rotation_number, f_level,
+                                    one_period, one_trailer_analysis)
 from ..dynamics import torus_field
 from ..errors import NTrailerError
 from ..simulation import simulate
@@ -204,10 +204,11 @@ def fig_3_5(vehicle: Vehicle | None = None, omega0: float = OMEGA0):
         ax.plot(u * np.cos(a), u * np.sin(a), color=c, label=f"{lab} ({E:.3g})")
         data[lab] = {"E": E, "max_u_sin_alpha": float(np.max(u * np.sin(a)))}
         r = one_trailer_analysis(v, E, omega0)
-        for al in r.alpha_eq or []:
+        eq = r.alpha_eq if isinstance(r, Converging) else None  # E >= E_c: equilibria on the circle
+        for al in eq or []:
             ue = v.ell * omega0 / math.sin(al)
             ax.plot(ue * math.cos(al), ue * math.sin(al), "o", color=c, mec="k")
-        data[lab]["alpha_eq"] = r.alpha_eq
+        data[lab]["alpha_eq"] = eq
     ax.axhline(v.ell * omega0, color="0.5", ls="--", label="equilibria: u sin α = ℓω0")
     ax.set_aspect("equal")
     ax.set_xlabel("u cos α (length/time)")
