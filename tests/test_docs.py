@@ -35,7 +35,7 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.engines.jax_engine", "ntrailer.accessor", "ntrailer.analysis.equilibria",
             "ntrailer.analysis.circles", "ntrailer.plot.common", "ntrailer.plot.trajectory", "ntrailer.plot.animate",
             "ntrailer.plot.circles", "ntrailer.plot.nonholonomy", "ntrailer.plot.sweep",
-            "ntrailer.symbolic.hamel", "ntrailer.symbolic.examples", "ntrailer.symbolic.display"]
+            "ntrailer.symbolic.hamel", "ntrailer.symbolic.examples", "ntrailer.symbolic.display", "ntrailer.plot.figure_data"]
 
 #: the front-ends: they parse, call the library and format; documented by their --help and the guide
 FRONT_ENDS = ("ntrailer.cli", "ntrailer.explorer", "ntrailer.signals")

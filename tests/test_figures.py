@@ -34,9 +34,9 @@ def test_fig_3_3_level_crosses_f_at_the_equilibria():
 def test_fig_3_5_circles_below_at_and_above_E_c():
     _, data = thesis.fig_3_5()
     ell_w = 1.0
-    assert data["E < E_c"]["max_u_sin_alpha"] < ell_w and data["E < E_c"]["alpha_eq"] is None
-    assert data["E = E_c"]["max_u_sin_alpha"] == pytest.approx(ell_w, abs=1e-4)
-    assert data["E > E_c"]["max_u_sin_alpha"] > ell_w and len(data["E > E_c"]["alpha_eq"]) == 2
+    assert data.below.max_u_sin_alpha < ell_w and data.below.alpha_eq is None
+    assert data.at.max_u_sin_alpha == pytest.approx(ell_w, abs=1e-4)
+    assert data.above.max_u_sin_alpha > ell_w and len(data.above.alpha_eq) == 2
 
 
 def test_fig_3_6_orbits():

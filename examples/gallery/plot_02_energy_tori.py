@@ -10,6 +10,7 @@ equilibria; the forward unfolded convoy is the stable node. Fig. 3.2b follows on
 from ntrailer.plot.thesis import fig_3_2a, fig_3_2b
 
 fig, data = fig_3_2a()
-print("equilibria drawn:", data["equilibria"])
+for e in data.equilibria:
+    print(f"equilibrium at alpha_1 = {e.alpha:+.4f}, beta = {e.beta:+.4f}: {e.kind}")
 fig, data = fig_3_2b()
-print(f"at t = 40: omega = {data['final_omega']:.3e}, alpha = {data['final_alpha']:.3e}")
+print(f"at t = 40: omega = {data.final_omega:.3e}, alpha = {data.final_alpha:.3e}")

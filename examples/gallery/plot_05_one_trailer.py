@@ -11,4 +11,4 @@ from ntrailer.plot.thesis import fig_3_3, fig_3_5, fig_3_6, fig_3_7a, fig_3_7b, 
 
 for make in (fig_3_3, fig_3_5, fig_3_6, fig_3_7a, fig_3_7b, fig_3_7c):
     fig, data = make()
-    print(make.__name__, sorted(data)[:4])
+    print(f"{make.__name__}: {type(data).__name__} with {', '.join(data)}")  # the numbers each figure draws

@@ -8,6 +8,7 @@ import numpy as np
 
 from . import common  # noqa: F401
 from ..analysis.nonholonomy import nonholonomy
+from .figure_data import DegreeMap
 
 __all__ = ["degree_map", "plot_degree_map", "plot_degree_maps"]
 
@@ -72,8 +73,8 @@ def plot_degree_map(n: int, alpha, samples: int = 64):
     -------
     fig : matplotlib.figure.Figure
         The map.
-    data : dict
-        What is drawn: ``{"grid", "degree", "rest", "point"}``.
+    data : ~ntrailer.plot.figure_data.DegreeMap
+        What is drawn.
 
     Raises
     ------
@@ -83,7 +84,7 @@ def plot_degree_map(n: int, alpha, samples: int = 64):
     Examples
     --------
     >>> fig, data = plot_degree_map(3, [0.0, 0.5, 0.3], samples=8)
-    >>> data["rest"], data["point"], data["degree"].shape
+    >>> data.rest, data.point, data.degree.shape
     ([0.3], (0.0, 0.5), (8, 8))
     """
     import matplotlib.pyplot as plt
@@ -109,7 +110,7 @@ def plot_degree_map(n: int, alpha, samples: int = 64):
     rest = ", ".join(f"α{k + 3} = {a:.3g}" for k, a in enumerate(alpha[2:]))
     ax.set_title(f"n = {n}: degree of nonholonomy" + (f" ({rest})" if rest else ""))
     fig.colorbar(m, ax=ax, ticks=levels).set_label("degree")
-    return fig, {"grid": g, "degree": D, "rest": alpha[2:], "point": tuple(alpha[:2])}
+    return fig, DegreeMap(g, D, alpha[2:], tuple(alpha[:2]))
 
 
 def plot_degree_maps(samples: int = 64):
@@ -126,13 +127,13 @@ def plot_degree_maps(samples: int = 64):
     -------
     fig : matplotlib.figure.Figure
         The two maps.
-    data : dict
-        ``{2: degrees, 3: degrees}``, as :func:`degree_map` returns them.
+    data : dict of int to ~ntrailer.plot.figure_data.DegreeMap
+        The two maps by n.
 
     Examples
     --------
     >>> fig, data = plot_degree_maps(samples=8)
-    >>> sorted(data), int(data[3].max())
+    >>> sorted(data), int(data[3].degree.max())
     ([2, 3], 8)
     """
     import matplotlib.pyplot as plt
@@ -140,7 +141,8 @@ def plot_degree_maps(samples: int = 64):
     fig, axes = plt.subplots(1, 2, figsize=(11, 5), layout="constrained")
     data = {}
     for ax, n in zip(axes, (2, 3)):
-        g, D = degree_map(n, samples)
+        rest = [0.3] * (n - 2)
+        g, D = degree_map(n, samples, rest)
         levels = sorted(set(D.ravel()))
         m = ax.pcolormesh(g, g, D, shading="nearest", cmap="viridis", vmin=min(levels), vmax=max(levels))
         ax.set_xlabel("α₁ (rad)")
@@ -148,5 +150,5 @@ def plot_degree_maps(samples: int = 64):
         ax.set_title(f"n = {n}: degree of nonholonomy" + (" (α₃ = 0.3)" if n == 3 else ""))
         cb = fig.colorbar(m, ax=ax, ticks=levels)
         cb.set_label("degree")
-        data[n] = D
+        data[n] = DegreeMap(g, D, rest)
     return fig, data

@@ -1,13 +1,14 @@
 """The source's figures for n = 1 (spec §8, figure list), one function each.
 
-Every function returns ``(figure, data)``: ``data`` holds the numbers drawn (equilibria, levels,
-closure errors), so tests can check what the picture shows. :func:`all_figures` writes them all.
+Every function returns ``(figure, data)``: ``data`` (a record of :mod:`ntrailer.plot.figure_data`)
+holds the numbers drawn (equilibria, levels, closure errors), so tests can check what the picture
+shows. :func:`all_figures` writes them all.
 
 Examples
 --------
 >>> fig, data = fig_3_2a()                 # the torus field of one trailer with a > 0
->>> sorted(data), len(data["equilibria"])  # its four equilibria, drawn and listed
-(['equilibria'], 4)
+>>> len(data.equilibria)                   # its four equilibria, drawn and listed
+4
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ from ..errors import NTrailerError
 from ..simulation import simulate
 from ..state import State
 from ..vehicle import Vehicle, one_trailer
+from .figure_data import (Annulus, CircleLevel, Closing, Cylinder, InvariantCircles, Level, LimitCircles, LimitPath,
+                          LineLimit, Marked, Orbit, TorusPicture)
 
 __all__ = ["fig_3_2a", "fig_3_2b", "fig_3_3", "fig_3_5", "fig_3_6", "fig_3_7a", "fig_3_7b", "fig_3_7c",
            "all_figures", "FIGURES"]
@@ -54,14 +57,14 @@ def fig_3_2a(vehicle: Vehicle | None = None, energy: float = 1.0):
     Returns
     -------
     fig : matplotlib.figure.Figure
-    data : dict
+    data : ~ntrailer.plot.figure_data.TorusPicture
         The equilibria drawn.
 
     Examples
     --------
     >>> fig, data = fig_3_2a()
-    >>> sorted(data)
-    ['equilibria']
+    >>> sorted({e.kind for e in data.equilibria})
+    ['saddle', 'stable node', 'unstable node']
     """
     import matplotlib.pyplot as plt
 
@@ -80,11 +83,11 @@ def fig_3_2a(vehicle: Vehicle | None = None, energy: float = 1.0):
         ax.plot(al, be, m, color=c, ms=11, mec="k", zorder=5)
         ax.annotate(e.kind, (al, be), xytext=(8, 8), textcoords="offset points", fontsize=9,
                     bbox=dict(boxstyle="round", fc="w", alpha=0.8))
-        drawn.append({"alpha": al, "beta": be, "kind": e.kind, "sigma": e.sigma})
+        drawn.append(Marked(al, be, e.kind, tuple(e.sigma)))
     ax.set_xlabel("α₁ (rad)")
     ax.set_ylabel("β (rad)")
     ax.set_title(f"Fig. 3.2a: torus (α₁, β), n = 1, a = {v.a:g}, E = {energy:g}")
-    return fig, {"equilibria": drawn}
+    return fig, TorusPicture(tuple(drawn))
 
 
 def fig_3_2b(vehicle: Vehicle | None = None, t_final: float = 40.0):
@@ -100,14 +103,14 @@ def fig_3_2b(vehicle: Vehicle | None = None, t_final: float = 40.0):
     Returns
     -------
     fig : matplotlib.figure.Figure
-    data : dict
+    data : ~ntrailer.plot.figure_data.LineLimit
         The final yaw rate and shape angle, and the heading's limit.
 
     Examples
     --------
     >>> fig, data = fig_3_2b()
-    >>> sorted(data)
-    ['final_alpha', 'final_omega', 'heading_limit']
+    >>> abs(data.final_omega) < 1e-6
+    True
     """
     import matplotlib.pyplot as plt
 
@@ -121,8 +124,7 @@ def fig_3_2b(vehicle: Vehicle | None = None, t_final: float = 40.0):
     ax.set_ylabel("y (length units)")
     ax.legend()
     ax.set_title("Fig. 3.2b: B0 tends to a straight line (a > 0)")
-    return fig, {"final_omega": float(traj.omega[-1]), "final_alpha": float(traj.alpha[-1, 0]),
-                 "heading_limit": float(traj.theta[-1])}
+    return fig, LineLimit(float(traj.omega[-1]), float(traj.alpha[-1, 0]), float(traj.theta[-1]))
 
 
 def fig_3_3(vehicle: Vehicle | None = None, energy: float = 1.2, omega0: float = OMEGA0):
@@ -140,14 +142,14 @@ def fig_3_3(vehicle: Vehicle | None = None, energy: float = 1.2, omega0: float =
     Returns
     -------
     fig : matplotlib.figure.Figure
-    data : dict
+    data : ~ntrailer.plot.figure_data.Level
         The level, the equilibria where ``f`` meets it, and ``f`` there.
 
     Examples
     --------
     >>> fig, data = fig_3_3()
-    >>> sorted(data)
-    ['alpha_eq', 'f_at_eq', 'level']
+    >>> [abs(f - data.level) < 1e-12 for f in data.f_at_eq]
+    [True, True]
     """
     import matplotlib.pyplot as plt
 
@@ -165,7 +167,7 @@ def fig_3_3(vehicle: Vehicle | None = None, energy: float = 1.2, omega0: float =
     ax.set_ylabel("f (1/mass)")
     ax.legend(fontsize=8)
     ax.set_title(f"Fig. 3.3: f(α) and the level for E = {energy:g} > E_c = {res.E_c:g}")
-    return fig, {"level": level, "alpha_eq": res.alpha_eq, "f_at_eq": [float(f(x)) for x in res.alpha_eq]}
+    return fig, Level(level, res.alpha_eq, [float(f(x)) for x in res.alpha_eq])
 
 
 def fig_3_5(vehicle: Vehicle | None = None, omega0: float = OMEGA0):
@@ -182,14 +184,14 @@ def fig_3_5(vehicle: Vehicle | None = None, omega0: float = OMEGA0):
     Returns
     -------
     fig : matplotlib.figure.Figure
-    data : dict
+    data : ~ntrailer.plot.figure_data.InvariantCircles
         The circles drawn, by regime.
 
     Examples
     --------
     >>> fig, data = fig_3_5()
-    >>> sorted(data)
-    ['E < E_c', 'E = E_c', 'E > E_c']
+    >>> data.below.alpha_eq is None, len(data.above.alpha_eq)
+    (True, 2)
     """
     import matplotlib.pyplot as plt
 
@@ -198,24 +200,23 @@ def fig_3_5(vehicle: Vehicle | None = None, omega0: float = OMEGA0):
     a = np.linspace(0, 2 * np.pi, 800)
     fig, ax = plt.subplots(figsize=(6.5, 6), layout="constrained")
     levels = {"E < E_c": 0.8 * Ec, "E = E_c": Ec, "E > E_c": 1.3 * Ec}
-    data = {}
+    drawn = []
     for (lab, E), c in zip(levels.items(), ("C0", "k", "C3")):
         u = _u_circle(v, E, omega0, a)
         ax.plot(u * np.cos(a), u * np.sin(a), color=c, label=f"{lab} ({E:.3g})")
-        data[lab] = {"E": E, "max_u_sin_alpha": float(np.max(u * np.sin(a)))}
         r = one_trailer_analysis(v, E, omega0)
         eq = r.alpha_eq if isinstance(r, Converging) else None  # E >= E_c: equilibria on the circle
         for al in eq or []:
             ue = v.ell * omega0 / math.sin(al)
             ax.plot(ue * math.cos(al), ue * math.sin(al), "o", color=c, mec="k")
-        data[lab]["alpha_eq"] = eq
+        drawn.append(CircleLevel(E, float(np.max(u * np.sin(a))), eq))
     ax.axhline(v.ell * omega0, color="0.5", ls="--", label="equilibria: u sin α = ℓω0")
     ax.set_aspect("equal")
     ax.set_xlabel("u cos α (length/time)")
     ax.set_ylabel("u sin α (length/time)")
     ax.legend(fontsize=8, loc="lower left")
     ax.set_title(f"Fig. 3.5: invariant circles, n = 1, a = 0, ω0 = {omega0:g}")
-    return fig, data
+    return fig, InvariantCircles(*drawn)
 
 
 def fig_3_6(vehicle: Vehicle | None = None, omega0: float = OMEGA0):
@@ -231,14 +232,14 @@ def fig_3_6(vehicle: Vehicle | None = None, omega0: float = OMEGA0):
     Returns
     -------
     fig : matplotlib.figure.Figure
-    data : dict
+    data : ~ntrailer.plot.figure_data.Cylinder
         The orbits drawn, by regime.
 
     Examples
     --------
     >>> fig, data = fig_3_6()
-    >>> sorted(data)
-    ['asymptotic', 'periodic']
+    >>> data.periodic.alpha_end > 2 * math.pi
+    True
     """
     import matplotlib.pyplot as plt
 
@@ -259,13 +260,13 @@ def fig_3_6(vehicle: Vehicle | None = None, omega0: float = OMEGA0):
         jumps = np.where(np.abs(np.diff(al)) > np.pi)[0] + 1
         for seg in np.split(np.arange(len(al)), jumps):
             ax.plot(al[seg], traj.u.values[seg], color=c, lw=1.5, label=f"{lab} (E = {E:.3g})" if seg[0] == 0 else None)
-        data[lab] = {"E": E, "alpha_end": float(traj.alpha[-1, 0])}
+        data[lab] = Orbit(E, float(traj.alpha[-1, 0]))
     ax.set_ylim(0, 3 * v.ell * abs(omega0))
     ax.set_xlabel("α (rad, mod 2π)")
     ax.set_ylabel("u (length/time)")
     ax.legend(fontsize=8)
     ax.set_title(f"Fig. 3.6: the cylinder ω = ω0 = {omega0:g}, n = 1, a = 0")
-    return fig, data
+    return fig, Cylinder(**data)
 
 
 def _path_plot(title, paths, extra=None):
@@ -301,14 +302,14 @@ def fig_3_7a(vehicle: Vehicle | None = None, energy_fraction: float = 0.55, omeg
     Returns
     -------
     fig : matplotlib.figure.Figure
-    data : dict
+    data : ~ntrailer.plot.figure_data.Annulus
         The energy, the kind of motion, its annulus and the path's least and largest distance from its centre.
 
     Examples
     --------
     >>> fig, data = fig_3_7a()
-    >>> sorted(data)
-    ['E', 'annulus', 'max_dist', 'min_dist', 'motion']
+    >>> data.motion
+    'quasi-periodic'
     """
     v = vehicle or one_trailer()
     E = energy_fraction * critical_energy(v, omega0)
@@ -325,7 +326,7 @@ def fig_3_7a(vehicle: Vehicle | None = None, energy_fraction: float = 0.55, omeg
                      f"annulus [{r.annulus[0]:.3f}, {r.annulus[1]:.3f}]",
                      [(st[:, 3], st[:, 4], dict(color="k", lw=0.7, label=f"B0, {periods} periods"))], rings)
     dist = np.abs(st[:, 3] + 1j * st[:, 4] - c)
-    return fig, {"E": E, "motion": r.motion, "annulus": r.annulus, "min_dist": float(dist.min()), "max_dist": float(dist.max())}
+    return fig, Annulus(E, r.motion, r.annulus, float(dist.min()), float(dist.max()))
 
 
 def fig_3_7b(vehicle: Vehicle | None = None, p: int = 7, q: int = 3, omega0: float = OMEGA0):
@@ -343,14 +344,14 @@ def fig_3_7b(vehicle: Vehicle | None = None, p: int = 7, q: int = 3, omega0: flo
     Returns
     -------
     fig : matplotlib.figure.Figure
-    data : dict
+    data : ~ntrailer.plot.figure_data.Closing
         The energy found, the rotation number, and how well the path closes after ``q`` periods.
 
     Examples
     --------
     >>> fig, data = fig_3_7b()
-    >>> sorted(data)
-    ['E', 'alpha_closure', 'closure', 'heading_closure', 'periods', 'rotation_number']
+    >>> data.periods, data.closure < 1e-8
+    (3, True)
     """
     v = vehicle or one_trailer()
     E = energy_for_rotation_number(v, omega0, p / q)
@@ -359,9 +360,8 @@ def fig_3_7b(vehicle: Vehicle | None = None, p: int = 7, q: int = 3, omega0: flo
     closure = float(np.hypot(st[-1, 3] - st[0, 3], st[-1, 4] - st[0, 4]))
     fig = _path_plot(f"Fig. 3.7b: periodic, Δθ/2π = {p}/{q} (E = {E:.10g}); closes after {q} periods "
                      f"(gap {closure:.1e})", [(st[:, 3], st[:, 4], dict(color="k", lw=1, label="B0"))])
-    return fig, {"E": E, "rotation_number": r.rotation_number, "periods": q, "closure": closure,
-                 "heading_closure": float(abs(math.remainder(st[-1, 5] - st[0, 5], 2 * math.pi))),
-                 "alpha_closure": float(abs(math.remainder(st[-1, 2] - st[0, 2], 2 * math.pi)))}
+    return fig, Closing(E, r.rotation_number, q, closure, float(abs(math.remainder(st[-1, 5] - st[0, 5], 2 * math.pi))),
+                        float(abs(math.remainder(st[-1, 2] - st[0, 2], 2 * math.pi))))
 
 
 def fig_3_7c(vehicle: Vehicle | None = None, omega0: float = OMEGA0, t_final: float = 60.0):
@@ -379,14 +379,14 @@ def fig_3_7c(vehicle: Vehicle | None = None, omega0: float = OMEGA0, t_final: fl
     Returns
     -------
     fig : matplotlib.figure.Figure
-    data : dict
+    data : ~ntrailer.plot.figure_data.LimitCircles
         The paths drawn, with their limit circles.
 
     Examples
     --------
     >>> fig, data = fig_3_7c()
-    >>> sorted(data)
-    ['paths']
+    >>> len(data.paths)
+    2
     """
     v = vehicle or one_trailer()
     Ec = critical_energy(v, omega0)
@@ -402,9 +402,8 @@ def fig_3_7c(vehicle: Vehicle | None = None, omega0: float = OMEGA0, t_final: fl
         cx, cy = float(traj.x[-1]) - r.limit_radius * math.sin(th), float(traj.y[-1]) + r.limit_radius * math.cos(th)
         circles_.append((cx, cy, r.limit_radius, c))
         tail = traj.isel(time=slice(-300, None))
-        data.append({"E": E, "limit_radius": r.limit_radius, "alpha_limit": r.alpha_eq[0],
-                     "alpha_end": float(traj.alpha[-1, 0]),
-                     "radius_spread": float(np.ptp(np.hypot(tail.x.values - cx, tail.y.values - cy)))})
+        data.append(LimitPath(E, r.limit_radius, r.alpha_eq[0], float(traj.alpha[-1, 0]),
+                              float(np.ptp(np.hypot(tail.x.values - cx, tail.y.values - cy)))))
 
     def rings(ax):
         t = np.linspace(0, 2 * np.pi, 300)
@@ -412,7 +411,7 @@ def fig_3_7c(vehicle: Vehicle | None = None, omega0: float = OMEGA0, t_final: fl
             ax.plot(cx + rad * np.cos(t), cy + rad * np.sin(t), color=c, ls=":", lw=1.5)
 
     fig = _path_plot("Fig. 3.7c: B0 tends to circles of radius ℓ / sin α⁽¹⁾ (E > E_c)", paths, rings)
-    return fig, {"paths": data}
+    return fig, LimitCircles(tuple(data))
 
 
 FIGURES = {"fig_3_2a": fig_3_2a, "fig_3_2b": fig_3_2b, "fig_3_3": fig_3_3, "fig_3_5": fig_3_5,
