@@ -19,12 +19,11 @@ Unknown tables or keys, wrong types and mixed state descriptions are errors that
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from .inputs import check_keys, read_toml
+from .inputs import check_keys, read_toml, real
 from .errors import NTrailerError, field_error
 from .state import State, from_energy_and_yaw_rate, from_torus
 from .vehicle import BODY_FIELDS, PARAMETERS, Vehicle, preset
@@ -100,12 +99,10 @@ class Scenario:
 TABLES = {"vehicle": VEHICLE_KEYS, "initial": INITIAL_KEYS, "run": RUN_KEYS, "inputs": INPUT_KEYS}
 
 
-def scenario_tables(data: Any, *, prefix: str = "", where: str = "the scenario",
-                    only: tuple[str, ...] | None = None) -> dict[str, dict[str, Any]]:
+def scenario_tables(data: Any, *, prefix: str = "", where: str = "the scenario") -> dict[str, dict[str, Any]]:
     """The tables of a scenario (a file, a sweep's ``base``, an explorer request), keys checked.
 
-    ``prefix`` names the tables in messages (``"base."`` in a sweep); ``only`` restricts the
-    tables allowed (the explorer's equilibria request has only a vehicle).
+    ``prefix`` names the tables in messages (``"base."`` in a sweep).
 
     Parameters
     ----------
@@ -115,8 +112,6 @@ def scenario_tables(data: Any, *, prefix: str = "", where: str = "the scenario",
         How messages name the tables.
     where : str
         How messages name the source.
-    only : tuple of str, optional
-        The tables allowed (default all of ``TABLES``).
 
     Returns
     -------
@@ -133,7 +128,7 @@ def scenario_tables(data: Any, *, prefix: str = "", where: str = "the scenario",
     >>> scenario_tables({"run": {"t_final": 5}})
     {'vehicle': {}, 'initial': {}, 'run': {'t_final': 5}, 'inputs': {}}
     """
-    allowed = only or tuple(TABLES)
+    allowed = tuple(TABLES)
     if not isinstance(data, Mapping):
         raise field_error(prefix.rstrip(".") or "scenario", data, f"a table with tables {list(allowed)}")
     unknown = [k for k in data if k not in allowed]
@@ -312,9 +307,8 @@ def build_scenario(file: Mapping[str, Mapping[str, Any]] | None = None,
     if not isinstance(engine, str):
         raise field_error("engine", engine, "a string naming an engine")
     for key in ("t_final", "dt", "tol"):
-        v = run[key]
-        if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)):
-            raise field_error(key, v, "a finite real number")
+        if run[key] is not None:
+            real(key, run[key])
     from .simulation import sample_count
 
     sample_count(veh.n, run["t_final"], run["dt"])  # t_final, dt and the memory they need, before any work

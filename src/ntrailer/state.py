@@ -15,24 +15,16 @@ import numpy as np
 from .dynamics import energy as _energy
 from .dynamics import inertia_R
 from .errors import NTrailerError, field_error
+from .inputs import real
 from .vehicle import Vehicle
 
 __all__ = ["State", "TorusState", "from_torus", "from_energy_and_yaw_rate", "to_torus"]
 
 
-def _finite(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise field_error(name, value, "a real number")
-    value = float(value)
-    if not math.isfinite(value):
-        raise field_error(name, value, "finite")
-    return value
-
-
 def _angles(name: str, values: Any) -> tuple[float, ...]:
     if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
         raise field_error(name, values, "a list of real numbers (one shape angle per trailer)")
-    return tuple(_finite(f"{name}[{i}]", v) for i, v in enumerate(values))
+    return tuple(real(f"{name}[{i}]", v) for i, v in enumerate(values))
 
 
 @dataclass(frozen=True)
@@ -65,7 +57,7 @@ class State:
 
     def __post_init__(self) -> None:
         for name in ("u", "omega", "x", "y", "theta"):
-            object.__setattr__(self, name, _finite(name, getattr(self, name)))
+            object.__setattr__(self, name, real(name, getattr(self, name)))
         object.__setattr__(self, "alpha", _angles("alpha", self.alpha))
 
     @property
@@ -154,10 +146,10 @@ def from_torus(vehicle: Vehicle, energy: float, beta: float, alpha: Sequence[flo
     >>> round(s.energy(v), 12)
     2.0
     """
-    E = _finite("energy", energy)
+    E = real("energy", energy)
     if E <= 0:
         raise field_error("energy", E, "> 0 (an energy level; E = 0 is the convoy at rest)")
-    beta = _finite("beta", beta)
+    beta = real("beta", beta)
     alpha = _angles("alpha", alpha)
     if len(alpha) != vehicle.n:
         raise NTrailerError(f"`alpha` must have n = {vehicle.n} entries; got {len(alpha)}: {list(alpha)}")
@@ -197,7 +189,7 @@ def from_energy_and_yaw_rate(vehicle: Vehicle, energy: float, omega: float, alph
     >>> round(s.energy(one_trailer()), 12), round(s.omega, 12), s.u > 0
     (1.5, 0.8, True)
     """
-    E, w = _finite("energy", energy), _finite("omega", omega)
+    E, w = real("energy", energy), real("omega", omega)
     if E <= 0:
         raise field_error("energy", E, "> 0 (an energy level)")
     ratio = w * math.sqrt(vehicle.I0 / (2 * E))
