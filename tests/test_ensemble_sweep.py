@@ -130,7 +130,14 @@ def test_resume_computes_only_missing_chunks(tmp_path):
     spec = parse_sweep(SMALL)
     first = run_sweep(spec, tmp_path / "r.zarr", scheduler="synchronous", limit=2)  # "interrupted" after 2
     assert first["computed"] == 2 and done_blocks(tmp_path / "r.zarr") == {0, 1}
-    assert open_results(tmp_path / "r.zarr").attrs["blocks_missing"] == 2
+    import xarray as xr
+
+    opened = []
+    real_open = xr.open_zarr
+    with pytest.MonkeyPatch.context() as mp:  # the store is opened once for its checks and its results
+        mp.setattr(xr, "open_zarr", lambda *a, **k: opened.append(a[0]) or real_open(*a, **k))
+        assert open_results(tmp_path / "r.zarr").attrs["blocks_missing"] == 2
+    assert len(opened) == 1
     second = run_sweep(spec, tmp_path / "r.zarr", scheduler="synchronous")
     assert second["computed"] == 2 and second["skipped"] == 2
     run_sweep(spec, tmp_path / "ref.zarr", scheduler="synchronous")

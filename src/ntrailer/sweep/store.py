@@ -89,22 +89,35 @@ def store_kind(store: str | os.PathLike[str], spec: SweepSpec | None = None) -> 
     >>> store_kind(tempfile.mkdtemp())          # an empty folder is nobody's sweep
     'foreign'
     """
+    ds = _open(store)
+    if ds is None:
+        return "foreign"
+    with ds:
+        return _classify(ds, spec)
+
+
+def _open(store: str | os.PathLike[str]):
+    """The store as a lazy Dataset, or None when it is not a Zarr store (a file, a folder of other things)."""
     import xarray as xr
 
     p = Path(store)
     if not p.is_dir() or p.is_symlink() or not ((p / "zarr.json").is_file() or (p / ".zgroup").is_file()):
-        return "foreign"
+        return None
     try:
-        with xr.open_zarr(p, consolidated=False) as ds:
-            attrs, names = dict(ds.attrs), set(ds.variables)
+        return xr.open_zarr(p, consolidated=False)
     except Exception:
-        return "foreign"
+        return None
+
+
+def _classify(ds, spec: SweepSpec | None) -> str:
+    """:func:`store_kind` of an open store."""
+    attrs = ds.attrs
     if not (attrs.get(STORE_MARK) == "sweep" or ("sweep" in attrs and "ntrailer_version" in attrs)):
         return "foreign"
     if spec is None or attrs.get("sweep") != spec.source:
         return "other"
     need = {"block_done", *(name for name, _ in observable_variables(spec.observables))}
-    return "same" if need <= names else "unfinished"
+    return "same" if need <= set(ds.variables) else "unfinished"
 
 
 def done_blocks(store: str | os.PathLike[str]) -> set[int]:
@@ -169,18 +182,18 @@ def open_results(store: str | os.PathLike[str]):
     >>> open_results(store).energy_error.dims
     ('omega',)
     """
-    import xarray as xr
-
     if not Path(store).exists():
         raise NTrailerError(f"results store {str(store)!r} does not exist", field="store", value=str(store))
-    if store_kind(store) == "foreign":
+    ds = _open(store)  # opened once: its metadata answer every check below
+    if ds is None or _classify(ds, None) == "foreign":
+        if ds is not None:
+            ds.close()
         raise NTrailerError(f"{str(store)!r} is not a sweep store written by `ntrailer sweep`", field="store",
                             value=str(store))
-    ds = xr.open_zarr(store, consolidated=False)
     spec = parse_sweep(from_source(ds.attrs["sweep"]))
-    if store_kind(store, spec) != "same":
+    if _classify(ds, spec) != "same":
+        ds.close()
         raise NTrailerError(f"{str(store)!r} is an unfinished sweep store (its creation was interrupted); "
                             "run the same `ntrailer sweep` again to rebuild it", field="store", value=str(store))
-    missing = set(range(len(spec.blocks))) - done_blocks(store)
-    ds.attrs["blocks_missing"] = len(missing)
+    ds.attrs["blocks_missing"] = len(spec.blocks) - int(np.count_nonzero(ds["block_done"].values))
     return ds
