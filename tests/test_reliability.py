@@ -111,6 +111,7 @@ def test_ctrl_c_inside_the_netcdf_writer_exits_without_hanging(tmp_path):
                  timeout=60)
     assert res.returncode == 130, res.stderr
     assert res.stderr.strip().splitlines()[-1] == "error: interrupted; no output was written"
+    assert res.stderr.count("no output was written") == 1  # one line, wherever the signal was caught
     assert os.listdir(tmp_path) == []
 
 
@@ -119,6 +120,7 @@ def test_a_second_ctrl_c_inside_the_writer_exits_at_once(tmp_path):
                  tmp_path, timeout=60)
     assert res.returncode == 130, res.stderr
     assert res.stderr.strip().splitlines()[-1] == "error: interrupted; no output was written"
+    assert res.stderr.count("no output was written") == 1  # one line, wherever the signal was caught
     assert os.listdir(tmp_path) == []
 
 
@@ -127,6 +129,7 @@ def test_sigterm_inside_the_netcdf_writer_exits_143_and_leaves_nothing(tmp_path)
                  f"h.cli(*{SIM + ['--out', 'w.nc', '--plot', 'w.png']!r})", tmp_path, timeout=60)
     assert res.returncode == 143, res.stderr
     assert "terminated; no output was written" in res.stderr and "Traceback" not in res.stderr
+    assert res.stderr.count("no output was written") == 1
     assert os.listdir(tmp_path) == []
 
 
@@ -135,7 +138,7 @@ def test_ctrl_c_while_a_library_imports(tmp_path, module):
     res = hooked(f"import interrupt_hooks as h; h.during_import({module!r}); h.cli(*{SIM + ['--out', 'w.nc']!r})",
                  tmp_path)
     assert res.returncode == 130, res.stderr
-    assert "Traceback" not in res.stderr and "interrupted; no output was written" in res.stderr
+    assert "Traceback" not in res.stderr and res.stderr.count("interrupted; no output was written") == 1
     assert os.listdir(tmp_path) == []
 
 

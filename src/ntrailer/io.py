@@ -30,7 +30,7 @@ import threading
 from pathlib import Path
 from typing import Iterator, Sequence
 
-from .signals import Terminated  # SIGTERM, raised like KeyboardInterrupt
+from .signals import Terminated, report  # SIGTERM, raised like KeyboardInterrupt; the one line it prints
 from .errors import NTrailerError, field_error
 
 __all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_path", "atomic_dir",
@@ -191,9 +191,7 @@ def deferred_interrupts() -> Iterator[None]:
         if seen:
             for p in list(_PENDING):
                 _remove(Path(p))
-            word = b"terminated" if signum == signal.SIGTERM else b"interrupted"
-            os.write(2, b"error: " + word + b"; no output was written\n")
-            os._exit(128 + signum)
+            os._exit(report(signum, raw=True))
         seen.append(signum)
 
     old = {s: signal.signal(s, hold) for s in (signal.SIGINT, signal.SIGTERM)}

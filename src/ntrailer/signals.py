@@ -1,16 +1,24 @@
 """SIGINT and SIGTERM as exceptions (standard library only: the command line installs these first).
 
-:mod:`ntrailer.io` holds them back while a file is being written; the CLI reports them in one line."""
+:mod:`ntrailer.io` holds them back while a file is being written; :func:`report` prints the one line
+that says a signal ended the run, wherever it is caught (a command body, the entry point, a second
+signal while a file is written)."""
 
 from __future__ import annotations
 
+import os
 import signal
+import sys
 
-__all__ = ["install", "seen", "Terminated"]
+__all__ = ["install", "seen", "report", "reported", "Terminated", "INTERRUPTED", "TERMINATED"]
+
+INTERRUPTED = "interrupted; no output was written"
+TERMINATED = "terminated; no output was written"
 
 _SEEN: list[int] = []
-#: Set once the one "interrupted" line has been printed (so that it is printed exactly once).
-REPORTED: list[bool] = []
+#: Set when the line has been printed in this run (:func:`install` starts a run), so that the entry point,
+#: which sees the exit status a command body's report produced, does not print it again.
+_REPORTED: list[bool] = []
 
 
 class Terminated(KeyboardInterrupt):
@@ -29,7 +37,8 @@ def seen() -> list[int]:
 
 
 def install() -> None:
-    """Ctrl-C raises KeyboardInterrupt and SIGTERM :class:`Terminated`; both are noted."""
+    """Ctrl-C raises KeyboardInterrupt and SIGTERM :class:`Terminated`; both are noted. A run starts."""
+    _REPORTED.clear()
 
     def on_signal(signum, frame):
         _SEEN.append(signum)
@@ -37,3 +46,53 @@ def install() -> None:
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
+
+
+def report(signum: int, *, raw: bool = False) -> int:
+    """Print ``error: interrupted; no output was written`` (``terminated`` for SIGTERM) and note it.
+
+    Parameters
+    ----------
+    signum : int
+        The signal that ended the run.
+    raw : bool, optional
+        Write to file descriptor 2 directly (inside a signal handler, just before ``os._exit``), not
+        through ``sys.stderr``.
+
+    Returns
+    -------
+    int
+        The exit status, ``128 + signum`` (130 for Ctrl-C, 143 for SIGTERM).
+
+    Examples
+    --------
+    >>> import contextlib, io
+    >>> with contextlib.redirect_stderr(io.StringIO()) as err:
+    ...     code = report(signal.SIGTERM)
+    >>> code, err.getvalue(), reported()
+    (143, 'error: terminated; no output was written\\n', True)
+    >>> _REPORTED.clear()
+    """
+    _REPORTED.append(True)
+    line = f"error: {TERMINATED if signum == signal.SIGTERM else INTERRUPTED}\n"
+    if raw:
+        os.write(2, line.encode())
+    else:
+        sys.stderr.write(line)
+        sys.stderr.flush()
+    return 128 + signum
+
+
+def reported() -> bool:
+    """Whether :func:`report` has printed its line since :func:`install`.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> reported()
+    False
+    """
+    return bool(_REPORTED)

@@ -35,7 +35,7 @@ def main(argv: list[str] | None = None) -> None:  # console-script entry point
 
         rv = common.app(args=argv, standalone_mode=False)
         code = rv if isinstance(rv, int) else 0
-        if code == 130 and not signals.REPORTED:  # Typer turned an interrupt outside a command body into 130
+        if code == 130 and not signals.reported():  # Typer turned an interrupt outside a command body into 130
             code = _interrupted(None)
     except KeyboardInterrupt as exc:
         code = _interrupted(exc)
@@ -57,16 +57,10 @@ def main(argv: list[str] | None = None) -> None:  # console-script entry point
     sys.exit(code)
 
 
-INTERRUPTED = "interrupted; no output was written"
-TERMINATED = "terminated; no output was written"
-
-
 def _interrupted(exc: BaseException | None) -> int:
     import signal
 
     from .. import signals
 
     term = isinstance(exc, signals.Terminated) or (exc is None and signals.seen()[:1] == [signal.SIGTERM])
-    signals.REPORTED.append(True)
-    sys.stderr.write(f"error: {TERMINATED if term else INTERRUPTED}\n")
-    return 143 if term else 130
+    return signals.report(signal.SIGTERM if term else signal.SIGINT)

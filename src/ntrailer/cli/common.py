@@ -13,7 +13,7 @@ import typer
 
 from ..errors import NTrailerError
 from ..inputs import parse_floats
-from ..signals import REPORTED, Terminated, seen
+from ..signals import Terminated, report, seen
 
 __all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress", "vehicle_overrides", "vehicle_from",
            "fmt_values"]
@@ -43,9 +43,6 @@ def _root(version: Annotated[bool, typer.Option("--version", is_eager=True, call
     """Dynamics of an articulated n-trailer vehicle: simulate, verify and analyse."""
 
 
-from . import INTERRUPTED, TERMINATED  # noqa: E402
-
-
 def as_flags(msg: str) -> str:
     """The library names its arguments (`` `overwrite=True` ``); on the command line that is the flag
     of the same name (``--overwrite``, ``--physical-only``).
@@ -58,8 +55,6 @@ def as_flags(msg: str) -> str:
 
 def _fail(msg: str, code: int = 2) -> None:
     typer.echo(f"error: {as_flags(msg)}", err=True)
-    if code in (130, 143):
-        REPORTED.append(True)
     raise typer.Exit(code)
 
 
@@ -71,13 +66,13 @@ def run_guarded(fn: Callable[[], Any]) -> Any:
     except NTrailerError as exc:
         _fail(str(exc))
     except Terminated:
-        _fail(TERMINATED, 143)
+        raise typer.Exit(report(signal.SIGTERM)) from None
     except KeyboardInterrupt:
-        _fail(INTERRUPTED, 130)
+        raise typer.Exit(report(signal.SIGINT)) from None
     except Exception:
         # a signal that landed inside a library's import or C code can surface as another error
         if seen():
-            _fail(TERMINATED if seen()[0] == signal.SIGTERM else INTERRUPTED, 128 + seen()[0])
+            raise typer.Exit(report(seen()[0])) from None
         raise
 
 
