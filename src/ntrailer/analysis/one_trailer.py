@@ -35,9 +35,9 @@ from ..errors import NTrailerError, field_error
 from ..records import Record
 from ..vehicle import Vehicle
 
-__all__ = ["OneTrailer", "Periodic", "Converging", "Homoclinic", "Asymptotic", "KEYS", "one_trailer_analysis", "critical_energy", "period_quadrature", "period_event",
-           "energy_for_rotation_number",
-           "one_period", "f_level", "HOMOCLINIC_RTOL", "PhysicalAssumptionWarning"]
+__all__ = ["OneTrailer", "Periodic", "Converging", "Homoclinic", "Asymptotic", "KEYS", "one_trailer_analysis",
+           "critical_energy", "period_quadrature", "period_event", "energy_for_rotation_number", "one_period", "f_level",
+           "HOMOCLINIC_RTOL", "PhysicalAssumptionWarning"]
 
 #: ``|E - E_c| <= HOMOCLINIC_RTOL * E_c`` counts as the homoclinic level.
 HOMOCLINIC_RTOL = 1e-12
