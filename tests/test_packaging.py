@@ -58,8 +58,8 @@ def test_one_version_string():
 
 @pytest.mark.slow
 def test_the_wheel_carries_the_explorer_page_and_the_entry_point(tmp_path):
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w",
-                    str(tmp_path), str(ROOT)], check=True, capture_output=True, timeout=300)
+    subprocess.run([sys.executable, "-m", "build", "--wheel", "--outdir", str(tmp_path), str(ROOT)], check=True,
+                   capture_output=True, timeout=600)
     (wheel,) = tmp_path.glob("ntrailer-*.whl")
     with zipfile.ZipFile(wheel) as z:
         names = set(z.namelist())
@@ -86,7 +86,7 @@ def test_a_fresh_venv_with_the_wheel_runs_every_command(tmp_path):
     # nothing of the dev tree on any path, pip's included (it would take the tree's metadata for an install)
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     env["NTRAILER_CACHE"] = str(tmp_path / "cache")
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path / "dist"), str(ROOT)],
+    subprocess.run([sys.executable, "-m", "build", "--wheel", "--outdir", str(tmp_path / "dist"), str(ROOT)],
                    check=True, capture_output=True, timeout=600, env=env)
     (wheel,) = (tmp_path / "dist").glob("ntrailer-*.whl")
     venv = tmp_path / "venv"
