@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any, Mapping
 
 import numpy as np
@@ -282,6 +283,11 @@ class Vehicle:
     def source_failure(self) -> str | None:
         """``None`` for a vehicle of the source's form; else the first per-body value that breaks it,
         e.g. ``"hitch_offset[1] = 0.3"`` or ``"mass[2] = 0.8 (mass[1] = 1.0)"``."""
+        return self._source_failure
+
+    @cached_property
+    def _source_failure(self) -> str | None:
+        # once per vehicle (it is immutable): ensembles ask it of every trajectory's vehicle, several times
         for i in range(1, self.n + 1):
             if self.hitch_offset[i - 1] != 0:
                 return f"hitch_offset[{i}] = {self.hitch_offset[i - 1]!r}"
@@ -319,11 +325,14 @@ class Vehicle:
         """``J0 + M a**2``: B0's moment of inertia about its axle midpoint ([3.1], [3.17])."""
         return self.J0 + self.M * self.a**2
 
-    @property
+    @cached_property
     def params(self) -> np.ndarray:
         """The source's parameters as one float vector in the order :data:`~ntrailer.vehicle.PARAMETERS`
-        (vehicles of the source's form; the general field takes :func:`ntrailer.mechanics.parameters`)."""
-        return np.array([self.M, self.J0, self.a, self.m, self.J, self.ell], dtype=float)
+        (vehicles of the source's form; the general field takes :func:`ntrailer.mechanics.parameters`).
+        Computed once per vehicle, read-only."""
+        out = np.array([self.M, self.J0, self.a, self.m, self.J, self.ell], dtype=float)
+        out.flags.writeable = False
+        return out
 
     def replace(self, **changes: Any) -> "Vehicle":
         """A copy with some fields changed (validated again), in the form the changes use."""
