@@ -2,6 +2,8 @@
 
 (a) the source's vehicle, n = 10, a = 0, t = 1000, tol 1e-10: heyoka on the source's field [3.1]
     against ``solve_ivp(method="DOP853")`` on the NumPy source field (as in bench_engines.py);
+    heyoka in its default mode (compact above a few trailers) and with ``compact_mode=False``
+    (unrolled code: faster steps, a longer first compile), both timed around the same solve_ivp run;
 (b) a heterogeneous off-axle n = 10 convoy (every body its own mass, inertia, centre of mass,
     drawbar; hitches of both signs), coasting and with forces (sine traction, drag on every axle):
     heyoka on the general field against solve_ivp on the NumPy general field;
@@ -54,13 +56,20 @@ def heyoka_run(ta, y0, pars, T, repeat=7):
     return t, int(res[3])
 
 
-def against_scipy(ta, z0, pars, T, rhs, tol):
-    """heyoka (best of 7 before and 7 after) and one solve_ivp run between them."""
-    h1, steps = heyoka_run(ta, z0, pars, T)
+def against_scipy(ta, z0, pars, T, rhs, tol, full=None):
+    """heyoka (best of 7 before and 7 after) and one solve_ivp run between them; ``full``: ``(integrator,
+    compile seconds)`` of the same system with ``compact_mode=False``, timed alongside."""
+    tas = {"": ta} if full is None else {"": ta, "_full": full[0]}
+    before = {k: heyoka_run(t, z0, pars, T) for k, t in tas.items()}
     ss, ssteps = scipy_run(rhs, z0, T, tol)
-    h2, _ = heyoka_run(ta, z0, pars, T)
-    hs = min(h1, h2)
-    return {"heyoka_s": hs, "heyoka_steps": steps, "scipy_s": ss, "scipy_steps": ssteps, "ratio": ss / hs}
+    after = {k: heyoka_run(t, z0, pars, T) for k, t in tas.items()}
+    out = {"scipy_s": ss, "scipy_steps": ssteps}
+    for k in tas:
+        hs = min(before[k][0], after[k][0])
+        out |= {f"heyoka{k}_s": hs, f"heyoka{k}_steps": before[k][1], f"ratio{k}": ss / hs}
+    if full is not None:
+        out["full_compile_s"] = full[1]  # from the disk cache when an earlier run compiled it
+    return out
 
 
 def scipy_run(rhs, y0, T, tol):
@@ -88,7 +97,8 @@ def main() -> None:
     v = convoy(n, a=0.0)
     ta, _ = build_integrator(n, tol)
     p6 = v.params
-    out["a_source"] = against_scipy(ta, y0, p6, T, lambda t, y: dynamics.vector_field(y, p6), tol)
+    out["a_source"] = against_scipy(ta, y0, p6, T, lambda t, y: dynamics.vector_field(y, p6), tol,
+                                    full=build_integrator(n, tol, compact=False))
 
     w = hetero(n)
     pg = mechanics.parameters(w)
@@ -103,7 +113,8 @@ def main() -> None:
             c, f = drag_force_arrays(inputs.for_vehicle(n), n)
             rhs = lambda t, y, i=inputs, c=c, f=f: mechanics.vector_field(  # noqa: E731
                 y, pg, force=i.force(t), torque=0.0, drag=c, axle_force=f, with_power=True)
-        out[label] = against_scipy(ta, z0, gs.pars(w, inputs, 0.0), T, rhs, tol)
+        full = build_general(w, inputs, tol, compact=False)
+        out[label] = against_scipy(ta, z0, gs.pars(w, inputs, 0.0), T, rhs, tol, full=(full[0], full[2]))
         out[label]["decomposition"] = len(ta.decomposition)
         runs[label] = (ta, z0, gs.pars(w, inputs, 0.0))
     per_step = {k: np.inf for k in runs}
@@ -161,7 +172,9 @@ def main() -> None:
                        ("b_general_forced", "(b) off-axle hetero, forced")):
         r = out[key]
         print(f"{title:34s} n=10 t=1000 tol=1e-10: heyoka {r['heyoka_s']:.4f} s ({r['heyoka_steps']} steps), "
-              f"solve_ivp {r['scipy_s']:.3f} s ({r['scipy_steps']} steps): {r['ratio']:.0f}x"
+              f"solve_ivp {r['scipy_s']:.3f} s ({r['scipy_steps']} steps): {r['ratio']:.0f}x; "
+              f"compact_mode=False {r['heyoka_full_s']:.4f} s: {r['ratio_full']:.0f}x "
+              f"(compile {r['full_compile_s']:.1f} s)"
               + (f"; {r['decomposition']} operations, {r['per_step_us_interleaved']:.1f} us/step interleaved"
                  if "decomposition" in r else ""))
     for r in rows:

@@ -126,3 +126,23 @@ def test_engines_as_option_objects():
     with pytest.raises(NTrailerError, match="`engine`.*engine object"):
         simulate(v, s, 1.0, engine=3)
     assert engines_that("events") == ["heyoka"] and sorted(engines_that("batch")) == ["heyoka", "jax"]
+
+
+def test_compact_mode_off_unrolls_the_code_and_integrates_the_same_motion():
+    """``Heyoka(compact_mode=False)``: the other heyoka code path (full mode), same motion to the tolerance."""
+    from ntrailer import Heyoka, Inputs, NTrailerError, Vehicle
+    from ntrailer.engines.heyoka_engine import build_general
+
+    truck = Vehicle(mass=[2.0, 1.0, 0.8], inertia=[1.0, 0.5, 0.4], com=[0.3, 0.1, -0.1], drawbar=[1.0, 1.4],
+                    hitch_offset=[0.2, -0.1])
+    forced = Inputs(force=0.2, axle_drag=0.05)
+    for vehicle, inputs in ((convoy(4), None), (truck, forced)):
+        s = State(1.0, 0.3, [0.2, -0.1, 0.1, 0.0][: vehicle.n])
+        runs = [simulate(vehicle, s, 20.0, dt=1.0, engine=Heyoka(tol=1e-13, compact_mode=mode), inputs=inputs)
+                for mode in (None, False)]
+        for name in ("u", "omega", "alpha", "axle_x", "axle_y"):
+            np.testing.assert_allclose(runs[0][name], runs[1][name], rtol=0, atol=1e-9)
+    ta, _, _ = build_general(truck, forced, 1e-13, compact=False)
+    assert not ta.compact_mode and build_general(truck, forced, 1e-13)[0].compact_mode  # both paths ran
+    with pytest.raises(NTrailerError, match="compact_mode"):
+        Heyoka(compact_mode=1)

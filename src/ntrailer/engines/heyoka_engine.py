@@ -228,10 +228,15 @@ class GeneralSystem:
         return out
 
 
-def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0, compact_n: int = COMPACT_MODE_N):
-    """An integrator for ``key`` from memory, disk or a fresh compile; ``(integrator, seconds)``."""
+def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0, compact: bool | None = None,
+            compact_n: int = COMPACT_MODE_N):
+    """An integrator for ``key`` from memory, disk or a fresh compile; ``(integrator, seconds)``.
+
+    ``compact``: heyoka's compact mode (None: above ``compact_n`` trailers)."""
     import heyoka as hy
 
+    compact = n > compact_n if compact is None else bool(compact)
+    key = (*key, compact)
     t0 = time.perf_counter()
     if key in _MEMORY:
         SOURCES["memory"] += 1
@@ -239,7 +244,7 @@ def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0, compac
     sys_ = build_system()
     # the file name carries a digest of the equations, so a changed field never loads a stale integrator
     digest = hashlib.sha256(repr(sys_).encode()).hexdigest()[:16]
-    name = f"heyoka-{hy.__version__}-n{n}-tol{tol:.6e}-{digest}.pkl"
+    name = f"heyoka-{hy.__version__}-n{n}-tol{tol:.6e}-{'compact' if compact else 'full'}-{digest}.pkl"
     ta = load_cached(name)
     if ta is not None and not hasattr(ta, "propagate_grid"):  # signed by us, but not an integrator
         ta = None
@@ -248,13 +253,13 @@ def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0, compac
     if ta is None:
         SOURCES["compiled"] += 1
         # heyoka counts parameters up to the highest index used; structural zeros at the end drop out
-        ta = hy.taylor_adaptive(sys_, np.zeros(n + 5 + extra), tol=tol, compact_mode=n > compact_n)
+        ta = hy.taylor_adaptive(sys_, np.zeros(n + 5 + extra), tol=tol, compact_mode=compact)
         store_cached(name, ta)  # the cache is an optimisation; a read-only or unsafe one is skipped
     _MEMORY[key] = ta
     return copy.deepcopy(ta), time.perf_counter() - t0
 
 
-def build_integrator(n: int, tol: float):
+def build_integrator(n: int, tol: float, *, compact: bool | None = None):
     """A heyoka integrator of the source's field [3.1] for ``n`` trailers, and its build time.
 
     Looked up in memory, then on disk (:mod:`ntrailer.engines.cache`), and compiled only when
@@ -266,6 +271,8 @@ def build_integrator(n: int, tol: float):
         The number of trailers.
     tol : float
         The Taylor method's tolerance.
+    compact : bool, optional
+        heyoka's compact mode (None: for ``n >`` :data:`COMPACT_MODE_N`).
 
     Returns
     -------
@@ -280,7 +287,7 @@ def build_integrator(n: int, tol: float):
     >>> len(ta.state), ta.tol
     (6, 1e-12)
     """
-    return _cached((n, float(tol)), lambda: system(n), n, tol)
+    return _cached((n, float(tol)), lambda: system(n), n, tol, compact=compact)
 
 
 _GENERAL: dict[tuple, GeneralSystem] = {}
@@ -312,7 +319,7 @@ def general_system(vehicle: Vehicle, inputs, *, others=(), other_inputs=()) -> G
     return gs
 
 
-def build_general(vehicle: Vehicle, inputs, tol: float):
+def build_general(vehicle: Vehicle, inputs, tol: float, *, compact: bool | None = None):
     """heyoka on the general field (spec §11) for the structure of ``vehicle`` and ``inputs``.
 
     Parameters
@@ -323,6 +330,8 @@ def build_general(vehicle: Vehicle, inputs, tol: float):
         Its applied forces (None: coasting).
     tol : float
         The Taylor method's tolerance.
+    compact : bool, optional
+        heyoka's compact mode (None: for ``n >`` :data:`GENERAL_COMPACT_MODE_N`).
 
     Returns
     -------
@@ -342,7 +351,7 @@ def build_general(vehicle: Vehicle, inputs, tol: float):
     (6, False)
     """
     gs = general_system(vehicle, inputs)
-    ta, seconds = _cached(("general", gs.key, float(tol)), gs.system, vehicle.n, tol, int(gs.work),
+    ta, seconds = _cached(("general", gs.key, float(tol)), gs.system, vehicle.n, tol, int(gs.work), compact,
                           GENERAL_COMPACT_MODE_N)
     return ta, gs, seconds
 
@@ -355,13 +364,37 @@ class HeyokaEngine(EngineOptions):
     ----------
     tol : float, optional
         The Taylor method's tolerance (default machine epsilon).
+    compact_mode : bool, optional
+        heyoka's compact mode for single runs. By default it is on above a few trailers
+        (:data:`COMPACT_MODE_N` for the source's field, :data:`GENERAL_COMPACT_MODE_N` for the
+        general one), where it compiles in a fraction of a second; off, the code is unrolled:
+        2-3x faster per step at n = 10, for a compile of about 2 s (the source's field) or 13 s
+        (a general convoy) the first time on a machine (the disk cache keeps it). For long runs.
+
+    Raises
+    ------
+    NTrailerError
+        When ``compact_mode`` is not None, True or False.
 
     Examples
     --------
     >>> from ntrailer import Heyoka, State, convoy, simulate
     >>> simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, engine=Heyoka(tol=1e-12)).attrs["tol"]
     1e-12
+    >>> Heyoka(compact_mode=False)
+    HeyokaEngine(tol=None, compact_mode=False)
     """
+
+    def __init__(self, tol: float | None = None, *, compact_mode: bool | None = None) -> None:
+        super().__init__(tol)
+        if compact_mode is not None and not isinstance(compact_mode, bool):
+            raise NTrailerError(f"`compact_mode` must be None, True or False; got {compact_mode!r}",
+                                field="compact_mode", value=compact_mode, allowed="None, True, False")
+        self.compact_mode = compact_mode
+
+    def __repr__(self) -> str:
+        extra = "" if self.compact_mode is None else f", compact_mode={self.compact_mode!r}"
+        return f"{type(self).__name__}(tol={self.tol!r}{extra})"
 
     name = "heyoka"
     default_tol = float(np.finfo(float).eps)
@@ -396,10 +429,10 @@ class HeyokaEngine(EngineOptions):
                                 "use engine='scipy'", field="engine", value="heyoka", allowed="scipy")
         gs = None
         if uses_source_field(vehicle, inputs):
-            ta, compile_s = build_integrator(vehicle.n, tol)
+            ta, compile_s = build_integrator(vehicle.n, tol, compact=self.compact_mode)
             ta.pars[:] = vehicle.params[: len(ta.pars)]
         else:
-            ta, gs, compile_s = build_general(vehicle, inputs, tol)
+            ta, gs, compile_s = build_general(vehicle, inputs, tol, compact=self.compact_mode)
             ta.pars[:] = gs.pars(vehicle, inputs, float(times[0]))[: len(ta.pars)]
         if gs is not None and gs.work:
             y0 = np.append(y0, 0.0)  # the work done since times[0]
