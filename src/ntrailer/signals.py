@@ -92,7 +92,7 @@ def reported() -> bool:
 
     Examples
     --------
-    >>> reported()
+    >>> _REPORTED.clear(); reported()      # as when a run starts (:func:`install`)
     False
     """
     return bool(_REPORTED)
