@@ -272,7 +272,7 @@ def build_integrator(n: int, tol: float, *, compact: bool | None = None):
     tol : float
         The Taylor method's tolerance.
     compact : bool, optional
-        heyoka's compact mode (None: for ``n >`` :data:`COMPACT_MODE_N`).
+        heyoka's compact mode (None: for ``n >`` ``COMPACT_MODE_N``).
 
     Returns
     -------
@@ -331,7 +331,7 @@ def build_general(vehicle: Vehicle, inputs, tol: float, *, compact: bool | None 
     tol : float
         The Taylor method's tolerance.
     compact : bool, optional
-        heyoka's compact mode (None: for ``n >`` :data:`GENERAL_COMPACT_MODE_N`).
+        heyoka's compact mode (None: for ``n >`` ``GENERAL_COMPACT_MODE_N``).
 
     Returns
     -------
@@ -366,7 +366,7 @@ class HeyokaEngine(EngineOptions):
         The Taylor method's tolerance (default machine epsilon).
     compact_mode : bool, optional
         heyoka's compact mode for single runs. By default it is on above a few trailers
-        (:data:`COMPACT_MODE_N` for the source's field, :data:`GENERAL_COMPACT_MODE_N` for the
+        (``COMPACT_MODE_N`` for the source's field, ``GENERAL_COMPACT_MODE_N`` for the
         general one), where it compiles in a fraction of a second; off, the code is unrolled:
         2-3x faster per step at n = 10, for a compile of about 2 s (the source's field) or 13 s
         (a general convoy) the first time on a machine (the disk cache keeps it). For long runs.
