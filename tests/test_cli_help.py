@@ -56,7 +56,9 @@ def test_simulate_help_states_the_built_in_scenario():
 def test_help_does_not_import_the_numerical_stack():
     code = ("import sys; from ntrailer.cli import main\n"
             "try:\n    main(['simulate', '--help'])\nexcept SystemExit:\n    pass\n"
-            "heavy = [m for m in ('xarray', 'scipy', 'heyoka', 'jax', 'matplotlib', 'sympy', 'numpy') if m in sys.modules]\n"
+            # pydantic: Typer's coercion layer, which --help does not need (cli.common's default_map)
+            "heavy = [m for m in ('xarray', 'scipy', 'heyoka', 'jax', 'matplotlib', 'sympy', 'numpy', 'pydantic')"
+            " if m in sys.modules]\n"
             "print(heavy)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.stdout.strip().splitlines()[-1] == "[]", out.stdout + out.stderr

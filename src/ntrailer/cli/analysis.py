@@ -170,7 +170,7 @@ def figures(
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace existing files.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
 ) -> None:
-    """Write the source's figures for n = 1 (Figs. 3.2a-b, 3.3, 3.5, 3.6, 3.7a-c) as PNG (and PDF)."""
+    """Write the source's figures for n = 1 (figures 3.2a-b, 3.3, 3.5, 3.6, 3.7a-c) as PNG (and PDF)."""
     from ..plot.thesis import FIGURES, all_figures
 
     def body():

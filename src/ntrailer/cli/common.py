@@ -20,7 +20,9 @@ __all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress",
 
 app = typer.Typer(
     name="ntrailer",
-    context_settings={"show_default": True, "max_content_width": 100},
+    # default_map: the root's own --help flag gets a bool when absent, so Typer does not build a pydantic
+    # adapter to coerce its None (that import was a third of every `ntrailer CMD --help`)
+    context_settings={"show_default": True, "max_content_width": 100, "default_map": {"help": False}},
     help="Dynamics of an articulated n-trailer vehicle: simulate, verify and analyse.",
     no_args_is_help=True,
     add_completion=False,
