@@ -149,6 +149,24 @@ def test_resume_computes_only_missing_chunks(tmp_path):
 
 
 @pytest.mark.slow
+def test_a_sweep_on_a_running_scheduler_by_its_address(tmp_path):
+    """``--scheduler ADDRESS``: the sweep connects to a cluster it did not start (here one on this machine,
+    as `dask scheduler` and `dask worker` would run it) and gives the synchronous run's numbers."""
+    from dask.distributed import LocalCluster
+
+    spec = parse_sweep(SMALL)
+    ref = run_sweep(spec, tmp_path / "ref.zarr", scheduler="synchronous")
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        res = run_sweep(spec, tmp_path / "c.zarr", scheduler=cluster.scheduler_address)
+        assert len(cluster.scheduler.workers) == 1  # the cluster is still up: the sweep only connected to it
+    assert res.computed == ref.computed == len(spec.blocks)
+    a, b = open_results(tmp_path / "c.zarr"), open_results(tmp_path / "ref.zarr")
+    for name in b.data_vars:
+        if name != "block_done":
+            np.testing.assert_array_equal(a[name].values, b[name].values)
+
+
+@pytest.mark.slow
 def test_worker_killed_mid_sweep_loses_and_duplicates_nothing(tmp_path):
     from dask.distributed import Client, LocalCluster
 
