@@ -175,3 +175,34 @@ def test_a_run_stops_when_its_client_disconnects(httpd):
     assert httpd.wait_for(lambda: httpd.active.get("", 0) == 1, 60)  # integrating
     s.close()
     assert httpd.wait_for(lambda: httpd.cancelled == 1 and httpd.active.get("", 0) == 0, 60)
+
+
+@pytest.mark.parametrize("after_start", [True, False], ids=["after the thread began", "before it began"])
+def test_a_signal_inside_thread_start_reaches_the_server_loop(monkeypatch, after_start):
+    """Ctrl-C or SIGTERM landing inside ``Thread.start`` while a request is handed to its thread: the
+    interrupt leaves ``process_request`` as it is (the loop then stops), and the connection slot is
+    released exactly once, by whichever side holds it. It once came out as "Semaphore released too many
+    times", which the server loop swallowed: SIGTERM then left the explorer running."""
+    srv = explorer.ExplorerServer(("127.0.0.1", 0), explorer.Handler, token="t")
+    a, b = socket.socketpair()
+    real_start = threading.Thread.start
+
+    def start(self):
+        if after_start:  # the thread runs and finishes (the client closed at once); then the signal lands
+            real_start(self)
+            b.close()
+            self.join()
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(threading.Thread, "start", start)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            srv.process_request(a, ("127.0.0.1", 1))
+        monkeypatch.setattr(threading.Thread, "start", real_start)
+        assert srv.busy == 0
+        taken = [srv.slots.acquire(blocking=False) for _ in range(explorer.MAX_CONNECTIONS + 1)]
+        assert taken.count(True) == explorer.MAX_CONNECTIONS  # every slot back, none twice
+    finally:
+        a.close()
+        b.close()
+        srv.server_close()

@@ -371,11 +371,22 @@ class ExplorerServer(ThreadingHTTPServer):
             self.shutdown_request(request)
             return
         self._count("busy")
+        # the slot belongs to whoever takes ``claim`` first: the request's thread once it runs, or this
+        # thread if starting it fails (a signal can land inside Thread.start, after the thread began:
+        # releasing the slot twice then raised ValueError, which the server swallowed with the signal)
+        claim = threading.Lock()
+
+        def run():
+            if claim.acquire(blocking=False):
+                self.process_request_thread(request, client_address)
+
         try:
-            super().process_request(request, client_address)
+            threading.Thread(target=run, daemon=self.daemon_threads).start()
         except BaseException:
-            self._count("busy", delta=-1)
-            self.slots.release()
+            if claim.acquire(blocking=False):
+                self._count("busy", delta=-1)
+                self.slots.release()
+                self.shutdown_request(request)
             raise
 
     def process_request_thread(self, request, client_address):
