@@ -187,7 +187,7 @@ def _citations(pattern: re.Pattern = CITATION) -> dict[str, set[str]]:
 def test_every_cited_equation_is_in_the_specification():
     equations = set(re.findall(r"\[([1-9]\.\d+)\]", SPEC.read_text()))
     cited = _citations()
-    assert len(cited) > 30, sorted(cited)  # the pattern finds the citations (the package cites ~45 numbers)
+    assert len(cited) > 30, sorted(cited)  # the pattern finds the citations (the package cites about 40 numbers)
     dangling = {number: sorted(where) for number, where in cited.items() if number not in equations}
     assert not dangling, f"cited but not in docs/spec.md: {dangling}"
 
