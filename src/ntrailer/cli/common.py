@@ -55,18 +55,14 @@ def as_flags(msg: str) -> str:
     return re.sub(r"`([a-z_]+)=True`", lambda m: "--" + m.group(1).replace("_", "-"), msg)
 
 
-def _fail(msg: str, code: int = 2) -> None:
-    typer.echo(f"error: {as_flags(msg)}", err=True)
-    raise typer.Exit(code)
-
-
 def run_guarded(fn: Callable[[], Any]) -> Any:
     """Run a command body: bad input becomes ``error: ...`` and exit 2; Ctrl-C exit 130 and
     SIGTERM exit 143, each with one line saying that nothing was written."""
     try:
         return fn()
     except NTrailerError as exc:
-        _fail(str(exc))
+        typer.echo(f"error: {as_flags(str(exc))}", err=True)
+        raise typer.Exit(2) from None
     except Terminated:
         raise typer.Exit(report(signal.SIGTERM)) from None
     except KeyboardInterrupt:
