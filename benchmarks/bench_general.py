@@ -14,6 +14,8 @@
 (e) ensembles of general convoys (n = 3, every body its own parameters, offset hitches; t = 100,
     tol 1e-10): trajectories per second on one thread against a loop of solve_ivp on the NumPy
     general field (target >= 300x per core).
+(f) what unrolling costs: a cold compile (no cache of ntrailer's or heyoka's) of (a)'s and (b)'s forced
+    system in each mode.
 
     python benchmarks/bench_general.py [--json]
 """
@@ -68,8 +70,23 @@ def against_scipy(ta, z0, pars, T, rhs, tol, full=None):
         hs = min(before[k][0], after[k][0])
         out |= {f"heyoka{k}_s": hs, f"heyoka{k}_steps": before[k][1], f"ratio{k}": ss / hs}
     if full is not None:
-        out["full_compile_s"] = full[1]  # from the disk cache when an earlier run compiled it
+        out["full_build_s"] = full[1]  # a lookup when a cache holds it; (f) times cold compiles
     return out
+
+
+def cold_compile(system, size, tol, compact: bool) -> float:
+    """Seconds to compile ``system`` with heyoka's own caches off (ntrailer's is not consulted here)."""
+    import heyoka as hy
+
+    was = hy.llvm_state.get_diskcache_enabled()
+    hy.llvm_state.set_diskcache_enabled(False)
+    hy.llvm_state.clear_memcache()
+    try:
+        t0 = time.perf_counter()
+        hy.taylor_adaptive(system, np.zeros(size), tol=tol, compact_mode=compact)
+        return time.perf_counter() - t0
+    finally:
+        hy.llvm_state.set_diskcache_enabled(was)
 
 
 def scipy_run(rhs, y0, T, tol):
@@ -165,6 +182,15 @@ def main() -> None:
     out["e_ensemble"] = {"ensemble_per_s": ens_rate, "scipy_loop_per_s": sc_rate, "ratio": ens_rate / sc_rate,
                          "max_u_final_difference": float(np.max(np.abs(np.array(finals) - ds.u_final.values[:20])))}
 
+    from ntrailer.engines.heyoka_engine import general_system, system
+
+    forced = Inputs(force=Sine(0.1, 0.3, 7.0, 0.0), axle_drag=0.02)
+    gs = general_system(w, forced)
+    out["f_cold_compile_s"] = {
+        f"{label}_{'compact' if compact else 'full'}": cold_compile(sys_, size, tol, compact)
+        for label, sys_, size in (("source", system(n), n + 5), ("general_forced", gs.system(), n + 6))
+        for compact in (True, False)}
+
     if args.json:
         print(json.dumps(out, indent=2))
         return
@@ -173,10 +199,11 @@ def main() -> None:
         r = out[key]
         print(f"{title:34s} n=10 t=1000 tol=1e-10: heyoka {r['heyoka_s']:.4f} s ({r['heyoka_steps']} steps), "
               f"solve_ivp {r['scipy_s']:.3f} s ({r['scipy_steps']} steps): {r['ratio']:.0f}x; "
-              f"compact_mode=False {r['heyoka_full_s']:.4f} s: {r['ratio_full']:.0f}x "
-              f"(compile {r['full_compile_s']:.1f} s)"
+              f"compact_mode=False {r['heyoka_full_s']:.4f} s: {r['ratio_full']:.0f}x"
               + (f"; {r['decomposition']} operations, {r['per_step_us_interleaved']:.1f} us/step interleaved"
                  if "decomposition" in r else ""))
+    for key, title in (("a_source", "(a)"), ("b_general_coasting", "(b) coasting"), ("b_general_forced", "(b) forced")):
+        print(f"{title}: compact_mode=False is {out[key]['heyoka_s'] / out[key]['heyoka_full_s']:.2f}x faster per step")
     for r in rows:
         print(f"(c) general field at the source's parameters (a = {r['a']}): {r['general_per_step_us']:.1f} us/step "
               f"vs source field {r['source_per_step_us']:.1f} us/step: ratio {r['ratio']:.2f} (steps {r['steps']})")
@@ -187,6 +214,8 @@ def main() -> None:
     print(f"(e) ensemble of general convoys, n=3, t=100: {e['ensemble_per_s']:.0f} trajectories/s on one thread, "
           f"solve_ivp loop {e['scipy_loop_per_s']:.1f}/s: {e['ratio']:.0f}x per core "
           f"(final u agree to {e['max_u_final_difference']:.1e})")
+    c = out["f_cold_compile_s"]
+    print("(f) cold compile, n=10: " + ", ".join(f"{k} {v:.2f} s" for k, v in c.items()))
 
 
 if __name__ == "__main__":

@@ -367,9 +367,10 @@ class HeyokaEngine(EngineOptions):
     compact_mode : bool, optional
         heyoka's compact mode for single runs. By default it is on above a few trailers
         (``COMPACT_MODE_N`` for the source's field, ``GENERAL_COMPACT_MODE_N`` for the
-        general one), where it compiles in a fraction of a second; off, the code is unrolled:
-        2-3x faster per step at n = 10, for a compile of about 2 s (the source's field) or 13 s
-        (a general convoy) the first time on a machine (the disk cache keeps it). For long runs.
+        general one); off, the code is unrolled: 1.2-2.9x faster per step at n = 10, for a first
+        compile of 1.8 s instead of 0.8 s (the source's field) or 12.9 s instead of 2.5 s (a
+        general convoy with forces) on a machine; the disk caches keep it. For long runs
+        (``benchmarks/bench_general.py``).
 
     Raises
     ------
