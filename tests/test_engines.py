@@ -144,5 +144,17 @@ def test_compact_mode_off_unrolls_the_code_and_integrates_the_same_motion():
             np.testing.assert_allclose(runs[0][name], runs[1][name], rtol=0, atol=1e-9)
     ta, _, _ = build_general(truck, forced, 1e-13, compact=False)
     assert not ta.compact_mode and build_general(truck, forced, 1e-13)[0].compact_mode  # both paths ran
+    # ensembles take the option too: a source n = 4 convoy's batch integrator, built again unrolled
+    from ntrailer.engines import heyoka_batch
+    from ntrailer.ensemble import ensemble
+
+    Y = np.array([[1.0, 0.3, 0.2, -0.1, 0.1, 0.0, 0, 0, 0], [0.8, -0.2, 0.0, 0.3, -0.2, 0.1, 0, 0, 0]])
+    ens = []
+    for mode in (None, False):
+        before = heyoka_batch._batch_integrator.cache_info().currsize
+        ens.append(ensemble(convoy(4), Y, 10.0, tol=1e-12, engine=Heyoka(compact_mode=mode), observables=["final_state"]))
+        built = heyoka_batch._batch_integrator.cache_info().currsize - before
+    assert built == 1  # the unrolled run did not reuse the compact integrator
+    np.testing.assert_allclose(ens[0].u_final, ens[1].u_final, rtol=0, atol=1e-9)
     with pytest.raises(NTrailerError, match="compact_mode"):
         Heyoka(compact_mode=1)

@@ -89,7 +89,7 @@ def batch_system(vehicles, inputs=None) -> tuple[tuple, np.ndarray, bool]:
 
 
 @lru_cache(maxsize=None)
-def _batch_integrator(key: tuple, tol: float, batch: int):
+def _batch_integrator(key: tuple, tol: float, batch: int, compact: bool | None = None):
     import heyoka as hy
 
     n, build, compact_n = _SYSTEMS[key]
@@ -98,11 +98,12 @@ def _batch_integrator(key: tuple, tol: float, batch: int):
     quad = hy.make_vars(*[f"q{i}" for i in range(n + 2)])
     quad = list(quad) if isinstance(quad, (list, tuple)) else [quad]
     sys = sys + list(zip(quad, [vs[0], vs[1], *vs[2 : 2 + n]]))
-    return hy.taylor_adaptive_batch(sys, np.zeros((len(sys), batch)), tol=tol, compact_mode=n > compact_n)
+    compact = n > compact_n if compact is None else compact
+    return hy.taylor_adaptive_batch(sys, np.zeros((len(sys), batch)), tol=tol, compact_mode=compact)
 
 
 @lru_cache(maxsize=None)
-def _event_integrator(key: tuple, tol: float, kind: str, npar: int, extra: int = 0):
+def _event_integrator(key: tuple, tol: float, kind: str, npar: int, extra: int = 0, compact: bool | None = None):
     """A scalar integrator with one terminal event of ``kind``, threshold ``par[npar]``. Cached: copy it."""
     import heyoka as hy
 
@@ -117,7 +118,7 @@ def _event_integrator(key: tuple, tol: float, kind: str, npar: int, extra: int =
     else:
         ev = hy.t_event(vs[2] - hy.par[npar])
     return hy.taylor_adaptive(sys, np.zeros(n + 5 + extra), pars=np.zeros(npar + 1), tol=tol, t_events=[ev],
-                              compact_mode=n > compact_n)
+                              compact_mode=n > compact_n if compact is None else compact)
 
 
 def _threaded(ta, count: int, work, max_workers: int | None) -> None:
@@ -138,7 +139,7 @@ def _threaded(ta, count: int, work, max_workers: int | None) -> None:
 
 
 def final_states(vehicles, Y0: np.ndarray, t_final: float, tol: float,
-                 max_workers: int | None = None, inputs=None) -> np.ndarray:
+                 max_workers: int | None = None, inputs=None, *, compact: bool | None = None) -> np.ndarray:
     """States at ``t_final`` of many trajectories, by SIMD batches shared out over threads.
 
     Parameters
@@ -155,6 +156,8 @@ def final_states(vehicles, Y0: np.ndarray, t_final: float, tol: float,
         Threads (default: the machine's cores).
     inputs : Inputs, sequence of Inputs or None, optional
         As for :func:`batch_system`.
+    compact : bool, optional
+        heyoka's compact mode (default: above a few trailers; :class:`~ntrailer.Heyoka`'s ``compact_mode``).
 
     Returns
     -------
@@ -174,7 +177,7 @@ def final_states(vehicles, Y0: np.ndarray, t_final: float, tol: float,
     key, P, work = batch_system(vehicles, inputs)
     n = vehicles[0].n
     N, B = len(Y0), hy.recommended_simd_size()
-    ta = _batch_integrator(key, tol, B)
+    ta = _batch_integrator(key, tol, B, compact)
     nb = -(-N // B)
     idx = np.minimum(np.arange(nb * B), N - 1).reshape(nb, B)
     Z0 = np.concatenate([Y0, np.zeros((N, int(work) + n + 2))], axis=1)
@@ -195,7 +198,8 @@ def final_states(vehicles, Y0: np.ndarray, t_final: float, tol: float,
 
 
 def event_times(vehicles, kind: str, Y0: np.ndarray, threshold: np.ndarray, t_final: float,
-                tol: float, max_workers: int | None = None, inputs=None) -> tuple[np.ndarray, np.ndarray]:
+                tol: float, max_workers: int | None = None, inputs=None, *,
+                compact: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The first time each trajectory meets a terminal event, and its state then.
 
     Parameters
@@ -216,6 +220,8 @@ def event_times(vehicles, kind: str, Y0: np.ndarray, threshold: np.ndarray, t_fi
         Threads (default: the machine's cores).
     inputs : Inputs, sequence of Inputs or None, optional
         As for :func:`batch_system`.
+    compact : bool, optional
+        heyoka's compact mode (default: above a few trailers; :class:`~ntrailer.Heyoka`'s ``compact_mode``).
 
     Returns
     -------
@@ -234,7 +240,7 @@ def event_times(vehicles, kind: str, Y0: np.ndarray, threshold: np.ndarray, t_fi
     """
     key, P, with_work = batch_system(vehicles, inputs)
     npar = P.shape[1]
-    ta = _event_integrator(key, tol, kind, npar, int(with_work))
+    ta = _event_integrator(key, tol, kind, npar, int(with_work), compact)
     N = len(Y0)
     T = np.full(N, np.nan)
     Yev = np.full(Y0.shape, np.nan)
@@ -256,7 +262,7 @@ def event_times(vehicles, kind: str, Y0: np.ndarray, threshold: np.ndarray, t_fi
 
 
 def until_event(vehicle, kind: str, y0: np.ndarray, threshold: float, t_max: float,
-                tol: float) -> tuple[float, np.ndarray]:
+                tol: float, *, compact: bool | None = None) -> tuple[float, np.ndarray]:
     """One trajectory up to its terminal event.
 
     Parameters
@@ -273,6 +279,8 @@ def until_event(vehicle, kind: str, y0: np.ndarray, threshold: float, t_max: flo
         How long to look.
     tol : float
         The Taylor method's tolerance.
+    compact : bool, optional
+        heyoka's compact mode (default: above a few trailers; :class:`~ntrailer.Heyoka`'s ``compact_mode``).
 
     Returns
     -------
@@ -294,7 +302,7 @@ def until_event(vehicle, kind: str, y0: np.ndarray, threshold: float, t_max: flo
     0.25
     """
     T, Y = event_times([vehicle], kind, np.asarray(y0, dtype=float)[None, :], np.array([threshold]), t_max, tol,
-                       max_workers=1)
+                       max_workers=1, compact=compact)
     if np.isnan(T[0]):
         raise RuntimeError(f"the {kind} event did not happen before t = {t_max}")
     return float(T[0]), Y[0]

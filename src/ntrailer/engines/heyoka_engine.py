@@ -365,7 +365,7 @@ class HeyokaEngine(EngineOptions):
     tol : float, optional
         The Taylor method's tolerance (default machine epsilon).
     compact_mode : bool, optional
-        heyoka's compact mode for single runs. By default it is on above a few trailers
+        heyoka's compact mode, for single runs, ensembles and events alike. By default it is on above a few trailers
         (``COMPACT_MODE_N`` for the source's field, ``GENERAL_COMPACT_MODE_N`` for the
         general one); off, the code is unrolled: 1.2-2.9x faster per step at n = 10, for a first
         compile of 1.8 s instead of 0.8 s (the source's field) or 12.9 s instead of 2.5 s (a
@@ -407,19 +407,20 @@ class HeyokaEngine(EngineOptions):
                      max_workers: int | None = None, inputs=None) -> np.ndarray:
         from .heyoka_batch import final_states
 
-        return final_states(vehicles, Y0, t_final, tol, max_workers, inputs=inputs)
+        return final_states(vehicles, Y0, t_final, tol, max_workers, inputs=inputs, compact=self.compact_mode)
 
     def event_times(self, vehicles: list[Vehicle], Y0: np.ndarray, kind: str, threshold: np.ndarray,
                     t_final: float, tol: float, *, max_workers: int | None = None, inputs=None):
         from .heyoka_batch import event_times
 
-        return event_times(vehicles, kind, Y0, threshold, t_final, tol, max_workers, inputs=inputs)
+        return event_times(vehicles, kind, Y0, threshold, t_final, tol, max_workers, inputs=inputs,
+                           compact=self.compact_mode)
 
     def until_event(self, vehicle: Vehicle, y0: np.ndarray, kind: str, threshold: float, t_max: float,
                     tol: float | None = None) -> tuple[float, np.ndarray]:
         from .heyoka_batch import until_event
 
-        return until_event(vehicle, kind, y0, threshold, t_max, tol or self.default_tol)
+        return until_event(vehicle, kind, y0, threshold, t_max, tol or self.default_tol, compact=self.compact_mode)
 
     def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
                   progress: Progress | None = None, inputs=None) -> EngineResult:
