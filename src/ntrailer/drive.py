@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from .errors import field_error
-from .inputs import real
+from .inputs import integer, real
 
 __all__ = ["Drive"]
 
@@ -71,9 +71,8 @@ class Drive:
         self.chunk = real("chunk", chunk)
         if not self.chunk > 0:
             raise field_error("chunk", self.chunk, "> 0 (simulated time per step)")
-        if isinstance(frames, bool) or not isinstance(frames, int) or frames < 1:
-            raise field_error("frames", frames, "an integer >= 1 (samples per chunk)")
-        self.frames, self.engine, self.tol = frames, engine, tol
+        self.frames = integer("frames", frames, 1, "an integer >= 1 (samples per chunk)")
+        self.engine, self.tol = engine, tol
         self.time = 0.0
         #: every chunk driven so far: ``{"t": start, "duration", "force", "torque"}``
         self.history: list[dict[str, float]] = []

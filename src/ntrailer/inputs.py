@@ -15,7 +15,7 @@ from typing import Any, Mapping
 
 from .errors import NTrailerError, field_error
 
-__all__ = ["read_csv_columns", "parse_number", "parse_floats", "read_toml", "check_keys", "real"]
+__all__ = ["read_csv_columns", "parse_number", "parse_floats", "read_toml", "check_keys", "real", "integer"]
 
 _PI = re.compile(r"([+-]?)(\d+\.?\d*|\.\d+)?\s*\*?\s*pi\s*(?:/\s*(\d+\.?\d*|\.\d+))?")
 _ALLOWED_NUMBER = "a number or a multiple of pi such as pi/2 or -3*pi/4"
@@ -127,6 +127,44 @@ def real(field: str, value: Any, allowed: str = "a finite real number") -> float
     if not math.isfinite(v):
         raise field_error(field, value, allowed)
     return v
+
+
+def integer(field: str, value: Any, low: int = 0, allowed: str | None = None) -> int:
+    """``value`` when it is an integer (not a bool) ``>= low``, else an error naming ``field``.
+
+    Parameters
+    ----------
+    field : str
+        The field, for the message.
+    value : object
+    low : int
+        The least value allowed.
+    allowed : str, optional
+        What the message says is allowed (default ``"an integer >= low"``).
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    NTrailerError
+        A bool, a non-integer or an integer below ``low``.
+
+    Examples
+    --------
+    >>> integer("frames", 25, 1)
+    25
+    >>> integer("frames", 2.0, 1)
+    Traceback (most recent call last):
+    ...
+    ntrailer.errors.NTrailerError: `frames` must be an integer >= 1; got 2.0
+    """
+    import numpy as np
+
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+        raise field_error(field, value, allowed or f"an integer >= {low}")
+    return int(value)
 
 
 def read_toml(path: str | os.PathLike[str], label: str) -> dict:

@@ -28,7 +28,8 @@ import math
 from dataclasses import dataclass
 from typing import Sequence
 
-from ..errors import NTrailerError, field_error
+from ..errors import NTrailerError
+from ..inputs import integer, real
 
 __all__ = ["Nonholonomy", "nonholonomy", "joint_code", "TOLERANCE"]
 
@@ -144,13 +145,11 @@ def nonholonomy(n: int, alpha: Sequence[float], *, tol: float = TOLERANCE) -> No
     >>> nonholonomy(10, [math.pi / 2] * 10).degree   # F_13
     233
     """
-    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
-        raise field_error("n", n, "an integer >= 0 (number of trailers)")
+    integer("n", n, 0, "an integer >= 0 (number of trailers)")
     if len(alpha) != n:
         raise NTrailerError(f"`alpha` must have n = {n} entries; got {len(alpha)}")
     for i, a in enumerate(alpha):
-        if not isinstance(a, (int, float)) or isinstance(a, bool) or not math.isfinite(a):
-            raise field_error(f"alpha[{i}]", a, "a finite real number")
+        real(f"alpha[{i}]", a)
     if n == 0:  # the sleigh: (x, y, theta), Z1 = E_par, Z2 = d_theta, [Z1, Z2] = -E_perp
         return Nonholonomy((2, 3), 2, False, "", (1, 1, 2))
     code = joint_code(alpha, tol)

@@ -12,6 +12,7 @@ import xarray as xr
 
 from . import common  # noqa: F401
 from ..errors import NTrailerError, field_error
+from ..inputs import integer
 from ..io import atomic_path, check_output, write_animation
 
 __all__ = ["animate", "body_outlines"]
@@ -129,9 +130,8 @@ def animate(ds: xr.Dataset, path: str | os.PathLike[str], *, follow: bool = Fals
         raise NTrailerError("writing .mp4 needs ffmpeg, which is not installed (apt-get install ffmpeg); "
                             "write a .gif instead")
     check_output(path, overwrite=overwrite, suffixes=(".gif", ".mp4"))
-    for name, v in (("fps", fps), ("frames", frames)):
-        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-            raise field_error(name, v, "an integer >= 1")
+    integer("fps", fps, 1)
+    integer("frames", frames, 1)
     T = ds.sizes["time"]
     idx = np.unique(np.linspace(0, T - 1, min(frames, T)).astype(int))
     from ..io import vehicle_of

@@ -15,7 +15,8 @@ import numpy as np
 
 from ..applied import COASTING
 from ..ensemble import ensemble, observable_variables
-from ..errors import NTrailerError, field_error
+from ..errors import NTrailerError
+from ..inputs import integer
 from ..records import Record
 from ..io import atomic_dir, check_output, discard_folder, remove_stale, write_zarr
 from ..scenario import build_scenario
@@ -200,8 +201,7 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
     (1, 1)
     """
     store = Path(store)
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise field_error("workers", workers, "an integer >= 1")
+    integer("workers", workers, 1)
     n = build_scenario(point_tables(spec, tuple(0 for _ in spec.fields))).vehicle.n
     check_output(store, overwrite=True, field="out", folder=True)  # the folder it goes in is writable
     if store.exists():

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..ensemble import ENSEMBLE_ENGINES, EVENT_ENGINES, EVENT_OBSERVABLES, OBSERVABLES
 from ..errors import NTrailerError, field_error
-from ..inputs import check_keys, read_toml, real
+from ..inputs import check_keys, integer, read_toml, real
 from ..scenario import INITIAL_KEYS, build_scenario, scenario_tables
 from ..vehicle import BODY_FIELDS, PARAMETERS
 
@@ -119,20 +119,17 @@ def field_values(path: str, spec: Any) -> np.ndarray:
         keys = set(spec)
         if keys == {"start", "stop", "num"}:
             num = spec["num"]
-            if isinstance(num, bool) or not isinstance(num, int) or num < 1:
-                raise field_error(f"{where}.num", num, "an integer >= 1")
+            integer(f"{where}.num", num, 1)
             if num > MAX_POINTS:
                 raise field_error(f"{where}.num", num, f"at most {MAX_POINTS:,} points per field")
             return np.linspace(real(f"{where}.start", spec["start"]), real(f"{where}.stop", spec["stop"]), num)
         if keys in ({"random", "low", "high"}, {"random", "low", "high", "seed"}):
             k = spec["random"]
-            if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-                raise field_error(f"{where}.random", k, "an integer >= 1 (number of samples)")
+            integer(f"{where}.random", k, 1, "an integer >= 1 (number of samples)")
             if k > MAX_POINTS:
                 raise field_error(f"{where}.random", k, f"at most {MAX_POINTS:,} samples per field")
             seed = spec.get("seed", 0)
-            if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-                raise field_error(f"{where}.seed", seed, "an integer >= 0")
+            integer(f"{where}.seed", seed, 0)
             low, high = real(f"{where}.low", spec["low"]), real(f"{where}.high", spec["high"])
             return np.sort(np.random.default_rng(seed).uniform(low, high, k))
     raise field_error(where, spec, "a list of numbers, {start, stop, num} or {random, low, high, seed}")
@@ -267,8 +264,7 @@ def parse_sweep(data: dict) -> SweepSpec:
     if not isinstance(obs, list) or not obs or any(o not in OBSERVABLES for o in obs):
         raise field_error("sweep.observables", obs, f"a non-empty list drawn from {list(OBSERVABLES)}")
     chunk = sw.get("chunk", 64)
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
-        raise field_error("sweep.chunk", chunk, "an integer >= 1 (trajectories per task)")
+    integer("sweep.chunk", chunk, 1, "an integer >= 1 (trajectories per task)")
     eps = real("sweep.settle_eps", sw.get("settle_eps", 1e-3))
     if not eps > 0:
         raise field_error("sweep.settle_eps", eps, "> 0 (distance to the equilibrium that counts as settled)")

@@ -272,10 +272,9 @@ def verify_suite(n_max: int = 6, *, seed: int = 0, t_final: float = 10.0, thresh
     (8, True)
     """
     from ..errors import field_error
-    from ..inputs import real
+    from ..inputs import integer, real
 
-    if isinstance(n_max, bool) or not isinstance(n_max, int) or n_max < 0:
-        raise field_error("n_max", n_max, "an integer >= 0")
+    integer("n_max", n_max, 0)
     if not real("t_final", t_final) > 0:
         raise field_error("t_final", t_final, "> 0 (length of each run)")
     if not real("threshold", threshold) > 0:
