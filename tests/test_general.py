@@ -313,9 +313,12 @@ def test_engines_that_cannot_take_an_input_say_which_can():
         simulate(v, State(1.0, 0.0, []), 1.0, engine="heyoka", inputs=Inputs(force=lambda t, y: 1.0))
     traj = simulate(v, State(1.0, 0.0, []), 1.0, dt=0.5, engine="scipy", inputs=Inputs(force=lambda t, y: 1.0))
     np.testing.assert_allclose(traj.u.values, [1.0, 1.5, 2.0], rtol=1e-12)
-    w = Vehicle(mass=[1.0, 1.0], inertia=[0.5, 0.1], drawbar=[1.0], hitch_offset=[0.2])
-    with pytest.raises(NTrailerError, match="engine 'heyoka'"):
-        simulate(w, State(1.0, 0.0, [0.0]), 1.0, engine="jax", inputs=Inputs(force=Schedule((0.0, 1.0), (0.0, 1.0))))
+    with pytest.raises(NTrailerError, match="engine 'jax' takes .* not a Python callable; use engine='scipy'"):
+        simulate(v, State(1.0, 0.0, []), 1.0, engine="jax", inputs=Inputs(force=lambda t, y: 1.0))
+    # auto chooses the engine that takes a callable
+    auto = simulate(v, State(1.0, 0.0, []), 1.0, dt=0.5, inputs=Inputs(force=lambda t, y: 1.0))
+    assert auto.attrs["engine"] == "scipy" and "Python" in auto.attrs["engine_choice"]
+    np.testing.assert_allclose(auto.u.values, [1.0, 1.5, 2.0], rtol=1e-12)
 
 
 def test_the_jax_engine_integrates_general_convoys_with_constant_and_sine_inputs():

@@ -83,7 +83,7 @@ def _as_inputs(vehicles, states) -> tuple[list[Vehicle], np.ndarray]:
 
 def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
              observables: Sequence[str] = ("final_state", "energy_error"), tol: float | None = None,
-             settle_eps: float = 1e-3, max_workers: int | None = None, engine: str = "heyoka",
+             settle_eps: float = 1e-3, max_workers: int | None = None, engine: str = "auto",
              inputs=None) -> xr.Dataset:
     """Integrate every (vehicle, state) pair to ``t_final`` and return per-trajectory observables.
 
@@ -97,8 +97,10 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
         Any of :data:`~ntrailer.ensemble.OBSERVABLES`.
     settle_eps : float
         Radius of the ``settle_time`` neighbourhood (in ``(omega, alpha)``).
-    engine : {"heyoka", "jax"}
-        Who integrates the batch observables; ``tol`` defaults to that engine's default.
+    engine : {"auto", "heyoka", "jax"}
+        Who integrates the batch observables; ``auto`` (default): an engine that integrates batches (and
+        events, for the event observables) and takes the inputs, heyoka up to 100 trailers; ``tol``
+        defaults to that engine's default.
     inputs : Inputs or sequence of Inputs, optional
         Applied forces (:class:`ntrailer.applied.Inputs`), one for all or one per state: constants and
         sines (heyoka). Then ``energy_error`` is the energy balance's,
@@ -130,10 +132,11 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
         raise field_error("observables", unknown, f"a list drawn from {list(OBSERVABLES)}")
     if isinstance(t_final, bool) or not isinstance(t_final, (int, float)) or not t_final > 0 or not math.isfinite(t_final):
         raise field_error("t_final", t_final, "a finite number > 0")
-    eng, tol = choose(engine, vs[0].n, tol)
+    events = [o for o in observables if o in EVENT_OBSERVABLES]
+    needs = ("batch", "events") if events else ("batch",)
+    eng, tol = choose(engine, vs[0].n, tol, needs=needs)
     if not eng.batch:
         raise field_error("engine", engine, f"one of {list(ENSEMBLE_ENGINES)} (the engines that integrate batches)")
-    events = [o for o in observables if o in EVENT_OBSERVABLES]
     if events and not eng.events:
         raise field_error("engine", engine, f"one of {list(EVENT_ENGINES)} for the event observables {events}")
     n, N = vs[0].n, len(Y0)

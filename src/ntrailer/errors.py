@@ -8,7 +8,7 @@ to its field). The CLI turns it into ``error: ...`` on standard error and exit s
 
 from __future__ import annotations
 
-__all__ = ["NTrailerError", "field_error"]
+__all__ = ["NTrailerError", "IntegrationError", "field_error"]
 
 _UNSET = object()
 
@@ -69,3 +69,32 @@ def field_error(field: str, got: object, allowed: str, hint: str = "") -> NTrail
     if hint:
         msg += f". {hint}"
     return NTrailerError(msg, field=field, value=got, allowed=allowed)
+
+
+class IntegrationError(NTrailerError):
+    """An integration that could not go on: the state became non-finite, or the engine spent its step
+    budget. Raised by every engine's run loop (:class:`ntrailer.engines.base.Engine`); the CLI shows it
+    as one ``error:`` line, exit status 2, and writes nothing.
+
+    Parameters
+    ----------
+    message : str
+        What happened, when, and a hint.
+    time : float
+        The time the integration reached.
+    component : str, optional
+        The state's worst component (the largest or the first non-finite one), e.g. ``"u"``.
+
+    Examples
+    --------
+    >>> e = IntegrationError("the state became non-finite at t = 0.31", time=0.31, component="u")
+    >>> isinstance(e, NTrailerError), e.time, e.component
+    (True, 0.31, 'u')
+    """
+
+    def __init__(self, message: str, *, time: float, component: str | None = None, field: str | None = None,
+                 value: object = _UNSET, allowed: str | None = None) -> None:
+        """The message, the time reached and the worst component as attributes."""
+        super().__init__(message, field=field, value=value, allowed=allowed)
+        self.time = time
+        self.component = component

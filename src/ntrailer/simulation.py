@@ -143,7 +143,9 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
         Time between saved samples (default ``t_final / 1000``). The integrator's own steps
         are adaptive and independent of ``dt``.
     engine : {"auto", "heyoka", "jax", "scipy"} or an engine object
-        ``auto`` (default): heyoka up to 100 trailers, jax above (see :mod:`ntrailer.engines`);
+        ``auto`` (default): by the work -- heyoka up to 100 trailers, jax above, scipy for Python
+        callables, and heyoka's compact or unrolled code (the choice and its reason are the attributes
+        ``engine_choice`` and ``engine_mode``; see :mod:`ntrailer.engines`);
         ``heyoka`` (Taylor), ``jax`` (diffrax, long convoys), ``scipy`` (DOP853, the reference);
         or ``Heyoka(tol=...)``, ``Jax(...)``, ``Scipy(...)`` from :mod:`ntrailer.engines`.
     tol : float, optional
@@ -168,6 +170,9 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
         When ``vehicle``, ``state`` or ``inputs`` is not of its type, or a time, tolerance or engine
         option is out of range (the error names the field); when an engine cannot take the inputs,
         naming the engine that can.
+    IntegrationError
+        When the state becomes non-finite or the engine spends its step budget (the time, the worst
+        component and a hint in the message).
 
     Examples
     --------
@@ -189,11 +194,11 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
         if not isinstance(inputs, Inputs):
             raise field_error("inputs", inputs, "a ntrailer.applied.Inputs")
         inputs = inputs.for_vehicle(vehicle.n)
-    eng, tol = choose(engine, vehicle.n, tol)
+    eng, tol = choose(engine, vehicle.n, tol, vehicle=vehicle, inputs=inputs)
     times = time_grid(vehicle.n, t_final, dt)
     res = eng.integrate(vehicle, state.vector(), times, tol, progress, inputs=inputs)
     return trajectory(vehicle, times, res.states, attrs={
-        "engine": eng.name, "tol": tol, "steps": res.steps,
+        "engine": eng.name, "engine_choice": eng.choice, "engine_mode": res.mode, "tol": tol, "steps": res.steps,
         "compile_s": res.compile_s, "wall_s": res.wall_s,
     }, lateral_forces=lateral_forces, inputs=inputs)
 

@@ -1,11 +1,13 @@
 """Integration engines behind one interface (:class:`~ntrailer.engines.base.Engine`).
 
-Only this package imports an ODE integrator. A new engine is one module here with an Engine
-class (its capabilities as class attributes), added to ``ENGINES``.
+Only this package imports an ODE integrator. A new engine is one module here: a subclass of
+:class:`~ntrailer.engines.base.Engine` (its capabilities as class attributes, its integrator as a
+:class:`~ntrailer.engines.base.Run`), imported below; the run loop is the base class's.
 
 ``heyoka`` (Taylor method at machine precision), ``jax`` (diffrax Dopri8, long convoys and
-batches) and ``scipy`` (``solve_ivp`` DOP853, the reference). ``auto`` (the default) picks heyoka
-up to :data:`AUTO_JAX_N` trailers and jax above, read off ``benchmarks/bench_threshold.py`` (2-core
+batches) and ``scipy`` (``solve_ivp`` DOP853, the reference). ``auto`` (the default) picks, among the
+engines that take the run's inputs (a Python callable: scipy) and have what it needs (batches,
+events), heyoka up to :data:`AUTO_JAX_N` trailers and jax above, read off ``benchmarks/bench_threshold.py`` (2-core
 reference machine): heyoka's first compile (once per machine, cached on disk afterwards) grows by
 about 25 ms per trailer -- 1.0 s at n = 30, 3 s at n = 100, 5 s at n = 200, 7 s at n = 300 --
 while jax compiles in about 1.3 s for any n. Per simulated time unit at the same tolerance (1e-12,
@@ -17,8 +19,8 @@ under a millisecond there, and heyoka integrates at machine precision (relative 
 from __future__ import annotations
 
 from ..errors import field_error
-from .base import Engine, EngineResult, check_tol
-from .heyoka_engine import HeyokaEngine
+from .base import REGISTRY, Engine, EngineResult, check_tol
+from .heyoka_engine import HeyokaEngine, auto_mode
 from .jax_engine import JaxEngine
 from .scipy_engine import ScipyEngine
 
@@ -31,11 +33,15 @@ Heyoka, Jax, Scipy = HeyokaEngine, JaxEngine, ScipyEngine
 #: ``engine="auto"`` uses heyoka for n <= AUTO_JAX_N and jax above.
 AUTO_JAX_N = 100
 
-ENGINES: dict[str, type] = {"heyoka": HeyokaEngine, "scipy": ScipyEngine, "jax": JaxEngine}
+#: Every engine by name (each registers itself by subclassing :class:`~ntrailer.engines.base.Engine`).
+ENGINES: dict[str, type] = REGISTRY
 
 
-def resolve_engine(name: str, n: int) -> str:
-    """``auto`` -> ``heyoka`` or ``jax`` by the number of trailers; other names unchanged.
+def resolve_engine(name: str, n: int, inputs=None, needs: tuple[str, ...] = ()) -> str:
+    """``auto`` -> the engine a run needs; other names unchanged.
+
+    ``auto`` takes heyoka up to :data:`AUTO_JAX_N` trailers and jax above, among the engines that take
+    the inputs (a Python callable: scipy) and have the capabilities in ``needs``.
 
     Parameters
     ----------
@@ -43,19 +49,49 @@ def resolve_engine(name: str, n: int) -> str:
         ``auto`` or an engine's name.
     n : int
         Trailers.
+    inputs : Inputs, optional
+        The run's applied forces.
+    needs : tuple of str
+        Capabilities the run needs (``"batch"``, ``"events"``).
 
     Returns
     -------
     str
 
+    Raises
+    ------
+    NTrailerError
+        When no engine has what the run needs.
+
     Examples
     --------
+    >>> from ntrailer import Inputs
     >>> resolve_engine("auto", 3), resolve_engine("auto", 200), resolve_engine("scipy", 3)
     ('heyoka', 'jax', 'scipy')
+    >>> resolve_engine("auto", 3, Inputs(force=lambda t, y: 1.0))
+    'scipy'
     """
-    if name == "auto":
-        return "heyoka" if n <= AUTO_JAX_N else "jax"
-    return name
+    return _resolve(name, n, inputs, needs)[0]
+
+
+def _resolve(name: str, n: int, inputs, needs: tuple[str, ...]) -> tuple[str, str]:
+    """:func:`resolve_engine`'s choice and its reason, in words."""
+    if name != "auto":
+        return name, "named"
+    order = ["heyoka", "jax"] if n <= AUTO_JAX_N else ["jax", "heyoka"]
+    order += [e for e in ENGINES if e not in order]
+    fit = [e for e in order if ENGINES[e]().takes(inputs) is None and all(getattr(ENGINES[e], c) for c in needs)]
+    if not fit:
+        raise field_error("engine", name, "an engine that takes these inputs" + (f" and has {', '.join(needs)}"
+                          if needs else "") + "; none does")
+    chosen = fit[0]
+    if chosen == order[0]:
+        why = f"{chosen} for n = {n} (heyoka up to n = {AUTO_JAX_N}, jax above)"
+    elif inputs is not None and inputs.calls_python:
+        why = f"{chosen}, the engine that calls Python inputs"
+    else:
+        why = f"{chosen}, the engine with {', '.join(needs) or 'these inputs'}"
+    return chosen, f"auto: {why}"
 
 
 def engines_that(capability: str) -> list[str]:
@@ -77,9 +113,14 @@ def engines_that(capability: str) -> list[str]:
     return [name for name, cls in ENGINES.items() if getattr(cls, capability, False)]
 
 
-def choose(engine, n: int, tol: float | None = None) -> tuple[Engine, float]:
-    """The engine and tolerance of a run: ``engine`` is a name (``"auto"`` by ``n``) or an engine
+def choose(engine, n: int, tol: float | None = None, *, vehicle=None, inputs=None,
+           needs: tuple[str, ...] = ()) -> tuple[Engine, float]:
+    """The engine and tolerance of a run: ``engine`` is a name (``"auto"``: by the work) or an engine
     object such as ``Heyoka(tol=1e-12)``; ``tol`` may be given here or in the object, not in both.
+
+    The chosen engine's ``choice`` attribute says how it was chosen (``auto``'s reasons: the engine by
+    :func:`resolve_engine`; heyoka's compact or unrolled code by
+    :func:`~ntrailer.engines.heyoka_engine.auto_mode` when ``vehicle`` is given).
 
     Parameters
     ----------
@@ -89,6 +130,12 @@ def choose(engine, n: int, tol: float | None = None) -> tuple[Engine, float]:
         Trailers (for ``auto``).
     tol : float, optional
         The tolerance, if the engine object does not carry one.
+    vehicle : Vehicle, optional
+        The run's vehicle (for heyoka's mode under ``auto``).
+    inputs : Inputs, optional
+        The run's applied forces (``auto`` picks an engine that takes them).
+    needs : tuple of str
+        Capabilities the run needs (``"batch"``, ``"events"``).
 
     Returns
     -------
@@ -102,14 +149,19 @@ def choose(engine, n: int, tol: float | None = None) -> tuple[Engine, float]:
 
     Examples
     --------
-    >>> from ntrailer import Heyoka
+    >>> from ntrailer import Heyoka, Inputs, convoy
     >>> [(e.name, t) for e, t in (choose("auto", 3), choose(Heyoka(tol=1e-10), 3))]
     [('heyoka', 2.220446049250313e-16), ('heyoka', 1e-10)]
+    >>> choose("auto", 2, inputs=Inputs(force=lambda t, y: 0.1))[0].name
+    'scipy'
     """
     if isinstance(engine, str):
-        eng = get_engine(resolve_engine(engine, n))
+        name, why = _resolve(engine, n, inputs, needs)
+        eng = get_engine(name)
+        eng.choice = why
     elif isinstance(engine, tuple(ENGINES.values())):
         eng = engine
+        eng.choice = "given"
         if engine.tol is not None:
             if tol is not None and tol != engine.tol:
                 raise field_error("tol", tol, f"given once: {engine!r} already sets the tolerance")
@@ -117,7 +169,11 @@ def choose(engine, n: int, tol: float | None = None) -> tuple[Engine, float]:
     else:
         raise field_error("engine", engine, f"a name among {sorted(ENGINES) + ['auto']} or an engine object "
                           "(Heyoka(), Jax(), Scipy())")
-    return eng, check_tol(eng, tol)
+    tol = check_tol(eng, tol)
+    if engine == "auto" and eng.name == "heyoka" and vehicle is not None and not needs:
+        eng.compact_mode, mode = auto_mode(vehicle, inputs, tol)
+        eng.choice += f"; {mode}"
+    return eng, tol
 
 
 def get_engine(name: str) -> Engine:

@@ -1,22 +1,36 @@
-"""The small interface every integration engine implements."""
+"""The engines' one skeleton: :class:`Engine` owns the run loop, an engine adds only its integrator.
+
+What every run does is written here once: the capability check (which input kinds the engine takes,
+naming the engines that take the rest), the appended work component, cutting the run into pieces at
+the schedules' knots, progress reports, the step budget and the translation of every failure into
+:class:`~ntrailer.errors.IntegrationError`. An engine implements :meth:`Engine.start`, returning a
+:class:`Run` whose :meth:`Run.advance` integrates one smooth piece; batches and events are the
+engines' own (``final_states``, ``event_times``, ``until_event``), declared by ``batch`` and ``events``.
+A new engine is one module: a subclass of :class:`Engine` with its :class:`Run`.
+"""
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
-from typing import Callable, Protocol
+from typing import Callable
 
 import numpy as np
 
-from ..errors import field_error
+from ..errors import IntegrationError, NTrailerError, field_error
 from ..vehicle import Vehicle
 
-__all__ = ["Engine", "EngineOptions", "EngineResult", "Progress", "PROGRESS_INTERVAL", "check_tol", "pieces", "uses_source_field"]
+__all__ = ["Engine", "REGISTRY", "EngineResult", "Run", "Stop", "Progress", "PROGRESS_INTERVAL", "SIGNAL_KINDS",
+           "check_tol", "pieces", "state_names", "uses_source_field"]
 
 #: Called with the time reached, at most every PROGRESS_INTERVAL seconds and once at the end.
 Progress = Callable[[float], None]
 
 #: Seconds between progress reports from the engines.
 PROGRESS_INTERVAL = 0.1
+
+#: The kinds of input signal (:mod:`ntrailer.applied`); an engine declares those it integrates.
+SIGNAL_KINDS = ("constant", "sine", "schedule", "function")
 
 
 @dataclass
@@ -31,6 +45,8 @@ class EngineResult:
         Accepted integration steps.
     compile_s, wall_s : float
         Seconds spent building the integrator and integrating.
+    mode : str
+        How the engine ran, in words (e.g. heyoka's ``"compact"`` or ``"unrolled"`` code).
 
     Examples
     --------
@@ -45,55 +61,354 @@ class EngineResult:
     steps: int  #: accepted integration steps
     compile_s: float  #: seconds spent building / compiling the integrator (0 when cached)
     wall_s: float  #: seconds spent integrating
+    mode: str = ""  #: how the engine ran (heyoka: "compact" or "unrolled")
 
 
-class Engine(Protocol):
-    """``integrate(vehicle, y0, times, tol, progress) -> EngineResult``, and what else it can do.
+class Stop(Exception):
+    """Raised by :meth:`Run.advance` when its integrator cannot go on; :meth:`Engine.integrate` turns it
+    into an :class:`~ntrailer.errors.IntegrationError` that names the time, the worst component and why.
 
-    Capabilities (class attributes, read by :func:`ntrailer.engines.engines_that`):
-
-    * ``batch``: ``final_states(vehicles, Y0, t_final, tol, max_workers=...)`` -- many states of
-      one n to ``t_final``, each with the integrals of u, omega, alpha appended (ensembles, sweeps);
-    * ``events``: ``event_times(vehicles, Y0, kind, threshold, t_final, tol, max_workers=...)`` and
-      ``until_event(vehicle, y0, kind, threshold, t_max)`` -- terminal events (``kind`` as in
-      :data:`ntrailer.engines.heyoka_batch.EVENT_KINDS`).
+    Parameters
+    ----------
+    t : float
+        The time reached.
+    y : numpy.ndarray
+        The state there (may be non-finite).
+    why : {"nonfinite", "budget", "failed"}
+        The state became non-finite, the step budget was spent, or the integrator gave up.
+    detail : str
+        The integrator's own words, for ``"failed"``.
 
     Examples
     --------
-    >>> from ntrailer.engines import ENGINES
-    >>> sorted((e.name, e.batch, e.events) for e in ENGINES.values())
-    [('heyoka', True, True), ('jax', True, False), ('scipy', False, False)]
+    >>> Stop(0.5, np.array([np.nan]), "nonfinite").why
+    'nonfinite'
     """
 
-    name: str
-    default_tol: float
-    min_tol: float
-    batch: bool
-    events: bool
-
-    def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
-                  progress: Progress | None = None) -> EngineResult: ...
+    def __init__(self, t: float, y, why: str, detail: str = "") -> None:
+        super().__init__(why)
+        self.t, self.y, self.why, self.detail = float(t), np.asarray(y, dtype=float), why, detail
 
 
-class EngineOptions:
-    """What every engine object holds: its options (``Heyoka(tol=1e-12)``).
+class Run:
+    """One run's integrator, built by :meth:`Engine.start`: what differs between engines.
+
+    Attributes
+    ----------
+    work : bool
+        Whether the state carries one more component, the work of the applied forces (spec §11).
+    compile_s : float
+        Seconds spent building or loading the integrator.
+    mode : str
+        How it runs, in words (recorded in the trajectory's attributes).
+
+    Examples
+    --------
+    >>> Run().work, Run().compile_s
+    (False, 0.0)
+    """
+
+    work: bool = False
+    compile_s: float = 0.0
+    mode: str = ""
+
+    def advance(self, y: np.ndarray, a: float, b: float, samples: np.ndarray, budget: int,
+                tick: Callable[[float], None]) -> tuple[np.ndarray, np.ndarray, int]:
+        """Integrate one smooth piece from ``(a, y)`` to ``b``.
+
+        Parameters
+        ----------
+        y : numpy.ndarray
+            The state at ``a``.
+        a, b : float
+            The piece (no schedule knot inside).
+        samples : numpy.ndarray
+            The run's sample times in ``(a, b]``.
+        budget : int
+            Steps left in the run's budget; raise :class:`Stop` (``"budget"``) beyond it.
+        tick : callable
+            Call with the time reached now and then (progress; a point where Ctrl-C lands).
+
+        Returns
+        -------
+        states : numpy.ndarray
+            ``(len(samples), len(y))``.
+        y_b : numpy.ndarray
+            The state at ``b``.
+        steps : int
+            Accepted steps.
+
+        Raises
+        ------
+        Stop
+            When the integrator cannot go on.
+        """
+        raise NotImplementedError
+
+
+def state_names(n: int, work: bool = False) -> list[str]:
+    """The integrated state's components by name: ``u, omega, alpha_1..alpha_n, x, y, theta`` (and ``work``).
+
+    Parameters
+    ----------
+    n : int
+        Trailers.
+    work : bool
+        Whether the work of the applied forces is appended.
+
+    Returns
+    -------
+    list of str
+
+    Examples
+    --------
+    >>> state_names(2, work=True)
+    ['u', 'omega', 'alpha_1', 'alpha_2', 'x', 'y', 'theta', 'work']
+    """
+    return ["u", "omega", *[f"alpha_{k}" for k in range(1, n + 1)], "x", "y", "theta", *(["work"] if work else [])]
+
+
+HINT = ("the inputs or the initial speeds are too large for this convoy, or a parameter is too small (a short "
+        "drawbar, a tiny mass or inertia): check their scales")
+
+
+def integration_error(engine: str, stop: Stop, names: list[str], budget: int) -> IntegrationError:
+    """The :class:`~ntrailer.errors.IntegrationError` for a :class:`Stop`: when, which component, why.
+
+    Parameters
+    ----------
+    engine : str
+        The engine's name.
+    stop : Stop
+        Where and why the integrator stopped.
+    names : list of str
+        The state's components (:func:`state_names`).
+    budget : int
+        The run's step budget.
+
+    Returns
+    -------
+    IntegrationError
+
+    Examples
+    --------
+    >>> e = integration_error("scipy", Stop(0.31, np.array([np.inf, 0.0]), "nonfinite"), ["u", "omega"], 10)
+    >>> str(e).split(":")[0], e.component
+    ('the state became non-finite at t = 0.31 (first `u`)', 'u')
+    """
+    y = stop.y[: len(names)]
+    bad = ~np.isfinite(y)
+    k = int(np.argmax(bad)) if bad.any() else int(np.argmax(np.abs(y))) if y.size else 0
+    comp = names[k] if names else None
+    hint = HINT
+    if stop.why == "nonfinite" or bad.any():
+        msg = f"the state became non-finite at t = {stop.t:.6g} (first `{comp}`)"
+    elif stop.why == "budget":
+        msg = (f"engine '{engine}' needed more than {stop.detail or f'its budget of {budget:,}'} steps by "
+               f"t = {stop.t:.6g} (largest component: `{comp}` = {y[k]:.3g})")
+        hint += ("; or save samples closer together (a smaller dt: one compiled solve takes at most that many)"
+                 if stop.detail else f"; or give the run more steps ({engine.capitalize()}(max_steps=...))")
+    else:
+        msg = f"engine '{engine}' stopped at t = {stop.t:.6g}: {stop.detail} (largest component: `{comp}`)"
+    return IntegrationError(f"{msg}: {hint}", time=stop.t, component=comp, field=comp,
+                            value=None if comp is None else float(y[k]))
+
+
+#: Every engine class by name (filled as the engines' modules define them).
+REGISTRY: dict[str, type] = {}
+
+
+class _Clock:
+    """Progress reports at most every PROGRESS_INTERVAL seconds of wall time."""
+
+    def __init__(self, progress: Progress | None) -> None:
+        self.progress, self.next = progress, time.perf_counter() + PROGRESS_INTERVAL
+
+    def tick(self, t: float) -> None:
+        if self.progress is not None and time.perf_counter() > self.next:
+            self.progress(float(t))
+            self.next = time.perf_counter() + PROGRESS_INTERVAL
+
+
+class Engine:
+    """The run loop every engine shares (the module docstring), and each engine's options.
+
+    Subclasses set the class attributes and implement :meth:`start`; batches and events are their own
+    methods (``final_states(vehicles, Y0, t_final, tol, max_workers=..., inputs=...)``,
+    ``event_times(...)`` and ``until_event(...)``), declared by ``batch`` and ``events`` and read by
+    :func:`ntrailer.engines.engines_that`.
 
     Parameters
     ----------
     tol : float, optional
         This engine's tolerance (``None``: its ``default_tol``); checked when a run starts.
+    max_steps : int, optional
+        The run's step budget (``None``: the engine's ``default_max_steps``); a run that needs more
+        stops with an :class:`~ntrailer.errors.IntegrationError`.
+
+    Attributes
+    ----------
+    name : str
+    default_tol, min_tol : float
+    default_max_steps : int
+    batch, events : bool
+        Whether it integrates batches (ensembles, sweeps) and terminal events.
+    signals : tuple of str
+        The input signal kinds it integrates (of :data:`SIGNAL_KINDS`).
+
+    Raises
+    ------
+    NTrailerError
+        When ``max_steps`` is not a positive integer.
 
     Examples
     --------
-    >>> EngineOptions(tol=1e-9)
-    EngineOptions(tol=1e-09)
+    >>> from ntrailer.engines import ENGINES
+    >>> sorted((e.name, e.batch, e.events, "function" in e.signals) for e in ENGINES.values())
+    [('heyoka', True, True, False), ('jax', True, False, False), ('scipy', False, False, True)]
     """
 
-    def __init__(self, tol: float | None = None) -> None:
+    name = "engine"
+    default_tol = 1e-12
+    min_tol = 1e-15
+    default_max_steps = 1_000_000
+    batch = False
+    events = False
+    signals: tuple[str, ...] = ("constant", "sine", "schedule")
+    choice = ""  #: how this engine was chosen for the run (set by ntrailer.engines.choose)
+
+    def __init_subclass__(cls, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        REGISTRY[cls.name] = cls  # every engine class is known by its name, in the order defined
+
+    def __init__(self, tol: float | None = None, *, max_steps: int | None = None) -> None:
+        if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer))
+                                      or max_steps < 1):
+            raise field_error("max_steps", max_steps, "a positive integer (the run's step budget)")
         self.tol = tol
+        self.max_steps = None if max_steps is None else int(max_steps)
+
+    def _options(self) -> str:
+        return "" if self.max_steps is None else f", max_steps={self.max_steps!r}"
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(tol={self.tol!r})"
+        return f"{type(self).__name__}(tol={self.tol!r}{self._options()})"
+
+    def takes(self, inputs) -> str | None:
+        """The first signal kind of ``inputs`` this engine cannot integrate, or None.
+
+        Parameters
+        ----------
+        inputs : Inputs or None
+
+        Returns
+        -------
+        str or None
+        """
+        if inputs is None:
+            return None
+        for s in (inputs.force, inputs.torque):
+            if s.kind not in self.signals:
+                return s.kind
+        return None
+
+    def check(self, inputs) -> None:
+        """Refuse inputs this engine cannot integrate, naming the engines that can.
+
+        Parameters
+        ----------
+        inputs : Inputs or None
+
+        Raises
+        ------
+        NTrailerError
+            Naming the signal kind and the engines that take it.
+        """
+        kind = self.takes(inputs)
+        if kind is None:
+            return
+        can = [e for e, cls in REGISTRY.items() if kind in cls.signals]
+        what = "a Python callable" if kind == "function" else f"a {kind}"
+        raise NTrailerError(f"engine '{self.name}' takes {', '.join(self.signals)} inputs, not {what}; use "
+                            f"{' or '.join(f'engine={c!r}' for c in can)} (engine='auto' chooses it)", field="engine",
+                            value=self.name, allowed=", ".join(can))
+
+    def start(self, vehicle: Vehicle, inputs, tol: float, times: np.ndarray) -> Run:
+        """Build (or load) this engine's integrator for a run of ``vehicle`` under ``inputs``.
+
+        Parameters
+        ----------
+        vehicle : Vehicle
+        inputs : Inputs or None
+            Already checked by :meth:`check`.
+        tol : float
+        times : numpy.ndarray
+            The run's sample times.
+
+        Returns
+        -------
+        Run
+        """
+        raise NotImplementedError
+
+    def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
+                  progress: Progress | None = None, inputs=None) -> EngineResult:
+        """Integrate from ``y0`` at ``times[0]``, sampled at ``times``: the one run loop.
+
+        Parameters
+        ----------
+        vehicle : Vehicle
+        y0 : numpy.ndarray
+            ``(u, omega, alpha_1..alpha_n, x, y, theta)``.
+        times : numpy.ndarray
+            Increasing sample times.
+        tol : float
+        progress : callable, optional
+            Called with the time reached, at most every :data:`PROGRESS_INTERVAL` seconds and at the end.
+        inputs : Inputs, optional
+            Applied forces, expanded to the vehicle (``inputs.for_vehicle(n)``).
+
+        Returns
+        -------
+        EngineResult
+            With applied forces the states carry the work as their last component.
+
+        Raises
+        ------
+        NTrailerError
+            When this engine cannot take the inputs (naming the engines that can).
+        IntegrationError
+            When the state becomes non-finite, the step budget is spent or the integrator gives up.
+        """
+        self.check(inputs)
+        times = np.asarray(times, dtype=float)
+        run = self.start(vehicle, inputs, tol, times)
+        y = np.asarray(y0, dtype=float)
+        if run.work:
+            y = np.append(y, 0.0)  # the work done since times[0], integrated beside the state
+        out = np.empty((len(times), len(y)))
+        out[0] = y
+        if len(times) == 1:
+            return EngineResult(out, 0, run.compile_s, 0.0, run.mode)
+        names, budget = state_names(vehicle.n, run.work), self.max_steps or self.default_max_steps
+        clock, steps, i, w0 = _Clock(progress), 0, 1, time.perf_counter()
+        try:
+            # schedules: one piece at a time, each smooth, stopping and restarting at each knot
+            for a, b in pieces(times, () if inputs is None else inputs.knots()):
+                j = int(np.searchsorted(times, b, side="right"))
+                ys, y, k = run.advance(y, a, b, times[i:j], budget - steps, clock.tick)
+                steps += k
+                if not (np.isfinite(ys).all() and np.isfinite(y).all()):
+                    bad = ys if not np.isfinite(ys).all() else y[None, :]
+                    r = int(np.argmax(~np.isfinite(bad).all(axis=1)))
+                    raise Stop(times[i + r] if bad is ys else b, bad[r], "nonfinite")
+                out[i:j] = ys
+                i = j
+        except Stop as stop:
+            raise integration_error(self.name, stop, names, budget) from None
+        if progress is not None:
+            progress(float(times[-1]))
+        return EngineResult(out, steps, run.compile_s, time.perf_counter() - w0, run.mode)
 
 
 def uses_source_field(vehicle: Vehicle, inputs) -> bool:

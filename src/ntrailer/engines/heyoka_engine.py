@@ -19,7 +19,7 @@ from .. import dynamics, mechanics
 from ..errors import NTrailerError
 from ..vehicle import Vehicle
 from . import base
-from .base import EngineOptions, EngineResult, Progress, uses_source_field
+from .base import Engine, uses_source_field
 from .cache import cache_dir, load as load_cached, store as store_cached
 
 __all__ = ["HeyokaEngine", "build_integrator", "build_general", "general_system", "GeneralSystem", "cache_dir",
@@ -228,6 +228,56 @@ class GeneralSystem:
         return out
 
 
+def _file_name(sys_, n: int, tol: float, compact: bool) -> str:
+    """The disk cache's name for an integrator: a digest of the equations, so a changed field never loads a
+    stale integrator."""
+    import heyoka as hy
+
+    digest = hashlib.sha256(repr(sys_).encode()).hexdigest()[:16]
+    return f"heyoka-{hy.__version__}-n{n}-tol{tol:.6e}-{'compact' if compact else 'full'}-{digest}.pkl"
+
+
+def auto_mode(vehicle: Vehicle, inputs, tol: float) -> tuple[bool, str]:
+    """Compact or unrolled code for ``engine="auto"``, and why, from the work asked.
+
+    Unrolled code steps 1.2-2.9x faster at n = 10 but its first compile takes several times longer
+    (``benchmarks/bench_general.py`` (f)); so it is chosen where it compiles quickly (a few trailers) or
+    is already compiled for this structure (in this process or in the disk cache), and compact code
+    otherwise. ``Heyoka(compact_mode=False)`` compiles unrolled code once, for the runs after it.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    inputs : Inputs or None
+    tol : float
+
+    Returns
+    -------
+    compact : bool
+    reason : str
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> auto_mode(convoy(2), None, 1e-12)
+    (False, 'unrolled code: n = 2 compiles quickly')
+    """
+    if uses_source_field(vehicle, inputs):
+        key, limit, build = (vehicle.n, float(tol)), COMPACT_MODE_N, lambda: system(vehicle.n)
+    else:
+        gs = general_system(vehicle, inputs)
+        key, limit, build = ("general", gs.key, float(tol)), GENERAL_COMPACT_MODE_N, gs.system
+    if vehicle.n <= limit:
+        return False, f"unrolled code: n = {vehicle.n} compiles quickly"
+    if (*key, False) in _MEMORY:
+        return False, "unrolled code: compiled in this process already"
+    folder = cache_dir()
+    if folder is not None and (folder / _file_name(build(), vehicle.n, tol, False)).is_file():
+        return False, "unrolled code: in the disk cache already"
+    return True, (f"compact code: at n = {vehicle.n} unrolled code (1.2-2.9x faster per step) compiles several times "
+                  "longer; Heyoka(compact_mode=False) compiles it once, and auto uses it from then on")
+
+
 def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0, compact: bool | None = None,
             compact_n: int = COMPACT_MODE_N):
     """An integrator for ``key`` from memory, disk or a fresh compile; ``(integrator, seconds)``.
@@ -242,9 +292,7 @@ def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0, compac
         SOURCES["memory"] += 1
         return copy.deepcopy(_MEMORY[key]), time.perf_counter() - t0
     sys_ = build_system()
-    # the file name carries a digest of the equations, so a changed field never loads a stale integrator
-    digest = hashlib.sha256(repr(sys_).encode()).hexdigest()[:16]
-    name = f"heyoka-{hy.__version__}-n{n}-tol{tol:.6e}-{'compact' if compact else 'full'}-{digest}.pkl"
+    name = _file_name(sys_, n, tol, compact)
     ta = load_cached(name)
     if ta is not None and not hasattr(ta, "propagate_grid"):  # signed by us, but not an integrator
         ta = None
@@ -356,7 +404,7 @@ def build_general(vehicle: Vehicle, inputs, tol: float, *, compact: bool | None 
     return ta, gs, seconds
 
 
-class HeyokaEngine(EngineOptions):
+class HeyokaEngine(Engine):
     """Taylor integration with heyoka; tolerance defaults to machine precision. Batches and
     terminal events: :mod:`ntrailer.engines.heyoka_batch`.
 
@@ -371,6 +419,8 @@ class HeyokaEngine(EngineOptions):
         compile of 1.8 s instead of 0.8 s (the source's field) or 12.9 s instead of 2.5 s (a
         general convoy with forces) on a machine; the disk caches keep it. For long runs
         (``benchmarks/bench_general.py``).
+    max_steps : int, optional
+        The run's step budget (default 2,000,000).
 
     Raises
     ------
@@ -386,8 +436,9 @@ class HeyokaEngine(EngineOptions):
     HeyokaEngine(tol=None, compact_mode=False)
     """
 
-    def __init__(self, tol: float | None = None, *, compact_mode: bool | None = None) -> None:
-        super().__init__(tol)
+    def __init__(self, tol: float | None = None, *, compact_mode: bool | None = None,
+                 max_steps: int | None = None) -> None:
+        super().__init__(tol, max_steps=max_steps)
         if compact_mode is not None and not isinstance(compact_mode, bool):
             raise NTrailerError(f"`compact_mode` must be None, True or False; got {compact_mode!r}",
                                 field="compact_mode", value=compact_mode, allowed="None, True, False")
@@ -395,11 +446,12 @@ class HeyokaEngine(EngineOptions):
 
     def __repr__(self) -> str:
         extra = "" if self.compact_mode is None else f", compact_mode={self.compact_mode!r}"
-        return f"{type(self).__name__}(tol={self.tol!r}{extra})"
+        return f"{type(self).__name__}(tol={self.tol!r}{extra}{self._options()})"
 
     name = "heyoka"
     default_tol = float(np.finfo(float).eps)
     min_tol = float(np.finfo(float).eps)
+    default_max_steps = 2_000_000
     batch = True
     events = True
 
@@ -422,49 +474,43 @@ class HeyokaEngine(EngineOptions):
 
         return until_event(vehicle, kind, y0, threshold, t_max, tol or self.default_tol, compact=self.compact_mode)
 
-    def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
-                  progress: Progress | None = None, inputs=None) -> EngineResult:
-        if inputs is not None and inputs.calls_python:
-            from ..errors import NTrailerError
+    def start(self, vehicle: Vehicle, inputs, tol: float, times: np.ndarray) -> "_HeyokaRun":
+        return _HeyokaRun(vehicle, inputs, tol, float(times[0]), self.compact_mode)
 
-            raise NTrailerError("engine 'heyoka' takes constant, sine and schedule inputs, not a Python callable; "
-                                "use engine='scipy'", field="engine", value="heyoka", allowed="scipy")
-        gs = None
+
+class _HeyokaRun(base.Run):
+    """A copy of the cached integrator; schedules load each piece's line into its parameters."""
+
+    def __init__(self, vehicle: Vehicle, inputs, tol: float, t0: float, compact: bool | None) -> None:
+        self.vehicle, self.inputs, self.gs = vehicle, inputs, None
         if uses_source_field(vehicle, inputs):
-            ta, compile_s = build_integrator(vehicle.n, tol, compact=self.compact_mode)
-            ta.pars[:] = vehicle.params[: len(ta.pars)]
+            self.ta, self.compile_s = build_integrator(vehicle.n, tol, compact=compact)
+            self.ta.pars[:] = vehicle.params[: len(self.ta.pars)]
         else:
-            ta, gs, compile_s = build_general(vehicle, inputs, tol, compact=self.compact_mode)
-            ta.pars[:] = gs.pars(vehicle, inputs, float(times[0]))[: len(ta.pars)]
-        if gs is not None and gs.work:
-            y0 = np.append(y0, 0.0)  # the work done since times[0]
-        ta.state[:] = y0
-        ta.time = float(times[0])
-        t0 = time.perf_counter()
-        if len(times) == 1:
-            return EngineResult(np.asarray(y0, dtype=float)[None, :], 0, compile_s, 0.0)
-        clock = {"next": time.perf_counter() + base.PROGRESS_INTERVAL}
+            self.ta, self.gs, self.compile_s = build_general(vehicle, inputs, tol, compact=compact)
+            self.work = self.gs.work
+        self.mode = "compact" if self.ta.compact_mode else "unrolled"
+        self.ta.time = t0
 
-        def step_callback(t) -> bool:
-            # runs after every step: a progress report now and then, and a point where Ctrl-C lands
-            if progress is not None and time.perf_counter() > clock["next"]:
-                progress(float(t.time))
-                clock["next"] = time.perf_counter() + base.PROGRESS_INTERVAL
+    def advance(self, y, a, b, samples, budget, tick):
+        ta = self.ta
+        if self.gs is not None:
+            ta.pars[:] = self.gs.pars(self.vehicle, self.inputs, a)[: len(ta.pars)]
+        ta.state[:] = y
+        ta.time = a
+
+        reached = [a]
+
+        def callback(t) -> bool:  # after every step: progress now and then, and a point where Ctrl-C lands
+            if np.isfinite(t.time):
+                reached[0] = t.time
+            tick(t.time)
             return True
 
-        out, steps = [np.asarray(y0, dtype=float)[None, :]], 0
-        # schedules: one piece at a time, stopping at each knot and loading the next piece's line
-        for a, b in base.pieces(times, () if inputs is None else inputs.knots()):
-            if gs is not None:
-                ta.pars[:] = gs.pars(vehicle, inputs, a)[: len(ta.pars)]
-            inner = times[(times > a) & (times <= b)]
-            grid = np.concatenate([[a], inner, [b]]) if not inner.size or inner[-1] < b else np.concatenate([[a], inner])
-            res = ta.propagate_grid(grid, callback=step_callback)
-            outcome, states = res[0], np.asarray(res[-1])
-            steps += int(res[3])
-            if "time_limit" not in str(outcome):
-                raise RuntimeError(f"heyoka stopped at t = {ta.time} with outcome {outcome}")
-            out.append(states[1 : 1 + inner.size])
-        if progress is not None:
-            progress(float(times[-1]))
-        return EngineResult(np.concatenate(out), steps, compile_s, time.perf_counter() - t0)
+        grid = np.concatenate([[a], samples, [b]]) if not samples.size or samples[-1] < b else np.concatenate([[a], samples])
+        res = ta.propagate_grid(grid, max_steps=max(int(budget), 1), callback=callback)
+        outcome, states = str(res[0]), np.asarray(res[-1])
+        if "time_limit" not in outcome:
+            why = "nonfinite" if "err_nf_state" in outcome else "budget" if "step_limit" in outcome else "failed"
+            raise base.Stop(reached[0], ta.state, why, f"heyoka's outcome {outcome}" if why == "failed" else "")
+        return states[1 : 1 + samples.size], np.array(ta.state), int(res[3])

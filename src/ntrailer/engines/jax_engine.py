@@ -17,10 +17,11 @@ from functools import lru_cache
 import numpy as np
 
 from .. import dynamics, mechanics
-from ..errors import NTrailerError
+from ..applied import COASTING, drag_force_arrays, sine_parameters
+from ..errors import IntegrationError, NTrailerError
 from ..vehicle import Vehicle
 from . import base
-from .base import EngineOptions, EngineResult, Progress, uses_source_field
+from .base import Engine, uses_source_field
 
 __all__ = ["JaxEngine", "array_namespace", "integrate_batch", "slots", "solver_stats", "general_parameters"]
 
@@ -34,7 +35,9 @@ LONG_FLOATS = 1 << 20
 #: A piece spans at most its slots' worth of sample intervals and, when the samples are sparse, about
 #: this many progress intervals of wall time (1 s): progress and Ctrl-C land between pieces.
 PIECE_INTERVALS = 10
-MAX_STEPS = 1_000_000
+#: Steps one compiled solve may take (a static bound of diffrax's loop): a piece that needs more stops the
+#: run with an IntegrationError (a blow-up ends within seconds instead of running on).
+MAX_STEPS = 100_000
 
 
 def _jax():
@@ -116,7 +119,7 @@ def array_namespace():
     return _XlaCpuNumpy() if jax.default_backend() == "cpu" else jnp
 
 
-def general_parameters(vehicle: Vehicle, inputs) -> np.ndarray:
+def general_parameters(vehicle: Vehicle, inputs, t: float = 0.0) -> np.ndarray:
     """The general field's parameters (spec §11) for the jax engine.
 
     Parameters
@@ -124,38 +127,44 @@ def general_parameters(vehicle: Vehicle, inputs) -> np.ndarray:
     vehicle : Vehicle
         Any convoy.
     inputs : Inputs or None
-        Its applied forces: constants and sines (None: coasting).
+        Its applied forces: constants, sines and schedules (None: coasting).
+    t : float
+        For a schedule: the time whose piece is loaded (the piece that holds just after ``t``).
 
     Returns
     -------
     numpy.ndarray
-        :func:`ntrailer.mechanics.parameters`, then force and torque as sines ``(offset, amplitude,
-        2 pi / period, phase)`` (a constant: amplitude 0), then ``c_0..c_n`` and ``f_0..f_n``.
+        :func:`ntrailer.mechanics.parameters`, then force and torque each as ``(offset, amplitude,
+        2 pi / period, phase, slope)``, the signal ``offset + slope t + amplitude sin(2 pi t / period +
+        phase)`` (a constant: amplitude and slope 0; a schedule's piece: its line), then ``c_0..c_n`` and
+        ``f_0..f_n``.
 
     Raises
     ------
     NTrailerError
-        When an input is a schedule or a Python callable, naming the engines that take it.
+        When an input is a Python callable, naming the engine that takes it.
 
     Examples
     --------
-    >>> from ntrailer import Inputs, convoy, mechanics
+    >>> from ntrailer import Inputs, Schedule, convoy, mechanics
     >>> p = general_parameters(convoy(1), Inputs(force=0.5, axle_drag=[0.0, 0.1]))
     >>> k = mechanics.parameter_count(1)
-    >>> p[k:k + 4].tolist(), p[k + 8:].tolist()
-    ([0.5, 0.0, 0.0, 0.0], [0.0, 0.1, 0.0, 0.0])
+    >>> p[k:k + 5].tolist(), p[k + 10:].tolist()
+    ([0.5, 0.0, 0.0, 0.0, 0.0], [0.0, 0.1, 0.0, 0.0])
+    >>> general_parameters(convoy(1), Inputs(force=Schedule((0.0, 2.0), (1.0, 5.0))), 1.0)[k:k + 5].tolist()
+    [1.0, 0.0, 0.0, 0.0, 2.0]
     """
-    from ..applied import COASTING, drag_force_arrays, sine_parameters
-
     inputs = (inputs or COASTING).for_vehicle(vehicle.n)
     parts = [mechanics.parameters(vehicle)]
     for s in (inputs.force, inputs.torque):
         if s.kind in ("constant", "sine"):
-            parts.append(sine_parameters(s))
+            parts.append((*sine_parameters(s), 0.0))
+        elif s.kind == "schedule":
+            c0, c1 = s.segment(t)
+            parts.append((c0, 0.0, 0.0, 0.0, c1))
         else:
-            raise NTrailerError(f"engine 'jax' takes constant and sine inputs, not a {s.kind}; use engine 'heyoka' "
-                                "(schedules) or 'scipy' (schedules and Python callables)", field="engine",
-                                value="jax", allowed="heyoka, scipy")
+            raise NTrailerError("engine 'jax' takes constant, sine and schedule inputs, not a Python callable; use "
+                                "engine 'scipy'", field="engine", value="jax", allowed="scipy")
     parts.extend(drag_force_arrays(inputs, vehicle.n))
     return np.concatenate([np.asarray(x, dtype=float) for x in parts])
 
@@ -177,9 +186,9 @@ def _solver(n: int, quadratures: bool = False, general: bool = False, work: bool
         k = mechanics.parameter_count(n)
 
         def general_field(t, y, p):
-            F = p[k] + p[k + 1] * jnp.sin(p[k + 2] * t + p[k + 3])
-            T = p[k + 4] + p[k + 5] * jnp.sin(p[k + 6] * t + p[k + 7])
-            c, f = p[k + 8 : k + 9 + n], p[k + 9 + n : k + 10 + 2 * n]
+            F = p[k] + p[k + 4] * t + p[k + 1] * jnp.sin(p[k + 2] * t + p[k + 3])
+            T = p[k + 5] + p[k + 9] * t + p[k + 6] * jnp.sin(p[k + 7] * t + p[k + 8])
+            c, f = p[k + 10 : k + 11 + n], p[k + 11 + n : k + 12 + 2 * n]
             return mechanics.vector_field(y, p[:k], xp=jnp, force=F, torque=T, drag=c, axle_force=f,
                                           with_power=work)
 
@@ -209,8 +218,10 @@ def _solver(n: int, quadratures: bool = False, general: bool = False, work: bool
         dt = jax.lax.cond(dt0 > 0, lambda: jnp.asarray(dt0, dtype=ts.dtype), guess)
         sol = diffrax.diffeqsolve(term, solver, ts[0], ts[-1], dt, y0, args=p,
                                   saveat=diffrax.SaveAt(ts=ts), stepsize_controller=ctrl,
-                                  max_steps=MAX_STEPS, adjoint=diffrax.ForwardMode())
-        return sol.ys, sol.stats["num_accepted_steps"]
+                                  max_steps=MAX_STEPS, adjoint=diffrax.ForwardMode(), throw=False)
+        # not thrown: a failed solve (its step bound reached) is reported by a negative step count
+        ok = sol.result == diffrax.RESULTS.successful
+        return sol.ys, jnp.where(ok, sol.stats["num_accepted_steps"], -1)
 
     return jax.jit(solve), jax.jit(jax.vmap(solve, in_axes=(0, 0, None, None)))
 
@@ -249,19 +260,21 @@ def _compiled(n: int, size: int, general: bool = False, work: bool = False):
     _, jnp = _jax()
     solve, _ = _solver(n, general=general, work=work)
     c0 = time.perf_counter()
-    npar = mechanics.parameter_count(n) + 10 + 2 * n if general else 6
+    npar = mechanics.parameter_count(n) + 12 + 2 * n if general else 6
     exe = solve.lower(jnp.zeros(n + 5 + int(work)), jnp.ones(npar), jnp.linspace(0.0, 1.0, size), 1e-12, 0.0).compile()
     _COMPILED[key] = exe
     return exe, time.perf_counter() - c0
 
 
-class JaxEngine(EngineOptions):
+class JaxEngine(Engine):
     """Dormand–Prince 8(7) in diffrax, float64, ``rtol = atol = tol``: long convoys, batches, accelerators.
 
     Parameters
     ----------
     tol : float, optional
         ``rtol = atol`` (default 1e-12).
+    max_steps : int, optional
+        The run's step budget (default 1,000,000; one compiled solve takes at most :data:`MAX_STEPS`).
 
     Examples
     --------
@@ -273,6 +286,7 @@ class JaxEngine(EngineOptions):
     name = "jax"
     default_tol = 1e-12
     min_tol = 1e-15
+    default_max_steps = 1_000_000
     batch = True
     events = False
 
@@ -285,58 +299,57 @@ class JaxEngine(EngineOptions):
                                 "engine 'heyoka'", field="engine", value="jax", allowed="heyoka")
         return integrate_batch(vehicles, Y0, np.array([0.0, float(t_final)]), tol, quadratures=True)[0][:, -1]
 
-    def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
-                  progress: Progress | None = None, inputs=None) -> EngineResult:
-        _, jnp = _jax()
-        size = slots(vehicle.n, len(times))
-        if uses_source_field(vehicle, inputs):
-            solve, compile_s = _compiled(vehicle.n, size)
-            p = jnp.asarray(vehicle.params)
-        else:  # the general field (spec §11), with constant or sine inputs
-            if inputs is not None and inputs.calls_python:
-                raise NTrailerError("engine 'jax' takes constant and sine inputs, not a Python callable; use engine "
-                                    "'scipy'", field="engine", value="jax", allowed="scipy")
-            p = jnp.asarray(general_parameters(vehicle, inputs))
-            work = inputs is not None and not inputs.coasting
-            solve, compile_s = _compiled(vehicle.n, size, True, work)
-            if work:
-                y0 = np.append(y0, 0.0)
-        y = jnp.asarray(y0, dtype=jnp.float64)
-        tol_ = jnp.asarray(tol, dtype=jnp.float64)
-        out = [np.asarray(y0, dtype=float)[None, :]]
-        steps = 0
-        w0 = time.perf_counter()
-        last, i, k, dt0 = len(times) - 1, 0, size, 0.0
-        reported = time.perf_counter()
+    def start(self, vehicle: Vehicle, inputs, tol: float, times: np.ndarray) -> "_JaxRun":
+        return _JaxRun(vehicle, inputs, tol, len(times))
+
+
+class _JaxRun(base.Run):
+    """The compiled solve, fed the run's sample times in slots (:func:`slots`); a schedule's piece is a
+    line in the force and torque parameters (reloaded at each knot)."""
+
+    def __init__(self, vehicle: Vehicle, inputs, tol: float, samples: int) -> None:
+        _, self.jnp = _jax()
+        self.vehicle, self.inputs, self.general = vehicle, inputs, not uses_source_field(vehicle, inputs)
+        self.work = self.general and inputs is not None and not inputs.coasting
+        self.tol, self.dt0 = self.jnp.asarray(tol, dtype=self.jnp.float64), 0.0
+        self.size = self.k = slots(vehicle.n, samples)
+        _, self.compile_s = _compiled(vehicle.n, self.size, self.general, self.work)
+
+    def advance(self, y, a, b, samples, budget, tick):
+        jnp = self.jnp
+        n = self.vehicle.n
+        targets = samples if samples.size and samples[-1] == b else np.append(samples, b)
+        solve, _ = _compiled(n, self.size, self.general, self.work)
+        p = jnp.asarray(general_parameters(self.vehicle, self.inputs, a) if self.general else self.vehicle.params)
+        times = np.concatenate([[a], targets])
+        out, steps, i, last, yj = [], 0, 0, len(times) - 1, jnp.asarray(y, dtype=jnp.float64)
         while i < last:
             # the next piece: k sample intervals (sized from the last piece's wall time), padded
             # with its final time to the compiled length
-            k = max(1, min(k, size - 1, last - i))
-            piece = np.concatenate([times[i : i + k + 1], np.full(size - k - 1, times[i + k])])
+            k = max(1, min(self.k, self.size - 1, last - i))
+            piece = np.concatenate([times[i : i + k + 1], np.full(self.size - k - 1, times[i + k])])
             c0 = time.perf_counter()
-            try:
-                ys, nacc = solve(y, p, jnp.asarray(piece), tol_, jnp.asarray(dt0))
-                ys = np.asarray(ys)
-            except Exception as exc:  # equinox reports diffrax's step limit as a runtime error
-                if "maximum number of solver steps" not in str(exc):
-                    raise
-                raise NTrailerError(
-                    f"the jax engine needs more than {MAX_STEPS:,} steps between t = {times[i]:.6g} and "
-                    f"t = {times[i + k]:.6g}; choose a smaller dt (samples closer together) or engine "
-                    "'heyoka', which has no step limit", field="dt", value=float(times[1] - times[0])) from None
+            ys, nacc = solve(yj, p, jnp.asarray(piece), self.tol, jnp.asarray(self.dt0))
+            ys, nacc = np.asarray(ys), int(nacc)
+            if nacc < 0:
+                raise base.Stop(times[i], np.asarray(yj), "budget", f"{MAX_STEPS:,}")
             wall = time.perf_counter() - c0
+            if not np.isfinite(ys[: k + 1]).all():
+                r = int(np.argmax(~np.isfinite(ys[: k + 1]).all(axis=1)))
+                raise base.Stop(times[i + r], ys[r], "nonfinite")
             out.append(ys[1 : k + 1])
-            y = jnp.asarray(ys[k])
-            steps += int(nacc)
+            yj = jnp.asarray(ys[k])
+            steps += nacc
+            if steps > budget:
+                raise base.Stop(times[i + k], ys[k], "budget")
             # the next piece starts from this one's mean step (its last step was cut short to land on
             # the piece's end), not from diffrax's initial guess
-            dt0 = (times[i + k] - times[i]) / max(int(nacc), 1)
+            self.dt0 = (times[i + k] - times[i]) / max(nacc, 1)
             i += k
-            if progress is not None and (i == last or time.perf_counter() - reported >= base.PROGRESS_INTERVAL):
-                progress(float(times[i]))
-                reported = time.perf_counter()
-            k = int(k * PIECE_INTERVALS * base.PROGRESS_INTERVAL / wall) if wall > 0 else size
-        return EngineResult(np.concatenate(out), steps, compile_s, time.perf_counter() - w0)
+            tick(times[i])
+            self.k = int(k * PIECE_INTERVALS * base.PROGRESS_INTERVAL / wall) if wall > 0 else self.size
+        ys = np.concatenate(out) if out else np.empty((0, len(y)))
+        return ys[: samples.size], ys[-1], steps
 
 
 def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np.ndarray, tol: float = 1e-12,
@@ -372,6 +385,8 @@ def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np
     ------
     ValueError
         When the vehicles and states do not match.
+    IntegrationError
+        When a trajectory needs more than :data:`MAX_STEPS` steps.
 
     Examples
     --------
@@ -395,6 +410,10 @@ def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np
     rows = np.minimum(np.arange(size), N - 1)
     _, vsolve = _solver(n, quadratures, general)
     ys, steps = vsolve(jnp.asarray(Z0[rows]), jnp.asarray(P[rows]), jnp.asarray(np.asarray(times, dtype=float)), tol)
+    failed = np.flatnonzero(np.asarray(steps)[:N] < 0)
+    if failed.size:
+        raise IntegrationError(f"{failed.size} of {N} trajectories needed more than {MAX_STEPS:,} steps (the first: "
+                               f"trajectory {failed[0]}): {base.HINT}", time=float(times[0]))
     return np.asarray(ys)[:N], np.asarray(steps)[:N]
 
 

@@ -2,20 +2,20 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from scipy.integrate import DOP853
 
 from .. import dynamics, mechanics
+from ..errors import IntegrationError
 from ..vehicle import Vehicle
 from . import base
-from .base import EngineOptions, EngineResult, Progress, uses_source_field
+from ..applied import COASTING, drag_force_arrays
+from .base import Engine, uses_source_field
 
 __all__ = ["ScipyEngine"]
 
 
-class ScipyEngine(EngineOptions):
+class ScipyEngine(Engine):
     """Dormand–Prince 8(5,3) with ``rtol = atol = tol``; the reference implementation.
 
     One integration over the whole run, stepped as ``solve_ivp`` steps it, with the samples taken
@@ -26,6 +26,8 @@ class ScipyEngine(EngineOptions):
     ----------
     tol : float, optional
         ``rtol = atol`` (default 1e-12).
+    max_steps : int, optional
+        The run's step budget (default 200,000).
 
     Examples
     --------
@@ -37,8 +39,10 @@ class ScipyEngine(EngineOptions):
     name = "scipy"
     default_tol = 1e-12
     min_tol = 100 * float(np.finfo(float).eps)  # scipy's own lower bound on rtol
+    default_max_steps = 200_000  # about 10-20 s of DOP853 steps on small convoys
     batch = False
     events = False
+    signals = ("constant", "sine", "schedule", "function")
 
     @staticmethod
     def integrate_rhs(rhs, y0: np.ndarray, times: np.ndarray, tol: float) -> np.ndarray:
@@ -49,54 +53,61 @@ class ScipyEngine(EngineOptions):
         sol = solve_ivp(rhs, (times[0], times[-1]), np.asarray(y0, dtype=float), method="DOP853", t_eval=times,
                         rtol=tol, atol=tol)
         if not sol.success:
-            raise RuntimeError(f"DOP853 failed: {sol.message}")
+            raise IntegrationError(f"DOP853 failed at t = {sol.t[-1]:.6g}: {sol.message}", time=float(sol.t[-1]))
         return sol.y.T
 
-    def integrate(self, vehicle: Vehicle, y0: np.ndarray, times: np.ndarray, tol: float,
-                  progress: Progress | None = None, inputs=None) -> EngineResult:
+    def start(self, vehicle: Vehicle, inputs, tol: float, times: np.ndarray) -> "_ScipyRun":
+        return _ScipyRun(vehicle, inputs, tol)
+
+
+class _ScipyRun(base.Run):
+    """DOP853 on the NumPy field, one solver per piece; the field is checked finite at every evaluation
+    (a NaN from a Python input would otherwise stall DOP853's step-size loop)."""
+
+    def __init__(self, vehicle: Vehicle, inputs, tol: float) -> None:
+        self.tol = tol
         if uses_source_field(vehicle, inputs):
             p = vehicle.params
-            rhs = lambda _t, y: dynamics.vector_field(y, p)  # noqa: E731
+            field = lambda _t, y: dynamics.vector_field(y, p)  # noqa: E731
         else:
-            from ..applied import COASTING, drag_force_arrays
-
             inputs = (inputs or COASTING).for_vehicle(vehicle.n)
             p = mechanics.parameters(vehicle)
             c, f = drag_force_arrays(inputs, vehicle.n)
             F, T, k = inputs.force, inputs.torque, vehicle.n + 5
-            work = not inputs.coasting
-            if work:
-                y0 = np.append(y0, 0.0)  # the work done since times[0], integrated beside the state
+            self.work = work = not inputs.coasting
 
-            def rhs(t, y):
+            def field(t, y):
                 return mechanics.vector_field(y, p, force=F(t, y[:k]), torque=T(t, y[:k]), drag=c, axle_force=f,
                                               with_power=work)
-        t0 = time.perf_counter()
-        out = np.empty((len(times), len(y0)))
-        out[0] = y0
-        if len(times) == 1:
-            return EngineResult(out, 0, 0.0, 0.0)
-        i, steps, next_report = 1, 0, time.perf_counter() + base.PROGRESS_INTERVAL
-        y = np.asarray(y0, dtype=float)
-        # schedules: one solver per piece, restarted at each knot where a schedule changes slope
-        for a, b in base.pieces(times, () if inputs is None else inputs.knots()):
-            solver = DOP853(rhs, a, y, b, rtol=tol, atol=tol)
-            while solver.status == "running":
-                solver.step()
-                if solver.status == "failed":
-                    raise RuntimeError(f"DOP853 failed at t = {solver.t}")
-                steps += 1
-                j = int(np.searchsorted(times, solver.t, side="right"))
-                if solver.status == "finished":
-                    j = int(np.searchsorted(times, b, side="right"))
-                if j > i:
-                    out[i:j] = solver.dense_output()(times[i:j]).T
-                    i = j
-                if progress is not None and time.perf_counter() > next_report:
-                    progress(float(solver.t))
-                    next_report = time.perf_counter() + base.PROGRESS_INTERVAL
-            y = solver.y
-        out[-1] = y
-        if progress is not None:
-            progress(float(times[-1]))
-        return EngineResult(out, steps, 0.0, time.perf_counter() - t0)
+
+        def rhs(t, y):
+            dy = field(t, y)
+            if not np.isfinite(dy).all():
+                raise base.Stop(t, y if np.isfinite(y).all() else y, "nonfinite")
+            return dy
+
+        self.rhs = rhs
+
+    def advance(self, y, a, b, samples, budget, tick):
+        out = np.empty((len(samples), len(y)))
+        with np.errstate(all="ignore"):  # a blow-up is reported as an IntegrationError, not as warnings
+            return self._advance(y, a, b, samples, budget, tick, out)
+
+    def _advance(self, y, a, b, samples, budget, tick, out):
+        i, steps = 0, 0
+        solver = DOP853(self.rhs, a, y, b, rtol=self.tol, atol=self.tol)
+        while solver.status == "running":
+            message = solver.step()
+            if solver.status == "failed":
+                raise base.Stop(solver.t, solver.y, "failed", f"DOP853: {message}")
+            steps += 1
+            if steps > budget:
+                raise base.Stop(solver.t, solver.y, "budget")
+            j = len(samples) if solver.status == "finished" else int(np.searchsorted(samples, solver.t, side="right"))
+            if j > i:
+                out[i:j] = solver.dense_output()(samples[i:j]).T
+                i = j
+            tick(solver.t)
+        if len(samples) and samples[-1] == b:
+            out[-1] = solver.y
+        return out, solver.y, steps

@@ -1,0 +1,132 @@
+"""The engines' one run loop (ntrailer.engines.base.Engine): what every engine now shares.
+
+Blow-ups end in IntegrationError (library) or one ``error:`` line, exit 2, nothing written (CLI); each
+engine has a step budget; jax takes schedules; ``auto`` chooses by the work and says why. Expected values
+come from another engine (scipy's DOP853, the reference) or from the inputs themselves, never from the
+engine under test.
+"""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from ntrailer import Heyoka, Inputs, Jax, Schedule, Scipy, Sine, State, Vehicle, convoy, simulate
+from ntrailer.ensemble import ensemble
+from ntrailer.engines import ENGINES, choose
+from ntrailer.engines.base import Engine, state_names
+from ntrailer.errors import IntegrationError, NTrailerError
+
+TRUCK = Vehicle(mass=[2.0, 1.0, 0.8], inertia=[0.5, 0.2, 0.1], com=[0.3, 0.1, 0.0], drawbar=[1.2, 1.0],
+                hitch_offset=[0.3, -0.2])
+START = State(1.0, 0.2, [0.1, 0.0])
+CLI = [sys.executable, "-m", "ntrailer.cli"]
+
+
+def capped_child(args, cwd, timeout=120, memory=6 << 30):
+    """Run ``args`` under a memory cap (prlimit) and a timeout: no probe can take the machine down."""
+    return subprocess.run(["prlimit", f"--as={memory}", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def test_every_engine_is_a_subclass_of_the_one_skeleton_and_declares_what_it_takes():
+    for name, cls in ENGINES.items():
+        assert issubclass(cls, Engine) and cls.name == name
+        assert "integrate" not in vars(cls), f"{name} writes its own run loop"
+        assert set(cls.signals) <= {"constant", "sine", "schedule", "function"}
+
+
+@pytest.mark.parametrize("engine", ["heyoka", "scipy", "jax"])
+def test_a_blow_up_is_an_integration_error_with_the_time_and_the_component(engine):
+    with pytest.raises(IntegrationError) as info:
+        simulate(TRUCK, START, 5.0, engine=engine, inputs=Inputs(force=1e200))
+    err = info.value
+    assert isinstance(err, NTrailerError)
+    assert 0.0 <= err.time <= 5.0
+    assert err.component in state_names(2, work=True)
+    assert "too large for this convoy" in str(err)
+
+
+@pytest.mark.parametrize("engine", ["heyoka", "scipy", "jax"])
+def test_the_cli_shows_a_blow_up_as_one_line_exit_2_and_writes_nothing(engine, tmp_path):
+    res = capped_child([*CLI, "simulate", "--force", "1e200", "--engine", engine, "--out", "run.nc"], tmp_path)
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert res.returncode == 2, res.stderr
+    assert len(lines) == 1 and lines[0].startswith("error: "), res.stderr
+    assert "Traceback" not in res.stderr and "Warning" not in res.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("engine", [Heyoka(max_steps=5), Scipy(max_steps=5), Jax(max_steps=5)])
+def test_every_engine_stops_at_its_step_budget(engine):
+    # t = 200 of a forced truck needs hundreds of steps on every engine
+    with pytest.raises(IntegrationError, match="needed more than (its budget of )?5 steps"):
+        simulate(TRUCK, START, 200.0, engine=engine, inputs=Inputs(force=Sine(0.1, 0.3, 7.0)))
+
+
+def test_a_budget_must_be_a_positive_integer():
+    for bad in (0, -3, 2.5, True):
+        with pytest.raises(NTrailerError, match="max_steps"):
+            Scipy(max_steps=bad)
+
+
+def test_a_python_input_that_returns_nan_is_an_error_at_once():
+    with pytest.raises(IntegrationError, match="non-finite at t = 0"):
+        simulate(TRUCK, START, 0.5, engine="scipy", inputs=Inputs(force=lambda t, y: float("nan")))
+
+
+def test_the_jax_engine_takes_a_schedule_and_matches_scipy():
+    inputs = Inputs(force=Schedule((0.0, 1.5, 4.0, 6.0), (0.0, 0.8, -0.4, 0.2)),
+                    torque=Schedule((0.5, 3.0), (0.05, -0.05)), axle_drag=0.03)
+    a = simulate(TRUCK, START, 8.0, dt=0.25, engine=Jax(tol=1e-13), inputs=inputs)
+    b = simulate(TRUCK, START, 8.0, dt=0.25, engine=Scipy(tol=1e-13), inputs=inputs)
+    for name in ("u", "omega", "alpha", "x", "y", "theta", "work"):
+        np.testing.assert_allclose(a[name].values, b[name].values, rtol=0, atol=1e-9, err_msg=name)
+    # the schedule's work is its own: work = integral of F u + tau omega - sum c u_i^2, by the trapezoid rule on
+    # a fine replay of scipy's samples would be less exact than this; the force replayed is the schedule's
+    np.testing.assert_allclose(a.force.values, np.interp(a.time.values, inputs.force.times, inputs.force.values))
+
+
+def test_auto_takes_the_engine_a_callable_needs_and_ensembles_default_to_auto():
+    eng, _ = choose("auto", 2, inputs=Inputs(force=lambda t, y: 0.0))
+    assert eng.name == "scipy"
+    ds = ensemble(convoy(1), np.array([[1.0, 0.2, 0.1, 0, 0, 0]] * 3), 2.0)
+    assert ds.sizes["trajectory"] == 3
+    with pytest.raises(NTrailerError, match="engine"):
+        ensemble(convoy(1), np.array([[1.0, 0.2, 0.1, 0, 0, 0]] * 3), 2.0, engine="scipy")
+
+
+def test_auto_says_which_engine_and_which_heyoka_code_it_chose_and_why():
+    short = simulate(convoy(2), State(1.0, 0.2, [0.1, 0.0]), 1.0)
+    assert short.attrs["engine_mode"] == "unrolled" and "compiles quickly" in short.attrs["engine_choice"]
+    given = simulate(TRUCK, START, 1.0, engine=Heyoka(compact_mode=True), inputs=Inputs(force=0.1))
+    assert given.attrs["engine_mode"] == "compact" and given.attrs["engine_choice"] == "given"
+    long_ = simulate(convoy(120), State(1.0, 0.0, [0.0] * 120), 0.5, dt=0.25)
+    assert long_.attrs["engine"] == "jax" and "n = 120" in long_.attrs["engine_choice"]
+
+
+def test_auto_uses_unrolled_code_once_it_is_compiled(tmp_path, monkeypatch):
+    from ntrailer.engines import heyoka_engine
+
+    monkeypatch.setenv("NTRAILER_CACHE", str(tmp_path))
+    v = Vehicle(mass=[2.0, 1.0, 0.8], inertia=[0.5, 0.2, 0.1], drawbar=[1.2, 1.0], hitch_offset=[0.25, 0.0])
+    inputs = Inputs(force=0.3)
+    compact, why = heyoka_engine.auto_mode(v, inputs, 1e-10)
+    if not compact:  # this process compiled it already (another test)
+        assert "already" in why
+        return
+    simulate(v, START, 0.5, engine=Heyoka(tol=1e-10, compact_mode=False), inputs=inputs)
+    traj = simulate(v, START, 0.5, tol=1e-10, inputs=inputs)
+    assert traj.attrs["engine_mode"] == "unrolled" and "already" in traj.attrs["engine_choice"]
+
+
+def test_the_schedule_pieces_of_a_long_schedule_are_found_by_bisection():
+    # 20,000 knots, 41 samples: the run loop must not scan the samples once per knot (O(rows x samples))
+    t = np.linspace(0.0, 4.0, 20_001)
+    inputs = Inputs(force=Schedule(tuple(t), tuple(0.1 * np.sin(t))))
+    traj = simulate(Vehicle(mass=[1.0], inertia=[0.5]), State(1.0, 0.0, []), 4.0, dt=0.1, engine="heyoka",
+                    inputs=inputs)
+    # a single body under F: m du/dt = F, so u(4) = 1 + integral of F = 1 + 0.1 (1 - cos 4), up to the
+    # piecewise-linear interpolation's error (h^2/12 * max|F''| * 4 ~ 1e-9)
+    assert abs(float(traj.u[-1]) - (1 + 0.1 * (1 - np.cos(4.0)))) < 1e-8
