@@ -35,10 +35,12 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.engines.jax_engine", "ntrailer.accessor", "ntrailer.analysis.equilibria",
             "ntrailer.analysis.circles", "ntrailer.plot.common", "ntrailer.plot.trajectory", "ntrailer.plot.animate",
             "ntrailer.plot.circles", "ntrailer.plot.nonholonomy", "ntrailer.plot.sweep",
-            "ntrailer.symbolic.hamel", "ntrailer.symbolic.examples", "ntrailer.symbolic.display", "ntrailer.plot.figure_data"]
+            "ntrailer.symbolic.hamel", "ntrailer.symbolic.examples", "ntrailer.symbolic.display", "ntrailer.plot.figure_data",
+            "ntrailer.schema", "ntrailer.version", "ntrailer.engines.heyoka_system", "ntrailer.plan.planner",
+            "ntrailer.plan.samples"]
 
 #: the front-ends: they parse, call the library and format; documented by their --help and the guide
-FRONT_ENDS = ("ntrailer.cli", "ntrailer.explorer", "ntrailer.signals")
+FRONT_ENDS = ("ntrailer.cli", "ntrailer.explorer", "ntrailer.signals")  # explorer.api and explorer.drive with it
 
 
 def documented_modules() -> list[str]:

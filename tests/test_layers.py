@@ -130,3 +130,117 @@ def test_each_package_says_what_goes_in_it():
     for init in SRC.rglob("__init__.py"):
         doc = ast.get_docstring(ast.parse(init.read_text())) or ""
         assert len(doc.split()) >= 12, f"{init.relative_to(SRC)} needs a note on what goes in it"
+
+
+# -- every import, at any depth (imports inside functions included) -----------------------------------------
+
+#: The layers, lowest first (DESIGN.md, "The shape now"): a module imports only its own layer or those below.
+LAYERS = [
+    ("base", ["ntrailer.errors", "ntrailer.version", "ntrailer.records", "ntrailer.inputs", "ntrailer.signals"]),
+    ("model", ["ntrailer.vehicle", "ntrailer.applied", "ntrailer.state", "ntrailer.dynamics", "ntrailer.mechanics",
+               "ntrailer.bodies", "ntrailer.forces"]),
+    ("engines", ["ntrailer.engines"]),
+    ("results", ["ntrailer.schema", "ntrailer.io"]),
+    ("runs", ["ntrailer.simulation", "ntrailer.ensemble", "ntrailer.scenario", "ntrailer.drive"]),
+    ("analyses", ["ntrailer.analysis", "ntrailer.verify", "ntrailer.symbolic", "ntrailer.plan", "ntrailer.sweep"]),
+    ("presentation", ["ntrailer.plot", "ntrailer.accessor", "ntrailer.explorer", "ntrailer.cli", "ntrailer"]),
+]
+#: Deprecated methods kept for their users, each an up-call until it is removed (its docstring says so).
+DEPRECATED_SHIMS = {("ntrailer.vehicle", "ntrailer.io")}  # Vehicle.to_toml -> ntrailer.io.save_vehicle
+#: Third-party libraries heavy enough that importing them lazily (or a module of ours that imports them at the
+#: top) is worth an import inside a function.
+HEAVY = {"matplotlib", "jax", "diffrax", "heyoka", "dask", "distributed", "sympy", "casadi", "xarray", "scipy",
+         "netCDF4", "zarr", "control", "shapely"}
+#: Where imports inside functions are the design: the command line (its help must not import the numerics)
+#: and the accessor (the top of the presentation, registered by the package; its methods call down when called).
+LAZY_BY_DESIGN = ("ntrailer.cli", "ntrailer.accessor", "ntrailer")
+
+
+def layer_of(module: str) -> int:
+    best, rank = -1, None
+    for i, (_, prefixes) in enumerate(LAYERS):
+        for p in prefixes:
+            if (module == p or module.startswith(p + ".")) and len(p) > best:
+                best, rank = len(p), i
+    assert rank is not None, f"{module} is in no layer of tests/test_layers.py: add it to LAYERS"
+    return rank
+
+
+def graph(top_level_only=False):
+    known = {m[0] for m in ALL}
+    out = {}
+    for name, rel, tree, is_package in ALL:
+        edges = {}
+        for mod, names, node in imports(name, tree, is_package, top_level_only=top_level_only):
+            targets = {f"{mod}.{n}" for n in names if f"{mod}.{n}" in known} or ({mod} if mod in known else set())
+            for t in targets - {name}:
+                edges.setdefault(t, node)
+        out[name] = edges
+    return out
+
+
+def package_of(module: str) -> str:
+    is_package = any(m[0] == module and m[3] for m in ALL)
+    return module if is_package else module.rsplit(".", 1)[0]
+
+
+def test_no_cycle_between_packages_imports_in_functions_included():
+    g = {m: {d for d in e if (m, d) not in DEPRECATED_SHIMS} for m, e in graph().items()}
+    index, low, stack, on, comps, counter = {}, {}, [], set(), [], [0]
+
+    def strong(v):  # Tarjan's strongly connected components
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in sorted(g[v]):
+            if w not in index:
+                strong(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            comps.append(sorted(comp))
+
+    for v in sorted(g):
+        if v not in index:
+            strong(v)
+    crossing = [c for c in comps if len(c) > 1 and len({package_of(m) for m in c}) > 1]
+    assert not crossing, f"import cycles across packages (at any depth): {crossing}"
+
+
+def test_each_module_imports_only_its_layer_or_below():
+    bad = []
+    for name, edges in graph().items():
+        for target, node in edges.items():
+            if (name, target) not in DEPRECATED_SHIMS and layer_of(target) > layer_of(name):
+                bad.append(f"{name}:{node.lineno} ({LAYERS[layer_of(name)][0]}) imports {target} "
+                           f"({LAYERS[layer_of(target)][0]})")
+    assert not bad, "up-calls:\n" + "\n".join(bad)
+
+
+def test_imports_inside_functions_only_defer_a_heavy_dependency():
+    trees = {m[0]: m for m in ALL}
+
+    def heavy_at_top(module):
+        name, rel, tree, is_package = trees[module]
+        return any(mod.split(".")[0] in HEAVY for mod, _, _ in imports(name, tree, is_package, top_level_only=True))
+
+    bad = []
+    for name, rel, tree, is_package in ALL:
+        if name in LAZY_BY_DESIGN or any(name.startswith(p + ".") for p in LAZY_BY_DESIGN if p != "ntrailer"):
+            continue
+        top = set(graph(top_level_only=True)[name])
+        for target, node in graph()[name].items():
+            if target in top or (name, target) in DEPRECATED_SHIMS:
+                continue
+            if not heavy_at_top(target):
+                bad.append(f"{rel}:{node.lineno} imports {target} inside a function, which defers nothing heavy")
+    assert not bad, "\n".join(bad)

@@ -8,6 +8,9 @@ cost nothing until a name is needed.
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.util
+import sys
 
 _EXPORTS = {
     "Vehicle": "vehicle", "PARAMETERS": "vehicle", "chaplygin_sleigh": "vehicle", "one_trailer": "vehicle",
@@ -24,20 +27,42 @@ _EXPORTS = {
 __all__ = ["__version__", *_EXPORTS]
 
 
-def _package_version() -> str:
-    """The one version string: pyproject.toml's, as the installed package's metadata records it."""
-    from importlib.metadata import PackageNotFoundError, version
+class _AfterXarray(importlib.abc.MetaPathFinder):
+    """Registers ``traj.ntrailer`` (:mod:`ntrailer.accessor`) as soon as xarray has loaded, so that every
+    Trajectory has it however it was made, while ``import ntrailer`` (and the command line's help) does not
+    pay for importing xarray. The package registers the accessor; no module below it does."""
 
-    try:
-        return version("ntrailer")
-    except PackageNotFoundError:  # pragma: no cover - a source tree that is not installed
-        return "0+unknown"
+    def find_spec(self, name, path=None, target=None):
+        if name != "xarray":
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        run = spec.loader.exec_module
+
+        def exec_module(module):
+            run(module)
+            _register_accessor()
+
+        spec.loader.exec_module = exec_module
+        return spec
+
+
+def _register_accessor() -> None:
+    from . import accessor  # noqa: F401  (registers traj.ntrailer; it imports nothing of ours at import time)
+
+
+if "xarray" in sys.modules:
+    _register_accessor()
+else:
+    sys.meta_path.insert(0, _AfterXarray())
 
 
 def __getattr__(name: str):
     if name == "__version__":
-        globals()[name] = value = _package_version()
-        return value
+        from .version import __version__
+
+        globals()[name] = __version__
+        return __version__
     if name in _EXPORTS:
         value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
         globals()[name] = value

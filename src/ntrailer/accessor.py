@@ -1,5 +1,8 @@
-"""``traj.ntrailer``: a Trajectory's own methods (an xarray accessor, registered on import of
-:mod:`ntrailer.simulation`), in the manner of python-control's response objects.
+"""``traj.ntrailer``: a Trajectory's own methods (an xarray accessor, registered by the package as soon
+as xarray loads), in the manner of python-control's response objects.
+
+The top of the presentation layer: nothing imports this module but the package, and its methods import
+what they call when called (the plots defer matplotlib).
 
 >>> from ntrailer import State, convoy, simulate
 >>> traj = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
@@ -49,7 +52,7 @@ class TrajectoryAccessor:
     @property
     def vehicle(self):
         """The :class:`~ntrailer.Vehicle` recorded in the attributes (:func:`ntrailer.io.vehicle_of`)."""
-        from .io import vehicle_of
+        from .schema import vehicle_of
 
         return vehicle_of(self._ds)
 

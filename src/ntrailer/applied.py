@@ -24,6 +24,7 @@ import numpy as np
 
 from .errors import NTrailerError, field_error
 from .inputs import real
+from .inputs import read_csv_columns
 
 __all__ = ["Constant", "Sine", "Schedule", "Function", "Inputs", "signal", "COASTING", "from_schedule_csv", "drag_force_arrays", "sine_parameters"]
 
@@ -363,8 +364,6 @@ def from_schedule_csv(path: Any, *, field: str = "schedule") -> tuple[Schedule, 
     >>> float(F(1.0)), float(T(5.0))
     (0.5, 0.5)
     """
-    from .inputs import read_csv_columns
-
     cols = read_csv_columns(path, ("t", "force", "torque"), field=field)
     return Schedule(tuple(cols["t"]), tuple(cols["force"])), Schedule(tuple(cols["t"]), tuple(cols["torque"]))
 

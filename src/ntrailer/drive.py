@@ -23,8 +23,11 @@ from typing import Any
 
 import numpy as np
 
+from .applied import Inputs
 from .errors import field_error
 from .inputs import integer, real
+from .simulation import simulate
+from .state import State
 
 __all__ = ["Drive"]
 
@@ -61,9 +64,6 @@ class Drive:
 
     def __init__(self, vehicle, state=None, *, axle_drag: Any = None, axle_force: Any = None, chunk: float = 0.1,
                  frames: int = 5, engine: Any = "auto", tol: float | None = None):
-        from .applied import Inputs
-        from .state import State
-
         self.vehicle = vehicle
         self.state = state if state is not None else State(0.0, 0.0, [0.0] * vehicle.n)
         self.state.check(vehicle)
@@ -80,10 +80,6 @@ class Drive:
     def step(self, force: float = 0.0, torque: float = 0.0, duration: float | None = None):
         """Integrate one chunk with constant ``force`` and ``torque``; return its Trajectory (times from
         ``time``), and move ``state`` and ``time`` to its end."""
-        from .applied import Inputs
-        from .simulation import simulate
-        from .state import State
-
         F, T = real("force", force), real("torque", torque)
         dt = self.chunk if duration is None else real("duration", duration)
         inputs = Inputs(force=F, torque=T, axle_drag=self.passive.axle_drag, axle_force=self.passive.axle_force)

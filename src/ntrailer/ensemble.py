@@ -24,6 +24,7 @@ from . import mechanics
 from .engines import choose, engines_that
 from .errors import NTrailerError, field_error
 from .vehicle import Vehicle
+from .applied import Inputs
 
 __all__ = ["ensemble", "OBSERVABLES", "BATCH_OBSERVABLES", "EVENT_OBSERVABLES", "ENSEMBLE_ENGINES",
            "observable_variables"]
@@ -141,8 +142,6 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
         raise field_error("engine", engine, f"one of {list(EVENT_ENGINES)} for the event observables {events}")
     n, N = vs[0].n, len(Y0)
     if inputs is not None:
-        from .applied import Inputs
-
         per = list(inputs) if isinstance(inputs, (list, tuple)) else [inputs] * N
         if len(per) != N or not all(isinstance(i, Inputs) for i in per):
             raise field_error("inputs", type(inputs).__name__, f"one ntrailer.applied.Inputs or {N} of them")

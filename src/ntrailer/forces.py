@@ -24,6 +24,7 @@ import numpy as np
 
 from . import mechanics
 from .vehicle import Vehicle
+from .applied import COASTING, drag_force_arrays
 
 __all__ = ["lateral_forces"]
 
@@ -57,8 +58,6 @@ def lateral_forces(vehicle: Vehicle, states: np.ndarray, *, inputs=None, times=N
     >>> lateral_forces(chaplygin_sleigh(M=2.0, J0=0.5, a=0.0), np.array([1.0, 0.5, 0.0, 0.0, 0.0])).tolist()
     [1.0]
     """
-    from .applied import COASTING, drag_force_arrays
-
     n = vehicle.n
     states = np.asarray(states, dtype=float)[..., : n + 5]
     inputs = (inputs or COASTING).for_vehicle(n)

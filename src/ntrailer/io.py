@@ -20,7 +20,6 @@ The rules, tested in ``tests/test_reliability.py``:
 from __future__ import annotations
 
 import contextlib
-import math
 import os
 import re
 import secrets
@@ -30,6 +29,7 @@ import threading
 from pathlib import Path
 from typing import Iterator, Sequence
 
+from .schema import REQUIRED, vehicle_of
 from .signals import Terminated, report  # SIGTERM, raised like KeyboardInterrupt; the one line it prints
 from .errors import NTrailerError, field_error
 
@@ -588,7 +588,7 @@ def save_vehicle(vehicle, path: str | os.PathLike[str], *, overwrite: bool = Tru
 
 
 #: What a file must hold to be read back as a Trajectory.
-TRAJECTORY_VARIABLES = ("u", "omega", "alpha", "x", "y", "theta", "heading", "axle_x", "axle_y", "energy")
+TRAJECTORY_VARIABLES = REQUIRED
 
 
 def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
@@ -627,8 +627,6 @@ def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
     import numpy as np
     import xarray as xr
 
-    from . import accessor  # noqa: F401  (the loaded trajectory gets traj.ntrailer)
-
     p = Path(path)
     if not p.exists():
         raise NTrailerError(f"`{field}` file {str(p)!r} does not exist", field=field, value=str(p))
@@ -655,44 +653,3 @@ def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
         if not np.all(np.isfinite(ds[v].values)):
             raise NTrailerError(f"`{field}` file {str(p)!r} has non-finite values in `{v}`", field=field, value=str(p))
     return ds
-
-
-def vehicle_of(ds):
-    """The vehicle recorded in a Trajectory's attributes.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        A Trajectory (or a plan).
-
-    Returns
-    -------
-    Vehicle
-
-    Raises
-    ------
-    KeyError
-        When an attribute of the vehicle is missing (a Dataset that no ntrailer function wrote).
-    ValueError
-        When ``n`` is not finite.
-    NTrailerError
-        When the recorded values are not a valid vehicle.
-
-    Examples
-    --------
-    >>> from ntrailer import State, convoy, simulate
-    >>> run = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
-    >>> vehicle_of(run) == convoy(1)
-    True
-    """
-    import numpy as np
-
-    from .vehicle import BODY_FIELDS, PARAMETERS, Vehicle
-
-    n = ds.attrs["n"]
-    if isinstance(n, float) and not math.isfinite(n):
-        raise ValueError(f"n = {n}")
-    if "mass" in ds.attrs:  # a general convoy: per-body lists (NetCDF stores a one-element list as a scalar)
-        lists = {k: np.atleast_1d(np.asarray(ds.attrs.get(k, []), dtype=float)).tolist() for k in BODY_FIELDS}
-        return Vehicle(**{k: (v if int(n) or k in ("mass", "inertia", "com") else []) for k, v in lists.items()})
-    return Vehicle(n=int(n), **{k: float(ds.attrs[k]) for k in PARAMETERS})

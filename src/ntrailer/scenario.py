@@ -27,6 +27,8 @@ from .inputs import check_keys, read_toml, real
 from .errors import NTrailerError, field_error
 from .state import State, from_energy_and_yaw_rate, from_torus
 from .vehicle import BODY_FIELDS, PARAMETERS, Vehicle, preset
+from .applied import Inputs, from_schedule_csv
+from .simulation import sample_count
 
 __all__ = ["Scenario", "DEFAULTS", "TABLES", "scenario_tables", "load_scenario", "build_scenario",
            "build_vehicle", "build_inputs", "default_alpha"]
@@ -196,8 +198,6 @@ def build_inputs(table: Mapping[str, Any] | None, n: int):
     >>> build_inputs({"axle_drag": 0.1}, 1).axle_drag, build_inputs({}, 1)
     ((0.1, 0.1), None)
     """
-    from .applied import Inputs, from_schedule_csv
-
     table = {k: v for k, v in (table or {}).items() if v is not None}
     if not table:
         return None
@@ -309,7 +309,6 @@ def build_scenario(file: Mapping[str, Mapping[str, Any]] | None = None,
     for key in ("t_final", "dt", "tol"):
         if run[key] is not None:
             real(key, run[key])
-    from .simulation import sample_count
 
     sample_count(veh.n, run["t_final"], run["dt"])  # t_final, dt and the memory they need, before any work
     inputs: dict[str, Any] = {}

@@ -1,12 +1,8 @@
 """``simulate(vehicle, state, t_final, ...) -> Trajectory``: the one entry point for trajectories.
 
-A Trajectory is an :class:`xarray.Dataset` with coordinates ``time``, ``trailer`` (1..n) and
-``body`` (0..n); variables ``u``, ``omega``, ``alpha(time, trailer)``, ``x``, ``y``, ``theta``,
-``heading(time, body)`` [3.3], ``axle_x``/``axle_y(time, body)`` [2.4], every body's
-``axle_speed``/``yaw_rate(time, body)`` (spec §11) and ``energy(time)`` ([3.17]; spec §11); with
-applied forces also ``force``/``torque(time)``, ``power(time)`` and ``work(time)`` (its integral from
-0, integrated with the state); attributes: every vehicle parameter, the inputs, the engine, its
-tolerance and the package version.
+A Trajectory is an :class:`xarray.Dataset` laid out by :mod:`ntrailer.schema` (its variables,
+dimensions, units and attributes); this module integrates (through :mod:`ntrailer.engines`), labels
+the result there, and summarises it.
 """
 
 from __future__ import annotations
@@ -19,14 +15,16 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import accessor, bodies, mechanics  # noqa: F401  (accessor: registers traj.ntrailer)
+from .applied import Inputs
 from .engines import choose
 from .engines.base import Progress
 from .errors import NTrailerError, field_error
 from .inputs import real
+from .io import save_trajectory
 from .records import Record
+from .schema import describe, trajectory
 from .state import State
-from .vehicle import PARAMETERS, Vehicle
+from .vehicle import Vehicle
 
 __all__ = ["simulate", "save", "summary", "RunSummary", "time_grid", "sample_count", "MEMORY_FRACTION"]
 
@@ -162,7 +160,14 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
     Returns
     -------
     xarray.Dataset
-        The trajectory; ``attrs`` hold the vehicle, engine, tolerance, step count, timings.
+        The trajectory (:mod:`ntrailer.schema`): coordinates ``time``, ``trailer`` (1..n) and ``body``
+        (0..n), and the variables
+
+        {variables}
+
+        (``force`` to ``work`` with applied forces, ``lateral_force`` when asked); ``attrs`` hold the
+        vehicle, the inputs, the engine (``engine_choice``, ``engine_mode``), tolerance, step count and
+        timings.
 
     Raises
     ------
@@ -189,8 +194,6 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
         raise field_error("state", state, "a ntrailer.State")
     state.check(vehicle)
     if inputs is not None:
-        from .applied import Inputs
-
         if not isinstance(inputs, Inputs):
             raise field_error("inputs", inputs, "a ntrailer.applied.Inputs")
         inputs = inputs.for_vehicle(vehicle.n)
@@ -203,70 +206,9 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
     }, lateral_forces=lateral_forces, inputs=inputs)
 
 
-def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: dict, *,
-               lateral_forces: bool = False, inputs=None, applied: tuple[np.ndarray, np.ndarray] | None = None
-               ) -> xr.Dataset:
-    """Label integrated states ``(T, n + 5)`` (with applied forces ``(T, n + 6)``, the work last) as a
-    Trajectory dataset. ``applied``: the traction and torque samples when they are not ``inputs``'
-    signals (a plan's, found by inverse dynamics)."""
-    from . import __version__
 
-    n = vehicle.n
-    u, omega, alpha = states[:, 0], states[:, 1], states[:, 2 : 2 + n]
-    x, y, theta = states[:, n + 2], states[:, n + 3], states[:, n + 4]
-    heading = bodies.headings(theta, alpha)
-    ax, ay = bodies.axles(x, y, heading, np.asarray(vehicle.drawbar), hitch_offset=np.asarray(vehicle.hitch_offset))
-    pg = mechanics.parameters(vehicle)
-    E = mechanics.energy(u, omega, alpha, pg)
-    us, ws = mechanics.body_speeds(u, omega, alpha, pg)
-    t, b = ("time",), ("time", "body")
-    ds = xr.Dataset(
-        {
-            "u": (t, u, {"long_name": "speed of B0's axle midpoint along its axis"}),
-            "omega": (t, omega, {"long_name": "yaw rate of B0"}),
-            "alpha": (("time", "trailer"), alpha, {"long_name": "shape angles [2.9]", "units": "rad"}),
-            "x": (t, x, {"long_name": "x of B0's axle midpoint"}),
-            "y": (t, y, {"long_name": "y of B0's axle midpoint"}),
-            "theta": (t, theta, {"long_name": "heading of B0", "units": "rad"}),
-            "heading": (b, heading, {"long_name": "heading of each body [3.3]", "units": "rad"}),
-            "axle_x": (b, ax, {"long_name": "x of each body's axle midpoint [2.4]"}),
-            "axle_y": (b, ay, {"long_name": "y of each body's axle midpoint [2.4]"}),
-            "energy": (t, E, {"long_name": "kinetic energy ([3.17]; spec §11)"}),
-            "axle_speed": (b, us, {"long_name": "signed speed of each axle midpoint along its body's axis"}),
-            "yaw_rate": (b, ws, {"long_name": "yaw rate of each body"}),
-        },
-        coords={"time": times, "trailer": np.arange(1, n + 1), "body": np.arange(0, n + 1)},
-    )
-    if inputs is not None and (applied is not None or not inputs.coasting):
-        from .applied import drag_force_arrays
-
-        F, T = applied if applied is not None else (
-            np.array([float(s(t_, y_)) for t_, y_ in zip(times, states[:, : n + 5])]) if s.kind == "function"
-            else np.broadcast_to(s(times), times.shape).astype(float) for s in (inputs.force, inputs.torque))
-        c, f = drag_force_arrays(inputs, n)
-        ds["force"] = (t, F, {"long_name": "traction (> 0) or braking (< 0) force along B0's axis"})
-        ds["torque"] = (t, T, {"long_name": "yaw torque on B0"})
-        ds["power"] = (t, mechanics.power(u, omega, alpha, F, T, c, f, pg),
-                       {"long_name": "power of the applied forces (spec §11)"})
-        ds["work"] = (t, states[:, n + 5], {"long_name": "work of the applied forces since t = 0 (integral of power)"})
-    if lateral_forces:
-        from .forces import lateral_forces as side_forces
-
-        ds["lateral_force"] = (b, side_forces(vehicle, states, inputs=inputs, times=times), {
-            "long_name": "side force on each axle, positive towards the left of its heading",
-            "units": "N (for SI inputs: mass x length / time^2)"})
-    if vehicle.is_source:
-        ds.attrs.update({"n": n, **{k: getattr(vehicle, k) for k in PARAMETERS}})
-    else:
-        ds.attrs.update({"n": n, **vehicle.to_body_dict()})
-    if inputs is not None:
-        import json
-
-        ds.attrs["inputs"] = json.dumps(inputs.to_dict())
-    ds.attrs.update(attrs)
-    ds.attrs["ntrailer_version"] = __version__
-    return ds
-
+simulate.__doc__ = simulate.__doc__.replace("{variables}", "\n\n        ".join(
+    f"* {line}" for line in describe().splitlines()))
 
 @dataclass(frozen=True, eq=False)
 class RunSummary(Record):
@@ -379,6 +321,4 @@ def save(ds: xr.Dataset, path: str | os.PathLike[str], *, overwrite: bool = Fals
     >>> save(simulate(convoy(1), State(1.0, 0.1, [0.0]), 1.0, dt=0.5), os.path.join(folder, "run.nc")).name
     'run.nc'
     """
-    from .io import save_trajectory
-
     return save_trajectory(ds, path, overwrite=overwrite)

@@ -19,7 +19,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .errors import NTrailerError, field_error
-from .inputs import real
+from .inputs import read_toml, real
 
 __all__ = [
     "Vehicle",
@@ -375,15 +375,20 @@ class Vehicle:
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> "Vehicle":
         """Read a TOML file holding a ``[vehicle]`` table (or the bare keys)."""
-        from .inputs import read_toml
-
         data = read_toml(path, "vehicle")
         return cls.from_dict(data.get("vehicle", data))
 
     def to_toml(self, path: str | os.PathLike[str], *, overwrite: bool = True) -> None:
-        """Write a ``[vehicle]`` table, atomically (:func:`ntrailer.io.save_vehicle`)."""
-        from .io import save_vehicle
+        """Deprecated: use :func:`ntrailer.io.save_vehicle` (only :mod:`ntrailer.io` writes files).
 
+        Writes a ``[vehicle]`` table, atomically.
+        """
+        import warnings
+
+        from .io import save_vehicle  # deprecated shim (tests/test_layers.py DEPRECATED_SHIMS): removed in 0.5
+
+        warnings.warn("Vehicle.to_toml is deprecated; use ntrailer.io.save_vehicle(vehicle, path)",
+                      DeprecationWarning, stacklevel=2)
         save_vehicle(self, path, overwrite=overwrite)
 
 # -- presets (DESIGN.md rule 2: canonical models, shared by tests, docs and the CLI) -----------

@@ -34,6 +34,7 @@ from ..dynamics import inertia_R
 from ..errors import NTrailerError, field_error
 from ..records import Record
 from ..vehicle import Vehicle
+from ..engines import get_engine
 
 __all__ = ["OneTrailer", "Periodic", "Converging", "Homoclinic", "Asymptotic", "KEYS", "one_trailer_analysis",
            "critical_energy", "period_quadrature", "period_event", "energy_for_rotation_number", "one_period", "f_level",
@@ -399,8 +400,6 @@ def period_event(vehicle: Vehicle, E: float, omega0: float, t_max: float = 1e6):
     >>> round(T, 6) == round(period_quadrature(v, 0.6, 1.0), 6)    # the event agrees with the quadrature
     True
     """
-    from ..engines import get_engine
-
     return get_engine("heyoka").until_event(vehicle, _start(vehicle, E, omega0), "alpha_1",
                                             math.copysign(2 * math.pi, omega0), t_max)
 
@@ -434,8 +433,6 @@ def one_period(vehicle: Vehicle, E: float, omega0: float, T: float, periods: int
     >>> Y.shape, round(float(abs(Y[-1, 2])), 6)   # alpha has turned once round
     ((5, 6), 6.283185)
     """
-    from ..engines import get_engine
-
     eng = get_engine("heyoka")
     grid = np.linspace(0.0, periods * T, samples)
     return grid, eng.integrate(vehicle, _start(vehicle, E, omega0), grid, eng.default_tol).states

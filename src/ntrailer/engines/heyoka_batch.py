@@ -26,7 +26,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..errors import NTrailerError
-from .heyoka_engine import COMPACT_MODE_N, GENERAL_COMPACT_MODE_N, general_system, system
+from .heyoka_system import COMPACT_MODE_N, GENERAL_COMPACT_MODE_N, general_system, system
 
 __all__ = ["final_states", "event_times", "until_event", "EVENT_KINDS", "batch_system"]
 

@@ -29,166 +29,28 @@ from __future__ import annotations
 
 import hmac
 import json
-import re
 import secrets
 import select
 import socket
 import threading
-import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 from typing import Any, Callable
 from urllib.parse import urlsplit
 
-import numpy as np
-
 from ..errors import NTrailerError
+from .api import (LIMITS, MAX_FRAMES, Cancelled, field_of, circles_payload, equilibria_payload, limits_text,
+                  simulate_payload, vehicle_payload)
+from .drive import DriveSessions, plan_payload
 
 __all__ = ["serve", "simulate_payload", "vehicle_payload", "MAX_FRAMES", "LIMITS", "Cancelled"]
 
-#: Samples sent to the page per run.
-MAX_FRAMES = 600
 MAX_BODY = 1 << 20
-#: What one simulation request may ask for (answered 400 beyond, naming the limit).
-LIMITS = {"n": 100, "samples": 20_000, "wall_s": 30.0}
 SOCKET_TIMEOUT_S = 10.0
 MAX_CONNECTIONS = 8
 
 
-class Cancelled(Exception):
-    """A simulation stopped because its client went away, a newer run replaced it, or it ran too long."""
-
-
-def _field_of(exc: NTrailerError) -> str | None:
-    """The page's name for the field an error names: ``alpha[1]`` -> ``alpha``, ``vehicle.ell`` -> ``ell``."""
-    if not exc.field:
-        m = re.search(r"`([A-Za-z_][A-Za-z_0-9]*)", str(exc))
-        return m.group(1) if m else None
-    m = re.match(r"[A-Za-z_][A-Za-z_0-9]*", exc.field.split(".")[-1])
-    return m.group(0) if m else None
-
-
-def _scenario(payload: dict[str, Any]):
-    from ..inputs import parse_floats
-    from ..scenario import build_scenario, scenario_tables
-
-    if not isinstance(payload, dict):
-        raise NTrailerError("the request must be a JSON object with tables vehicle, initial, run, inputs")
-    tables = scenario_tables(payload, where="the request")
-    if "schedule" in tables["inputs"]:
-        raise NTrailerError("the explorer takes no `schedule` (a file on the server); give force and torque as "
-                            "numbers, or use `ntrailer simulate --schedule`", field="schedule",
-                            value=tables["inputs"]["schedule"], allowed="force, torque, axle_drag, axle_force")
-    alpha = tables["initial"].get("alpha")
-    if isinstance(alpha, str):
-        tables["initial"]["alpha"] = parse_floats("alpha", alpha)
-    return build_scenario(tables)
-
-
-def limits_text() -> str:
-    """:data:`LIMITS` in words, as the page and ``ntrailer explore --help`` state them."""
-    return (f"n <= {LIMITS['n']} trailers, at most {LIMITS['samples']:,} saved samples (t_final / dt), "
-            f"{LIMITS['wall_s']:g} s of computing")
-
-
-def check_limits(s) -> None:
-    """Refuse, before any work, a scenario beyond :data:`LIMITS` (the page states them too)."""
-    from ..simulation import sample_count
-
-    if s.vehicle.n > LIMITS["n"]:
-        raise NTrailerError(f"`n` = {s.vehicle.n} is more than the explorer's limit of {LIMITS['n']} trailers "
-                            "(use `ntrailer simulate` for longer convoys)", field="n", value=s.vehicle.n,
-                            allowed=f"<= {LIMITS['n']}")
-    samples = sample_count(s.vehicle.n, s.t_final, s.dt)
-    if samples > LIMITS["samples"]:
-        raise NTrailerError(f"`dt` = {s.dt!r} with `t_final` = {s.t_final:g} asks for {samples:,} samples, more than "
-                            f"the explorer's limit of {LIMITS['samples']:,}; choose a larger dt", field="dt",
-                            value=s.dt, allowed=f"samples <= {LIMITS['samples']}")
-
-
-def simulate_payload(payload: dict[str, Any], *, cancelled: Callable[[], bool] | None = None,
-                     started: Callable[[], None] | None = None) -> dict[str, Any]:
-    """Run a simulation for the page: summary plus evenly picked samples (the public API only).
-
-    ``cancelled`` is polled during the run (a few times a second); when it returns true, or the
-    run passes ``LIMITS["wall_s"]``, the run stops with :class:`Cancelled`. ``started`` is called at
-    each of those polls (the run is integrating).
-    """
-    from ..simulation import simulate, summary
-
-    s = _scenario(payload)
-    check_limits(s)
-    deadline = time.monotonic() + LIMITS["wall_s"]
-
-    def progress(t: float) -> None:
-        if started is not None:
-            started()
-        if cancelled is not None and cancelled():
-            raise Cancelled("the run was cancelled")
-        if time.monotonic() > deadline:
-            raise Cancelled(f"the run took longer than the explorer's limit of {LIMITS['wall_s']:g} s; "
-                            "shorten t_final")
-
-    traj = simulate(s.vehicle, s.state, s.t_final, dt=s.dt, engine=s.engine, tol=s.tol, progress=progress,
-                    inputs=s.inputs)
-    idx = np.unique(np.linspace(0, traj.sizes["time"] - 1, min(MAX_FRAMES, traj.sizes["time"])).astype(int))
-    t = traj.isel(time=idx)
-    E = traj.energy.values
-    if "work" in traj:  # forced: the energy balance E - E(0) - work, relative to max E
-        rel = (t.energy.values - E[0] - t.work.values) / max(float(np.max(np.abs(E))), 1e-300)
-    else:
-        rel = (t.energy.values - E[0]) / (abs(E[0]) if E[0] else 1.0)
-    from .drive import frames
-
-    return {
-        "summary": summary(traj).to_dict(),
-        "vehicle": s.vehicle.to_dict(),
-        "bodies": s.vehicle.to_body_dict(),
-        "forced": "work" in traj,
-        **{k: v for k, v in frames(t).items() if k not in ("force", "torque")},
-        "energy_error": rel.tolist(),
-    }
-
-
-def vehicle_payload(payload: dict[str, Any]):
-    """The vehicle of a request's ``vehicle`` table (keys checked), within :data:`LIMITS`' ``n``."""
-    from ..inputs import check_keys
-    from ..scenario import VEHICLE_KEYS, build_vehicle
-
-    if not isinstance(payload, dict):
-        raise NTrailerError("the request must be a JSON object")
-    vehicle = build_vehicle({"vehicle": check_keys("vehicle", payload.get("vehicle", {}), VEHICLE_KEYS)})
-    if vehicle.n > LIMITS["n"]:
-        raise NTrailerError(f"`n` = {vehicle.n} is more than the explorer's limit of {LIMITS['n']} trailers",
-                            field="n", value=vehicle.n, allowed=f"<= {LIMITS['n']}")
-    return vehicle
-
-
-def _number(payload: dict[str, Any], key: str) -> float:
-    v = payload.get(key)
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise NTrailerError(f"`{key}` must be a real number; got {v!r}")
-    return float(v)
-
-
-def equilibria_payload(payload: dict[str, Any]) -> dict[str, Any]:
-    from ..analysis.equilibria import equilibria
-
-    v = vehicle_payload(payload)
-    E = _number(payload, "energy")
-    return {"energy": E, "equilibria": [e.to_dict() for e in equilibria(v, E, physical_only=v.n > 6)]}
-
-
-def circles_payload(payload: dict[str, Any]) -> dict[str, Any]:
-    from ..analysis.circles import circles
-
-    v = vehicle_payload(payload)
-    return circles(v, _number(payload, "u0"), _number(payload, "omega0"), physical_only=v.n > 6).to_dict()
-
-
 def _plan(payload: dict[str, Any]) -> dict[str, Any]:
-    from .drive import plan_payload
-
     return plan_payload(payload)
 
 
@@ -305,7 +167,7 @@ class Handler(BaseHTTPRequestHandler):
             else:
                 self._json(200, fn(payload))
         except NTrailerError as exc:
-            self._json(400, {"error": str(exc), "field": _field_of(exc)})
+            self._json(400, {"error": str(exc), "field": field_of(exc)})
         except Cancelled as exc:
             if not self._client_gone():
                 self._json(409, {"error": str(exc), "field": None})
@@ -323,7 +185,6 @@ class ExplorerServer(ThreadingHTTPServer):
 
     def __init__(self, address, handler, *, token: str):
         super().__init__(address, handler)
-        from .drive import DriveSessions
 
         self.token = token
         self.drives = DriveSessions()  #: one live drive per page (the drive mode)

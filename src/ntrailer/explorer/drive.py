@@ -17,37 +17,28 @@ from typing import Any
 
 import numpy as np
 
+from ..applied import Inputs
+from ..bodies import axles, headings
+from ..drive import Drive
 from ..errors import NTrailerError
+from ..inputs import check_keys, real
+from ..plan import maneuver, plan, summarize
+from ..plan.maneuvers import MANEUVERS
+from .api import MAX_FRAMES, frames, vehicle_payload
 
-__all__ = ["DriveSessions", "frames", "plan_payload"]
+__all__ = ["DriveSessions", "plan_payload"]
 
 #: drive chunks: simulated time per request and frames in it (50 per unit of simulated time)
 CHUNK, FRAMES = 0.1, 5
 
 
-def frames(traj, idx=None) -> dict[str, Any]:
-    """The samples the page draws, as lists (all of them, or those at ``idx``)."""
-    t = traj if idx is None else traj.isel(time=idx)
-    out = {k: t[k].values.tolist() for k in ("u", "omega", "alpha", "heading", "axle_x", "axle_y")}
-    out["time"] = t.time.values.tolist()
-    for k in ("force", "torque"):
-        if k in t:
-            out[k] = t[k].values.tolist()
-    return out
-
-
 def _tables(payload: Any, allowed: tuple[str, ...]) -> dict[str, Any]:
-    from ..inputs import check_keys
-
     if not isinstance(payload, dict):
         raise NTrailerError("the request must be a JSON object")
     return check_keys("the request", payload, allowed)
 
 
 def _vehicle_and_passive(payload: dict[str, Any]):
-    from ..explorer import vehicle_payload
-    from ..inputs import check_keys
-
     inputs = check_keys("inputs", payload.get("inputs", {}) or {}, ("axle_drag", "axle_force"))
     return vehicle_payload(payload), {k: v for k, v in inputs.items() if v is not None}
 
@@ -66,8 +57,6 @@ class DriveSessions:
             return self._drives.get(client), self._locks.get(client)
 
     def start(self, client: str, payload: Any) -> dict[str, Any]:
-        from ..drive import Drive
-
         p = _tables(payload, ("vehicle", "inputs"))
         vehicle, passive = _vehicle_and_passive(p)
         drive = Drive(vehicle, chunk=CHUNK, frames=FRAMES, **passive)
@@ -75,7 +64,6 @@ class DriveSessions:
             if client not in self._drives and len(self._drives) >= self.limit:
                 self._drives.pop(next(iter(self._drives)))  # the oldest page's drive makes room
             self._drives[client], self._locks[client] = drive, threading.Lock()
-        from ..bodies import axles, headings
 
         st = drive.state
         h = headings(np.array(st.theta), np.array(st.alpha))
@@ -87,8 +75,6 @@ class DriveSessions:
                 "frame": frame}
 
     def step(self, client: str, payload: Any) -> dict[str, Any]:
-        from ..inputs import real
-
         p = _tables(payload, ("force", "torque"))
         drive, lock = self.get(client)
         if drive is None:
@@ -101,11 +87,6 @@ class DriveSessions:
 
 def plan_payload(payload: Any) -> dict[str, Any]:
     """A plan for the page (:func:`ntrailer.plan.plan`), its samples picked evenly like a simulation's."""
-    from ..applied import Inputs
-    from ..explorer import MAX_FRAMES
-    from ..plan import maneuver, plan, summarize
-    from ..plan.maneuvers import MANEUVERS
-
     shape = ("width", "length", "radius")
     p = _tables(payload, ("vehicle", "inputs", "maneuver", "speed", *shape))
     vehicle, passive = _vehicle_and_passive(p)

@@ -18,6 +18,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import field_error
+from .. import mechanics
+from ..analysis.linear import complex_step_jacobian
+from .samples import Interpolant, state_columns
 
 __all__ = ["Tracker", "linearisation"]
 
@@ -49,9 +52,6 @@ def linearisation(vehicle, y: np.ndarray, force: float, torque: float, drag=None
     >>> B[:2].tolist()          # udot = F / m, omegadot = tau / J
     [[0.5, 0.0], [0.0, 2.0]]
     """
-    from .. import mechanics
-    from ..analysis.linear import complex_step_jacobian
-
     n = vehicle.n
     p = list(mechanics.parameters(vehicle))
 
@@ -102,7 +102,6 @@ class Tracker:
     def __init__(self, mo, *, inputs=None, q: Any = None, r: Any = None, knots: int = 128, min_speed: float = 0.2):
         import control
 
-        from .playback import Interpolant, state_columns
 
         v, n = mo.vehicle, mo.vehicle.n
         Q = np.diag([1.0, 1.0] + [10.0] * n + [10.0, 10.0, 10.0]) if q is None else np.diag(np.asarray(q, float))

@@ -26,14 +26,16 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
+from .paths import jax_x64
+from .paths import chunked
+from .paths import Cumulative
+from .. import mechanics
 
 __all__ = ["chain", "ArcLength", "inverse_dynamics"]
 
 
 @lru_cache(maxsize=None)
 def _chain(n: int):
-    from .paths import jax_x64
-
     jax = jax_x64()
     import jax.numpy as jnp
     from jax.experimental.jet import jet
@@ -97,8 +99,6 @@ def chain(derivs: np.ndarray, drawbar, direction: int) -> dict[str, np.ndarray]:
     >>> out["points"][0].tolist(), out["alpha"].tolist(), float(out["g"][0])
     ([[1.5, 0.0], [0.0, 0.0]], [[0.0]], 2.0)
     """
-    from .paths import chunked
-
     derivs = np.asarray(derivs, dtype=float)
     n, T = derivs.shape[0] - 4, derivs.shape[1]
     fn, ell = _chain(n), np.asarray(drawbar, dtype=float)
@@ -139,8 +139,6 @@ class ArcLength:
     """
 
     def __init__(self, path, panels: int = 256):
-        from .paths import Cumulative
-
         self.path = path
         self._S = Cumulative(self.speed, panels)
         self.length = self._S.total
@@ -196,8 +194,6 @@ def inverse_dynamics(vehicle, alpha: np.ndarray, u: np.ndarray, omega: np.ndarra
     >>> float(F[0]), float(tau[0])      # m udot + c u, and J omegadot
     (6.5, 0.5)
     """
-    from .. import mechanics
-
     p = mechanics.parameters(vehicle)
     n = vehicle.n
     y = np.concatenate([u[:, None], omega[:, None], alpha, np.zeros((len(u), 3))], axis=1)

@@ -13,9 +13,9 @@ import numpy as np
 
 from ..errors import NTrailerError, field_error
 from ..inputs import real
-from .paths import Cumulative, Curve, Path, Tangent, jax_x64
+from .paths import Cumulative, Curve, Path, Tangent, Waypoints, jax_x64
 
-__all__ = ["smooth_step", "lane_change", "u_turn", "reverse_into_bay", "MANEUVERS", "maneuver"]
+__all__ = ["smooth_step", "lane_change", "u_turn", "reverse_into_bay", "MANEUVERS", "maneuver", "from_description"]
 
 
 def smooth_step(x: Any) -> Any:
@@ -213,3 +213,34 @@ def maneuver(name: str, **params: Any) -> Path:
         raise NTrailerError(f"`{extra[0]}` does not apply to the {name} maneuver, which takes {', '.join(allowed)}",
                             field=extra[0], value=params[extra[0]], allowed=", ".join(allowed))
     return fn(**{k: v for k, v in params.items() if v is not None})
+
+
+def from_description(desc: dict[str, Any]) -> Path:
+    """Rebuild a path from :meth:`Path.describe` (a Python curve cannot be: pass it again).
+
+    Parameters
+    ----------
+    desc : dict
+        ``{"maneuver": name, ...}`` or ``{"waypoints": [[x, y], ...]}``.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    NTrailerError
+        The description is of a Python curve.
+
+    Examples
+    --------
+    >>> from_description({"waypoints": [[0, 0], [3, 4]]}).points.tolist()
+    [[0.0, 0.0], [3.0, 4.0]]
+    """
+    desc = dict(desc)
+    if "maneuver" in desc:
+        return maneuver(desc.pop("maneuver"), **desc)
+    if "waypoints" in desc:
+        return Waypoints(desc["waypoints"])
+    raise NTrailerError(f"the plan's path is a Python function ({desc.get('curve')}), which a file cannot hold: "
+                        "pass it again as `path=`", field="path", value=desc.get("curve"), allowed="a Path")

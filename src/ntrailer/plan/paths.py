@@ -30,9 +30,9 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import NTrailerError, field_error
+from ..inputs import read_csv_columns
 
-__all__ = ["jax_x64", "CHUNK", "chunked", "Cumulative", "Path", "Curve", "Tangent", "Waypoints", "from_waypoints_csv", "spline_degree",
-           "from_description"]
+__all__ = ["jax_x64", "CHUNK", "chunked", "Cumulative", "Path", "Curve", "Tangent", "Waypoints", "from_waypoints_csv", "spline_degree"]
 
 
 class Cumulative:
@@ -96,7 +96,7 @@ class Path:
         raise NotImplementedError
 
     def describe(self) -> dict[str, Any]:
-        """A JSON-ready description from which :func:`~ntrailer.plan.paths.from_description` rebuilds the path."""
+        """A JSON-ready description from which :func:`~ntrailer.plan.maneuvers.from_description` rebuilds the path."""
         raise NotImplementedError
 
     def prepared(self, n: int) -> "Path":
@@ -347,8 +347,6 @@ def from_waypoints_csv(path: Any, *, field: str = "waypoints") -> Waypoints:
     >>> from_waypoints_csv(f).points.tolist()
     [[0.0, 0.0], [5.0, 1.0]]
     """
-    from ..inputs import read_csv_columns
-
     cols = read_csv_columns(path, ("x", "y"), field=field)
     pts = list(zip(cols["x"], cols["y"]))
     if len(pts) < 2:
@@ -421,37 +419,3 @@ class Tangent(Path):
 
     def describe(self) -> dict[str, Any]:
         return {"maneuver": self.name, **self.params} if self.name else {"curve": "python:tangent"}
-
-
-
-def from_description(desc: dict[str, Any]) -> Path:
-    """Rebuild a path from :meth:`Path.describe` (a Python curve cannot be: pass it again).
-
-    Parameters
-    ----------
-    desc : dict
-        ``{"maneuver": name, ...}`` or ``{"waypoints": [[x, y], ...]}``.
-
-    Returns
-    -------
-    Path
-
-    Raises
-    ------
-    NTrailerError
-        The description is of a Python curve.
-
-    Examples
-    --------
-    >>> from_description({"waypoints": [[0, 0], [3, 4]]}).points.tolist()
-    [[0.0, 0.0], [3.0, 4.0]]
-    """
-    from .maneuvers import maneuver
-
-    desc = dict(desc)
-    if "maneuver" in desc:
-        return maneuver(desc.pop("maneuver"), **desc)
-    if "waypoints" in desc:
-        return Waypoints(desc["waypoints"])
-    raise NTrailerError(f"the plan's path is a Python function ({desc.get('curve')}), which a file cannot hold: "
-                        "pass it again as `path=`", field="path", value=desc.get("curve"), allowed="a Path")

@@ -14,6 +14,7 @@ from . import common  # noqa: F401
 from ..errors import NTrailerError, field_error
 from ..inputs import integer
 from ..io import atomic_path, check_output, write_animation
+from ..schema import vehicle_of
 
 __all__ = ["animate", "body_outlines"]
 
@@ -54,8 +55,6 @@ def body_outlines(ds: xr.Dataset, i: int) -> dict:
     >>> len(out["boxes"]), len(out["wheels"]), [r.tolist() for r in out["rods"]]
     (2, 4, [[[-1.2, 0.0], [-0.2, 0.0]], [[-0.2, 0.0], [0.0, 0.0]]])
     """
-    from ..io import vehicle_of
-
     v = vehicle_of(ds)
     ell, n = common.drawing_scale(v), v.n
     X, Y, H = ds.axle_x.values[i], ds.axle_y.values[i], ds.heading.values[i]
@@ -134,7 +133,6 @@ def animate(ds: xr.Dataset, path: str | os.PathLike[str], *, follow: bool = Fals
     integer("frames", frames, 1)
     T = ds.sizes["time"]
     idx = np.unique(np.linspace(0, T - 1, min(frames, T)).astype(int))
-    from ..io import vehicle_of
 
     vehicle = vehicle_of(ds)
     ell, n = common.drawing_scale(vehicle), vehicle.n

@@ -9,6 +9,7 @@ import numpy as np
 from . import common  # noqa: F401
 from ..analysis.nonholonomy import nonholonomy
 from .figure_data import DegreeMap
+from ..errors import NTrailerError
 
 __all__ = ["degree_map", "plot_degree_map", "plot_degree_maps"]
 
@@ -89,7 +90,6 @@ def plot_degree_map(n: int, alpha, samples: int = 64):
     """
     import matplotlib.pyplot as plt
 
-    from ..errors import NTrailerError
 
     alpha = [float(a) for a in alpha]
     if n < 2:

@@ -8,6 +8,8 @@ import numpy as np
 import xarray as xr
 
 from . import common  # noqa: F401  (selects the headless backend)
+from ..schema import vehicle_of
+from .common import drawing_scale
 
 __all__ = ["plot_plan"]
 
@@ -44,8 +46,6 @@ def plot_plan(ds: xr.Dataset, replayed: xr.Dataset | None = None, *, snapshots: 
     """
     import matplotlib.pyplot as plt
 
-    from ..io import vehicle_of
-    from .common import drawing_scale
 
     info = json.loads(ds.attrs["plan"])
     v, n = vehicle_of(ds), int(ds.attrs["n"])

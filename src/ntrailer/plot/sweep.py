@@ -7,6 +7,9 @@ import json
 import numpy as np
 
 from . import common  # noqa: F401
+from ..ensemble import observable_variables
+from ..analysis.one_trailer import critical_energy
+from ..scenario import build_vehicle
 
 __all__ = ["plot_sweep"]
 
@@ -43,7 +46,6 @@ def plot_sweep(ds, var: str | None = None):
     """
     import matplotlib.pyplot as plt
 
-    from ..ensemble import observable_variables
 
     order = [name for name, trailer in observable_variables(list(ds.attrs.get("observables", []))) if not trailer]
     names = order or [v for v in ds.data_vars if v != "block_done" and "trailer" not in ds[v].dims]
@@ -63,8 +65,6 @@ def plot_sweep(ds, var: str | None = None):
     if {d0, d1} == {"energy", "omega"} and base.get("a", None) == 0.0 and base.get("n") == 1:
         E = da["energy"].values[:, None] if da.dims[0] == "energy" else da["energy"].values[None, :]
         W = da["omega"].values[None, :] if da.dims[0] == "energy" else da["omega"].values[:, None]
-        from ..analysis.one_trailer import critical_energy
-        from ..scenario import build_vehicle
 
         Ec = critical_energy(build_vehicle({"vehicle": base}), W)  # the vehicle exactly as the sweep built it
         X = np.broadcast_to(E / Ec, da.shape)

@@ -19,11 +19,13 @@ from pathlib import Path
 import numpy as np
 
 from . import common  # noqa: F401
+from .common import write_figure
 from ..analysis.equilibria import equilibria
 from ..analysis.one_trailer import (Converging, circle_speed, critical_energy, energy_for_rotation_number, f_level,
                                     one_period, one_trailer_analysis)
 from ..dynamics import torus_field
 from ..errors import NTrailerError
+from ..io import atomic_outputs, check_output
 from ..simulation import simulate
 from ..state import State
 from ..vehicle import Vehicle, one_trailer
@@ -453,9 +455,6 @@ def all_figures(out_dir: str | Path, *, pdf: bool = False, overwrite: bool = Fal
     ...
     ntrailer.errors.NTrailerError: `out` '...' is a file; the figures need a folder
     """
-    from ..io import atomic_outputs, check_output
-    from .common import write_figure
-
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise NTrailerError(f"`out` {str(out)!r} is a file; the figures need a folder", field="out", value=str(out))

@@ -6,6 +6,8 @@ import numpy as np
 import xarray as xr
 
 from . import common  # noqa: F401  (selects the headless backend)
+from ..schema import vehicle_of
+from .common import drawing_scale
 
 __all__ = ["plot_trajectory"]
 
@@ -46,8 +48,6 @@ def plot_trajectory(ds: xr.Dataset, *, snapshots: int = 6):
         ax.plot(ds.axle_x[:, -1], ds.axle_y[:, -1], color="0.6", lw=0.8, ls="--", label=f"B{n} axle midpoint")
     cmap = plt.get_cmap("viridis")
     idx = np.unique(np.linspace(0, len(t) - 1, snapshots).astype(int))
-    from ..io import vehicle_of
-    from .common import drawing_scale
 
     v = vehicle_of(ds)
     ell, a = drawing_scale(v), v.a

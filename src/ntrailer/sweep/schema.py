@@ -17,6 +17,7 @@ from ..errors import NTrailerError, field_error
 from ..inputs import check_keys, integer, read_toml, real
 from ..scenario import INITIAL_KEYS, build_scenario, scenario_tables
 from ..vehicle import BODY_FIELDS, PARAMETERS
+from ..scenario import build_vehicle
 
 #: Per-body fields indexed from B0 (the others, per hitch, from 1).
 _FROM_ZERO = ("mass", "inertia", "com")
@@ -347,8 +348,6 @@ def point_tables(spec: SweepSpec, index: tuple[int, ...]) -> dict:
                 sine[part] = float(values[i])
                 inputs[name] = sine
             else:
-                from ..scenario import build_vehicle
-
                 count = build_vehicle({"vehicle": tables["vehicle"]}).n + 1
                 current = inputs.get(name, 0.0)
                 per = list(current) if isinstance(current, (list, tuple)) else [float(current)] * count
@@ -357,7 +356,6 @@ def point_tables(spec: SweepSpec, index: tuple[int, ...]) -> dict:
                 per[part] = float(values[i])
                 inputs[name] = per
         elif table == "vehicle" and "[" in key:  # a per-body value: the base vehicle in its per-body form
-            from ..scenario import build_vehicle
 
             name, k = _body_index(path, key)
             if name not in tables["vehicle"]:

@@ -15,6 +15,7 @@ from ..ensemble import observable_variables
 from ..errors import NTrailerError
 from ..io import write_zarr
 from .schema import SweepSpec, from_source, parse_sweep
+from ..version import __version__
 
 #: The attribute that marks a store as written by ntrailer's sweep (``--overwrite`` removes only those).
 STORE_MARK = "ntrailer_store"
@@ -48,7 +49,6 @@ def create_store(spec: SweepSpec, store: Path, n: int) -> None:
     import dask.array as da
     import xarray as xr
 
-    from .. import __version__
 
     r = spec.rows_per_block
     coords = {d: v for _, d, v in spec.fields}

@@ -20,6 +20,9 @@ from ..simulation import simulate
 from ..state import State
 from ..vehicle import Vehicle
 from .maximal import accelerations_and_multipliers, integrate_maximal, velocities_from_reduced
+from ..applied import Inputs, Sine
+from ..errors import field_error
+from ..inputs import integer, real
 
 __all__ = ["verify", "verify_suite", "VerifyReport", "random_case", "maximal_coordinates", "reduced_from_maximal", "random_general_case",
            "accelerations_and_multipliers", "integrate_maximal", "velocities_from_reduced"]
@@ -181,8 +184,6 @@ def random_general_case(rng: np.random.Generator, n: int):
     >>> v.n, v.is_source, type(i).__name__
     (2, False, 'Inputs')
     """
-    from ..applied import Inputs, Sine
-
     v = Vehicle(mass=rng.uniform(0.5, 3, n + 1), inertia=rng.uniform(0.05, 1, n + 1), com=rng.uniform(-0.6, 0.6, n + 1),
                 drawbar=rng.uniform(0.5, 2, n), hitch_offset=rng.uniform(-0.5, 0.5, n))
     s = State(u=rng.uniform(-1.5, 1.5), omega=rng.uniform(-1, 1), alpha=rng.uniform(-1.0, 1.0, n),
@@ -271,9 +272,6 @@ def verify_suite(n_max: int = 6, *, seed: int = 0, t_final: float = 10.0, thresh
     >>> len(r.rows), r.ok
     (8, True)
     """
-    from ..errors import field_error
-    from ..inputs import integer, real
-
     integer("n_max", n_max, 0)
     if not real("t_final", t_final) > 0:
         raise field_error("t_final", t_final, "> 0 (length of each run)")

@@ -1,0 +1,156 @@
+"""The explorer's answers, one function per endpoint: a request's JSON in, the page's JSON out.
+
+Each is a call of the public API within :data:`LIMITS`; the server (:mod:`ntrailer.explorer`) routes to
+them and the live drive and the planner's page are :mod:`ntrailer.explorer.drive`. A new endpoint is one
+function here and one entry in the server's ``ROUTES``.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from typing import Any, Callable
+
+import numpy as np
+
+from ..analysis.circles import circles
+from ..analysis.equilibria import equilibria
+from ..errors import NTrailerError
+from ..inputs import check_keys, parse_floats
+from ..scenario import VEHICLE_KEYS, build_scenario, build_vehicle, scenario_tables
+from ..simulation import sample_count, simulate, summary
+
+__all__ = ["simulate_payload", "vehicle_payload", "equilibria_payload", "circles_payload", "frames", "check_limits",
+           "limits_text", "field_of", "MAX_FRAMES", "LIMITS", "Cancelled"]
+
+#: Samples sent to the page per run.
+MAX_FRAMES = 600
+#: What one simulation request may ask for (answered 400 beyond, naming the limit).
+LIMITS = {"n": 100, "samples": 20_000, "wall_s": 30.0}
+
+
+class Cancelled(Exception):
+    """A simulation stopped because its client went away, a newer run replaced it, or it ran too long."""
+
+
+def field_of(exc: NTrailerError) -> str | None:
+    """The page's name for the field an error names: ``alpha[1]`` -> ``alpha``, ``vehicle.ell`` -> ``ell``."""
+    if not exc.field:
+        m = re.search(r"`([A-Za-z_][A-Za-z_0-9]*)", str(exc))
+        return m.group(1) if m else None
+    m = re.match(r"[A-Za-z_][A-Za-z_0-9]*", exc.field.split(".")[-1])
+    return m.group(0) if m else None
+
+
+def _scenario(payload: dict[str, Any]):
+    if not isinstance(payload, dict):
+        raise NTrailerError("the request must be a JSON object with tables vehicle, initial, run, inputs")
+    tables = scenario_tables(payload, where="the request")
+    if "schedule" in tables["inputs"]:
+        raise NTrailerError("the explorer takes no `schedule` (a file on the server); give force and torque as "
+                            "numbers, or use `ntrailer simulate --schedule`", field="schedule",
+                            value=tables["inputs"]["schedule"], allowed="force, torque, axle_drag, axle_force")
+    alpha = tables["initial"].get("alpha")
+    if isinstance(alpha, str):
+        tables["initial"]["alpha"] = parse_floats("alpha", alpha)
+    return build_scenario(tables)
+
+
+def limits_text() -> str:
+    """:data:`LIMITS` in words, as the page and ``ntrailer explore --help`` state them."""
+    return (f"n <= {LIMITS['n']} trailers, at most {LIMITS['samples']:,} saved samples (t_final / dt), "
+            f"{LIMITS['wall_s']:g} s of computing")
+
+
+def check_limits(s) -> None:
+    """Refuse, before any work, a scenario beyond :data:`LIMITS` (the page states them too)."""
+    if s.vehicle.n > LIMITS["n"]:
+        raise NTrailerError(f"`n` = {s.vehicle.n} is more than the explorer's limit of {LIMITS['n']} trailers "
+                            "(use `ntrailer simulate` for longer convoys)", field="n", value=s.vehicle.n,
+                            allowed=f"<= {LIMITS['n']}")
+    samples = sample_count(s.vehicle.n, s.t_final, s.dt)
+    if samples > LIMITS["samples"]:
+        raise NTrailerError(f"`dt` = {s.dt!r} with `t_final` = {s.t_final:g} asks for {samples:,} samples, more than "
+                            f"the explorer's limit of {LIMITS['samples']:,}; choose a larger dt", field="dt",
+                            value=s.dt, allowed=f"samples <= {LIMITS['samples']}")
+
+
+def simulate_payload(payload: dict[str, Any], *, cancelled: Callable[[], bool] | None = None,
+                     started: Callable[[], None] | None = None) -> dict[str, Any]:
+    """Run a simulation for the page: summary plus evenly picked samples (the public API only).
+
+    ``cancelled`` is polled during the run (a few times a second); when it returns true, or the
+    run passes ``LIMITS["wall_s"]``, the run stops with :class:`Cancelled`. ``started`` is called at
+    each of those polls (the run is integrating).
+    """
+    s = _scenario(payload)
+    check_limits(s)
+    deadline = time.monotonic() + LIMITS["wall_s"]
+
+    def progress(t: float) -> None:
+        if started is not None:
+            started()
+        if cancelled is not None and cancelled():
+            raise Cancelled("the run was cancelled")
+        if time.monotonic() > deadline:
+            raise Cancelled(f"the run took longer than the explorer's limit of {LIMITS['wall_s']:g} s; "
+                            "shorten t_final")
+
+    traj = simulate(s.vehicle, s.state, s.t_final, dt=s.dt, engine=s.engine, tol=s.tol, progress=progress,
+                    inputs=s.inputs)
+    idx = np.unique(np.linspace(0, traj.sizes["time"] - 1, min(MAX_FRAMES, traj.sizes["time"])).astype(int))
+    t = traj.isel(time=idx)
+    E = traj.energy.values
+    if "work" in traj:  # forced: the energy balance E - E(0) - work, relative to max E
+        rel = (t.energy.values - E[0] - t.work.values) / max(float(np.max(np.abs(E))), 1e-300)
+    else:
+        rel = (t.energy.values - E[0]) / (abs(E[0]) if E[0] else 1.0)
+
+    return {
+        "summary": summary(traj).to_dict(),
+        "vehicle": s.vehicle.to_dict(),
+        "bodies": s.vehicle.to_body_dict(),
+        "forced": "work" in traj,
+        **{k: v for k, v in frames(t).items() if k not in ("force", "torque")},
+        "energy_error": rel.tolist(),
+    }
+
+
+def vehicle_payload(payload: dict[str, Any]):
+    """The vehicle of a request's ``vehicle`` table (keys checked), within :data:`LIMITS`' ``n``."""
+    if not isinstance(payload, dict):
+        raise NTrailerError("the request must be a JSON object")
+    vehicle = build_vehicle({"vehicle": check_keys("vehicle", payload.get("vehicle", {}), VEHICLE_KEYS)})
+    if vehicle.n > LIMITS["n"]:
+        raise NTrailerError(f"`n` = {vehicle.n} is more than the explorer's limit of {LIMITS['n']} trailers",
+                            field="n", value=vehicle.n, allowed=f"<= {LIMITS['n']}")
+    return vehicle
+
+
+def _number(payload: dict[str, Any], key: str) -> float:
+    v = payload.get(key)
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise NTrailerError(f"`{key}` must be a real number; got {v!r}")
+    return float(v)
+
+
+def equilibria_payload(payload: dict[str, Any]) -> dict[str, Any]:
+    v = vehicle_payload(payload)
+    E = _number(payload, "energy")
+    return {"energy": E, "equilibria": [e.to_dict() for e in equilibria(v, E, physical_only=v.n > 6)]}
+
+
+def circles_payload(payload: dict[str, Any]) -> dict[str, Any]:
+    v = vehicle_payload(payload)
+    return circles(v, _number(payload, "u0"), _number(payload, "omega0"), physical_only=v.n > 6).to_dict()
+
+
+def frames(traj, idx=None) -> dict[str, Any]:
+    """The samples the page draws, as lists (all of them, or those at ``idx``)."""
+    t = traj if idx is None else traj.isel(time=idx)
+    out = {k: t[k].values.tolist() for k in ("u", "omega", "alpha", "heading", "axle_x", "axle_y")}
+    out["time"] = t.time.values.tolist()
+    for k in ("force", "torque"):
+        if k in t:
+            out[k] = t[k].values.tolist()
+    return out

@@ -1,0 +1,405 @@
+"""The flat planner (spec §12): a path and a time law in, the whole motion and the forces that make it out.
+
+:func:`plan` builds a :class:`Motion` (the flat chain, :mod:`ntrailer.plan.flat`), samples it and labels it
+as a Trajectory (:mod:`ntrailer.schema`); :func:`motion_of` rebuilds the motion of a saved plan, and
+:func:`summarize` reports on it. The replay is :mod:`ntrailer.plan.playback`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import NTrailerError, field_error
+from ..inputs import real
+from ..records import Record
+from . import flat
+from .maneuvers import from_description
+from .paths import Curve, Path, Waypoints
+from .timing import TimeLaw, time_law
+from .. import mechanics
+from ..applied import Constant, Inputs, drag_force_arrays
+from ..schema import trajectory, vehicle_of
+from ..simulation import time_grid
+from ..state import State
+from ..vehicle import Vehicle
+
+__all__ = ["plan", "motion", "motion_of", "Motion", "PlanSummary", "summarize", "DIRECTIONS"]
+
+DIRECTIONS = {"forward": 1, "reverse": -1}
+
+
+def _direction(direction: Any, path: Path) -> int:
+    if direction is None:
+        return path.direction
+    if direction not in DIRECTIONS:
+        raise field_error("direction", direction, "forward or reverse")
+    return DIRECTIONS[direction]
+
+
+def _passive(inputs, n: int) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Drag and axle forces ``(n + 1,)`` from ``inputs`` (the traction and torque are what a plan finds)."""
+    if inputs is None:
+        return None, None
+    if not isinstance(inputs, Inputs):
+        raise field_error("inputs", inputs, "a ntrailer.Inputs (its axle_drag and axle_force)")
+    for name in ("force", "torque"):
+        s = getattr(inputs, name)
+        if not (isinstance(s, Constant) and s.value == 0):
+            raise NTrailerError(f"`inputs.{name}` is what a plan finds (inverse dynamics); give only axle_drag "
+                                "and axle_force", field=f"inputs.{name}", value=inputs.to_dict()[name],
+                                allowed="0 (not given)")
+    inputs = inputs.for_vehicle(n)
+    c, f = drag_force_arrays(inputs, n)
+    return (None if inputs.axle_drag is None else c), (None if inputs.axle_force is None else f)
+
+
+@dataclass(frozen=True, eq=False)
+class Motion:
+    """The planned motion of ``vehicle`` along ``path`` with ``law``; evaluates at any times.
+
+    Built by :func:`plan`; :meth:`at` gives every quantity of the motion at given times exactly (no
+    interpolation between samples): the plan's samples, and the nodes of the interpolants through which
+    :func:`replay` hands the inputs to an integrator.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        An on-axle convoy.
+    path : Path
+        The last axle's path (prepared for ``vehicle.n``).
+    law : TimeLaw
+        The arc length over time.
+    direction : int
+        ``+1`` forward, ``-1`` reversing.
+    arc : ArcLength
+        The path's arc length and its inverse.
+    drag, axle_force : array, optional
+        Passive forces (``n + 1`` each).
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> sleigh = Vehicle(mass=[1.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+    >>> mo = motion(sleigh, Waypoints([[0.0, 0.0], [4.0, 0.0]]), speed=1.0, ramp=0.0)
+    >>> o = mo.at(np.array([1.0]))
+    >>> o["points"][0, 0].round(12).tolist(), o["u"].round(12).tolist()     # at constant speed 1
+    ([1.0, 0.0], [1.0])
+    """
+
+    vehicle: Any
+    path: Path
+    law: TimeLaw
+    direction: int
+    arc: flat.ArcLength
+    drag: Any = None
+    axle_force: Any = None
+
+    def at(self, times: np.ndarray) -> dict[str, np.ndarray]:
+        """Every quantity of the motion at ``times``: ``sigma``, ``s``, the chain's arrays (:func:`flat.chain`),
+        ``u, omega, udot, omegadot`` and the inputs ``force, torque``."""
+        v, n = self.vehicle, self.vehicle.n
+        t = np.atleast_1d(np.asarray(times, dtype=float))
+        s, sd, sdd = self.law(t)
+        sigma = self.arc.inverse(s)
+        D = self.path.derivatives(sigma, n + 3)
+        out = flat.chain(D, v.drawbar, self.direction)
+        rho = np.hypot(D[1, :, 0], D[1, :, 1])
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # a cusp (rho = 0): check() names it
+            drho = np.sum(D[1] * D[2], -1) / rho
+            sig_d = sd / rho
+            sig_dd = (sdd - drho * sig_d**2) / rho
+            out.update(sigma=sigma, s=s, time=t)
+            out["u"], out["omega"] = out["g"] * sig_d, out["kappa"] * sig_d
+            out["udot"] = out["dg"] * sig_d**2 + out["g"] * sig_dd
+            out["omegadot"] = out["dkappa"] * sig_d**2 + out["kappa"] * sig_dd
+            out["force"], out["torque"] = flat.inverse_dynamics(v, out["alpha"], out["u"], out["omega"], out["udot"],
+                                                                out["omegadot"], self.drag, self.axle_force)
+        return out
+
+    def check(self, out: dict[str, np.ndarray], margin: float | None) -> None:
+        """Raise where the plan is impossible: a cusp, a jack-knife, a non-finite value (naming time and body)."""
+        n, t = self.vehicle.n, out["time"]
+        rates = out["rates"]
+        scale = self.arc.length
+        bad = ~np.isfinite(out["force"]) | ~np.isfinite(out["torque"]) | ~np.all(np.isfinite(out["alpha"]), -1)
+        cusp = rates < 1e-9 * scale
+        if np.any(cusp):
+            j, k = np.argwhere(cusp)[0]
+            raise NTrailerError(f"the plan is impossible: B{k}'s path has a cusp (its speed along the path "
+                                f"vanishes) at t = {t[j]:.6g}, {out['s'][j]:.6g} of {scale:.6g} along the path",
+                                field="path", value=float(t[j]), allowed="a regular path (no cusp)")
+        limit = 0.5 * math.pi - (margin or 0.0)
+        over = (np.abs(out["alpha"]) >= limit) if n else np.zeros((len(t), 0), bool)
+        if np.any(over) or np.any(bad):
+            j = int(np.argmax(np.any(over, -1) | bad))
+            k = int(np.argmax(over[j])) + 1 if n and np.any(over[j]) else 0
+            what = (f"|alpha_{k}| = {abs(out['alpha'][j, k - 1]):.6g} reaches pi/2 - margin = {limit:.6g}" if k else
+                    "the motion is singular there (a non-finite value)")
+            raise NTrailerError(f"the plan is impossible: the convoy jack-knifes at t = {t[j]:.6g} ({out['s'][j]:.6g} "
+                                f"of {scale:.6g} along the path), body B{k}: {what}; the path turns too tightly "
+                                "for the drawbars", field="path", value=float(t[j]),
+                                allowed=f"|alpha_k| < {limit:.6g}")
+
+    def state(self, t: float = 0.0):
+        """The convoy's :class:`~ntrailer.State` at time ``t``."""
+        o = self.at(np.array([t]))
+        x, y = o["points"][0, 0]
+        return State(u=float(o["u"][0]), omega=float(o["omega"][0]), alpha=[float(a) for a in o["alpha"][0]],
+                     x=float(x), y=float(y), theta=float(o["theta"][0]))
+
+    def describe(self) -> dict[str, Any]:
+        return {"path": self.path.describe(), "direction": "forward" if self.direction > 0 else "reverse",
+                "length": self.arc.length, "duration": self.law.duration, "ramp": self.law.ramp,
+                "speed": self.law.speed}
+
+
+def _on_axle(vehicle) -> None:
+    if not isinstance(vehicle, Vehicle):
+        raise field_error("vehicle", vehicle, "a ntrailer.Vehicle")
+    for k, b in enumerate(vehicle.hitch_offset, start=1):
+        if b != 0:
+            raise NTrailerError(f"planning by flat outputs (spec §12) needs an on-axle convoy: hitch_offset[{k}] = "
+                                f"{b!r}; with off-axle hitches the last axle is not a flat output",
+                                field=f"hitch_offset[{k}]", value=b, allowed="0 (every hitch on the axle in front)")
+
+
+def motion(vehicle, path: Path, *, direction: str | None = None, speed: float | None = None,
+           duration: float | None = None, ramp: float = 0.25, inputs=None) -> Motion:
+    """The :class:`Motion` that :func:`plan` samples.
+
+    Parameters
+    ----------
+    vehicle, path, direction, speed, duration, ramp, inputs
+        As for :func:`plan`.
+
+    Returns
+    -------
+    Motion
+
+    Raises
+    ------
+    NTrailerError
+        As :func:`plan` (off-axle hitches, bad arguments).
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> sleigh = Vehicle(mass=[1.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+    >>> round(motion(sleigh, Waypoints([[0.0, 0.0], [3.0, 4.0]]), duration=10.0).arc.length, 12)
+    5.0
+    """
+    _on_axle(vehicle)
+    if not isinstance(path, Path):
+        if callable(path):
+            path = Curve(path)
+        else:
+            path = Waypoints(path)
+    d = _direction(direction, path)
+    path = path.prepared(vehicle.n)
+    c, f = _passive(inputs, vehicle.n)
+    arc = flat.ArcLength(path)
+    if not arc.length > 0 or not math.isfinite(arc.length):
+        raise field_error("path", arc.length, "a path of positive, finite length")
+    law = time_law(arc.length, speed=speed, duration=duration, ramp=ramp)
+    return Motion(vehicle, path, law, d, arc, c, f)
+
+
+def plan(vehicle, path, *, direction: str | None = None, speed: float | None = None, duration: float | None = None,
+         ramp: float = 0.25, dt: float | None = None, inputs=None, margin: float | None = None):
+    """Plan the motion of an on-axle convoy whose last axle follows ``path`` (spec §12).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Any masses, inertias, centres of mass and drawbars; every ``hitch_offset`` 0.
+    path : Path, callable or array
+        The last axle midpoint's path: a :class:`~ntrailer.plan.paths.Path` (a maneuver,
+        :class:`Waypoints`, :class:`Curve`), a JAX-traceable callable ``sigma -> (x, y)`` on ``[0, 1]``, or
+        an ``(m, 2)`` array of waypoints.
+    direction : {"forward", "reverse"}, optional
+        The sign of the speeds (default: the path's own; maneuvers know theirs).
+    speed, duration : float, optional
+        Cruise speed of the last axle, or the maneuver's duration (one of them; default speed 1).
+    ramp : float
+        Fraction of the duration spent speeding up from rest, and again slowing to rest (0 to 0.5; 0:
+        constant speed throughout). Default 0.25.
+    dt : float, optional
+        Time between samples (default ``duration / 1000``).
+    inputs : Inputs, optional
+        Passive forces (``axle_drag``, ``axle_force``) the traction and torque must overcome.
+    margin : float, optional
+        Refuse plans where some ``|alpha_k|`` comes within ``margin`` of ``pi/2`` (default: only where the
+        motion is singular).
+
+    Returns
+    -------
+    xarray.Dataset
+        A Trajectory (:func:`ntrailer.simulate`'s variables, with ``force``, ``torque``, ``power``,
+        ``work``) plus ``arc_length(time)``; ``attrs["plan"]`` describes the path and time law.
+
+    Raises
+    ------
+    NTrailerError
+        Off-axle hitches; a cusp or a jack-knife along the path (the message says when, where and which
+        body); bad arguments.
+
+    Examples
+    --------
+    >>> from ntrailer import Inputs, Vehicle
+    >>> v = Vehicle(mass=[2.0, 1.0], inertia=[0.6, 0.2], com=[0.4, 0.0], drawbar=[1.0], hitch_offset=[0.0])
+    >>> p = plan(v, Waypoints([[0.0, 0.0], [10.0, 0.0]]), speed=1.0, ramp=0.0, dt=1.0, inputs=Inputs(axle_drag=0.1))
+    >>> p.force.values.round(12).tolist()[:3]   # straight at constant speed: the drag of both axles, 0.1 + 0.1
+    [0.2, 0.2, 0.2]
+    """
+    mo = motion(vehicle, path, direction=direction, speed=speed, duration=duration, ramp=ramp, inputs=inputs)
+    if margin is not None:
+        margin = real("margin", margin)
+        if not 0 <= margin < 0.5 * math.pi:
+            raise field_error("margin", margin, "in [0, pi/2) (radians from pi/2)")
+    times = time_grid(vehicle.n, mo.law.duration, dt)
+    out = mo.at(times)
+    mo.check(out, margin)
+    return _dataset(mo, out, {"dt": mo.law.duration / 1000 if dt is None else float(dt)})
+
+
+def _dataset(mo: Motion, out: dict, extra: dict):
+    from scipy.integrate import cumulative_simpson
+
+
+    v, n = mo.vehicle, mo.vehicle.n
+    t = out["time"]
+    theta = np.unwrap(out["theta"])
+    x, y = out["points"][:, 0, 0], out["points"][:, 0, 1]
+    states = np.concatenate([out["u"][:, None], out["omega"][:, None], out["alpha"], x[:, None], y[:, None],
+                             theta[:, None]], axis=1)
+    p = mechanics.parameters(v)
+    c = np.zeros(n + 1) if mo.drag is None else mo.drag
+    f = np.zeros(n + 1) if mo.axle_force is None else mo.axle_force
+    pw = mechanics.power(out["u"], out["omega"], out["alpha"], out["force"], out["torque"], c, f, p)
+    work = cumulative_simpson(pw, x=t, initial=0.0) if len(t) > 2 else np.zeros_like(t)
+    passive = Inputs(axle_drag=None if mo.drag is None else tuple(mo.drag),
+                     axle_force=None if mo.axle_force is None else tuple(mo.axle_force))
+    ds = trajectory(v, t, np.concatenate([states, work[:, None]], axis=1),
+                    attrs={"engine": "plan", "tol": 0.0, "steps": 0, "compile_s": 0.0, "wall_s": 0.0},
+                    inputs=passive, applied=(out["force"], out["torque"]))
+    ds["work"].attrs["long_name"] = "work of the applied forces since t = 0 (Simpson's rule on the samples)"
+    ds["arc_length"] = (("time",), out["s"], {"long_name": "arc length of the last axle's path covered"})
+    ds.attrs["plan"] = json.dumps({**mo.describe(), **extra})
+    return ds
+
+
+# -- summaries and replay --------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class PlanSummary(Record):
+    """What ``ntrailer plan --json`` reports of a plan (and its replay); built by :func:`summarize`.
+
+    Parameters
+    ----------
+    n : int
+        Trailers.
+    path_length, duration : float
+        The last axle's path length and the maneuver's duration.
+    direction : str
+        ``forward`` or ``reverse``.
+    max_abs_force, max_abs_torque : float
+        The largest traction and torque the plan needs.
+    max_abs_alpha : list of float
+        Every shape angle's largest magnitude.
+    max_deviation, max_rel_deviation, final_deviation, feedback, input_interpolation_error : optional
+        The replay's figures, when there is one.
+
+    Examples
+    --------
+    >>> PlanSummary(1, 30.0, 40.0, "forward", 0.5, 0.1, [0.2]).to_dict()["path_length"]
+    30.0
+    """
+
+    n: int
+    path_length: float
+    duration: float
+    direction: str
+    max_abs_force: float
+    max_abs_torque: float
+    max_abs_alpha: list
+    max_deviation: float | None = None  #: replay: ``max |p_n(t) - p_n^plan(t)|``
+    max_rel_deviation: float | None = None  #: the same over the path length
+    final_deviation: float | None = None  #: replay: ``|p_n - p_n^plan|`` at the end
+    feedback: str | None = None  #: replay: "none" or "lqr"
+    input_interpolation_error: float | None = None  #: replay: the inputs' interpolants' measured relative error
+
+
+def summarize(ds, replayed=None) -> PlanSummary:
+    """The figures of a plan (and of its replay): length, duration, ``max |F|``, ``max |tau|``, every ``max |alpha_k|``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A plan (:func:`plan`).
+    replayed : xarray.Dataset, optional
+        Its replay (:func:`replay`).
+
+    Returns
+    -------
+    PlanSummary
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> sleigh = Vehicle(mass=[1.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+    >>> s = summarize(plan(sleigh, Waypoints([[0.0, 0.0], [3.0, 4.0]]), duration=10.0, dt=0.5))
+    >>> round(s.path_length, 12), s.duration, s.direction, s.max_abs_alpha
+    (5.0, 10.0, 'forward', [])
+    """
+    info = json.loads(ds.attrs["plan"])
+    dev = None if replayed is None else float(replayed.attrs["max_deviation"])
+    return PlanSummary(
+        n=int(ds.attrs["n"]), path_length=float(info["length"]), duration=float(info["duration"]),
+        direction=info["direction"], max_abs_force=float(np.max(np.abs(ds.force))),
+        max_abs_torque=float(np.max(np.abs(ds.torque))),
+        max_abs_alpha=[float(a) for a in np.max(np.abs(ds.alpha.values), axis=0)] if ds.sizes["trailer"] else [],
+        max_deviation=dev, max_rel_deviation=None if dev is None else dev / float(info["length"]),
+        final_deviation=None if replayed is None else float(replayed.attrs["final_deviation"]),
+        feedback=None if replayed is None else str(replayed.attrs["feedback"]),
+        input_interpolation_error=None if replayed is None else float(replayed.attrs["input_interpolation_error"]))
+
+
+def motion_of(ds, path: Path | None = None) -> Motion:
+    """Rebuild the :class:`Motion` a plan Trajectory was sampled from (``path``: for a Python curve).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A plan, in memory or loaded from its file.
+    path : Path, optional
+        The path again, when the plan's is a Python function.
+
+    Returns
+    -------
+    Motion
+
+    Raises
+    ------
+    NTrailerError
+        ``ds`` is not a plan, or its path is a Python function and ``path`` is not given.
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> sleigh = Vehicle(mass=[1.0], inertia=[0.5], com=[0.0], drawbar=[], hitch_offset=[])
+    >>> p = plan(sleigh, Waypoints([[0.0, 0.0], [3.0, 4.0]]), duration=10.0, dt=0.5)
+    >>> motion_of(p).law.duration
+    10.0
+    """
+    if "plan" not in ds.attrs:
+        raise field_error("plan", "a trajectory without attrs['plan']", "a plan made by ntrailer.plan.plan")
+    info = json.loads(ds.attrs["plan"])
+    inp = json.loads(ds.attrs.get("inputs", "{}"))
+    passive = Inputs(axle_drag=inp.get("axle_drag"), axle_force=inp.get("axle_force"))
+    return motion(vehicle_of(ds), path if path is not None else from_description(info["path"]),
+                  direction=info["direction"], duration=info["duration"], ramp=info["ramp"], inputs=passive)
+

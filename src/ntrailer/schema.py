@@ -1,0 +1,216 @@
+"""The Trajectory's layout: its variables, dimensions, units and attributes, written once and read once.
+
+A Trajectory is an :class:`xarray.Dataset` with coordinates ``time``, ``trailer`` (1..n) and ``body``
+(0..n) and the variables of :data:`VARIABLES`; its attributes hold the vehicle (the source's keys
+``n, M, J0, a, m, J, ell`` or the per-body lists of spec §11), the inputs (JSON), the engine, its
+tolerance, step count and timings, and the package version. :func:`trajectory` is the one writer
+(``simulate``, ``plan`` and the explorer go through it); :func:`vehicle_of` and :func:`inputs_of` are the
+readers (``io``, the plots, the planner's replay), NetCDF's quirks (a one-element list stored as a scalar)
+handled here. A new variable is one row of :data:`VARIABLES` and one line of :func:`trajectory`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import xarray as xr
+
+from . import bodies, mechanics
+from .applied import drag_force_arrays
+from .forces import lateral_forces as side_forces
+from .vehicle import BODY_FIELDS, PARAMETERS, Vehicle
+from .version import __version__
+
+__all__ = ["VARIABLES", "REQUIRED", "trajectory", "variable", "vehicle_of", "inputs_of", "describe"]
+
+#: Every variable a Trajectory may hold: ``name: (dimensions, meaning, units)``. The model is unit-free:
+#: units are written in the base quantities (length, time, mass); with SI inputs they are m, s, kg.
+VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
+    "u": (("time",), "speed of B0's axle midpoint along its axis", "length / time"),
+    "omega": (("time",), "yaw rate of B0", "rad / time"),
+    "alpha": (("time", "trailer"), "shape angles [2.9]", "rad"),
+    "x": (("time",), "x of B0's axle midpoint", "length"),
+    "y": (("time",), "y of B0's axle midpoint", "length"),
+    "theta": (("time",), "heading of B0", "rad"),
+    "heading": (("time", "body"), "heading of each body [3.3]", "rad"),
+    "axle_x": (("time", "body"), "x of each body's axle midpoint [2.4]", "length"),
+    "axle_y": (("time", "body"), "y of each body's axle midpoint [2.4]", "length"),
+    "energy": (("time",), "kinetic energy ([3.17]; spec §11)", "mass length^2 / time^2"),
+    "axle_speed": (("time", "body"), "signed speed of each axle midpoint along its body's axis", "length / time"),
+    "yaw_rate": (("time", "body"), "yaw rate of each body", "rad / time"),
+    "force": (("time",), "traction (> 0) or braking (< 0) force along B0's axis", "mass length / time^2"),
+    "torque": (("time",), "yaw torque on B0", "mass length^2 / time^2"),
+    "power": (("time",), "power of the applied forces (spec §11)", "mass length^2 / time^3"),
+    "work": (("time",), "work of the applied forces since t = 0 (integral of power)", "mass length^2 / time^2"),
+    "lateral_force": (("time", "body"), "side force on each axle, positive towards the left of its heading",
+                      "mass length / time^2"),
+}
+
+#: The variables every Trajectory has (what :func:`ntrailer.io.load_trajectory` checks).
+REQUIRED = ("u", "omega", "alpha", "x", "y", "theta", "heading", "axle_x", "axle_y", "energy")
+
+
+def variable(name: str, data) -> tuple:
+    """``(dims, data, attrs)`` for variable ``name`` of :data:`VARIABLES`, ready for a Dataset.
+
+    Parameters
+    ----------
+    name : str
+    data : array_like
+
+    Returns
+    -------
+    tuple
+
+    Examples
+    --------
+    >>> variable("theta", [0.0])[2]
+    {'long_name': 'heading of B0', 'units': 'rad'}
+    """
+    dims, meaning, units = VARIABLES[name]
+    return dims, data, {"long_name": meaning, "units": units}
+
+
+def describe() -> str:
+    """The variables as a numpydoc-ready list (the API page of :func:`ntrailer.simulate` shows it).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> describe().splitlines()[0]
+    '``u(time)``: speed of B0\'s axle midpoint along its axis [length / time]'
+    """
+    return "\n".join(f"``{k}({', '.join(d)})``: {m} [{u}]" for k, (d, m, u) in VARIABLES.items())
+
+
+def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: dict, *,
+               lateral_forces: bool = False, inputs=None, applied: tuple[np.ndarray, np.ndarray] | None = None
+               ) -> xr.Dataset:
+    """Label integrated states ``(T, n + 5)`` (with applied forces ``(T, n + 6)``, the work last) as a
+    Trajectory dataset: the one writer of the layout in :data:`VARIABLES` and the attributes.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    times : numpy.ndarray
+        ``(T,)`` sample times.
+    states : numpy.ndarray
+        ``(T, n + 5)``, or ``(T, n + 6)`` with the work last.
+    attrs : dict
+        The engine's attributes (``engine``, ``tol``, ``steps``, ``compile_s``, ``wall_s``, ...).
+    lateral_forces : bool
+        Also store ``lateral_force(time, body)``.
+    inputs : Inputs, optional
+        The applied forces (recorded, and sampled into ``force`` and ``torque``).
+    applied : (numpy.ndarray, numpy.ndarray), optional
+        The traction and torque samples when they are not ``inputs``' signals (a plan's, found by
+        inverse dynamics).
+
+    Returns
+    -------
+    xarray.Dataset
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> ds = trajectory(convoy(1), np.array([0.0, 1.0]), np.array([[1.0, 0, 0, 0, 0, 0], [1.0, 0, 0, 1, 0, 0]]), {})
+    >>> sorted(ds.sizes.items()), ds.u.attrs["units"]
+    ([('body', 2), ('time', 2), ('trailer', 1)], 'length / time')
+    """
+    n = vehicle.n
+    u, omega, alpha = states[:, 0], states[:, 1], states[:, 2 : 2 + n]
+    x, y, theta = states[:, n + 2], states[:, n + 3], states[:, n + 4]
+    heading = bodies.headings(theta, alpha)
+    ax, ay = bodies.axles(x, y, heading, np.asarray(vehicle.drawbar), hitch_offset=np.asarray(vehicle.hitch_offset))
+    pg = mechanics.parameters(vehicle)
+    E = mechanics.energy(u, omega, alpha, pg)
+    us, ws = mechanics.body_speeds(u, omega, alpha, pg)
+    values = {"u": u, "omega": omega, "alpha": alpha, "x": x, "y": y, "theta": theta, "heading": heading,
+              "axle_x": ax, "axle_y": ay, "energy": E, "axle_speed": us, "yaw_rate": ws}
+    ds = xr.Dataset(
+        {name: variable(name, data) for name, data in values.items()},
+        coords={"time": times, "trailer": np.arange(1, n + 1), "body": np.arange(0, n + 1)},
+    )
+    if inputs is not None and (applied is not None or not inputs.coasting):
+        F, T = applied if applied is not None else (
+            np.array([float(s(t_, y_)) for t_, y_ in zip(times, states[:, : n + 5])]) if s.kind == "function"
+            else np.broadcast_to(s(times), times.shape).astype(float) for s in (inputs.force, inputs.torque))
+        c, f = drag_force_arrays(inputs, n)
+        ds["force"] = variable("force", F)
+        ds["torque"] = variable("torque", T)
+        ds["power"] = variable("power", mechanics.power(u, omega, alpha, F, T, c, f, pg))
+        ds["work"] = variable("work", states[:, n + 5])
+    if lateral_forces:
+        ds["lateral_force"] = variable("lateral_force", side_forces(vehicle, states, inputs=inputs, times=times))
+    if vehicle.is_source:
+        ds.attrs.update({"n": n, **{k: getattr(vehicle, k) for k in PARAMETERS}})
+    else:
+        ds.attrs.update({"n": n, **vehicle.to_body_dict()})
+    if inputs is not None:
+        ds.attrs["inputs"] = json.dumps(inputs.to_dict())
+    ds.attrs.update(attrs)
+    ds.attrs["ntrailer_version"] = __version__
+    return ds
+
+
+def vehicle_of(ds) -> Vehicle:
+    """The vehicle recorded in a Trajectory's attributes.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A Trajectory (or a plan).
+
+    Returns
+    -------
+    Vehicle
+
+    Raises
+    ------
+    KeyError
+        When an attribute of the vehicle is missing (a Dataset that no ntrailer function wrote).
+    ValueError
+        When ``n`` is not finite.
+    NTrailerError
+        When the recorded values are not a valid vehicle.
+
+    Examples
+    --------
+    >>> from ntrailer import State, convoy, simulate
+    >>> run = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
+    >>> vehicle_of(run) == convoy(1)
+    True
+    """
+    n = ds.attrs["n"]
+    if isinstance(n, float) and not math.isfinite(n):
+        raise ValueError(f"n = {n}")
+    if "mass" in ds.attrs:  # a general convoy: per-body lists (NetCDF stores a one-element list as a scalar)
+        lists = {k: np.atleast_1d(np.asarray(ds.attrs.get(k, []), dtype=float)).tolist() for k in BODY_FIELDS}
+        return Vehicle(**{k: (v if int(n) or k in ("mass", "inertia", "com") else []) for k, v in lists.items()})
+    return Vehicle(n=int(n), **{k: float(ds.attrs[k]) for k in PARAMETERS})
+
+
+def inputs_of(ds) -> dict:
+    """The applied inputs recorded in a Trajectory's attributes, as :meth:`ntrailer.applied.Inputs.to_dict`
+    wrote them (``{}`` for a coasting run).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> from ntrailer import Inputs, State, convoy, simulate
+    >>> inputs_of(simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5, inputs=Inputs(force=0.5)))["force"]
+    0.5
+    """
+    return json.loads(ds.attrs.get("inputs", "{}"))
