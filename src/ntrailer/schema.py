@@ -82,8 +82,8 @@ def describe() -> str:
 
     Examples
     --------
-    >>> describe().splitlines()[0]
-    '``u(time)``: speed of B0\'s axle midpoint along its axis [length / time]'
+    >>> print(describe().splitlines()[2])
+    ``alpha(time, trailer)``: shape angles [2.9] [rad]
     """
     return "\n".join(f"``{k}({', '.join(d)})``: {m} [{u}]" for k, (d, m, u) in VARIABLES.items())
 
