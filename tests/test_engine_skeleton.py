@@ -39,8 +39,12 @@ def test_every_engine_is_a_subclass_of_the_one_skeleton_and_declares_what_it_tak
 
 @pytest.mark.parametrize("engine", ["heyoka", "scipy", "jax"])
 def test_a_blow_up_is_an_integration_error_with_the_time_and_the_component(engine):
+    # a state whose energy overflows a float at once (the public State refuses such speeds up front; the
+    # engines' own guard is what is tested here)
+    eng = ENGINES[engine]()
+    y0 = np.array([1e160, 1e160, 0.1, 0.0, 0.0, 0.0, 0.0])
     with pytest.raises(IntegrationError) as info:
-        simulate(TRUCK, START, 5.0, engine=engine, inputs=Inputs(force=1e200))
+        eng.integrate(TRUCK, y0, np.linspace(0.0, 5.0, 11), eng.default_tol, inputs=Inputs(force=1.0))
     err = info.value
     assert isinstance(err, NTrailerError)
     assert 0.0 <= err.time <= 5.0
@@ -48,10 +52,24 @@ def test_a_blow_up_is_an_integration_error_with_the_time_and_the_component(engin
     assert "too large for this convoy" in str(err)
 
 
+def test_huge_traction_or_speeds_are_refused_before_any_work():
+    for build in (lambda: Inputs(force=1e200), lambda: State(1e200, 0.0, [0.0, 0.0]),
+                  lambda: TRUCK.replace(mass=[1e-200, 1.0, 1.0]), lambda: Inputs(force=Sine(0.0, 1.0, 1e-300))):
+        with pytest.raises(NTrailerError, match="rescale the units"):
+            build()
+
+
 @pytest.mark.parametrize("engine", ["heyoka", "scipy", "jax"])
-def test_the_cli_shows_a_blow_up_as_one_line_exit_2_and_writes_nothing(engine, tmp_path):
-    res = capped_child([*CLI, "simulate", "--force", "1e200", "--engine", engine, "--out", "run.nc"], tmp_path)
+@pytest.mark.parametrize("flags", [["--force", "1e200"], ["--u", "1e20", "--t-final", "1"], ["--omega", "1e300"],
+                                   ["--axle-drag", "1e300"]])
+def test_the_cli_shows_an_extreme_run_as_one_line_exit_2_and_writes_nothing(engine, flags, tmp_path):
+    if engine == "scipy" and flags[0] == "--u":
+        pytest.skip("scipy spends its whole step budget on u = 1e20 (half a minute): the budget test covers it")
+    res = capped_child([*CLI, "simulate", *flags, "--engine", engine, "--out", "run.nc"], tmp_path)
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    if res.returncode == 0:  # a run that is extreme but finite (u = 1e20) may succeed: then its file is whole
+        assert (tmp_path / "run.nc").is_file() and not lines, res.stderr
+        return
     assert res.returncode == 2, res.stderr
     assert len(lines) == 1 and lines[0].startswith("error: "), res.stderr
     assert "Traceback" not in res.stderr and "Warning" not in res.stderr
@@ -130,3 +148,37 @@ def test_the_schedule_pieces_of_a_long_schedule_are_found_by_bisection():
     # a single body under F: m du/dt = F, so u(4) = 1 + integral of F = 1 + 0.1 (1 - cos 4), up to the
     # piecewise-linear interpolation's error (h^2/12 * max|F''| * 4 ~ 1e-9)
     assert abs(float(traj.u[-1]) - (1 + 0.1 * (1 - np.cos(4.0)))) < 1e-8
+
+
+def test_one_index_convention_for_every_list_in_every_message():
+    """Per-trailer lists (alpha, drawbar, hitch_offset) count from 1 as the spec does; per-body lists from 0."""
+    from typer.testing import CliRunner
+
+    from ntrailer.cli import app
+
+    runner = CliRunner(env={"COLUMNS": "250", "NO_COLOR": "1"})
+    for args, label in ((["--hitch-offset", "0.1,x", "--mass", "1,1,1", "--inertia", "1,1,1", "--drawbar", "1,1"],
+                         "`hitch_offset[2]`"),
+                        (["--drawbar", "inf,1", "--mass", "1,1,1", "--inertia", "1,1,1"], "`drawbar[1]`"),
+                        (["--drawbar", "-1,1", "--mass", "1,1,1", "--inertia", "1,1,1"], "`drawbar[1]`"),
+                        (["--n", "2", "--alpha", "0.1,zz"], "`alpha[2]`")):
+        res = runner.invoke(app, ["simulate", *args])
+        assert res.exit_code == 2 and label in res.output, (args, res.output)
+    with pytest.raises(NTrailerError, match=r"`hitch_offset\[2\]`"):
+        Vehicle(mass=[1, 1, 1], inertia=[1, 1, 1], drawbar=[1, 1], hitch_offset=[0.1, "x"])
+    with pytest.raises(NTrailerError, match=r"`alpha\[2\]`"):
+        State(1.0, 0.0, [0.1, float("nan")])
+    with pytest.raises(NTrailerError, match=r"`mass\[0\]`"):
+        Vehicle(mass=[-1, 1], inertia=[1, 1], drawbar=[1])
+
+
+@pytest.mark.parametrize("engine", ["heyoka", "scipy"])
+def test_a_start_at_map_coordinates_keeps_machine_precision(engine):
+    # the dynamics do not depend on position: the shape and speeds must not change with where the convoy starts
+    v, s = convoy(3), dict(u=1.0, omega=0.4, alpha=[0.3, -0.2, 0.1])
+    near = simulate(v, State(**s), 40.0, engine=engine)
+    for X in (5e6, 1e12):
+        far = simulate(v, State(**s, x=X, y=X), 40.0, engine=engine)
+        np.testing.assert_array_equal(far.alpha.values, near.alpha.values)
+        np.testing.assert_array_equal(far.energy.values, near.energy.values)
+        np.testing.assert_allclose(far.x.values - X, near.x.values, rtol=0, atol=4 * np.spacing(X))

@@ -286,9 +286,9 @@ def test_sweep_with_a_bad_base_run_creates_nothing(tmp_path):
 
 # -- bad input: one `error:` line, exit 2, nothing written ---------------------------------------
 BAD_SIMULATE = [
-    (["--alpha", "pi/0,0,0"], ["`alpha[0]`", "'pi/0'", "finite"]),
-    (["--alpha", ".pi,0,0"], ["`alpha[0]`", "'.pi'"]),
-    (["--alpha", "-.pi,0,0"], ["`alpha[0]`", "'-.pi'"]),
+    (["--alpha", "pi/0,0,0"], ["`alpha[1]`", "'pi/0'", "finite"]),
+    (["--alpha", ".pi,0,0"], ["`alpha[1]`", "'.pi'"]),
+    (["--alpha", "-.pi,0,0"], ["`alpha[1]`", "'-.pi'"]),
     (["--dt", "1e-320"], ["`dt`", "infinitely many samples"]),
     (["--t-final", "1e308", "--dt", "1e-10"], ["`dt`", "samples"]),
     (["--n", "1000000000000"], ["`n`", "at most 1,000,000"]),
@@ -315,7 +315,7 @@ def test_huge_n_in_a_scenario_file(tmp_path):
 
 @pytest.mark.parametrize("alpha", ["pi/0", ".pi", "-.pi"])
 def test_nonholonomy_bad_alpha(alpha):
-    one_error_line(cli("nonholonomy", "--n", "2", "--alpha", f"{alpha},0"), "`alpha[0]`")
+    one_error_line(cli("nonholonomy", "--n", "2", "--alpha", f"{alpha},0"), "`alpha[1]`")
 
 
 @pytest.mark.parametrize("kind", ["binary", "latin-1", "folder"])

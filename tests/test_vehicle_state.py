@@ -67,5 +67,5 @@ def test_torus_round_trip(n, E, beta, data):
 def test_state_checks_alpha_length():
     with pytest.raises(NTrailerError, match="n = 2"):
         State(1.0, 0.0, [0.1]).check(convoy(2))
-    with pytest.raises(NTrailerError, match=r"alpha\[1\]"):
+    with pytest.raises(NTrailerError, match=r"alpha\[2\]"):
         State(1.0, 0.0, [0.1, math.nan])

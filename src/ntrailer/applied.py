@@ -23,8 +23,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .errors import NTrailerError, field_error
-from .inputs import real
-from .inputs import read_csv_columns
+from .inputs import element, moderate, read_csv_columns, real
 
 __all__ = ["Constant", "Sine", "Schedule", "Function", "Inputs", "signal", "COASTING", "from_schedule_csv", "drag_force_arrays", "sine_parameters"]
 
@@ -48,7 +47,7 @@ class Constant:
     kind = "constant"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "value", real("value", self.value))
+        object.__setattr__(self, "value", moderate("value", self.value, lower=False))
 
     def __call__(self, t: Any, state: Any = None) -> Any:
         return self.value + 0.0 * np.asarray(t, dtype=float)
@@ -89,7 +88,7 @@ class Sine:
 
     def __post_init__(self) -> None:
         for name in ("offset", "amplitude", "period", "phase"):
-            object.__setattr__(self, name, real(name, getattr(self, name)))
+            object.__setattr__(self, name, moderate(name, getattr(self, name), lower=name == "period"))
         if self.period <= 0:
             raise field_error("period", self.period, "> 0 (period of the sine, in time units)")
 
@@ -130,7 +129,7 @@ class Schedule:
 
     def __post_init__(self) -> None:
         t = tuple(real(f"schedule.t[{i}]", x) for i, x in enumerate(self.times))
-        v = tuple(real(f"schedule.value[{i}]", x) for i, x in enumerate(self.values))
+        v = tuple(moderate(f"schedule.value[{i}]", x, lower=False) for i, x in enumerate(self.values))
         if len(t) == 0 or len(t) != len(v):
             raise field_error("schedule", f"{len(t)} times, {len(v)} values", "at least one row, as many values as times")
         for i in range(1, len(t)):
@@ -228,9 +227,8 @@ def signal(name: str, value: Any) -> Signal:
                                 allowed=exc.allowed) from None
     if callable(value):
         return Function(value)
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
-        raise field_error(name, value, "a number, a sine {offset, amplitude, period, phase}, a schedule or a callable")
-    return Constant(float(value))
+    return Constant(moderate(name, value, "a number, a sine {offset, amplitude, period, phase}, a schedule or a callable",
+                             lower=False))
 
 
 def _axle_values(name: str, values: Any) -> float | tuple[float, ...] | None:
@@ -242,8 +240,8 @@ def _axle_values(name: str, values: Any) -> float | tuple[float, ...] | None:
         raise field_error(name, values, "a list of n + 1 numbers (one per axle, B0..Bn) or one number for all")
     out = []
     for i, v in enumerate([values] if scalar else values):
-        label = name if scalar else f"{name}[{i}]"
-        v = real(label, v)
+        label = name if scalar else element(name, i)
+        v = moderate(label, v, lower=False)
         if name == "axle_drag" and v < 0:
             raise NTrailerError(f"`{label}` = {v!r}: must be >= 0 (a viscous coefficient)", field=label, value=v,
                                 allowed=">= 0")

@@ -22,9 +22,10 @@ import xarray as xr
 
 from . import mechanics
 from .engines import choose, engines_that
-from .errors import NTrailerError, field_error
-from .vehicle import Vehicle
 from .applied import Inputs
+from .errors import NTrailerError, field_error
+from .inputs import real
+from .vehicle import Vehicle
 
 __all__ = ["ensemble", "OBSERVABLES", "BATCH_OBSERVABLES", "EVENT_OBSERVABLES", "ENSEMBLE_ENGINES",
            "observable_variables"]
@@ -131,7 +132,7 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
     unknown = [o for o in observables if o not in OBSERVABLES]
     if unknown:
         raise field_error("observables", unknown, f"a list drawn from {list(OBSERVABLES)}")
-    if isinstance(t_final, bool) or not isinstance(t_final, (int, float)) or not t_final > 0 or not math.isfinite(t_final):
+    if not real("t_final", t_final, "a finite number > 0") > 0:
         raise field_error("t_final", t_final, "a finite number > 0")
     events = [o for o in observables if o in EVENT_OBSERVABLES]
     needs = ("batch", "events") if events else ("batch",)

@@ -65,13 +65,40 @@ def parse_number(field: str, text: str) -> float:
     return value
 
 
+#: Lists indexed by trailer or hitch (alpha_1..alpha_n, l_1..l_n, b_1..b_n) count from 1 in every message, as
+#: the specification numbers them; lists over the bodies B0..Bn (mass, inertia, com, axle loads) from 0.
+FROM_ONE = ("alpha", "drawbar", "hitch_offset")
+
+
+def element(field: str, i: int) -> str:
+    """The name of entry ``i`` (0-based position) of list ``field`` in messages: ``alpha[1]`` is alpha_1.
+
+    Parameters
+    ----------
+    field : str
+        The list's name.
+    i : int
+        The position in the list, from 0.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> element("alpha", 0), element("hitch_offset", 1), element("mass", 0)
+    ('alpha[1]', 'hitch_offset[2]', 'mass[0]')
+    """
+    return f"{field}[{i + 1 if field.split('.')[-1] in FROM_ONE else i}]"
+
+
 def parse_floats(field: str, text: str | None) -> list[float] | None:
     """``"0.1,0.2"`` -> ``[0.1, 0.2]``, each element by :func:`parse_number` (``None`` stays ``None``).
 
     Parameters
     ----------
     field : str
-        The field, for error messages (elements are named ``field[k]``).
+        The field, for error messages (elements are named as :func:`element` names them).
     text : str or None
         Comma-separated numbers.
 
@@ -88,7 +115,7 @@ def parse_floats(field: str, text: str | None) -> list[float] | None:
         return None
     if text.strip() == "":
         return []
-    return [parse_number(f"{field}[{i}]", part) for i, part in enumerate(text.split(","))]
+    return [parse_number(element(field, i), part) for i, part in enumerate(text.split(","))]
 
 
 def real(field: str, value: Any, allowed: str = "a finite real number") -> float:
@@ -126,6 +153,52 @@ def real(field: str, value: Any, allowed: str = "a finite real number") -> float
         raise field_error(field, value, allowed) from None
     if not math.isfinite(v):
         raise field_error(field, value, allowed)
+    return v
+
+
+#: The scales a float can square and multiply without overflow or underflow: |v| in [1/SCALE, SCALE] (or 0).
+SCALE = 1e100
+
+
+def moderate(field: str, value: Any, allowed: str = "a finite real number", *, lower: bool = True) -> float:
+    """:func:`real`, and zero or of a magnitude in ``[1/SCALE, SCALE]``: an energy, a speed or a force whose
+    square (or whose product with another) would overflow or underflow a float is refused up front.
+
+    Parameters
+    ----------
+    field : str
+    value : object
+    allowed : str
+        What the message says is allowed.
+    lower : bool
+        Whether tiny magnitudes are refused too (for divisors: masses, lengths, energies); speeds and forces
+        check only the upper bound.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    NTrailerError
+        As :func:`real`, or a magnitude outside the range (the message says why).
+
+    Examples
+    --------
+    >>> moderate("energy", 2.0)
+    2.0
+    >>> moderate("energy", 1e-320)
+    Traceback (most recent call last):
+    ...
+    ntrailer.errors.NTrailerError: `energy` must be 0 or of magnitude in [1e-100, 1e+100] (its squares and products must fit in a float: rescale the units); got 1e-320
+    """
+    v = real(field, value, allowed)
+    if abs(v) > SCALE:
+        raise field_error(field, value, f"of magnitude at most {SCALE:g} (its squares and products must fit in a "
+                          "float: rescale the units)")
+    if lower and v != 0 and abs(v) < 1 / SCALE:
+        raise field_error(field, value, f"0 or of magnitude in [{1 / SCALE:g}, {SCALE:g}] (its squares and products "
+                          "must fit in a float: rescale the units)")
     return v
 
 

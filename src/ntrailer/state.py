@@ -15,7 +15,7 @@ import numpy as np
 from .dynamics import energy as _energy
 from .dynamics import inertia_R
 from .errors import NTrailerError, field_error
-from .inputs import real
+from .inputs import element, moderate, real
 from .vehicle import Vehicle
 
 __all__ = ["State", "TorusState", "from_torus", "from_energy_and_yaw_rate", "to_torus"]
@@ -24,7 +24,7 @@ __all__ = ["State", "TorusState", "from_torus", "from_energy_and_yaw_rate", "to_
 def _angles(name: str, values: Any) -> tuple[float, ...]:
     if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
         raise field_error(name, values, "a list of real numbers (one shape angle per trailer)")
-    return tuple(real(f"{name}[{i}]", v) for i, v in enumerate(values))
+    return tuple(real(element(name, i), v) for i, v in enumerate(values))
 
 
 @dataclass(frozen=True)
@@ -57,7 +57,7 @@ class State:
 
     def __post_init__(self) -> None:
         for name in ("u", "omega", "x", "y", "theta"):
-            object.__setattr__(self, name, real(name, getattr(self, name)))
+            object.__setattr__(self, name, moderate(name, getattr(self, name), lower=False))
         object.__setattr__(self, "alpha", _angles("alpha", self.alpha))
 
     @property
@@ -146,7 +146,7 @@ def from_torus(vehicle: Vehicle, energy: float, beta: float, alpha: Sequence[flo
     >>> round(s.energy(v), 12)
     2.0
     """
-    E = real("energy", energy)
+    E = moderate("energy", energy)
     if E <= 0:
         raise field_error("energy", E, "> 0 (an energy level; E = 0 is the convoy at rest)")
     beta = real("beta", beta)
@@ -189,7 +189,7 @@ def from_energy_and_yaw_rate(vehicle: Vehicle, energy: float, omega: float, alph
     >>> round(s.energy(one_trailer()), 12), round(s.omega, 12), s.u > 0
     (1.5, 0.8, True)
     """
-    E, w = real("energy", energy), real("omega", omega)
+    E, w = moderate("energy", energy), moderate("omega", omega, lower=False)
     if E <= 0:
         raise field_error("energy", E, "> 0 (an energy level)")
     ratio = w * math.sqrt(vehicle.I0 / (2 * E))

@@ -10,7 +10,6 @@ own mass, inertia and centre of mass, every trailer its own drawbar, and a hitch
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -19,7 +18,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .errors import NTrailerError, field_error
-from .inputs import read_toml, real
+from .inputs import element, integer, moderate, read_toml
 
 __all__ = [
     "Vehicle",
@@ -51,24 +50,16 @@ _MEANING = {
 
 
 def _count(n: Any) -> int:
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
-        if isinstance(n, float) and n.is_integer():
-            raise field_error("n", n, "an integer >= 0 (number of trailers)", "Write it without a decimal point.")
-        raise field_error("n", n, "an integer >= 0 (number of trailers)")
-    if n < 0:
-        raise field_error("n", n, "an integer >= 0 (number of trailers)")
+    if isinstance(n, float) and n.is_integer():
+        raise field_error("n", n, "an integer >= 0 (number of trailers)", "Write it without a decimal point.")
+    n = integer("n", n, 0, "an integer >= 0 (number of trailers)")
     if n > MAX_N:
         raise field_error("n", n, f"at most {MAX_N:,} (number of trailers)")
     return int(n)
 
 
 def _real(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise field_error(name, value, f"a real number ({_MEANING[name]})")
-    value = float(value)
-    if not math.isfinite(value):
-        raise field_error(name, value, f"finite ({_MEANING[name]})")
-    return value
+    return moderate(name, value, f"a finite real number ({_MEANING[name]})")
 
 
 #: The per-body fields of the general form (spec §11): lists over B0..Bn or over hitches 1..n.
@@ -93,9 +84,8 @@ def _body_list(name: str, values: Any, length: int) -> tuple[float, ...]:
                           f"{'n + 1' if name in ('mass', 'inertia', 'com') else 'n'} entries)")
     out = []
     for i, v in enumerate(values):
-        k = i + 1 if name in ("drawbar", "hitch_offset") else i
-        label = f"{name}[{k}]"
-        v = real(label, v, f"a finite real number ({meaning})")
+        label = element(name, i)
+        v = moderate(label, v, f"a finite real number ({meaning})")
         if (rule == "> 0" and not v > 0) or (rule == ">= 0" and not v >= 0):
             raise NTrailerError(f"`{label}` = {v!r}: must be {rule} ({meaning})", field=label, value=v, allowed=rule)
         out.append(v)

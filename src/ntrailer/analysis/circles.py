@@ -29,6 +29,7 @@ import numpy as np
 
 from ..dynamics import torus_field
 from ..errors import NTrailerError, field_error
+from ..inputs import moderate
 from ..state import State, to_torus
 from ..vehicle import Vehicle
 from .linear import complex_step_jacobian
@@ -228,9 +229,7 @@ def circles(vehicle: Vehicle, u0: float, omega0: float, *, physical_only: bool =
     """
     if not isinstance(vehicle, Vehicle):
         raise field_error("vehicle", vehicle, "a ntrailer.Vehicle")
-    for name, val in (("u0", u0), ("omega0", omega0)):
-        if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
-            raise field_error(name, val, "a finite real number")
+    u0, omega0 = moderate("u0", u0), moderate("omega0", omega0)
     vehicle.require_source("circles (spec §7: a = 0 and identical trailers hitched on the axle)")
     if vehicle.a != 0:
         raise field_error("a", vehicle.a, "0 for circular motions (with a != 0 the yaw rate is not conserved "

@@ -48,6 +48,7 @@ import numpy as np
 from .. import mechanics
 from ..dynamics import torus_field
 from ..errors import NTrailerError, field_error
+from ..inputs import moderate
 from ..vehicle import Vehicle
 from .linear import classify, complex_step_jacobian
 
@@ -168,8 +169,7 @@ def closed_form_eigenvalues(vehicle: Vehicle, energy: float, sigma: tuple[int, .
 def _check(vehicle: Vehicle, energy: float) -> float:
     if not isinstance(vehicle, Vehicle):
         raise field_error("vehicle", vehicle, "a ntrailer.Vehicle")
-    if isinstance(energy, bool) or not isinstance(energy, (int, float)) or not math.isfinite(energy):
-        raise field_error("energy", energy, "a finite real number")
+    energy = moderate("energy", energy)
     if energy <= 0:
         raise field_error("energy", energy, "> 0 (an energy level; E = 0 is the convoy at rest)")
     return float(energy)

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from ..errors import NTrailerError
-from ..inputs import integer, real
+from ..inputs import element, integer, real
 
 __all__ = ["Nonholonomy", "nonholonomy", "joint_code", "TOLERANCE"]
 
@@ -149,7 +149,7 @@ def nonholonomy(n: int, alpha: Sequence[float], *, tol: float = TOLERANCE) -> No
     if len(alpha) != n:
         raise NTrailerError(f"`alpha` must have n = {n} entries; got {len(alpha)}")
     for i, a in enumerate(alpha):
-        real(f"alpha[{i}]", a)
+        real(element("alpha", i), a)
     if n == 0:  # the sleigh: (x, y, theta), Z1 = E_par, Z2 = d_theta, [Z1, Z2] = -E_perp
         return Nonholonomy((2, 3), 2, False, "", (1, 1, 2))
     code = joint_code(alpha, tol)

@@ -31,10 +31,11 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from ..dynamics import inertia_R
+from ..engines import get_engine
 from ..errors import NTrailerError, field_error
+from ..inputs import moderate
 from ..records import Record
 from ..vehicle import Vehicle
-from ..engines import get_engine
 
 __all__ = ["OneTrailer", "Periodic", "Converging", "Homoclinic", "Asymptotic", "KEYS", "one_trailer_analysis",
            "critical_energy", "period_quadrature", "period_event", "energy_for_rotation_number", "one_period", "f_level",
@@ -244,9 +245,7 @@ def _check(vehicle: Vehicle, E: float, omega0: float) -> None:
     vehicle.require_source("the one-trailer analysis (spec §8: a = 0, the trailer hitched on the axle)")
     if vehicle.a != 0:
         raise field_error("a", vehicle.a, "0 for the one-trailer analysis (spec §8: omega is conserved only when a = 0)")
-    for name, v in (("energy", E), ("omega0", omega0)):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise field_error(name, v, "a finite real number")
+    E, omega0 = moderate("energy", E), moderate("omega0", omega0)
     if omega0 == 0:
         raise field_error("omega0", omega0, "!= 0 (with omega_0 = 0 the convoy tends to a straight line)")
     Emin = 0.5 * vehicle.J0 * omega0**2

@@ -18,6 +18,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import IntegrationError, NTrailerError, field_error
+from ..inputs import integer, real
 from ..vehicle import Vehicle
 
 __all__ = ["Engine", "REGISTRY", "EngineResult", "Run", "Stop", "Progress", "PROGRESS_INTERVAL", "SIGNAL_KINDS",
@@ -87,7 +88,7 @@ class Stop(Exception):
 
     def __init__(self, t: float, y, why: str, detail: str = "") -> None:
         super().__init__(why)
-        self.t, self.y, self.why, self.detail = float(t), np.asarray(y, dtype=float), why, detail
+        self.t, self.y, self.why, self.detail = float(t), np.array(y, dtype=float), why, detail
 
 
 class Run:
@@ -282,9 +283,8 @@ class Engine:
         REGISTRY[cls.name] = cls  # every engine class is known by its name, in the order defined
 
     def __init__(self, tol: float | None = None, *, max_steps: int | None = None) -> None:
-        if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer))
-                                      or max_steps < 1):
-            raise field_error("max_steps", max_steps, "a positive integer (the run's step budget)")
+        if max_steps is not None:
+            integer("max_steps", max_steps, 1, "a positive integer (the run's step budget)")
         self.tol = tol
         self.max_steps = None if max_steps is None else int(max_steps)
 
@@ -383,12 +383,17 @@ class Engine:
         self.check(inputs)
         times = np.asarray(times, dtype=float)
         run = self.start(vehicle, inputs, tol, times)
-        y = np.asarray(y0, dtype=float)
+        y = np.array(y0, dtype=float)
+        # the dynamics do not depend on where the convoy is: integrate the position relative to the start, so that
+        # a start at map coordinates (UTM, 1e6-1e7) keeps the shape and speeds at machine precision
+        xy = slice(vehicle.n + 2, vehicle.n + 4)
+        origin, y[xy] = y[xy].copy(), 0.0
         if run.work:
             y = np.append(y, 0.0)  # the work done since times[0], integrated beside the state
         out = np.empty((len(times), len(y)))
         out[0] = y
         if len(times) == 1:
+            out[:, xy] += origin
             return EngineResult(out, 0, run.compile_s, 0.0, run.mode)
         names, budget = state_names(vehicle.n, run.work), self.max_steps or self.default_max_steps
         clock, steps, i, w0 = _Clock(progress), 0, 1, time.perf_counter()
@@ -405,7 +410,9 @@ class Engine:
                 out[i:j] = ys
                 i = j
         except Stop as stop:
+            stop.y[xy] += origin
             raise integration_error(self.name, stop, names, budget) from None
+        out[:, xy] += origin
         if progress is not None:
             progress(float(times[-1]))
         return EngineResult(out, steps, run.compile_s, time.perf_counter() - w0, run.mode)
@@ -484,8 +491,7 @@ def check_tol(engine: Engine, tol: float | None) -> float:
     """
     if tol is None:
         return engine.default_tol
-    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.floating)) or not np.isfinite(tol):
-        raise field_error("tol", tol, "a finite real number")
+    tol = real("tol", tol)
     if not (engine.min_tol <= tol < 1):
         raise field_error("tol", tol, f"in [{engine.min_tol:.3g}, 1) for engine {engine.name!r}")
     return float(tol)

@@ -27,7 +27,7 @@ class ScipyEngine(Engine):
     tol : float, optional
         ``rtol = atol`` (default 1e-12).
     max_steps : int, optional
-        The run's step budget (default 200,000).
+        The run's step budget (default 50,000; the demo's run takes about 2,000).
 
     Examples
     --------
@@ -39,7 +39,7 @@ class ScipyEngine(Engine):
     name = "scipy"
     default_tol = 1e-12
     min_tol = 100 * float(np.finfo(float).eps)  # scipy's own lower bound on rtol
-    default_max_steps = 200_000  # about 10-20 s of DOP853 steps on small convoys
+    default_max_steps = 50_000  # 15-35 s of DOP853 steps on small convoys; a long run asks for more
     batch = False
     events = False
     signals = ("constant", "sine", "schedule", "function")

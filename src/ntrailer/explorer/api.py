@@ -16,7 +16,7 @@ import numpy as np
 from ..analysis.circles import circles
 from ..analysis.equilibria import equilibria
 from ..errors import NTrailerError
-from ..inputs import check_keys, parse_floats
+from ..inputs import check_keys, parse_floats, real
 from ..scenario import VEHICLE_KEYS, build_scenario, build_vehicle, scenario_tables
 from ..simulation import sample_count, simulate, summary
 
@@ -128,10 +128,7 @@ def vehicle_payload(payload: dict[str, Any]):
 
 
 def _number(payload: dict[str, Any], key: str) -> float:
-    v = payload.get(key)
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise NTrailerError(f"`{key}` must be a real number; got {v!r}")
-    return float(v)
+    return real(key, payload.get(key))
 
 
 def equilibria_payload(payload: dict[str, Any]) -> dict[str, Any]:
