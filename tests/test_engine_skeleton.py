@@ -182,3 +182,14 @@ def test_a_start_at_map_coordinates_keeps_machine_precision(engine):
         np.testing.assert_array_equal(far.alpha.values, near.alpha.values)
         np.testing.assert_array_equal(far.energy.values, near.energy.values)
         np.testing.assert_allclose(far.x.values - X, near.x.values, rtol=0, atol=4 * np.spacing(X))
+
+
+def test_a_python_input_sees_the_absolute_position():
+    seen = []
+
+    def force(t, y):
+        seen.append(float(y[-3]))  # x of B0's axle midpoint (the state is u, omega, alpha, x, y, theta)
+        return 0.0
+
+    simulate(TRUCK, State(1.0, 0.0, [0.0, 0.0], x=7.0), 0.5, engine="scipy", inputs=Inputs(force=force))
+    assert seen[0] == 7.0 and 7.0 <= max(seen) <= 7.5 + 1e-9

@@ -285,11 +285,9 @@ def derive(
     n = 7 about 45 s); n is limited to 8.
     """
     def body():
-        from ..symbolic.display import MAX_DERIVE_N, MAX_GENERAL_N, derived_equations, derive_seconds
+        from ..symbolic.display import MAX_DERIVE_N, MAX_GENERAL_N, check_form, derived_equations, derive_seconds
 
-        if form not in ("reduced", "cse", "auto"):
-            raise NTrailerError(f"`form` must be one of ['reduced', 'cse', 'auto']; got {form!r}", field="form",
-                                value=form)
+        check_form(form)
         if n > MAX_DERIVE_N:
             raise NTrailerError(f"`n` = {n}: deriving the equations symbolically is limited to n <= {MAX_DERIVE_N} "
                                 f"(n = {MAX_DERIVE_N} takes about {derive_seconds(MAX_DERIVE_N, form):.0f} s and the "

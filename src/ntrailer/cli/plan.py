@@ -74,26 +74,16 @@ def plan(
     """
     from .. import scenario as sc
     from ..io import atomic_outputs, check_output, write_netcdf
-    from ..plan import maneuver as make_maneuver
     from ..plan import plan as make_plan
     from ..plan import replay, summarize
-    from ..plan.paths import from_waypoints_csv
+    from ..plan.maneuvers import path_from
 
     def body():
         file = sc.load_scenario(config) if config is not None else None
         vehicle = sc.build_vehicle(file)
         inputs = sc.build_inputs((file or {}).get("inputs"), vehicle.n)
-        shape = {"width": width, "length": length, "radius": radius, "lead": lead, "depth": depth}
-        if waypoints is not None:
-            if maneuver is not None:
-                raise NTrailerError("give --waypoints or --maneuver, not both", field="maneuver", value=maneuver)
-            given = [k for k, v in shape.items() if v is not None]
-            if given:
-                raise NTrailerError(f"--{given[0]} shapes a maneuver; --waypoints fixes the path itself",
-                                    field=given[0], value=shape[given[0]])
-            path = from_waypoints_csv(waypoints)
-        else:
-            path = make_maneuver(maneuver or "lane-change", **shape)
+        path = path_from(waypoints=waypoints, maneuver=maneuver, width=width, length=length, radius=radius, lead=lead,
+                         depth=depth)
         check_output(out, overwrite=overwrite, suffixes=(".nc",), field="out")
         check_output(plot, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="plot")
         if out is not None and plot is not None and out.resolve() == plot.resolve():

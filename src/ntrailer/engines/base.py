@@ -102,6 +102,9 @@ class Run:
         Seconds spent building or loading the integrator.
     mode : str
         How it runs, in words (recorded in the trajectory's attributes).
+    origin : numpy.ndarray
+        The start's ``(x, y)``, set by :meth:`Engine.integrate`: the state :meth:`advance` sees has its position
+        relative to it (a Python input must be given the absolute state).
 
     Examples
     --------
@@ -112,6 +115,7 @@ class Run:
     work: bool = False
     compile_s: float = 0.0
     mode: str = ""
+    origin = np.zeros(2)  #: the start's (x, y): the run integrates the position relative to it
 
     def advance(self, y: np.ndarray, a: float, b: float, samples: np.ndarray, budget: int,
                 tick: Callable[[float], None]) -> tuple[np.ndarray, np.ndarray, int]:
@@ -388,6 +392,7 @@ class Engine:
         # a start at map coordinates (UTM, 1e6-1e7) keeps the shape and speeds at machine precision
         xy = slice(vehicle.n + 2, vehicle.n + 4)
         origin, y[xy] = y[xy].copy(), 0.0
+        run.origin = origin  # a Python input is called with the absolute state (its feedback reads positions)
         if run.work:
             y = np.append(y, 0.0)  # the work done since times[0], integrated beside the state
         out = np.empty((len(times), len(y)))

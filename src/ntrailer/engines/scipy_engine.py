@@ -75,9 +75,14 @@ class _ScipyRun(base.Run):
             c, f = drag_force_arrays(inputs, vehicle.n)
             F, T, k = inputs.force, inputs.torque, vehicle.n + 5
             self.work = work = not inputs.coasting
+            xy = slice(vehicle.n + 2, vehicle.n + 4)
 
             def field(t, y):
-                return mechanics.vector_field(y, p, force=F(t, y[:k]), torque=T(t, y[:k]), drag=c, axle_force=f,
+                state = y[:k]
+                if inputs.calls_python:  # the callable sees the absolute state (the run's is relative to its start)
+                    state = state.copy()
+                    state[xy] += self.origin
+                return mechanics.vector_field(y, p, force=F(t, state), torque=T(t, state), drag=c, axle_force=f,
                                               with_power=work)
 
         def rhs(t, y):

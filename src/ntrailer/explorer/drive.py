@@ -22,8 +22,8 @@ from ..bodies import axles, headings
 from ..drive import Drive
 from ..errors import NTrailerError
 from ..inputs import check_keys, real
-from ..plan import maneuver, plan, summarize
-from ..plan.maneuvers import MANEUVERS
+from ..plan import plan, summarize
+from ..plan.maneuvers import path_from
 from .api import MAX_FRAMES, frames, vehicle_payload
 
 __all__ = ["DriveSessions", "plan_payload"]
@@ -90,9 +90,8 @@ def plan_payload(payload: Any) -> dict[str, Any]:
     shape = ("width", "length", "radius")
     p = _tables(payload, ("vehicle", "inputs", "maneuver", "speed", *shape))
     vehicle, passive = _vehicle_and_passive(p)
-    name = p.get("maneuver", "lane-change")
-    params = {k: p[k] for k in shape if p.get(k) is not None and k in MANEUVERS.get(name, (None, ()))[1]}
-    ds = plan(vehicle, maneuver(name, **params), speed=p.get("speed"), inputs=Inputs(**passive) if passive else None)
+    path = path_from(maneuver=p.get("maneuver"), **{k: p.get(k) for k in shape})
+    ds = plan(vehicle, path, speed=p.get("speed"), inputs=Inputs(**passive) if passive else None)
     idx = np.unique(np.linspace(0, ds.sizes["time"] - 1, min(MAX_FRAMES, ds.sizes["time"])).astype(int))
     return {"vehicle": vehicle.to_dict(), "bodies": vehicle.to_body_dict(), "summary": summarize(ds).to_dict(),
             "path": {"x": ds.axle_x[:, -1].values.tolist(), "y": ds.axle_y[:, -1].values.tolist()},

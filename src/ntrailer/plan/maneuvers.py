@@ -6,6 +6,7 @@ every ``n``: ``lane_change`` (a :class:`~ntrailer.plan.paths.Curve`), ``u_turn``
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -13,9 +14,9 @@ import numpy as np
 
 from ..errors import NTrailerError, field_error
 from ..inputs import real
-from .paths import Cumulative, Curve, Path, Tangent, Waypoints, jax_x64
+from .paths import Cumulative, Curve, Path, Tangent, Waypoints, from_waypoints_csv, jax_x64
 
-__all__ = ["smooth_step", "lane_change", "u_turn", "reverse_into_bay", "MANEUVERS", "maneuver", "from_description"]
+__all__ = ["smooth_step", "lane_change", "u_turn", "reverse_into_bay", "MANEUVERS", "maneuver", "path_from", "from_description"]
 
 
 def smooth_step(x: Any) -> Any:
@@ -213,6 +214,56 @@ def maneuver(name: str, **params: Any) -> Path:
         raise NTrailerError(f"`{extra[0]}` does not apply to the {name} maneuver, which takes {', '.join(allowed)}",
                             field=extra[0], value=params[extra[0]], allowed=", ".join(allowed))
     return fn(**{k: v for k, v in params.items() if v is not None})
+
+
+def path_from(*, waypoints: Any = None, maneuver: Any = None, **shape: Any) -> Path:
+    """The path a request names: ``waypoints`` (a CSV file or an ``(m, 2)`` array) or a built-in ``maneuver``
+    with its shape (``width``, ``length``, ``radius``, ...), not both; neither: a lane change. The rules every
+    front-end (the command line, the explorer) shares.
+
+    Parameters
+    ----------
+    waypoints : str, os.PathLike or array_like, optional
+        Points the last axle passes through.
+    maneuver : str, optional
+        A name of :data:`MANEUVERS` (default ``"lane-change"`` when no waypoints are given).
+    **shape
+        The maneuver's parameters; ``None`` takes the default.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    NTrailerError
+        Both a waypoint list and a maneuver, a shape with waypoints, an unknown maneuver, or a parameter the
+        maneuver does not take.
+
+    Examples
+    --------
+    >>> path_from(maneuver="u-turn", radius=4.0).describe()["radius"]
+    4.0
+    >>> path_from(waypoints=[[0, 0], [5, 0]], maneuver="u-turn")
+    Traceback (most recent call last):
+    ...
+    ntrailer.errors.NTrailerError: give waypoints or a maneuver, not both
+    """
+    if waypoints is not None:
+        if maneuver is not None:
+            raise NTrailerError("give waypoints or a maneuver, not both", field="maneuver", value=maneuver)
+        given = [k for k, v in shape.items() if v is not None]
+        if given:
+            raise NTrailerError(f"`{given[0]}` shapes a maneuver; waypoints fix the path themselves", field=given[0],
+                                value=shape[given[0]])
+        if isinstance(waypoints, (str, os.PathLike)):
+            return from_waypoints_csv(waypoints)
+        return Waypoints(waypoints)
+    if maneuver is None:
+        maneuver = "lane-change"
+    if not isinstance(maneuver, str) or maneuver not in MANEUVERS:
+        raise field_error("maneuver", maneuver, f"one of {', '.join(MANEUVERS)}")
+    return globals()["maneuver"](maneuver, **shape)
 
 
 def from_description(desc: dict[str, Any]) -> Path:

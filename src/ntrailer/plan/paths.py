@@ -273,7 +273,10 @@ class Waypoints(Path):
     smoothness: int | None = None
 
     def __post_init__(self) -> None:
-        pts = np.asarray(self.points, dtype=float) if not isinstance(self.points, np.ndarray) else self.points
+        try:
+            pts = np.asarray(self.points, dtype=float)
+        except (TypeError, ValueError):
+            raise field_error("waypoints", self.points, "an (m, 2) array of points (x, y), m >= 2") from None
         if pts.ndim != 2 or pts.shape[1] != 2 or pts.shape[0] < 2:
             raise field_error("waypoints", np.shape(pts), "an (m, 2) array of points (x, y), m >= 2")
         if not np.all(np.isfinite(pts)):

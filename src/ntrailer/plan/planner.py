@@ -133,6 +133,18 @@ class Motion:
             raise NTrailerError(f"the plan is impossible: B{k}'s path has a cusp (its speed along the path "
                                 f"vanishes) at t = {t[j]:.6g}, {out['s'][j]:.6g} of {scale:.6g} along the path",
                                 field="path", value=float(t[j]), allowed="a regular path (no cusp)")
+        # a cusp between samples: some body's heading turns by more than 3 pi / 4 from one sample to the next
+        # (a path that reverses, e.g. waypoints (0,0), (10,0), (5,0): its speed along the path vanishes in between)
+        heads = out["theta"][:, None] - np.concatenate([np.zeros((len(t), 1)), np.cumsum(out["alpha"], -1)], -1)
+        turn = np.abs(np.angle(np.exp(1j * np.diff(heads, axis=0)))) if len(t) > 1 else np.zeros((0, n + 1))
+        flip = turn > 0.75 * math.pi
+        if np.any(flip):
+            j, k = np.argwhere(flip)[0]
+            x, y = out["points"][j, k]
+            raise NTrailerError(f"the plan is impossible: B{k}'s path reverses (a cusp) between t = {t[j]:.6g} and "
+                                f"t = {t[j + 1]:.6g}, near ({x:.6g}, {y:.6g}), {out['s'][j]:.6g} of {scale:.6g} along "
+                                "the path; a direction change is two plans (one forward, one reversing)",
+                                field="path", value=float(t[j]), allowed="a path that does not reverse")
         limit = 0.5 * math.pi - (margin or 0.0)
         over = (np.abs(out["alpha"]) >= limit) if n else np.zeros((len(t), 0), bool)
         if np.any(over) or np.any(bad):
@@ -194,6 +206,9 @@ def motion(vehicle, path: Path, *, direction: str | None = None, speed: float | 
     5.0
     """
     _on_axle(vehicle)
+    if isinstance(path, (str, bytes)):
+        raise field_error("path", path, "a Path: a maneuver (ntrailer.plan.maneuver(name, ...)), Waypoints, a Curve, a "
+                          "callable or an (m, 2) array")
     if not isinstance(path, Path):
         if callable(path):
             path = Curve(path)

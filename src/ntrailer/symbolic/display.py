@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import sympy as sp
 
+from ..errors import field_error
 from .examples import general_convoy, n_trailer
 
-__all__ = ["derived_equations", "trig_normal_form", "derive_seconds", "MAX_DERIVE_N", "MAX_GENERAL_N"]
+__all__ = ["FORMS", "check_form", "derived_equations", "trig_normal_form", "derive_seconds", "MAX_DERIVE_N", "MAX_GENERAL_N"]
 
 #: ``ntrailer derive`` refuses larger n: the derivation's cost grows quickly with n.
 MAX_DERIVE_N = 8
@@ -21,6 +22,36 @@ MAX_GENERAL_N = 2
 #: Seconds measured for ``ntrailer derive --n N`` on the 2-core reference machine (whole command).
 _MEASURED = {("reduced", 0): 1.5, ("reduced", 1): 1.7, ("reduced", 2): 26.0, ("cse", 3): 3.5, ("cse", 4): 6.7,
              ("cse", 5): 12.8, ("cse", 6): 31.0, ("cse", 7): 45.0}
+
+
+#: The forms the equations can be shown in.
+FORMS = ("reduced", "cse", "auto")
+
+
+def check_form(form: str) -> str:
+    """``form`` when it is one of :data:`FORMS`, else an error naming the field.
+
+    Parameters
+    ----------
+    form : str
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    NTrailerError
+        Not one of :data:`FORMS`.
+
+    Examples
+    --------
+    >>> check_form("cse")
+    'cse'
+    """
+    if form not in FORMS:
+        raise field_error("form", form, f"one of {list(FORMS)}")
+    return form
 
 
 def derive_seconds(n: int, form: str = "auto") -> float:
@@ -38,12 +69,17 @@ def derive_seconds(n: int, form: str = "auto") -> float:
     float
         Seconds on the 2-core reference machine.
 
+    Raises
+    ------
+    NTrailerError
+        When ``form`` is not one of :data:`FORMS`.
+
     Examples
     --------
     >>> derive_seconds(2), derive_seconds(3), derive_seconds(9)
     (26.0, 3.5, 180.0)
     """
-    if form == "auto":
+    if check_form(form) == "auto":
         form = "reduced" if n <= 2 else "cse"
     if (form, n) in _MEASURED:
         return _MEASURED[(form, n)]
@@ -114,8 +150,8 @@ def derived_equations(n: int, form: str = "auto", *, general: bool = False
 
     Raises
     ------
-    ValueError
-        When ``form`` is not one of the three.
+    NTrailerError
+        When ``form`` is not one of the three (:data:`FORMS`).
 
     Examples
     --------
@@ -125,10 +161,9 @@ def derived_equations(n: int, form: str = "auto", *, general: bool = False
     >>> rows[0], rows[1]
     (('udot', a*omega**2), ('omegadot', -M*a*omega*u/(J0 + M*a**2)))
     """
+    form = check_form(form)
     if form == "auto":
         form = "reduced" if n <= 2 and not general else "cse"
-    if form not in ("reduced", "cse"):
-        raise ValueError(f"`form` must be 'reduced', 'cse' or 'auto'; got {form!r}")
     sys, p = general_convoy(n) if general else n_trailer(n)
     q = p["q"]
     at0 = {q[0]: 0, q[1]: 0, q[2]: 0}

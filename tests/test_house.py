@@ -1,0 +1,77 @@
+"""The house (the architecture issue): library rules live in the library, and the names of the layout.
+
+Each rule here used to be checked by one front-end only (the command line); the library now refuses the
+same misuse from Python, the command line and the explorer alike.
+"""
+
+import warnings
+
+import pytest
+
+from ntrailer import NTrailerError, convoy
+from ntrailer.plan import plan
+from ntrailer.plan.maneuvers import path_from
+from ntrailer.symbolic.display import derive_seconds, derived_equations
+
+
+def test_a_path_is_waypoints_or_a_maneuver_not_both():
+    with pytest.raises(NTrailerError, match="not both"):
+        path_from(waypoints=[[0, 0], [5, 0]], maneuver="u-turn")
+    with pytest.raises(NTrailerError, match="`radius` shapes a maneuver"):
+        path_from(waypoints=[[0, 0], [5, 0]], radius=3.0)
+    for bad in ("", ["u-turn"], 3):
+        with pytest.raises(NTrailerError, match="`maneuver` must be one of"):
+            path_from(maneuver=bad)
+    with pytest.raises(NTrailerError, match="`radius` does not apply to the lane-change"):
+        path_from(maneuver="lane-change", radius=3.0)
+    assert path_from().describe()["maneuver"] == "lane-change"
+
+
+def test_plan_takes_a_path_object_and_names_what_it_got():
+    with pytest.raises(NTrailerError):
+        plan(convoy(1, a=0.0), "lane-change")
+
+
+def test_the_symbolic_forms_are_checked_by_the_library():
+    for fn in (lambda: derived_equations(1, form="short"), lambda: derive_seconds(1, "short")):
+        with pytest.raises(NTrailerError, match="`form` must be one of"):
+            fn()
+
+
+def test_vehicle_to_toml_is_deprecated_for_io_save_vehicle(tmp_path):
+    from ntrailer import Vehicle
+    from ntrailer.io import save_vehicle
+
+    v = convoy(2)
+    with pytest.warns(DeprecationWarning, match="save_vehicle"):
+        v.to_toml(tmp_path / "a.toml")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        save_vehicle(v, tmp_path / "b.toml")
+    assert Vehicle.from_toml(tmp_path / "a.toml") == Vehicle.from_toml(tmp_path / "b.toml") == v
+
+
+def test_a_path_that_reverses_is_refused_saying_where(tmp_path):
+    from typer.testing import CliRunner
+
+    from ntrailer.cli import app
+    from ntrailer.plan import Waypoints
+
+    with pytest.raises(NTrailerError, match=r"reverses \(a cusp\) between t = .* near \(") as info:
+        plan(convoy(3, a=0.0), Waypoints([[0, 0], [10, 0], [5, 0], [20, 0]]))
+    assert info.value.field == "path"
+    (tmp_path / "cusp.csv").write_text("x,y\n0,0\n10,0\n5,0\n20,0\n")
+    res = CliRunner(env={"COLUMNS": "250"}).invoke(app, ["plan", "--waypoints", str(tmp_path / "cusp.csv"), "--replay",
+                                                         "--out", str(tmp_path / "gc.nc")])
+    assert res.exit_code == 2 and "reverses (a cusp)" in res.output, res.output
+    assert not (tmp_path / "gc.nc").exists()
+    # a path that bends but never reverses is planned
+    ok = plan(convoy(3, a=0.0), Waypoints([[0, 0], [10, 0], [15, 3], [20, 3]]))
+    assert ok.sizes["time"] > 1
+
+
+def test_waypoints_that_are_not_numbers_are_refused_by_name():
+    from ntrailer.plan import Waypoints
+
+    with pytest.raises(NTrailerError, match="`waypoints` must be"):
+        Waypoints([["a", "b"], [1, 2]])
