@@ -32,7 +32,7 @@ def timed(engine: str, vehicle, y0, T: float, tol: float, repeat: int = 3):
     """Best wall time of ``repeat`` runs (compile excluded). ``scipy`` is the peer as a user would
     run it: ``solve_ivp(method="DOP853")`` on the NumPy field; ``heyoka`` is ntrailer's engine."""
     if engine == "scipy":
-        p = vehicle.params
+        p = vehicle.source_params
         best, sol = np.inf, None
         for _ in range(repeat):
             t0 = time.perf_counter()

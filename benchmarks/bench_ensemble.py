@@ -42,7 +42,7 @@ def main() -> None:
     t0 = time.perf_counter()
     ds = ensemble(v, Y, T, tol=tol, max_workers=1, observables=["final_state", "energy_error"])
     ens_s = time.perf_counter() - t0
-    p = v.params
+    p = v.source_params
     t0 = time.perf_counter()
     finals = []
     for y0 in Y[: args.scipy_trajectories]:

@@ -113,7 +113,7 @@ def main() -> None:
 
     v = convoy(n, a=0.0)
     ta, _ = build_integrator(n, tol)
-    p6 = v.params
+    p6 = v.source_params
     out["a_source"] = against_scipy(ta, y0, p6, T, lambda t, y: dynamics.vector_field(y, p6), tol,
                                     full=build_integrator(n, tol, compact=False))
 
@@ -149,7 +149,7 @@ def main() -> None:
         ta_g, gs, _ = build_general(v, None, tol)
         ts = tg = np.inf
         for _ in range(9):  # interleaved, so that a drift of the machine's speed hits both alike
-            t1, steps_s = heyoka_run(ta_s, y0, v.params, T, repeat=1)
+            t1, steps_s = heyoka_run(ta_s, y0, v.source_params, T, repeat=1)
             t2, steps_g = heyoka_run(ta_g, y0, gs.pars(v, None, 0.0), T, repeat=1)
             ts, tg = min(ts, t1), min(tg, t2)
         rows.append({"a": a, "source_per_step_us": 1e6 * ts / steps_s, "general_per_step_us": 1e6 * tg / steps_g,
@@ -158,7 +158,7 @@ def main() -> None:
 
     v = convoy(n)
     out["d_numpy_field_per_eval_us"] = {
-        "source": 1e6 * per_eval(lambda y: dynamics.vector_field(y, v.params), y0),
+        "source": 1e6 * per_eval(lambda y: dynamics.vector_field(y, v.source_params), y0),
         "general_at_source": 1e6 * per_eval(lambda y: mechanics.vector_field(y, mechanics.parameters(v)), y0),
         "general_hetero": 1e6 * per_eval(lambda y: mechanics.vector_field(y, pg), y0)}
 

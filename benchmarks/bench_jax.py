@@ -109,7 +109,7 @@ def main() -> None:
         eng = JaxEngine()
         first = eng.integrate(v, y0, np.array([0.0, T]), tol)
         best = min(eng.integrate(v, y0, np.array([0.0, T]), tol).wall_s for _ in range(3))
-        p = v.params
+        p = v.source_params
         sc = np.inf
         for _ in range(3):  # best of three, as for jax
             t0 = time.perf_counter()

@@ -63,7 +63,7 @@ def main() -> None:
                 again = eng.integrate(v, y0, times, tol)
                 row[f"{name}_compile_s"] = heyoka_first_compile(n) if name == "heyoka" else first.compile_s
                 row[f"{name}_run_per_time_unit_s"] = again.wall_s / T
-                E = energy(again.states[:, 0], again.states[:, 1], again.states[:, 2 : 2 + n], v.params)
+                E = energy(again.states[:, 0], again.states[:, 1], again.states[:, 2 : 2 + n], v.source_params)
                 row[f"{name}_energy_error"] = float(abs(E[-1] / E[0] - 1))
                 if name == "heyoka":  # and at jax's tolerance, for a matched comparison
                     eng.integrate(v, y0, times, 1e-12)

@@ -96,7 +96,7 @@ def test_finding_exactly_the_branch_moving_forward_everywhere_is_stable(n, u0, w
 
 def same_level(v, w0, E, alpha):
     """The state with yaw rate w0 and energy E at shape alpha (u > 0 branch)."""
-    R = float(inertia_R(np.array(alpha), v.params))
+    R = float(inertia_R(np.array(alpha), v.source_params))
     return math.sqrt((2 * E - v.I0 * w0**2) / R)
 
 

@@ -25,12 +25,12 @@ CONTRACT = ROOT.parent / "shared" / "spec" / "MODEL.md"
 COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive", "ntrailer.plan", "ntrailer.plan.paths",
             "ntrailer.plan.maneuvers", "ntrailer.plan.timing", "ntrailer.plan.flat", "ntrailer.plan.playback",
             "ntrailer.plan.feedback", "ntrailer.analysis", "ntrailer.analysis.nonholonomy", "ntrailer.applied",
-            "ntrailer.simulation", "ntrailer.inputs", "ntrailer.vehicle", "ntrailer.state", "ntrailer.dynamics",
+            "ntrailer.simulation", "ntrailer.parsing", "ntrailer.vehicle", "ntrailer.state", "ntrailer.dynamics",
             "ntrailer.errors", "ntrailer.analysis.one_trailer", "ntrailer.verify", "ntrailer.verify.maximal",
             "ntrailer.scenario", "ntrailer.ensemble", "ntrailer.plot", "ntrailer.engines", "ntrailer.plot.thesis",
             "ntrailer.io", "ntrailer.symbolic", "ntrailer.sweep", "ntrailer.sweep.schema", "ntrailer.sweep.store",
             "ntrailer.sweep.runner", "ntrailer.plot.plan", "ntrailer.analysis.linear", "ntrailer.engines.base",
-            "ntrailer.engines.cache", "ntrailer.verify.brackets", "ntrailer.forces", "ntrailer.engines.scipy_engine",
+            "ntrailer.engines.cache", "ntrailer.verify.brackets", "ntrailer.lateral", "ntrailer.engines.scipy_engine",
             "ntrailer.records", "ntrailer.engines.heyoka_engine", "ntrailer.engines.heyoka_batch",
             "ntrailer.engines.jax_engine", "ntrailer.accessor", "ntrailer.analysis.equilibria",
             "ntrailer.analysis.circles", "ntrailer.plot.common", "ntrailer.plot.trajectory", "ntrailer.plot.animate",
@@ -40,7 +40,7 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.plan.samples"]
 
 #: the front-ends: they parse, call the library and format; documented by their --help and the guide
-FRONT_ENDS = ("ntrailer.cli", "ntrailer.explorer", "ntrailer.signals")  # explorer.api and explorer.drive with it
+FRONT_ENDS = ("ntrailer.cli", "ntrailer.explorer", "ntrailer.interrupts")  # explorer.api and explorer.drive with it
 
 
 def documented_modules() -> list[str]:

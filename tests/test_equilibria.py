@@ -78,8 +78,8 @@ def test_states_near_a_saddle_leave_along_its_unstable_directions(rng):
     eq = next(e for e in equilibria(v, E) if e.sigma == (1, -1, 1))  # B1 folded: a saddle
     assert eq.kind == "saddle"
     x0 = np.array([eq.beta, *eq.alpha])
-    Jac = fd_jacobian(lambda z: np.concatenate([[torus_field(z[0], z[1:], E, v.params)[0]],
-                                                 torus_field(z[0], z[1:], E, v.params)[1]]), x0)
+    Jac = fd_jacobian(lambda z: np.concatenate([[torus_field(z[0], z[1:], E, v.source_params)[0]],
+                                                 torus_field(z[0], z[1:], E, v.source_params)[1]]), x0)
     lam, vec = np.linalg.eig(Jac)
     unstable = np.real(vec[:, np.real(lam) > 0])
     P = unstable @ np.linalg.pinv(unstable)  # projector onto the unstable subspace

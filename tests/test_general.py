@@ -247,7 +247,7 @@ def test_mass_matrix_is_the_energy_form_and_reduces_to_R():
         v = source_vehicle(rng, n)
         alpha = rng.uniform(-2, 2, n)
         m11, m12, m22 = mk.mass_matrix(alpha, mk.parameters(v))
-        assert math.isclose(m11, float(inertia_R(alpha, v.params)), rel_tol=1e-13)
+        assert math.isclose(m11, float(inertia_R(alpha, v.source_params)), rel_tol=1e-13)
         assert m12 == 0 and math.isclose(m22, v.I0, rel_tol=1e-13)
         v, s, _ = random_general_case(rng, n)
         m11, m12, m22 = mk.mass_matrix(np.array(s.alpha), mk.parameters(v))
@@ -359,7 +359,7 @@ def test_lateral_forces_of_general_convoys_with_forces_match_the_multipliers(n):
         i = inputs.for_vehicle(n)
         _, lam0 = accelerations_and_multipliers(v, q, qd, force=float(i.force(0.0)), torque=float(i.torque(0.0)),
                                                 drag=i.axle_drag, axle_force=i.axle_force)
-        from ntrailer.forces import lateral_forces
+        from ntrailer.lateral import lateral_forces
 
         got = lateral_forces(v, y[None, :], inputs=inputs, times=np.array([0.0]))[0]
         np.testing.assert_allclose(got, lam0, atol=1e-11 * (1 + np.abs(lam0).max()))
@@ -533,10 +533,10 @@ def test_the_source_field_kept_as_the_special_case_agrees_with_the_general_field
         Y = np.column_stack([rng.normal(size=(20, 2)), rng.uniform(-3, 3, (20, n)), rng.normal(size=(20, 3))])
         if n:
             Y[::4, 2 + rng.integers(n)] = np.pi / 2
-        a, b = dynamics.vector_field(Y, v.params), mk.vector_field(Y, mk.parameters(v))
+        a, b = dynamics.vector_field(Y, v.source_params), mk.vector_field(Y, mk.parameters(v))
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-13)
         for y in Y[:3]:
-            e1 = dynamics.field_expressions(y[0], y[1], list(y[2 : 2 + n]), y[-1], tuple(v.params), math)
+            e1 = dynamics.field_expressions(y[0], y[1], list(y[2 : 2 + n]), y[-1], tuple(v.source_params), math)
             e2 = mk.field_expressions(y[0], y[1], list(y[2 : 2 + n]), y[-1], list(mk.parameters(v)), math)
             np.testing.assert_allclose(np.array(e1, float), np.array(e2, float), rtol=1e-12, atol=1e-13)
 

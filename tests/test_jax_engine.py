@@ -31,7 +31,7 @@ def test_engine_namespace_field_equals_the_direct_transcription():
         states.append(np.r_[0.8, 0.5, np.where(np.arange(n) % 2 == 0, np.pi / 2, -0.7), 0.0, 0.0, 0.0])
         Y = np.array(states)
         f = jax.jit(lambda y, p: vector_field(y, p, xp=xp))
-        p = jnp.asarray(v.params)
+        p = jnp.asarray(v.source_params)
         batched = np.asarray(f(jnp.asarray(Y), p))
         vmapped = np.asarray(jax.vmap(f, in_axes=(0, None))(jnp.asarray(Y), p))
         for y, b, w in zip(Y, batched, vmapped):
@@ -51,7 +51,7 @@ def test_engine_field_computes_each_trigonometric_array_once():
     y = jnp.asarray(State(1.0, 0.3, np.linspace(-0.5, 0.5, 50)).vector())
 
     def ops(xp):
-        text = jax.jit(lambda y: vector_field(y, jnp.asarray(v.params), xp=xp)).lower(y).compile().as_text()
+        text = jax.jit(lambda y: vector_field(y, jnp.asarray(v.source_params), xp=xp)).lower(y).compile().as_text()
         return text.count(" cosine("), text.count(" sine(")
 
     assert ops(array_namespace()) == (2, 2)
@@ -80,7 +80,7 @@ def test_pieces_cost_few_steps():
     v, y0 = convoy(2, a=0.2), np.array([1.0, 0.3, 0.4, -0.2, 0.0, 0.0, 0.0])
     ts = np.linspace(0.0, 300.0, 3 * slots(2, 10**6) + 7)
     cut = JaxEngine().integrate(v, y0, ts, 1e-12)
-    ys, steps = _solver(2)[0](jnp.asarray(y0), jnp.asarray(v.params), jnp.asarray(ts), 1e-12)
+    ys, steps = _solver(2)[0](jnp.asarray(y0), jnp.asarray(v.source_params), jnp.asarray(ts), 1e-12)
     assert cut.states.shape == (len(ts), 7)
     assert cut.steps <= 1.1 * int(steps) + 4  # four pieces, each after the first warm-started
     np.testing.assert_allclose(cut.states, np.asarray(ys), atol=1e-9)

@@ -136,9 +136,9 @@ def test_each_package_says_what_goes_in_it():
 
 #: The layers, lowest first (DESIGN.md, "The shape now"): a module imports only its own layer or those below.
 LAYERS = [
-    ("base", ["ntrailer.errors", "ntrailer.version", "ntrailer.records", "ntrailer.inputs", "ntrailer.signals"]),
+    ("base", ["ntrailer.errors", "ntrailer.version", "ntrailer.records", "ntrailer.parsing", "ntrailer.interrupts"]),
     ("model", ["ntrailer.vehicle", "ntrailer.applied", "ntrailer.state", "ntrailer.dynamics", "ntrailer.mechanics",
-               "ntrailer.bodies", "ntrailer.forces"]),
+               "ntrailer.bodies", "ntrailer.lateral"]),
     ("engines", ["ntrailer.engines"]),
     ("results", ["ntrailer.schema", "ntrailer.io"]),
     ("runs", ["ntrailer.simulation", "ntrailer.ensemble", "ntrailer.scenario", "ntrailer.drive"]),

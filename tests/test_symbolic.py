@@ -82,7 +82,7 @@ def test_hamel_derivation_equals_3_1_and_lemma_3_1_5(n, rng):
         alpha = rng.uniform(-np.pi, np.pi, n)
         if i % 5 == 0:
             alpha[i % n] = np.pi / 2
-        got = f([u, w], [*rng.normal(size=2), rng.uniform(-3, 3), *alpha], list(v.params))
+        got = f([u, w], [*rng.normal(size=2), rng.uniform(-3, 3), *alpha], list(v.source_params))
         ref, R, Q, _ = direct_field(u, w, list(alpha), v)
         np.testing.assert_allclose(got[: 2 + n], ref, atol=1e-12 * (1 + np.abs(ref).max()))
         np.testing.assert_allclose(got[2 + n], Q / (v.ell**2 * R), atol=1e-12)  # C^1_12

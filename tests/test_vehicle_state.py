@@ -55,7 +55,7 @@ def test_torus_round_trip(n, E, beta, data):
     alpha = data.draw(st.lists(st.floats(-math.pi, math.pi), min_size=n, max_size=n))
     s = from_torus(v, E, beta, alpha)
     # [3.25] by hand
-    R = float(inertia_R(np.array(alpha), v.params))
+    R = float(inertia_R(np.array(alpha), v.source_params))
     assert math.isclose(s.u, math.sqrt(2 * E / R) * math.cos(beta), rel_tol=1e-14, abs_tol=1e-14)
     assert math.isclose(0.5 * (R * s.u**2 + v.I0 * s.omega**2), E, rel_tol=1e-13)
     t = to_torus(v, s)

@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 from ntrailer import State, Vehicle, convoy, simulate
 from ntrailer.cli import app
 from ntrailer.dynamics import vector_field
-from ntrailer.forces import lateral_forces
+from ntrailer.lateral import lateral_forces
 from ntrailer.verify import (accelerations_and_multipliers, integrate_maximal, maximal_coordinates, random_case,
                              reduced_from_maximal, verify)
 
@@ -46,7 +46,7 @@ def test_pointwise_accelerations_match_the_reduced_field(rng):
         v, s = random_case(rng, n, int(rng.integers(-1, 2)))
         q, qd = maximal_coordinates(v, s)
         qdd, _ = accelerations_and_multipliers(v, q, qd)
-        f = vector_field(s.vector(), v.params)
+        f = vector_field(s.vector(), v.source_params)
         th0, w = s.theta, s.omega
         udot = qdd[0] * np.cos(th0) + qdd[1] * np.sin(th0) + (-qd[0] * np.sin(th0) + qd[1] * np.cos(th0)) * w
         assert abs(udot - f[0]) < 1e-12 and abs(qdd[2] - f[1]) < 1e-12

@@ -23,7 +23,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .errors import NTrailerError, field_error
-from .inputs import element, moderate, read_csv_columns, real
+from .parsing import element, moderate, read_csv_columns, real
 
 __all__ = ["Constant", "Sine", "Schedule", "Function", "Inputs", "signal", "COASTING", "from_schedule_csv", "drag_force_arrays", "sine_parameters"]
 

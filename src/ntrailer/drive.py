@@ -25,7 +25,7 @@ import numpy as np
 
 from .applied import Inputs
 from .errors import field_error
-from .inputs import integer, real
+from .parsing import integer, real
 from .simulation import simulate
 from .state import State
 

@@ -184,7 +184,7 @@ def inertia_R(alpha: Any, p: Any, xp: Any = np) -> Any:
     alpha : array_like, shape (..., n)
         Shape angles [2.9].
     p : array_like
-        The source's parameters ``(M, J0, a, m, J, ell)`` (:attr:`ntrailer.Vehicle.params`).
+        The source's parameters ``(M, J0, a, m, J, ell)`` (:attr:`ntrailer.Vehicle.source_params`).
     xp : module, optional
         The array namespace (``numpy``, default, or ``jax.numpy``).
 
@@ -219,7 +219,7 @@ def vector_field(y: Any, p: Any, xp: Any = np) -> Any:
     y : array_like, shape (..., n + 5)
         States ``(u, omega, alpha_1..alpha_n, x, y, theta)``.
     p : array_like
-        The source's parameters ``(M, J0, a, m, J, ell)`` (:attr:`ntrailer.Vehicle.params`).
+        The source's parameters ``(M, J0, a, m, J, ell)`` (:attr:`ntrailer.Vehicle.source_params`).
     xp : module, optional
         The array namespace (``numpy``, default, or ``jax.numpy``).
 
@@ -270,7 +270,7 @@ def energy(u: Any, omega: Any, alpha: Any, p: Any, xp: Any = np) -> Any:
     alpha : array_like, shape (..., n)
         Shape angles [2.9].
     p : array_like
-        The source's parameters ``(M, J0, a, m, J, ell)`` (:attr:`ntrailer.Vehicle.params`).
+        The source's parameters ``(M, J0, a, m, J, ell)`` (:attr:`ntrailer.Vehicle.source_params`).
     xp : module, optional
         The array namespace (``numpy``, default, or ``jax.numpy``).
 
@@ -300,7 +300,7 @@ def torus_field(beta: Any, alpha: Any, E: float, p: Any, xp: Any = np) -> tuple[
     E : float
         The energy level (> 0).
     p : array_like
-        The source's parameters ``(M, J0, a, m, J, ell)`` (:attr:`ntrailer.Vehicle.params`).
+        The source's parameters ``(M, J0, a, m, J, ell)`` (:attr:`ntrailer.Vehicle.source_params`).
     xp : module, optional
         The array namespace (``numpy``, default, or ``jax.numpy``).
 

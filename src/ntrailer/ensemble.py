@@ -24,7 +24,7 @@ from . import mechanics
 from .engines import choose, engines_that
 from .applied import Inputs
 from .errors import NTrailerError, field_error
-from .inputs import real
+from .parsing import real
 from .vehicle import Vehicle
 
 __all__ = ["ensemble", "OBSERVABLES", "BATCH_OBSERVABLES", "EVENT_OBSERVABLES", "ENSEMBLE_ENGINES",

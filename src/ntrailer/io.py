@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Iterator, Sequence
 
 from .schema import REQUIRED, vehicle_of
-from .signals import Terminated, report  # SIGTERM, raised like KeyboardInterrupt; the one line it prints
+from .interrupts import Terminated, report  # SIGTERM, raised like KeyboardInterrupt; the one line it prints
 from .errors import NTrailerError, field_error
 
 __all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_path", "atomic_dir",
@@ -172,7 +172,7 @@ def deferred_interrupts() -> Iterator[None]:
     ------
     KeyboardInterrupt
         On leaving the block, when Ctrl-C arrived inside it.
-    ntrailer.signals.Terminated
+    ntrailer.interrupts.Terminated
         On leaving the block, when SIGTERM arrived inside it.
 
     Examples

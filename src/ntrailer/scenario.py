@@ -23,7 +23,7 @@ import os
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from .inputs import check_keys, read_toml, real
+from .parsing import check_keys, read_toml, real
 from .errors import NTrailerError, field_error
 from .state import State, from_energy_and_yaw_rate, from_torus
 from .vehicle import BODY_FIELDS, PARAMETERS, Vehicle, preset

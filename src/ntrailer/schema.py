@@ -19,7 +19,7 @@ import xarray as xr
 
 from . import bodies, mechanics
 from .applied import drag_force_arrays
-from .forces import lateral_forces as side_forces
+from .lateral import lateral_forces as side_forces
 from .vehicle import BODY_FIELDS, PARAMETERS, Vehicle
 from .version import __version__
 

@@ -19,7 +19,7 @@ from .applied import Inputs
 from .engines import choose
 from .engines.base import Progress
 from .errors import NTrailerError, field_error
-from .inputs import real
+from .parsing import real
 from .io import save_trajectory
 from .records import Record
 from .schema import describe, trajectory
@@ -152,7 +152,7 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
         Called with the time reached, a few dozen times during the run.
     lateral_forces : bool
         Also store ``lateral_force(time, body)``: the side force on every axle, positive towards
-        the left of the body's heading (:func:`ntrailer.forces.lateral_forces`).
+        the left of the body's heading (:func:`ntrailer.lateral.lateral_forces`).
     inputs : Inputs, optional
         Applied forces (:class:`ntrailer.applied.Inputs`): traction and yaw torque on B0, axle drag
         and axle forces. Default: none (the source's coasting convoy).

@@ -15,7 +15,7 @@ import numpy as np
 from .dynamics import energy as _energy
 from .dynamics import inertia_R
 from .errors import NTrailerError, field_error
-from .inputs import element, moderate, real
+from .parsing import element, moderate, real
 from .vehicle import Vehicle
 
 __all__ = ["State", "TorusState", "from_torus", "from_energy_and_yaw_rate", "to_torus"]
@@ -85,7 +85,7 @@ class State:
     def energy(self, vehicle: Vehicle) -> float:
         """The energy [3.17] of this state for ``vehicle``."""
         self.check(vehicle)
-        return float(_energy(self.u, self.omega, np.array(self.alpha), vehicle.params))
+        return float(_energy(self.u, self.omega, np.array(self.alpha), vehicle.source_params))
 
 
 @dataclass(frozen=True)
@@ -153,7 +153,7 @@ def from_torus(vehicle: Vehicle, energy: float, beta: float, alpha: Sequence[flo
     alpha = _angles("alpha", alpha)
     if len(alpha) != vehicle.n:
         raise NTrailerError(f"`alpha` must have n = {vehicle.n} entries; got {len(alpha)}: {list(alpha)}")
-    R = float(inertia_R(np.array(alpha), vehicle.params))
+    R = float(inertia_R(np.array(alpha), vehicle.source_params))
     return State(u=math.sqrt(2 * E / R) * math.cos(beta), omega=math.sqrt(2 * E / vehicle.I0) * math.sin(beta),
                  alpha=alpha, x=x, y=y, theta=theta)
 
@@ -230,6 +230,6 @@ def to_torus(vehicle: Vehicle, state: State) -> TorusState:
     E = state.energy(vehicle)
     if E <= 0:
         raise field_error("energy", E, "> 0 for torus angles (the convoy is at rest)")
-    R = float(inertia_R(np.array(state.alpha), vehicle.params))
+    R = float(inertia_R(np.array(state.alpha), vehicle.source_params))
     beta = math.atan2(state.omega * math.sqrt(vehicle.I0), state.u * math.sqrt(R))
     return TorusState(energy=E, beta=beta, alpha=state.alpha)

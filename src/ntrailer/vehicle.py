@@ -18,7 +18,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .errors import NTrailerError, field_error
-from .inputs import element, integer, moderate, read_toml
+from .parsing import element, integer, moderate, read_toml
 
 __all__ = [
     "Vehicle",
@@ -316,13 +316,21 @@ class Vehicle:
         return self.J0 + self.M * self.a**2
 
     @cached_property
-    def params(self) -> np.ndarray:
-        """The source's parameters as one float vector in the order :data:`~ntrailer.vehicle.PARAMETERS`
-        (vehicles of the source's form; the general field takes :func:`ntrailer.mechanics.parameters`).
-        Computed once per vehicle, read-only."""
+    def source_params(self) -> np.ndarray:
+        """The source's six parameters ``(M, J0, a, m, J, ell)`` as one float vector (the order of
+        :data:`~ntrailer.vehicle.PARAMETERS`): what the source's field [3.1] takes. The general field (spec §11)
+        takes :func:`ntrailer.mechanics.parameters` (5n + 3 values). Computed once per vehicle, read-only."""
         out = np.array([self.M, self.J0, self.a, self.m, self.J, self.ell], dtype=float)
         out.flags.writeable = False
         return out
+
+    @property
+    def params(self) -> np.ndarray:
+        """Deprecated name of :attr:`source_params` (until 0.5)."""
+        import warnings
+
+        warnings.warn("Vehicle.params is now Vehicle.source_params", DeprecationWarning, stacklevel=2)
+        return self.source_params
 
     def replace(self, **changes: Any) -> "Vehicle":
         """A copy with some fields changed (validated again), in the form the changes use."""
@@ -448,7 +456,7 @@ def convoy(n: int, *, M: float = 2.0, J0: float = 0.6, a: float = 0.4, m: float 
 
     Examples
     --------
-    >>> convoy(3).params.tolist()
+    >>> convoy(3).source_params.tolist()
     [2.0, 0.6, 0.4, 1.0, 0.2, 1.0]
     """
     return Vehicle(n=n, M=M, J0=J0, a=a, m=m, J=J, ell=ell)

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..dynamics import torus_field
 from ..errors import NTrailerError, field_error
-from ..inputs import moderate
+from ..parsing import moderate
 from ..state import State, to_torus
 from ..vehicle import Vehicle
 from .linear import complex_step_jacobian
@@ -180,7 +180,7 @@ def transverse_eigenvalues(vehicle: Vehicle, energy: float, beta: float, alpha) 
     >>> bool(np.all(transverse_eigenvalues(v, t.energy, t.beta, c.alpha).real < 0))   # the stable branch
     True
     """
-    p = vehicle.params
+    p = vehicle.source_params
 
     def f(X):
         return torus_field(beta, X, energy, p)[1]

@@ -48,7 +48,7 @@ import numpy as np
 from .. import mechanics
 from ..dynamics import torus_field
 from ..errors import NTrailerError, field_error
-from ..inputs import moderate
+from ..parsing import moderate
 from ..vehicle import Vehicle
 from .linear import classify, complex_step_jacobian
 
@@ -185,7 +185,7 @@ def _one(vehicle: Vehicle, E: float, sigma: tuple[int, ...]) -> Equilibrium:
     beta = 0.0 if sigma[0] == 1 else math.pi
 
     if vehicle.is_source:  # the torus field [3.26]-[3.27] in (beta, alpha): vectorised, fast for 2^(n+1) points
-        p6 = vehicle.params
+        p6 = vehicle.source_params
 
         def f(X):
             bd, adot = torus_field(X[:, 0], X[:, 1:], E, p6)

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from ..errors import NTrailerError
-from ..inputs import element, integer, real
+from ..parsing import element, integer, real
 
 __all__ = ["Nonholonomy", "nonholonomy", "joint_code", "TOLERANCE"]
 

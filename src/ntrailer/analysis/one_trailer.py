@@ -33,7 +33,7 @@ from scipy.optimize import brentq
 from ..dynamics import inertia_R
 from ..engines import get_engine
 from ..errors import NTrailerError, field_error
-from ..inputs import moderate
+from ..parsing import moderate
 from ..records import Record
 from ..vehicle import Vehicle
 
@@ -276,7 +276,7 @@ def critical_energy(vehicle: Vehicle, omega0: float) -> float:
 
 
 def _R(vehicle: Vehicle, alpha):
-    return inertia_R(np.asarray(alpha, dtype=float)[..., None], vehicle.params)
+    return inertia_R(np.asarray(alpha, dtype=float)[..., None], vehicle.source_params)
 
 
 def circle_speed(vehicle: Vehicle, E: float, omega0: float, alpha):

@@ -12,8 +12,8 @@ from typing import Annotated, Any, Callable, Optional
 import typer
 
 from ..errors import NTrailerError
-from ..inputs import parse_floats
-from ..signals import Terminated, report, seen
+from ..parsing import parse_floats
+from ..interrupts import Terminated, report, seen
 
 __all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress", "vehicle_overrides", "vehicle_from",
            "fmt_values"]

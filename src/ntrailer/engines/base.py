@@ -18,7 +18,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import IntegrationError, NTrailerError, field_error
-from ..inputs import integer, real
+from ..parsing import integer, real
 from ..vehicle import Vehicle
 
 __all__ = ["Engine", "REGISTRY", "EngineResult", "Run", "Stop", "Progress", "PROGRESS_INTERVAL", "SIGNAL_KINDS",

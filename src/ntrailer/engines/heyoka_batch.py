@@ -77,7 +77,7 @@ def batch_system(vehicles, inputs=None) -> tuple[tuple, np.ndarray, bool]:
     if all(v.is_source for v in vehicles) and all(i is None or i.coasting for i in per):
         key = ("source", n)
         _SYSTEMS.setdefault(key, (n, lambda: system(n), COMPACT_MODE_N))
-        return key, np.stack([v.params for v in vehicles]), False
+        return key, np.stack([v.source_params for v in vehicles]), False
     for i in per:
         if i is not None and (i.calls_python or i.knots()):
             raise NTrailerError("ensembles take constant and sine forces; a schedule or a Python callable runs "

@@ -99,7 +99,7 @@ class _HeyokaRun(base.Run):
         self.vehicle, self.inputs, self.gs = vehicle, inputs, None
         if uses_source_field(vehicle, inputs):
             self.ta, self.compile_s = build_integrator(vehicle.n, tol, compact=compact)
-            self.ta.pars[:] = vehicle.params[: len(self.ta.pars)]
+            self.ta.pars[:] = vehicle.source_params[: len(self.ta.pars)]
         else:
             self.ta, self.gs, self.compile_s = build_general(vehicle, inputs, tol, compact=compact)
             self.work = self.gs.work

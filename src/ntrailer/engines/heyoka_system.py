@@ -41,7 +41,7 @@ def system(n: int) -> list:
     """heyoka's form of the source's field [3.1] (:func:`ntrailer.dynamics.field_expressions`).
 
     State ``(u, omega, alpha_1..alpha_n, x, y, theta)``, parameters ``par[0..5]`` (the vehicle's
-    ``params``). Every heyoka integrator of the source's vehicle (engine, ensembles, events) is
+    ``source_params``). Every heyoka integrator of the source's vehicle (engine, ensembles, events) is
     built from this one system.
 
     Parameters

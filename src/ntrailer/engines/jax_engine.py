@@ -111,7 +111,7 @@ def array_namespace():
     >>> import numpy as np
     >>> from ntrailer import convoy, dynamics
     >>> y = np.array([1.0, 0.2, 0.1, -0.1, 0.0, 0.0, 0.3])
-    >>> p = convoy(2).params
+    >>> p = convoy(2).source_params
     >>> bool(np.allclose(dynamics.vector_field(y, p, xp=array_namespace()), dynamics.vector_field(y, p), rtol=1e-14))
     True
     """
@@ -320,7 +320,7 @@ class _JaxRun(base.Run):
         n = self.vehicle.n
         targets = samples if samples.size and samples[-1] == b else np.append(samples, b)
         solve, _ = _compiled(n, self.size, self.general, self.work)
-        p = jnp.asarray(general_parameters(self.vehicle, self.inputs, a) if self.general else self.vehicle.params)
+        p = jnp.asarray(general_parameters(self.vehicle, self.inputs, a) if self.general else self.vehicle.source_params)
         times = np.concatenate([[a], targets])
         out, steps, i, last, yj = [], 0, 0, len(times) - 1, jnp.asarray(y, dtype=jnp.float64)
         while i < last:
@@ -405,7 +405,7 @@ def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np
     n, N = vs[0].n, len(Y0)
     Z0 = np.concatenate([Y0, np.zeros((N, n + 2))], axis=1) if quadratures else Y0
     general = not all(v.is_source for v in vs)
-    P = np.stack([general_parameters(v, None) if general else v.params for v in vs])
+    P = np.stack([general_parameters(v, None) if general else v.source_params for v in vs])
     size = min(b for b in (1 << (N - 1).bit_length(), 3 << max(0, (N - 1).bit_length() - 2)) if b >= N)
     rows = np.minimum(np.arange(size), N - 1)
     _, vsolve = _solver(n, quadratures, general)

@@ -67,7 +67,7 @@ class _ScipyRun(base.Run):
     def __init__(self, vehicle: Vehicle, inputs, tol: float) -> None:
         self.tol = tol
         if uses_source_field(vehicle, inputs):
-            p = vehicle.params
+            p = vehicle.source_params
             field = lambda _t, y: dynamics.vector_field(y, p)  # noqa: E731
         else:
             inputs = (inputs or COASTING).for_vehicle(vehicle.n)

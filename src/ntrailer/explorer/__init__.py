@@ -11,7 +11,7 @@
 * ``POST /api/equilibria`` — ``{"vehicle": {...}, "energy": E}``;
 * ``POST /api/circles`` — ``{"vehicle": {...}, "u0": U, "omega0": W}``;
 * ``POST /api/drive/start``, ``/api/drive/step``, ``/api/plan`` — the drive and plan modes
-  (:mod:`ntrailer.explorer.drive`).
+  (:mod:`ntrailer.explorer.sessions`).
 
 Bad input answers 400 with ``{"error": message, "field": name}``: the library's own message, and
 the field it names so the page can show it next to that field.
@@ -41,7 +41,7 @@ from urllib.parse import urlsplit
 from ..errors import NTrailerError
 from .api import (LIMITS, MAX_FRAMES, Cancelled, field_of, circles_payload, equilibria_payload, limits_text,
                   simulate_payload, vehicle_payload)
-from .drive import DriveSessions, plan_payload
+from .sessions import DriveSessions, plan_payload
 
 __all__ = ["serve", "simulate_payload", "vehicle_payload", "MAX_FRAMES", "LIMITS", "Cancelled"]
 

@@ -1,7 +1,7 @@
 """The explorer's answers, one function per endpoint: a request's JSON in, the page's JSON out.
 
 Each is a call of the public API within :data:`LIMITS`; the server (:mod:`ntrailer.explorer`) routes to
-them and the live drive and the planner's page are :mod:`ntrailer.explorer.drive`. A new endpoint is one
+them and the live drive and the planner's page are :mod:`ntrailer.explorer.sessions`. A new endpoint is one
 function here and one entry in the server's ``ROUTES``.
 """
 
@@ -16,7 +16,7 @@ import numpy as np
 from ..analysis.circles import circles
 from ..analysis.equilibria import equilibria
 from ..errors import NTrailerError
-from ..inputs import check_keys, parse_floats, real
+from ..parsing import check_keys, parse_floats, real
 from ..scenario import VEHICLE_KEYS, build_scenario, build_vehicle, scenario_tables
 from ..simulation import sample_count, simulate, summary
 

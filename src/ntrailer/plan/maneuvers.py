@@ -13,7 +13,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import NTrailerError, field_error
-from ..inputs import real
+from ..parsing import real
 from .paths import Cumulative, Curve, Path, Tangent, Waypoints, from_waypoints_csv, jax_x64
 
 __all__ = ["smooth_step", "lane_change", "u_turn", "reverse_into_bay", "MANEUVERS", "maneuver", "path_from", "from_description"]

@@ -30,7 +30,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import NTrailerError, field_error
-from ..inputs import read_csv_columns
+from ..parsing import read_csv_columns
 
 __all__ = ["jax_x64", "CHUNK", "chunked", "Cumulative", "Path", "Curve", "Tangent", "Waypoints", "from_waypoints_csv", "spline_degree"]
 

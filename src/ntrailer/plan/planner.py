@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import NTrailerError, field_error
-from ..inputs import real
+from ..parsing import real
 from ..records import Record
 from . import flat
 from .maneuvers import from_description

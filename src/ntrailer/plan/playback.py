@@ -25,7 +25,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import field_error
-from ..inputs import real
+from ..parsing import real
 from ..applied import Function, Inputs
 from ..simulation import simulate
 from ..state import State

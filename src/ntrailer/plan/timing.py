@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import field_error
-from ..inputs import real
+from ..parsing import real
 
 __all__ = ["TimeLaw", "time_law"]
 

@@ -12,7 +12,7 @@ import xarray as xr
 
 from . import common  # noqa: F401
 from ..errors import NTrailerError, field_error
-from ..inputs import integer
+from ..parsing import integer
 from ..io import atomic_path, check_output, write_animation
 from ..schema import vehicle_of
 

@@ -73,7 +73,7 @@ def fig_3_2a(vehicle: Vehicle | None = None, energy: float = 1.0):
     v = vehicle or _a_pos()
     a = np.linspace(-np.pi / 2, 3 * np.pi / 2, 60)
     A, B = np.meshgrid(a, a)
-    bdot, adot = torus_field(B, A[..., None], energy, v.params)
+    bdot, adot = torus_field(B, A[..., None], energy, v.source_params)
     fig, ax = plt.subplots(figsize=(6.5, 6), layout="constrained")
     ax.streamplot(A, B, adot[..., 0], bdot, density=1.4, color=np.hypot(adot[..., 0], bdot), cmap="Greys",
                   linewidth=0.8, arrowsize=0.9)

@@ -16,7 +16,7 @@ import numpy as np
 from ..applied import COASTING
 from ..ensemble import ensemble, observable_variables
 from ..errors import NTrailerError
-from ..inputs import integer
+from ..parsing import integer
 from ..records import Record
 from ..io import atomic_dir, check_output, discard_folder, remove_stale, write_zarr
 from ..scenario import build_scenario

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..ensemble import ENSEMBLE_ENGINES, EVENT_ENGINES, EVENT_OBSERVABLES, OBSERVABLES
 from ..errors import NTrailerError, field_error
-from ..inputs import check_keys, integer, read_toml, real
+from ..parsing import check_keys, integer, read_toml, real
 from ..scenario import INITIAL_KEYS, build_scenario, scenario_tables
 from ..vehicle import BODY_FIELDS, PARAMETERS
 from ..scenario import build_vehicle

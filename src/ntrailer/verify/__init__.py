@@ -22,7 +22,7 @@ from ..vehicle import Vehicle
 from .maximal import accelerations_and_multipliers, integrate_maximal, velocities_from_reduced
 from ..applied import Inputs, Sine
 from ..errors import field_error
-from ..inputs import integer, real
+from ..parsing import integer, real
 
 __all__ = ["verify", "verify_suite", "VerifyReport", "random_case", "maximal_coordinates", "reduced_from_maximal", "random_general_case",
            "accelerations_and_multipliers", "integrate_maximal", "velocities_from_reduced"]

@@ -21,7 +21,7 @@ from ..applied import Inputs
 from ..bodies import axles, headings
 from ..drive import Drive
 from ..errors import NTrailerError
-from ..inputs import check_keys, real
+from ..parsing import check_keys, real
 from ..plan import plan, summarize
 from ..plan.maneuvers import path_from
 from .api import MAX_FRAMES, frames, vehicle_payload
