@@ -138,18 +138,23 @@ class Schedule:
                                     f"t = {t[i - 1]!r}", field="schedule.t", value=t[i], allowed="increasing times")
         object.__setattr__(self, "times", t)
         object.__setattr__(self, "values", v)
+        # arrays for the lookups (evaluation and each piece's line in O(log rows), not a conversion per call)
+        for name, data in (("_t", t), ("_v", v)):
+            arr = np.array(data, dtype=float)
+            arr.flags.writeable = False
+            object.__setattr__(self, name, arr)
 
     def __call__(self, t: Any, state: Any = None) -> Any:
-        return np.interp(np.asarray(t, dtype=float), self.times, self.values)
+        return np.interp(np.asarray(t, dtype=float), self._t, self._v)
 
     def segment(self, t: float) -> tuple[float, float]:
         """``(intercept, slope)`` of the piece that holds just after time ``t``: value = intercept + slope t."""
-        T, V = self.times, self.values
+        T, V = self._t, self._v
         k = int(np.searchsorted(T, t, side="right"))
         if k == 0 or k == len(T):
-            return (V[0] if k == 0 else V[-1]), 0.0
-        slope = (V[k] - V[k - 1]) / (T[k] - T[k - 1])
-        return V[k - 1] - slope * T[k - 1], slope
+            return float(V[0] if k == 0 else V[-1]), 0.0
+        slope = float((V[k] - V[k - 1]) / (T[k] - T[k - 1]))
+        return float(V[k - 1] - slope * T[k - 1]), slope
 
     def knots(self) -> tuple[float, ...]:
         return self.times

@@ -32,6 +32,7 @@ from typing import Iterator, Sequence
 from .schema import REQUIRED, vehicle_of
 from .interrupts import Terminated, report  # SIGTERM, raised like KeyboardInterrupt; the one line it prints
 from .errors import NTrailerError, field_error
+from .parsing import physical_memory
 
 __all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_path", "atomic_dir",
            "remove_stale", "deferred_interrupts", "save_trajectory", "load_trajectory", "vehicle_of",
@@ -589,6 +590,8 @@ def save_vehicle(vehicle, path: str | os.PathLike[str], *, overwrite: bool = Tru
 
 #: What a file must hold to be read back as a Trajectory.
 TRAJECTORY_VARIABLES = REQUIRED
+#: A trajectory read back may take at most this fraction of the machine's memory.
+TRAJECTORY_MEMORY_FRACTION = 0.25
 
 
 def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
@@ -632,6 +635,13 @@ def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
         raise NTrailerError(f"`{field}` file {str(p)!r} does not exist", field=field, value=str(p))
     if p.is_dir():
         raise field_error(field, str(p), "a NetCDF file written by `ntrailer simulate --out`, not a folder")
+    if not p.is_file():
+        raise field_error(field, str(p), "a NetCDF file written by `ntrailer simulate --out`, not a device or a pipe")
+    limit = int(TRAJECTORY_MEMORY_FRACTION * physical_memory())
+    if p.stat().st_size > limit:
+        raise NTrailerError(f"`{field}` file {str(p)!r} is {p.stat().st_size / 2**20:.3g} MB; the limit is "
+                            f"{limit / 2**20:.3g} MB ({TRAJECTORY_MEMORY_FRACTION:.0%} of this machine's memory)",
+                            field=field, value=str(p), allowed=f"at most {limit / 2**20:.3g} MB")
     try:
         with xr.open_dataset(p, engine="netcdf4") as ds:
             ds = ds.load()

@@ -240,9 +240,94 @@ def integer(field: str, value: Any, low: int = 0, allowed: str | None = None) ->
     return int(value)
 
 
+#: The largest file of each kind the package reads (checked before reading: a scenario or a sweep spec is a few
+#: kB, a schedule or waypoints file a few MB; bounded so that ``/dev/zero`` or a wrong file cannot exhaust memory).
+SIZE_LIMITS = {"toml": 1 << 20, "csv": 50 << 20}
+
+
+def physical_memory() -> int:
+    """This machine's memory in bytes (8 GiB where the system does not say).
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> physical_memory() > 0
+    True
+    """
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 8 * 2**30
+
+
+def _size(n: int) -> str:
+    return f"{n / 2**20:.3g} MB" if n >= 2**20 else f"{n / 2**10:.3g} kB" if n >= 2**10 else f"{n} bytes"
+
+
+def read_bytes(path: str | os.PathLike[str], field: str, limit: int, kind: str = "file") -> bytes:
+    """The bytes of a regular file no larger than ``limit``, checked before reading (and while reading: a
+    file that grows past the limit is refused too).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    field : str
+        The name errors call the file by.
+    limit : int
+        The most bytes allowed.
+    kind : str
+        What the file should be, for messages ("a TOML file").
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    NTrailerError
+        Missing, a folder, not a regular file (a device, a pipe), larger than ``limit``, or unreadable.
+
+    Examples
+    --------
+    >>> read_bytes("/dev/zero", "schedule", 1 << 20)
+    Traceback (most recent call last):
+    ...
+    ntrailer.errors.NTrailerError: `schedule` file '/dev/zero' is not a regular file (a device, a pipe or a socket); expected file
+    """
+    import stat
+
+    where = f"`{field}` file {str(path)!r}"
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise NTrailerError(f"{where} does not exist", field=field, value=str(path)) from None
+    except OSError as exc:
+        raise NTrailerError(f"{where} cannot be read ({exc.strerror})", field=field, value=str(path)) from None
+    if stat.S_ISDIR(st.st_mode):
+        raise NTrailerError(f"{where} is a folder, not {kind}", field=field, value=str(path))
+    if not stat.S_ISREG(st.st_mode):
+        raise NTrailerError(f"{where} is not a regular file (a device, a pipe or a socket); expected {kind}",
+                            field=field, value=str(path))
+    if st.st_size > limit:
+        raise NTrailerError(f"{where} is {_size(st.st_size)}; the limit is {_size(limit)}", field=field,
+                            value=str(path), allowed=f"at most {_size(limit)}")
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(limit + 1)
+    except OSError as exc:
+        raise NTrailerError(f"{where} cannot be read ({exc.strerror})", field=field, value=str(path)) from None
+    if len(raw) > limit:
+        raise NTrailerError(f"{where} grew past the limit of {_size(limit)} while being read", field=field,
+                            value=str(path), allowed=f"at most {_size(limit)}")
+    return raw
+
+
 def read_toml(path: str | os.PathLike[str], label: str) -> dict:
-    """The parsed file; a missing file, a folder, a binary or non-UTF-8 file or bad TOML is an
-    :class:`~ntrailer.errors.NTrailerError` naming ``label``.
+    """The parsed file; a missing file, a folder, a device, a file over :data:`SIZE_LIMITS`, a binary or
+    non-UTF-8 file or bad TOML is an :class:`~ntrailer.errors.NTrailerError` naming ``label``.
 
     Parameters
     ----------
@@ -258,8 +343,8 @@ def read_toml(path: str | os.PathLike[str], label: str) -> dict:
     Raises
     ------
     NTrailerError
-        When the file does not exist, is a folder, cannot be read, is not UTF-8 or is not valid TOML;
-        ``field`` is the label.
+        When the file does not exist, is a folder or not a regular file, is larger than the limit, cannot be
+        read, is not UTF-8 or is not valid TOML; ``field`` is the label.
 
     Examples
     --------
@@ -269,37 +354,32 @@ def read_toml(path: str | os.PathLike[str], label: str) -> dict:
     >>> read_toml(f, "`config`")
     {'run': {'t_final': 5.0}}
     """
+    field = label.strip("`")
     where = f"{label} file {str(path)!r}"
+    raw = read_bytes(path, field, SIZE_LIMITS["toml"], "a TOML file")
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
-    except FileNotFoundError:
-        raise NTrailerError(f"{where} does not exist", field=label.strip("`"), value=str(path)) from None
-    except IsADirectoryError:
-        raise NTrailerError(f"{where} is a folder, not a TOML file", field=label.strip("`"), value=str(path)) from None
-    except OSError as exc:
-        raise NTrailerError(f"{where} cannot be read ({exc.strerror})", field=label.strip("`"),
-                            value=str(path)) from None
-    try:
-        text = raw.decode("utf-8")
+        text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise NTrailerError(f"{where} is not a UTF-8 text file (byte {exc.start} cannot be decoded); "
-                            "expected TOML", field=label.strip("`"), value=str(path)) from None
+                            "expected TOML", field=field, value=str(path)) from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise NTrailerError(f"{where} is not valid TOML: {exc}", field=label.strip("`"), value=str(path)) from None
+        raise NTrailerError(f"{where} is not valid TOML: {exc}", field=field, value=str(path)) from None
 
 
 def read_csv_columns(path: str | os.PathLike[str], columns: tuple[str, ...], *, field: str) -> dict[str, list[float]]:
     """The named numeric ``columns`` of a CSV file with a header row (other columns ignored, blank rows skipped).
+
+    The file is at most :data:`SIZE_LIMITS` ``["csv"]``, UTF-8 (a byte-order mark is allowed); every error
+    names the file's line and the column.
 
     Parameters
     ----------
     path : str or os.PathLike
         The CSV file.
     columns : tuple of str
-        The columns wanted, each a number in every row.
+        The columns wanted, each a finite number in every row.
     field : str
         The name errors call the file by.
 
@@ -310,8 +390,8 @@ def read_csv_columns(path: str | os.PathLike[str], columns: tuple[str, ...], *, 
     Raises
     ------
     NTrailerError
-        The file cannot be read, is empty, lacks a column, or has a cell that is not a number (row and column
-        named).
+        The file cannot be read, is too large, binary or not UTF-8, is empty, lacks a column or names one
+        twice, or has a cell that is not a finite number (its line and column named).
 
     Examples
     --------
@@ -322,35 +402,60 @@ def read_csv_columns(path: str | os.PathLike[str], columns: tuple[str, ...], *, 
     {'x': [0.0, 2.0], 'y': [1.0, 3.0]}
     """
     import csv
+    from array import array
 
+    where = f"`{field}` file {str(path)!r}"
+    raw = read_bytes(path, field, SIZE_LIMITS["csv"], "a CSV file")
+    nul = raw.find(b"\0")
+    if nul >= 0:
+        raise NTrailerError(f"{where} is a binary file (a NUL byte at byte {nul}); expected CSV text", field=field,
+                            value=str(path))
     try:
-        with open(path, newline="") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise NTrailerError(f"`{field}` file {str(path)!r} cannot be read ({exc.strerror})", field=field,
-                            value=str(path)) from None
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise NTrailerError(f"{where}, line {line}: byte {exc.start} is not UTF-8 text; save the file as UTF-8",
+                            field=field, value=str(path)) from None
+    del raw
     named = ",".join(columns)
-    if not rows:
-        raise NTrailerError(f"`{field}` file {str(path)!r} is empty; it needs a header row {named}",
-                            field=field, value=str(path))
-    header = [h.strip() for h in rows[0]]
+    reader = csv.reader(text.splitlines(), strict=True)
+    try:
+        header = next(reader, None)
+    except csv.Error as exc:
+        raise NTrailerError(f"{where}, line 1: {exc}", field=field, value=str(path)) from None
+    if not header:
+        raise NTrailerError(f"{where} is empty; it needs a header row {named}", field=field, value=str(path))
+    header = [h.strip() for h in header]
     missing = [c for c in columns if c not in header]
     if missing:
-        raise NTrailerError(f"`{field}` file {str(path)!r} lacks column(s) {missing}; its header is {header} and "
-                            f"must name {', '.join(columns)}", field=field, value=str(path), allowed=f"columns {named}")
-    out: dict[str, list[float]] = {c: [] for c in columns}
-    for r, row in enumerate(rows[1:], start=2):
-        if not any(cell.strip() for cell in row):
-            continue
-        for c in columns:
-            j = header.index(c)
-            text = row[j].strip() if j < len(row) else ""
-            try:
-                out[c].append(float(text))
-            except ValueError:
-                raise NTrailerError(f"`{field}` file {str(path)!r}, row {r}, column {c}: {text!r} is not a number",
-                                    field=field, value=text) from None
-    return out
+        raise NTrailerError(f"{where} lacks column(s) {missing}; its header is {header} and must name "
+                            f"{', '.join(columns)}", field=field, value=str(path), allowed=f"columns {named}")
+    twice = [c for c in columns if header.count(c) > 1]
+    if twice:
+        raise NTrailerError(f"{where} names column {twice[0]!r} twice in its header {header}", field=field,
+                            value=str(path))
+    index = {c: header.index(c) for c in columns}
+    out = {c: array("d") for c in columns}  # 8 bytes a value, not a Python float each
+    try:
+        for row in reader:
+            if not any(cell.strip() for cell in row):
+                continue
+            for c, j in index.items():
+                cell = row[j].strip() if j < len(row) else ""
+                try:
+                    if "_" in cell:  # float() reads 1_0 as 10
+                        raise ValueError
+                    value = float(cell)
+                except ValueError:
+                    raise NTrailerError(f"{where}, line {reader.line_num}, column {c!r} (column {j + 1}): "
+                                        f"{cell[:40]!r} is not a number", field=field, value=cell[:40]) from None
+                if not math.isfinite(value):
+                    raise NTrailerError(f"{where}, line {reader.line_num}, column {c!r} (column {j + 1}): {cell!r} is "
+                                        "not a finite number", field=field, value=cell)
+                out[c].append(value)
+    except csv.Error as exc:
+        raise NTrailerError(f"{where}, line {reader.line_num}: {exc}", field=field, value=str(path)) from None
+    return {c: v.tolist() for c, v in out.items()}
 
 
 def check_keys(table: str, data: Any, allowed: tuple[str, ...]) -> dict[str, Any]:

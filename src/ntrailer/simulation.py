@@ -19,7 +19,7 @@ from .applied import Inputs
 from .engines import choose
 from .engines.base import Progress
 from .errors import NTrailerError, field_error
-from .parsing import real
+from .parsing import physical_memory, real
 from .io import save_trajectory
 from .records import Record
 from .schema import describe, trajectory
@@ -30,13 +30,6 @@ __all__ = ["simulate", "save", "summary", "RunSummary", "time_grid", "sample_cou
 
 #: A run may keep at most this fraction of the machine's memory in saved samples.
 MEMORY_FRACTION = 0.25
-
-
-def _physical_memory() -> int:
-    try:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):
-        return 8 * 2**30
 
 
 def sample_count(n: int, t_final: float, dt: float | None) -> int:
@@ -80,7 +73,7 @@ def sample_count(n: int, t_final: float, dt: float | None) -> int:
     # yaw_rate (5(n+1)), with forces force, torque, power, work (4), and the engine's own copy of the
     # state (n + 6)
     per_sample = (7 + n + 5 * (n + 1) + 4 + n + 6) * 8
-    have = _physical_memory()
+    have = physical_memory()
     limit = int(MEMORY_FRACTION * have // per_sample)
     if not ratio < limit:
         shown = f"about {ratio + 1:.3g}" if math.isfinite(ratio) else "infinitely many"

@@ -59,7 +59,7 @@ def _count(n: Any) -> int:
 
 
 def _real(name: str, value: Any) -> float:
-    return moderate(name, value, f"a finite real number ({_MEANING[name]})")
+    return moderate(name, value, f"a finite real number ({_MEANING[name]})", lower=name in ("M", "m", "ell"))
 
 
 #: The per-body fields of the general form (spec §11): lists over B0..Bn or over hitches 1..n.
@@ -85,7 +85,7 @@ def _body_list(name: str, values: Any, length: int) -> tuple[float, ...]:
     out = []
     for i, v in enumerate(values):
         label = element(name, i)
-        v = moderate(label, v, f"a finite real number ({meaning})")
+        v = moderate(label, v, f"a finite real number ({meaning})", lower=name in ("mass", "drawbar"))
         if (rule == "> 0" and not v > 0) or (rule == ">= 0" and not v >= 0):
             raise NTrailerError(f"`{label}` = {v!r}: must be {rule} ({meaning})", field=label, value=v, allowed=rule)
         out.append(v)

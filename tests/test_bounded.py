@@ -1,0 +1,102 @@
+"""Bounded work (the reliability issue, round two): every file read is bounded, every CSV error names its line.
+
+The probes that could take the machine down (``/dev/zero``, huge files) run in a child process under a memory
+cap (prlimit) and a timeout.
+"""
+
+import subprocess
+import sys
+
+import pytest
+
+from ntrailer import NTrailerError
+from ntrailer.applied import from_schedule_csv
+from ntrailer.parsing import SIZE_LIMITS, read_csv_columns, read_toml
+from ntrailer.plan.paths import from_waypoints_csv
+
+CLI = [sys.executable, "-m", "ntrailer.cli"]
+
+
+def capped(args, cwd, timeout=120, memory=2 << 30):
+    return subprocess.run(["prlimit", f"--as={memory}", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def one_line(res, *needles):
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert res.returncode == 2, res.stderr
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in res.stderr, res.stderr
+    for needle in needles:
+        assert needle in lines[0], (needle, lines[0])
+
+
+@pytest.mark.parametrize("flag", ["--config", "--schedule"])
+def test_a_device_is_refused_before_it_is_read(flag, tmp_path):
+    res = capped([*CLI, "simulate", flag, "/dev/zero", "--out", "x.nc"], tmp_path)
+    one_line(res, "/dev/zero", "not a regular file")
+    assert not (tmp_path / "x.nc").exists()
+
+
+def test_each_reader_refuses_a_file_over_its_limit_saying_how_large(tmp_path):
+    big = tmp_path / "big.csv"
+    with open(big, "wb") as fh:  # sparse: no disk used
+        fh.truncate(SIZE_LIMITS["csv"] + 1)
+    for read in (lambda: from_schedule_csv(big), lambda: from_waypoints_csv(big),
+                 lambda: read_csv_columns(big, ("x",), field="f")):
+        with pytest.raises(NTrailerError, match=r"is 50 MB; the limit is 50 MB"):
+            read()
+    toml = tmp_path / "big.toml"
+    with open(toml, "wb") as fh:
+        fh.truncate(SIZE_LIMITS["toml"] + 1)
+    with pytest.raises(NTrailerError, match=r"the limit is 1 MB"):
+        read_toml(toml, "`config`")
+
+
+def test_a_huge_trajectory_file_is_refused_before_it_is_opened(tmp_path, monkeypatch):
+    from ntrailer import io
+
+    f = tmp_path / "run.nc"
+    with open(f, "wb") as fh:
+        fh.truncate(1 << 30)
+    monkeypatch.setattr(io, "TRAJECTORY_MEMORY_FRACTION", 1e-12)
+    with pytest.raises(NTrailerError, match="the limit is"):
+        io.load_trajectory(f)
+    with pytest.raises(NTrailerError, match="not a device or a pipe"):
+        io.load_trajectory("/dev/zero")
+
+
+@pytest.mark.parametrize("content,needles", [
+    (b"t,force,torque\n0,1,0\n\x00\x01\x02", ["binary", "NUL"]),
+    (b"t,force,torque\n0,1,0\n1,\xe9,0\n", ["line 3", "not UTF-8"]),
+    (b"t,force,torque\n0,1,0\n1," + b"9" * 200_000 + b",0\n", ["line 3"]),
+    (b"t,force,torque\n0,1,0\n\n1,2,zz\n", ["line 4", "column 'torque'", "'zz'"]),
+    (b"t,force,torque\n0,nan,0\n", ["line 2", "column 'force'", "not a finite number"]),
+    (b"t,force,torque\n0,1_0,0\n", ["line 2", "'1_0'", "not a number"]),
+    (b"t,force,force,torque\n0,1,2,0\n", ["'force' twice"]),
+])
+def test_csv_errors_name_the_file_line_and_column(tmp_path, content, needles):
+    f = tmp_path / "s.csv"
+    f.write_bytes(content)
+    with pytest.raises(NTrailerError) as info:
+        from_schedule_csv(f)
+    for needle in needles:
+        assert needle in str(info.value), (needle, str(info.value))
+
+
+def test_a_byte_order_mark_is_read_as_utf8(tmp_path):
+    f = tmp_path / "s.csv"
+    f.write_bytes(b"\xef\xbb\xbft,force,torque\n0,1,0\n2,3,0\n")
+    force, torque = from_schedule_csv(f)
+    assert force.values == (1.0, 3.0)
+
+
+def test_a_long_schedule_is_read_in_compact_memory_and_run(tmp_path):
+    # 100,000 rows (2 MB, one knot each): read and integrated under a 2 GiB cap, each knot found in O(log rows)
+    f = tmp_path / "s.csv"
+    with open(f, "w") as fh:
+        fh.write("t,force,torque\n")
+        for i in range(100_000):
+            fh.write(f"{i * 4e-5:.5f},0.1,0\n")
+    res = capped([*CLI, "simulate", "--mass", "1", "--inertia", "1", "--schedule", str(f), "--t-final", "4",
+                  "--json", "--quiet"], tmp_path, timeout=600)
+    assert res.returncode == 0, res.stderr
