@@ -315,7 +315,9 @@ async function startPlan() {
   clearErrors(); stopDrive(); if (timer) cancelAnimationFrame(timer);
   const p = payload(), body = { vehicle: p.vehicle, maneuver: $("maneuver").value };
   if (p.inputs.axle_drag !== undefined) body.inputs = { axle_drag: p.inputs.axle_drag };
-  ["width", "length", "radius"].forEach((k) => { const v = num(k); if (v !== null) body[k] = v; });
+  // only the fields the chosen maneuver takes (the server refuses the others rather than ignore them)
+  const SHAPE = { "lane-change": ["width", "length"], "u-turn": ["radius"], "reverse-into-bay": ["radius"] };
+  (SHAPE[body.maneuver] || []).forEach((k) => { const v = num(k); if (v !== null) body[k] = v; });
   const v = num("plan-speed"); if (v !== null) body.speed = v;
   $("status").textContent = "planning…";
   const r = await post("/api/plan", body);
