@@ -100,3 +100,41 @@ def test_a_long_schedule_is_read_in_compact_memory_and_run(tmp_path):
     res = capped([*CLI, "simulate", "--mass", "1", "--inertia", "1", "--schedule", str(f), "--t-final", "4",
                   "--json", "--quiet"], tmp_path, timeout=600)
     assert res.returncode == 0, res.stderr
+
+
+def test_the_unit_vector_series_matches_high_precision_differentiation():
+    """The chain's one nonlinear step, e = v / |v|, against mpmath's Taylor coefficients (numerical
+    differentiation at 60 digits) of a random polynomial path, to order 12."""
+    import math
+
+    import mpmath as mp
+    import numpy as np
+
+    from ntrailer.plan.flat import unit_series
+
+    rng = np.random.default_rng(5)
+    coef = rng.uniform(-1, 1, (2, 7))
+    coef[:, 0] += (2.0, 1.0)
+    K = 12
+    V = [np.array([math.factorial(k) * coef[i, k] if k < 7 else 0.0 for i in range(2)]) for k in range(K + 1)]
+    got = unit_series(V)
+    mp.mp.dps = 60
+    poly = [[mp.mpf(float(c)) for c in coef[i]] for i in range(2)]
+
+    def e(i, x):
+        vx, vy = (sum(c * x**k for k, c in enumerate(poly[j])) for j in range(2))
+        return (vx, vy)[i] / mp.sqrt(vx * vx + vy * vy)
+
+    for i in range(2):
+        taylor = mp.taylor(lambda x: e(i, x), 0, K)
+        for k in range(K + 1):
+            want = float(taylor[k] * mp.factorial(k))
+            assert abs(got[k][i] - want) <= 1e-9 * max(1.0, abs(want)), (k, i, got[k][i], want)
+
+
+def test_planning_a_long_convoy_fits_in_memory(tmp_path):
+    # the flat chain is polynomial in n: n = 16 plans under a 3 GiB cap (it ran out of memory with jet's rule)
+    code = ("from ntrailer import convoy; from ntrailer.plan import plan, lane_change; "
+            "p = plan(convoy(16, a=0.0), lane_change(3.0, 80.0), speed=1.0); print(p.sizes['body'])")
+    res = capped([sys.executable, "-c", code], tmp_path, timeout=600, memory=3 << 30)
+    assert res.returncode == 0 and res.stdout.strip() == "17", res.stderr[-2000:]

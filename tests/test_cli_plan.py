@@ -53,7 +53,7 @@ def test_waypoints_and_the_scenario_vehicle(tmp_path):
 @pytest.mark.parametrize("files, args, needle", [
     ({"p.csv": "x,z\n0,0\n1,1\n"}, ["--waypoints", "p.csv"], "lacks column(s) ['y']"),
     ({"p.csv": "x,y\n0,0\n1,1\n1,1\n"}, ["--waypoints", "p.csv"], "rows 1 and 2 are the same point"),
-    ({"p.csv": "x,y\n0,0\nfar,1\n"}, ["--waypoints", "p.csv"], "row 3, column x: 'far' is not a number"),
+    ({"p.csv": "x,y\n0,0\nfar,1\n"}, ["--waypoints", "p.csv"], "line 3, column 'x' (column 1): 'far' is not a number"),
     ({"p.csv": "x,y\n0,0\n5,1\n"}, ["--waypoints", "p.csv", "--maneuver", "u-turn"], "not both"),
     ({"p.csv": "x,y\n0,0\n5,1\n"}, ["--waypoints", "p.csv", "--radius", "2"], "`radius` shapes a maneuver"),
     ({}, ["--maneuver", "parallel-park"], "`maneuver` must be one of lane-change, u-turn, reverse-into-bay"),

@@ -23,6 +23,7 @@ For ``b_i = 0`` the last axle's midpoint ``p_n`` is a flat output. Along the pat
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -31,14 +32,48 @@ from .paths import chunked
 from .paths import Cumulative
 from .. import mechanics
 
-__all__ = ["chain", "ArcLength", "inverse_dynamics"]
+__all__ = ["chain", "ArcLength", "inverse_dynamics", "unit_series"]
+
+
+def unit_series(V: list, xp=np) -> list:
+    """The derivatives of ``e = v / |v|`` from those of ``v``: ``[v, v', ..., v^(K)] -> [e, e', ..., e^(K)]``.
+
+    By the power rule for Taylor series (``k g_0 r_k = sum_j ((alpha + 1) j - k) g_j r_(k-j)`` for
+    ``r = g^alpha``, ``g = v . v``, ``alpha = -1/2``): O(K^2) operations. (JAX's ``jet`` rule for the square
+    root goes through Faa di Bruno's partitions, whose number grows exponentially with K: the chain of an
+    n = 12 convoy took 1.2 GB and 16 s with it, 0.7 GB and 5 s with this; n = 16 ran out of memory.)
+
+    Parameters
+    ----------
+    V : list of arrays ``(..., 2)``
+        ``v`` and its first K derivatives.
+    xp : module
+        The array namespace (NumPy or ``jax.numpy``).
+
+    Returns
+    -------
+    list of arrays ``(..., 2)``
+
+    Examples
+    --------
+    >>> V = [np.array([3.0, 4.0]), np.array([1.0, 0.0]), np.zeros(2)]   # v(s) = (3 + s, 4)
+    >>> [e.round(6).tolist() for e in unit_series(V)]                  # e = v / |v| at s = 0 and its derivatives
+    [[0.6, 0.8], [0.128, -0.096], [-0.04608, 0.00256]]
+    """
+    K = len(V) - 1
+    fact = [float(math.factorial(k)) for k in range(K + 1)]
+    c = [V[k] / fact[k] for k in range(K + 1)]  # Taylor coefficients of v
+    g = [sum(xp.sum(c[j] * c[k - j], axis=-1) for j in range(k + 1)) for k in range(K + 1)]  # of v . v
+    r = [g[0] ** -0.5]  # of (v . v)^(-1/2)
+    for k in range(1, K + 1):
+        r.append(sum((0.5 * j - k) * g[j] * r[k - j] for j in range(1, k + 1)) / (k * g[0]))
+    return [fact[k] * sum(c[j] * r[k - j][..., None] for j in range(k + 1)) for k in range(K + 1)]
 
 
 @lru_cache(maxsize=None)
 def _chain(n: int):
     jax = jax_x64()
     import jax.numpy as jnp
-    from jax.experimental.jet import jet
 
     def unit(v):
         return v / jnp.sqrt(jnp.sum(v * v, axis=-1, keepdims=True))
@@ -50,11 +85,7 @@ def _chain(n: int):
         P = [D[j] for j in range(n + 4)]  # p_n, p_n', ..., p_n^(n+3)
         points, heads, rates = [], [], []
         for k in range(n, -1, -1):
-            if len(P) > 2:
-                e, series = jet(unit, (P[1],), (P[2:],))
-                E = [d * e] + [d * s for s in series]
-            else:
-                E = [d * unit(P[1])]
+            E = [d * s for s in unit_series(P[1:], jnp)] if len(P) > 2 else [d * unit(P[1])]
             points.append(P[0])
             heads.append(E[0])
             rates.append(jnp.sqrt(jnp.sum(P[1] * P[1], axis=-1)))  # |p_k'|
