@@ -155,6 +155,9 @@ class Handler(BaseHTTPRequestHandler):
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             self._json(400, {"error": f"the request is not valid JSON: {exc}", "field": None})
             return
+        except ValueError as exc:  # an integer of more than 4300 digits (Python's int-to-str limit)
+            self._json(400, {"error": f"the request holds a number too long to read ({str(exc)[:80]})", "field": None})
+            return
         except RecursionError:
             self._json(400, {"error": "the request is nested too deeply", "field": None})
             return

@@ -26,7 +26,7 @@ __all__ = ["simulate_payload", "vehicle_payload", "equilibria_payload", "circles
 #: Samples sent to the page per run.
 MAX_FRAMES = 600
 #: What one simulation request may ask for (answered 400 beyond, naming the limit).
-LIMITS = {"n": 100, "samples": 20_000, "wall_s": 30.0}
+LIMITS = {"n": 100, "samples": 20_000, "wall_s": 30.0, "plan_n": 10}
 
 
 class Cancelled(Exception):
@@ -58,8 +58,8 @@ def _scenario(payload: dict[str, Any]):
 
 def limits_text() -> str:
     """:data:`LIMITS` in words, as the page and ``ntrailer explore --help`` state them."""
-    return (f"n <= {LIMITS['n']} trailers, at most {LIMITS['samples']:,} saved samples (t_final / dt), "
-            f"{LIMITS['wall_s']:g} s of computing")
+    return (f"n <= {LIMITS['n']} trailers (plans: n <= {LIMITS['plan_n']}), at most {LIMITS['samples']:,} saved "
+            f"samples (t_final / dt), {LIMITS['wall_s']:g} s of computing")
 
 
 def check_limits(s) -> None:

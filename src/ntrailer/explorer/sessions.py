@@ -24,7 +24,7 @@ from ..errors import NTrailerError
 from ..parsing import check_keys, real
 from ..plan import plan, summarize
 from ..plan.maneuvers import path_from
-from .api import MAX_FRAMES, frames, vehicle_payload
+from .api import LIMITS, MAX_FRAMES, frames, vehicle_payload
 
 __all__ = ["DriveSessions", "plan_payload"]
 
@@ -90,6 +90,10 @@ def plan_payload(payload: Any) -> dict[str, Any]:
     shape = ("width", "length", "radius")
     p = _tables(payload, ("vehicle", "inputs", "maneuver", "speed", *shape))
     vehicle, passive = _vehicle_and_passive(p)
+    if vehicle.n > LIMITS["plan_n"]:
+        raise NTrailerError(f"`n` = {vehicle.n} is more than the explorer's limit of {LIMITS['plan_n']} trailers for "
+                            "a plan (use `ntrailer plan` for longer convoys)", field="n", value=vehicle.n,
+                            allowed=f"<= {LIMITS['plan_n']}")
     path = path_from(maneuver=p.get("maneuver"), **{k: p.get(k) for k in shape})
     ds = plan(vehicle, path, speed=p.get("speed"), inputs=Inputs(**passive) if passive else None)
     idx = np.unique(np.linspace(0, ds.sizes["time"] - 1, min(MAX_FRAMES, ds.sizes["time"])).astype(int))
