@@ -138,3 +138,20 @@ def test_planning_a_long_convoy_fits_in_memory(tmp_path):
             "p = plan(convoy(16, a=0.0), lane_change(3.0, 80.0), speed=1.0); print(p.sizes['body'])")
     res = capped([sys.executable, "-c", code], tmp_path, timeout=600, memory=3 << 30)
     assert res.returncode == 0 and res.stdout.strip() == "17", res.stderr[-2000:]
+
+
+def test_a_long_legal_output_name_is_written_and_one_too_long_is_refused_before_the_work(tmp_path):
+    ok = "r" * 237 + ".nc"  # 240 bytes: legal; its temporary name is cut short to fit
+    res = capped([*CLI, "simulate", "--t-final", "1", "--out", ok, "--quiet"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert [p.name for p in tmp_path.iterdir()] == [ok]
+    (tmp_path / ok).unlink()
+    res = capped([*CLI, "simulate", "--t-final", "1", "--out", "r" * 257 + ".nc"], tmp_path)
+    one_line(res, "260 bytes")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_dangling_link_as_output_is_refused_before_the_work(tmp_path):
+    (tmp_path / "gc.nc").symlink_to(tmp_path / "missing" / "x.nc")
+    res = capped([*CLI, "plan", "--out", "gc.nc", "--quiet"], tmp_path)
+    one_line(res, "dangling")

@@ -41,12 +41,18 @@ __all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_pa
 #: Every temporary file or folder of ours has this in its name: ``.{name}.ntrailer-tmp-{pid}-{token}``.
 TMP_TAG = ".ntrailer-tmp-"
 _STALE = re.compile(r"^\..*" + re.escape(TMP_TAG) + r"(\d+)-([0-9a-f]{12})(\.[A-Za-z0-9]+)?$")
+#: The longest file name (bytes) the temporary names are kept within; targets longer than the folder's own limit
+#: are refused before any work.
+NAME_MAX = 255
 _PENDING: set[str] = set()  # temporary paths of this process, removed by a second signal
 
 
 # -- temporary names --------------------------------------------------------------------------------
 def _temp_name(path: Path) -> Path:
-    return path.with_name(f".{path.name}{TMP_TAG}{os.getpid()}-{secrets.token_hex(6)}{path.suffix}")
+    tail = f"{TMP_TAG}{os.getpid()}-{secrets.token_hex(6)}{path.suffix}"
+    room = NAME_MAX - 1 - len(os.fsencode(tail))  # a long target name is cut short in its temporary name
+    head = os.fsencode(path.name)[: max(room, 1)].decode(errors="ignore")
+    return path.with_name(f".{head}{tail}")
 
 
 def _alive(pid: int) -> bool:
@@ -126,7 +132,8 @@ def check_output(path: str | os.PathLike[str] | None, *, overwrite: bool, suffix
     Raises
     ------
     NTrailerError
-        A wrong suffix, an existing target without ``overwrite``, a folder in the way, or a parent that
+        A name too long for the file system (with the temporary name it is first written under), a dangling
+        link, a wrong suffix, an existing target without ``overwrite``, a folder in the way, or a parent that
         does not exist or cannot be written.
 
     Examples
@@ -142,6 +149,23 @@ def check_output(path: str | os.PathLike[str] | None, *, overwrite: bool, suffix
     if path is None:
         return
     p = Path(path)
+    # before any work: a name the file system cannot hold (its temporary name is cut to fit NAME_MAX)
+    try:
+        name_max = min(NAME_MAX, os.pathconf(p.parent if p.parent.is_dir() else ".", "PC_NAME_MAX"))
+    except (OSError, ValueError):
+        name_max = NAME_MAX
+    if len(os.fsencode(p.name)) > name_max:
+        raise NTrailerError(f"output name {p.name[:40]!r}... is {len(os.fsencode(p.name))} bytes; file names here "
+                            f"hold at most {name_max}", field=field, value=str(p),
+                            allowed=f"a file name of at most {name_max} bytes")
+    try:
+        p.exists()
+    except OSError as exc:  # a path too long for the system, or a loop of links
+        raise NTrailerError(f"output {str(p)[:60]!r}... cannot be used: {exc.strerror}", field=field,
+                            value=str(p)) from None
+    if p.is_symlink() and not p.exists():
+        raise NTrailerError(f"output {str(p)!r} is a link to nothing (a dangling symbolic link); remove it or name "
+                            "another file", field=field, value=str(p))
     if p.is_dir() and not folder:
         raise field_error(field, str(p), "a file name, not an existing folder")
     if suffixes and p.suffix.lower() not in suffixes:
