@@ -155,3 +155,13 @@ def test_a_dangling_link_as_output_is_refused_before_the_work(tmp_path):
     (tmp_path / "gc.nc").symlink_to(tmp_path / "missing" / "x.nc")
     res = capped([*CLI, "plan", "--out", "gc.nc", "--quiet"], tmp_path)
     one_line(res, "dangling")
+
+
+def test_a_random_sweep_with_low_above_high_is_refused_by_name():
+    from ntrailer.sweep.schema import parse_sweep
+
+    for spec, field in (({"random": 4, "low": 1.0, "high": -1.0}, "low"),
+                        ({"random": 4, "low": -1.7e308, "high": 1.7e308}, "high")):
+        with pytest.raises(NTrailerError) as info:
+            parse_sweep({"base": {}, "vary": {"initial.omega": spec}})
+        assert info.value.field == f"vary.initial.omega.{field}"

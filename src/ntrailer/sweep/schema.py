@@ -132,6 +132,12 @@ def field_values(path: str, spec: Any) -> np.ndarray:
             seed = spec.get("seed", 0)
             integer(f"{where}.seed", seed, 0)
             low, high = real(f"{where}.low", spec["low"]), real(f"{where}.high", spec["high"])
+            if not low <= high:
+                raise NTrailerError(f"`{where}.low` = {low!r} is above `{where}.high` = {high!r}: samples are drawn "
+                                    "uniformly from [low, high]", field=f"{where}.low", value=low,
+                                    allowed=f"<= high = {high!r}")
+            if not np.isfinite(high - low):
+                raise field_error(f"{where}.high", high, f"within a finite distance of low = {low!r}")
             return np.sort(np.random.default_rng(seed).uniform(low, high, k))
     raise field_error(where, spec, "a list of numbers, {start, stop, num} or {random, low, high, seed}")
 
