@@ -165,3 +165,37 @@ def test_a_random_sweep_with_low_above_high_is_refused_by_name():
         with pytest.raises(NTrailerError) as info:
             parse_sweep({"base": {}, "vary": {"initial.omega": spec}})
         assert info.value.field == f"vary.initial.omega.{field}"
+
+
+def _signal_at_jax_mapping(args, cwd, signum):
+    """Start ``args``, wait until jaxlib's ``_jax`` library is mapped into it (read from /proc), signal it."""
+    import os
+    import signal as _signal
+
+    p = subprocess.Popen(args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        mapped = False
+        while p.poll() is None and not mapped:  # an observable event: the mapping appears in /proc/PID/maps
+            try:
+                with open(f"/proc/{p.pid}/maps") as fh:
+                    mapped = "_jax" in fh.read()
+            except (FileNotFoundError, ProcessLookupError):
+                break
+        assert mapped, "the run ended before jaxlib was mapped"
+        p.send_signal(signum)
+        out, err = p.communicate(timeout=300)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.communicate()
+    return p.returncode, err, os.listdir(cwd)
+
+
+@pytest.mark.parametrize("command", [["simulate", "--engine", "jax"], ["plan"]])
+@pytest.mark.parametrize("signum,code,word", [(15, 143, "terminated"), (2, 130, "interrupted")])
+def test_a_signal_during_jaxs_import_ends_the_run_and_writes_nothing(tmp_path, command, signum, code, word):
+    rc, err, left = _signal_at_jax_mapping([*CLI, *command, "--quiet", "--out", "gc.nc"], tmp_path, signum)
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert rc == code, err
+    assert lines == [f"error: {word}; no output was written"], err
+    assert left == []

@@ -6,11 +6,13 @@ signal while a file is written)."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import sys
+import threading
 
-__all__ = ["install", "seen", "report", "reported", "Terminated", "INTERRUPTED", "TERMINATED"]
+__all__ = ["install", "held", "seen", "report", "reported", "Terminated", "INTERRUPTED", "TERMINATED"]
 
 INTERRUPTED = "interrupted; no output was written"
 TERMINATED = "terminated; no output was written"
@@ -29,6 +31,27 @@ class Terminated(KeyboardInterrupt):
     >>> issubclass(Terminated, KeyboardInterrupt)
     True
     """
+
+
+@contextlib.contextmanager
+def held():
+    """Block SIGINT and SIGTERM for the block (the main thread and every thread it starts meanwhile), then
+    let a pending one in: for imports of libraries that start threads and install handlers of their own
+    (jaxlib crashes with SIGSEGV when SIGTERM lands inside its import). Outside the main thread, a no-op.
+
+    Examples
+    --------
+    >>> with held():
+    ...     import json
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a signal that arrived meanwhile is delivered now
 
 
 def seen() -> list[int]:

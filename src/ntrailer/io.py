@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Iterator, Sequence
 
 from .schema import REQUIRED, vehicle_of
-from .interrupts import Terminated, report  # SIGTERM, raised like KeyboardInterrupt; the one line it prints
+from .interrupts import Terminated, report, seen  # SIGTERM, raised like KeyboardInterrupt; the line it prints
 from .errors import NTrailerError, field_error
 from .parsing import physical_memory
 
@@ -289,6 +289,8 @@ def atomic_outputs(paths: Sequence[str | os.PathLike[str] | None], *, overwrite:
             _PENDING.add(str(tmp))
             temps.append(tmp)
         yield list(temps)
+        if seen():  # a signal this run received, even one a library swallowed (a gc callback inside JAX's import)
+            raise Terminated() if seen()[0] == signal.SIGTERM else KeyboardInterrupt()
         _publish([(tmp, t, f) for tmp, t, f in zip(temps, targets, fields) if t is not None], overwrite)
     finally:
         for tmp in temps:

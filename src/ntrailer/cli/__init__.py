@@ -26,7 +26,7 @@ def __getattr__(name: str):
 
 def main(argv: list[str] | None = None) -> None:  # console-script entry point
     """Run the command line with ``argv`` (default ``sys.argv[1:]``) and exit with its status."""
-    from .. import signals
+    from .. import interrupts as signals
 
     signals.install()
     code = 0
@@ -60,7 +60,7 @@ def main(argv: list[str] | None = None) -> None:  # console-script entry point
 def _interrupted(exc: BaseException | None) -> int:
     import signal
 
-    from .. import signals
+    from .. import interrupts as signals
 
     term = isinstance(exc, signals.Terminated) or (exc is None and signals.seen()[:1] == [signal.SIGTERM])
     return signals.report(signal.SIGTERM if term else signal.SIGINT)

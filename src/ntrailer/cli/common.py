@@ -59,7 +59,7 @@ def run_guarded(fn: Callable[[], Any]) -> Any:
     """Run a command body: bad input becomes ``error: ...`` and exit 2; Ctrl-C exit 130 and
     SIGTERM exit 143, each with one line saying that nothing was written."""
     try:
-        return fn()
+        out = fn()
     except NTrailerError as exc:
         typer.echo(f"error: {as_flags(str(exc))}", err=True)
         raise typer.Exit(2) from None
@@ -72,6 +72,9 @@ def run_guarded(fn: Callable[[], Any]) -> Any:
         if seen():
             raise typer.Exit(report(seen()[0])) from None
         raise
+    if seen():  # a signal that a library swallowed (an exception ignored in a gc callback): the run still ends so
+        raise typer.Exit(report(seen()[0]))
+    return out
 
 
 class ProgressBar:

@@ -19,6 +19,7 @@ import numpy as np
 from .. import dynamics, mechanics
 from ..applied import COASTING, drag_force_arrays, sine_parameters
 from ..errors import IntegrationError, NTrailerError
+from ..interrupts import held
 from ..vehicle import Vehicle
 from . import base
 from .base import Engine, uses_source_field
@@ -41,7 +42,8 @@ MAX_STEPS = 100_000
 
 
 def _jax():
-    import jax
+    with held():  # a signal during jaxlib's import crashes it: hold it until the import is done
+        import jax
 
     jax.config.update("jax_enable_x64", True)
     import jax.numpy as jnp

@@ -30,6 +30,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import NTrailerError, field_error
+from ..interrupts import held
 from ..parsing import read_csv_columns
 
 __all__ = ["jax_x64", "CHUNK", "chunked", "Cumulative", "Path", "Curve", "Tangent", "Waypoints", "from_waypoints_csv", "spline_degree"]
@@ -121,7 +122,8 @@ def jax_x64():
     >>> bool(jax_x64().config.jax_enable_x64)
     True
     """
-    import jax
+    with held():  # a signal during jaxlib's import crashes it: hold it until the import is done
+        import jax
 
     jax.config.update("jax_enable_x64", True)
     return jax
