@@ -170,7 +170,6 @@ def test_a_random_sweep_with_low_above_high_is_refused_by_name():
 def _signal_at_jax_mapping(args, cwd, signum):
     """Start ``args``, wait until jaxlib's ``_jax`` library is mapped into it (read from /proc), signal it."""
     import os
-    import signal as _signal
 
     p = subprocess.Popen(args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
@@ -199,3 +198,46 @@ def test_a_signal_during_jaxs_import_ends_the_run_and_writes_nothing(tmp_path, c
     assert rc == code, err
     assert lines == [f"error: {word}; no output was written"], err
     assert left == []
+
+
+def _cpu_seconds(pid: int) -> float:
+    import os
+
+    with open(f"/proc/{pid}/stat") as fh:
+        fields = fh.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+@pytest.mark.parametrize("signum,code", [(15, 143), (2, 130)])
+def test_the_explorer_stopped_mid_run_exits_with_the_signals_code(tmp_path, signum, code):
+    import json
+    import re
+    import threading
+    import urllib.request
+
+    p = subprocess.Popen([*CLI, "explore", "--port", "0"], cwd=tmp_path, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    try:
+        url = re.search(r"http://127\.0\.0\.1:(\d+)/\?token=(\S+)", p.stdout.readline())
+        port, token = url.group(1), url.group(2)
+        req = urllib.request.Request(f"http://127.0.0.1:{port}/api/simulate", method="POST",
+                                     data=json.dumps({"vehicle": {"n": 3}, "run": {"t_final": 1e9, "dt": 1e6}}).encode(),
+                                     headers={"Content-Type": "application/json", "X-Ntrailer-Token": token})
+        def ask():
+            try:
+                urllib.request.urlopen(req, timeout=300)
+            except OSError:  # the server goes away mid-request: what this test does
+                pass
+
+        threading.Thread(target=ask, daemon=True).start()
+        start = _cpu_seconds(p.pid)
+        while _cpu_seconds(p.pid) < start + 1.0:  # observable: the run is computing (a second of CPU time spent)
+            assert p.poll() is None
+        p.send_signal(signum)
+        _, err = p.communicate(timeout=120)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.communicate()
+    assert p.returncode == code, err
+    assert "terminate called" not in err and "Traceback" not in err, err

@@ -188,6 +188,19 @@ def explore(
         typer.echo(f"ntrailer explorer: {httpd.url}  (Ctrl-C to stop)")
         try:
             httpd.serve_forever()
+        except KeyboardInterrupt as exc:  # Terminated (SIGTERM) too
+            import os
+            import signal
+            import sys
+
+            from ..interrupts import Terminated, report
+
+            code = report(signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT)
+            httpd.server_close()
+            sys.stdout.flush()
+            # a request's thread may be inside a native integrator: finalizing the interpreter under it aborts
+            # (C++ "terminate called without an active exception", exit 134); the explorer writes no files
+            os._exit(code)
         finally:
             httpd.server_close()
 
