@@ -206,3 +206,28 @@ def test_a_signal_inside_thread_start_reaches_the_server_loop(monkeypatch, after
         a.close()
         b.close()
         srv.server_close()
+
+
+def test_a_request_that_drips_is_cut_at_its_deadline(httpd, monkeypatch):
+    """Slowloris: a byte now and then resets a per-read timeout, not the deadline for the whole request."""
+    import select
+
+    monkeypatch.setattr(explorer.Handler, "timeout", 60.0)
+    monkeypatch.setattr(explorer, "REQUEST_DEADLINE_S", 1.0)
+    s = _open(httpd)
+    s.settimeout(30)
+    closed, t0 = False, time.monotonic()
+    request = b"GET / HTTP/1.1\r\nX-Drip: " + b"a" * 10_000
+    i = 0
+    while not closed and time.monotonic() - t0 < 30 and i < len(request):
+        try:
+            s.sendall(request[i : i + 1])
+        except OSError:  # the server has closed its end
+            closed = True
+            break
+        i += 1
+        ready, _, _ = select.select([s], [], [], 0.05)  # the pace of the drip; a readable socket is the close
+        if ready:
+            closed = s.recv(4096) == b"" or True
+    assert closed, "the dripping request was never cut"
+    s.close()

@@ -33,6 +33,7 @@ import secrets
 import select
 import socket
 import threading
+import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 from typing import Any, Callable
@@ -47,6 +48,8 @@ __all__ = ["serve", "simulate_payload", "vehicle_payload", "MAX_FRAMES", "LIMITS
 
 MAX_BODY = 1 << 20
 SOCKET_TIMEOUT_S = 10.0
+#: A whole request (request line, headers and body) must arrive within this many seconds, however it drips.
+REQUEST_DEADLINE_S = 20.0
 MAX_CONNECTIONS = 8
 
 
@@ -64,6 +67,29 @@ STATIC = {"/": ("index.html", "text/html; charset=utf-8"), "/app.js": ("app.js",
 class Handler(BaseHTTPRequestHandler):
     server_version = "ntrailer-explorer"
     timeout = SOCKET_TIMEOUT_S  # a short body or unfinished headers cannot hold a thread forever
+
+    def handle_one_request(self) -> None:
+        # the whole request must arrive within REQUEST_DEADLINE_S: a client dripping a byte at a time resets the
+        # per-read timeout, not this watchdog, which closes the connection (each request of a kept-alive
+        # connection has its own); it is stopped once the request has been read
+        self._watch = threading.Timer(REQUEST_DEADLINE_S, self._cut)
+        self._watch.daemon = True
+        self._watch.start()
+        try:
+            super().handle_one_request()
+        finally:
+            self._watch.cancel()
+
+    def _cut(self) -> None:
+        self.close_connection = True
+        try:
+            self.connection.shutdown(socket.SHUT_RDWR)
+        except OSError:
+            pass
+
+    def _arrived(self) -> None:
+        """The request has been read whole: the deadline no longer applies (a run may take its own limit)."""
+        self._watch.cancel()
 
     def log_message(self, fmt, *args):  # quiet by default
         if getattr(self.server, "verbose", False):
@@ -103,6 +129,7 @@ class Handler(BaseHTTPRequestHandler):
         return True
 
     def do_GET(self) -> None:  # noqa: N802
+        self._arrived()
         url = urlsplit(self.path)
         if not self._trusted(None, need_token=False):  # the static page holds no secret; the API needs the token
             return
@@ -150,6 +177,7 @@ class Handler(BaseHTTPRequestHandler):
         if len(raw) < length:
             self._refuse(400, f"the request body is shorter than its Content-Length ({len(raw)} < {length})")
             return
+        self._arrived()
         try:
             payload = json.loads(raw or b"{}")
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
