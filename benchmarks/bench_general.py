@@ -16,6 +16,10 @@
     general field (target >= 300x per core).
 (f) what unrolling costs: a cold compile (no cache of ntrailer's or heyoka's) of (a)'s and (b)'s forced
     system in each mode.
+(g) the default, engine="auto": for each case of (a) and (b), the mode auto chooses (its reason printed)
+    and its ratio, timed in the same way around the same solve_ivp run. Auto chooses unrolled code where it is
+    compiled already (in this process or the disk cache): after (a) and (b) have compiled both modes, and on
+    any later run; a first run on a fresh machine gets compact code (the (a)/(b) "heyoka" column).
 
     python benchmarks/bench_general.py [--json]
 """
@@ -31,7 +35,7 @@ from scipy.integrate import solve_ivp
 
 from ntrailer import State, convoy, dynamics, mechanics
 from ntrailer.applied import Inputs, Sine, drag_force_arrays
-from ntrailer.engines.heyoka_engine import build_general, build_integrator
+from ntrailer.engines.heyoka_engine import auto_mode, build_general, build_integrator
 from ntrailer.vehicle import Vehicle
 
 
@@ -191,6 +195,26 @@ def main() -> None:
         for label, sys_, size in (("source", system(n), n + 5), ("general_forced", gs.system(), n + 6))
         for compact in (True, False)}
 
+    auto = {}
+    for key, vehicle, inputs in (("a_source", convoy(n, a=0.0), None), ("b_general_coasting", w, None),
+                                 ("b_general_forced", w, forced)):
+        compact, why = auto_mode(vehicle, inputs, tol)
+        if inputs is None and key == "a_source":
+            ta, _ = build_integrator(n, tol, compact=compact)
+            pars, z0, rhs = vehicle.source_params, y0, lambda t, y, p=vehicle.source_params: dynamics.vector_field(y, p)
+        else:
+            ta, gs, _ = build_general(vehicle, inputs, tol, compact=compact)
+            pars, z0 = gs.pars(vehicle, inputs, 0.0), (np.append(y0, 0.0) if gs.work else y0)
+            if inputs is None:
+                rhs = lambda t, y: mechanics.vector_field(y, pg)  # noqa: E731
+            else:
+                c, f = drag_force_arrays(inputs.for_vehicle(n), n)
+                rhs = lambda t, y, i=inputs, c=c, f=f: mechanics.vector_field(  # noqa: E731
+                    y, pg, force=i.force(t), torque=0.0, drag=c, axle_force=f, with_power=True)
+        r = against_scipy(ta, z0, pars, T, rhs, tol)
+        auto[key] = {"mode": "compact" if compact else "unrolled", "reason": why, "ratio": r["ratio"]}
+    out["g_auto"] = auto
+
     if args.json:
         print(json.dumps(out, indent=2))
         return
@@ -216,6 +240,8 @@ def main() -> None:
           f"(final u agree to {e['max_u_final_difference']:.1e})")
     c = out["f_cold_compile_s"]
     print("(f) cold compile, n=10: " + ", ".join(f"{k} {v:.2f} s" for k, v in c.items()))
+    for key, r in out["g_auto"].items():
+        print(f"(g) engine='auto' on {key}: {r['mode']} code, {r['ratio']:.0f}x ({r['reason']})")
 
 
 if __name__ == "__main__":

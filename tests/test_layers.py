@@ -2,6 +2,7 @@
 python-control's meta-tests: each rule is checked on the import statements and calls themselves."""
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -166,6 +167,7 @@ def layer_of(module: str) -> int:
     return rank
 
 
+@functools.lru_cache(maxsize=None)
 def graph(top_level_only=False):
     known = {m[0] for m in ALL}
     out = {}

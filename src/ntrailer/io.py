@@ -263,6 +263,12 @@ def atomic_outputs(paths: Sequence[str | os.PathLike[str] | None], *, overwrite:
     list of (pathlib.Path or None)
         Temporary paths, one per target.
 
+    Raises
+    ------
+    KeyboardInterrupt
+        (or :class:`~ntrailer.interrupts.Terminated`) When this run received SIGINT or SIGTERM, even one a
+        library swallowed: then nothing is published.
+
     Examples
     --------
     >>> import pathlib, tempfile
