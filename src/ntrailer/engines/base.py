@@ -131,8 +131,9 @@ class Run:
             The run's sample times in ``(a, b]``.
         budget : int
             Steps left in the run's budget; raise :class:`Stop` (``"budget"``) beyond it.
-        tick : callable
-            Call with the time reached now and then (progress; a point where Ctrl-C lands).
+        tick : callable or None
+            Call with the time reached now and then (progress); None when nobody listens (the integrator
+            still returns to Python between steps where it can, a point where Ctrl-C lands).
 
         Returns
         -------
@@ -406,7 +407,7 @@ class Engine:
             # schedules: one piece at a time, each smooth, stopping and restarting at each knot
             for a, b in pieces(times, () if inputs is None else inputs.knots()):
                 j = int(np.searchsorted(times, b, side="right"))
-                ys, y, k = run.advance(y, a, b, times[i:j], budget - steps, clock.tick)
+                ys, y, k = run.advance(y, a, b, times[i:j], budget - steps, clock.tick if progress else None)
                 steps += k
                 if not (np.isfinite(ys).all() and np.isfinite(y).all()):
                     bad = ys if not np.isfinite(ys).all() else y[None, :]

@@ -10,6 +10,8 @@ parameters, so every vehicle of one structure shares one compiled integrator
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..errors import NTrailerError
@@ -113,12 +115,9 @@ class _HeyokaRun(base.Run):
         ta.state[:] = y
         ta.time = a
 
-        reached = [a]
-
         def callback(t) -> bool:  # after every step: progress now and then, and a point where Ctrl-C lands
-            if np.isfinite(t.time):
-                reached[0] = t.time
-            tick(t.time)
+            if tick is not None:
+                tick(t.time)
             return True
 
         grid = np.concatenate([[a], samples, [b]]) if not samples.size or samples[-1] < b else np.concatenate([[a], samples])
@@ -126,5 +125,6 @@ class _HeyokaRun(base.Run):
         outcome, states = str(res[0]), np.asarray(res[-1])
         if "time_limit" not in outcome:
             why = "nonfinite" if "err_nf_state" in outcome else "budget" if "step_limit" in outcome else "failed"
-            raise base.Stop(reached[0], ta.state, why, f"heyoka's outcome {outcome}" if why == "failed" else "")
+            t_stop = ta.time if math.isfinite(ta.time) else a  # a non-finite state can take the time with it
+            raise base.Stop(t_stop, ta.state, why, f"heyoka's outcome {outcome}" if why == "failed" else "")
         return states[1 : 1 + samples.size], np.array(ta.state), int(res[3])

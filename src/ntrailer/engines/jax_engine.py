@@ -348,7 +348,8 @@ class _JaxRun(base.Run):
             # the piece's end), not from diffrax's initial guess
             self.dt0 = (times[i + k] - times[i]) / max(nacc, 1)
             i += k
-            tick(times[i])
+            if tick is not None:
+                tick(times[i])
             self.k = int(k * PIECE_INTERVALS * base.PROGRESS_INTERVAL / wall) if wall > 0 else self.size
         ys = np.concatenate(out) if out else np.empty((0, len(y)))
         return ys[: samples.size], ys[-1], steps

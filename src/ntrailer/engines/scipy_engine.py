@@ -112,7 +112,8 @@ class _ScipyRun(base.Run):
             if j > i:
                 out[i:j] = solver.dense_output()(samples[i:j]).T
                 i = j
-            tick(solver.t)
+            if tick is not None:
+                tick(solver.t)
         if len(samples) and samples[-1] == b:
             out[-1] = solver.y
         return out, solver.y, steps
