@@ -196,6 +196,7 @@ def main() -> None:
         for compact in (True, False)}
 
     auto = {}
+    y0 = State(1.0, 0.4, np.random.default_rng(n).uniform(-0.5, 0.5, n)).vector()  # (a)'s and (b)'s start again
     for key, vehicle, inputs in (("a_source", convoy(n, a=0.0), None), ("b_general_coasting", w, None),
                                  ("b_general_forced", w, forced)):
         compact, why = auto_mode(vehicle, inputs, tol)
