@@ -75,3 +75,34 @@ def test_waypoints_that_are_not_numbers_are_refused_by_name():
 
     with pytest.raises(NTrailerError, match="`waypoints` must be"):
         Waypoints([["a", "b"], [1, 2]])
+
+
+def test_python_api_misuse_gets_a_clear_error():
+    import numpy as np
+
+    from ntrailer import Inputs, State, Vehicle, simulate
+    from ntrailer.ensemble import ensemble
+
+    for bad in (lambda: Vehicle(mass=np.array(1.0), inertia=[1.0]),
+                lambda: Vehicle(mass={1.0, 2.0}, inertia=[1, 1], drawbar=[1]),
+                lambda: Inputs(force={}), lambda: Inputs(force={"amplitude": 1.0}),
+                lambda: simulate(convoy(1), State(1, 0, [0]), 0.5, engine="scipy",
+                                 inputs=Inputs(force=lambda t, y: "x")),
+                lambda: ensemble(convoy(1), "states", 1.0), lambda: ensemble("car", [[1, 0, 0, 0, 0, 0]], 1.0)):
+        with pytest.raises(NTrailerError):
+            bad()
+    # a list of State objects is a list of states
+    ds = ensemble(convoy(1), [State(1.0, 0.2, [0.1])] * 2, 1.0)
+    assert ds.sizes["trajectory"] == 2
+
+
+def test_the_old_module_names_still_import_the_same_modules_with_a_warning():
+    import importlib
+    import sys
+
+    for old, new in (("ntrailer.inputs", "ntrailer.parsing"), ("ntrailer.forces", "ntrailer.lateral"),
+                     ("ntrailer.signals", "ntrailer.interrupts")):
+        sys.modules.pop(old, None)
+        with pytest.warns(DeprecationWarning, match=new):
+            mod = importlib.import_module(old)
+        assert mod is importlib.import_module(new)

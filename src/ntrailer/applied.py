@@ -182,10 +182,18 @@ class Function:
 
     fn: Callable[[float, np.ndarray], float]
     breaks: tuple[float, ...] = ()
+    name: str = "input"  #: the field it drives (force, torque), for messages
     kind = "function"
 
     def __call__(self, t: Any, state: Any = None) -> Any:
-        return self.fn(t, state)
+        out = self.fn(t, state)
+        if isinstance(out, (int, float, np.integer, np.floating)) and not isinstance(out, bool):
+            return out
+        try:
+            return float(out)  # a 0-d array or another number type
+        except (TypeError, ValueError):
+            raise NTrailerError(f"`{self.name}` (a Python function) returned {out!r} at t = {float(t):.6g}, not a "
+                                "number", field=self.name, value=repr(out)[:80], allowed="a real number") from None
 
     def knots(self) -> tuple[float, ...]:
         return tuple(self.breaks)
@@ -225,13 +233,18 @@ def signal(name: str, value: Any) -> Signal:
         if unknown:
             raise NTrailerError(f"unknown key(s) {unknown} in `{name}`; a sine takes {list(allowed)}", field=name,
                                 value=value, allowed=str(list(allowed)))
+        missing = [k for k in ("amplitude", "period") if k not in value]
+        if missing:
+            raise NTrailerError(f"`{name}` is a sine {{offset, amplitude, period, phase}} without {missing}: give "
+                                "amplitude and period (offset and phase default to 0)", field=f"{name}.{missing[0]}",
+                                value=value, allowed="amplitude and period")
         try:
             return Sine(**value)
         except NTrailerError as exc:
             raise NTrailerError(f"`{name}.{exc.field}`: {exc}", field=f"{name}.{exc.field}", value=exc.value,
                                 allowed=exc.allowed) from None
     if callable(value):
-        return Function(value)
+        return Function(value, name=name)
     return Constant(moderate(name, value, "a number, a sine {offset, amplitude, period, phase}, a schedule or a callable",
                              lower=False))
 

@@ -25,6 +25,7 @@ from .engines import choose, engines_that
 from .applied import Inputs
 from .errors import NTrailerError, field_error
 from .parsing import real
+from .state import State
 from .vehicle import Vehicle
 
 __all__ = ["ensemble", "OBSERVABLES", "BATCH_OBSERVABLES", "EVENT_OBSERVABLES", "ENSEMBLE_ENGINES",
@@ -69,7 +70,19 @@ def observable_variables(observables: Sequence[str]) -> list[tuple[str, bool]]:
 
 
 def _as_inputs(vehicles, states) -> tuple[list[Vehicle], np.ndarray]:
-    states = np.atleast_2d(np.asarray(states, dtype=float))
+    if isinstance(states, State) or (isinstance(states, (list, tuple)) and states and
+                                     all(isinstance(s, State) for s in states)):
+        states = [s.vector() for s in ([states] if isinstance(states, State) else states)]  # State objects too
+    try:
+        states = np.atleast_2d(np.asarray(states, dtype=float))
+    except (TypeError, ValueError):
+        raise field_error("states", type(states).__name__, "an array (N, n + 5) of numbers or a list of "
+                          "ntrailer.State") from None
+    if states.ndim != 2:
+        raise field_error("states", states.shape, "an array of shape (N, n + 5)")
+    if not (isinstance(vehicles, Vehicle) or (isinstance(vehicles, (list, tuple)) and
+                                              all(isinstance(v, Vehicle) for v in vehicles))):
+        raise field_error("vehicles", type(vehicles).__name__, "a ntrailer.Vehicle or a list of them")
     vs = [vehicles] * len(states) if isinstance(vehicles, Vehicle) else list(vehicles)
     if not vs or len(vs) != len(states):
         raise NTrailerError(f"`vehicles` must be one Vehicle or one per state; got {len(vs)} for {len(states)} states")

@@ -15,7 +15,8 @@ from typing import Any, Mapping
 
 from .errors import NTrailerError, field_error
 
-__all__ = ["read_csv_columns", "parse_number", "parse_floats", "read_toml", "check_keys", "real", "integer"]
+__all__ = ["read_csv_columns", "read_bytes", "parse_number", "parse_floats", "read_toml", "check_keys", "real", "integer",
+           "moderate", "element", "physical_memory", "SIZE_LIMITS", "SCALE", "FROM_ONE"]
 
 _PI = re.compile(r"([+-]?)(\d+\.?\d*|\.\d+)?\s*\*?\s*pi\s*(?:/\s*(\d+\.?\d*|\.\d+))?")
 _ALLOWED_NUMBER = "a number or a multiple of pi such as pi/2 or -3*pi/4"
@@ -98,7 +99,7 @@ def parse_floats(field: str, text: str | None) -> list[float] | None:
     Parameters
     ----------
     field : str
-        The field, for error messages (elements are named as :func:`element` names them).
+        The field, for error messages (elements are named as :func:`~ntrailer.parsing.element` names them).
     text : str or None
         Comma-separated numbers.
 
@@ -156,7 +157,7 @@ def real(field: str, value: Any, allowed: str = "a finite real number") -> float
     return v
 
 
-#: The scales a float can square and multiply without overflow or underflow: |v| in [1/SCALE, SCALE] (or 0).
+#: The scales a float can square and multiply without overflow or underflow: ``abs(v)`` in ``[1/SCALE, SCALE]`` (or 0).
 SCALE = 1e100
 
 
@@ -326,7 +327,7 @@ def read_bytes(path: str | os.PathLike[str], field: str, limit: int, kind: str =
 
 
 def read_toml(path: str | os.PathLike[str], label: str) -> dict:
-    """The parsed file; a missing file, a folder, a device, a file over :data:`SIZE_LIMITS`, a binary or
+    """The parsed file; a missing file, a folder, a device, a file over ``SIZE_LIMITS``, a binary or
     non-UTF-8 file or bad TOML is an :class:`~ntrailer.errors.NTrailerError` naming ``label``.
 
     Parameters
@@ -371,7 +372,7 @@ def read_toml(path: str | os.PathLike[str], label: str) -> dict:
 def read_csv_columns(path: str | os.PathLike[str], columns: tuple[str, ...], *, field: str) -> dict[str, list[float]]:
     """The named numeric ``columns`` of a CSV file with a header row (other columns ignored, blank rows skipped).
 
-    The file is at most :data:`SIZE_LIMITS` ``["csv"]``, UTF-8 (a byte-order mark is allowed); every error
+    The file is at most ``SIZE_LIMITS["csv"]``, UTF-8 (a byte-order mark is allowed); every error
     names the file's line and the column.
 
     Parameters

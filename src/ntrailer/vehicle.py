@@ -76,7 +76,8 @@ _BODY_MEANING = {
 
 def _body_list(name: str, values: Any, length: int) -> tuple[float, ...]:
     meaning, rule = _BODY_MEANING[name]
-    if isinstance(values, (str, bytes, Mapping)) or not hasattr(values, "__iter__"):
+    if (isinstance(values, (str, bytes, Mapping, set, frozenset)) or not hasattr(values, "__iter__")
+            or np.ndim(values) != 1):  # a set has no order; a 0-d array no entries
         raise field_error(name, values, f"a list of {length} real numbers ({meaning})")
     values = list(values)
     if len(values) != length:
@@ -205,7 +206,8 @@ class Vehicle:
                 raise NTrailerError(f"missing vehicle field `{name}` (the per-body form needs mass, inertia and, "
                                     "with trailers, drawbar)", field=name)
         raw = given["mass"]
-        if isinstance(raw, (str, bytes, Mapping)) or not hasattr(raw, "__len__") or len(raw) == 0:
+        if (isinstance(raw, (str, bytes, Mapping, set, frozenset)) or not hasattr(raw, "__len__") or np.ndim(raw) != 1
+                or len(raw) == 0):
             raise field_error("mass", raw, "a list of n + 1 >= 1 masses (B0..Bn)")
         count = len(raw) - 1
         if n is not None and _count(n) != count:

@@ -1,4 +1,4 @@
-"""Integration engines behind one interface (:class:`~ntrailer.engines.base.Engine`).
+"""Integration engines behind one interface: the run loop of ``engines.base`` and one module per integrator.
 
 Only this package imports an ODE integrator. A new engine is one module here: a subclass of
 :class:`~ntrailer.engines.base.Engine` (its capabilities as class attributes, its integrator as a

@@ -1,12 +1,13 @@
-"""The engines' one skeleton: :class:`Engine` owns the run loop, an engine adds only its integrator.
+"""The engines' one skeleton: the base class owns the run loop, an engine adds only its integrator.
 
 What every run does is written here once: the capability check (which input kinds the engine takes,
 naming the engines that take the rest), the appended work component, cutting the run into pieces at
 the schedules' knots, progress reports, the step budget and the translation of every failure into
-:class:`~ntrailer.errors.IntegrationError`. An engine implements :meth:`Engine.start`, returning a
-:class:`Run` whose :meth:`Run.advance` integrates one smooth piece; batches and events are the
+:class:`~ntrailer.errors.IntegrationError`. An engine implements :meth:`~ntrailer.engines.base.Engine.start`, returning a
+:class:`~ntrailer.engines.base.Run` whose :meth:`~ntrailer.engines.base.Run.advance` integrates one smooth piece; batches and events are the
 engines' own (``final_states``, ``event_times``, ``until_event``), declared by ``batch`` and ``events``.
-A new engine is one module: a subclass of :class:`Engine` with its :class:`Run`.
+A new engine is one module: a subclass of :class:`~ntrailer.engines.base.Engine` with its
+:class:`~ntrailer.engines.base.Run`.
 """
 
 from __future__ import annotations
@@ -66,7 +67,8 @@ class EngineResult:
 
 
 class Stop(Exception):
-    """Raised by :meth:`Run.advance` when its integrator cannot go on; :meth:`Engine.integrate` turns it
+    """Raised by :meth:`~ntrailer.engines.base.Run.advance` when its integrator cannot go on;
+    :meth:`~ntrailer.engines.base.Engine.integrate` turns it
     into an :class:`~ntrailer.errors.IntegrationError` that names the time, the worst component and why.
 
     Parameters
@@ -92,7 +94,7 @@ class Stop(Exception):
 
 
 class Run:
-    """One run's integrator, built by :meth:`Engine.start`: what differs between engines.
+    """One run's integrator, built by :meth:`~ntrailer.engines.base.Engine.start`: what differs between engines.
 
     Attributes
     ----------
@@ -103,7 +105,7 @@ class Run:
     mode : str
         How it runs, in words (recorded in the trajectory's attributes).
     origin : numpy.ndarray
-        The start's ``(x, y)``, set by :meth:`Engine.integrate`: the state :meth:`advance` sees has its position
+        The start's ``(x, y)``, set by :meth:`~ntrailer.engines.base.Engine.integrate`: the state :meth:`advance` sees has its position
         relative to it (a Python input must be given the absolute state).
 
     Examples
@@ -130,7 +132,7 @@ class Run:
         samples : numpy.ndarray
             The run's sample times in ``(a, b]``.
         budget : int
-            Steps left in the run's budget; raise :class:`Stop` (``"budget"``) beyond it.
+            Steps left in the run's budget; raise :class:`~ntrailer.engines.base.Stop` (``"budget"``) beyond it.
         tick : callable or None
             Call with the time reached now and then (progress); None when nobody listens (the integrator
             still returns to Python between steps where it can, a point where Ctrl-C lands).
@@ -179,7 +181,7 @@ HINT = ("the inputs or the initial speeds are too large for this convoy, or a pa
 
 
 def integration_error(engine: str, stop: Stop, names: list[str], budget: int) -> IntegrationError:
-    """The :class:`~ntrailer.errors.IntegrationError` for a :class:`Stop`: when, which component, why.
+    """The :class:`~ntrailer.errors.IntegrationError` for a :class:`~ntrailer.engines.base.Stop`: when, which component, why.
 
     Parameters
     ----------
@@ -188,7 +190,7 @@ def integration_error(engine: str, stop: Stop, names: list[str], budget: int) ->
     stop : Stop
         Where and why the integrator stopped.
     names : list of str
-        The state's components (:func:`state_names`).
+        The state's components (:func:`~ntrailer.engines.base.state_names`).
     budget : int
         The run's step budget.
 
@@ -260,7 +262,7 @@ class Engine:
     batch, events : bool
         Whether it integrates batches (ensembles, sweeps) and terminal events.
     signals : tuple of str
-        The input signal kinds it integrates (of :data:`SIGNAL_KINDS`).
+        The input signal kinds it integrates (of ``SIGNAL_KINDS``).
 
     Raises
     ------
@@ -345,7 +347,7 @@ class Engine:
         ----------
         vehicle : Vehicle
         inputs : Inputs or None
-            Already checked by :meth:`check`.
+            Already checked by :meth:`~ntrailer.engines.base.Engine.check`.
         tol : float
         times : numpy.ndarray
             The run's sample times.
@@ -369,7 +371,7 @@ class Engine:
             Increasing sample times.
         tol : float
         progress : callable, optional
-            Called with the time reached, at most every :data:`PROGRESS_INTERVAL` seconds and at the end.
+            Called with the time reached, at most every ``PROGRESS_INTERVAL`` seconds and at the end.
         inputs : Inputs, optional
             Applied forces, expanded to the vehicle (``inputs.for_vehicle(n)``).
 

@@ -4,7 +4,7 @@ The field is :func:`ntrailer.dynamics.field_expressions` (the source's vehicle) 
 :func:`ntrailer.mechanics.field_expressions` (any convoy), with the vehicle parameters as runtime
 parameters, so every vehicle of one structure shares one compiled integrator
 (:mod:`ntrailer.engines.heyoka_system`, cached in memory and on disk). Single runs are the
-:class:`~ntrailer.engines.base.Engine` run loop over :class:`_HeyokaRun`; batches and terminal events are
+:class:`~ntrailer.engines.base.Engine` run loop over this module's run (``_HeyokaRun``); batches and terminal events are
 :mod:`ntrailer.engines.heyoka_batch`.
 """
 
@@ -90,7 +90,7 @@ class HeyokaEngine(Engine):
                     tol: float | None = None) -> tuple[float, np.ndarray]:
         return until_event(vehicle, kind, y0, threshold, t_max, tol or self.default_tol, compact=self.compact_mode)
 
-    def start(self, vehicle: Vehicle, inputs, tol: float, times: np.ndarray) -> "_HeyokaRun":
+    def start(self, vehicle: Vehicle, inputs, tol: float, times: np.ndarray) -> base.Run:
         return _HeyokaRun(vehicle, inputs, tol, float(times[0]), self.compact_mode)
 
 

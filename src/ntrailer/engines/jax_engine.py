@@ -276,7 +276,7 @@ class JaxEngine(Engine):
     tol : float, optional
         ``rtol = atol`` (default 1e-12).
     max_steps : int, optional
-        The run's step budget (default 1,000,000; one compiled solve takes at most :data:`MAX_STEPS`).
+        The run's step budget (default 1,000,000; one compiled solve takes at most ``MAX_STEPS``).
 
     Examples
     --------
@@ -301,7 +301,7 @@ class JaxEngine(Engine):
                                 "engine 'heyoka'", field="engine", value="jax", allowed="heyoka")
         return integrate_batch(vehicles, Y0, np.array([0.0, float(t_final)]), tol, quadratures=True)[0][:, -1]
 
-    def start(self, vehicle: Vehicle, inputs, tol: float, times: np.ndarray) -> "_JaxRun":
+    def start(self, vehicle: Vehicle, inputs, tol: float, times: np.ndarray) -> base.Run:
         return _JaxRun(vehicle, inputs, tol, len(times))
 
 
@@ -389,7 +389,7 @@ def integrate_batch(vehicles: list[Vehicle] | Vehicle, Y0: np.ndarray, times: np
     ValueError
         When the vehicles and states do not match.
     IntegrationError
-        When a trajectory needs more than :data:`MAX_STEPS` steps.
+        When a trajectory needs more than ``MAX_STEPS`` steps.
 
     Examples
     --------

@@ -56,7 +56,7 @@ class ScipyEngine(Engine):
             raise IntegrationError(f"DOP853 failed at t = {sol.t[-1]:.6g}: {sol.message}", time=float(sol.t[-1]))
         return sol.y.T
 
-    def start(self, vehicle: Vehicle, inputs, tol: float, times: np.ndarray) -> "_ScipyRun":
+    def start(self, vehicle: Vehicle, inputs, tol: float, times: np.ndarray) -> base.Run:
         return _ScipyRun(vehicle, inputs, tol)
 
 

@@ -267,7 +267,7 @@ def path_from(*, waypoints: Any = None, maneuver: Any = None, **shape: Any) -> P
 
 
 def from_description(desc: dict[str, Any]) -> Path:
-    """Rebuild a path from :meth:`Path.describe` (a Python curve cannot be: pass it again).
+    """Rebuild a path from :meth:`~ntrailer.plan.paths.Path.describe` (a Python curve cannot be: pass it again).
 
     Parameters
     ----------

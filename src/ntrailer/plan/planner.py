@@ -65,7 +65,7 @@ class Motion:
 
     Built by :func:`plan`; :meth:`at` gives every quantity of the motion at given times exactly (no
     interpolation between samples): the plan's samples, and the nodes of the interpolants through which
-    :func:`replay` hands the inputs to an integrator.
+    :func:`~ntrailer.plan.playback.replay` hands the inputs to an integrator.
 
     Parameters
     ----------
@@ -101,7 +101,7 @@ class Motion:
     axle_force: Any = None
 
     def at(self, times: np.ndarray) -> dict[str, np.ndarray]:
-        """Every quantity of the motion at ``times``: ``sigma``, ``s``, the chain's arrays (:func:`flat.chain`),
+        """Every quantity of the motion at ``times``: ``sigma``, ``s``, the chain's arrays (:func:`~ntrailer.plan.flat.chain`),
         ``u, omega, udot, omegadot`` and the inputs ``force, torque``."""
         v, n = self.vehicle, self.vehicle.n
         t = np.atleast_1d(np.asarray(times, dtype=float))
@@ -266,7 +266,7 @@ def plan(vehicle, path, *, direction: str | None = None, speed: float | None = N
         Any masses, inertias, centres of mass and drawbars; every ``hitch_offset`` 0.
     path : Path, callable or array
         The last axle midpoint's path: a :class:`~ntrailer.plan.paths.Path` (a maneuver,
-        :class:`Waypoints`, :class:`Curve`), a JAX-traceable callable ``sigma -> (x, y)`` on ``[0, 1]``, or
+        :class:`~ntrailer.plan.paths.Waypoints`, :class:`~ntrailer.plan.paths.Curve`), a JAX-traceable callable ``sigma -> (x, y)`` on ``[0, 1]``, or
         an ``(m, 2)`` array of waypoints.
     direction : {"forward", "reverse"}, optional
         The sign of the speeds (default: the path's own; maneuvers know theirs).
@@ -388,7 +388,7 @@ def summarize(ds, replayed=None) -> PlanSummary:
     ds : xarray.Dataset
         A plan (:func:`plan`).
     replayed : xarray.Dataset, optional
-        Its replay (:func:`replay`).
+        Its replay (:func:`~ntrailer.plan.playback.replay`).
 
     Returns
     -------

@@ -1,7 +1,7 @@
 """Playing a plan back (replay): its own ``F(t)``, ``tau(t)`` integrated forward with the simulate engines (spec §12).
 
 The integrator asks for the inputs at times of its own choosing, so the plan's inputs (and, for
-feedback, its state) reach it as :class:`Interpolant` s: piecewise Chebyshev interpolants of degree 24
+feedback, its state) reach it as :class:`~ntrailer.plan.samples.Interpolant` s: piecewise Chebyshev interpolants of degree 24
 between the motion's breaks (the time law's ramp ends, a spline's knots), from exact evaluations of
 the motion at the Chebyshev points, with their measured error. Open loop, forward maneuvers replay
 to the integrator's tolerance and reversing ones drift; with ``feedback="lqr"``
@@ -33,7 +33,7 @@ from .feedback import Tracker
 from .planner import motion_of
 from .samples import Interpolant, input_columns, state_columns
 
-__all__ = ["Interpolant", "input_columns", "state_columns", "replay"]
+__all__ = ["replay"]
 
 
 class _Memo:

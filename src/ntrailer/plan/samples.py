@@ -66,7 +66,7 @@ class Interpolant:
     mo : Motion
     columns : callable
         :meth:`~ntrailer.plan.Motion.at`'s arrays to a ``(T, m)`` array (default
-        :func:`~ntrailer.plan.playback.input_columns`: F and tau).
+        :func:`~ntrailer.plan.samples.input_columns`: F and tau).
     degree : int
         Chebyshev degree per panel (default 24).
     panel : float, optional
