@@ -29,6 +29,7 @@ source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 exclude_patterns = ["_build", "auto_examples/*.ipynb", "auto_examples/*.py", "auto_examples/*.zip",
                     "auto_examples/*.md5", "auto_examples/*.json"]
 myst_heading_anchors = 3
+myst_enable_extensions = ["dollarmath", "amsmath"]  # the specification is written in MyST's dollarmath
 
 templates_path = ["_templates"]
 autosummary_generate = True
