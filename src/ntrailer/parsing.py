@@ -161,7 +161,8 @@ def real(field: str, value: Any, allowed: str = "a finite real number") -> float
 SCALE = 1e100
 
 
-def moderate(field: str, value: Any, allowed: str = "a finite real number", *, lower: bool = True) -> float:
+def moderate(field: str, value: Any, allowed: str = "a finite real number", *, lower: bool = True,
+             scale: float = SCALE) -> float:
     """:func:`real`, and zero or of a magnitude in ``[1/SCALE, SCALE]``: an energy, a speed or a force whose
     square (or whose product with another) would overflow or underflow a float is refused up front.
 
@@ -174,6 +175,8 @@ def moderate(field: str, value: Any, allowed: str = "a finite real number", *, l
     lower : bool
         Whether tiny magnitudes are refused too (for divisors: masses, lengths, energies); speeds and forces
         check only the upper bound.
+    scale : float
+        The bound (default :data:`SCALE`; a plan, whose forces grow as speed^2 / radius, uses a smaller one).
 
     Returns
     -------
@@ -194,11 +197,11 @@ def moderate(field: str, value: Any, allowed: str = "a finite real number", *, l
     ntrailer.errors.NTrailerError: `energy` must be 0 or of magnitude in [1e-100, 1e+100] (its squares and products must fit in a float: rescale the units); got 1e-320
     """
     v = real(field, value, allowed)
-    if abs(v) > SCALE:
-        raise field_error(field, value, f"of magnitude at most {SCALE:g} (its squares and products must fit in a "
+    if abs(v) > scale:
+        raise field_error(field, value, f"of magnitude at most {scale:g} (its squares and products must fit in a "
                           "float: rescale the units)")
-    if lower and v != 0 and abs(v) < 1 / SCALE:
-        raise field_error(field, value, f"0 or of magnitude in [{1 / SCALE:g}, {SCALE:g}] (its squares and products "
+    if lower and v != 0 and abs(v) < 1 / scale:
+        raise field_error(field, value, f"0 or of magnitude in [{1 / scale:g}, {scale:g}] (its squares and products "
                           "must fit in a float: rescale the units)")
     return v
 

@@ -22,7 +22,12 @@ port and, when it has one, a same-origin ``Origin``; API bodies must be ``applic
 (so no other web page can make the server work, and DNS rebinding cannot read it). Each
 simulation is bounded by :data:`LIMITS` (``n``, saved samples, wall time), and is cancelled when
 its client disconnects or the same page starts a new run. Sockets time out after
-:data:`SOCKET_TIMEOUT_S` and at most :data:`MAX_CONNECTIONS` requests are served at once.
+:data:`SOCKET_TIMEOUT_S` (a whole request must arrive within :data:`REQUEST_DEADLINE_S`) and at most
+:data:`MAX_CONNECTIONS` requests are served at once.
+
+What goes where: :mod:`ntrailer.explorer.api` holds one function per endpoint (a new endpoint is one
+function there and one entry in ``ROUTES`` here), :mod:`ntrailer.explorer.sessions` the live drives and the
+plan page, ``static/`` the page; this module is the server.
 """
 
 from __future__ import annotations
@@ -33,7 +38,6 @@ import secrets
 import select
 import socket
 import threading
-import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 from typing import Any, Callable

@@ -13,7 +13,8 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import NTrailerError, field_error
-from ..parsing import real
+from ..parsing import moderate
+from .timing import PLAN_SCALE
 from .paths import Cumulative, Curve, Path, Tangent, Waypoints, from_waypoints_csv, jax_x64
 
 __all__ = ["smooth_step", "lane_change", "u_turn", "reverse_into_bay", "MANEUVERS", "maneuver", "path_from", "from_description"]
@@ -48,7 +49,7 @@ def smooth_step(x: Any) -> Any:
 
 
 def _positive(name: str, value: Any) -> float:
-    v = real(name, value)
+    v = moderate(name, value, scale=PLAN_SCALE)
     if v <= 0:
         raise field_error(name, v, "> 0")
     return v
@@ -74,7 +75,7 @@ def lane_change(width: float = 3.0, length: float = 30.0) -> Curve:
     >>> lane_change(3.0, 30.0).derivatives(np.array([0.0, 1.0]), 0)[0].tolist()
     [[0.0, 0.0], [30.0, 3.0]]
     """
-    w = real("width", width)
+    w = moderate("width", width, lower=False, scale=PLAN_SCALE)
     L = _positive("length", length)
     return Curve(_Lane(w, L), name="lane-change", params={"width": w, "length": L})
 

@@ -23,7 +23,7 @@ from .paths import Curve, Path, Waypoints
 from .timing import TimeLaw, time_law
 from .. import mechanics
 from ..applied import Constant, Inputs, drag_force_arrays
-from ..schema import trajectory, vehicle_of
+from ..schema import inputs_of, trajectory, vehicle_of
 from ..simulation import time_grid
 from ..state import State
 from ..vehicle import Vehicle
@@ -445,7 +445,7 @@ def motion_of(ds, path: Path | None = None) -> Motion:
     if "plan" not in ds.attrs:
         raise field_error("plan", "a trajectory without attrs['plan']", "a plan made by ntrailer.plan.plan")
     info = json.loads(ds.attrs["plan"])
-    inp = json.loads(ds.attrs.get("inputs", "{}"))
+    inp = inputs_of(ds)
     passive = Inputs(axle_drag=inp.get("axle_drag"), axle_force=inp.get("axle_force"))
     return motion(vehicle_of(ds), path if path is not None else from_description(info["path"]),
                   direction=info["direction"], duration=info["duration"], ramp=info["ramp"], inputs=passive)

@@ -31,7 +31,7 @@ from ..simulation import simulate
 from ..state import State
 from .feedback import Tracker
 from .planner import motion_of
-from .samples import Interpolant, input_columns, state_columns
+from .samples import Interpolant
 
 __all__ = ["replay"]
 

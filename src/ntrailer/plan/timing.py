@@ -15,7 +15,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import field_error
-from ..parsing import real
+from ..parsing import moderate, real
+
+#: A maneuver's sizes, speeds and durations are within [1/PLAN_SCALE, PLAN_SCALE]: its forces grow as
+#: speed^2 / radius and their power as speed^3 / radius, which must fit in a float.
+PLAN_SCALE = 1e30
 
 __all__ = ["TimeLaw", "time_law"]
 
@@ -125,12 +129,12 @@ def time_law(length: float, *, speed: float | None = None, duration: float | Non
     if speed is not None and duration is not None:
         raise field_error("duration", duration, "not given together with `speed` (one fixes the other)")
     if duration is None:
-        v = 1.0 if speed is None else real("speed", speed)
+        v = 1.0 if speed is None else moderate("speed", speed, scale=PLAN_SCALE)
         if v <= 0:
             raise field_error("speed", v, "> 0 (the cruise speed; the direction is set by `direction`)")
         duration = length / (v * (1 - ramp))
     else:
-        duration = real("duration", duration)
+        duration = moderate("duration", duration, scale=PLAN_SCALE)
         if duration <= 0:
             raise field_error("duration", duration, "> 0")
     return TimeLaw(float(length), float(duration), ramp)

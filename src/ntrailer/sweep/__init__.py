@@ -25,7 +25,8 @@ task that dies before its mark is simply run again, rewriting the same region, s
 or duplicated.
 
 The package: :mod:`.schema` (the file, checked), :mod:`.store` (the Zarr store) and :mod:`.runner`
-(the tasks).
+(the tasks). A new observable goes in :mod:`ntrailer.ensemble` (what a trajectory yields) and is sweepable at
+once; a new sweepable field in :mod:`.schema`.
 """
 
 from .runner import SweepResult, compute_block, run_block, run_sweep
