@@ -241,3 +241,11 @@ def test_the_explorer_stopped_mid_run_exits_with_the_signals_code(tmp_path, sign
             p.communicate()
     assert p.returncode == code, err
     assert "terminate called" not in err and "Traceback" not in err, err
+
+
+@pytest.mark.parametrize("args,needle", [(["simulate", "--force", "abc"], "'--force'"),
+                                         (["animate", "--fps", "0", "x.nc"], "'--fps'"),
+                                         (["verify", "--n-max", "-1"], "'--n-max'"),
+                                         (["simulate", "--n", "1_0"], "'1_0'")])
+def test_a_usage_error_is_one_line(tmp_path, args, needle):
+    one_line(capped([*CLI, *args], tmp_path), needle)

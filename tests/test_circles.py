@@ -130,11 +130,11 @@ def test_cli_circles_json_and_figure(tmp_path):
     runner = CliRunner()
     res = runner.invoke(app, ["circles", "--n", "2", "--u0", "2", "--omega0", "0.5", "--json"])
     assert res.exit_code == 0, res.output
-    out = json.loads(res.output)
+    out = json.loads(res.stdout)
     assert out["exists"] and len(out["circles"]) == 4
     assert {"cos_sign", "alpha", "radius", "eigenvalues", "stability"} <= set(out["circles"][0])
     res = runner.invoke(app, ["circles", "--n", "3", "--u0", "0.5", "--omega0", "1", "--json"])
-    out = json.loads(res.output)
+    out = json.loads(res.stdout)
     assert not out["exists"] and out["min_speed"] == pytest.approx(math.sqrt(3) * 1.0)
     res = runner.invoke(app, ["circles", "--a", "0.2", "--u0", "2", "--omega0", "0.5"])
     assert res.exit_code == 2 and "`a` must be 0" in res.output

@@ -21,7 +21,7 @@ def test_lane_change_to_file_figure_and_replay(tmp_path):
     res = run("--maneuver", "lane-change", "--width", 3, "--length", 30, "--duration", 60, "--out", out,
               "--plot", fig, "--replay", "--json", "--quiet")
     assert res.exit_code == 0, res.output
-    info = json.loads(res.output)
+    info = json.loads(res.stdout)
     assert info["n"] == 3 and info["duration"] == 60 and info["direction"] == "forward"
     assert 30 < info["path_length"] < 30.5  # longer than the road by the sideways shift
     assert len(info["max_abs_alpha"]) == 3 and info["max_abs_force"] > 0 and info["max_abs_torque"] > 0
@@ -42,7 +42,7 @@ def test_waypoints_and_the_scenario_vehicle(tmp_path):
         "[inputs]\naxle_drag = 0.05\n")
     res = run("--config", tmp_path / "truck.toml", "--waypoints", tmp_path / "path.csv", "--speed", 2, "--json")
     assert res.exit_code == 0, res.output
-    info = json.loads(res.output)
+    info = json.loads(res.stdout)
     assert info["n"] == 1 and info["max_deviation"] is None
     assert info["duration"] == pytest.approx(info["path_length"] / (2 * 0.75))  # ramps of 25 % at each end
     res = run("--config", tmp_path / "truck.toml", "--maneuver", "reverse-into-bay", "--replay")

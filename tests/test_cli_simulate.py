@@ -43,7 +43,7 @@ engine = "scipy"
     out = tmp_path / "run.nc"
     res = run("--config", cfg, "--M", 2.5, "--engine", "heyoka", "--out", out, "--json", "--quiet")
     assert res.exit_code == 0, res.output
-    info = json.loads(res.output)
+    info = json.loads(res.stdout)
     assert info["engine"] == "heyoka"
     for key in ("energy_initial", "energy_final", "max_rel_energy_error", "steps", "engine", "tol", "compile_s", "wall_s"):
         assert key in info
@@ -56,7 +56,7 @@ engine = "scipy"
 def test_energy_and_torus_angles(tmp_path):
     res = run("--n", 1, "--energy", 2.0, "--beta", 0.3, "--alpha", "0.4", "--t-final", 1, "--json")
     assert res.exit_code == 0, res.output
-    assert abs(json.loads(res.output)["energy_initial"] - 2.0) < 1e-13
+    assert abs(json.loads(res.stdout)["energy_initial"] - 2.0) < 1e-13
 
 
 def test_plot_written(tmp_path):
@@ -181,5 +181,5 @@ def test_progress_bar_renders():
 def test_energy_with_yaw_rate(tmp_path):
     res = run("--n", 1, "--a", 0, "--energy", 1.5, "--omega", 0.8, "--alpha", "0.2", "--t-final", 1, "--json")
     assert res.exit_code == 0, res.output
-    info = json.loads(res.output)
+    info = json.loads(res.stdout)
     assert abs(info["energy_initial"] - 1.5) < 1e-13

@@ -253,9 +253,9 @@ def test_cli_sweep_and_plot(tmp_path):
     runner = CliRunner()
     res = runner.invoke(app, ["sweep", str(f), "--out", str(tmp_path / "s.zarr"), "--workers", "2", "--json", "--quiet"])
     assert res.exit_code == 0, res.output
-    assert json.loads(res.output)["computed"] == len(load_sweep(f).blocks)
+    assert json.loads(res.stdout)["computed"] == len(load_sweep(f).blocks)
     res = runner.invoke(app, ["sweep", str(f), "--out", str(tmp_path / "s.zarr"), "--json", "--quiet"])
-    assert json.loads(res.output)["computed"] == 0
+    assert json.loads(res.stdout)["computed"] == 0
     res = runner.invoke(app, ["plot-sweep", str(tmp_path / "s.zarr"), "--out", str(tmp_path / "m.png")])
     assert res.exit_code == 0, res.output
     assert (tmp_path / "m.png").read_bytes()[:4] == b"\x89PNG"

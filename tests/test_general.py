@@ -466,7 +466,7 @@ def test_the_truck_example_runs_from_its_scenario_file(tmp_path):
     out = tmp_path / "truck.nc"
     res = CliRunner().invoke(app, ["simulate", "--config", str(cfg), "--out", str(out), "--json", "--quiet"])
     assert res.exit_code == 0, res.output
-    info = json.loads(res.output)
+    info = json.loads(res.stdout)
     assert info["n"] == 3 and info["max_rel_energy_balance_error"] < 1e-12
     from ntrailer.io import load_trajectory
 

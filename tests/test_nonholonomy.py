@@ -88,7 +88,7 @@ def test_cli_nonholonomy(tmp_path):
     runner = CliRunner()
     res = runner.invoke(app, ["nonholonomy", "--n", "2", "--alpha", "pi/2,0.3", "--json"])
     assert res.exit_code == 0, res.output
-    out = json.loads(res.output)
+    out = json.loads(res.stdout)
     assert out["growth_vector"] == [2, 3, 4, 4, 5] and out["degree"] == 5 and out["singular"] is True
     res = runner.invoke(app, ["nonholonomy", "--n", "3", "--alpha", "1,2", "--json"])
     assert res.exit_code == 2 and "`alpha`" in res.output

@@ -140,7 +140,7 @@ def test_cli_one_trailer():
     runner = CliRunner()
     res = runner.invoke(app, ["one-trailer", "--energy", "0.6", "--omega0", "1", "--json"])
     assert res.exit_code == 0, res.output
-    out = json.loads(res.output)
+    out = json.loads(res.stdout)
     for key in ("E_c", "regime", "period", "rotation_number", "delta_theta", "delta_xy", "motion", "annulus",
                 "alpha_eq", "u_eq", "limit_radius"):
         assert key in out

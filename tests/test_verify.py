@@ -82,7 +82,7 @@ def test_sleigh_side_force_is_centripetal():
 def test_cli_verify_json():
     res = CliRunner().invoke(app, ["verify", "--n-max", "2", "--seed", "3", "--json", "--t-final", "3"])
     assert res.exit_code == 0, res.output
-    out = json.loads(res.output)
+    out = json.loads(res.stdout)
     assert set(out["per_n"]) == {"0", "1", "2"} and out["ok"]
     assert all(val <= 1e-8 for val in out["per_n"].values())
 

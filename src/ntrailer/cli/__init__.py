@@ -47,8 +47,11 @@ def main(argv: list[str] | None = None) -> None:  # console-script entry point
             code = _interrupted(exc.__cause__)
         elif kind == "Exit" and hasattr(exc, "exit_code"):
             code = exc.exit_code
-        elif hasattr(exc, "show") and hasattr(exc, "exit_code"):
-            exc.show()
+        elif hasattr(exc, "show") and hasattr(exc, "exit_code"):  # a usage error: one line, as every error
+            ctx = getattr(exc, "ctx", None)
+            where = f" (see '{ctx.command_path} --help')" if ctx is not None else ""
+            message = exc.format_message() if hasattr(exc, "format_message") else str(exc)
+            sys.stderr.write(f"error: {' '.join(message.split())}{where}\n")
             code = exc.exit_code
         elif kind == "Abort" or signals.seen():  # a signal inside a library's import can surface as another error
             code = _interrupted(None)

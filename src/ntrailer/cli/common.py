@@ -57,23 +57,30 @@ def as_flags(msg: str) -> str:
 
 def run_guarded(fn: Callable[[], Any]) -> Any:
     """Run a command body: bad input becomes ``error: ...`` and exit 2; Ctrl-C exit 130 and
-    SIGTERM exit 143, each with one line saying that nothing was written."""
-    try:
-        out = fn()
-    except NTrailerError as exc:
-        typer.echo(f"error: {as_flags(str(exc))}", err=True)
-        raise typer.Exit(2) from None
-    except Terminated:
-        raise typer.Exit(report(signal.SIGTERM)) from None
-    except KeyboardInterrupt:
-        raise typer.Exit(report(signal.SIGINT)) from None
-    except Exception:
-        # a signal that landed inside a library's import or C code can surface as another error
-        if seen():
-            raise typer.Exit(report(seen()[0])) from None
-        raise
+    SIGTERM exit 143, each with one line saying that nothing was written. Library warnings are held and
+    shown after a run that succeeds, one ``warning: ...`` line each; a run that fails shows only its error."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("default")
+        try:
+            out = fn()
+        except NTrailerError as exc:
+            typer.echo(f"error: {as_flags(str(exc))}", err=True)
+            raise typer.Exit(2) from None
+        except Terminated:
+            raise typer.Exit(report(signal.SIGTERM)) from None
+        except KeyboardInterrupt:
+            raise typer.Exit(report(signal.SIGINT)) from None
+        except Exception:
+            # a signal that landed inside a library's import or C code can surface as another error
+            if seen():
+                raise typer.Exit(report(seen()[0])) from None
+            raise
     if seen():  # a signal that a library swallowed (an exception ignored in a gc callback): the run still ends so
         raise typer.Exit(report(seen()[0]))
+    for w in caught:
+        typer.echo(f"warning: {' '.join(str(w.message).split())}", err=True)
     return out
 
 
@@ -138,6 +145,8 @@ def parse_count(text: str | None) -> Any:
     """``--n`` as given: an int when it is one, else the number or text, for the Vehicle to reject."""
     if text is None:
         return None
+    if "_" in text:  # int() reads 1_0 as 10
+        return text
     for kind in (int, float):
         try:
             return kind(text)
