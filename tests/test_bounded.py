@@ -249,3 +249,21 @@ def test_the_explorer_stopped_mid_run_exits_with_the_signals_code(tmp_path, sign
                                          (["simulate", "--n", "1_0"], "'1_0'")])
 def test_a_usage_error_is_one_line(tmp_path, args, needle):
     one_line(capped([*CLI, *args], tmp_path), needle)
+
+
+def test_the_cache_survives_a_folder_an_empty_setting_and_a_renamed_entry(tmp_path, monkeypatch):
+    import os
+
+    from ntrailer.engines import cache
+
+    monkeypatch.setenv("NTRAILER_CACHE", str(tmp_path / "c"))
+    assert cache.store("a", {"x": 1}) and cache.store("b", {"x": 2})
+    os.replace(tmp_path / "c" / "a", tmp_path / "c" / "b")  # entry a's signed bytes under b's name
+    assert cache.load("b") is None  # the signature covers the name
+    (tmp_path / "c" / "d").mkdir()  # a folder where an entry would be
+    with pytest.warns(cache.CacheWarning, match="not a file"):
+        assert cache.load("d") is None
+    assert cache.store("d", {"x": 3}) is False  # refused quietly: a run goes on without its cache
+    monkeypatch.setenv("NTRAILER_CACHE", "")
+    monkeypatch.chdir(tmp_path)
+    assert cache.cache_dir() != tmp_path and cache.cache_dir().name == "ntrailer"

@@ -39,7 +39,8 @@ class CacheWarning(UserWarning):
 
 
 def cache_dir() -> Path:
-    """Where compiled integrators are kept between processes: ``$NTRAILER_CACHE``, else ``~/.cache/ntrailer``.
+    """Where compiled integrators are kept between processes: ``$NTRAILER_CACHE`` (when set and not empty), else
+    ``~/.cache/ntrailer``.
 
     Returns
     -------
@@ -51,7 +52,8 @@ def cache_dir() -> Path:
     >>> cache_dir() == Path(os.environ.get("NTRAILER_CACHE", Path.home() / ".cache" / "ntrailer"))
     True
     """
-    return Path(os.environ.get("NTRAILER_CACHE", Path.home() / ".cache" / "ntrailer"))
+    given = os.environ.get("NTRAILER_CACHE", "")
+    return Path(given) if given.strip() else Path.home() / ".cache" / "ntrailer"  # empty: the default, not here
 
 
 def _warn(message: str) -> None:
@@ -117,8 +119,9 @@ def _key(d: Path, create: bool) -> bytes | None:
     return key if len(key) == 32 else None
 
 
-def _mac(key: bytes, body: bytes) -> bytes:
-    return hmac.new(key, body, hashlib.sha256).digest()
+def _mac(key: bytes, name: str, body: bytes) -> bytes:
+    # the entry's name is signed with its body: a signed entry copied under another entry's name is not loaded
+    return hmac.new(key, name.encode() + b"\0" + body, hashlib.sha256).digest()
 
 
 def _usable(create: bool) -> tuple[Path, bytes] | None:
@@ -157,14 +160,22 @@ def load(name: str):
         fd = os.open(d / name, os.O_RDONLY | os.O_NOFOLLOW)
     except OSError:
         return None
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode):
+        os.close(fd)
+        _warn(f"the cache entry {str(d / name)!r} is not a file; it is not loaded (remove it)")
+        return None
     with os.fdopen(fd, "rb") as fh:
-        why = _unsafe(os.fstat(fh.fileno()))
+        why = _unsafe(st)
         if why:
             _warn(f"the cache entry {str(d / name)!r} {why}; it is not loaded")
             return None
-        data = fh.read()
+        try:
+            data = fh.read()
+        except OSError:
+            return None
     mac, body = data[:_MAC_BYTES], data[_MAC_BYTES:]
-    if len(mac) < _MAC_BYTES or not hmac.compare_digest(mac, _mac(key, body)):
+    if len(mac) < _MAC_BYTES or not hmac.compare_digest(mac, _mac(key, name, body)):
         return None  # not signed by this user's key (an older version's entry, or planted): never loaded, rewritten
     try:
         return pickle.loads(body)
@@ -206,7 +217,7 @@ def store(name: str, obj) -> bool:
     try:
         fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
         with os.fdopen(fd, "wb") as fh:
-            fh.write(_mac(key, body) + body)
+            fh.write(_mac(key, name, body) + body)
         os.replace(tmp, d / name)
         return True
     except OSError:
