@@ -98,6 +98,17 @@ def test_sweep_overwrite_replaces_only_its_own_store(tmp_path, sweep_file):
     res = cli("sweep", other, "--out", out, "--quiet", "--overwrite", "--workers", "1")
     assert res.exit_code == 0, res.output
     assert xr.open_zarr(out, consolidated=False).sizes["omega"] == 3
+
+
+def test_sweep_overwrite_says_what_else_the_store_holds_and_deletes_nothing(tmp_path, sweep_file):
+    out = tmp_path / "r.zarr"
+    assert cli("sweep", sweep_file, "--out", out, "--quiet", "--workers", "1").exit_code == 0
+    (out / "NOTES.txt").write_text("mine")
+    other = tmp_path / "t.toml"
+    other.write_text(SWEEP.replace("[0.5, 1.0]", "[0.25, 0.75, 1.25]"))
+    one_error_line(cli("sweep", other, "--out", out, "--quiet", "--overwrite", "--workers", "1"), "NOTES.txt",
+                   "not part of the sweep")
+    assert (out / "NOTES.txt").read_text() == "mine"
     assert not [p for p in os.listdir(tmp_path) if TMP_TAG in p]
 
 

@@ -21,7 +21,7 @@ from ..records import Record
 from ..io import atomic_dir, check_output, discard_folder, remove_stale, write_zarr
 from ..scenario import build_scenario
 from .schema import SweepSpec, from_source, parse_sweep, point_tables
-from .store import create_store, done_blocks, store_kind
+from .store import create_store, done_blocks, extra_entries, store_kind
 
 __all__ = ["compute_block", "run_block", "run_sweep", "SweepResult"]
 
@@ -213,6 +213,11 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
         if kind in ("other", "unfinished"):
             if kind == "other" and not overwrite:
                 raise NTrailerError(f"{str(store)!r} holds a different sweep; pass `overwrite=True` to start it afresh",
+                                    field="out", value=str(store))
+            extra = extra_entries(store)
+            if extra:  # replacing the store would delete them too
+                raise NTrailerError(f"{str(store)!r} also holds {', '.join(extra[:5])}{' ...' if len(extra) > 5 else ''}, "
+                                    "which is not part of the sweep; move it out, or choose another output path",
                                     field="out", value=str(store))
             discard_folder(store)
     if not store.exists():

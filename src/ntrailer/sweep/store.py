@@ -20,7 +20,7 @@ from ..version import __version__
 #: The attribute that marks a store as written by ntrailer's sweep (``--overwrite`` removes only those).
 STORE_MARK = "ntrailer_store"
 
-__all__ = ["STORE_MARK", "create_store", "store_kind", "done_blocks", "open_results"]
+__all__ = ["extra_entries", "STORE_MARK", "create_store", "store_kind", "done_blocks", "open_results"]
 
 
 def create_store(spec: SweepSpec, store: Path, n: int) -> None:
@@ -66,6 +66,42 @@ def create_store(spec: SweepSpec, store: Path, n: int) -> None:
     write_zarr(ds, store, compute=False, mode="w")
     write_zarr(xr.Dataset({"block_done": ("block", np.zeros(nb, dtype=np.int8))}), store,
                region={"block": slice(0, nb)})
+
+
+#: What a Zarr store holds at its top level, besides one folder per variable.
+_ZARR_FILES = {".zgroup", ".zattrs", ".zmetadata", "zarr.json"}
+
+
+def extra_entries(store: str | os.PathLike[str]) -> list[str]:
+    """The names in ``store`` that are not part of a Zarr store (a user's notes, another program's files):
+    what replacing the store would delete along with it.
+
+    Parameters
+    ----------
+    store : str or os.PathLike
+        A folder.
+
+    Returns
+    -------
+    list of str
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (d / "zarr.json").write_text("{}"); (d / "u").mkdir(); _ = (d / "u" / "zarr.json").write_text("{}")
+    >>> _ = (d / "NOTES.txt").write_text("mine")
+    >>> extra_entries(d)
+    ['NOTES.txt']
+    """
+    out = []
+    for entry in sorted(Path(store).iterdir(), key=lambda p: p.name):
+        if entry.is_dir() and not entry.is_symlink():
+            if not any((entry / f).exists() for f in (".zarray", ".zgroup", "zarr.json")):
+                out.append(entry.name + "/")
+        elif entry.name not in _ZARR_FILES:
+            out.append(entry.name)
+    return out
 
 
 def store_kind(store: str | os.PathLike[str], spec: SweepSpec | None = None) -> str:
