@@ -106,3 +106,13 @@ def test_the_old_module_names_still_import_the_same_modules_with_a_warning():
         with pytest.warns(DeprecationWarning, match=new):
             mod = importlib.import_module(old)
         assert mod is importlib.import_module(new)
+
+
+def test_per_body_flags_replace_a_source_form_vehicle_in_the_file(tmp_path):
+    from ntrailer.scenario import build_vehicle
+
+    file = {"vehicle": {"n": 2, "M": 1.0, "ell": 2.0}}
+    v = build_vehicle(file, {"mass": [1.0, 1.0, 1.0], "inertia": [1.0, 1.0, 1.0], "drawbar": [1.0, 1.5]})
+    assert v.mass == (1.0, 1.0, 1.0) and v.drawbar == (1.0, 1.5)
+    w = build_vehicle({"vehicle": {"mass": [1.0, 2.0], "inertia": [1.0, 1.0], "drawbar": [1.0]}}, {"n": 1, "M": 3.0})
+    assert w.M == 3.0

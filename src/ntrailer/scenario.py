@@ -240,7 +240,13 @@ def build_vehicle(file: Mapping[str, Mapping[str, Any]] | None = None,
     (0.0, (0.0, 0.2))
     """
     given = {k: v for k, v in (file or {}).get("vehicle", {}).items() if v is not None}
-    given.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    flags = {k: v for k, v in (overrides or {}).items() if v is not None}
+    source = {"n", *PARAMETERS}
+    if any(k in BODY_FIELDS for k in flags) and not any(k in source - {"n"} for k in flags):
+        given = {k: v for k, v in given.items() if k not in source}  # per-body flags replace a source-form file
+    elif any(k in source - {"n"} for k in flags) and not any(k in BODY_FIELDS for k in flags):
+        given = {k: v for k, v in given.items() if k not in BODY_FIELDS}  # and source-form flags a per-body file
+    given.update(flags)
     per_body = any(k in given for k in BODY_FIELDS)
     vehicle = {} if per_body else dict(DEFAULTS["vehicle"] if defaults is None else defaults)
     vehicle.update(given)
