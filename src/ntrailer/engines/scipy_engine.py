@@ -88,7 +88,7 @@ class _ScipyRun(base.Run):
         def rhs(t, y):
             dy = field(t, y)
             if not np.isfinite(dy).all():
-                raise base.Stop(t, y if np.isfinite(y).all() else y, "nonfinite")
+                raise base.Stop(t, y, "nonfinite")
             return dy
 
         self.rhs = rhs
