@@ -111,3 +111,13 @@ def test_a_plan_field_the_maneuver_does_not_take_is_refused_not_ignored(httpd):
     assert status == 400 and json.loads(body)["field"] == "radius"
     status, body = post(httpd, "/api/plan", json.dumps({"vehicle": {"n": 1}, "maneuver": ["u-turn"]}).encode())
     assert status == 400 and json.loads(body)["field"] == "maneuver"
+
+
+def test_explorer_messages_name_the_limit_and_do_not_echo_huge_values(httpd):
+    status, body = post(httpd, "/api/simulate", json.dumps({"vehicle": {"n": 1000000}}).encode())
+    assert status == 400 and b"limit of 100 trailers" in body
+    status, body = post(httpd, "/api/simulate", json.dumps({"vehicle": {"n": 2},
+                                                            "initial": {"alpha": [0.0] * 200_000}}).encode())
+    assert status == 400 and len(body) < 1000
+    status, body = post(httpd, "/api/simulate", json.dumps({"vehicle": 5}).encode())
+    assert status == 400 and b"JSON object" in body

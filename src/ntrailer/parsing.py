@@ -489,7 +489,7 @@ def check_keys(table: str, data: Any, allowed: tuple[str, ...]) -> dict[str, Any
     {'t_final': 5.0}
     """
     if not isinstance(data, Mapping):
-        raise field_error(table, data, "a TOML table")
+        raise field_error(table, data, "a table of keys and values (a TOML table, or a JSON object)")
     unknown = [k for k in data if k not in allowed]
     if unknown:
         raise NTrailerError(f"unknown key(s) {unknown} in [{table}]; allowed keys: {list(allowed)}",

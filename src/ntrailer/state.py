@@ -78,7 +78,8 @@ class State:
         if len(self.alpha) != vehicle.n:
             raise NTrailerError(
                 f"`alpha` must have n = {vehicle.n} entries (one shape angle per trailer); "
-                f"got {len(self.alpha)}: {list(self.alpha)}"
+                f"got {len(self.alpha)}" + (f": {list(self.alpha)}" if len(self.alpha) <= 8 else ""),
+                field="alpha", value=len(self.alpha), allowed=f"{vehicle.n} entries"
             )
         return self
 

@@ -45,6 +45,10 @@ def field_of(exc: NTrailerError) -> str | None:
 def _scenario(payload: dict[str, Any]):
     if not isinstance(payload, dict):
         raise NTrailerError("the request must be a JSON object with tables vehicle, initial, run, inputs")
+    n = payload.get("vehicle", {}).get("n") if isinstance(payload.get("vehicle"), dict) else None
+    if isinstance(n, (int, float)) and not isinstance(n, bool) and n > LIMITS["n"]:  # before any array is built
+        raise NTrailerError(f"`n` = {n!r} is more than the explorer's limit of {LIMITS['n']} trailers (use `ntrailer "
+                            "simulate` for longer convoys)", field="n", value=n, allowed=f"<= {LIMITS['n']}")
     tables = scenario_tables(payload, where="the request")
     if "schedule" in tables["inputs"]:
         raise NTrailerError("the explorer takes no `schedule` (a file on the server); give force and torque as "
