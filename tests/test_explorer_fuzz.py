@@ -121,3 +121,10 @@ def test_explorer_messages_name_the_limit_and_do_not_echo_huge_values(httpd):
     assert status == 400 and len(body) < 1000
     status, body = post(httpd, "/api/simulate", json.dumps({"vehicle": 5}).encode())
     assert status == 400 and b"JSON object" in body
+
+
+def test_an_unknown_key_is_refused_not_ignored(httpd):
+    for path, payload in (("/api/equilibria", {"vehicle": {"n": 1}, "energy": 1.0, "enrgy": 2.0}),
+                          ("/api/circles", {"vehicle": {"n": 1, "a": 0.0}, "u0": 1.0, "omega0": 0.3, "x": 1})):
+        status, body = post(httpd, path, json.dumps(payload).encode())
+        assert status == 400 and b"unknown" in body.lower(), body

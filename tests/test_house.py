@@ -116,3 +116,14 @@ def test_per_body_flags_replace_a_source_form_vehicle_in_the_file(tmp_path):
     assert v.mass == (1.0, 1.0, 1.0) and v.drawbar == (1.0, 1.5)
     w = build_vehicle({"vehicle": {"mass": [1.0, 2.0], "inertia": [1.0, 1.0], "drawbar": [1.0]}}, {"n": 1, "M": 3.0})
     assert w.M == 3.0
+
+
+def test_plan_refuses_the_config_tables_it_does_not_read(tmp_path):
+    from typer.testing import CliRunner
+
+    from ntrailer.cli import app
+
+    cfg = tmp_path / "s.toml"
+    cfg.write_text("[vehicle]\nn = 1\na = 0.0\n[initial]\nu = 2.0\n")
+    res = CliRunner(env={"COLUMNS": "250"}).invoke(app, ["plan", "--config", str(cfg), "--quiet"])
+    assert res.exit_code == 2 and "[initial], which plan does not read" in res.output, res.output

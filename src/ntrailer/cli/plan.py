@@ -80,6 +80,11 @@ def plan(
 
     def body():
         file = sc.load_scenario(config) if config is not None else None
+        unread = [t for t in ("initial", "run") if (file or {}).get(t)]
+        if unread:  # a plan starts from rest on its path, and its run is the plan's own: say so, do not ignore them
+            raise NTrailerError(f"`config` has [{unread[0]}], which plan does not read (it plans the motion from rest "
+                                "and takes [vehicle] and [inputs]'s axle_drag and axle_force); remove it or use another "
+                                "file", field="config", value=str(config))
         vehicle = sc.build_vehicle(file)
         inputs = sc.build_inputs((file or {}).get("inputs"), vehicle.n)
         path = path_from(waypoints=waypoints, maneuver=maneuver, width=width, length=length, radius=radius, lead=lead,

@@ -136,12 +136,14 @@ def _number(payload: dict[str, Any], key: str) -> float:
 
 
 def equilibria_payload(payload: dict[str, Any]) -> dict[str, Any]:
+    check_keys("the request", payload, ("vehicle", "energy"))
     v = vehicle_payload(payload)
     E = _number(payload, "energy")
     return {"energy": E, "equilibria": [e.to_dict() for e in equilibria(v, E, physical_only=v.n > 6)]}
 
 
 def circles_payload(payload: dict[str, Any]) -> dict[str, Any]:
+    check_keys("the request", payload, ("vehicle", "u0", "omega0"))
     v = vehicle_payload(payload)
     return circles(v, _number(payload, "u0"), _number(payload, "omega0"), physical_only=v.n > 6).to_dict()
 
