@@ -98,6 +98,15 @@ def scipy_run(rhs, y0, T, tol):
     return t, len(sol.t) - 1
 
 
+def general_rhs(pg, inputs, n):
+    """The peer's right-hand side: the NumPy general field, with the sine traction and drag when forced."""
+    if inputs is None:
+        return lambda t, y: mechanics.vector_field(y, pg)
+    c, f = drag_force_arrays(inputs.for_vehicle(n), n)
+    return lambda t, y: mechanics.vector_field(y, pg, force=inputs.force(t), torque=0.0, drag=c, axle_force=f,
+                                               with_power=True)
+
+
 def per_eval(fn, y):
     fn(y)
     k, t0 = 0, time.perf_counter()
@@ -128,12 +137,7 @@ def main() -> None:
                           ("b_general_forced", Inputs(force=Sine(0.1, 0.3, 7.0, 0.0), axle_drag=0.02))):
         ta, gs, _ = build_general(w, inputs, tol)
         z0 = np.append(y0, 0.0) if gs.work else y0
-        if inputs is None:
-            rhs = lambda t, y: mechanics.vector_field(y, pg)  # noqa: E731
-        else:
-            c, f = drag_force_arrays(inputs.for_vehicle(n), n)
-            rhs = lambda t, y, i=inputs, c=c, f=f: mechanics.vector_field(  # noqa: E731
-                y, pg, force=i.force(t), torque=0.0, drag=c, axle_force=f, with_power=True)
+        rhs = general_rhs(pg, inputs, n)
         full = build_general(w, inputs, tol, compact=False)
         out[label] = against_scipy(ta, z0, gs.pars(w, inputs, 0.0), T, rhs, tol, full=(full[0], full[2]))
         out[label]["decomposition"] = len(ta.decomposition)
@@ -206,12 +210,7 @@ def main() -> None:
         else:
             ta, gs, _ = build_general(vehicle, inputs, tol, compact=compact)
             pars, z0 = gs.pars(vehicle, inputs, 0.0), (np.append(y0, 0.0) if gs.work else y0)
-            if inputs is None:
-                rhs = lambda t, y: mechanics.vector_field(y, pg)  # noqa: E731
-            else:
-                c, f = drag_force_arrays(inputs.for_vehicle(n), n)
-                rhs = lambda t, y, i=inputs, c=c, f=f: mechanics.vector_field(  # noqa: E731
-                    y, pg, force=i.force(t), torque=0.0, drag=c, axle_force=f, with_power=True)
+            rhs = general_rhs(pg, inputs, n)
         r = against_scipy(ta, z0, pars, T, rhs, tol)
         auto[key] = {"mode": "compact" if compact else "unrolled", "reason": why, "ratio": r["ratio"]}
     out["g_auto"] = auto
