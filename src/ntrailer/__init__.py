@@ -12,6 +12,8 @@ import importlib.abc
 import importlib.util
 import sys
 
+from .version import package_version  # cheap: the metadata is read on first use
+
 _EXPORTS = {
     "Vehicle": "vehicle", "PARAMETERS": "vehicle", "chaplygin_sleigh": "vehicle", "one_trailer": "vehicle",
     "convoy": "vehicle",
@@ -74,6 +76,8 @@ sys.meta_path.append(_Renamed())
 
 
 def _register_accessor() -> None:
+    # deferred by design: importing the accessor imports xarray (0.8 s), which ``import ntrailer`` and the command
+    # line's --help must not pay; it runs as soon as xarray has loaded (or at once when it already has)
     from . import accessor  # noqa: F401  (registers traj.ntrailer; it imports nothing of ours at import time)
 
 
@@ -85,10 +89,8 @@ else:
 
 def __getattr__(name: str):
     if name == "__version__":
-        from .version import __version__
-
-        globals()[name] = __version__
-        return __version__
+        globals()[name] = value = package_version()
+        return value
     if name in _EXPORTS:
         value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
         globals()[name] = value

@@ -51,7 +51,9 @@ class TrajectoryAccessor:
 
     @property
     def vehicle(self):
-        """The :class:`~ntrailer.Vehicle` recorded in the attributes (:func:`ntrailer.io.vehicle_of`)."""
+        """The :class:`~ntrailer.Vehicle` recorded in the attributes (:func:`ntrailer.schema.vehicle_of`)."""
+        # imported here, not above: this module is imported the moment xarray has loaded, which may be in the
+        # middle of ntrailer.schema's own import of xarray (a top-level import would find schema half-made)
         from .schema import vehicle_of
 
         return vehicle_of(self._ds)
