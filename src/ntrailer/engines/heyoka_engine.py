@@ -98,7 +98,7 @@ class _HeyokaRun(base.Run):
     """A copy of the cached integrator; schedules load each piece's line into its parameters."""
 
     def __init__(self, vehicle: Vehicle, inputs, tol: float, t0: float, compact: bool | None) -> None:
-        self.vehicle, self.inputs, self.gs = vehicle, inputs, None
+        self.vehicle, self.inputs, self.gs, self.full = vehicle, inputs, None, None
         if uses_source_field(vehicle, inputs):
             self.ta, self.compile_s = build_integrator(vehicle.n, tol, compact=compact)
             self.ta.pars[:] = vehicle.source_params[: len(self.ta.pars)]
@@ -111,7 +111,11 @@ class _HeyokaRun(base.Run):
     def advance(self, y, a, b, samples, budget, tick):
         ta = self.ta
         if self.gs is not None:
-            ta.pars[:] = self.gs.pars(self.vehicle, self.inputs, a)[: len(ta.pars)]
+            if self.full is None:
+                self.full = self.gs.pars(self.vehicle, self.inputs, a)
+            else:
+                self.gs.reload(self.full, self.inputs, a)
+            ta.pars[:] = self.full[: len(ta.pars)]
         ta.state[:] = y
         ta.time = a
 

@@ -224,6 +224,16 @@ class GeneralSystem:
         out[self.slots["axle_drag"]], out[self.slots["axle_force"]] = c, f
         return out
 
+    def reload(self, pars: np.ndarray, inputs, t: float) -> None:
+        """Load the schedules' pieces after ``t`` into ``pars`` (from :meth:`pars`), in place: what changes at a
+        knot, without building the rest again (a schedule of many rows restarts at every one)."""
+        if inputs is None:
+            return
+        for label, s in (("force", inputs.force), ("torque", inputs.torque)):
+            idx = self.slots.get(label)
+            if idx and self.kinds[label] == "schedule":
+                pars[idx] = s.segment(t)
+
 
 def _file_name(sys_, n: int, tol: float, compact: bool) -> str:
     """The disk cache's name for an integrator: a digest of the equations, so a changed field never loads a
