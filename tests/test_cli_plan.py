@@ -64,7 +64,9 @@ def test_waypoints_and_the_scenario_vehicle(tmp_path):
     ({}, ["--maneuver", "u-turn", "--radius", "1", "--margin", "0.6"], "jack-knifes at t ="),
     ({"v.toml": "[vehicle]\nmass = [2, 1]\ninertia = [1, 1]\ncom = [0, 0]\ndrawbar = [1]\nhitch_offset = [0.5]\n"},
      ["--config", "v.toml"], "needs an on-axle convoy: hitch_offset[1] = 0.5"),
-    ({"v.toml": "[inputs]\nforce = 2.0\n"}, ["--config", "v.toml"], "`inputs.force` is what a plan finds"),
+    ({"v.toml": "[inputs]\nforce = 2.0\n"}, ["--config", "v.toml"], "`inputs.force` sets what a plan finds"),
+    ({"v.toml": "[inputs]\nschedule = 's.csv'\n"}, ["--config", "v.toml"], "`inputs.schedule` sets what a plan finds"),
+    ({}, ["--width", "1e29"], "more than 1e+06 times as wide as it is long"),
 ])
 def test_bad_input_is_one_clear_line_and_nothing_is_written(tmp_path, files, args, needle):
     for name, text in files.items():

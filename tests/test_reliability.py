@@ -515,3 +515,42 @@ def test_publishing_on_a_file_system_without_hard_links(tmp_path, monkeypatch):
         tmp.write_text("replaced")
     assert target.read_text() == "replaced"
     assert sorted(os.listdir(tmp_path)) == ["b.nc", "run.nc"]
+
+
+def test_a_steep_lane_change_is_a_jack_knife_not_a_cusp_and_an_absurd_one_is_refused_by_name():
+    """Only the given path can have a cusp: for an on-axle chain |p_{k-1}'|^2 = |p_k'|^2 + d_k^2 theta_k'^2, so a
+    body ahead that swings fast between two samples is not one (measured here on the planner's own chain), and a
+    lane change a million times wider than long is refused by its width before any planning."""
+    from ntrailer.plan import lane_change, motion
+    from ntrailer.plan.maneuvers import STEEPEST_LANE
+
+    v = convoy(3, a=0.0)
+    mo = motion(v, lane_change(3e5, 30.0), speed=1.0)
+    out = mo.at(np.linspace(0.0, mo.law.duration, 2001))
+    rates = out["rates"]  # |p_k'| for bodies 0..n
+    assert np.all(rates[:, :-1] >= rates[:, 1:] * (1 - 1e-12))
+    res = cli("plan", "--width", "1e7", "--length", "30", "--quiet")
+    one_error_line(res, "jack-knife", "alpha_")
+    assert "cusp" not in res.output
+    with pytest.raises(NTrailerError, match="times as wide as it is long") as info:
+        lane_change(30.0 * STEEPEST_LANE * 1.01, 30.0)
+    assert info.value.field == "width"
+    one_error_line(cli("plan", "--width", "1e29", "--quiet"), "1e+29 wide")
+
+
+def test_verify_and_sweep_refuse_a_bad_seed_or_scheduler_by_name(tmp_path):
+    from ntrailer.sweep.runner import check_scheduler
+    from ntrailer.verify import verify_suite
+
+    with pytest.raises(NTrailerError, match="`seed` must be an integer >= 0"):
+        verify_suite(0, seed=-1)
+    res = cli("verify", "--seed", "-1")  # a usage error (the console entry point prints it as one line)
+    assert res.exit_code == 2 and "Invalid value for '--seed'" in res.output, res.output
+    for bad, needle in [("x", "missing port"), ("tcp://127.0.0.1:99999", "not in 1..65535"), ("", "not an address")]:
+        with pytest.raises(NTrailerError, match=needle) as info:
+            check_scheduler(bad)
+        assert info.value.field == "scheduler"
+    spec = Path(__file__).parent.parent / "examples" / "sweeps" / "one_trailer_rotation.toml"
+    out = tmp_path / "r.zarr"
+    one_error_line(cli("sweep", spec, "--out", out, "--scheduler", "x", "--quiet"), "`scheduler` = 'x'")
+    assert not out.exists()  # refused before the store is made

@@ -201,7 +201,7 @@ def _steering_schedule(path: Any) -> dict[str, Schedule]:
     return {"force": Schedule(t, tuple(cols["force"])), name: Schedule(t, tuple(cols[name]))}
 
 
-def build_inputs(table: Mapping[str, Any] | None, n: int, *, steered: bool = False):
+def build_inputs(table: Mapping[str, Any] | None, n: int, *, steered: bool = False, passive: bool = False):
     """The applied forces of an ``[inputs]`` table (``None`` values skipped); ``None`` when there are none.
 
     Parameters
@@ -212,6 +212,9 @@ def build_inputs(table: Mapping[str, Any] | None, n: int, *, steered: bool = Fal
         Trailers.
     steered : bool
         A steered tractor's inputs: its schedule's CSV has columns t,force,steer (or steer_rate).
+    passive : bool
+        Only the passive forces (``axle_drag``, ``axle_force``), as a planner reads them: a traction, torque,
+        steering or schedule is refused (the planner finds those), naming the key.
 
     Returns
     -------
@@ -232,6 +235,12 @@ def build_inputs(table: Mapping[str, Any] | None, n: int, *, steered: bool = Fal
     table = {k: v for k, v in (table or {}).items() if v is not None}
     if not table:
         return None
+    active = [k for k in table if k not in ("axle_drag", "axle_force")]
+    if passive and active:
+        raise NTrailerError(f"`inputs.{active[0]}` sets what a plan finds itself (the traction and the torque or "
+                            "steering that make the motion); [inputs] gives a plan only axle_drag and axle_force",
+                            field=f"inputs.{active[0]}", value=str(table[active[0]])[:80],
+                            allowed="axle_drag, axle_force")
     kw = {k: table[k] for k in ("force", "torque", "axle_drag", "axle_force", "steer", "steer_rate") if k in table}
     if "schedule" in table:
         sets = ("force", "steer", "steer_rate") if steered else ("force", "torque")

@@ -228,7 +228,7 @@ def nonholonomy_cmd(
 @app.command()
 def verify(
     n_max: Annotated[int, typer.Option("--n-max", min=0, help="Check n = 0..n_max.")] = 6,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the random vehicles and states.")] = 0,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of the random vehicles and states.")] = 0,
     t_final: Annotated[float, typer.Option("--t-final", help="Length of each run.")] = 10.0,
     threshold: Annotated[float, typer.Option("--threshold", help="Largest discrepancy allowed.")] = 1e-8,
     json_: Json = False,

@@ -121,7 +121,7 @@ def plan(
                                 "and takes [vehicle] and [inputs]'s axle_drag and axle_force); remove it or use another "
                                 "file", field="config", value=str(config))
         vehicle = sc.build_vehicle(file)
-        inputs = sc.build_inputs((file or {}).get("inputs"), vehicle.n)
+        inputs = sc.build_inputs((file or {}).get("inputs"), vehicle.n, passive=True)
         path = path_from(waypoints=waypoints, maneuver=maneuver, width=width, length=length, radius=radius, lead=lead,
                          depth=depth)
         check_output(out, overwrite=overwrite, suffixes=(".nc",), field="out")
@@ -192,7 +192,7 @@ def plan(
         file = sc.load_scenario(config) if config is not None else None
         vehicle = real.preset(preset) if preset is not None else sc.build_vehicle(file)
         fp = (np.array([(f.front, f.rear, f.width) for f in real.FOOTPRINTS[preset]]) if preset is not None else None)
-        passive = sc.build_inputs((file or {}).get("inputs"), vehicle.n, steered=vehicle.steered)
+        passive = sc.build_inputs((file or {}).get("inputs"), vehicle.n, steered=vehicle.steered, passive=True)
         check_output(out, overwrite=overwrite, suffixes=(".nc",), field="out")
         check_output(plot, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="plot")
         if scene_file is not None and scene_name is not None:

@@ -55,6 +55,9 @@ def _positive(name: str, value: Any) -> float:
     return v
 
 
+STEEPEST_LANE = 1e6  # the largest |width| / length of a lane change
+
+
 def lane_change(width: float = 3.0, length: float = 30.0) -> Curve:
     """The last axle moves ``length`` along x while shifting ``width`` sideways: ``(length s, width S(s))``,
     with ``S`` the :func:`~ntrailer.plan.maneuvers.smooth_step` (straight at both ends, ``C^inf``).
@@ -70,6 +73,11 @@ def lane_change(width: float = 3.0, length: float = 30.0) -> Curve:
     -------
     Curve
 
+    Raises
+    ------
+    NTrailerError
+        A width beyond ``STEEPEST_LANE`` (1e6) times the length, or a length that is not > 0.
+
     Examples
     --------
     >>> lane_change(3.0, 30.0).derivatives(np.array([0.0, 1.0]), 0)[0].tolist()
@@ -77,6 +85,11 @@ def lane_change(width: float = 3.0, length: float = 30.0) -> Curve:
     """
     w = moderate("width", width, lower=False, scale=PLAN_SCALE)
     L = _positive("length", length)
+    if abs(w) > STEEPEST_LANE * L:  # its straight ends would be below the precision of the coordinates
+        raise NTrailerError(f"a lane change {w:.6g} wide over a length of {L:.6g} is more than {STEEPEST_LANE:g} times "
+                            "as wide as it is long: its ends fall below the precision of its own coordinates; use "
+                            "waypoints or a u-turn", field="width", value=w,
+                            allowed=f"|width| <= {STEEPEST_LANE:g} * length")
     return Curve(_Lane(w, L), name="lane-change", params={"width": w, "length": L})
 
 

@@ -137,13 +137,15 @@ class Motion:
             raise NTrailerError(f"the plan is impossible: B{k}'s path has a cusp (its speed along the path "
                                 f"vanishes) at t = {t[j]:.6g}, {out['s'][j]:.6g} of {scale:.6g} along the path",
                                 field="path", value=float(t[j]), allowed="a regular path (no cusp)")
-        # a cusp between samples: some body's heading turns by more than 3 pi / 4 from one sample to the next
-        # (a path that reverses, e.g. waypoints (0,0), (10,0), (5,0): its speed along the path vanishes in between)
-        heads = out["theta"][:, None] - np.concatenate([np.zeros((len(t), 1)), np.cumsum(out["alpha"], -1)], -1)
-        turn = np.abs(np.angle(np.exp(1j * np.diff(heads, axis=0)))) if len(t) > 1 else np.zeros((0, n + 1))
+        # a cusp between samples: the last axle's heading turns by more than 3 pi / 4 from one sample to the next
+        # (a path that reverses, e.g. waypoints (0,0), (10,0), (5,0): its speed along the path vanishes in between).
+        # Only the given path can have one: each body ahead moves at |p_{k-1}'|^2 = |p_k'|^2 + d_k^2 theta_k'^2 >= |p_k'|^2,
+        # so a body ahead that swings fast between two samples is motion, not a cusp
+        heads = out["theta"] - np.sum(out["alpha"], -1)
+        turn = np.abs(np.angle(np.exp(1j * np.diff(heads)))) if len(t) > 1 else np.zeros(0)
         flip = turn > 0.75 * math.pi
         if np.any(flip):
-            j, k = np.argwhere(flip)[0]
+            j, k = int(np.argmax(flip)), n
             x, y = out["points"][j, k]
             raise NTrailerError(f"the plan is impossible: B{k}'s path reverses (a cusp) between t = {t[j]:.6g} and "
                                 f"t = {t[j + 1]:.6g}, near ({x:.6g}, {y:.6g}), {out['s'][j]:.6g} of {scale:.6g} along "

@@ -153,6 +153,41 @@ def run_block(store: str, source: str, block: tuple[int, int], index: int) -> in
     return index
 
 
+CONNECT_TIMEOUT_S = 10.0  # how long a sweep waits for a running Dask scheduler to answer
+
+
+def check_scheduler(scheduler: str | None) -> None:
+    """Refuse a ``scheduler`` that is not ``None``, ``"synchronous"`` or a Dask address (``tcp://host:port``).
+
+    Raises
+    ------
+    NTrailerError
+        Naming ``scheduler``, what it got and what is allowed.
+
+    Examples
+    --------
+    >>> check_scheduler("tcp://127.0.0.1:8786"), check_scheduler("synchronous"), check_scheduler(None)
+    (None, None, None)
+    """
+    if scheduler is None or scheduler == "synchronous":
+        return
+    allowed = "synchronous, or the address of a running Dask scheduler (tcp://host:port)"
+    if not isinstance(scheduler, str) or not scheduler.strip() or len(scheduler) > 1000:
+        raise NTrailerError(f"`scheduler` = {str(scheduler)[:80]!r} is not an address", field="scheduler",
+                            value=str(scheduler)[:80], allowed=allowed)
+    from distributed.comm import parse_address, parse_host_port  # deferred: distributed is heavy
+
+    try:
+        protocol, location = parse_address(scheduler)
+        if protocol in ("tcp", "tls"):
+            port = parse_host_port(location)[1]
+            if not 0 < int(port) <= 65535:
+                raise ValueError(f"port {port} is not in 1..65535")
+    except (ValueError, TypeError) as exc:
+        raise NTrailerError(f"`scheduler` = {scheduler!r} is not a Dask address: {exc}", field="scheduler",
+                            value=scheduler, allowed=allowed) from None
+
+
 def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str | None = None, workers: int = 2,
               client=None, overwrite: bool = False, progress: Callable[[int, int], None] | None = None,
               limit: int | None = None) -> SweepResult:
@@ -202,6 +237,7 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
     """
     store = Path(store)
     integer("workers", workers, 1)
+    check_scheduler(scheduler)
     n = build_scenario(point_tables(spec, tuple(0 for _ in spec.fields))).vehicle.n
     check_output(store, overwrite=True, field="out", folder=True)  # the folder it goes in is writable
     if store.exists():
@@ -246,7 +282,13 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
         cluster = None
         if own:
             if scheduler:
-                client = Client(scheduler)
+                try:
+                    client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+                except (OSError, TimeoutError) as exc:
+                    raise NTrailerError(f"no Dask scheduler answered at {scheduler!r} within {CONNECT_TIMEOUT_S:g} s "
+                                        f"({type(exc).__name__}); start one (`dask scheduler`) or leave `scheduler` "
+                                        "out for a local cluster (the store is kept: the same command resumes)",
+                                        field="scheduler", value=scheduler) from None
             else:
                 cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                        dashboard_address=None)

@@ -311,7 +311,7 @@ def verify_suite(n_max: int = 6, *, seed: int = 0, t_final: float = 10.0, thresh
     Raises
     ------
     NTrailerError
-        When ``n_max`` is not an integer >= 0, or ``t_final`` or ``threshold`` is not > 0.
+        When ``n_max`` or ``seed`` is not an integer >= 0, or ``t_final`` or ``threshold`` is not > 0.
 
     Examples
     --------
@@ -320,6 +320,7 @@ def verify_suite(n_max: int = 6, *, seed: int = 0, t_final: float = 10.0, thresh
     (10, True)
     """
     integer("n_max", n_max, 0)
+    integer("seed", seed, 0)
     if not real("t_final", t_final) > 0:
         raise field_error("t_final", t_final, "> 0 (length of each run)")
     if not real("threshold", threshold) > 0:
