@@ -174,7 +174,8 @@ def test_a_scene_file_plans_the_example_dock_and_names_bad_keys(tmp_path):
     truck = presets.preset("general-2trailer")
     fp = np.array([(f.front, f.rear, f.width) for f in presets.FOOTPRINTS["general-2trailer"]])
     sc = load_scene(Path(__file__).resolve().parents[1] / "examples" / "scene-dock.toml", truck)
-    ds = optimal_plan(truck, sc, footprints=fp)
+    ds = optimal_plan(truck, sc)  # the vehicle's own footprint: the preset's rectangles
+    assert json.loads(ds.attrs["scene"])["footprints"] == fp.tolist()
     assert ds.attrs["feasible"] == 1
     assert float(ds.axle_x[-1, -1]) == pytest.approx(sc.goal[0], abs=0.05)
     assert float(np.max(np.abs(ds.axle_speed))) <= 3.0  # the file's max_speed, every axle

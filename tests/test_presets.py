@@ -19,6 +19,9 @@ def test_each_preset_is_its_example_file_and_runs(name):
     v = presets.preset(name)
     s = build_scenario(load_scenario(ROOT / "examples" / f"{name}.toml"))
     for field, want in v.to_dict().items():
+        if field == "footprint":  # rows of (front, rear, width)
+            assert [list(r) for r in s.vehicle.footprint] == want, field
+            continue
         assert getattr(s.vehicle, field) == pytest.approx(want, rel=1e-9), field
     assert v.steered and 0 < v.steer_max < math.pi / 2 and name in presets.SOURCES and name in presets.FOOTPRINTS
     assert len(presets.FOOTPRINTS[name]) == v.n + 1

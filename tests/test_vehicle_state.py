@@ -69,3 +69,35 @@ def test_state_checks_alpha_length():
         State(1.0, 0.0, [0.1]).check(convoy(2))
     with pytest.raises(NTrailerError, match=r"alpha\[2\]"):
         State(1.0, 0.0, [0.1, math.nan])
+
+
+def test_a_vehicle_carries_its_footprint_through_files_datasets_and_the_explorer(tmp_path):
+    """The footprint (spec §14's f_i, r_i, w_i) is the vehicle's: validated by name, kept by TOML, NetCDF and
+    replace, given by every preset, and the one the explorer draws (the planner's: tests/test_optimal.py)."""
+    import json
+
+    from ntrailer import presets, simulate
+    from ntrailer.explorer.api import bodies
+    from ntrailer.io import load_trajectory, save_vehicle, write_netcdf
+    from ntrailer.schema import vehicle_of
+
+    rows = [[1.5, 0.5, 1.0], [0.6, 0.4, 0.9]]
+    v = Vehicle(mass=[2.0, 1.0], inertia=[1.0, 0.5], com=[0.2, 0.0], drawbar=[1.2], hitch_offset=[0.3], footprint=rows)
+    assert v.footprints.tolist() == rows and v.to_dict()["footprint"] == rows
+    assert convoy(1).footprint is None and convoy(1).footprints.shape == (2, 3)  # the drawings' default
+    save_vehicle(v, tmp_path / "v.toml")
+    assert Vehicle.from_toml(tmp_path / "v.toml") == v
+    write_netcdf(simulate(v, State(0.5, 0.0, [0.0]), 1.0, dt=0.5), tmp_path / "r.nc")
+    assert vehicle_of(load_trajectory(tmp_path / "r.nc")) == v
+    assert v.replace(mass=[3.0, 1.0]).footprint == v.footprint and v.replace(footprint=None).footprint is None
+    for bad, field in [([[1.0, 0.5, 1.0]], "footprint"), ([[1.0, -1.0, 1.0], [1, 1, 1]], "footprint[0]"),
+                       ([[1.0, 0.5, 1.0], [1, 1, -1]], "footprint[1][2]"), ("wide", "footprint")]:
+        with pytest.raises(NTrailerError) as info:
+            v.replace(footprint=bad)
+        assert info.value.field == field
+    for name in presets.PRESETS:  # every preset has its rectangles, and the planner's scene uses them
+        p = presets.preset(name)
+        want = [[f.front, f.rear, f.width] for f in presets.FOOTPRINTS[name]]
+        assert p.footprints.tolist() == want
+        assert bodies(p)["footprints"] == want
+        json.dumps(bodies(p))

@@ -26,6 +26,8 @@ Where the numbers come from (:data:`SOURCES` says it per preset):
 
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass
 
 from .errors import field_error
@@ -81,6 +83,18 @@ class Footprint:
         return self.front + self.rear
 
 
+
+def _footprinted(name: str):
+    """The preset's rectangles (:data:`FOOTPRINTS`) given to the vehicle it returns, as its ``footprint``."""
+    def wrap(make):
+        @functools.wraps(make)
+        def made() -> Vehicle:
+            return make().replace(footprint=[(f.front, f.rear, f.width) for f in FOOTPRINTS[name]])
+        return made
+    return wrap
+
+
+@_footprinted("tractor-semitrailer")
 def tractor_semitrailer() -> Vehicle:
     """An EU 40 t tractor-semitrailer (16.5 m, 2.55 m wide): a 4x2 tractor and a 13.6 m box semitrailer.
 
@@ -104,6 +118,7 @@ def tractor_semitrailer() -> Vehicle:
                    steer_rate_max=0.4)
 
 
+@_footprinted("truck-dolly-semitrailer")
 def truck_dolly_semitrailer() -> Vehicle:
     """A rigid truck towing a dolly and a semitrailer (an EU modular combination of 25.25 m, 60 t):
     truck 5.5 m wheelbase, 24,000 kg laden, tow hitch 1.5 m behind its rear axle; dolly 4.0 m from hitch
@@ -127,6 +142,7 @@ def truck_dolly_semitrailer() -> Vehicle:
                    steer_rate_max=0.4)
 
 
+@_footprinted("car-caravan")
 def car_caravan() -> Vehicle:
     """A mid-size car towing a touring caravan: car wheelbase 2.7 m, 1,600 kg with driver, its centre of
     mass 1.2 m ahead of the rear axle, tow ball 1.0 m behind it; caravan 1,300 kg, tow ball 4.5 m ahead of
@@ -147,6 +163,7 @@ def car_caravan() -> Vehicle:
                    steer_rate_max=1.0)
 
 
+@_footprinted("tugger-train")
 def tugger_train() -> Vehicle:
     """An airport baggage (or factory tugger) train: a tow tractor of 1.6 m wheelbase and 2,000 kg pulling
     four loaded carts of 800 kg, each hitched 0.5 m behind the axle of the body in front, 2.0 m from hitch
@@ -168,6 +185,7 @@ def tugger_train() -> Vehicle:
                    steer_rate_max=1.0)
 
 
+@_footprinted("general-2trailer")
 def general_2trailer() -> Vehicle:
     """The general 2-trailer with a car-like tractor of Ljungqvist et al., J. Field Robotics 36 (2019), Table 1:
     wheelbase 4.62 m, hitch 1.66 m behind the tractor's rear axle, dolly 3.87 m, semitrailer 8.00 m on the

@@ -38,7 +38,7 @@ from .simulation import sample_count
 __all__ = ["Scenario", "DEFAULTS", "TABLES", "scenario_tables", "load_scenario", "build_scenario",
            "build_vehicle", "build_inputs", "default_alpha"]
 
-VEHICLE_KEYS = ("n", *PARAMETERS, *BODY_FIELDS, *STEERING_FIELDS, "preset")
+VEHICLE_KEYS = ("n", *PARAMETERS, *BODY_FIELDS, *STEERING_FIELDS, "footprint", "preset")
 INPUT_KEYS = ("force", "torque", "axle_drag", "axle_force", "schedule", "steer", "steer_rate")
 VELOCITY_KEYS = ("u", "omega")
 TORUS_KEYS = ("energy", "beta")

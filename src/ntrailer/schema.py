@@ -177,7 +177,9 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
     if vehicle.is_source:
         ds.attrs.update({"n": n, **{k: getattr(vehicle, k) for k in PARAMETERS}})
     else:
-        ds.attrs.update({"n": n, **vehicle.to_body_dict()})
+        ds.attrs.update({"n": n, **{k: v for k, v in vehicle.to_body_dict().items() if k != "footprint"}})
+    if vehicle.footprint is not None:  # rows of three: NetCDF keeps only flat lists, so a flat one (front, rear, width)*
+        ds.attrs["footprint"] = [x for row in vehicle.footprint for x in row]
     if inputs is not None:
         ds.attrs["inputs"] = json.dumps(inputs.to_dict())
     ds.attrs.update(attrs)
@@ -216,12 +218,14 @@ def vehicle_of(ds) -> Vehicle:
     n = ds.attrs["n"]
     if isinstance(n, float) and not math.isfinite(n):
         raise ValueError(f"n = {n}")
+    footprint = (np.asarray(ds.attrs["footprint"], dtype=float).reshape(-1, 3).tolist() if "footprint" in ds.attrs
+                 else None)
     if "mass" in ds.attrs:  # a general convoy: per-body lists (NetCDF stores a one-element list as a scalar)
         lists = {k: np.atleast_1d(np.asarray(ds.attrs.get(k, []), dtype=float)).tolist() for k in BODY_FIELDS}
         steering = {k: float(ds.attrs[k]) for k in STEERING_FIELDS if k in ds.attrs}
         return Vehicle(**{k: (v if int(n) or k in ("mass", "inertia", "com") else []) for k, v in lists.items()},
-                       **steering)
-    return Vehicle(n=int(n), **{k: float(ds.attrs[k]) for k in PARAMETERS})
+                       **steering, footprint=footprint)
+    return Vehicle(n=int(n), **{k: float(ds.attrs[k]) for k in PARAMETERS}, footprint=footprint)
 
 
 def inputs_of(ds) -> dict:

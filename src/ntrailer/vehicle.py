@@ -131,6 +131,33 @@ def _body_list(name: str, values: Any, length: int) -> tuple[float, ...]:
     return tuple(out)
 
 
+FOOTPRINT_MEANING = ("each body's rectangle around its axle midpoint: [front, rear, width], how far it reaches ahead "
+                     "of and behind its axle and how wide it is (spec §14's f_i, r_i, w_i)")
+
+
+def _footprint(values: Any, bodies: int) -> tuple[tuple[float, float, float], ...] | None:
+    """``None``, or ``bodies`` rectangles ``(front, rear, width)``: front + rear > 0, width > 0."""
+    if values is None:
+        return None
+    if (isinstance(values, (str, bytes, Mapping, set, frozenset)) or not hasattr(values, "__iter__")
+            or np.ndim(values) != 2 or np.shape(values) != (bodies, 3)):
+        raise field_error("footprint", values if np.size(values) < 50 else f"an array of shape {np.shape(values)}",
+                          f"{bodies} rows [front, rear, width], one per body B0..Bn ({FOOTPRINT_MEANING})")
+    out = []
+    for k, row in enumerate(values):
+        front, rear, width = (moderate(f"footprint[{k}][{j}]", x, f"a finite real number ({what})", lower=False)
+                              for j, (x, what) in enumerate(zip(row, ("front", "rear", "width"))))
+        if not front + rear > 0:
+            raise NTrailerError(f"`footprint[{k}]` = [{front!r}, {rear!r}, {width!r}]: front + rear must be > 0 "
+                                "(the body's length)", field=f"footprint[{k}]", value=[front, rear, width],
+                                allowed="front + rear > 0")
+        if not width > 0:
+            raise NTrailerError(f"`footprint[{k}][2]` = {width!r}: the width must be > 0", field=f"footprint[{k}][2]",
+                                value=width, allowed="> 0")
+        out.append((front, rear, width))
+    return tuple(out)
+
+
 @dataclass(frozen=True, init=False)
 class Vehicle:
     """An articulated convoy: a car B0 towing ``n`` trailers (spec §1, §11). Immutable, validated.
@@ -177,6 +204,11 @@ class Vehicle:
     steer_max, steer_rate_max : float, keyword only, optional
         With a wheelbase: the steering lock (rad, in (0, pi/2); default ``DEFAULT_STEER_MAX`` = 0.73)
         and the steering rate limit (rad / time; default ``DEFAULT_STEER_RATE_MAX`` = 0.8).
+    footprint : sequence of (front, rear, width), keyword only, optional
+        Each body's rectangle around its axle midpoint (``n + 1`` rows): how far it reaches ahead of and
+        behind its axle, and its width (spec §14). The planner keeps it off obstacles, and the drawings,
+        animations and the explorer draw it. Absent: from the drawings' geometry (:attr:`footprints`).
+        It does not enter the dynamics.
 
     Raises
     ------
@@ -209,11 +241,13 @@ class Vehicle:
     wheelbase: float | None = None
     steer_max: float | None = None
     steer_rate_max: float | None = None
+    #: each body's rectangle (front, rear, width) as given; None: from the drawings' geometry (see ``footprints``)
+    footprint: tuple[tuple[float, float, float], ...] | None = None
 
     def __init__(self, n: Any = None, M: Any = None, J0: Any = None, a: Any = None, m: Any = None,
                  J: Any = None, ell: Any = None, *, mass: Any = None, inertia: Any = None, com: Any = None,
                  drawbar: Any = None, hitch_offset: Any = None, wheelbase: Any = None, steer_max: Any = None,
-                 steer_rate_max: Any = None) -> None:
+                 steer_rate_max: Any = None, footprint: Any = None) -> None:
         for name, value in zip(STEERING_FIELDS, _steering(wheelbase, steer_max, steer_rate_max)):
             object.__setattr__(self, name, value)
         source = {k: v for k, v in zip(("M", "J0", "a", "m", "J", "ell"), (M, J0, a, m, J, ell)) if v is not None}
@@ -227,6 +261,7 @@ class Vehicle:
             self._init_general(n, general)
         else:
             self._init_source(n, source)
+        object.__setattr__(self, "footprint", _footprint(footprint, self.n + 1))
 
     def _init_source(self, n: Any, given: dict) -> None:
         missing = [k for k in PARAMETERS if k not in given]
@@ -365,6 +400,39 @@ class Vehicle:
         return {k: getattr(self, k) for k in STEERING_FIELDS} if self.steered else {}
 
     @property
+    def footprints(self) -> np.ndarray:
+        """Each body's rectangle ``(front, rear, width)`` around its axle midpoint, shape ``(n + 1, 3)``: the
+        ``footprint`` given, else from the drawings' geometry.
+
+        The default: a body reaches ``0.45 s`` (B0; a steered tractor: past its front axle) or ``0.3 s`` ahead of
+        its axle plus its centre of mass's lead, ``0.25 s`` behind it plus the hitch behind it, and is ``0.44 s``
+        wide, ``s`` the mean drawbar (spec §14's ``f_i``, ``r_i``, ``w_i``). The planner, the drawings, the
+        animation and the explorer all use this one.
+
+        Examples
+        --------
+        >>> convoy(1).footprints.round(3).tolist()
+        [[0.85, 0.25, 0.44], [0.3, 0.25, 0.44]]
+        """
+        if self.footprint is not None:
+            return np.array(self.footprint, dtype=float)
+        n = self.n
+        ell = float(np.mean(self.drawbar)) if n else 1.0
+        out = []
+        for k in range(n + 1):
+            a = self.com[k]
+            front = (0.45 * ell if k == 0 else 0.3 * ell) + max(a, 0.0)
+            if k == 0 and self.steered:
+                front = max(front, self.wheelbase + 0.25 * ell)
+            back = 0.25 * ell + max(-a, 0.0) + (max(self.hitch_offset[k], 0.0) if k < n else 0.0)
+            out.append((front, back, 0.44 * ell))
+        return np.array(out)
+
+    def footprint_dict(self) -> dict[str, Any]:
+        """``{"footprint": [[front, rear, width], ...]}`` when one was given; ``{}`` otherwise."""
+        return {"footprint": [list(r) for r in self.footprint]} if self.footprint is not None else {}
+
+    @property
     def on_axle(self) -> bool:
         """Every hitch at the axle midpoint of the body in front (``hitch_offset`` all 0)."""
         return not any(self.hitch_offset)
@@ -404,17 +472,24 @@ class Vehicle:
     def replace(self, **changes: Any) -> "Vehicle":
         """A copy with some fields changed (validated again), in the form the changes use."""
         source = {"n", *PARAMETERS}
+        given_fp = "footprint" in changes
+        fp = changes.pop("footprint", self.footprint)
         steering = {k: changes.pop(k) for k in STEERING_FIELDS if k in changes}
         steer = {**self.steering_dict(), **steering}
         if "wheelbase" in steering and steering["wheelbase"] is None:  # back to a torque-steered B0
             steer = {}
+        if fp is not None and not given_fp:  # another number of bodies: the kept rectangles no longer fit
+            mass = changes.get("mass")
+            bodies = (int(changes["n"]) + 1 if isinstance(changes.get("n"), (int, np.integer)) else
+                      len(mass) if mass is not None and np.ndim(mass) == 1 else self.n + 1)
+            fp = fp if bodies == self.n + 1 else None
         if set(changes) <= source and self._bodies_of_source_form():
-            return Vehicle(**{**self._source_dict(), **changes, **steer})
+            return Vehicle(**{**self._source_dict(), **changes, **steer}, footprint=fp)
         unknown = set(changes) - set(BODY_FIELDS)
         if unknown:
             raise NTrailerError(f"unknown vehicle field(s) {sorted(unknown)}; allowed: {['n', *PARAMETERS]} "
                                 f"(source's form) or {list(BODY_FIELDS)} and {list(STEERING_FIELDS)}")
-        return Vehicle(**{**self._body_lists(), **changes, **steer})
+        return Vehicle(**{**self._body_lists(), **changes, **steer}, footprint=fp)
 
     def _bodies_of_source_form(self) -> bool:
         """Whether the bodies (steering aside) are of the source's form: ``replace`` keeps that form."""
@@ -433,18 +508,19 @@ class Vehicle:
         """TOML's ``[vehicle]`` table: ``{"n", "M", ...}`` in the source's form when the vehicle has
         it, else the per-body lists (:meth:`to_body_dict`)."""
         if self.is_source:
-            return {"n": self.n, "M": self.M, "J0": self.J0, "a": self.a, "m": self.m, "J": self.J, "ell": self.ell}
+            return {"n": self.n, "M": self.M, "J0": self.J0, "a": self.a, "m": self.m, "J": self.J, "ell": self.ell,
+                    **self.footprint_dict()}
         return self.to_body_dict()
 
     def to_body_dict(self) -> dict[str, Any]:
         """``{"mass": [...], "inertia": [...], "com": [...], "drawbar": [...], "hitch_offset": [...]}``, and a
-        steered tractor's ``wheelbase``, ``steer_max`` and ``steer_rate_max``."""
-        return {**self._body_lists(), **self.steering_dict()}
+        steered tractor's ``wheelbase``, ``steer_max`` and ``steer_rate_max``, and a given ``footprint``."""
+        return {**self._body_lists(), **self.steering_dict(), **self.footprint_dict()}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], *, where: str = "vehicle") -> "Vehicle":
         """Build from a mapping in either form; unknown, missing or mixed keys are errors that name them."""
-        allowed = ["n", *PARAMETERS, *BODY_FIELDS, *STEERING_FIELDS]
+        allowed = ["n", *PARAMETERS, *BODY_FIELDS, *STEERING_FIELDS, "footprint"]
         unknown = [k for k in data if k not in allowed]
         if unknown:
             raise NTrailerError(f"unknown key(s) {unknown} in [{where}]; allowed keys: {['n', *PARAMETERS]} "

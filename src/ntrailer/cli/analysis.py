@@ -188,7 +188,8 @@ def figures(
 @app.command("nonholonomy")
 def nonholonomy_cmd(
     n: Annotated[int, typer.Option("--n", min=0, help="Number of trailers.")],
-    alpha: Annotated[str, typer.Option("--alpha", help="Shape angles, e.g. pi/2,0.3 (pi-expressions accepted).")] = "",
+    alpha: Annotated[str, typer.Option("--alpha", help="Shape angles, e.g. pi/2,0.3 (pi-expressions accepted). Default: every angle 0 (the convoy in "
+        "a line, a regular configuration).")] = "",
     tol: Annotated[float, typer.Option("--tol", help="|cos alpha_k| below this counts as perpendicular.")] = 1e-9,
     figure: Annotated[Optional[Path], typer.Option(
         "--figure", help="Also draw the degree over the (alpha_1, alpha_2) torus for this n (>= 2), the other angles "
@@ -207,7 +208,7 @@ def nonholonomy_cmd(
     from ..analysis.nonholonomy import nonholonomy as compute
 
     def body():
-        angles = parse_floats("alpha", alpha) or []
+        angles = parse_floats("alpha", alpha) if alpha.strip() else [0.0] * n
         r = compute(n, angles, tol=tol)
         if figure is not None:
             from ..io import check_output

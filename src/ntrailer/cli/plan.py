@@ -191,7 +191,7 @@ def plan(
 
         file = sc.load_scenario(config) if config is not None else None
         vehicle = real.preset(preset) if preset is not None else sc.build_vehicle(file)
-        fp = (np.array([(f.front, f.rear, f.width) for f in real.FOOTPRINTS[preset]]) if preset is not None else None)
+        fp = None  # the vehicle's own footprints (a preset's are given, with its sources)
         passive = sc.build_inputs((file or {}).get("inputs"), vehicle.n, steered=vehicle.steered, passive=True)
         check_output(out, overwrite=overwrite, suffixes=(".nc",), field="out")
         check_output(plot, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="plot")

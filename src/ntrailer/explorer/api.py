@@ -135,7 +135,7 @@ def simulate_payload(payload: dict[str, Any], *, cancelled: Callable[[], bool] |
     return {
         "summary": summary(traj).to_dict(),
         "vehicle": s.vehicle.to_dict(),
-        "bodies": s.vehicle.to_body_dict(),
+        "bodies": bodies(s.vehicle),
         "forced": "work" in traj,
         "samples_total": int(traj.sizes["time"]),
         **{k: v for k, v in frames(t).items() if k not in ("force", "torque")},
@@ -169,6 +169,12 @@ def circles_payload(payload: dict[str, Any]) -> dict[str, Any]:
     check_keys("the request", payload, ("vehicle", "u0", "omega0"))
     v = vehicle_payload(payload)
     return circles(v, _number(payload, "u0"), _number(payload, "omega0"), physical_only=v.n > 6).to_dict()
+
+
+def bodies(vehicle) -> dict[str, Any]:
+    """What the page draws the bodies from: the per-body lists, a steered tractor's wheelbase, and every body's
+    footprint (:attr:`ntrailer.Vehicle.footprints`, the rectangles the planner and the figures use)."""
+    return {**vehicle.to_body_dict(), "footprints": vehicle.footprints.tolist()}
 
 
 def frames(traj, idx=None) -> dict[str, Any]:

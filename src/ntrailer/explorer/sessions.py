@@ -25,7 +25,7 @@ from ..errors import NTrailerError
 from ..parsing import check_keys, real
 from ..plan import plan, summarize
 from ..plan.maneuvers import path_from
-from .api import LIMITS, frame_count, frames, vehicle_payload
+from .api import LIMITS, bodies, frame_count, frames, vehicle_payload
 
 __all__ = ["DriveSessions", "plan_payload"]
 
@@ -74,7 +74,7 @@ class DriveSessions:
                  "heading": np.ravel(h).tolist(), "axle_x": np.ravel(ax).tolist(), "axle_y": np.ravel(ay).tolist()}
         if vehicle.steered:
             frame["steer"] = st.steer or 0.0
-        return {"vehicle": vehicle.to_dict(), "bodies": vehicle.to_body_dict(), "chunk": CHUNK, "frames": FRAMES,
+        return {"vehicle": vehicle.to_dict(), "bodies": bodies(vehicle), "chunk": CHUNK, "frames": FRAMES,
                 "frame": frame}
 
     def step(self, client: str, payload: Any) -> dict[str, Any]:
@@ -101,7 +101,7 @@ def plan_payload(payload: Any) -> dict[str, Any]:
     path = path_from(maneuver=p.get("maneuver"), **{k: p.get(k) for k in shape})
     ds = plan(vehicle, path, speed=p.get("speed"), inputs=Inputs(**passive) if passive else None)
     idx = np.unique(np.linspace(0, ds.sizes["time"] - 1, frame_count(vehicle.n, ds.sizes["time"])).astype(int))
-    return {"vehicle": vehicle.to_dict(), "bodies": vehicle.to_body_dict(), "summary": summarize(ds).to_dict(),
+    return {"vehicle": vehicle.to_dict(), "bodies": bodies(vehicle), "summary": summarize(ds).to_dict(),
             "samples_total": int(ds.sizes["time"]),
             "path": {"x": ds.axle_x[:, -1].values.tolist(), "y": ds.axle_y[:, -1].values.tolist()},
             **frames(ds, idx)}

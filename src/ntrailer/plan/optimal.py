@@ -66,11 +66,8 @@ CONTROL_SLACK = 1e-6
 
 
 def default_footprints(vehicle: Vehicle) -> np.ndarray:
-    """Each body's rectangle ``(front, rear, width)`` around its axle midpoint, from the drawings' geometry.
-
-    A body reaches ``0.45 s`` (B0; a steered tractor: past its front axle) or ``0.3 s`` ahead of its axle plus its
-    centre of mass's lead, ``0.25 s`` behind it plus the hitch behind it, and is ``0.44 s`` wide, ``s`` the mean
-    drawbar (spec §14's ``f_i``, ``r_i``, ``w_i``).
+    """Each body's rectangle ``(front, rear, width)`` around its axle midpoint: :attr:`ntrailer.Vehicle.footprints`
+    (the vehicle's ``footprint`` where given, as the presets do, else from the drawings' geometry).
 
     Parameters
     ----------
@@ -86,17 +83,7 @@ def default_footprints(vehicle: Vehicle) -> np.ndarray:
     >>> default_footprints(convoy(1)).round(3).tolist()
     [[0.85, 0.25, 0.44], [0.3, 0.25, 0.44]]
     """
-    n = vehicle.n
-    ell = float(np.mean(vehicle.drawbar)) if n else 1.0
-    out = []
-    for k in range(n + 1):
-        a = vehicle.com[k]
-        front = (0.45 * ell if k == 0 else 0.3 * ell) + max(a, 0.0)
-        if k == 0 and vehicle.steered:
-            front = max(front, vehicle.wheelbase + 0.25 * ell)
-        back = 0.25 * ell + max(-a, 0.0) + (max(vehicle.hitch_offset[k], 0.0) if k < n else 0.0)
-        out.append((front, back, 0.44 * ell))
-    return np.array(out)
+    return vehicle.footprints
 
 
 def footprint_polygons(footprints: np.ndarray, ax: np.ndarray, ay: np.ndarray, heading: np.ndarray) -> list:

@@ -15,7 +15,6 @@ from . import common  # noqa: F401
 from ..errors import NTrailerError, field_error
 from ..parsing import integer
 from ..io import atomic_path, check_output, write_animation
-from ..plan.optimal import default_footprints
 from ..schema import vehicle_of
 
 __all__ = ["animate", "body_outlines"]
@@ -70,7 +69,7 @@ def body_outlines(ds: xr.Dataset, i: int) -> dict:
             cx, cy = np.array([X[0], Y[0]]) + v.wheelbase * e0 + side * 1.15 * w * l0
             front_wheels.append(_rect(cx, cy, H[0] + d, 0.12 * ell, 0.12 * ell, 0.05 * ell))
     # the bodies' footprints: an optimal plan's own (its scene's), else the default the planner uses too
-    fp = (np.asarray(json.loads(ds.attrs["scene"])["footprints"]) if "scene" in ds.attrs else default_footprints(v))
+    fp = (np.asarray(json.loads(ds.attrs["scene"])["footprints"]) if "scene" in ds.attrs else v.footprints)
     for k in range(n + 1):
         a = v.com[k]
         front, back, width = fp[k]

@@ -7,7 +7,7 @@ import xarray as xr
 
 from . import common  # noqa: F401  (selects the headless backend)
 from ..schema import vehicle_of
-from ..plan.optimal import default_footprints, footprint_polygons
+from ..plan.optimal import footprint_polygons
 
 __all__ = ["plot_trajectory"]
 
@@ -52,7 +52,7 @@ def plot_trajectory(ds: xr.Dataset, *, snapshots: int = 6):
     from matplotlib.patches import Polygon as Patch
 
     v = vehicle_of(ds)
-    fp = default_footprints(v)  # the bodies as the planner and the animation see them
+    fp = v.footprints  # the bodies as the planner and the animation see them
     for j, i in enumerate(idx):
         col = cmap(j / max(len(idx) - 1, 1))
         xs, ys = ds.axle_x[i].values, ds.axle_y[i].values

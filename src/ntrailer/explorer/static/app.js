@@ -144,10 +144,8 @@ function drawConvoy(g, B, X, Y, H, px, py, ell, steer) {  // one instant: X, Y, 
   }
   for (let k = 0; k < nb; k++) {  // bodies as boxes on their axles, drawbars to the hitch (b_k behind the front axle)
     const x = X[k], y = Y[k], h = H[k], e = [Math.cos(h), Math.sin(h)], l = [-e[1], e[0]];
-    const a = B.com[k], b = k < nb - 1 ? B.hitch_offset[k] : 0;
-    let front = (k === 0 ? 0.45 * ell : 0.3 * ell) + Math.max(a, 0);
-    if (k === 0 && B.wheelbase !== undefined) front = Math.max(front, B.wheelbase + 0.25 * ell);
-    const back = 0.25 * ell + Math.max(-a, 0) + Math.max(b, 0), w = 0.22 * ell;
+    const a = B.com[k];
+    const [front, back, width] = B.footprints[k], w = width / 2;  // the vehicle's footprint (server: Vehicle.footprints)
     const pts = [[-back, -w], [front, -w], [front, w], [-back, w]].map(([p, q]) => [x + p * e[0] + q * l[0], y + p * e[1] + q * l[1]]);
     g.fillStyle = COLORS[k % 8] + "99"; g.strokeStyle = "#000"; g.beginPath();
     pts.forEach(([p, q], i) => (i ? g.lineTo(px(p), py(q)) : g.moveTo(px(p), py(q)))); g.closePath(); g.fill(); g.stroke();
