@@ -50,17 +50,38 @@ def test_waypoints_and_the_scenario_vehicle(tmp_path):
     assert "reverse" in res.output and "reversing is unstable without feedback" in res.output
 
 
+def test_feedback_by_the_path_or_by_the_clock_replays_a_reversing_plan(tmp_path):
+    """--feedback time (LQR at the plan's clock) brings the reversing convoy back onto its plan, which open loop
+    does not; --feedback path (path following) keeps it within its offset, on a heavier vehicle than the plan's."""
+    base = ["--maneuver", "reverse-into-bay", "--replay", "--offset", "0.1", "--json", "--quiet"]
+    open_loop = json.loads(run(*base).stdout)
+    by_clock = json.loads(run(*base, "--feedback", "time").stdout)
+    res = run(*base, "--feedback", "path", "--model-error", "0.2")
+    assert res.exit_code == 0, res.output
+    by_path = json.loads(res.stdout)["replay"]
+    assert by_path["feedback"] == "path" and by_path["model_error"] == 0.2 and by_path["offset"] == 0.1
+    assert open_loop["final_deviation"] > 0.09  # open loop keeps (at least) the offset it started from
+    assert by_clock["final_deviation"] < 1e-3
+    assert by_path["max_path_deviation"] <= 0.1 + 1e-6 and by_path["final_position_error"] < 0.15
+    text = run(*base[:-2], "--feedback", "path").output
+    assert "replay (path following, offset 0.1, model error +0%)" in text
+
+
 @pytest.mark.parametrize("files, args, needle", [
     ({"p.csv": "x,z\n0,0\n1,1\n"}, ["--waypoints", "p.csv"], "lacks column(s) ['y']"),
     ({"p.csv": "x,y\n0,0\n1,1\n1,1\n"}, ["--waypoints", "p.csv"], "rows 1 and 2 are the same point"),
     ({"p.csv": "x,y\n0,0\nfar,1\n"}, ["--waypoints", "p.csv"], "line 3, column 'x' (column 1): 'far' is not a number"),
     ({"p.csv": "x,y\n0,0\n5,1\n"}, ["--waypoints", "p.csv", "--maneuver", "u-turn"], "not both"),
     ({"p.csv": "x,y\n0,0\n5,1\n"}, ["--waypoints", "p.csv", "--radius", "2"], "`radius` shapes a maneuver"),
-    ({}, ["--maneuver", "parallel-park"], "`maneuver` must be one of lane-change, u-turn, reverse-into-bay"),
+    ({}, ["--maneuver", "parallel-park"], "'parallel-park' is not one of 'lane-change', 'u-turn', 'reverse-into-bay'"),
     ({}, ["--maneuver", "lane-change", "--depth", "3"], "`depth` does not apply to the lane-change maneuver"),
-    ({}, ["--direction", "up"], "`direction` must be forward or reverse"),
+    ({}, ["--direction", "up"], "'up' is not one of 'forward', 'reverse'"),
+    ({}, ["--maneuver", "loop"], "'loop' is not one of 'lane-change', 'u-turn', 'reverse-into-bay'"),
     ({}, ["--speed", "1", "--duration", "5"], "not given together with `speed`"),
-    ({}, ["--feedback"], "--feedback and --offset shape the replay: add --replay"),
+    ({}, ["--feedback", "time"], "--feedback, --offset and --model-error shape the replay: add --replay"),
+    ({}, ["--model-error", "0.2"], "--feedback, --offset and --model-error shape the replay: add --replay"),
+    ({}, ["--replay", "--feedback", "time", "--model-error", "0.2"], "--model-error replays by path following"),
+    ({}, ["--method", "optimal", "--replay", "--feedback", "time"], "--feedback time (LQR gains at the plan's clock)"),
     ({}, ["--maneuver", "u-turn", "--radius", "1", "--margin", "0.6"], "jack-knifes at t ="),
     ({"v.toml": "[vehicle]\nmass = [2, 1]\ninertia = [1, 1]\ncom = [0, 0]\ndrawbar = [1]\nhitch_offset = [0.5]\n"},
      ["--config", "v.toml"], "needs an on-axle convoy: hitch_offset[1] = 0.5"),

@@ -6,6 +6,7 @@ import re
 import signal
 import sys
 import time
+from enum import Enum
 from pathlib import Path
 from typing import Annotated, Any, Callable, Optional
 
@@ -16,7 +17,36 @@ from ..parsing import parse_floats
 from ..interrupts import Terminated, report, seen
 
 __all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress", "vehicle_overrides", "vehicle_from",
-           "fmt_values"]
+           "fmt_values", "choice", "value_of", "CHOICES"]
+
+# The names the choice options offer (--help shows them as [a|b|c], and the shell completes them). They are
+# written here, not imported, so that --help loads no numerics; tests/test_cli_help.py holds each equal to the
+# library's own table (ntrailer.plan.maneuvers.MANEUVERS, ntrailer.plan.optimal.SCENES, ntrailer.presets.PRESETS,
+# ntrailer.engines.ENGINES, ntrailer.symbolic.display.FORMS).
+CHOICES: dict[str, tuple[str, ...]] = {
+    "maneuver": ("lane-change", "u-turn", "reverse-into-bay"),
+    "scene": ("reverse-into-bay", "parallel-park", "three-point-turn", "loading-dock"),
+    "preset": ("tractor-semitrailer", "truck-dolly-semitrailer", "car-caravan", "tugger-train", "general-2trailer"),
+    "engine": ("auto", "heyoka", "scipy", "jax"),
+    "form": ("reduced", "cse", "auto"),
+    "direction": ("forward", "reverse"),
+    "method": ("flat", "optimal"),
+    "feedback": ("path", "time"),
+}
+
+
+def choice(name: str) -> type[Enum]:
+    """The Typer choice type of option ``name`` (its values :data:`CHOICES` ``[name]``)."""
+    return Enum(name.title(), {v.replace("-", "_"): v for v in CHOICES[name]}, type=str)
+
+
+def value_of(option: Any) -> Any:
+    """A choice option's plain string (``None`` stays ``None``)."""
+    return getattr(option, "value", option)
+
+
+Maneuver, Scene, Preset, EngineName, Form, Direction, Method, Feedback = (
+    choice(k) for k in ("maneuver", "scene", "preset", "engine", "form", "direction", "method", "feedback"))
 
 app = typer.Typer(
     name="ntrailer",

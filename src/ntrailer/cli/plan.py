@@ -9,7 +9,8 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
-from .common import Config, Json, ProgressBar, app, run_guarded, show_progress
+from .common import (Config, Direction, Feedback, Json, Maneuver, Method, Preset, ProgressBar, Scene, app, run_guarded,
+                     show_progress, value_of)
 
 
 @app.command()
@@ -18,9 +19,8 @@ def plan(
     waypoints: Annotated[Optional[Path], typer.Option(
         "--waypoints", help="CSV with columns x,y: points the last axle passes through, joined by a smooth "
         "B-spline. Default: none (a maneuver).")] = None,
-    maneuver: Annotated[Optional[str], typer.Option(
-        "--maneuver", help="A built-in maneuver: lane-change, u-turn or reverse-into-bay. Default: lane-change "
-        "(when no --waypoints).")] = None,
+    maneuver: Annotated[Optional[Maneuver], typer.Option(
+        "--maneuver", help="A built-in maneuver. Default: lane-change (when no --waypoints).")] = None,
     width: Annotated[Optional[float], typer.Option("--width", help="lane-change: sideways shift. Default: 3.")] = None,
     length: Annotated[Optional[float], typer.Option(
         "--length", help="lane-change: distance along the road. Default: 30.")] = None,
@@ -30,8 +30,8 @@ def plan(
         "--lead", help="u-turn, reverse-into-bay: straight run before the turn. Default: the radius.")] = None,
     depth: Annotated[Optional[float], typer.Option(
         "--depth", help="reverse-into-bay: how far into the bay. Default: the radius.")] = None,
-    direction: Annotated[Optional[str], typer.Option(
-        "--direction", help="forward or reverse: the sign of the speeds. Default: the maneuver's own (reverse for "
+    direction: Annotated[Optional[Direction], typer.Option(
+        "--direction", help="The sign of the speeds. Default: the maneuver's own (reverse for "
         "reverse-into-bay, forward otherwise).")] = None,
     speed: Annotated[Optional[float], typer.Option(
         "--speed", help="Cruise speed of the last axle (> 0). Default: 1, unless --duration is given.")] = None,
@@ -61,31 +61,32 @@ def plan(
     replay_: Annotated[bool, typer.Option(
         "--replay", help="Integrate the plan's own F(t), tau(t) forward (scipy) and report the last axle's "
         "deviation from the path.")] = False,
-    feedback: Annotated[bool, typer.Option(
-        "--feedback", help="With --replay: hold the convoy on the plan with LQR gains on the linearised field "
-        "(python-control), as reversing needs; with --method optimal, path following (the gains indexed by the "
-        "plan's progress, not its clock).")] = False,
+    feedback: Annotated[Optional[Feedback], typer.Option(
+        "--feedback", help="With --replay, a controller that holds the convoy on the plan, as reversing needs: path "
+        "(path following: the errors in the path's own coordinates, LQR gains along the path, indexed by the "
+        "plan's progress, not its clock) or time (LQR gains on the linearised field at the plan's time, "
+        "python-control; flat plans). Default: open loop (the plan's inputs as they are).")] = None,
     offset: Annotated[float, typer.Option(
         "--offset", help="With --replay: start the replay this far to the left of the plan (the whole convoy moved "
         "sideways).")] = 0.0,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace existing output files.")] = False,
     json_: Json = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
-    method: Annotated[str, typer.Option(
+    method: Annotated[Method, typer.Option(
         "--method", help="flat (on-axle convoys, by flat outputs, spec §12) or optimal (any convoy: direct collocation "
         "with CasADi and IPOPT among obstacles, spec §14).")] = "flat",
-    scene_name: Annotated[Optional[str], typer.Option(
-        "--scene", help="With --method optimal: reverse-into-bay, parallel-park, three-point-turn or loading-dock, "
-        "each with its walls, sized from the vehicle. Default: reverse-into-bay.")] = None,
-    preset: Annotated[Optional[str], typer.Option(
+    scene_name: Annotated[Optional[Scene], typer.Option(
+        "--scene", help="With --method optimal: a built-in scene with its walls, sized from the vehicle. Default: "
+        "reverse-into-bay.")] = None,
+    preset: Annotated[Optional[Preset], typer.Option(
         "--preset", help="A real vehicle (ntrailer.presets) instead of --config's; its footprints are used. "
         "Default: none.")] = None,
     scene_file: Annotated[Optional[Path], typer.Option(
         "--scene-file", help="With --method optimal: a scene of your own (TOML: [start], [goal], [[obstacles]], "
         "[limits], [objective]; examples/scene-dock.toml), instead of --scene. Default: none.")] = None,
     model_error: Annotated[float, typer.Option(
-        "--model-error", help="With --method optimal --replay: the simulated vehicle's masses and inertias this much "
-        "heavier (0.2: +20 %) than the controller knows.")] = 0.0,
+        "--model-error", help="With --replay (open loop or --feedback path): the simulated vehicle's masses and "
+        "inertias this much heavier (0.2: +20 %) than the plan's.")] = 0.0,
 ) -> None:
     """Plan a maneuver of an on-axle convoy by flat outputs and find the traction and torque that make it.
 
@@ -104,6 +105,14 @@ def plan(
     from ..plan import plan as make_plan
     from ..plan import replay, summarize
     from ..plan.maneuvers import path_from
+
+    maneuver, direction, feedback, method, scene_name, preset = (
+        value_of(x) for x in (maneuver, direction, feedback, method, scene_name, preset))
+
+    def check_replay():
+        if (feedback or offset or model_error) and not replay_:
+            raise NTrailerError("--feedback, --offset and --model-error shape the replay: add --replay", field="replay",
+                                value=False, allowed="--replay")
 
     def body():
         if method not in ("flat", "optimal"):
@@ -131,14 +140,20 @@ def plan(
         ds = make_plan(vehicle, path, direction=direction, speed=speed, duration=duration, ramp=ramp, dt=dt,
                        inputs=inputs, margin=margin, max_force=max_force, max_speed=max_speed,
                        allow_infeasible=allow_infeasible)
-        run = None
-        if (feedback or offset) and not replay_:
-            raise NTrailerError("--feedback and --offset shape the replay: add --replay", field="replay",
-                                value=False, allowed="--replay")
-        if replay_:
+        run = followed = None
+        check_replay()
+        if replay_ and feedback == "time" and model_error:
+            raise NTrailerError("--model-error replays by path following or open loop (--feedback path, or none); "
+                                "the time LQR replays the plan's own vehicle", field="model_error", value=model_error,
+                                allowed="--feedback path, or no --feedback")
+        if replay_ and (feedback == "path" or model_error):  # path following, or open loop on a heavier vehicle
+            from ..plan.following import follow
+
+            followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path")
+        elif replay_:
             bar = ProgressBar(float(ds.time[-1]), enabled=show_progress(quiet), label="replaying")
             try:
-                run = replay(ds, progress=bar, feedback="lqr" if feedback else None, offset=offset)
+                run = replay(ds, progress=bar, feedback="lqr" if feedback == "time" else None, offset=offset)
             finally:
                 bar.close()
         with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
@@ -150,6 +165,7 @@ def plan(
 
                 write_figure(plot_plan(ds, run), tmp_plot, plot.suffix)
         info = summarize(ds, run).to_dict()
+        info["replay"] = followed_report(followed)
         warnings = []
         if info["feasible"] is False:
             from ..plan.limits import Feasibility
@@ -172,6 +188,8 @@ def plan(
                        f"({b['worst']:.4g} of {b['limit']:.4g} {b['units']}, at t = {b['time']:.4g})")
         for w in warnings:
             typer.echo(f"warning: {w}", err=True)
+        if followed is not None:
+            typer.echo(followed_line(followed))
         if run is not None:
             how = "with LQR feedback" if feedback else "open loop"
             start = f" from an offset of {offset:g}" if offset else ""
@@ -207,15 +225,17 @@ def plan(
                             max_force=max_force, max_speed=max_speed)
         if not quiet:
             typer.echo(f"planning {problem.name} for n = {vehicle.n} (IPOPT; a first solve takes seconds)", err=True)
+        check_replay()
+        if feedback == "time":
+            raise NTrailerError("--feedback time (LQR gains at the plan's clock) replays flat plans; an optimal plan "
+                                "is followed along its path: --feedback path", field="feedback", value="time",
+                                allowed="path")
         ds = optimal_plan(vehicle, problem, footprints=fp, inputs=passive, allow_infeasible=allow_infeasible)
         followed = None
-        if (feedback or offset or model_error) and not replay_:
-            raise NTrailerError("--feedback, --offset and --model-error shape the replay: add --replay", field="replay",
-                                value=False, allowed="--replay")
-        if replay_:  # path following (--feedback) or the controls open loop, from --offset, with --model-error
+        if replay_:  # path following (--feedback path) or the controls open loop, from --offset, with --model-error
             from ..plan.following import follow
 
-            followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback)
+            followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path")
         with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
             if tmp_out is not None:
                 write_netcdf(ds, tmp_out)
@@ -226,8 +246,7 @@ def plan(
                 write_figure(plot_scene(ds), tmp_plot, plot.suffix)
         info = json.loads(ds.attrs["optimal"])
         feas = json.loads(ds.attrs["feasibility"])
-        replayed = None if followed is None else {k: followed.attrs[k] for k in (
-            "feedback", "offset", "model_error", "max_path_deviation", "final_position_error", "final_heading_error")}
+        replayed = followed_report(followed)
         report = {"method": "optimal", "scene": problem.name, "n": vehicle.n, **info, **feas, "replay": replayed,
                   "units": {"duration": "time", "accuracy": "length", "open_loop_deviation": "length",
                             "max_path_deviation": "length", "final_position_error": "length",
@@ -240,13 +259,26 @@ def plan(
                    f"intervals ({info['iterations']} IPOPT iterations, {info['solve_s']:.2g} s); collocation error "
                    f"{info['accuracy']:.2g}, open loop the controls stray {info['open_loop_deviation']:.2g}"
                    + ("" if feas["feasible"] else "; INFEASIBLE (kept: --allow-infeasible)"))
-        if replayed is not None:
-            how = "path following" if feedback else "open loop"
-            typer.echo(f"replay ({how}, offset {offset:g}, model error {model_error:+.0%}): the last axle strays at most "
-                       f"{replayed['max_path_deviation']:.3g} from the path and ends {replayed['final_position_error']:.3g} "
-                       f"and {replayed['final_heading_error']:.3g} rad from the goal")
+        if followed is not None:
+            typer.echo(followed_line(followed))
         for label, p in (("plan", out), ("figure", plot)):
             if p is not None:
                 typer.echo(f"{label}: {p}")
 
     run_guarded(body)
+
+
+def followed_report(followed) -> dict | None:
+    """The replay's record for --json: how it was driven and how far it strayed (None: no such replay)."""
+    if followed is None:
+        return None
+    return {k: followed.attrs[k] for k in ("feedback", "offset", "model_error", "max_path_deviation",
+                                           "final_position_error", "final_heading_error")}
+
+
+def followed_line(followed) -> str:
+    a = followed.attrs
+    how = "path following" if a["feedback"] == "path" else "open loop"
+    return (f"replay ({how}, offset {a['offset']:g}, model error {a['model_error']:+.0%}): the last axle strays at most "
+            f"{a['max_path_deviation']:.3g} from the path and ends {a['final_position_error']:.3g} and "
+            f"{a['final_heading_error']:.3g} rad from the goal")

@@ -168,7 +168,7 @@ def animate(
     out: Annotated[Path, typer.Option("--out", help="Animation file: .gif, or .mp4 when ffmpeg is present.")] = Path("run.gif"),
     follow: Annotated[bool, typer.Option("--follow/--fixed", help="Camera follows the convoy (default), or stays fixed on the whole run.")] = True,
     fps: Annotated[int, typer.Option("--fps", min=1, help="Frames per second.")] = 25,
-    frames: Annotated[int, typer.Option("--frames", min=1, help="Number of frames.")] = 200,
+    frames: Annotated[int, typer.Option("--frames", min=1, help="Number of frames, at most 1000 (samples picked evenly from the run).")] = 200,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing file.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
 ) -> None:

@@ -17,7 +17,9 @@ from ..parsing import integer
 from ..io import atomic_path, check_output, write_animation
 from ..schema import vehicle_of
 
-__all__ = ["animate", "body_outlines"]
+__all__ = ["animate", "body_outlines", "MAX_FRAMES"]
+
+MAX_FRAMES = 1000  # the most frames one animation draws
 
 
 def _rect(cx, cy, heading, back, front, half_width):
@@ -140,7 +142,9 @@ def animate(ds: xr.Dataset, path: str | os.PathLike[str], *, follow: bool = True
                             "write a .gif instead")
     check_output(path, overwrite=overwrite, suffixes=(".gif", ".mp4"))
     integer("fps", fps, 1)
-    integer("frames", frames, 1)
+    if integer("frames", frames, 1) > MAX_FRAMES:  # each frame is drawn and encoded: about 0.1 s apiece
+        raise field_error("frames", frames, f"at most {MAX_FRAMES} (each frame is drawn and encoded, about 0.1 s "
+                          "apiece; at 25 fps that is 40 s of animation)")
     T = ds.sizes["time"]
     idx = np.unique(np.linspace(0, T - 1, min(frames, T)).astype(int))
 

@@ -456,6 +456,7 @@ def all_figures(out_dir: str | Path, *, pdf: bool = False, overwrite: bool = Fal
     ntrailer.errors.NTrailerError: `out` '...' is a file; the figures need a folder
     """
     out = Path(out_dir)
+    check_output(out, overwrite=True, field="out", folder=True)  # a name the file system takes, a writable parent
     if out.exists() and not out.is_dir():
         raise NTrailerError(f"`out` {str(out)!r} is a file; the figures need a folder", field="out", value=str(out))
     created = not out.exists()
