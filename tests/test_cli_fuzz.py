@@ -112,6 +112,9 @@ def test_no_option_value_gives_a_traceback(files, monkeypatch, target, value):
     if os.environ.get("FUZZ_LOG"):
         with open(os.environ["FUZZ_LOG"], "a") as fh:
             fh.write(f"{time.perf_counter() - t0:8.2f} {res.exit_code} {target} {value[:30]!r}\n")
+    if cmd == "verify" and res.exit_code == 1:  # its documented answer to a threshold the check does not meet
+        assert '"ok": false' in res.output, res.output[-500:]
+        return
     assert res.exit_code in (0, 2), (args, res.exit_code, res.output[-500:], repr(res.exception))
     assert "Traceback" not in res.output, (args, res.output[-500:])
     if res.exit_code == 2 and res.exception is not None and not isinstance(res.exception, SystemExit):

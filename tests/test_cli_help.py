@@ -83,3 +83,21 @@ def test_usage_errors_through_the_console_entry_point(args, needle):
     out = subprocess.run([sys.executable, "-m", "ntrailer.cli", *args], capture_output=True, text=True, timeout=120)
     assert out.returncode == 2, out.stderr
     assert needle in out.stdout + out.stderr and "Traceback" not in out.stderr
+
+
+def test_the_choices_the_command_line_offers_are_the_librarys():
+    """cli.common writes the choices out (so that --help loads no numerics); they must be the library's tables."""
+    from ntrailer import presets
+    from ntrailer.cli.common import CHOICES
+    from ntrailer.engines import ENGINES
+    from ntrailer.plan.maneuvers import MANEUVERS
+    from ntrailer.plan.optimal import SCENES
+    from ntrailer.symbolic.display import FORMS
+
+    assert CHOICES["maneuver"] == tuple(MANEUVERS) and CHOICES["scene"] == tuple(SCENES)
+    assert CHOICES["preset"] == tuple(presets.PRESETS) and CHOICES["form"] == FORMS
+    assert set(CHOICES["engine"]) == {"auto", *ENGINES}
+    for cmd, option, values in [("plan", "--maneuver", "lane-change|u-turn|reverse-into-bay"),
+                                ("simulate", "--engine", "auto|heyoka|scipy|jax"), ("plan", "--feedback", "path|time")]:
+        text = runner.invoke(app, [cmd, "--help"]).output
+        assert f"{option} <{values}>" in " ".join(text.split()), (cmd, option)

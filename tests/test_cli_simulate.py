@@ -85,7 +85,7 @@ BAD = [
     (["--dt", 0], ["`dt`", "0.0", "(0, t_final]"]),
     (["--t-final", 1, "--dt", 2], ["`dt`", "2.0", "(0, t_final]"]),
     (["--t-final", 1e6, "--dt", 1e-6], ["`dt`", "GiB", "samples"]),
-    (["--engine", "rk4"], ["`engine`", "'rk4'", "heyoka", "scipy"]),
+    (["--engine", "rk4"], ["'rk4' is not one of 'auto', 'heyoka', 'scipy', 'jax'"]),
     (["--engine", "scipy", "--tol", 1e-20], ["`tol`", "1e-20"]),
     (["--energy", 0, "--n", 0], ["`energy`", "0.0", "> 0"]),
     (["--energy", -1], ["`energy`", "-1.0", "> 0"]),

@@ -97,7 +97,7 @@ def test_cli_derive():
     res = CliRunner().invoke(app, ["derive", "--n", "1", "--latex"])
     assert "\\frac" in res.output
     res = CliRunner().invoke(app, ["derive", "--n", "2", "--form", "nope"])
-    assert res.exit_code == 2 and "`form`" in res.output
+    assert res.exit_code == 2 and "'nope' is not one of 'reduced', 'cse', 'auto'" in res.output
 
 
 def _general_against_the_field(n, points=3):

@@ -9,8 +9,8 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
-from .common import (Config, Json, OptJ, OptJ0, OptM, Opta, Optell, Optm, OptN, ProgressBar, fmt_values, vehicle_from, app,
-                     parse_floats, run_guarded, show_progress)
+from .common import (Config, Form, Json, OptJ, OptJ0, OptM, Opta, Optell, Optm, OptN, ProgressBar, fmt_values, vehicle_from,
+                     app, parse_floats, run_guarded, show_progress, value_of)
 
 @app.command()
 def equilibria(
@@ -272,7 +272,8 @@ def verify(
 def derive(
     n: Annotated[int, typer.Option("--n", min=0, help="Number of trailers.")] = 1,
     latex: Annotated[bool, typer.Option("--latex", help="Print LaTeX instead of plain text.")] = False,
-    form: Annotated[str, typer.Option("--form", help="reduced (c_k, s_k normal form), cse, or auto.")] = "auto",
+    form: Annotated[Form, typer.Option("--form", help="reduced (the c_k, s_k normal form), cse (common "
+                                       "subexpressions, fast for any n), or auto (reduced for n <= 2, else cse).")] = "auto",
     general: Annotated[bool, typer.Option(
         "--general", help="The general convoy of spec §11 (every body its own mass, inertia, centre of mass, "
         "drawbar, hitch offset), n <= 2, in the cse form.")] = False,
@@ -285,6 +286,8 @@ def derive(
     cost grows quickly with n (on a 2-core machine: n = 2 reduced about 25 s, n = 5 about 13 s,
     n = 7 about 45 s); n is limited to 8.
     """
+    form = value_of(form)
+
     def body():
         from ..symbolic.display import MAX_DERIVE_N, MAX_GENERAL_N, check_form, derived_equations, derive_seconds
 

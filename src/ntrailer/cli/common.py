@@ -53,7 +53,10 @@ app = typer.Typer(
     # default_map: the root's own --help flag gets a bool when absent, so Typer does not build a pydantic
     # adapter to coerce its None (that import was a third of every `ntrailer CMD --help`)
     context_settings={"show_default": True, "max_content_width": 100, "default_map": {"help": False}},
-    help="Dynamics of an articulated n-trailer vehicle: simulate, verify and analyse.",
+    help="Articulated vehicles (a tractor towing n trailers, every body on no-slip axles) under their own inertia "
+         "and applied forces: simulate and animate a convoy, plan and replay its maneuvers, explore it in a "
+         "browser, sweep its parameters, and compute the theory's answers (equilibria, circles, the one-trailer "
+         "regimes, the degree of nonholonomy) and check them against first principles.",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,

@@ -88,9 +88,9 @@ def plan(
         "--model-error", help="With --replay (open loop or --feedback path): the simulated vehicle's masses and "
         "inertias this much heavier (0.2: +20 %) than the plan's.")] = 0.0,
 ) -> None:
-    """Plan a maneuver of an on-axle convoy by flat outputs and find the traction and torque that make it.
+    """Plan a maneuver and find the traction and torque (or steering) that make it: by flat outputs, or optimal.
 
-    The last axle's midpoint follows the path (a built-in maneuver or --waypoints); the time law starts
+    --method flat (the default; on-axle convoys, spec §12): the last axle's midpoint follows the path (a built-in maneuver or --waypoints); the time law starts
     and ends at rest. The vehicle and any axle_drag / axle_force come from the --config file's [vehicle]
     and [inputs] tables (default: the built-in convoy, n = 3, no drag). Every hitch must be on the axle in
     front (hitch_offset 0). An impossible plan (a cusp, a jack-knife) is an error saying when and which
@@ -99,6 +99,10 @@ def plan(
     --max-force, --max-speed when given; an infeasible plan is refused naming the binding limit unless
     --allow-infeasible. A steered tractor ([vehicle] wheelbase) is planned with its steering angle and one
     traction force (spec §13).
+
+    --method optimal (any convoy, off-axle hitches too, spec §14): direct collocation with CasADi and IPOPT
+    from the --scene's start to its goal among its walls, within the limits, free to change direction;
+    a replay with path following starts from an offset, on a vehicle heavier than planned.
     """
     from .. import scenario as sc
     from ..io import atomic_outputs, check_output, write_netcdf

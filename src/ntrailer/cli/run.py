@@ -9,8 +9,8 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
-from .common import (Config, Json, OptJ, OptJ0, OptM, Opta, Optell, Optm, OptN, ProgressBar, app, parse_floats,
-                     run_guarded, show_progress, vehicle_overrides)
+from .common import (Config, EngineName, Json, OptJ, OptJ0, OptM, Opta, Optell, Optm, OptN, Preset, ProgressBar, app,
+                     parse_floats, run_guarded, show_progress, value_of, vehicle_overrides)
 
 @app.command()
 def simulate(
@@ -33,8 +33,9 @@ def simulate(
     t_final: Annotated[Optional[float], typer.Option("--t-final", help="Length of the run (> 0). Default: 40.")] = None,
     dt: Annotated[Optional[float], typer.Option(
         "--dt", help="Time between saved samples; the integrator's own steps are adaptive. Default: t_final / 1000.")] = None,
-    engine: Annotated[Optional[str], typer.Option(
-        "--engine", help="auto (heyoka up to n = 100, jax above), heyoka, jax or scipy. Default: auto.")] = None,
+    engine: Annotated[Optional[EngineName], typer.Option(
+        "--engine", help="auto: the engine the run needs (heyoka up to n = 100, jax above; scipy for a Python input). "
+        "Default: auto.")] = None,
     tol: Annotated[Optional[float], typer.Option(
         "--tol", help="Integration tolerance. Default: machine epsilon for heyoka, 1e-12 for jax and scipy.")] = None,
     out: Annotated[Optional[Path], typer.Option(
@@ -69,9 +70,9 @@ def simulate(
     schedule: Annotated[Optional[Path], typer.Option(
         "--schedule", help="CSV with columns t,force,torque: piecewise-linear force and torque, held after the last "
         "row (a steered tractor: t,force,steer or t,force,steer_rate). Default: none.")] = None,
-    preset: Annotated[Optional[str], typer.Option(
-        "--preset", help="A real vehicle in SI units (ntrailer.presets): tractor-semitrailer, truck-dolly-semitrailer, "
-        "car-caravan, tugger-train, general-2trailer. Other vehicle flags change it. Default: none.")] = None,
+    preset: Annotated[Optional[Preset], typer.Option(
+        "--preset", help="A real vehicle in SI units (ntrailer.presets). Other vehicle flags change it. "
+        "Default: none.")] = None,
     wheelbase: Annotated[Optional[float], typer.Option(
         "--wheelbase", help="A steered front axle this far ahead of B0's rear axle (spec §13): B0 is a car-like "
         "tractor, turned by --steer or --steer-rate instead of --torque. Default: none (torque-steered).")] = None,
@@ -103,6 +104,8 @@ def simulate(
     from .. import scenario as sc
     from ..io import atomic_outputs, check_output, write_netcdf
     from ..simulation import simulate as run_sim, summary
+
+    engine, preset = value_of(engine), value_of(preset)
 
     def body():
         file = sc.load_scenario(config) if config is not None else None
@@ -164,7 +167,7 @@ def simulate(
 
 @app.command()
 def animate(
-    run: Annotated[Path, typer.Argument(help="A trajectory written by `ntrailer simulate --out` (NetCDF).")],
+    run: Annotated[Path, typer.Argument(metavar="RUN.nc", help="A trajectory written by `ntrailer simulate --out` (NetCDF).")],
     out: Annotated[Path, typer.Option("--out", help="Animation file: .gif, or .mp4 when ffmpeg is present.")] = Path("run.gif"),
     follow: Annotated[bool, typer.Option("--follow/--fixed", help="Camera follows the convoy (default), or stays fixed on the whole run.")] = True,
     fps: Annotated[int, typer.Option("--fps", min=1, help="Frames per second.")] = 25,
@@ -234,7 +237,7 @@ def explore(
 
 @app.command()
 def sweep(
-    spec: Annotated[Path, typer.Argument(help="Sweep TOML: [base.*] scenario, [vary] fields, [sweep] observables.")],
+    spec: Annotated[Path, typer.Argument(metavar="SPEC.toml", help="Sweep TOML: [base.*] scenario, [vary] fields, [sweep] observables.")],
     out: Annotated[Path, typer.Option("--out", help="Zarr store for the results.")] = Path("results.zarr"),
     scheduler: Annotated[Optional[str], typer.Option(
         "--scheduler", help="Address of a running Dask scheduler. Default: a LocalCluster of --workers processes here.")] = None,
@@ -268,7 +271,7 @@ def sweep(
 
 @app.command("plot-sweep")
 def plot_sweep_cmd(
-    store: Annotated[Path, typer.Argument(help="A Zarr store written by `ntrailer sweep`.")],
+    store: Annotated[Path, typer.Argument(metavar="STORE.zarr", help="A Zarr store written by `ntrailer sweep`.")],
     out: Annotated[Optional[Path], typer.Option("--out", help="Figure file. Default: beside the store, .png.")] = None,
     var: Annotated[Optional[str], typer.Option("--var", help="Variable to draw. Default: the first observable.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing figure.")] = False,
