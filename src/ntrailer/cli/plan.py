@@ -90,7 +90,7 @@ def plan(
 ) -> None:
     """Plan a maneuver and find the traction and torque (or steering) that make it: by flat outputs, or optimal.
 
-    --method flat (the default; on-axle convoys, spec §12): the last axle's midpoint follows the path (a built-in maneuver or --waypoints); the time law starts
+    By flat outputs (the default; on-axle convoys, spec §12): the last axle's midpoint follows the path (a built-in maneuver or --waypoints); the time law starts
     and ends at rest. The vehicle and any axle_drag / axle_force come from the --config file's [vehicle]
     and [inputs] tables (default: the built-in convoy, n = 3, no drag). Every hitch must be on the axle in
     front (hitch_offset 0). An impossible plan (a cusp, a jack-knife) is an error saying when and which
@@ -100,7 +100,7 @@ def plan(
     --allow-infeasible. A steered tractor ([vehicle] wheelbase) is planned with its steering angle and one
     traction force (spec §13).
 
-    --method optimal (any convoy, off-axle hitches too, spec §14): direct collocation with CasADi and IPOPT
+    Optimal (any convoy, off-axle hitches too, spec §14): direct collocation with CasADi and IPOPT
     from the --scene's start to its goal among its walls, within the limits, free to change direction;
     a replay with path following starts from an offset, on a vehicle heavier than planned.
     """
