@@ -21,7 +21,7 @@ from ntrailer.plan import optimal as opt
 
 
 def footprints(name):
-    return np.array([(f.front, f.rear, f.width) for f in presets.FOOTPRINTS[name]])
+    return presets.preset(name).footprints  # the preset's own rectangles
 
 
 def one_mesh(vehicle, sc, N, fp, warm=None):

@@ -6,7 +6,11 @@
 (b) replay those inputs with scipy (DOP853, tol 1e-12) against a simulate run of the same convoy,
     engine and tolerance from the same initial state with constant traction and torque of the
     plan's size (the peer: the same integrator on the same field with inputs that cost nothing):
-    wall time per step and per run, and the replay's deviation from the path.
+    wall time per step and per run, and the replay's deviation from the path;
+(c) optimal planning (spec §14, CasADi + IPOPT, 40 collocation intervals): the off-axle truck with dolly and
+    semitrailer backing into a bay between walls, and the general 2-trailer's parallel park, each from a cold
+    start (the first solve in this process) and warm-started from that solution (target: under 10 s each).
+    The scaling in intervals and n is benchmarks/bench_optimal.py's (b).
 
     python benchmarks/bench_plan.py [--json]
 """
@@ -17,8 +21,11 @@ import argparse
 import json
 import time
 
-from ntrailer import Inputs, Vehicle, simulate
+from bench_optimal import footprints, one_mesh
+
+from ntrailer import Inputs, Vehicle, presets, simulate
 from ntrailer.plan import lane_change, motion, plan, replay
+from ntrailer.plan import optimal as opt
 
 
 def truck() -> Vehicle:
@@ -57,7 +64,14 @@ def main() -> None:
         "simulate_s": sim_s, "simulate_steps": int(s.attrs["steps"]),
         "replay_per_step_over_simulate_per_step": (replay_s / r.attrs["steps"]) / (sim_s / s.attrs["steps"]),
         "replay_over_simulate": replay_s / sim_s,
+        "optimal": {},
     }
+    for name, scene_name in (("truck-dolly-semitrailer", "reverse-into-bay"), ("general-2trailer", "parallel-park")):
+        veh = presets.preset(name)
+        sc = opt.scene(scene_name, veh)
+        cold, sol = one_mesh(veh, sc, 40, footprints(name))
+        warm, _ = one_mesh(veh, sc, 40, footprints(name), warm=sol)
+        out["optimal"][f"{name} {scene_name}"] = {"cold": cold, "warm": warm}
     if args.json:
         print(json.dumps(out))
         return
@@ -67,6 +81,10 @@ def main() -> None:
           f"{out['replay_max_rel_deviation']:.1e} of the path; simulate (scipy, constant inputs): {sim_s:.2f} s, "
           f"{out['simulate_steps']} steps; per step replay / simulate = "
           f"{out['replay_per_step_over_simulate_per_step']:.2f}x, per run {out['replay_over_simulate']:.2f}x")
+    for case, r in out["optimal"].items():
+        print(f"(c) optimal, {case}, 40 intervals: cold {r['cold']['seconds']:.1f} s ({r['cold']['iterations']} "
+              f"iterations, {r['cold']['status']}), warm {r['warm']['seconds']:.1f} s ({r['warm']['iterations']} "
+              "iterations) (target < 10 s)")
 
 
 if __name__ == "__main__":

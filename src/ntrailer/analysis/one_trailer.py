@@ -492,6 +492,11 @@ def one_trailer_analysis(vehicle: Vehicle, energy: float, omega0: float, *, annu
     if E > Ec:
         f, lev = f_level(vehicle, E, w)
         g = lambda a: float(f(a)) - lev  # noqa: E731
+        if not (g(0.0) * g(math.pi / 2) < 0 and g(math.pi / 2) * g(math.pi) < 0):
+            raise NTrailerError(f"the two equilibria of E = {E:.6g}, omega0 = {w:.6g} lie closer to alpha = 0 and pi "
+                                f"than a float resolves (E / E_c = {E / Ec:.3g}): the yaw rate is too small next to "
+                                "the energy for their angles to be computed; give a larger omega0 or a smaller energy",
+                                field="omega0", value=w, allowed=f"an omega0 whose equilibria a float resolves (here E_c = {Ec:.3g})")
         a1 = brentq(g, 0.0, math.pi / 2, xtol=1e-15, rtol=1e-15)
         a2 = brentq(g, math.pi / 2, math.pi, xtol=1e-15, rtol=1e-15)
         return Asymptotic(**level, alpha_eq=[sgn * a1, sgn * a2],

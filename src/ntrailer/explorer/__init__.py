@@ -10,7 +10,7 @@
   evenly);
 * ``POST /api/equilibria`` — ``{"vehicle": {...}, "energy": E}``;
 * ``POST /api/circles`` — ``{"vehicle": {...}, "u0": U, "omega0": W}``;
-* ``POST /api/drive/start``, ``/api/drive/step``, ``/api/plan`` — the drive and plan modes
+* ``POST /api/drive/start``, ``/api/drive/step``, ``/api/plan``, ``/api/plan/optimal`` — the drive and plan modes
   (:mod:`ntrailer.explorer.sessions`).
 
 Bad input answers 400 with ``{"error": message, "field": name}``: the library's own message, and
@@ -46,7 +46,7 @@ from urllib.parse import urlsplit
 from ..errors import NTrailerError
 from .api import (LIMITS, MAX_FRAMES, Cancelled, field_of, circles_payload, equilibria_payload, limits_text,
                   simulate_payload, vehicle_payload)
-from .sessions import DriveSessions, plan_payload
+from .sessions import DriveSessions, optimal_payload, plan_payload
 
 __all__ = ["serve", "simulate_payload", "vehicle_payload", "MAX_FRAMES", "LIMITS", "Cancelled"]
 
@@ -62,7 +62,7 @@ def _plan(payload: dict[str, Any]) -> dict[str, Any]:
 
 
 ROUTES = {"/api/simulate": simulate_payload, "/api/equilibria": equilibria_payload, "/api/circles": circles_payload,
-          "/api/plan": _plan}
+          "/api/plan": _plan, "/api/plan/optimal": optimal_payload}
 #: routes answered by the page's own drive (``ExplorerServer.drives``), by method name
 DRIVE_ROUTES = {"/api/drive/start": "start", "/api/drive/step": "step"}
 STATIC = {"/": ("index.html", "text/html; charset=utf-8"), "/app.js": ("app.js", "text/javascript; charset=utf-8")}

@@ -13,6 +13,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import threading
 from typing import Any
 
@@ -22,9 +24,10 @@ from ..applied import Inputs
 from ..bodies import axles, headings
 from ..drive import Drive
 from ..errors import NTrailerError
-from ..parsing import check_keys, real
+from ..parsing import check_keys, moderate, real
 from ..plan import plan, summarize
 from ..plan.maneuvers import path_from
+from ..plan.optimal import SCENES, optimal_plan, scene
 from .api import LIMITS, bodies, frame_count, frames, vehicle_payload
 
 __all__ = ["DriveSessions", "plan_payload"]
@@ -105,3 +108,40 @@ def plan_payload(payload: Any) -> dict[str, Any]:
             "samples_total": int(ds.sizes["time"]),
             "path": {"x": ds.axle_x[:, -1].values.tolist(), "y": ds.axle_y[:, -1].values.tolist()},
             **frames(ds, idx)}
+
+
+OPTIMAL_INTERVALS = 40  # the explorer solves one mesh, within its time limit (the CLI refines further)
+
+
+def optimal_payload(payload: Any) -> dict[str, Any]:
+    """An optimal plan for the page (:func:`ntrailer.plan.optimal.optimal_plan`): a built-in ``scene`` sized from
+    the vehicle, its ``goal`` (the last axle's ``[x, y, heading]``) moved where the page dragged it, solved on one
+    mesh within the explorer's time limit; the obstacles, the goal and every body's footprint come back with it."""
+    p = _tables(payload, ("vehicle", "inputs", "scene", "goal"))
+    vehicle, passive = _vehicle_and_passive(p)
+    if vehicle.n > LIMITS["plan_n"]:
+        raise NTrailerError(f"`n` = {vehicle.n} is more than the explorer's limit of {LIMITS['plan_n']} trailers for "
+                            "a plan (use `ntrailer plan` for longer convoys)", field="n", value=vehicle.n,
+                            allowed=f"<= {LIMITS['plan_n']}")
+    name = p.get("scene", "reverse-into-bay")
+    if name not in SCENES:
+        raise NTrailerError(f"`scene` = {str(name)[:40]!r}: one of {', '.join(SCENES)}", field="scene",
+                            value=str(name)[:40], allowed=", ".join(SCENES))
+    sc = scene(name, vehicle)
+    if p.get("goal") is not None:
+        goal = p["goal"]
+        if not isinstance(goal, list) or len(goal) != 3:
+            raise NTrailerError("`goal` must be [x, y, heading]: the last axle's position and heading (rad)",
+                                field="goal", value=str(goal)[:80], allowed="[x, y, heading]")
+        sc = dataclasses.replace(sc, goal=tuple(moderate(f"goal[{i}]", g, lower=False) for i, g in enumerate(goal)))
+    ds = optimal_plan(vehicle, sc, inputs=Inputs(**passive) if passive else None, max_intervals=OPTIMAL_INTERVALS,
+                      max_cpu_s=LIMITS["wall_s"])
+    info = json.loads(ds.attrs["optimal"])
+    idx = np.unique(np.linspace(0, ds.sizes["time"] - 1, frame_count(vehicle.n, ds.sizes["time"])).astype(int))
+    summary = {k: info[k] for k in ("duration", "intervals", "iterations", "solve_s", "accuracy")}
+    return {"vehicle": vehicle.to_dict(), "bodies": bodies(vehicle), "scene": name, "summary": summary,
+            "feasible": bool(ds.attrs["feasible"]), "samples_total": int(ds.sizes["time"]),
+            "goal": list(sc.goal), "obstacles": [np.asarray(o, float).tolist() for o in sc.obstacles],
+            "path": {"x": ds.axle_x[:, -1].values.tolist(), "y": ds.axle_y[:, -1].values.tolist()},
+            **frames(ds, idx)}
+
