@@ -1,6 +1,7 @@
 """The explorer in a real browser (Debian's chromium driven by Playwright), and its API."""
 
 import contextlib
+import math
 import json
 import os
 import shutil
@@ -310,3 +311,38 @@ def test_driving_a_steered_tractor_turns_the_wheels_to_the_lock_and_on_its_circl
     assert seen[-1]["rtf"] is not None and seen[-1]["rtf"] > 0
     (ARTIFACTS / "explorer-drive-steered.json").write_text(json.dumps({"real_time_factor": seen[-1]["rtf"],
                                                                         "radius": radius}))
+
+
+@pytest.mark.slow
+def test_an_optimal_plan_draws_its_walls_and_follows_its_goal_when_dragged(server, httpd):
+    """Plan mode's optimal planner: the scene's walls come back and are drawn, the last axle ends on the goal, and
+    dragging the goal on the plane solves the plan again for the new goal (its heading kept)."""
+    from ntrailer import presets
+    from ntrailer.plan.optimal import scene
+
+    want = scene("reverse-into-bay", presets.preset("car-caravan"))
+    with chromium_page(httpd, 1) as page:
+        page.check("#mode-plan")
+        page.select_option("#opt-vehicle", "car-caravan")
+        page.select_option("#scene", "reverse-into-bay")
+        page.click("#optimal-run")
+        page.wait_for_function("document.getElementById('status').textContent.startsWith('optimal plan:')",
+                               timeout=120000)
+        first = json.loads(page.evaluate("document.body.dataset.planState"))
+        assert first["obstacles"] == len(want.obstacles) > 0 and first["feasible"]
+        assert first["goal"] == pytest.approx(list(want.goal))
+        assert math.hypot(first["end"][0] - want.goal[0], first["end"][1] - want.goal[1]) < 0.1
+        page.wait_for_function("document.body.dataset.goalAt !== undefined")
+        x, y = json.loads(page.evaluate("document.body.dataset.goalAt"))
+        page.evaluate("document.getElementById('status').textContent = 'dragging'")
+        page.mouse.move(x, y)
+        page.mouse.down()
+        page.mouse.move(x, y - 15, steps=5)  # out of the bay a little, along its axis (sideways the walls bind)
+        page.mouse.up()
+        page.wait_for_function("document.getElementById('status').textContent.startsWith('optimal plan:')",
+                               timeout=120000)
+        second = json.loads(page.evaluate("document.body.dataset.planState"))
+        assert second["goal"][1] > first["goal"][1] + 0.05 and second["goal"][2] == pytest.approx(first["goal"][2])
+        assert second["goal"][0] == pytest.approx(first["goal"][0], abs=1e-3)  # dragged straight out, along y
+        assert math.hypot(second["end"][0] - second["goal"][0], second["end"][1] - second["goal"][1]) < 0.1
+        page.screenshot(path=str(ARTIFACTS / "explorer-optimal-plan.png"))

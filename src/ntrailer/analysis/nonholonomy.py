@@ -28,8 +28,9 @@ import math
 from dataclasses import dataclass
 from typing import Sequence
 
-from ..errors import NTrailerError
+from ..errors import NTrailerError, field_error
 from ..parsing import element, integer, real
+from ..vehicle import MAX_N
 
 __all__ = ["Nonholonomy", "nonholonomy", "joint_code", "TOLERANCE"]
 
@@ -146,6 +147,8 @@ def nonholonomy(n: int, alpha: Sequence[float], *, tol: float = TOLERANCE) -> No
     233
     """
     integer("n", n, 0, "an integer >= 0 (number of trailers)")
+    if n > MAX_N:
+        raise field_error("n", n, f"at most {MAX_N:,} (number of trailers)")
     if len(alpha) != n:
         raise NTrailerError(f"`alpha` must have n = {n} entries; got {len(alpha)}")
     for i, a in enumerate(alpha):

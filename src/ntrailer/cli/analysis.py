@@ -208,7 +208,9 @@ def nonholonomy_cmd(
     from ..analysis.nonholonomy import nonholonomy as compute
 
     def body():
-        angles = parse_floats("alpha", alpha) if alpha.strip() else [0.0] * n
+        from ..vehicle import MAX_N
+
+        angles = parse_floats("alpha", alpha) if alpha.strip() else [0.0] * min(n, MAX_N + 1)  # n checked below
         r = compute(n, angles, tol=tol)
         if figure is not None:
             from ..io import check_output

@@ -125,7 +125,10 @@ function fit(canvas) {
 
 function view(c, x0, x1, y0, y1) {  // world -> canvas, the box [x0, x1] x [y0, y1] fitted and centred
   const s = Math.min(c.width / (x1 - x0), c.height / (y1 - y0));
-  return [(x) => (x - x0) * s + (c.width - (x1 - x0) * s) / 2, (y) => c.height - ((y - y0) * s + (c.height - (y1 - y0) * s) / 2)];
+  const ox = (c.width - (x1 - x0) * s) / 2, oy = (c.height - (y1 - y0) * s) / 2;
+  const px = (x) => (x - x0) * s + ox, py = (y) => c.height - ((y - y0) * s + oy);
+  px.inverse = (X) => (X - ox) / s + x0; py.inverse = (Y) => (c.height - Y - oy) / s + y0;  // canvas -> world
+  return [px, py];
 }
 
 const COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"];
@@ -166,8 +169,16 @@ function drawPlane() {
   const B = run.bodies, c = $("plane"), g = fit(c), X = run.axle_x, Y = run.axle_y, H = run.heading;
   const ell = meanDrawbar(B);
   let xs = X.flat(), ys = Y.flat();
+  if (run.obstacles) { run.obstacles.forEach((o) => o.forEach(([x, y]) => { xs.push(x); ys.push(y); })); }
+  if (run.goal) { xs.push(run.goal[0]); ys.push(run.goal[1]); }
   const [px, py] = view(c, Math.min(...xs) - 2 * ell, Math.max(...xs) + 2 * ell, Math.min(...ys) - 2 * ell, Math.max(...ys) + 2 * ell);
+  plane.px = px; plane.py = py;
   g.clearRect(0, 0, c.width, c.height);
+  (run.obstacles || []).forEach((o) => {  // an optimal plan's walls and obstacles
+    g.fillStyle = "#bbb"; g.strokeStyle = "#666"; g.beginPath();
+    o.forEach(([x, y], i) => (i ? g.lineTo(px(x), py(y)) : g.moveTo(px(x), py(y)))); g.closePath(); g.fill(); g.stroke();
+  });
+  if (run.goal) drawGoal(g, plane.goal || run.goal, px, py, ell);
   if (run.path) {  // a plan: the last axle's path, dashed
     g.setLineDash([6, 4]); g.strokeStyle = "#444"; g.beginPath();
     run.path.x.forEach((x, i) => (i ? g.lineTo(px(x), py(run.path.y[i])) : g.moveTo(px(x), py(run.path.y[i])))); g.stroke(); g.setLineDash([]);
@@ -181,6 +192,17 @@ function drawPlane() {
   }
   g.globalAlpha = 1;
   drawConvoy(g, B, X[frame], Y[frame], H[frame], px, py, ell, run.steer ? run.steer[frame] : 0);
+}
+
+const plane = { px: null, py: null, goal: null, dragging: false };  // the plane's transform; a goal being dragged
+
+function drawGoal(g, [x, y, h], px, py, ell) {  // the last axle's goal pose: a red arrow
+  const e = [Math.cos(h), Math.sin(h)], r = 0.6 * ell;
+  g.strokeStyle = "#d62728"; g.fillStyle = "#d62728"; g.lineWidth = 3; g.beginPath();
+  g.moveTo(px(x - r * e[0]), py(y - r * e[1])); g.lineTo(px(x + r * e[0]), py(y + r * e[1])); g.stroke();
+  g.beginPath(); g.arc(px(x), py(y), 7 * devicePixelRatio, 0, 7); g.fill(); g.lineWidth = 1;
+  const c = $("plane").getBoundingClientRect();  // where a test (or a user) grabs it, in page pixels
+  document.body.dataset.goalAt = JSON.stringify([c.left + px(x) / devicePixelRatio, c.top + py(y) / devicePixelRatio]);
 }
 
 function niceTicks(lo, hi, count) {  // round tick values covering [lo, hi]
@@ -411,3 +433,44 @@ async function startPlan() {
   playbackStart();
 }
 $("plan-run").addEventListener("click", startPlan);
+
+// -- optimal plans: a built-in scene sized from the vehicle, its goal dragged on the plane and solved again --
+async function startOptimal(goal) {
+  clearErrors(); stopDrive(); if (timer) cancelAnimationFrame(timer);
+  const preset = $("opt-vehicle").value, body = { vehicle: preset ? { preset } : payload().vehicle, scene: $("scene").value };
+  if (goal) body.goal = goal;
+  $("status").textContent = "planning (IPOPT)…";
+  const r = await post("/api/plan/optimal", body);
+  plane.goal = null;
+  if (!r.ok) { showError(r.body); if (run) drawPlane(); return; }
+  run = r.body;
+  const s = run.summary;
+  $("energy-title").textContent = `F(t) (blue) and ${run.steer ? "the steering angle δ" : "the torque τ"} (orange): ` +
+    "the inputs the optimizer found";
+  $("status").textContent = `optimal plan: ${run.scene}, ${s.duration.toFixed(2)} time units on ${s.intervals} intervals ` +
+    `(${s.iterations} IPOPT iterations, ${s.solve_s.toFixed(1)} s), collocation error ${s.accuracy.toExponential(1)}` +
+    (run.feasible ? "" : " — INFEASIBLE");
+  const last = run.axle_x[0].length - 1, end = run.axle_x.length - 1;
+  document.body.dataset.planState = JSON.stringify({ goal: run.goal, obstacles: run.obstacles.length,
+    end: [run.axle_x[end][last], run.axle_y[end][last]], feasible: run.feasible });
+  playbackStart();
+}
+$("optimal-run").addEventListener("click", () => startOptimal(null));
+
+function canvasPoint(ev) { const r = $("plane").getBoundingClientRect();
+  return [(ev.clientX - r.left) * devicePixelRatio, (ev.clientY - r.top) * devicePixelRatio]; }
+$("plane").addEventListener("pointerdown", (ev) => {
+  if (!run || !run.goal || !plane.px) return;
+  const [X, Y] = canvasPoint(ev), gx = plane.px(run.goal[0]), gy = plane.py(run.goal[1]);
+  if (Math.hypot(X - gx, Y - gy) < 14 * devicePixelRatio) { plane.dragging = true; $("plane").setPointerCapture(ev.pointerId); }
+});
+$("plane").addEventListener("pointermove", (ev) => {
+  if (!plane.dragging) return;
+  const [X, Y] = canvasPoint(ev);
+  plane.goal = [plane.px.inverse(X), plane.py.inverse(Y), run.goal[2]]; drawPlane();
+});
+$("plane").addEventListener("pointerup", () => {
+  if (!plane.dragging) return;
+  plane.dragging = false;
+  if (plane.goal) startOptimal(plane.goal);
+});
