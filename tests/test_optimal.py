@@ -190,3 +190,34 @@ def test_a_scene_file_plans_the_example_dock_and_names_bad_keys(tmp_path):
     bad.write_text("[goal]\nx = 1.0\n")
     with pytest.raises(NTrailerError, match="needs x, y and heading"):
         load_scene(bad, truck)
+
+
+@pytest.mark.slow
+def test_the_off_axle_truck_backs_into_its_bay_by_path_following_from_an_offset_and_heavier():
+    """The issue's truck: dolly and semitrailer, fifth wheel ahead of the axle (off-axle hitches), planned among the
+    bay's walls within 80 % of its lock and rate (the rest left to the feedback) and 1.5 m/s; replayed from 0.3 m
+    to the side, 20 % heavier than planned. Path following in path coordinates (LateralFollower) ends within 0.1 m
+    and 0.05 rad of the goal and never strays beyond the offset it started from (+1 cm); open loop it leaves the
+    path by metres (reported, not hidden). Distances from the plan's own path, computed in the test."""
+    from ntrailer import presets
+    from ntrailer.plan.following import follow
+
+    truck = presets.preset("truck-dolly-semitrailer")
+    assert any(b != 0 for b in truck.hitch_offset)  # off-axle: the flat planner refuses it
+    ds = optimal_plan(truck, scene("reverse-into-bay", truck, steer_reserve=0.2, max_speed=1.5))
+    assert json.loads(ds.attrs["scene"])["limits"]["steer_reserve"] == 0.2
+    assert float(np.max(np.abs(ds.steer))) <= 0.8 * truck.steer_max + 1e-9
+    held = follow(ds, offset=0.3, model_error=0.2)
+    P = np.column_stack([ds.axle_x.values[:, -1], ds.axle_y.values[:, -1]])
+    Q = np.column_stack([held.axle_x.values[:, -1], held.axle_y.values[:, -1]])
+    assert float(np.hypot(*(Q[-1] - P[-1]))) < 0.1
+    turn = float(held.heading[-1, -1] - ds.heading[-1, -1])
+    assert abs((turn + math.pi) % (2 * math.pi) - math.pi) < 0.05
+    seg = P[1:] - P[:-1]
+
+    def distance(q):  # from the plan's path, by the segments between its samples
+        s = np.clip(np.sum((q - P[:-1]) * seg, 1) / np.maximum(np.sum(seg * seg, 1), 1e-300), 0.0, 1.0)
+        return float(np.min(np.hypot(*(P[:-1] + s[:, None] * seg - q).T)))
+    assert max(distance(q) for q in Q[::5]) <= 0.31
+    loose = follow(ds, offset=0.3, model_error=0.2, feedback=False)
+    assert loose.attrs["max_path_deviation"] > 1.0

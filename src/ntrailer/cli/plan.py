@@ -84,6 +84,9 @@ def plan(
     scene_file: Annotated[Optional[Path], typer.Option(
         "--scene-file", help="With --method optimal: a scene of your own (TOML: [start], [goal], [[obstacles]], "
         "[limits], [objective]; examples/scene-dock.toml), instead of --scene. Default: none.")] = None,
+    steer_reserve: Annotated[float, typer.Option(
+        "--steer-reserve", help="With --method optimal and a steered tractor: the fraction of the steering lock and "
+        "rate the plan leaves unused, for the feedback that follows it (reversing a truck needs some: 0.2).")] = 0.0,
     model_error: Annotated[float, typer.Option(
         "--model-error", help="With --replay (open loop or --feedback path): the simulated vehicle's masses and "
         "inertias this much heavier (0.2: +20 %) than the plan's.")] = 0.0,
@@ -226,7 +229,7 @@ def plan(
             problem = load_scene(scene_file, vehicle)
         else:
             problem = scene(scene_name or "reverse-into-bay", vehicle, footprints=fp, margin=margin,
-                            max_force=max_force, max_speed=max_speed)
+                            max_force=max_force, max_speed=max_speed, steer_reserve=steer_reserve)
         if not quiet:
             typer.echo(f"planning {problem.name} for n = {vehicle.n} (IPOPT; a first solve takes seconds)", err=True)
         check_replay()

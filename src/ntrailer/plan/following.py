@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import mechanics
 from ..applied import Function, Inputs
 from ..errors import field_error
 from ..parsing import moderate
@@ -32,7 +33,7 @@ from ..simulation import simulate
 from ..state import State
 from .feedback import linearisation
 
-__all__ = ["PathFollower", "follow", "plan_states"]
+__all__ = ["PathFollower", "LateralFollower", "follow", "plan_states"]
 
 
 def plan_states(ds) -> tuple[np.ndarray, np.ndarray]:
@@ -154,7 +155,16 @@ class PathFollower:
             flips = moving[1:][s_m[1:] != s_m[:-1]]
             cuts += [int(f) for f in flips]
         cuts.append(len(self.t) - 1)
-        self.segments = sorted(set(cuts))
+        # a flip of sign that moves the last axle less than 2 % of the path (a speed that dithers about 0 at rest)
+        # is not a direction change: its stretch joins the segment before it
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(self.P, axis=0).T))])
+        kept = [0]
+        for c in sorted(set(cuts))[1:]:
+            if arc[c] - arc[kept[-1]] >= 0.02 * max(arc[-1], 1e-300) or c == len(self.t) - 1:
+                kept.append(c)
+        if len(kept) > 2 and arc[kept[-1]] - arc[kept[-2]] < 0.02 * max(arc[-1], 1e-300):
+            kept.pop(-2)  # the last stretch too
+        self.segments = kept
         self.segment = 0
         self.top_speed = max(float(np.max(np.abs(self.Y[:, 0]))), 1e-300)
         self.lead = max(1.0, lead * (len(self.t) - 1))  # samples ahead for the speed reference
@@ -219,6 +229,190 @@ class PathFollower:
         return out
 
 
+class LateralFollower(PathFollower):
+    """A steered tractor's path following in the path's own coordinates (spec §13, §14), as the reversing
+    literature does it (Ljungqvist et al., J. Field Robotics 2019): the lateral part and the speed apart.
+
+    Given the front wheels' speed ``s`` and the steering angle, the shape's motion is kinematic (spec §13): per unit
+    of distance the front wheels roll, ``d(alpha, x, y, theta)/dsigma = g(q, delta)`` whatever the forces. The
+    error is taken at the plan's point nearest the last axle, in that point's frame: every joint angle's error, the
+    last axle's lateral offset along the path's normal, and the last body's heading error, ``e`` (``n + 2``
+    values). Along the path, holding the reference at the nearest point,
+
+    ``de/dsigma = (g_alpha - r_alpha v, g_p . nu, g_theta_n - kappa v)``, ``v = g_p . tau / (1 - kappa e_lat)``,
+
+    with ``tau, nu`` the plan's last body's heading and normal and ``r_alpha, kappa`` the plan's own rates per unit
+    of the last axle's travel (``g`` at the plan's state over its ``g_p . tau``). Its Jacobians at ``e = 0``
+    (central differences of the exact kinematic field, :func:`ntrailer.mechanics.vector_field`) give LQR gains per
+    knot, for the direction the plan moves there (reversing: the unstable one); they are speed independent. The
+    steering angle commanded is the plan's minus ``K e``; the rate that reaches it is a servo, ``k_servo`` times
+    the difference plus the plan's rate, within the rate limit and eased off before the lock. Traction regulates
+    the speed alone: the plan's force (scaled by the share of the plan's speed the convoy has) plus ``k_speed`` times
+    the total mass times the speed error.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The plan (flat or optimal) of a steered tractor.
+    vehicle : Vehicle, optional
+        The model the controller knows (default: the plan's).
+    knots : int
+        Points along the plan where the gains are computed (default 96).
+    q_lateral, q_heading, q_shape, r_steer : float
+        The LQR weights, per unit of distance travelled: the last axle's lateral offset (per drawbar^2), its heading
+        and each joint angle (rad^-2), and the steering angle (rad^-2).
+    k_servo, k_speed : float
+        The steering servo's and the speed loop's rates (per unit time).
+    creep, k_end : float
+        The speed asked for is the plan's at the nearest point, at least ``creep`` times the plan's top speed and
+        at most ``k_end`` times the distance left to the segment's end (negative past it): the convoy starts from
+        rest and stops at each segment's end (the goal, a direction change) whatever its mass, instead of
+        following a clock.
+    min_speed, lead : float
+        As for :class:`PathFollower`.
+
+    Examples
+    --------
+    >>> from ntrailer import Vehicle
+    >>> from ntrailer.plan import Waypoints, plan
+    >>> car = Vehicle(mass=[1.0], inertia=[0.5], wheelbase=1.0)
+    >>> p = plan(car, Waypoints([[0.0, 0.0], [6.0, 0.0]]), speed=1.0, dt=0.1)
+    >>> k = LateralFollower(p, knots=8)
+    >>> Y, W = plan_states(p)
+    >>> bool(np.allclose(k(3.0, Y[30]), W[30], atol=1e-9))      # on the plan: the plan's own inputs
+    True
+    """
+
+    def __init__(self, ds, vehicle=None, *, knots: int = 96, q_lateral: float = 1.0, q_heading: float = 1.0,
+                 q_shape: float = 1.0, r_steer: float = 1.0, k_servo: float = 5.0, k_speed: float = 1.0,
+                 creep: float = 0.1, k_end: float = 1.0, min_speed: float = 0.2, lead: float = 0.03) -> None:
+        import control
+
+        super().__init__(ds, vehicle, knots=3, min_speed=min_speed, lead=lead)  # the segments, nearest point, limits
+        v, n = self.vehicle, self.vehicle.n
+        if not v.steered:
+            raise field_error("vehicle", v, "a steered tractor (a wheelbase): LateralFollower steers its front axle")
+        self.p = mechanics.parameters(v)
+        self.k_servo, self.k_speed, self.mass = float(k_servo), float(k_speed), float(sum(v.mass))
+        ell = float(np.mean(v.drawbar)) if n else v.wheelbase
+        Q = np.diag([q_shape] * n + [q_lateral / (ell * ell), q_heading])
+        R = np.array([[r_steer]])
+        speed = np.abs(self.Y[:, 0])
+        idx = np.unique(np.linspace(0, len(self.t) - 1, knots).astype(int))
+        fast = speed[idx] >= min_speed * max(float(speed.max()), 1e-300)
+        if not np.any(fast):
+            raise field_error("min_speed", min_speed, "a fraction of the plan's largest speed that some point reaches")
+        gains = {}
+        for j in idx[fast]:
+            A, B = self.jacobians(j)
+            gains[j] = control.lqr(A, B, Q, R)[0][0]
+        good = np.array(sorted(gains))
+        way = np.sign(self.Y[:, 0])
+
+        def held(j):  # a slow knot holds the gain of the nearest fast one moving the same way
+            same = good[way[good] == way[j]] if way[j] != 0 and np.any(way[good] == way[j]) else good
+            return gains[same[np.argmin(np.abs(same - j))]]
+        self.knots = idx
+        self.gains = np.array([gains[j] if j in gains else held(j) for j in idx])
+        self.arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(self.P, axis=0).T))])  # the last axle's travel
+        self.creep = creep * self.top_speed
+        self.k_end = float(k_end)
+
+    # -- the geometry: the last axle's pose from a state, a state from the last axle's pose and the shape --
+    def last_axle(self, y: np.ndarray) -> tuple[np.ndarray, float]:
+        v, n = self.vehicle, self.vehicle.n
+        H = np.concatenate([[y[n + 4]], y[n + 4] - np.cumsum(y[2 : 2 + n])])
+        p = np.array(y[n + 2 : n + 4], dtype=float)
+        for i in range(1, n + 1):
+            p = p - v.hitch_offset[i - 1] * np.array([math.cos(H[i - 1]), math.sin(H[i - 1])]) \
+                - v.drawbar[i - 1] * np.array([math.cos(H[i]), math.sin(H[i])])
+        return p, float(H[-1])
+
+    def state_at(self, p_n: np.ndarray, theta_n: float, alpha: np.ndarray) -> np.ndarray:
+        """``(alpha, x, y, theta)`` of the convoy whose last axle is at ``p_n`` with heading ``theta_n``."""
+        v, n = self.vehicle, self.vehicle.n
+        theta = theta_n + float(np.sum(alpha))
+        H = np.concatenate([[theta], theta - np.cumsum(alpha)])
+        p = np.array(p_n, dtype=float)
+        for i in range(n, 0, -1):
+            p = p + v.drawbar[i - 1] * np.array([math.cos(H[i]), math.sin(H[i])]) \
+                + v.hitch_offset[i - 1] * np.array([math.cos(H[i - 1]), math.sin(H[i - 1])])
+        return np.concatenate([alpha, p, [theta]])
+
+    def kinematics(self, q: np.ndarray, delta: float, way: float) -> np.ndarray:
+        """``d(alpha, x, y, theta)/dsigma`` per unit of the front wheels' travel in direction ``way`` (spec §13)."""
+        n = self.vehicle.n
+        y = np.concatenate([[way, delta], q])
+        return mechanics.vector_field(y, self.p, wheelbase=self.vehicle.wheelbase, steer_rate=0.0)[2 : n + 5]
+
+    def error_rate(self, j: int, e: np.ndarray, delta: float) -> np.ndarray:
+        """``de/dsigma`` at the plan's sample ``j`` (its reference held there) for the error ``e`` and angle."""
+        n, ref = self.vehicle.n, self.Y[j]
+        way = 1.0 if ref[0] >= 0 else -1.0
+        p_ref, th_ref = self.last_axle(ref)
+        tau, nu = np.array([math.cos(th_ref), math.sin(th_ref)]), np.array([-math.sin(th_ref), math.cos(th_ref)])
+        g0 = self.kinematics(ref[2:], float(ref[1]), way)
+        rates0 = self.rates(g0, ref)
+        q = self.state_at(p_ref + e[n] * nu, th_ref + e[n + 1], ref[2 : 2 + n] + e[:n])
+        g = self.kinematics(q, delta, way)
+        dp, dth = self.rates(g, np.concatenate([[0.0, 0.0], q]))
+        kappa = rates0[1] / (rates0[0] @ tau)
+        along = (dp @ tau) / (1.0 - kappa * e[n])
+        r_alpha = g0[:n] / (rates0[0] @ tau)
+        return np.concatenate([g[:n] - r_alpha * along, [dp @ nu, dth - kappa * along]])
+
+    def rates(self, g: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float]:
+        """The last axle's velocity and heading rate from the field's ``g`` at state ``y`` (the chain's motion)."""
+        n, h = self.vehicle.n, 1e-7
+        y1 = np.array(y, dtype=float)
+        y1[2 : n + 5] = y1[2 : n + 5] + h * g
+        (p0, t0), (p1, t1) = self.last_axle(y), self.last_axle(y1)
+        return (p1 - p0) / h, (t1 - t0) / h
+
+    def jacobians(self, j: int) -> tuple[np.ndarray, np.ndarray]:
+        n, h = self.vehicle.n, 1e-6
+        d0 = float(self.Y[j, 1])
+        A = np.zeros((n + 2, n + 2))
+        for k in range(n + 2):
+            e = np.zeros(n + 2)
+            e[k] = h
+            A[:, k] = (self.error_rate(j, e, d0) - self.error_rate(j, -e, d0)) / (2 * h)
+        B = ((self.error_rate(j, np.zeros(n + 2), d0 + h) - self.error_rate(j, np.zeros(n + 2), d0 - h)) / (2 * h))
+        return A, B[:, None]
+
+    def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
+        v, n = self.vehicle, self.vehicle.n
+        y = np.asarray(y, dtype=float)[: n + 5]
+        p, th = self.last_axle(y)
+        where = self.nearest(p, y[0])
+        ref, w, _ = self.reference(where)
+        kj = np.interp(where, self.knots, np.arange(len(self.knots)))
+        j = min(int(kj), len(self.knots) - 2)
+        K = (1 - (kj - j)) * self.gains[j] + (kj - j) * self.gains[j + 1]
+        p_ref, th_ref = self.last_axle(ref)
+        nu = np.array([-math.sin(th_ref), math.cos(th_ref)])
+        e = np.concatenate([y[2 : 2 + n] - ref[2 : 2 + n], [(p - p_ref) @ nu,
+                                                              (th - th_ref + math.pi) % (2 * math.pi) - math.pi]])
+        lock = (1 - 1e-3) * v.steer_max
+        target = float(np.clip(ref[1] - K @ e, -lock, lock))
+        rate = float(np.clip(w[1] + self.k_servo * (target - y[1]), -self.max_w2, self.max_w2))
+        room = lock - abs(y[1])
+        if rate * y[1] > 0 and room < 0.05:  # ease off before the lock: reach it, never pass it
+            rate *= max(room, 0.0) / 0.05
+        lo, hi = self.segments[self.segment], self.segments[min(self.segment + 1, len(self.segments) - 1)]
+        way = 1.0 if self.Y[(lo + hi) // 2, 0] >= 0 else -1.0  # the segment's direction
+        left = float(self.arc[hi] - np.interp(where, np.arange(len(self.arc)), self.arc))
+        if where >= hi - 1e-6 and hi > lo:  # at the segment's end or past it: the signed distance back to it
+            d = self.P[hi] - self.P[max(hi - 1, lo)]
+            left = float((self.P[hi] - p) @ d / max(float(np.hypot(*d)), 1e-300))
+        want = way * min(max(abs(float(ref[0])), self.creep), self.k_end * left)
+        # the plan's force as far as the convoy moves as the plan does there (none once it is at rest: the plan's
+        # last braking would push a stopped convoy on), and the speed loop
+        share = float(np.clip(y[0] * ref[0] / max(ref[0] ** 2, (0.05 * self.top_speed) ** 2), 0.0, 1.0))  # continuous
+        force = share * w[0] + self.k_speed * self.mass * (want - y[0])
+        return np.array([float(np.clip(force, -self.max_force, self.max_force)), rate])
+
+
 def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float | None = None,
            dt: float | None = None, feedback: bool = True, knots: int = 96):
     """Replay a plan with path following: from ``offset`` to the left of its start, the simulated vehicle's masses
@@ -275,8 +469,8 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     dt = float(ds.time.values[1] - ds.time.values[0]) if dt is None else dt
     inp = inputs_of(ds)
     second = "steer_rate" if v.steered else "torque"
-    if feedback:
-        law = PathFollower(ds, v, knots=knots)
+    if feedback:  # a steered tractor: the lateral part in path coordinates; a torque-steered B0: both inputs by LQR
+        law = LateralFollower(ds, v, knots=knots) if v.steered else PathFollower(ds, v, knots=knots)
         memo: dict = {}
 
         def call(t, y):

@@ -43,6 +43,10 @@ class Limits:
         ``|F| <=`` this (the traction; default: no limit).
     max_speed : float, optional
         Every axle's ``|u_i| <=`` this (default: no limit).
+    steer_reserve : float
+        The fraction of a steered tractor's lock and rate limit an optimal plan leaves unused, for the feedback
+        that follows it (in [0, 1); default 0). Path following while reversing needs some: the reversing
+        literature plans within about 80 % of the lock.
 
     A steered tractor's steering lock and rate limit are the vehicle's own (``steer_max``,
     ``steer_rate_max``).
@@ -61,8 +65,13 @@ class Limits:
     jackknife: float = JACKKNIFE_MARGIN
     max_force: float | None = None
     max_speed: float | None = None
+    steer_reserve: float = 0.0
 
     def __post_init__(self) -> None:
+        r = moderate("steer_reserve", self.steer_reserve, lower=False)
+        if not 0 <= r < 1:
+            raise field_error("steer_reserve", r, "in [0, 1) (the fraction of the lock and rate a plan leaves unused)")
+        object.__setattr__(self, "steer_reserve", r)
         j = moderate("margin", self.jackknife, lower=False)
         if not 0 <= j < 0.5 * math.pi:
             raise field_error("margin", j, "in [0, pi/2) (radians from pi/2: the jack-knife limit)")

@@ -319,14 +319,15 @@ class _Transcription:
         Fmax = lim.max_force if lim.max_force is not None else 0.5 * sum(v.mass)
         keep = 1 - CONTROL_SLACK  # IPOPT meets bounds to its tolerance: aim a hair inside them
         opti.subject_to(opti.bounded(-keep * Fmax, U[0, :], keep * Fmax))
+        use = 1 - lim.steer_reserve  # the share of the lock and rate the plan may use (the rest: the feedback's)
         if v.steered:
-            opti.subject_to(opti.bounded(-keep * v.steer_rate_max, U[1, :], keep * v.steer_rate_max))
+            opti.subject_to(opti.bounded(-keep * use * v.steer_rate_max, U[1, :], keep * use * v.steer_rate_max))
         elif sc.max_torque is not None:
             opti.subject_to(opti.bounded(-keep * sc.max_torque, U[1, :], keep * sc.max_torque))
         for S in (Z, Zc):  # states are bounded at the collocation points: keep STATE_SLACK inside the limits, so that
             # the motion between them (and the replay's, integrated from the controls) stays within them too
             if v.steered:
-                dmax = (1 - STATE_SLACK) * v.steer_max
+                dmax = (1 - STATE_SLACK) * use * v.steer_max
                 opti.subject_to(opti.bounded(-dmax, S[1, :], dmax))
         if v.steered:  # the angle is quadratic on each interval (its rate linear): bounded at eighths of it too
             for j in range(1, 8):
@@ -684,7 +685,8 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
                                            "obstacles": [p.tolist() for p in sc.obstacles],
                                            "footprints": fp.tolist(), "limits": {
                                                "margin": sc.limits.jackknife, "max_force": sc.limits.max_force,
-                                               "max_speed": sc.limits.max_speed, "max_torque": sc.max_torque}})})
+                                               "max_speed": sc.limits.max_speed, "max_torque": sc.max_torque,
+                                               "steer_reserve": sc.limits.steer_reserve}})})
     return run
 
 
@@ -870,11 +872,11 @@ def loading_dock_scene(vehicle: Vehicle, footprints: Any = None, **limits: Any) 
 
 
 def _limits(vehicle: Vehicle, given: dict) -> dict:
-    unknown = set(given) - {"margin", "max_force", "max_speed"}
+    unknown = set(given) - {"margin", "max_force", "max_speed", "steer_reserve"}
     if unknown:
-        raise field_error(sorted(unknown)[0], given[sorted(unknown)[0]], "margin, max_force or max_speed")
+        raise field_error(sorted(unknown)[0], given[sorted(unknown)[0]], "margin, max_force, max_speed or steer_reserve")
     out = {"jackknife": given.get("margin", JACKKNIFE_MARGIN) or JACKKNIFE_MARGIN}
-    for k in ("max_force", "max_speed"):
+    for k in ("max_force", "max_speed", "steer_reserve"):
         if given.get(k) is not None:
             out[k] = given[k]
     return out
@@ -917,7 +919,7 @@ def scene(name: str, vehicle: Vehicle, **kwargs: Any) -> Scene:
 
 #: A scene file's tables and keys (``ntrailer plan --method optimal --scene-file``).
 SCENE_KEYS = {"start": ("x", "y", "theta", "alpha", "s", "u", "steer"), "goal": ("x", "y", "heading", "alpha"),
-              "limits": ("margin", "max_force", "max_speed", "max_torque"),
+              "limits": ("margin", "max_force", "max_speed", "max_torque", "steer_reserve"),
               "objective": ("time_weight", "effort_weight", "smoothness", "duration", "direction"),
               "obstacles": None, "name": None}
 
@@ -976,7 +978,7 @@ def load_scene(path: Any, vehicle: Vehicle) -> Scene:
         obstacles.append(o["vertices"])
     lim = tables["limits"]
     limits = Limits(jackknife=lim.get("margin", JACKKNIFE_MARGIN), max_force=lim.get("max_force"),
-                    max_speed=lim.get("max_speed"))
+                    max_speed=lim.get("max_speed"), steer_reserve=lim.get("steer_reserve", 0.0))
     g = tables["goal"]
     return Scene(start=start, goal=(g["x"], g["y"], g["heading"]), goal_alpha=g.get("alpha"),
                  obstacles=tuple(obstacles), limits=limits, max_torque=lim.get("max_torque"),
