@@ -3,7 +3,6 @@ input error (2), never a traceback, and never a run past its budget (each engine
 run with an IntegrationError). The options are read from the command line itself, so a new option is fuzzed
 the day it is added."""
 
-from pathlib import Path
 
 import pytest
 import typer
@@ -94,7 +93,7 @@ def is_a_port(value: str) -> bool:
         return False
 
 
-@settings(max_examples=int(__import__('os').environ.get('FUZZ_N', 150)), deadline=None, derandomize=True,
+@settings(max_examples=150, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(target=st.sampled_from(TARGETS), value=VALUES)
 def test_no_option_value_gives_a_traceback(files, monkeypatch, target, value):
@@ -103,15 +102,7 @@ def test_no_option_value_gives_a_traceback(files, monkeypatch, target, value):
         value = "65536"  # a valid port would start the server; the range is what is probed
     monkeypatch.chdir(files["root"])  # relative outputs land in the fixture's folder
     args = args_of(files, cmd, [*PARTNERS.get(target, []), flag, value])
-    import os, time
-    t0 = time.perf_counter()
-    if os.environ.get("FUZZ_LOG"):
-        with open(os.environ["FUZZ_LOG"], "a") as fh:
-            fh.write(f"start {target} {value[:30]!r}\n")
     res = runner.invoke(app, args)
-    if os.environ.get("FUZZ_LOG"):
-        with open(os.environ["FUZZ_LOG"], "a") as fh:
-            fh.write(f"{time.perf_counter() - t0:8.2f} {res.exit_code} {target} {value[:30]!r}\n")
     if cmd == "verify" and res.exit_code == 1:  # its documented answer to a threshold the check does not meet
         assert '"ok": false' in res.output, res.output[-500:]
         return
