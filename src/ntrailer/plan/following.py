@@ -259,8 +259,9 @@ class LateralFollower(PathFollower):
     knots : int
         Points along the plan where the gains are computed (default 96).
     q_lateral, q_heading, q_shape, r_steer : float
-        The LQR weights, per unit of distance travelled: the last axle's lateral offset (per drawbar^2), its heading
-        and each joint angle (rad^-2), and the steering angle (rad^-2).
+        The LQR weights, per unit of distance travelled: the last axle's lateral offset (per drawbar^2; default
+        0.3), its heading and each joint angle (rad^-2; 3 each), and the steering angle (rad^-2; 1): chosen so
+        that neither the car and trailer nor the truck with dolly overshoots the offset it starts from.
     k_servo, k_speed : float
         The steering servo's and the speed loop's rates (per unit time).
     creep, k_end : float
@@ -270,6 +271,12 @@ class LateralFollower(PathFollower):
         following a clock.
     min_speed, lead : float
         As for :class:`PathFollower`.
+
+    Raises
+    ------
+    NTrailerError
+        A vehicle without a wheelbase (:class:`PathFollower` follows those), or a ``min_speed`` that leaves no
+        point of the plan to linearise at.
 
     Examples
     --------
@@ -283,8 +290,8 @@ class LateralFollower(PathFollower):
     True
     """
 
-    def __init__(self, ds, vehicle=None, *, knots: int = 96, q_lateral: float = 1.0, q_heading: float = 1.0,
-                 q_shape: float = 1.0, r_steer: float = 1.0, k_servo: float = 5.0, k_speed: float = 1.0,
+    def __init__(self, ds, vehicle=None, *, knots: int = 96, q_lateral: float = 0.3, q_heading: float = 3.0,
+                 q_shape: float = 3.0, r_steer: float = 1.0, k_servo: float = 5.0, k_speed: float = 1.0,
                  creep: float = 0.1, k_end: float = 1.0, min_speed: float = 0.2, lead: float = 0.03) -> None:
         import control
 
