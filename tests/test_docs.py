@@ -205,3 +205,14 @@ def test_every_cited_section_is_in_the_specification():
     assert {"6", "11", "12"} <= set(cited), sorted(cited)
     dangling = {number: sorted(where) for number, where in cited.items() if number not in sections}
     assert not dangling, f"sections cited but not in docs/spec.md: {dangling}"
+
+
+def test_the_units_page_gives_every_trajectory_variable_its_units():
+    """docs/guide/units.md is written by hand: it must name every variable of the schema with its units."""
+    from pathlib import Path
+
+    from ntrailer.schema import VARIABLES
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "guide" / "units.md").read_text()
+    for name, (dims, _, units) in VARIABLES.items():
+        assert f"| `{name}` | {' × '.join(dims)} |" in text and f"| {units} |" in text, name
