@@ -554,3 +554,23 @@ def test_verify_and_sweep_refuse_a_bad_seed_or_scheduler_by_name(tmp_path):
     out = tmp_path / "r.zarr"
     one_error_line(cli("sweep", spec, "--out", out, "--scheduler", "x", "--quiet"), "`scheduler` = 'x'")
     assert not out.exists()  # refused before the store is made
+
+
+def test_a_store_whose_metadata_declare_a_huge_array_is_refused_before_it_is_opened(tmp_path):
+    """A Zarr store may declare any shape, and xarray loads index coordinates on opening: plot-sweep reads the
+    arrays' metadata first and refuses one beyond a quarter of this machine's memory, naming it."""
+    import json
+
+    spec = tmp_path / "tiny.toml"
+    spec.write_text('[base.vehicle]\nn = 1\n[base.run]\nt_final = 1.0\n[vary]\n"initial.omega" = { start = 0.2, '
+                    'stop = 0.8, num = 2 }\n[sweep]\nobservables = ["energy_error"]\n')
+    store = tmp_path / "r.zarr"
+    assert cli("sweep", spec, "--out", store, "--scheduler", "synchronous", "--quiet").exit_code == 0
+    assert cli("plot-sweep", store, "--out", tmp_path / "ok.png").exit_code == 0
+    meta = store / "omega" / "zarr.json"  # the index coordinate: opening the store would load it
+    info = json.loads(meta.read_text())
+    info["shape"] = [10**12]
+    meta.write_text(json.dumps(info))
+    res = cli("plot-sweep", store, "--out", tmp_path / "big.png")
+    one_error_line(res, "declares an array `omega` of shape [1000000000000]", "the limit is")
+    assert not (tmp_path / "big.png").exists()

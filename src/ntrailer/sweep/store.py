@@ -6,6 +6,7 @@ Where a new output layout of sweep results goes.
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 
@@ -13,7 +14,8 @@ import numpy as np
 
 from ..ensemble import observable_variables
 from ..errors import NTrailerError
-from ..io import write_zarr
+from ..io import TRAJECTORY_MEMORY_FRACTION, write_zarr
+from ..parsing import physical_memory, read_bytes
 from .schema import SweepSpec, from_source, parse_sweep
 from ..version import __version__
 
@@ -132,6 +134,38 @@ def store_kind(store: str | os.PathLike[str], spec: SweepSpec | None = None) -> 
         return _classify(ds, spec)
 
 
+def check_declared_size(store: Path) -> None:
+    """Refuse a store whose arrays' metadata declare more than a quarter of this machine's memory, read from the
+    metadata files alone (xarray loads index coordinates when it opens a store, and a store may declare any shape).
+
+    Raises
+    ------
+    NTrailerError
+        Naming the store, the array and its declared size.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> check_declared_size(Path(tempfile.mkdtemp()))      # no arrays: nothing to refuse
+    """
+    limit = int(TRAJECTORY_MEMORY_FRACTION * physical_memory())
+    for meta in sorted(store.glob("*/zarr.json")) + sorted(store.glob("*/.zarray")):
+        try:
+            info = json.loads(read_bytes(meta, "store", 1 << 20, "a Zarr metadata file"))
+            shape = [int(x) for x in info["shape"]]
+            item = np.dtype(info.get("data_type") or info.get("dtype") or "float64").itemsize
+        except NTrailerError:
+            raise
+        except Exception:  # not an array's metadata we can read: xarray will say what is wrong with it
+            continue
+        size = math.prod(max(x, 0) for x in shape) * item
+        if size > limit:
+            raise NTrailerError(f"{str(store)!r} declares an array `{meta.parent.name}` of shape {shape} "
+                                f"({size / 2**20:.4g} MB); the limit is {limit / 2**20:.4g} MB "
+                                f"({TRAJECTORY_MEMORY_FRACTION:.0%} of this machine's memory)", field="store",
+                                value=str(store), allowed=f"arrays of at most {limit / 2**20:.4g} MB")
+
+
 def _open(store: str | os.PathLike[str]):
     """The store as a lazy Dataset, or None when it is not a Zarr store (a file, a folder of other things)."""
     import xarray as xr
@@ -139,6 +173,7 @@ def _open(store: str | os.PathLike[str]):
     p = Path(store)
     if not p.is_dir() or p.is_symlink() or not ((p / "zarr.json").is_file() or (p / ".zgroup").is_file()):
         return None
+    check_declared_size(p)
     try:
         return xr.open_zarr(p, consolidated=False)
     except Exception:
@@ -204,7 +239,8 @@ def open_results(store: str | os.PathLike[str]):
     Raises
     ------
     NTrailerError
-        Not a sweep store of ours.
+        Not a sweep store of ours, or one whose metadata declare a variable larger than a quarter of this
+        machine's memory (checked before anything is read).
 
     Examples
     --------
