@@ -146,6 +146,13 @@ def test_cli_one_trailer():
         assert key in out
     assert out["regime"] == "periodic" and out["alpha_eq"] is None
     res = runner.invoke(app, ["one-trailer", "--n", "2", "--energy", "1", "--omega0", "1"])
+    assert res.exit_code == 2 and "No such option: --n" in res.output  # it offers only what it honours
+    import tempfile
+    from pathlib import Path
+
+    cfg = Path(tempfile.mkdtemp()) / "two.toml"
+    cfg.write_text("[vehicle]\nn = 2\nM = 1.0\nJ0 = 0.5\na = 0.0\nm = 1.0\nJ = 0.2\nell = 1.0\n")
+    res = runner.invoke(app, ["one-trailer", "--config", str(cfg), "--energy", "1", "--omega0", "1"])
     assert res.exit_code == 2 and "`n` must be 1" in res.output
 
 

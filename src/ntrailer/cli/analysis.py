@@ -126,14 +126,13 @@ def one_trailer_cmd(
     energy: Annotated[float, typer.Option("--energy", help="Energy E >= J0 omega0^2 / 2.")],
     omega0: Annotated[float, typer.Option("--omega0", help="Yaw rate (either sign, != 0).")],
     config: Config = None,
-    n: OptN = None, M: OptM = None, J0: OptJ0 = None, a: Opta = None, m: Optm = None, J: OptJ = None,
-    ell: Optell = None,
+    M: OptM = None, J0: OptJ0 = None, m: Optm = None, J: OptJ = None, ell: Optell = None,
     json_: Json = False,
 ) -> None:
     """The one-trailer convoy with a = 0 (spec §8): regime, period, rotation, planar motion.
 
-    The built-in vehicle here is n = 1 (any other n is an error), M = 1, J0 = 0.5, a = 0, m = 1,
-    J = 0.2, ell = 1. Regimes: periodic (J0 w^2/2 <= E < E_c),
+    The built-in vehicle here is n = 1 and a = 0 (the only ones this analysis takes: no --n, --a),
+    M = 1, J0 = 0.5, m = 1, J = 0.2, ell = 1. Regimes: periodic (J0 w^2/2 <= E < E_c),
     homoclinic (|E - E_c| <= 1e-12 E_c), asymptotic (E > E_c), with E_c = (J0 + J + M ell^2) w^2 / 2.
     """
     import warnings
@@ -142,7 +141,7 @@ def one_trailer_cmd(
     from ..vehicle import preset
 
     def body():
-        v = vehicle_from(config, n, M, J0, a, m, J, ell, defaults=preset("one-trailer").to_dict())
+        v = vehicle_from(config, None, M, J0, None, m, J, ell, defaults=preset("one-trailer").to_dict())
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", PhysicalAssumptionWarning)
             r = one_trailer_analysis(v, energy, omega0)

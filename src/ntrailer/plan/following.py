@@ -66,6 +66,34 @@ def plan_states(ds) -> tuple[np.ndarray, np.ndarray]:
     return Y, W
 
 
+def scheduled_gains(gain, knots: int, speed: np.ndarray, way: np.ndarray, min_speed: float):
+    """Gains at ``knots`` samples spread along a plan: ``gain(j)`` where the plan moves faster than ``min_speed``
+    times its top speed; a slow knot takes the gain of the nearest fast one moving the same way (a forward gain
+    held into a reversing stretch would destabilise it).
+
+    Returns
+    -------
+    knots, gains : numpy.ndarray
+        The samples and their gains (stacked along the first axis).
+
+    Raises
+    ------
+    NTrailerError
+        When ``min_speed`` leaves no sample to compute a gain at.
+    """
+    idx = np.unique(np.linspace(0, len(speed) - 1, knots).astype(int))
+    fast = speed[idx] >= min_speed * max(float(speed.max()), 1e-300)
+    if not np.any(fast):
+        raise field_error("min_speed", min_speed, "a fraction of the plan's largest speed that some point reaches")
+    gains = {int(j): gain(int(j)) for j in idx[fast]}
+    good = np.array(sorted(gains))
+
+    def held(j):
+        same = good[way[good] == way[j]] if way[j] != 0 and np.any(way[good] == way[j]) else good
+        return gains[int(same[np.argmin(np.abs(same - j))])]
+    return idx, np.array([gains[int(j)] if int(j) in gains else held(j) for j in idx])
+
+
 class PathFollower:
     """``(F, w_2)(t, y)``: a plan's inputs at the nearest point of its path, corrected by path-indexed LQR gains.
 
@@ -125,25 +153,11 @@ class PathFollower:
         speed = np.abs(ds.u.values)
         Q = np.diag([1.0 / (ell * ell), 1.0] + [q_shape] * n + [10.0 / (ell * ell)] * 2 + [10.0])
         R = np.diag([0.1 / Fref**2, 0.1 / wref**2])
-        idx = np.unique(np.linspace(0, len(self.t) - 1, knots).astype(int))
-        fast = speed[idx] >= min_speed * max(float(speed.max()), 1e-300)
-        if not np.any(fast):
-            raise field_error("min_speed", min_speed, "a fraction of the plan's largest speed that some point reaches")
-        gains = {}
-        for j in idx[fast]:
-            A, B = linearisation(v, self.Y[j], float(self.W[j, 0]), float(self.W[j, 1]), self.drag, self.axle_force)
-            gains[j] = control.lqr(A, B, Q, R)[0]
-        good = np.array(sorted(gains))
-        self.knots = idx
-        # a slow knot takes the gain of the nearest fast one moving the same way (a forward gain held into a
-        # reversing stretch would destabilise it)
-        way = np.sign(ds.u.values)
-        gsign = way[good]
 
-        def held(j):
-            same = good[gsign == way[j]] if way[j] != 0 and np.any(gsign == way[j]) else good
-            return gains[same[np.argmin(np.abs(same - j))]]
-        self.gains = np.array([gains[j] if j in gains else held(j) for j in idx])
+        def gain(j):  # LQR of the whole field linearised at the plan's sample j
+            A, B = linearisation(v, self.Y[j], float(self.W[j, 0]), float(self.W[j, 1]), self.drag, self.axle_force)
+            return control.lqr(A, B, Q, R)[0]
+        self.knots, self.gains = scheduled_gains(gain, knots, speed, np.sign(ds.u.values), min_speed)
         self.index = 0  # progress along the plan (never runs backwards)
         # direction changes split the path into segments (it doubles back at a cusp): one is followed at a time,
         # the next taken up when the convoy reaches the end of the current one
@@ -304,23 +318,11 @@ class LateralFollower(PathFollower):
         ell = float(np.mean(v.drawbar)) if n else v.wheelbase
         Q = np.diag([q_shape] * n + [q_lateral / (ell * ell), q_heading])
         R = np.array([[r_steer]])
-        speed = np.abs(self.Y[:, 0])
-        idx = np.unique(np.linspace(0, len(self.t) - 1, knots).astype(int))
-        fast = speed[idx] >= min_speed * max(float(speed.max()), 1e-300)
-        if not np.any(fast):
-            raise field_error("min_speed", min_speed, "a fraction of the plan's largest speed that some point reaches")
-        gains = {}
-        for j in idx[fast]:
-            A, B = self.jacobians(j)
-            gains[j] = control.lqr(A, B, Q, R)[0][0]
-        good = np.array(sorted(gains))
-        way = np.sign(self.Y[:, 0])
 
-        def held(j):  # a slow knot holds the gain of the nearest fast one moving the same way
-            same = good[way[good] == way[j]] if way[j] != 0 and np.any(way[good] == way[j]) else good
-            return gains[same[np.argmin(np.abs(same - j))]]
-        self.knots = idx
-        self.gains = np.array([gains[j] if j in gains else held(j) for j in idx])
+        def gain(j):  # LQR of the path-coordinate error dynamics at the plan's sample j
+            A, B = self.jacobians(j)
+            return control.lqr(A, B, Q, R)[0][0]
+        self.knots, self.gains = scheduled_gains(gain, knots, np.abs(self.Y[:, 0]), np.sign(self.Y[:, 0]), min_speed)
         self.arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(self.P, axis=0).T))])  # the last axle's travel
         self.creep = creep * self.top_speed
         self.k_end = float(k_end)
