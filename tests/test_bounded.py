@@ -268,3 +268,18 @@ def test_the_cache_survives_a_folder_an_empty_setting_and_a_renamed_entry(tmp_pa
     monkeypatch.setenv("NTRAILER_CACHE", "")
     monkeypatch.chdir(tmp_path)
     assert cache.cache_dir() != tmp_path and cache.cache_dir().name == "ntrailer"
+
+
+def test_an_optimal_plan_of_a_needle_shaped_body_is_refused_before_it_allocates(tmp_path):
+    """The planner covers each footprint with discs as wide as the body: a centre of mass 1e20 ahead of the axle
+    made a body 1e20 long (2e20 discs, MemoryError under a cap, the OOM killer without). Refused by name first,
+    in a child under a memory cap; the explorer's endpoint the same way (no 5xx)."""
+    (tmp_path / "v.toml").write_text("[vehicle]\nn = 1\nM = 1.0\nJ0 = 0.5\na = 1e20\nm = 1.0\nJ = 0.2\nell = 1.0\n")
+    res = capped([*CLI, "plan", "--method", "optimal", "--config", "v.toml", "--scene", "loading-dock", "--quiet"],
+                 tmp_path, memory=3 << 30)
+    one_line(res, "B0's footprint is 1e+20 long", "more than 32 times as long as wide")
+    from ntrailer.explorer.sessions import optimal_payload
+
+    with pytest.raises(NTrailerError) as info:
+        optimal_payload({"vehicle": {"n": 1, "a": 1e20}, "scene": "loading-dock"})
+    assert info.value.field == "footprint[0]"

@@ -21,6 +21,7 @@ BASES = {
     "/api/circles": {"vehicle": {"n": 2, "a": 0.0}, "u0": 1.0, "omega0": 0.3},
     "/api/plan": {"vehicle": {"n": 1, "a": 0.0}, "maneuver": "lane-change", "width": 3.0, "length": 30.0,
                   "speed": 1.5, "inputs": {"axle_drag": 0.1}},
+    "/api/plan/optimal": {"vehicle": {"n": 1, "a": 0.0}, "scene": "loading-dock", "goal": [0.514, 0.0, 0.0]},
     "/api/drive/start": {"vehicle": {"n": 1}, "inputs": {"axle_drag": 0.1}},
     "/api/drive/step": {"force": 1.0, "torque": 0.1},
 }

@@ -124,7 +124,7 @@ def optimal_payload(payload: Any) -> dict[str, Any]:
                             "a plan (use `ntrailer plan` for longer convoys)", field="n", value=vehicle.n,
                             allowed=f"<= {LIMITS['plan_n']}")
     name = p.get("scene", "reverse-into-bay")
-    if name not in SCENES:
+    if not isinstance(name, str) or name not in SCENES:
         raise NTrailerError(f"`scene` = {str(name)[:40]!r}: one of {', '.join(SCENES)}", field="scene",
                             value=str(name)[:40], allowed=", ".join(SCENES))
     sc = scene(name, vehicle)

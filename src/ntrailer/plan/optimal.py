@@ -113,6 +113,9 @@ def footprint_polygons(footprints: np.ndarray, ax: np.ndarray, ay: np.ndarray, h
     return out
 
 
+MAX_DISCS = 32  # the most discs that cover one body's footprint (its length over its width, rounded up)
+
+
 def _discs(footprints: np.ndarray) -> list[tuple[int, float, float]]:
     """``(body, offset along its axis, radius)``: discs whose union covers each footprint rectangle (so a plan keeps
     a little more room than the rectangle needs: up to about half a width at a body's ends)."""
@@ -637,6 +640,13 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     fp = default_footprints(vehicle) if footprints is None else np.asarray(footprints, dtype=float)
     if fp.shape != (vehicle.n + 1, 3) or not np.all(fp > 0):
         raise field_error("footprints", np.shape(fp), f"(n + 1, 3) = ({vehicle.n + 1}, 3) positive lengths")
+    for k, (f, r, w) in enumerate(fp):  # each body is covered by about length / width discs, each one constraint
+        if (f + r) / w > MAX_DISCS:  # per node and obstacle: a needle of a footprint would be millions of them
+            raise NTrailerError(f"B{k}'s footprint is {f + r:.4g} long and {w:.4g} wide, more than {MAX_DISCS} times "
+                                "as long as wide: the planner covers it with discs as wide as the body, and that many "
+                                "are beyond reason; check the vehicle's lengths (a centre of mass far ahead of its "
+                                "axle lengthens its body) or give it a footprint", field=f"footprint[{k}]",
+                                value=[float(f), float(r), float(w)], allowed=f"length <= {MAX_DISCS} x width")
     _check_scene(vehicle, sc, fp)
     drag = axle = None
     if inputs is not None:
