@@ -158,3 +158,22 @@ def test_the_plan_command_plans_a_steered_convoy_from_its_config(tmp_path):
     info = json.loads(res.stdout)
     assert info["steered"] and info["feasible"] and 0 < info["max_abs_steer"] <= 0.7
     assert info["max_rel_deviation"] < 1e-6 and info["binding"] in ("jackknife", "steer", "steer_rate")
+
+
+def test_the_path_coordinate_error_rate_vanishes_along_a_plan_and_its_jacobian_matches_a_perturbed_step():
+    """LateralFollower's error dynamics (de/dsigma in the path's own coordinates): zero along any motion of the
+    exact dynamics (here a flat plan, made by inverse dynamics, not by the follower), and its linearisation is the
+    derivative of the same rate computed at a finite error (central differences against a one-sided step)."""
+    from ntrailer.plan.following import LateralFollower
+
+    v = Vehicle(mass=[1.0, 0.6, 0.5], inertia=[0.5, 0.2, 0.2], com=[0.3, 0.0, 0.0], drawbar=[1.2, 1.0],
+                wheelbase=1.0, steer_max=0.7, steer_rate_max=1.0)
+    p = plan(v, maneuver("lane-change", width=2.0, length=20.0), duration=40.0, allow_infeasible=True)
+    k = LateralFollower(p, knots=12)
+    n = v.n
+    for j in k.knots[2:-2]:
+        assert float(np.max(np.abs(k.error_rate(j, np.zeros(n + 2), float(k.Y[j, 1]))))) < 1e-6
+        A, B = k.jacobians(j)
+        e = 1e-4 * np.linspace(1.0, -1.0, n + 2)
+        step = k.error_rate(j, e, float(k.Y[j, 1]) + 1e-4)
+        assert np.allclose(step, A @ e + B[:, 0] * 1e-4, atol=1e-6), (j, step, A @ e + B[:, 0] * 1e-4)
