@@ -209,14 +209,11 @@ def plan(
                 typer.echo(f"{label}: {p}")
 
     def optimal():
-        import numpy as np
-
         from .. import presets as real
         from ..plan.optimal import optimal_plan, scene
 
         file = sc.load_scenario(config) if config is not None else None
         vehicle = real.preset(preset) if preset is not None else sc.build_vehicle(file)
-        fp = None  # the vehicle's own footprints (a preset's are given, with its sources)
         passive = sc.build_inputs((file or {}).get("inputs"), vehicle.n, steered=vehicle.steered, passive=True)
         check_output(out, overwrite=overwrite, suffixes=(".nc",), field="out")
         check_output(plot, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="plot")
@@ -228,7 +225,7 @@ def plan(
 
             problem = load_scene(scene_file, vehicle)
         else:
-            problem = scene(scene_name or "reverse-into-bay", vehicle, footprints=fp, margin=margin,
+            problem = scene(scene_name or "reverse-into-bay", vehicle, margin=margin,
                             max_force=max_force, max_speed=max_speed, steer_reserve=steer_reserve)
         if not quiet:
             typer.echo(f"planning {problem.name} for n = {vehicle.n} (IPOPT; a first solve takes seconds)", err=True)
@@ -237,7 +234,7 @@ def plan(
             raise NTrailerError("--feedback time (LQR gains at the plan's clock) replays flat plans; an optimal plan "
                                 "is followed along its path: --feedback path", field="feedback", value="time",
                                 allowed="path")
-        ds = optimal_plan(vehicle, problem, footprints=fp, inputs=passive, allow_infeasible=allow_infeasible)
+        ds = optimal_plan(vehicle, problem, inputs=passive, allow_infeasible=allow_infeasible)
         followed = None
         if replay_:  # path following (--feedback path) or the controls open loop, from --offset, with --model-error
             from ..plan.following import follow

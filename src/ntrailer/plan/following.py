@@ -17,10 +17,8 @@ heavier or lighter than the one the controller knows) and reports how far it str
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
-from typing import Any
 
 import numpy as np
 

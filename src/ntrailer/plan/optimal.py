@@ -38,7 +38,7 @@ import json
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -905,7 +905,7 @@ def scene(name: str, vehicle: Vehicle, **kwargs: Any) -> Scene:
     name : str
     vehicle : Vehicle
     **kwargs
-        ``footprints`` and the limits (``margin``, ``max_force``, ``max_speed``).
+        ``footprints`` and the limits (``margin``, ``max_force``, ``max_speed``, ``steer_reserve``).
 
     Returns
     -------
