@@ -7,10 +7,13 @@
     engine and tolerance from the same initial state with constant traction and torque of the
     plan's size (the peer: the same integrator on the same field with inputs that cost nothing):
     wall time per step and per run, and the replay's deviation from the path;
-(c) optimal planning (spec §14, CasADi + IPOPT, 40 collocation intervals): the off-axle truck with dolly and
-    semitrailer backing into a bay between walls, and the general 2-trailer's parallel park, each from a cold
-    start (the first solve in this process) and warm-started from that solution (target: under 10 s each).
-    The scaling in intervals and n is benchmarks/bench_optimal.py's (b).
+(c) optimal planning (spec §14, CasADi + IPOPT, ``optimal_plan`` as a user calls it: the continuation's coarse
+    meshes, 40 collocation intervals and any refinement, every interval integrated, the open-loop replay and the
+    limits' check): the off-axle truck with dolly and semitrailer backing into a bay between walls, and the
+    general 2-trailer's parallel park, each cold (no guess; the first plan in this process, so it includes
+    compiling the convoy's heyoka integrator) and warm (the scene's guess is that plan, as when re-planning
+    after a small change) (target: under 10 s each). One 40-interval mesh alone, and the scaling in intervals
+    and n, are benchmarks/bench_optimal.py's.
 
     python benchmarks/bench_plan.py [--json]
 """
@@ -18,10 +21,9 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import time
-
-from bench_optimal import footprints, one_mesh
 
 from ntrailer import Inputs, Vehicle, presets, simulate
 from ntrailer.plan import lane_change, motion, plan, replay
@@ -31,6 +33,12 @@ from ntrailer.plan import optimal as opt
 def truck() -> Vehicle:
     return Vehicle(mass=[2.0, 1.0, 0.8, 1.2], inertia=[0.6, 0.2, 0.3, 0.25], com=[0.4, 0.0, 0.1, -0.1],
                    drawbar=[1.0, 1.3, 0.9], hitch_offset=[0.0] * 3)
+
+
+def _ipopt(ds) -> dict:
+    info = json.loads(ds.attrs["optimal"])
+    return {"ipopt_s": info["solve_s"], "iterations": info["iterations"], "status": info["status"],
+            "meshes": [r["intervals"] for r in info["refinement"]], "duration": info["duration"]}
 
 
 def main() -> None:
@@ -69,8 +77,12 @@ def main() -> None:
     for name, scene_name in (("truck-dolly-semitrailer", "reverse-into-bay"), ("general-2trailer", "parallel-park")):
         veh = presets.preset(name)
         sc = opt.scene(scene_name, veh)
-        cold, sol = one_mesh(veh, sc, 40, footprints(name))
-        warm, _ = one_mesh(veh, sc, 40, footprints(name), warm=sol)
+        t0 = time.perf_counter()
+        ds = opt.optimal_plan(veh, sc)
+        cold = {"seconds": time.perf_counter() - t0, **_ipopt(ds)}
+        t0 = time.perf_counter()
+        again = opt.optimal_plan(veh, dataclasses.replace(sc, guess=ds))
+        warm = {"seconds": time.perf_counter() - t0, **_ipopt(again)}
         out["optimal"][f"{name} {scene_name}"] = {"cold": cold, "warm": warm}
     if args.json:
         print(json.dumps(out))
@@ -82,9 +94,10 @@ def main() -> None:
           f"{out['simulate_steps']} steps; per step replay / simulate = "
           f"{out['replay_per_step_over_simulate_per_step']:.2f}x, per run {out['replay_over_simulate']:.2f}x")
     for case, r in out["optimal"].items():
-        print(f"(c) optimal, {case}, 40 intervals: cold {r['cold']['seconds']:.1f} s ({r['cold']['iterations']} "
-              f"iterations, {r['cold']['status']}), warm {r['warm']['seconds']:.1f} s ({r['warm']['iterations']} "
-              "iterations) (target < 10 s)")
+        c, w = r["cold"], r["warm"]
+        print(f"(c) optimal, {case}: cold {c['seconds']:.1f} s (IPOPT {c['ipopt_s']:.1f} s, {c['iterations']} "
+              f"iterations on meshes {c['meshes']}, {c['status']}), warm {w['seconds']:.1f} s (IPOPT "
+              f"{w['ipopt_s']:.1f} s, {w['iterations']} iterations on {w['meshes']}) (target < 10 s)")
 
 
 if __name__ == "__main__":

@@ -221,3 +221,30 @@ def test_the_off_axle_truck_backs_into_its_bay_by_path_following_from_an_offset_
     assert max(distance(q) for q in Q[::5]) <= 0.31
     loose = follow(ds, offset=0.3, model_error=0.2, feedback=False)
     assert loose.attrs["max_path_deviation"] > 1.0
+
+
+def test_a_warm_mesh_with_separating_lines_only_where_bodies_come_near_reaches_the_full_programs_optimum():
+    # the continuation's warm meshes constrain only the (disc, obstacle) pairs near each other in the guess; the
+    # reference is the same mesh with every pair constrained at every node (the full program), from the same guess
+    from ntrailer.plan import optimal as opt
+
+    sc = scene("reverse-into-bay", CAR_TRAILER)
+    fp = default_footprints(CAR_TRAILER)
+    coarse = opt._Transcription(CAR_TRAILER, sc, 10, fp)
+    first = coarse.solve(opt._guess(CAR_TRAILER, sc, 10, None), 3000, 120.0)
+    tr = opt._Transcription(CAR_TRAILER, sc, 20, fp)
+    guess = opt._guess(CAR_TRAILER, sc, 20, first)
+    near = opt.NEAR * float(np.sum(fp[:, :2]))
+    mask = tr.clearance(guess["Z"]) < near
+    assert 0 < mask.sum() < mask.size  # some pairs are left out: the pruning does something here
+    full = tr.solve(guess, 3000, 120.0)
+    pruned, solves = opt._solve_mesh(tr, guess, 3000, 120.0, near)
+    assert full["ok"] and pruned["ok"]
+    assert pruned["T"] == pytest.approx(full["T"], rel=1e-6)
+    assert pruned["objective"] == pytest.approx(full["objective"], rel=1e-6)
+    # and the pruned solution misses every wall at every node, by exact polygon distance (shapely)
+    polys = [Polygon(p) for p in sc.obstacles]
+    X, Y, H, *_ = (np.asarray(a) for a in tr.poses.map(21)(pruned["Z"]))
+    for i in range(21):
+        bodies = footprint_polygons(fp, X[:, i], Y[:, i], H[:, i])
+        assert not any(Polygon(b).intersects(p) for b in bodies for p in polys)

@@ -19,8 +19,13 @@ program:
   ``|n| <= 1`` (the line's normal and offset are decision variables at every node);
 * **objective**: ``time_weight T + effort_weight * integral of (F / F_ref)^2 + (w_2 / w_ref)^2 dt`` plus
   ``smoothness`` times the same integral of the controls' rates;
-* **accuracy**: each interval is integrated by :func:`ntrailer.simulate` from its node's state with its
-  controls (as schedules, so heyoka integrates them exactly); the last axle's distance from the next node is
+* **continuation**: the first solve is on a coarse mesh (:data:`COARSEST` or more intervals), each mesh
+  warm-starts the next (IPOPT's barrier started low, :data:`WARM_MU`), and on a warm mesh only the
+  (disc, obstacle) pairs near each other in the guess get separating lines (:data:`NEAR`; the solution is
+  checked against every pair at every node, and a pair that came close is added and the mesh solved again);
+* **accuracy**: each interval is integrated by the engine :func:`ntrailer.simulate` chooses (its integration only,
+  without a dataset per interval) from its node's state with its controls (as schedules, so heyoka integrates them
+  exactly); the last axle's distance from the next node is
   the interval's local error, their sum the mesh's error, and the mesh is doubled (warm-started) until that
   is below ``accuracy`` times the path length or ``max_intervals`` is reached (``attrs["optimal"]``'s
   ``refinement`` lists each mesh). The plan's Trajectory is those integrated intervals joined. The controls
@@ -47,6 +52,7 @@ from ..applied import Inputs, Schedule, drag_force_arrays
 from ..bodies import axles
 from ..errors import NTrailerError, field_error
 from ..parsing import check_keys, integer, moderate, read_toml
+from ..engines import choose
 from ..records import Record
 from ..schema import trajectory
 from ..simulation import simulate
@@ -63,6 +69,17 @@ __all__ = ["Scene", "OptimalPlan", "optimal_plan", "default_footprints", "footpr
 STATE_SLACK = 5e-3
 #: ... and of a control limit (IPOPT meets bounds to its own tolerance; the plan must meet them exactly).
 CONTROL_SLACK = 1e-6
+#: Coarse meshes solved first, each warm-starting the next (halving down to this many intervals at the least):
+#: a cold solve is cheapest on a coarse mesh, and the fine one then needs few iterations.
+COARSEST = 8
+#: IPOPT's first barrier parameter on a warm-started mesh (its default, 0.1, would push the guess off its
+#: active constraints and undo most of the warm start).
+WARM_MU = 1e-5
+#: On a warm-started mesh a (disc, obstacle) pair gets its separating line only at the nodes where the guess
+#: keeps the disc within this share of the convoy's length of the obstacle; the solution is then checked at
+#: every node and pair, and a pair that came closer than a quarter of it is added and the mesh solved again
+#: (so the plan is the same as with every pair constrained everywhere, at a fraction of the variables).
+NEAR = 0.15
 
 
 def default_footprints(vehicle: Vehicle) -> np.ndarray:
@@ -156,7 +173,8 @@ class Scene:
         w_ref)^2 dt`` and on the controls' rates ``integral of (Fdot / F_ref)^2 + (w_2dot / w_ref)^2 dt`` (which
         keeps a plan from chattering where the problem leaves it free, e.g. steering at rest).
     guess : object, optional
-        A warm start: a plan Trajectory (e.g. a flat plan) whose states and inputs are interpolated.
+        A warm start: a plan Trajectory (e.g. a flat plan, or an earlier plan of a similar scene) whose states and
+        inputs are interpolated; the first mesh is then the given one (no coarse continuation) and is solved as warm.
     name : str
         What the scene is called (recorded).
 
@@ -233,7 +251,8 @@ class OptimalPlan(Record):
         over the interval from the node's state with the interval's controls, ends from the next node (length
         units).
     refinement : list of dict
-        Each mesh: intervals, iterations, seconds, accuracy.
+        Each mesh: intervals, iterations, seconds, solves, stage (``"continuation"`` for the coarse meshes that
+        only start the next, ``"refinement"`` for those whose accuracy is measured) and accuracy.
     open_loop_deviation : float
         The controls integrated from the start without feedback: the last axle's largest distance from the plan
         (small forward; reversing is unstable and drifts).
@@ -291,7 +310,27 @@ class _Transcription:
         self.speeds = ca.Function("speeds", [z], [ca.vertcat(*Us)])
         self.footprints, self.discs = footprints, _discs(footprints)
 
-    def solve(self, warm: dict | None, max_iter: int, max_cpu_s: float) -> dict:
+    def centres(self, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every disc's centre at every node of ``Z``: two arrays (discs, nodes)."""
+        X, Y, H = (np.asarray(a) for a in self.poses.map(Z.shape[1])(Z)[:3])
+        k = [k for k, _, _ in self.discs]
+        d = np.array([d for _, d, _ in self.discs])[:, None]
+        return X[k] + d * np.cos(H[k]), Y[k] + d * np.sin(H[k])
+
+    def clearance(self, Z: np.ndarray) -> np.ndarray:
+        """Each (obstacle, disc) pair's clearance at every node of ``Z`` (the centre's distance from the polygon,
+        exact by shapely, less the radius): an array (obstacles x discs, nodes)."""
+        import shapely
+
+        cx, cy = self.centres(Z)
+        r = np.array([r for _, _, r in self.discs])[:, None]
+        pts = shapely.points(cx, cy)
+        return np.concatenate([shapely.distance(shapely.Polygon(p), pts) - r for p in self.sc.obstacles]) \
+            if self.sc.obstacles else np.zeros((0, Z.shape[1]))
+
+    def solve(self, warm: dict | None, max_iter: int, max_cpu_s: float, near: np.ndarray | None = None) -> dict:
+        """Solve the program from ``warm`` (a guess, or a previous mesh's solution interpolated; see :func:`_guess`),
+        with separating lines for the (obstacle, disc) pairs and nodes ``near`` marks (default every one)."""
         ca, v, sc, N, nz = self.ca, self.v, self.sc, self.N, self.nz
         n = v.n
         opti = ca.Opti()
@@ -356,14 +395,18 @@ class _Transcription:
         seps = []
         for o, poly in enumerate(sc.obstacles):
             for j, (k, d, r) in enumerate(self.discs):
-                S = opti.variable(3, N + 1)  # normal (2) and offset
-                cx = X[k, :] + d * ca.cos(H[k, :])
-                cy = Y[k, :] + d * ca.sin(H[k, :])
+                cols = list(range(N + 1)) if near is None else [int(i) for i in
+                                                                np.flatnonzero(near[o * len(self.discs) + j])]
+                if not cols:
+                    continue
+                S = opti.variable(3, len(cols))  # normal (2) and offset
+                cx = X[k, cols] + d * ca.cos(H[k, cols])
+                cy = Y[k, cols] + d * ca.sin(H[k, cols])
                 opti.subject_to(S[0, :] ** 2 + S[1, :] ** 2 <= 1)
                 opti.subject_to(S[0, :] * cx + S[1, :] * cy - S[2, :] >= r)
                 for vx, vy in poly:
                     opti.subject_to(S[0, :] * vx + S[1, :] * vy - S[2, :] <= 0)
-                seps.append((S, poly, k, d))
+                seps.append((S, poly, k, d, cols))
         # objective
         Fref = Fmax
         wref = v.steer_rate_max if v.steered else (sc.max_torque or Fmax)
@@ -372,6 +415,7 @@ class _Transcription:
         dU = U[:, 1:] - U[:, :-1]  # the controls' rates: integral of (Fdot / F_ref)^2 + (w2dot / w_ref)^2 dt
         R = ca.sum2((dU[0, :] / Fref) ** 2 + (dU[1, :] / wref) ** 2) / h
         opti.minimize(sc.time_weight * T + sc.effort_weight * E + sc.smoothness * R)
+        opti.set_linear_scale(U, ca.DM([[Fref] * (N + 1), [wref] * (N + 1)]))  # controls of order one to IPOPT
         # initial guess
         g = warm or {}
         if "Z" in g:
@@ -380,11 +424,11 @@ class _Transcription:
             opti.set_initial(U, g["U"])
             if sc.duration is None:
                 opti.set_initial(T, g["T"])
-        for S, poly, k, d in seps:
+        for S, poly, k, d, cols in seps:
             Zg = g.get("Z")
             if Zg is None:
                 continue
-            Xg, Yg, Hg, _, _ = (np.asarray(a) for a in self.poses.map(N + 1)(Zg))
+            Xg, Yg, Hg, _, _ = (np.asarray(a)[:, cols] for a in self.poses.map(N + 1)(Zg))
             cx, cy = Xg[k] + d * np.cos(Hg[k]), Yg[k] + d * np.sin(Hg[k])
             centre = poly.mean(axis=0)
             nx_, ny_ = cx - centre[0], cy - centre[1]
@@ -394,7 +438,8 @@ class _Transcription:
             opti.set_initial(S, np.vstack([nx_, ny_, c]))
         opti.solver("ipopt", {"print_time": False, "expand": True}, {"print_level": 0, "max_iter": int(max_iter),
                                                        "max_cpu_time": float(max_cpu_s), "tol": 1e-8,
-                                                       "sb": "yes"})
+                                                       "sb": "yes",
+                                                       **({"mu_init": WARM_MU} if g.get("warm") else {})})
         t0 = time.perf_counter()
         try:
             sol = opti.solve()
@@ -424,7 +469,8 @@ def _guess(vehicle: Vehicle, sc: Scene, N: int, prev: dict | None) -> dict:
         order = np.argsort(ta)
         Za, ta = np.concatenate([prev["Z"], prev["Zc"]], 1)[:, order], ta[order]
         interp = lambda A, t, x: np.array([np.interp(t, x, row) for row in A])  # noqa: E731
-        return {"Z": interp(Za, tau, ta), "Zc": interp(Za, tc, ta), "U": interp(prev["U"], tau, tp), "T": prev["T"]}
+        return {"Z": interp(Za, tau, ta), "Zc": interp(Za, tc, ta), "U": interp(prev["U"], tau, tp), "T": prev["T"],
+                "warm": True}
     if sc.guess is not None:
         ds = sc.guess
         t = ds.time.values / ds.time.values[-1]
@@ -434,7 +480,8 @@ def _guess(vehicle: Vehicle, sc: Scene, N: int, prev: dict | None) -> dict:
         second = ds.steer_rate.values if vehicle.steered else ds.torque.values
         W = np.vstack([ds.force.values, second])
         interp = lambda A, tt: np.array([np.interp(tt, t, row) for row in A])  # noqa: E731
-        return {"Z": interp(S, tau), "Zc": interp(S, tc), "U": interp(W, tau), "T": float(ds.time.values[-1])}
+        return {"Z": interp(S, tau), "Zc": interp(S, tc), "U": interp(W, tau), "T": float(ds.time.values[-1]),
+                "warm": True}
     z0 = sc.start.vector(vehicle)
     gx, gy, gh = sc.goal
     # B0's goal from the last axle's, the shape straight: back along the goal heading by the drawbars and hitches
@@ -498,24 +545,30 @@ def _stitch(vehicle: Vehicle, sol: dict, tr, m: int, passive=None):
     second = "steer_rate" if vehicle.steered else "torque"
     extra = {} if passive is None else {"axle_drag": passive.axle_drag, "axle_force": passive.axle_force}
     X, Y = (np.asarray(a) for a in tr.poses.map(N + 1)(Z)[:2])
-    rows, times, local, work0 = [], [], [], 0.0
-    for k in range(N):
+    rows, times, ends, work0 = [], [], [], 0.0
+    grid = np.linspace(0.0, h, m + 1)
+    eng = tol = None
+    for k in range(N):  # the engine's own integration (what simulate runs), without a dataset per interval
         ins = Inputs(force=Schedule((0.0, h), (float(U[0, k]), float(U[0, k + 1]))),
-                     **{second: Schedule((0.0, h), (float(U[1, k]), float(U[1, k + 1])))}, **extra)
-        run = simulate(vehicle, state_of(vehicle, Z[:, k]), h, dt=h / m, inputs=ins)
-        first = (run.front_speed.values, run.steer.values) if vehicle.steered else (run.u.values, run.omega.values)
-        st = np.column_stack([first[0], first[1], run.alpha.values, run.x.values, run.y.values, run.theta.values,
-                              work0 + run.work.values])
+                     **{second: Schedule((0.0, h), (float(U[1, k]), float(U[1, k + 1])))}, **extra
+                     ).for_vehicle(vehicle.n)
+        if eng is None:
+            eng, tol = choose("auto", vehicle.n, vehicle=vehicle, inputs=ins)
+        st = np.array(eng.integrate(vehicle, state_of(vehicle, Z[:, k]).vector(vehicle, ins), grid, tol, None,
+                                    inputs=ins).states)
+        st[:, -1] += work0
         work0 = float(st[-1, -1])
-        local.append(math.hypot(float(run.axle_x[-1, -1]) - X[-1, k + 1], float(run.axle_y[-1, -1]) - Y[-1, k + 1]))
+        ends.append(st[-1, :-1])
         keep = slice(None) if k == N - 1 else slice(0, -1)
         rows.append(st[keep])
-        times.append(k * h + run.time.values[keep])
+        times.append(k * h + grid[keep])
+    Xe, Ye = (np.asarray(a) for a in tr.poses.map(N)(np.array(ends).T)[:2])  # each interval's end, last axle
+    local = np.hypot(Xe[-1] - X[-1, 1:], Ye[-1] - Y[-1, 1:])
     force, other = _controls(sol)
     inputs = Inputs(force=force, **{second: other}, **extra)
     ds = trajectory(vehicle, np.concatenate(times), np.concatenate(rows), attrs={
         "engine": "optimal", "tol": 0.0, "steps": 0, "compile_s": 0.0, "wall_s": 0.0}, inputs=inputs)
-    return ds, np.array(local)
+    return ds, local
 
 
 def replay_controls(vehicle: Vehicle, sol: dict, start: State, *, dt: float, inputs=None, engine: str = "auto",
@@ -590,7 +643,8 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     sc : Scene
         Start, goal, obstacles, limits, objective.
     intervals, max_intervals : int
-        The first mesh and the finest the refinement may reach.
+        The first mesh whose accuracy is measured (coarser meshes, halving down to :data:`COARSEST` intervals,
+        are solved first, each warm-starting the next) and the finest the refinement may reach.
     accuracy : float
         The replay's largest distance of the last axle from the plan, over the path length, that ends the
         refinement.
@@ -652,22 +706,32 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     if inputs is not None:
         drag, axle = drag_force_arrays(inputs.for_vehicle(vehicle.n), vehicle.n)
     N, prev, rounds, total = int(intervals), None, [], 0.0
+    while sc.guess is None and N // 2 >= COARSEST:  # without a guess, the continuation's coarse meshes first:
+        N //= 2  # intervals / 2, / 4, ... down to COARSEST
     while True:
         tr = _Transcription(vehicle, sc, N, fp, drag, axle)
-        sol = tr.solve(_guess(vehicle, sc, N, prev), max_iter, max_cpu_s)
-        total += sol["seconds"]
+        sol, solves = _solve_mesh(tr, _guess(vehicle, sc, N, prev), max_iter, max_cpu_s,
+                                  NEAR * float(np.sum(fp[:, :2])))
+        total += sum(s_["seconds"] for s_ in solves)
         if not sol["ok"]:
             raise NTrailerError(_failure(vehicle, sc, sol, tr), field="scene", value=sol["status"],
                                 allowed="a scene a plan can satisfy")
         T = sol["T"]
+        prev = sol
+        if N < intervals:  # a coarse mesh of the continuation: its solution only starts the next
+            rounds.append({"intervals": N, "iterations": sum(s_["iterations"] for s_ in solves),
+                           "seconds": sum(s_["seconds"] for s_ in solves), "solves": len(solves),
+                           "stage": "continuation"})
+            N *= 2
+            continue
         m = max(1, math.ceil(400 / N))  # samples per interval
         run, local = _stitch(vehicle, sol, tr, m, inputs)
         Xp, Yp = (np.asarray(a) for a in tr.poses.map(N + 1)(sol["Z"])[:2])
         length = float(np.sum(np.hypot(np.diff(Xp[-1]), np.diff(Yp[-1])))) or 1.0
         err = float(np.sum(local))  # the local errors' sum: the mesh's error before any instability amplifies it
-        rounds.append({"intervals": N, "iterations": sol["iterations"], "seconds": sol["seconds"], "accuracy": err,
-                       "relative_accuracy": err / length, "max_local_error": float(np.max(local))})
-        prev = sol
+        rounds.append({"intervals": N, "iterations": sum(s_["iterations"] for s_ in solves),
+                       "seconds": sum(s_["seconds"] for s_ in solves), "solves": len(solves), "stage": "refinement",
+                       "accuracy": err, "relative_accuracy": err / length, "max_local_error": float(np.max(local))})
         if err <= accuracy * length or 2 * N > max_intervals:
             break
         N *= 2
@@ -698,6 +762,29 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
                                                "max_speed": sc.limits.max_speed, "max_torque": sc.max_torque,
                                                "steer_reserve": sc.limits.steer_reserve}})})
     return run
+
+
+def _solve_mesh(tr: _Transcription, guess: dict, max_iter: int, max_cpu_s: float, near: float) -> tuple[dict, list]:
+    """Solve one mesh. Cold, with every separating line; warm, with those of the pairs and nodes the guess brings
+    within ``near`` (a length), then again with any pair the solution brought within ``near / 4`` (and its
+    neighbouring nodes) until none is left out (at most four times; then every line). Returns the solution and
+    every solve's record."""
+    if not guess.get("warm") or not tr.sc.obstacles:
+        sol = tr.solve(guess, max_iter, max_cpu_s)
+        return sol, [sol]
+    mask = tr.clearance(guess["Z"]) < near
+    solves = []
+    for attempt in range(5):
+        sol = tr.solve(guess, max_iter, max_cpu_s, near=None if attempt == 4 else mask)
+        solves.append(sol)
+        if not sol["ok"] or attempt == 4:
+            break
+        missed = (tr.clearance(sol["Z"]) < near / 4) & ~mask
+        if not missed.any():
+            break
+        mask |= missed | np.roll(missed, 1, axis=1) | np.roll(missed, -1, axis=1)
+        guess = {**sol, "warm": True}
+    return sol, solves
 
 
 def _failure(vehicle: Vehicle, sc: Scene, sol: dict, tr) -> str:
