@@ -37,8 +37,9 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_optimal.py
 
 # The documentation site (Sphinx, PyData theme, numpydoc, an executed sphinx-gallery); warnings are errors.
-docs: $(STAMP)
+docs: $(STAMP) browser
 	$(BIN)/sphinx-build -W --keep-going -q -b html docs out/docs
+	$(BIN)/python -m pytest -q -p no:cacheprovider tests/test_site.py  # each page kind in chromium, offline
 	@echo "documentation: out/docs/index.html"
 
 clean:

@@ -81,8 +81,8 @@ def main() -> None:
         ds = opt.optimal_plan(veh, sc)
         cold = {"seconds": time.perf_counter() - t0, **_ipopt(ds)}
         t0 = time.perf_counter()
-        again = opt.optimal_plan(veh, dataclasses.replace(sc, guess=ds))
-        warm = {"seconds": time.perf_counter() - t0, **_ipopt(again)}
+        replanned = opt.optimal_plan(veh, dataclasses.replace(sc, guess=ds))
+        warm = {"seconds": time.perf_counter() - t0, **_ipopt(replanned)}
         out["optimal"][f"{name} {scene_name}"] = {"cold": cold, "warm": warm}
     if args.json:
         print(json.dumps(out))

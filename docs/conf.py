@@ -63,6 +63,9 @@ html_theme_options = {
     "primary_sidebar_end": [],
 }
 html_static_path = ["_static"]
+# MathJax 3.2.2 ships with the site (docs/_static/vendor/README.md): the pages typeset offline too
+mathjax_path = "vendor/mathjax/tex-svg-full.js"
+mathjax3_config = {"tex": {"tags": "none"}, "svg": {"fontCache": "global"}}
 html_css_files = ["ntrailer.css"]
 suppress_warnings = ["config.cache"]
 nitpicky = True

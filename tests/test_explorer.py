@@ -117,11 +117,27 @@ def test_explorer_in_chromium(server, httpd):
                       "s.dispatchEvent(new Event('input')); })()")
         assert int(page.text_content("#frame")) == 300
         assert float(page.text_content("#time")) == pytest.approx(300 * 25.0 / 1000, rel=1e-9)
+        # the plots are plotly's: tick labels in the DOM, numbers on both axes, a legend, axis titles with units
+        for plot in ("plot-alpha", "plot-uw", "plot-energy"):
+            xt = page.eval_on_selector_all(f"#{plot} .xtick text", "els => els.map(e => e.textContent)")
+            yt = page.eval_on_selector_all(f"#{plot} .ytick text", "els => els.map(e => e.textContent)")
+            assert len(xt) >= 3 and len(yt) >= 2, (plot, xt, yt)
+        xt = page.eval_on_selector_all("#plot-alpha .xtick text", "els => els.map(e => Number(e.textContent))")
+        assert min(xt) >= 0 and max(xt) <= 25  # the time axis spans the run
+        assert page.text_content("#plot-alpha .ytitle") == "α (rad)"
+        assert page.eval_on_selector_all("#plot-uw .legendtext", "els => els.map(e => e.textContent)") == [
+            "u (length/time)", "ω (rad/time)"]
+        # the plane: a grid with its scale shown; the camera follows B0 (the default) or fits the run
+        assert page.text_content("#scale").startswith("grid ") and page.input_value("#camera") == "follow"
+        follow_step = float(page.evaluate("document.body.dataset.gridStep"))
+        page.select_option("#camera", "fit")
+        assert float(page.evaluate("document.body.dataset.gridStep")) > follow_step  # the whole run: a coarser grid
         # bad input: the CLI's message, next to the field
         page.fill("#ell", "-1")
         page.click("#run")
         page.wait_for_function("document.querySelector('.err[data-for=ell]').textContent.length > 0", timeout=10000)
-        assert "`ell` must be > 0" in page.text_content(".err[data-for=ell]")
+        assert "ell must be > 0" in page.text_content(".err[data-for=ell]")  # plain text: no code marks
+        assert "`" not in page.text_content(".err[data-for=ell]")
         page.screenshot(path=str(ARTIFACTS / "explorer-error.png"))
 
 
@@ -186,7 +202,7 @@ def test_explorer_per_body_form_in_chromium(server, httpd):
         page.fill("#mass_2", "-1")
         page.click("#run")
         page.wait_for_function("document.querySelector('.err[data-for=mass]').textContent.length > 0", timeout=10000)
-        assert "`mass[2]` = -1.0: must be > 0" in page.text_content(".err[data-for=mass]")
+        assert "mass[2] = -1.0: must be > 0" in page.text_content(".err[data-for=mass]")
 
 
 def test_drive_and_plan_api_are_the_python_api(server):
@@ -243,6 +259,17 @@ def test_explorer_drive_and_plan_modes_in_chromium(server, httpd):
         s2 = _hold(page, "ArrowLeft", s1["t"] + 1.0)  # steering torque to the left while moving
         s3 = _hold(page, "ArrowDown", s2["t"] + 1.5)  # braking
         assert s3["u"] < s2["u"]
+        # drive mode's own panels: live plots of speed, yaw rate, alpha and the inputs; the simulate panels hidden
+        for sel in ("#summary", "#theory", "#run", "#playback"):
+            assert page.is_hidden(sel), sel
+        grown = page.evaluate("document.getElementById('plot-uw').data[0].x.length")
+        assert grown > 10
+        _hold(page, "ArrowUp", s3["t"] + 0.5)
+        page.wait_for_function(f"document.getElementById('plot-uw').data[0].x.length > {grown}", timeout=30000)
+        last_t = page.evaluate("document.getElementById('plot-uw').data[0].x.slice(-1)[0]")
+        assert last_t > s3["t"]
+        assert page.eval_on_selector_all("#plot-energy .legendtext", "els => els.map(e => e.textContent)") == [
+            "F (force)", "τ (torque)"]
         page.screenshot(path=str(ARTIFACTS / "explorer-drive.png"))
         client = page.evaluate("CLIENT")
         drive, _ = httpd.drives.get(client)

@@ -175,7 +175,8 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
     Examples
     --------
     >>> from ntrailer import convoy, State, simulate
-    >>> traj = simulate(convoy(2), State(u=1.0, omega=0.1, alpha=[0.2, -0.1]), 5.0, dt=0.5)
+    >>> start = State(u=1.0, omega=0.1, alpha=[0.2, -0.1])
+    >>> traj = simulate(convoy(2), start, 5.0, dt=0.5)
     >>> traj.sizes["time"], traj.sizes["body"]
     (11, 3)
     >>> bool(abs(traj.energy[-1] / traj.energy[0] - 1) < 1e-13)

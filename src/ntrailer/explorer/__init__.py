@@ -2,7 +2,7 @@
 
 ``serve(port)`` binds 127.0.0.1 and answers
 
-* ``GET /`` — the page (``static/index.html``, ``static/app.js``);
+* ``GET /`` — the page (``static/index.html``, ``static/app.js``, and plotly.js from the plotly package);
 * ``POST /api/simulate`` — ``{"vehicle": {...}, "initial": {...}, "run": {...}, "inputs": {...}}``, the
   same tables as a scenario file (``alpha`` may be text such as ``"0.1, pi/4"``; the vehicle in the
   source's form or per body; ``inputs`` without ``schedule``, which would name a file on this
@@ -65,7 +65,11 @@ ROUTES = {"/api/simulate": simulate_payload, "/api/equilibria": equilibria_paylo
           "/api/plan": _plan, "/api/plan/optimal": optimal_payload}
 #: routes answered by the page's own drive (``ExplorerServer.drives``), by method name
 DRIVE_ROUTES = {"/api/drive/start": "start", "/api/drive/step": "step"}
-STATIC = {"/": ("index.html", "text/html; charset=utf-8"), "/app.js": ("app.js", "text/javascript; charset=utf-8")}
+#: the page's files: path -> (package, file inside it, content type); the plots are drawn by plotly.js, served from the
+#: plotly package's own copy (a pinned dependency), so the page works offline
+STATIC = {"/": (__package__, "static/index.html", "text/html; charset=utf-8"),
+          "/app.js": (__package__, "static/app.js", "text/javascript; charset=utf-8"),
+          "/plotly.min.js": ("plotly", "package_data/plotly.min.js", "text/javascript; charset=utf-8")}
 
 
 class Handler(BaseHTTPRequestHandler):
@@ -140,9 +144,9 @@ class Handler(BaseHTTPRequestHandler):
         if url.path not in STATIC:
             self._json(404, {"error": f"no page {url.path!r}", "field": None})
             return
-        name, ctype = STATIC[url.path]
-        body = resources.files(__package__).joinpath("static", name).read_bytes()
-        if name == "index.html":
+        package, name, ctype = STATIC[url.path]
+        body = resources.files(package).joinpath(name).read_bytes()
+        if url.path == "/":
             body = body.replace(b"{{LIMITS}}", limits_text().encode())
         self._send(200, body, ctype)
 

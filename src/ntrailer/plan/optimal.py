@@ -19,9 +19,9 @@ program:
   ``|n| <= 1`` (the line's normal and offset are decision variables at every node);
 * **objective**: ``time_weight T + effort_weight * integral of (F / F_ref)^2 + (w_2 / w_ref)^2 dt`` plus
   ``smoothness`` times the same integral of the controls' rates;
-* **continuation**: the first solve is on a coarse mesh (:data:`COARSEST` or more intervals), each mesh
-  warm-starts the next (IPOPT's barrier started low, :data:`WARM_MU`), and on a warm mesh only the
-  (disc, obstacle) pairs near each other in the guess get separating lines (:data:`NEAR`; the solution is
+* **continuation**: the first solve is on a coarse mesh (``COARSEST`` or more intervals), each mesh
+  warm-starts the next (IPOPT's barrier started low, ``WARM_MU``), and on a warm mesh only the
+  (disc, obstacle) pairs near each other in the guess get separating lines (``NEAR``; the solution is
   checked against every pair at every node, and a pair that came close is added and the mesh solved again);
 * **accuracy**: each interval is integrated by the engine :func:`ntrailer.simulate` chooses (its integration only,
   without a dataset per interval) from its node's state with its controls (as schedules, so heyoka integrates them
@@ -643,7 +643,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     sc : Scene
         Start, goal, obstacles, limits, objective.
     intervals, max_intervals : int
-        The first mesh whose accuracy is measured (coarser meshes, halving down to :data:`COARSEST` intervals,
+        The first mesh whose accuracy is measured (coarser meshes, halving down to ``COARSEST`` intervals,
         are solved first, each warm-starting the next) and the finest the refinement may reach.
     accuracy : float
         The replay's largest distance of the last axle from the plan, over the path length, that ends the

@@ -57,9 +57,10 @@ function clearErrors() {
 }
 
 function showError(res) {
+  const text = String(res.error).replaceAll("`", "");  // the library's message, without its code marks
   const slot = res.field && document.querySelector(`.err[data-for="${res.field}"]`);
-  if (slot) { slot.textContent = res.error; if ($(res.field)) $(res.field).classList.add("bad"); }
-  else $("form-error").textContent = res.error;
+  if (slot) { slot.textContent = text; if ($(res.field)) $(res.field).classList.add("bad"); }
+  else $("form-error").textContent = text;
   $("status").textContent = "error";
 }
 
@@ -165,15 +166,46 @@ function drawConvoy(g, B, X, Y, H, px, py, ell, steer) {  // one instant: X, Y, 
 
 function meanDrawbar(B) { return B.drawbar.length ? B.drawbar.reduce((p, q) => p + q, 0) / B.drawbar.length : 1; }
 
+function convoyLength(B) {  // the convoy's length from its footprints: what the follow camera keeps in view
+  return B.footprints.reduce((p, [f, r]) => p + f + r, 0) + B.drawbar.reduce((p, q) => p + q, 0);
+}
+
+function camera(c, X, Y, B, fitBox) {  // the view box: following B0 (the convoy's length across) or the whole run
+  let x0, x1, y0, y1;
+  if ($("camera").value === "follow") {
+    const half = 0.75 * convoyLength(B);
+    [x0, x1, y0, y1] = [X[0] - half, X[0] + half, Y[0] - half, Y[0] + half];
+  } else [x0, x1, y0, y1] = fitBox;
+  const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, z = plane.zoom;
+  return view(c, cx - (cx - x0) / z, cx + (x1 - cx) / z, cy - (cy - y0) / z, cy + (y1 - cy) / z);
+}
+
+function grid(g, c, px, py) {  // grid lines at a round spacing, and the scale they give
+  const x0 = px.inverse(0), x1 = px.inverse(c.width), y0 = py.inverse(c.height), y1 = py.inverse(0);
+  const xt = niceTicks(x0, x1, 8), step = xt.length > 1 ? xt[1] - xt[0] : x1 - x0;
+  g.strokeStyle = "#e6e6e6"; g.lineWidth = 1;
+  xt.forEach((x) => { g.beginPath(); g.moveTo(px(x), 0); g.lineTo(px(x), c.height); g.stroke(); });
+  for (let y = Math.ceil(y0 / step) * step; y <= y1; y += step) {
+    g.beginPath(); g.moveTo(0, py(y)); g.lineTo(c.width, py(y)); g.stroke();
+  }
+  const bx = 14 * devicePixelRatio, by = c.height - 70 * devicePixelRatio;  // a scale bar one grid step long
+  g.strokeStyle = "#222"; g.lineWidth = 3; g.beginPath(); g.moveTo(bx, by); g.lineTo(bx + px(step) - px(0), by); g.stroke();
+  g.lineWidth = 1;
+  $("scale").textContent = `grid ${Number(step.toPrecision(3))} (length)`;
+  document.body.dataset.gridStep = String(step);
+}
+
 function drawPlane() {
   const B = run.bodies, c = $("plane"), g = fit(c), X = run.axle_x, Y = run.axle_y, H = run.heading;
   const ell = meanDrawbar(B);
   let xs = X.flat(), ys = Y.flat();
   if (run.obstacles) { run.obstacles.forEach((o) => o.forEach(([x, y]) => { xs.push(x); ys.push(y); })); }
   if (run.goal) { xs.push(run.goal[0]); ys.push(run.goal[1]); }
-  const [px, py] = view(c, Math.min(...xs) - 2 * ell, Math.max(...xs) + 2 * ell, Math.min(...ys) - 2 * ell, Math.max(...ys) + 2 * ell);
+  const [px, py] = camera(c, X[frame], Y[frame], B,
+                          [Math.min(...xs) - 2 * ell, Math.max(...xs) + 2 * ell, Math.min(...ys) - 2 * ell, Math.max(...ys) + 2 * ell]);
   plane.px = px; plane.py = py;
   g.clearRect(0, 0, c.width, c.height);
+  grid(g, c, px, py);
   (run.obstacles || []).forEach((o) => {  // an optimal plan's walls and obstacles
     g.fillStyle = "#bbb"; g.strokeStyle = "#666"; g.beginPath();
     o.forEach(([x, y], i) => (i ? g.lineTo(px(x), py(y)) : g.moveTo(px(x), py(y)))); g.closePath(); g.fill(); g.stroke();
@@ -194,7 +226,7 @@ function drawPlane() {
   drawConvoy(g, B, X[frame], Y[frame], H[frame], px, py, ell, run.steer ? run.steer[frame] : 0);
 }
 
-const plane = { px: null, py: null, goal: null, dragging: false };  // the plane's transform; a goal being dragged
+const plane = { px: null, py: null, goal: null, dragging: false, zoom: 1 };  // the transform; a goal being dragged
 
 function drawGoal(g, [x, y, h], px, py, ell) {  // the last axle's goal pose: a red arrow
   const e = [Math.cos(h), Math.sin(h)], r = 0.6 * ell;
@@ -205,40 +237,56 @@ function drawGoal(g, [x, y, h], px, py, ell) {  // the last axle's goal pose: a 
   document.body.dataset.goalAt = JSON.stringify([c.left + px(x) / devicePixelRatio, c.top + py(y) / devicePixelRatio]);
 }
 
-function niceTicks(lo, hi, count) {  // round tick values covering [lo, hi]
+function niceTicks(lo, hi, count) {  // round values covering [lo, hi] (the plane's grid)
   const span = hi - lo, raw = span / Math.max(count, 1), mag = Math.pow(10, Math.floor(Math.log10(raw)));
   const step = [1, 2, 5, 10].map((m) => m * mag).find((s) => s >= raw) || raw;
   const out = []; for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-12 * span; v += step) out.push(v);
   return out;
 }
 
-function drawSeries(id, series, upto, xlabel = "time") {  // axes with ticks and numbers, a legend, the series
-  const c = $(id), g = fit(c), t = run.time, T = t[t.length - 1] || 1;
-  const all = series.flatMap((s) => s.values.filter(Number.isFinite)); let lo = Math.min(...all), hi = Math.max(...all);
-  if (!(hi - lo > 1e-300)) { hi += 1; lo -= 1; }
-  const L = 46, R = 6, TOP = 6, B = 18, W = c.width - L - R, H = c.height - TOP - B;
-  const px = (v) => L + (v / T) * W, py = (v) => TOP + H - ((v - lo) / (hi - lo)) * H;
-  g.clearRect(0, 0, c.width, c.height);
-  g.font = "10px sans-serif"; g.fillStyle = "#444"; g.strokeStyle = "#ddd"; g.lineWidth = 1;
-  niceTicks(lo, hi, 3).forEach((v) => {
-    g.beginPath(); g.moveTo(L, py(v)); g.lineTo(L + W, py(v)); g.stroke();
-    g.textAlign = "right"; g.fillText(Math.abs(v) < 1e-12 ? "0" : v.toPrecision(3), L - 3, py(v) + 3);
-  });
-  niceTicks(0, T, 5).forEach((v) => { g.textAlign = "center"; g.fillText(v.toPrecision(3), px(v), TOP + H + 12); });
-  g.strokeStyle = "#888"; g.strokeRect(L, TOP, W, H);
-  g.textAlign = "right"; g.fillText(xlabel, L + W, TOP + H + 12 > c.height ? c.height - 2 : c.height - 1);
-  series.forEach((s, j) => {
-    g.strokeStyle = s.color; g.lineWidth = 1.4; g.beginPath();
-    for (let i = 0; i <= upto; i++) { const x = px(t[i]), y = py(s.values[i]); i ? g.lineTo(x, y) : g.moveTo(x, y); }
-    g.stroke();
-    if (s.label) { g.fillStyle = s.color; g.textAlign = "left"; g.fillText(s.label, L + 4 + 58 * j, TOP + 10); }
-  });
-  g.lineWidth = 1;
+// -- the side plots: plotly.js (axes, ticks, units, legends); a run's whole series with a cursor at the frame --
+const PLOT_CONFIG = { displayModeBar: false, responsive: true };
+const PLOTS = ["plot-alpha", "plot-uw", "plot-energy"];
+function layout(ytitle, xtitle = "time") {
+  return { margin: { l: 52, r: 8, t: 6, b: 34 }, height: 170, font: { size: 10 },
+           xaxis: { title: { text: xtitle, standoff: 2 }, zeroline: false },
+           yaxis: { title: { text: ytitle, standoff: 2 } },
+           legend: { orientation: "h", x: 0, y: 1.02, yanchor: "bottom", font: { size: 10 } }, showlegend: true };
+}
+function plotSeries(id, series, ytitle, t = run.time) {
+  Plotly.react(id, series.map((s) => ({ x: t, y: s.values, name: s.label, mode: "lines", type: "scatter",
+                                        line: { color: s.color, width: 1.4 } })), layout(ytitle), PLOT_CONFIG);
+}
+function clearPlots() { PLOTS.forEach((id) => Plotly.purge(id)); }
+let cursorShown = 0;
+function cursor(force) {  // the time cursor on every plot (at most ten times a second while playing)
+  const now = performance.now();
+  if (!force && now - cursorShown < 100) return;
+  cursorShown = now;
+  const t = run.time[frame];
+  PLOTS.forEach((id) => { if ($(id).data) Plotly.relayout(id, { shapes: [{ type: "line", x0: t, x1: t, yref: "paper",
+    y0: 0, y1: 1, line: { color: "#555", width: 1, dash: "dot" } }] }); });
+}
+const COLORS5 = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"];
+function drawPlots() {  // a run's or a plan's series, once per run
+  const k = run.alpha[0].length;
+  plotSeries("plot-alpha", Array.from({ length: k }, (_, j) => ({ values: run.alpha.map((a) => a[j]),
+                                                               color: COLORS5[j % 5], label: `α${j + 1}` })), "α (rad)");
+  plotSeries("plot-uw", [{ values: run.u, color: "#1f77b4", label: "u (length/time)" },
+                         { values: run.omega, color: "#d62728", label: "ω (rad/time)" }], "u, ω");
+  if (run.force) plotSeries("plot-energy", [{ values: run.force, color: "#1f77b4", label: "F (force)" },
+                                            run.steer ? { values: run.steer, color: "#ff7f0e", label: "δ (rad)" }
+                                                      : { values: run.torque, color: "#ff7f0e", label: "τ (torque)" }],
+                            "inputs");
+  else plotSeries("plot-energy", [{ values: run.energy_error, color: "#d62728",
+                                    label: run.forced ? "(E − E(0) − work) / max E" : "E/E(0) − 1" }], "energy error");
+  cursor(true);
 }
 
 // -- playback: play / pause, a time slider, a speed (the whole run in 10 s, or a multiple of real time) --
 const play = { on: false, simT: 0, last: 0 };
 function playbackStart() {  // a new run or plan: from its start, playing
+  drawPlots();
   frame = 0; play.simT = run.time[0]; play.on = true; play.last = performance.now();
   const sl = $("scrub"); sl.max = run.time.length - 1; sl.value = 0;
   $("play").textContent = "pause";
@@ -277,14 +325,7 @@ function tick(now) {  // advance by simulated time at the chosen speed, then dra
 
 function draw() {
   drawPlane();
-  const k = run.alpha[0].length, colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"];
-  drawSeries("plot-alpha", Array.from({ length: k }, (_, j) => ({ values: run.alpha.map((a) => a[j]), color: colors[j % 5],
-                                                              label: `α${j + 1} (rad)` })), frame);
-  drawSeries("plot-uw", [{ values: run.u, color: "#1f77b4", label: "u" }, { values: run.omega, color: "#d62728", label: "ω" }], frame);
-  if (run.force) drawSeries("plot-energy", [{ values: run.force, color: "#1f77b4", label: "F" },
-                                            run.steer ? { values: run.steer, color: "#ff7f0e", label: "δ (rad)" }
-                                                      : { values: run.torque, color: "#ff7f0e", label: "τ" }], frame);
-  else drawSeries("plot-energy", [{ values: run.energy_error, color: "#d62728", label: "E/E(0) − 1" }], frame);
+  cursor(!play.on);
   $("frame").textContent = frame; $("time").textContent = run.time[frame].toFixed(3);
   $("u-now").textContent = run.u[frame].toFixed(4); $("omega-now").textContent = run.omega[frame].toFixed(4);
   $("scrub").value = frame;
@@ -316,7 +357,16 @@ document.querySelectorAll("input[name=mode-pick]").forEach((r) => r.addEventList
   document.querySelectorAll(".drive-only").forEach((e) => (e.hidden = m !== "drive"));
   document.querySelectorAll(".plan-only").forEach((e) => (e.hidden = m !== "plan"));
   $("drive-readout").hidden = m !== "drive"; $("readout").hidden = m === "drive";
+  $("playback").hidden = m === "drive";
   if (m !== "drive") stopDrive();
+  // the panels belong to the mode: nothing of another mode's run stays on them
+  if (timer) cancelAnimationFrame(timer);
+  run = null; clearPlots(); $("status").textContent = "ready";
+  const c = $("plane"); fit(c).clearRect(0, 0, c.width, c.height);
+  const TITLES = { simulate: ["shape angles α(t)", "speed u(t) and yaw rate ω(t)", "energy error E/E(0) − 1"],
+                   drive: ["shape angles α (live)", "speed u and yaw rate ω (live)", "traction F and steering (live)"],
+                   plan: ["the plan's shape angles α(t)", "the plan's speed u(t) and yaw rate ω(t)", "the plan's inputs"] };
+  ["title-alpha", "title-uw", "energy-title"].forEach((id, i) => ($(id).textContent = TITLES[m][i]));
 }));
 
 const keys = { ArrowUp: false, ArrowDown: false, ArrowLeft: false, ArrowRight: false };
@@ -356,6 +406,14 @@ async function startDrive() {
                      D: f.steer || 0 } };
   $("drive-second").textContent = drive.steered ? "steering" : "τ";
   $("status").textContent = "driving: hold the arrow keys";
+  const n = f.alpha.length, none = () => [];
+  plotSeries("plot-alpha", Array.from({ length: n }, (_, j) => ({ values: none(), color: COLORS5[j % 5], label: `α${j + 1}` })),
+             "α (rad)", []);
+  plotSeries("plot-uw", [{ values: [], color: "#1f77b4", label: "u (length/time)" },
+                         { values: [], color: "#d62728", label: "ω (rad/time)" }], "u, ω", []);
+  plotSeries("plot-energy", [{ values: [], color: "#1f77b4", label: "F (force)" },
+                             { values: [], color: "#ff7f0e", label: drive.steered ? "δ (rad)" : "τ (torque)" }], "inputs", []);
+  drive.live = []; drive.plotted = 0;
   pump(drive); requestAnimationFrame((now) => driveTick(drive, now));
 }
 
@@ -376,7 +434,10 @@ async function pump(d) {  // keep about 0.2 time units of frames ahead of the di
 function driveTick(d, now) {  // show the frame of the simulated time that has passed in real time
   if (!d.running) return;
   d.clock += Math.min(0.1, (now - d.last) / 1000); d.last = now;
-  while (d.queue.length && d.queue[0].t <= d.clock + 1e-9) { d.shown = d.queue.shift(); d.trail.push(d.shown); }
+  while (d.queue.length && d.queue[0].t <= d.clock + 1e-9) {
+    d.shown = d.queue.shift(); d.trail.push(d.shown); d.live.push(d.shown);
+  }
+  if (d.live.length && now - d.plotted > 150) livePlots(d, now);
   if (d.trail.length > 400) d.trail.splice(0, d.trail.length - 400);
   if (!d.queue.length) d.clock = Math.min(d.clock, d.shown.t);  // the server is behind: wait for it
   d.pace.push([now, d.shown.t]); while (d.pace.length > 2 && now - d.pace[0][0] > 3000) d.pace.shift();
@@ -384,14 +445,23 @@ function driveTick(d, now) {  // show the frame of the simulated time that has p
   requestAnimationFrame((t) => driveTick(d, t));
 }
 
+function livePlots(d, now) {  // append the frames shown since the last call (the last 3000 kept)
+  const f = d.live; d.live = []; d.plotted = now;
+  const t = f.map((s) => s.t), keep = 3000, n = f[0].alpha.length;
+  Plotly.extendTraces("plot-alpha", { x: Array.from({ length: n }, () => t),
+                                      y: Array.from({ length: n }, (_, j) => f.map((s) => s.alpha[j])) },
+                      Array.from({ length: n }, (_, j) => j), keep);
+  Plotly.extendTraces("plot-uw", { x: [t, t], y: [f.map((s) => s.u), f.map((s) => s.omega)] }, [0, 1], keep);
+  Plotly.extendTraces("plot-energy", { x: [t, t], y: [f.map((s) => s.F), f.map((s) => (d.steered ? s.D : s.T))] },
+                      [0, 1], keep);
+}
+
 function drawDrive(d) {  // the camera follows B0
   const c = $("plane"), g = fit(c), s = d.shown, ell = meanDrawbar(d.B), n = s.X.length - 1;
-  const half = Math.max(8, 2.2 * (n + 1) * ell);
+  const half = Math.max(8, 2.2 * (n + 1) * ell) / plane.zoom;  // the camera follows B0 (the wheel zooms)
   const [px, py] = view(c, s.X[0] - half, s.X[0] + half, s.Y[0] - half, s.Y[0] + half);
   g.clearRect(0, 0, c.width, c.height);
-  g.strokeStyle = "#eee";  // a grid, so that motion shows when the camera follows
-  for (let k = Math.floor((s.X[0] - 2 * half) / 2) * 2; k < s.X[0] + 2 * half; k += 2) { g.beginPath(); g.moveTo(px(k), 0); g.lineTo(px(k), c.height); g.stroke(); }
-  for (let k = Math.floor((s.Y[0] - 2 * half) / 2) * 2; k < s.Y[0] + 2 * half; k += 2) { g.beginPath(); g.moveTo(0, py(k)); g.lineTo(c.width, py(k)); g.stroke(); }
+  grid(g, c, px, py);  // so that motion shows when the camera follows
   for (let k = 0; k <= n; k++) {
     g.strokeStyle = COLORS[k % 8]; g.beginPath();
     d.trail.forEach((f, i) => (i ? g.lineTo(px(f.X[k]), py(f.Y[k])) : g.moveTo(px(f.X[k]), py(f.Y[k])))); g.stroke();
@@ -444,6 +514,7 @@ async function startOptimal(goal) {
   plane.goal = null;
   if (!r.ok) { showError(r.body); if (run) drawPlane(); return; }
   run = r.body;
+  $("camera").value = "fit"; plane.zoom = 1;  // the scene is the point: walls, goal and the whole path
   const s = run.summary;
   $("energy-title").textContent = `F(t) (blue) and ${run.steer ? "the steering angle δ" : "the torque τ"} (orange): ` +
     "the inputs the optimizer found";
@@ -456,6 +527,13 @@ async function startOptimal(goal) {
   playbackStart();
 }
 $("optimal-run").addEventListener("click", () => startOptimal(null));
+
+$("plane").addEventListener("wheel", (ev) => {  // zoom about the view's centre
+  ev.preventDefault();
+  plane.zoom = Math.min(50, Math.max(0.05, plane.zoom * Math.pow(1.1, -ev.deltaY / 100)));
+  if (run && !drive) draw();
+}, { passive: false });
+$("camera").addEventListener("change", () => { plane.zoom = 1; if (run) draw(); });
 
 function canvasPoint(ev) { const r = $("plane").getBoundingClientRect();
   return [(ev.clientX - r.left) * devicePixelRatio, (ev.clientY - r.top) * devicePixelRatio]; }
