@@ -101,3 +101,28 @@ def test_the_choices_the_command_line_offers_are_the_librarys():
                                 ("simulate", "--engine", "auto|heyoka|scipy|jax"), ("plan", "--feedback", "path|time")]:
         text = runner.invoke(app, [cmd, "--help"]).output
         assert f"{option} <{values}>" in " ".join(text.split()), (cmd, option)
+
+
+@pytest.mark.parametrize("name,preset_name", [("circles", "circles"), ("one-trailer", "one-trailer"),
+                                              ("equilibria", "demo"), ("simulate", "demo")])
+def test_every_vehicle_flag_shows_its_built_in_value(name, preset_name):
+    from ntrailer.cli.common import BUILT_IN
+    from ntrailer.vehicle import preset
+
+    v = preset(preset_name).to_dict()
+    assert {k: float(v[k]) for k in BUILT_IN[preset_name]} == {k: float(x) for k, x in BUILT_IN[preset_name].items()}
+    cmd = COMMANDS[name]
+    for p in cmd.params:
+        key = p.opts[0].lstrip("-")
+        if p.param_type_name == "option" and key in BUILT_IN[preset_name]:
+            assert f"Default: {v[key]:g} (the built-in vehicle)" in p.help, (name, key, p.help)
+    assert "<int>" in runner.invoke(app, [name, "--help"]).output or name == "one-trailer"  # --n is an integer
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_help_has_no_brace_placeholders_and_every_fixed_set_is_a_choice(name):
+    out = runner.invoke(app, [name, "--help"]).output
+    assert not re.search(r"\{[a-z_]+\}", out), out  # Typer's {run}: an argument without a metavar
+    for p in COMMANDS[name].params:
+        if p.param_type_name == "option" and re.search(r"\bone of\b", p.help or ""):
+            assert hasattr(p.type, "choices"), f"{name} {p.opts[0]} lists its values in prose, not as a choice"

@@ -9,15 +9,18 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
-from .common import (Config, Form, Json, OptJ, OptJ0, OptM, Opta, Optell, Optm, OptN, ProgressBar, fmt_values, vehicle_from,
+from .common import (Config, Form, Json, VehicleOptions, ProgressBar, fmt_values, vehicle_from,
                      app, parse_floats, run_guarded, show_progress, value_of)
+
+#: the vehicle flags of each command, with its built-in vehicle's values in --help
+DEMO, CIRCLES, ONE = VehicleOptions("demo"), VehicleOptions("circles"), VehicleOptions("one-trailer")
 
 @app.command()
 def equilibria(
     energy: Annotated[float, typer.Option("--energy", help="Energy level E > 0.")],
     config: Config = None,
-    n: OptN = None, M: OptM = None, J0: OptJ0 = None, a: Opta = None, m: Optm = None, J: OptJ = None,
-    ell: Optell = None,
+    n: DEMO.n = None, M: DEMO.M = None, J0: DEMO.J0 = None, a: DEMO.a = None, m: DEMO.m = None, J: DEMO.J = None,
+    ell: DEMO.ell = None,
     physical_only: Annotated[bool, typer.Option("--physical-only", help="Only sigma_1 = ... = sigma_n = +1 (no folded bodies).")] = False,
     stream: Annotated[bool, typer.Option("--stream", help="Write equilibria as they are computed (any n).")] = False,
     json_: Json = False,
@@ -77,8 +80,8 @@ def circles(
     u0: Annotated[float, typer.Option("--u0", help="Speed of B0 (either sign).")],
     omega0: Annotated[float, typer.Option("--omega0", help="Yaw rate (!= 0).")],
     config: Config = None,
-    n: OptN = None, M: OptM = None, J0: OptJ0 = None, a: Opta = None, m: Optm = None, J: OptJ = None,
-    ell: Optell = None,
+    n: CIRCLES.n = None, M: CIRCLES.M = None, J0: CIRCLES.J0 = None, a: CIRCLES.a = None, m: CIRCLES.m = None,
+    J: CIRCLES.J = None, ell: CIRCLES.ell = None,
     physical_only: Annotated[bool, typer.Option("--physical-only", help="Only the branch with every cos(alpha_k) > 0.")] = False,
     figure: Annotated[Optional[Path], typer.Option("--figure", help="Also draw the families of circles for n = 1, 2, 3 over u0 (.png, .pdf or .svg). Default: not drawn.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing figure.")] = False,
@@ -126,7 +129,7 @@ def one_trailer_cmd(
     energy: Annotated[float, typer.Option("--energy", help="Energy E >= J0 omega0^2 / 2.")],
     omega0: Annotated[float, typer.Option("--omega0", help="Yaw rate (either sign, != 0).")],
     config: Config = None,
-    M: OptM = None, J0: OptJ0 = None, m: Optm = None, J: OptJ = None, ell: Optell = None,
+    M: ONE.M = None, J0: ONE.J0 = None, m: ONE.m = None, J: ONE.J = None, ell: ONE.ell = None,
     json_: Json = False,
 ) -> None:
     """The one-trailer convoy with a = 0 (spec §8): regime, period, rotation, planar motion.

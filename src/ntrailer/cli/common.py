@@ -155,22 +155,39 @@ def show_progress(quiet: bool) -> bool:
 
 
 # -- shared options -------------------------------------------------------------------------------
-# Vehicle flags default to the --config file's value, else to the command's built-in vehicle (its
-# --help says which); flags override the file.
-_FROM = " Default: the --config file's value, else the built-in vehicle's."
+# Vehicle flags default to the command's built-in vehicle (its value shown in --help), or to the --config
+# file's value when one is given; flags override the file.
 Config = Annotated[Optional[Path], typer.Option(
     "--config", help="Scenario TOML with tables [vehicle], [initial], [run]; flags override it. Default: none "
     "(built-in values).")]
-OptN = Annotated[Optional[str], typer.Option("--n", help="Number of trailers (an integer >= 0)." + _FROM)]
-OptM = Annotated[Optional[float], typer.Option("--M", help="Mass of the car B0 (> 0)." + _FROM)]
-OptJ0 = Annotated[Optional[float], typer.Option(
-    "--J0", help="B0's moment of inertia about its centre of mass (>= 0)." + _FROM)]
-Opta = Annotated[Optional[float], typer.Option(
-    "--a", help="Distance from B0's axle forward to its centre of mass (any sign)." + _FROM)]
-Optm = Annotated[Optional[float], typer.Option("--m", help="Mass of each trailer (> 0)." + _FROM)]
-OptJ = Annotated[Optional[float], typer.Option(
-    "--J", help="Each trailer's moment of inertia about its axle (>= 0)." + _FROM)]
-Optell = Annotated[Optional[float], typer.Option("--ell", help="Rod length (> 0)." + _FROM)]
+
+#: The built-in vehicles of the analysis and run commands, in the source's form (``ntrailer.vehicle.preset``'s
+#: ``demo``, ``circles`` and ``one-trailer``; tests/test_cli_help.py holds them equal). Written out here so that
+#: --help stays free of the numerical stack.
+BUILT_IN = {"demo": {"n": 3, "M": 2.0, "J0": 0.6, "a": 0.4, "m": 1.0, "J": 0.2, "ell": 1.0},
+            "circles": {"n": 3, "M": 2.0, "J0": 0.6, "a": 0.0, "m": 1.0, "J": 0.2, "ell": 1.0},
+            "one-trailer": {"n": 1, "M": 1.0, "J0": 0.5, "a": 0.0, "m": 1.0, "J": 0.2, "ell": 1.0}}
+_VEHICLE_HELP = {"n": "Number of trailers (an integer >= 0).", "M": "Mass of the car B0 (> 0).",
+                 "J0": "B0's moment of inertia about its centre of mass (>= 0).",
+                 "a": "Distance from B0's axle forward to its centre of mass (any sign).",
+                 "m": "Mass of each trailer (> 0).", "J": "Each trailer's moment of inertia about its axle (>= 0).",
+                 "ell": "Rod length (> 0)."}
+
+
+class VehicleOptions:
+    """The seven source-form vehicle flags of a command, their help giving the command's built-in values
+    (``BUILT_IN[name]``): use as ``V = VehicleOptions("demo")`` and ``n: V.n = None`` in the command."""
+
+    def __init__(self, name: str) -> None:
+        for key, value in BUILT_IN[name].items():
+            text = _VEHICLE_HELP[key] + f" Default: {value:g} (the built-in vehicle), or the --config file's value."
+            if key == "n":  # parsed by the Vehicle, so that a bad count gets its message (see parse_count)
+                kind = Annotated[Optional[str], typer.Option("--n", metavar="<int>", help=text)]
+            else:
+                kind = Annotated[Optional[float], typer.Option(f"--{key}", help=text)]
+            setattr(self, key, kind)
+
+
 Json = Annotated[bool, typer.Option("--json", help="Print a JSON object instead of text.")]
 
 

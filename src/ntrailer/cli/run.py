@@ -9,14 +9,17 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
-from .common import (Config, EngineName, Json, OptJ, OptJ0, OptM, Opta, Optell, Optm, OptN, Preset, ProgressBar, app,
+from .common import (Config, EngineName, Json, VehicleOptions, Preset, ProgressBar, app,
                      parse_floats, run_guarded, show_progress, value_of, vehicle_overrides)
+
+#: simulate's vehicle flags, with the built-in vehicle's values in --help
+DEMO = VehicleOptions("demo")
 
 @app.command()
 def simulate(
     config: Config = None,
-    n: OptN = None, M: OptM = None, J0: OptJ0 = None, a: Opta = None, m: Optm = None, J: OptJ = None,
-    ell: Optell = None,
+    n: DEMO.n = None, M: DEMO.M = None, J0: DEMO.J0 = None, a: DEMO.a = None, m: DEMO.m = None, J: DEMO.J = None,
+    ell: DEMO.ell = None,
     u: Annotated[Optional[float], typer.Option("--u", help="Initial speed of B0's axle midpoint. Default: 1.")] = None,
     omega: Annotated[Optional[float], typer.Option("--omega", help="Initial yaw rate of B0. Default: 0.6.")] = None,
     alpha: Annotated[Optional[str], typer.Option(

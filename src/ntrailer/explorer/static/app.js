@@ -249,8 +249,8 @@ const PLOT_CONFIG = { displayModeBar: false, responsive: true };
 const PLOTS = ["plot-alpha", "plot-uw", "plot-energy"];
 function layout(ytitle, xtitle = "time") {
   return { margin: { l: 52, r: 8, t: 6, b: 34 }, height: 170, font: { size: 10 },
-           xaxis: { title: { text: xtitle, standoff: 2 }, zeroline: false },
-           yaxis: { title: { text: ytitle, standoff: 2 } },
+           xaxis: { title: { text: xtitle, standoff: 2 }, zeroline: false, exponentformat: "e" },
+           yaxis: { title: { text: ytitle, standoff: 2 }, exponentformat: "e" },
            legend: { orientation: "h", x: 0, y: 1.02, yanchor: "bottom", font: { size: 10 } }, showlegend: true };
 }
 function plotSeries(id, series, ytitle, t = run.time) {
