@@ -111,3 +111,13 @@ def test_mathematics_is_typeset_by_the_bundled_mathjax(page, kind):
                          "return a.innerText; })()")
     raw = re.findall(r"\$\$|\\\(|\\\[|\\frac|\\alpha|\\sum|\$[^$\s][^$]*\$", text)
     assert raw == [], raw[:10]
+
+
+def test_a_docstrings_equation_number_links_to_the_specification(page):
+    page.goto((SITE / "generated" / "ntrailer.from_torus.html").as_uri(), wait_until="load")
+    links = page.eval_on_selector_all("article a[href*='spec.html#eq-']", "els => els.map(e => [e.textContent, e.href])")
+    assert ["[3.25]", "[3.2]"] == [t for t, _ in links][:2], links  # the docstring cites [3.25], then [3.2]
+    page.click("article a[href*='spec.html#eq-3-25']")
+    page.wait_for_url("**/spec.html#eq-3-25")
+    assert page.text_content("#eq-3-25") == "[3.25]"  # the anchor is the specification's own number
+    assert page.eval_on_selector_all("span.equation-number", "els => els.length") >= 40

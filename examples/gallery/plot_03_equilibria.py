@@ -11,7 +11,7 @@ Where the car's centre of mass sits decides which one is stable.
 # %%
 # The equilibria of one energy level
 # ----------------------------------
-# :func:`ntrailer.analysis.equilibria.equilibria` lists them with their speed ``u`` and kind.
+# :func:`ntrailer.analysis.equilibria` lists them with their speed ``u`` and kind.
 import matplotlib.pyplot as plt
 import numpy as np
 
