@@ -121,3 +121,14 @@ def test_a_docstrings_equation_number_links_to_the_specification(page):
     page.wait_for_url("**/spec.html#eq-3-25")
     assert page.text_content("#eq-3-25") == "[3.25]"  # the anchor is the specification's own number
     assert page.eval_on_selector_all("span.equation-number", "els => els.length") >= 40
+
+
+def test_the_landing_page_shows_a_convoy_the_install_line_and_four_things_to_do(page):
+    _open(page, "landing")
+    assert page.eval_on_selector_all("article img", "els => els.filter(e => e.naturalWidth > 0).length") >= 1
+    assert "make demo" in page.text_content("article")
+    cards = page.eval_on_selector_all(".nt-card", "els => els.map(e => [e.querySelector('strong').textContent, "
+                                                   "e.getBoundingClientRect().width])")
+    assert [c for c, _ in cards] == ["Simulate any convoy", "Plan, follow and reverse", "Watch and drive it",
+                                     "Get the theory's answers"]
+    assert all(w > 250 for _, w in cards)  # two by two across the column, not squeezed
