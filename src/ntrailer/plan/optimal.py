@@ -50,9 +50,9 @@ import numpy as np
 from .. import mechanics
 from ..applied import Inputs, Schedule, drag_force_arrays
 from ..bodies import axles
+from ..engines import choose
 from ..errors import NTrailerError, field_error
 from ..parsing import check_keys, integer, moderate, read_toml
-from ..engines import choose
 from ..records import Record
 from ..schema import trajectory
 from ..simulation import simulate
