@@ -254,7 +254,7 @@ function layout(ytitle, xtitle = "time") {
            legend: { orientation: "h", x: 0, y: 1.02, yanchor: "bottom", font: { size: 10 } }, showlegend: true };
 }
 function plotSeries(id, series, ytitle, t = run.time) {
-  Plotly.react(id, series.map((s) => ({ x: t, y: s.values, name: s.label, mode: "lines", type: "scatter",
+  Plotly.react(id, series.map((s) => ({ x: t.slice(), y: s.values, name: s.label, mode: "lines", type: "scatter",
                                         line: { color: s.color, width: 1.4 } })), layout(ytitle), PLOT_CONFIG);
 }
 function clearPlots() { PLOTS.forEach((id) => Plotly.purge(id)); }
