@@ -250,3 +250,25 @@ def test_lqr_feedback_holds_a_reversing_convoy_on_its_plan():
     assert dev[0] == pytest.approx(offset, rel=1e-9)
     assert held.attrs["final_deviation"] < 1e-3 * offset and dev[len(dev) // 2] < 0.2 * offset
     assert held.attrs["feedback"] == "lqr" and summarize(p, held).final_deviation == held.attrs["final_deviation"]
+
+
+def test_a_sampled_controller_holds_its_correction_and_ramps_its_feedforward():
+    """A digital controller on a lone sled (u' = F / M): the correction -k u read at each sample and held gives
+    the recursion u_{k+1} = (1 - k h / M) u_k exactly; a feedforward c t goes on linearly between samples, so
+    on its own it gives u = c t^2 / (2 M) exactly (closed forms, not the code under test)."""
+    from ntrailer import State
+    from ntrailer.plan.sampled import sampled_run
+
+    M, gain, h = 2.0, 3.0, 0.1
+    sled = Vehicle(mass=[M], inertia=[1.0])
+    times = np.arange(0.0, 2.0 + h / 2, h)
+    run = sampled_run(sled, State(u=1.0, omega=0.0), lambda t, y: (-gain * y[0], 0.0), times)
+    assert np.allclose(run.u.values, (1 - gain * h / M) ** np.arange(len(times)), rtol=1e-9, atol=1e-12)
+    assert np.allclose(run.force.values[:-1], -gain * run.u.values[:-1], rtol=1e-12)  # what was held, recorded
+    c = 0.5
+    ramp = sampled_run(sled, State(u=0.0, omega=0.0), lambda t, y: (c * t, 0.0), times,
+                       feedforward=lambda t: (c * t, 0.0))
+    assert np.allclose(ramp.u.values, c * times**2 / (2 * M), rtol=1e-9, atol=1e-12)
+    held = sampled_run(sled, State(u=0.0, omega=0.0), lambda t, y: (c * t, 0.0), times)  # without: a staircase
+    assert held.u.values[-1] == pytest.approx(c * h * h * np.arange(len(times) - 1).sum() / M, rel=1e-9)
+    assert ramp.attrs["sampled"] == pytest.approx(h)

@@ -23,13 +23,14 @@ import math
 import numpy as np
 
 from .. import mechanics
-from ..applied import Function, Inputs
+from ..applied import Inputs, Schedule
 from ..errors import field_error
 from ..parsing import moderate
 from ..schema import inputs_of, vehicle_of
 from ..simulation import simulate
 from ..state import State
 from .feedback import linearisation
+from .sampled import sampled_run
 
 __all__ = ["PathFollower", "LateralFollower", "follow", "plan_states"]
 
@@ -436,7 +437,9 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     duration : float, optional
         How long to run (default: the plan's duration times 1.25, room to finish when behind).
     dt : float, optional
-        Sample spacing (default: the plan's).
+        Sample spacing (default: the plan's), and the controller's period: it reads the state at each sample and
+        holds its traction and steering (or torque) until the next, as a digital controller does
+        (:func:`ntrailer.plan.sampled.sampled_run`).
     feedback : bool
         Path following (default); False replays the plan's inputs open loop for comparison.
     knots : int
@@ -476,28 +479,21 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     dt = float(ds.time.values[1] - ds.time.values[0]) if dt is None else dt
     inp = inputs_of(ds)
     second = "steer_rate" if v.steered else "torque"
-    if feedback:  # a steered tractor: the lateral part in path coordinates; a torque-steered B0: both inputs by LQR
-        law = LateralFollower(ds, v, knots=knots) if v.steered else PathFollower(ds, v, knots=knots)
-        memo: dict = {}
-
-        def call(t, y):
-            key = (t, np.asarray(y).tobytes())
-            if memo.get("key") != key:
-                memo["key"], memo["value"] = key, law(t, y)
-            return memo["value"]
-        F, w2 = (Function(lambda t, y: float(call(t, y)[0]), name="force"),
-                 Function(lambda t, y: float(call(t, y)[1]), name=second))
-    else:
-        t = ds.time.values  # the plan's inputs, and none after its end (it ends at rest)
-        F = Function(lambda s, y: float(np.interp(s, t, W[:, 0], right=0.0)), tuple(t[1:]), name="force")
-        w2 = Function(lambda s, y: float(np.interp(s, t, W[:, 1], right=0.0)), tuple(t[1:]), name=second)
-    inputs = Inputs(force=F, **{second: w2}, axle_drag=inp.get("axle_drag"), axle_force=inp.get("axle_force"))
     z0 = Y[0]
     pose = dict(alpha=list(z0[2 : 2 + n]), x=float(z0[n + 2] - offset * math.sin(z0[n + 4])),
                 y=float(z0[n + 3] + offset * math.cos(z0[n + 4])), theta=float(z0[n + 4]))
     start = State(s=float(z0[0]), steer=float(z0[1]), **pose) if v.steered else State(u=float(z0[0]),
                                                                                        omega=float(z0[1]), **pose)
-    run = simulate(true, start, duration, dt=dt, engine="scipy", tol=1e-10, inputs=inputs)
+    times = np.arange(0.0, duration + 0.5 * dt, dt)
+    passive = {"axle_drag": inp.get("axle_drag"), "axle_force": inp.get("axle_force")}
+    if feedback:  # a steered tractor: the lateral part in path coordinates; a torque-steered B0: both inputs by LQR
+        law = LateralFollower(ds, v, knots=knots) if v.steered else PathFollower(ds, v, knots=knots)
+        run = sampled_run(true, start, law, times, passive=passive, tol=1e-10, name="path follower")
+    else:  # the plan's inputs as the schedules they are (linear between samples), ramped to none after its end
+        t = np.append(ds.time.values, ds.time.values[-1] + dt)
+        inputs = Inputs(force=Schedule(tuple(t), tuple(np.append(W[:, 0], 0.0))),
+                        **{second: Schedule(tuple(t), tuple(np.append(W[:, 1], 0.0)))}, **passive)
+        run = simulate(true, start, float(times[-1]), dt=dt, engine="auto", tol=1e-10, inputs=inputs)
     P = np.column_stack([ds.axle_x.values[:, -1], ds.axle_y.values[:, -1]])
     Q = np.column_stack([run.axle_x.values[:, -1], run.axle_y.values[:, -1]])
     d = P[1:] - P[:-1]

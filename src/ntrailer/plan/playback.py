@@ -32,6 +32,7 @@ from ..simulation import simulate
 from .feedback import Tracker
 from .planner import motion_of
 from .samples import Interpolant
+from .sampled import sampled_run
 
 __all__ = ["replay"]
 
@@ -49,7 +50,7 @@ class _Memo:
         return self.value
 
 
-def replay(ds, *, path=None, engine: Any = "scipy", tol: float | None = None, dt: float | None = None,
+def replay(ds, *, path=None, engine: Any = "auto", tol: float | None = None, dt: float | None = None,
            progress=None, feedback: Any = None, offset: float = 0.0):
     """Integrate a plan's own ``F(t)``, ``tau(t)`` forward from its initial state (spec §12).
 
@@ -60,7 +61,9 @@ def replay(ds, *, path=None, engine: Any = "scipy", tol: float | None = None, dt
     path : Path, optional
         The path again when the plan's is a Python function (a file cannot hold one).
     engine, tol, dt, progress
-        As for :func:`ntrailer.simulate`; the engine must take Python callables (scipy).
+        As for :func:`ntrailer.simulate`. Open loop, the plan's inputs are Python functions (``auto`` takes scipy);
+        with ``feedback`` the controller is digital: read at each sample (``dt``), its inputs held until the next
+        (:func:`ntrailer.plan.sampled.sampled_run`), so any engine integrates between samples.
     feedback : {None, "lqr"} or Tracker
         ``None``: open loop, the plan's inputs only. ``"lqr"``: hold the convoy on the plan with LQR
         gains on the linearised field (:class:`ntrailer.plan.feedback.Tracker`, its defaults), or a
@@ -103,23 +106,31 @@ def replay(ds, *, path=None, engine: Any = "scipy", tol: float | None = None, dt
             raise field_error("feedback", feedback, "None, 'lqr' or a ntrailer.plan.feedback.Tracker")
         law, kind = _Memo(feedback), "lqr"
 
-    def planned_force(t, y):
-        return float(law(t, y)[0])
-
-    def planned_torque(t, y):
-        return float(law(t, y)[1])
-
-    second = ({"steer_rate": Function(planned_torque, f.breaks, name="steer_rate")} if mo.vehicle.steered
-              else {"torque": Function(planned_torque, f.breaks)})  # a steered tractor: traction and deltadot
-    inputs = Inputs(force=Function(planned_force, f.breaks), **second,
-                    axle_drag=None if mo.drag is None else tuple(mo.drag),
-                    axle_force=None if mo.axle_force is None else tuple(mo.axle_force))
     if dt is None:
         dt = json.loads(ds.attrs["plan"]).get("dt")
     s = mo.state(0.0)
     if offset:
         s = dataclasses.replace(s, x=s.x - offset * np.sin(s.theta), y=s.y + offset * np.cos(s.theta))
-    run = simulate(mo.vehicle, s, mo.law.duration, dt=dt, engine=engine, tol=tol, inputs=inputs, progress=progress)
+    passive = {"axle_drag": None if mo.drag is None else tuple(mo.drag),
+               "axle_force": None if mo.axle_force is None else tuple(mo.axle_force)}
+    if feedback is not None:  # a digital controller: the law read at each sample, held until the next
+        T = mo.law.duration
+        step = T / 1000 if dt is None else float(dt)
+        times = np.append(np.arange(0.0, T, step), T) if T % step > 1e-9 * T else np.arange(0.0, T + 0.5 * step, step)
+        run = sampled_run(mo.vehicle, s, law, times, feedforward=feedback.inputs, passive=passive, engine=engine, tol=tol, progress=progress,
+                          name="LQR tracker")
+    else:
+        def planned_force(t, y):
+            return float(law(t, y)[0])
+
+        def planned_torque(t, y):
+            return float(law(t, y)[1])
+
+        second = ({"steer_rate": Function(planned_torque, f.breaks, name="steer_rate")} if mo.vehicle.steered
+                  else {"torque": Function(planned_torque, f.breaks)})  # a steered tractor: traction and deltadot
+        inputs = Inputs(force=Function(planned_force, f.breaks), **second, **passive)
+        run = simulate(mo.vehicle, s, mo.law.duration, dt=dt, engine=engine, tol=tol, inputs=inputs,
+                       progress=progress)
     want = mo.at(run.time.values)["points"][:, -1]
     dev = np.hypot(run.axle_x[:, -1].values - want[:, 0], run.axle_y[:, -1].values - want[:, 1])
     run["deviation"] = (("time",), dev, {"long_name": "distance of the last axle midpoint from its planned position"})

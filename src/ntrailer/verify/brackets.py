@@ -93,45 +93,56 @@ class Angle:
 
 
 class _Jets:
-    """Truncated Taylor jets in n variables, total degree <= K, as dense int64 arrays mod p."""
+    """Truncated Taylor jets in n variables as dense int64 arrays mod p: a jet of total degree <= c has shape
+    ``(c + 1,) * n``. A bracket of length L is differentiated at most S - L more times on the way to a bracket
+    of length S, so its jet is kept to degree S - L (``c`` in ``mul``): the long brackets, most of them, are
+    short jets."""
 
     def __init__(self, n: int, K: int):
         self.n, self.K = n, K
-        grids = np.indices((K + 1,) * n) if n else np.zeros((0,), dtype=int)
-        self.mask = (grids.sum(axis=0) <= K) if n else np.ones((), dtype=bool)
         self.shape = (K + 1,) * n
+        self._masks: dict[int, np.ndarray] = {}
 
-    def zero(self):
-        return np.zeros(self.shape, dtype=np.int64)
+    def mask(self, c: int):
+        if c not in self._masks:
+            self._masks[c] = (np.indices((c + 1,) * self.n).sum(axis=0) <= c) if self.n else np.ones((), bool)
+        return self._masks[c]
+
+    def zero(self, c: int | None = None):
+        return np.zeros(self.shape if c is None else (c + 1,) * self.n, dtype=np.int64)
 
     def const(self, v: int):
         z = self.zero()
         z[(0,) * self.n] = v % P
         return z
 
-    def mul(self, a, b):
+    def trunc(self, a, c: int):
+        """``a`` to total degree ``c``."""
+        return a[(slice(0, c + 1),) * self.n] * self.mask(c) if self.n else a
+
+    def mul(self, a, b, c: int | None = None):
+        """The product to total degree ``c`` (default: the jets' own degree)."""
         if not self.n:
             return a * b % P
-        out = self.zero()
-        K = self.K
+        c = self.K if c is None else c
+        a, b = self.trunc(a, c), self.trunc(b, c)
+        out = self.zero(c)
         for idx in np.argwhere(a != 0):
-            if idx.sum() > K:
-                continue
-            src = tuple(slice(0, K + 1 - i) for i in idx)
-            dst = tuple(slice(i, K + 1) for i in idx)
+            src = tuple(slice(0, c + 1 - i) for i in idx)
+            dst = tuple(slice(i, c + 1) for i in idx)
             out[dst] = (out[dst] + int(a[tuple(idx)]) * b[src]) % P
-        out[~self.mask] = 0
+        out[~self.mask(c)] = 0
         return out
 
     def diff(self, a, k: int):
-        out = self.zero()
-        K = self.K
-        src = [slice(None)] * self.n
-        dst = [slice(None)] * self.n
-        src[k], dst[k] = slice(1, K + 1), slice(0, K)
-        w = np.arange(1, K + 1, dtype=np.int64).reshape([-1 if i == k else 1 for i in range(self.n)])
-        out[tuple(dst)] = a[tuple(src)] * w % P
-        return out
+        """d/dh_k: a jet of degree c becomes one of degree c - 1."""
+        c = a.shape[0] - 1
+        if c == 0:
+            return self.zero(0)
+        src = [slice(0, c)] * self.n
+        src[k] = slice(1, c + 1)
+        w = np.arange(1, c + 1, dtype=np.int64).reshape([-1 if i == k else 1 for i in range(self.n)])
+        return a[tuple(src)] * w % P * self.mask(c - 1)
 
     def trig(self, angle: Angle, k: int):
         """Jets of cos(alpha*_k + h_k) and sin(alpha*_k + h_k)."""
@@ -252,18 +263,18 @@ def _growth(n: int, alpha: list[Angle], S: int) -> list[int]:
     Z1 = [one, zero, zero, *A]
     Z2 = [zero, zero, one] + ([one] + [zero] * (n - 1) if n else [])
 
-    def apply(b, g):  # X(g) = sum_k b_k dg/dh_k
-        out = J.zero()
+    def apply(b, g, c):  # X(g) = sum_k b_k dg/dh_k, to degree c
+        out = J.zero(c)
         for k in range(n):
             if b[3 + k].any():
-                out = (out + J.mul(b[3 + k], J.diff(g, k))) % P
+                out = (out + J.mul(b[3 + k], J.diff(g, k), c)) % P
         return out
 
-    def bracket(X, Y):
-        par = (apply(X, Y[0]) - apply(Y, X[0]) - J.mul(X[2], Y[1]) + J.mul(X[1], Y[2])) % P
-        perp = (apply(X, Y[1]) - apply(Y, X[1]) + J.mul(X[2], Y[0]) - J.mul(X[0], Y[2])) % P
-        th = (apply(X, Y[2]) - apply(Y, X[2])) % P
-        al = [(apply(X, Y[3 + k]) - apply(Y, X[3 + k])) % P for k in range(n)]
+    def bracket(X, Y, c):  # to degree c
+        par = (apply(X, Y[0], c) - apply(Y, X[0], c) - J.mul(X[2], Y[1], c) + J.mul(X[1], Y[2], c)) % P
+        perp = (apply(X, Y[1], c) - apply(Y, X[1], c) + J.mul(X[2], Y[0], c) - J.mul(X[0], Y[2], c)) % P
+        th = (apply(X, Y[2], c) - apply(Y, X[2], c)) % P
+        al = [(apply(X, Y[3 + k], c) - apply(Y, X[3 + k], c)) % P for k in range(n)]
         return [par, perp, th, *al]
 
     memo = {"1": Z1, "2": Z2}
@@ -271,7 +282,7 @@ def _growth(n: int, alpha: list[Angle], S: int) -> list[int]:
     def field(w):
         if w not in memo:
             u, v = _standard_factor(w)
-            memo[w] = bracket(field(u), field(v))
+            memo[w] = bracket(field(u), field(v), S - len(w))
         return memo[w]
 
     vectors, growth = [], []
