@@ -272,3 +272,34 @@ def test_a_sampled_controller_holds_its_correction_and_ramps_its_feedforward():
     held = sampled_run(sled, State(u=0.0, omega=0.0), lambda t, y: (c * t, 0.0), times)  # without: a staircase
     assert held.u.values[-1] == pytest.approx(c * h * h * np.arange(len(times) - 1).sum() / M, rel=1e-9)
     assert ramp.attrs["sampled"] == pytest.approx(h)
+
+
+def test_the_plan_figure_draws_the_maneuvers_road_and_every_body():
+    """The lane change's road: edges half a lane outside both lanes' centres (the shift apart), the centre
+    line dashed between them; the bay holds the last body's footprint at the end (shapely); the panels say
+    their units."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Polygon as Patch
+    from shapely.geometry import Polygon
+
+    from ntrailer.plan.optimal import default_footprints, footprint_polygons
+    from ntrailer.plot.plan import plot_plan
+
+    v = truck()
+    fig = plot_plan(plan(v, lane_change(width=3.0), speed=1.0, dt=0.5))
+    plane = fig.axes[0]
+    flat = {round(float(l.get_ydata()[0]), 9): l.get_linestyle() for l in plane.lines
+            if len(l.get_ydata()) == 2 and np.ptp(l.get_ydata()) == 0}
+    assert {-1.5, 4.5} <= set(flat) and flat[1.5] == "--" and flat[-1.5] == "-"
+    bodies = [p for p in plane.patches if isinstance(p, Patch) and p.get_zorder() == 2]
+    assert len({p.get_facecolor()[:3] for p in bodies}) == v.n + 1  # every body its own colour
+    assert len(bodies) % (v.n + 1) == 0 and len(bodies) >= 5 * (v.n + 1)  # at every snapshot
+    assert "mass·length/time²" in fig.axes[1].get_ylabel() and "time units" in fig.axes[-1].get_xlabel()
+    plt.close(fig)
+    ds = plan(v, reverse_into_bay(6.0), speed=1.0, dt=0.5)
+    fig = plot_plan(ds)
+    fp = default_footprints(v)
+    last = Polygon(footprint_polygons(fp, ds.axle_x.values[-1], ds.axle_y.values[-1], ds.heading.values[-1])[-1])
+    bays = [Polygon(p.get_xy()) for p in fig.axes[0].patches if isinstance(p, Patch) and p.get_zorder() == 0]
+    assert any(b.contains(last) and b.area < 30 * last.area for b in bays)  # a bay (16 times it), not the road (600)
+    plt.close(fig)

@@ -8,9 +8,8 @@ import numpy as np
 import xarray as xr
 
 from . import common  # noqa: F401  (selects the headless backend)
-from ..plan.optimal import footprint_polygons
+from ..plan.optimal import default_footprints, footprint_polygons
 from ..schema import vehicle_of
-from .common import drawing_scale
 
 __all__ = ["plot_plan", "plot_scene"]
 
@@ -46,7 +45,7 @@ def plot_plan(ds: xr.Dataset, replayed: xr.Dataset | None = None, *, snapshots: 
     3
     """
     import matplotlib.pyplot as plt
-
+    from matplotlib.patches import Polygon as Patch
 
     info = json.loads(ds.attrs["plan"])
     v, n = vehicle_of(ds), int(ds.attrs["n"])
@@ -55,54 +54,129 @@ def plot_plan(ds: xr.Dataset, replayed: xr.Dataset | None = None, *, snapshots: 
     fig = plt.figure(figsize=(11, 4.2 + 1.9 * rows), layout="constrained")
     grid = fig.add_gridspec(2 + rows, 1, height_ratios=[2.2, 2.2] + [1] * rows)
     ax = fig.add_subplot(grid[:2, 0])
-    ax.plot(ds.axle_x[:, n], ds.axle_y[:, n], color="k", lw=1.4, label=f"B{n}'s axle: the planned path")
-    if n:
-        ax.plot(ds.axle_x[:, 0], ds.axle_y[:, 0], color="0.55", lw=0.9, ls="--", label="B0's axle")
-    if replayed is not None:
-        ax.plot(replayed.axle_x[:, n], replayed.axle_y[:, n], color="C3", lw=0.9, ls=":",
-                label=f"B{n}'s axle, replayed")
-    ell = drawing_scale(v)
-    half = 0.18 * ell
-    cmap = plt.get_cmap("viridis")
+    fp = default_footprints(v)
+    P = np.column_stack([ds.axle_x.values[:, n], ds.axle_y.values[:, n]])
+    every = np.column_stack([ds.axle_x.values.ravel(), ds.axle_y.values.ravel()])
+    road(ax, info["path"], P, every, fp)
+    colors = plt.get_cmap("tab10")
     idx = np.unique(np.linspace(0, len(t) - 1, snapshots).astype(int))
-    for j, i in enumerate(idx):
-        col = cmap(j / max(len(idx) - 1, 1))
-        xs, ys, hs = ds.axle_x[i].values, ds.axle_y[i].values, ds.heading[i].values
-        for k in range(n + 1):  # each body: a box from its axle to its hitch (B0: a nose ahead)
-            front = (0.45 * ell + max(v.com[0], 0.0)) if k == 0 else 0.8 * v.drawbar[k - 1]
-            back = 0.25 * ell
-            e, l_ = np.array([np.cos(hs[k]), np.sin(hs[k])]), np.array([-np.sin(hs[k]), np.cos(hs[k])])
-            c = np.array([xs[k], ys[k]])
-            box = np.array([c - back * e - half * l_, c + front * e - half * l_, c + front * e + half * l_,
-                            c - back * e + half * l_, c - back * e - half * l_])
-            ax.plot(box[:, 0], box[:, 1], color=col, lw=1.2 if k else 1.8)
-        ax.plot(xs, ys, "-o", color=col, ms=2.5, lw=0.8, label=f"t = {t[i]:.3g}")
+    labelled, span = [], float(np.ptp(every[:, 0]) + np.ptp(every[:, 1])) or 1.0
+    for j, i in enumerate(idx):  # every body its own colour, later snapshots stronger
+        shade = 0.25 + 0.75 * j / max(len(idx) - 1, 1)
+        for k, b in enumerate(footprint_polygons(fp, ds.axle_x.values[i], ds.axle_y.values[i], ds.heading.values[i])):
+            ax.add_patch(Patch(b, closed=True, fc=colors(k % 10), alpha=0.15 + 0.3 * shade, ec=colors(k % 10),
+                               lw=1.0, zorder=2, label=("B0 (the car)" if k == 0 else f"B{k}") if j == len(idx) - 1
+                               else None))
+        here = np.array([float(ds.axle_x[i, 0]), float(ds.axle_y[i, 0])])
+        if not labelled or min(np.hypot(*(here - q)) for q in labelled) > 0.07 * span:  # no labels on each other
+            labelled.append(here)
+            ax.annotate(f"t = {t[i]:.3g}", tuple(here), xytext=(0, 9), textcoords="offset points", fontsize=7,
+                        ha="center", color="0.25", zorder=4)
+    ax.plot(P[:, 0], P[:, 1], color="k", lw=1.3, zorder=3, label=f"B{n}'s axle: the planned path")
+    if n:
+        ax.plot(ds.axle_x[:, 0], ds.axle_y[:, 0], color="0.45", lw=0.9, ls="--", zorder=3, label="B0's axle")
+    if replayed is not None:
+        ax.plot(replayed.axle_x[:, n], replayed.axle_y[:, n], color="C3", lw=0.9, ls=":", zorder=3,
+                label=f"B{n}'s axle, replayed")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x (length units)")
+    ax.autoscale_view()
+    ax.set_xlabel("x (length units; m for SI vehicles)")
     ax.set_ylabel("y (length units)")
     desc = info["path"].get("maneuver") or ("waypoints" if "waypoints" in info["path"] else "curve")
-    ax.set_title(f"n = {n}: {desc}, {info['direction']}, {info['length']:.4g} long in {info['duration']:.4g}")
+    ax.set_title(f"n = {n}: {desc}, {info['direction']}: the last axle travels {info['length']:.4g} length units "
+                 f"in {info['duration']:.4g} time units")
     ax.legend(fontsize=7, loc="best", ncol=2)
 
     a1 = fig.add_subplot(grid[2, 0])
     a1.plot(t, ds.force, lw=1.2, color="C0")
     a1.axhline(0, color="0.7", lw=0.6)
-    a1.set_ylabel("F (traction)")
+    a1.set_ylabel("traction F\n(mass·length/time²)", fontsize=8)
     a1.tick_params(labelbottom=False)
     a2 = fig.add_subplot(grid[3, 0], sharex=a1)
-    a2.plot(t, ds.torque, lw=1.2, color="C1")
+    if "steer_rate" in ds and v.steered:
+        a2.plot(t, ds.steer_rate, lw=1.2, color="C1")
+        a2.set_ylabel("steering rate\n(rad/time)", fontsize=8)
+    else:
+        a2.plot(t, ds.torque, lw=1.2, color="C1")
+        a2.set_ylabel("yaw torque τ\n(mass·length²/time²)", fontsize=8)
     a2.axhline(0, color="0.7", lw=0.6)
-    a2.set_ylabel("τ (yaw torque)")
     if replayed is not None:
         a2.tick_params(labelbottom=False)
         a3 = fig.add_subplot(grid[4, 0], sharex=a1)
         dev = np.maximum(replayed.deviation.values, 1e-17)
         a3.semilogy(replayed.time, dev, lw=1.1, color="C3")
-        a3.set_ylabel("replay: |Δp_n|")
-        a3.set_xlabel("time")
+        a3.set_ylabel("replayed last axle\nfrom its plan (length)", fontsize=8)
+        a3.set_xlabel("t (time units)")
     else:
-        a2.set_xlabel("time")
+        a2.set_xlabel("t (time units)")
     return fig
+
+
+def road(ax, path: dict, P: np.ndarray, every: np.ndarray, footprints: np.ndarray) -> None:
+    """Draw a built-in maneuver's road under a plan: a lane change's two lanes (edges solid, the centre line
+    dashed, each lane as wide as the shift), a u-turn's lane out and lane back (three times the widest body) with
+    the turning area at their end, a reverse-into-bay's road and
+    its bay (1.6 times the widest body, as deep as the last straight run plus the last body's rear overhang).
+
+    ``path`` is the plan's record of its path (``attrs["plan"]["path"]``), ``P`` the last axle's samples,
+    ``every`` every axle's (the road's extent), ``footprints`` the bodies' ``(front, rear, width)``.
+    Waypoints and curves have no road: nothing is drawn."""
+    from matplotlib.patches import Polygon as Patch
+
+    m = path.get("maneuver")
+    edge = dict(color="0.35", lw=1.4, zorder=1, solid_capstyle="butt")
+    centre = dict(color="0.55", lw=1.0, ls=(0, (6, 5)), zorder=1)
+    body_width = float(np.max(footprints[:, 2]))
+    x0, x1 = float(every[:, 0].min()), float(every[:, 0].max())
+    pad = 0.06 * max(x1 - x0, 1e-12)
+    xs = [x0 - pad, x1 + pad]
+    if m == "lane-change":  # two lanes, each as wide as the shift between their centres
+        shift = float(path["width"])
+        y0 = float(P[0, 1])
+        lo, hi = sorted((y0, y0 + shift))
+        half = 0.5 * abs(shift) if shift else body_width
+        ax.fill_between(xs, lo - half, hi + half, color="0.93", zorder=0, lw=0)
+        for y in (lo - half, hi + half):
+            ax.plot(xs, [y, y], **edge)
+        ax.plot(xs, [0.5 * (lo + hi)] * 2, **centre)
+        ax.plot([], [], color="0.35", lw=1.4, label="road edges, lane centre line (dashed)")
+    elif m == "u-turn":  # a lane out and a lane back, 2 radius apart, with room to turn at the end
+        y0, R = float(P[0, 1]), float(path["radius"])
+        half = 1.5 * body_width
+        turn = float(P[0, 0]) + float(path.get("lead") or R)  # where the turn starts
+        ax.fill_between(xs, y0 - half, y0 + 2 * R + half, color="0.93", zorder=0, lw=0)
+        for y in (y0 - half, y0 + 2 * R + half):
+            ax.plot(xs, [y, y], **edge)
+        if 2 * R > 2 * half:  # the space between the lanes, up to the turning area
+            ax.fill_between([xs[0], turn], y0 + half, y0 + 2 * R - half, color="white", zorder=0, lw=0)
+            for y in (y0 + half, y0 + 2 * R - half):
+                ax.plot([xs[0], turn], [y, y], **edge)
+        ax.plot([], [], color="0.35", lw=1.4, label="the lanes and the turning area")
+    elif m == "reverse-into-bay":
+        depth = float(path.get("depth") or path.get("radius"))
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(P, axis=0).T))])
+        tail = P[np.searchsorted(arc, arc[-1] - 0.5 * depth)]
+        d = P[-1] - tail
+        d = d / max(float(np.hypot(*d)), 1e-300)  # into the bay
+        r = np.array([-d[1], d[0]])
+        mouth = P[-1] - depth * d
+        w = 0.8 * body_width
+        back = P[-1] + (float(footprints[-1, 1]) + 0.1 * depth) * d
+        h = float((P[0] - mouth) @ -d)  # the start's distance out from the bay's mouth: the road's near lane
+        reach = float(np.max(np.abs((every - mouth) @ r))) + pad
+        bay = np.array([mouth + w * r, back + w * r, back - w * r, mouth - w * r])
+        lane = 1.5 * body_width
+        far = mouth - (h + lane) * d
+        ax.add_patch(Patch(np.array([mouth - reach * r, mouth + reach * r, far + reach * r, far - reach * r]),
+                           closed=True, fc="0.93", ec="none", zorder=0))
+        ax.add_patch(Patch(bay, closed=True, fc="0.93", ec="none", zorder=0))
+        ax.plot(*bay.T, **edge)
+        for sgn in (1, -1):  # the road's near edge, broken by the bay's mouth, and its far edge
+            ax.plot(*np.array([mouth + sgn * w * r, mouth + sgn * reach * r]).T, **edge)
+        ax.plot(*np.array([far - reach * r, far + reach * r]).T, **edge)
+        if h > 3 * lane:  # room for a second lane between the bay and the start's
+            ax.plot(*np.array([mouth - (h - lane) * d - reach * r, mouth - (h - lane) * d + reach * r]).T, **centre)
+        ax.plot([], [], color="0.35", lw=1.4, label="road edges and the bay")
 
 
 def plot_scene(ds: xr.Dataset, *, snapshots: int = 8):
