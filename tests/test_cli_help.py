@@ -126,3 +126,12 @@ def test_help_has_no_brace_placeholders_and_every_fixed_set_is_a_choice(name):
     for p in COMMANDS[name].params:
         if p.param_type_name == "option" and re.search(r"\bone of\b", p.help or ""):
             assert hasattr(p.type, "choices"), f"{name} {p.opts[0]} lists its values in prose, not as a choice"
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_help_at_80_columns_never_splits_a_word_at_its_hyphen(name):
+    out = runner.invoke(app, [name, "--help"], terminal_width=80).output
+    wide = [line for line in out.splitlines() if len(line) > 80]
+    assert all(len(line.split()) <= 2 for line in wide), wide  # only an option and its choices, unbreakable
+    split = [line for line in out.splitlines() if re.search(r"[A-Za-z]-$", line)]
+    assert not split, split  # e.g. "--axle-" at a line's end and "drag" on the next

@@ -132,7 +132,17 @@ def ensemble(vehicles: Vehicle | Sequence[Vehicle], states, t_final: float, *,
     Returns
     -------
     xarray.Dataset
-        Dimension ``trajectory`` (and ``trailer``); variables per observable.
+        Dimension ``trajectory`` (one per state) and, for the shape's variables, ``trailer`` (1..n); the
+        variables of each observable asked (:func:`observable_variables`):
+
+        - ``final_state``: ``u_final``, ``omega_final``, ``alpha_final(trajectory, trailer)``, ``x_final``,
+          ``y_final``, ``theta_final``, the state at ``t_final`` (a steered ensemble: ``front_speed_final``,
+          ``steer_final`` too);
+        - ``time_average``: ``u_mean``, ``omega_mean``, ``alpha_mean(trajectory, trailer)``, the means over
+          ``[0, t_final]``;
+        - ``energy_error``: the relative energy error (the energy balance's, with inputs);
+        - ``settle_time``, ``period`` (time) and ``rotation_number`` (turns per period): NaN where the event
+          does not happen before ``t_final``.
 
     Raises
     ------

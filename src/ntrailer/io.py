@@ -642,7 +642,8 @@ def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
     Returns
     -------
     xarray.Dataset
-        With the ``ntrailer`` accessor.
+        The Trajectory as it was saved: :func:`ntrailer.simulate`'s variables and attributes
+        (:mod:`ntrailer.schema`; a plan's too), with the ``ntrailer`` accessor.
 
     Raises
     ------

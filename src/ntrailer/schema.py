@@ -121,6 +121,8 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
     Returns
     -------
     xarray.Dataset
+        Coordinates ``time``, ``trailer`` (1..n), ``body`` (0..n); the variables of :data:`VARIABLES` the states
+        give (``force`` to ``work`` with applied forces); ``attrs`` the vehicle, the inputs and ``attrs``.
 
     Examples
     --------

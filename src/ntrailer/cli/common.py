@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import importlib
 import re
 import signal
 import sys
@@ -11,6 +13,7 @@ from pathlib import Path
 from typing import Annotated, Any, Callable, Optional
 
 import typer
+import typer.core
 
 from ..errors import NTrailerError
 from ..parsing import parse_floats
@@ -48,7 +51,64 @@ def value_of(option: Any) -> Any:
 Maneuver, Scene, Preset, EngineName, Form, Direction, Method, Feedback = (
     choice(k) for k in ("maneuver", "scene", "preset", "engine", "form", "direction", "method", "feedback"))
 
-app = typer.Typer(
+class _HelpFormatter(typer.Context.formatter_class):
+    """The help formatter of Typer's click, wrapping whole words: ``--axle-drag`` or ``reverse-into-bay`` is never
+    split at its hyphen across two lines (click's wrapper breaks on hyphens, and ``wrap_text`` has no option)."""
+
+    @contextlib.contextmanager
+    def _whole_words(self):
+        try:  # the text wrapper of the click this formatter comes from (Typer's own, or click)
+            textwrap = importlib.import_module(typer.Context.formatter_class.__module__.rsplit(".", 1)[0]
+                                               + "._textwrap")
+            base = textwrap.TextWrapper
+        except (ImportError, AttributeError):  # another layout: its own wrapping
+            yield
+            return
+
+        class WholeWords(base):
+            def __init__(self, *args, **kwargs):
+                kwargs["break_on_hyphens"] = False
+                super().__init__(*args, **kwargs)
+        textwrap.TextWrapper = WholeWords
+        try:
+            yield
+        finally:
+            textwrap.TextWrapper = base
+
+    def write_usage(self, *args, **kwargs):
+        with self._whole_words():
+            super().write_usage(*args, **kwargs)
+
+    def write_text(self, *args, **kwargs):
+        with self._whole_words():
+            super().write_text(*args, **kwargs)
+
+    def write_dl(self, *args, **kwargs):
+        with self._whole_words():
+            super().write_dl(*args, **kwargs)
+
+
+class _Context(typer.Context):
+    formatter_class = _HelpFormatter
+
+
+class _Command(typer.core.TyperCommand):
+    context_class = _Context
+
+
+class _Group(typer.core.TyperGroup):
+    context_class = _Context
+
+
+class _Typer(typer.Typer):
+    """The app: every command's help wrapped by :class:`_HelpFormatter`."""
+
+    def command(self, *args, cls=None, **kwargs):
+        return super().command(*args, cls=cls or _Command, **kwargs)
+
+
+app = _Typer(
+    cls=_Group,
     name="ntrailer",
     # default_map: the root's own --help flag gets a bool when absent, so Typer does not build a pydantic
     # adapter to coerce its None (that import was a third of every `ntrailer CMD --help`)

@@ -591,7 +591,8 @@ def replay_controls(vehicle: Vehicle, sol: dict, start: State, *, dt: float, inp
     Returns
     -------
     xarray.Dataset
-        The replayed Trajectory.
+        The replayed Trajectory: :func:`ntrailer.simulate`'s variables (:mod:`ntrailer.schema`), the
+        controls as ``force`` and ``torque`` (a steered tractor's ``steer_rate``).
 
     Examples
     --------
