@@ -123,6 +123,8 @@ def test_every_vehicle_flag_shows_its_built_in_value(name, preset_name):
 def test_help_has_no_brace_placeholders_and_every_fixed_set_is_a_choice(name):
     out = runner.invoke(app, [name, "--help"]).output
     assert not re.search(r"\{[a-z_]+\}", out), out  # Typer's {run}: an argument without a metavar
+    usage = out.split("\n\n", 1)[0]
+    assert "{" not in usage and "}" not in usage, usage  # Typer's {RUN.nc}: a required argument in braces
     for p in COMMANDS[name].params:
         if p.param_type_name == "option" and re.search(r"\bone of\b", p.help or ""):
             assert hasattr(p.type, "choices"), f"{name} {p.opts[0]} lists its values in prose, not as a choice"

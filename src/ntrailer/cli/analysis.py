@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
-from .common import (Config, Form, Json, VehicleOptions, ProgressBar, fmt_values, vehicle_from,
+from .common import (Form, Json, ProgressBar, VehicleConfig, VehicleOptions, fmt_values, vehicle_from,
                      app, parse_floats, run_guarded, show_progress, value_of)
 
 #: the vehicle flags of each command, with its built-in vehicle's values in --help
@@ -18,7 +18,7 @@ DEMO, CIRCLES, ONE = VehicleOptions("demo"), VehicleOptions("circles"), VehicleO
 @app.command()
 def equilibria(
     energy: Annotated[float, typer.Option("--energy", help="Energy level E > 0.")],
-    config: Config = None,
+    config: VehicleConfig = None,
     n: DEMO.n = None, M: DEMO.M = None, J0: DEMO.J0 = None, a: DEMO.a = None, m: DEMO.m = None, J: DEMO.J = None,
     ell: DEMO.ell = None,
     physical_only: Annotated[bool, typer.Option("--physical-only", help="Only sigma_1 = ... = sigma_n = +1 (no folded bodies).")] = False,
@@ -79,7 +79,7 @@ def equilibria(
 def circles(
     u0: Annotated[float, typer.Option("--u0", help="Speed of B0 (either sign).")],
     omega0: Annotated[float, typer.Option("--omega0", help="Yaw rate (!= 0).")],
-    config: Config = None,
+    config: VehicleConfig = None,
     n: CIRCLES.n = None, M: CIRCLES.M = None, J0: CIRCLES.J0 = None, a: CIRCLES.a = None, m: CIRCLES.m = None,
     J: CIRCLES.J = None, ell: CIRCLES.ell = None,
     physical_only: Annotated[bool, typer.Option("--physical-only", help="Only the branch with every cos(alpha_k) > 0.")] = False,
@@ -128,7 +128,7 @@ def circles(
 def one_trailer_cmd(
     energy: Annotated[float, typer.Option("--energy", help="Energy E >= J0 omega0^2 / 2.")],
     omega0: Annotated[float, typer.Option("--omega0", help="Yaw rate (either sign, != 0).")],
-    config: Config = None,
+    config: VehicleConfig = None,
     M: ONE.M = None, J0: ONE.J0 = None, m: ONE.m = None, J: ONE.J = None, ell: ONE.ell = None,
     json_: Json = False,
 ) -> None:

@@ -95,6 +95,11 @@ class _Context(typer.Context):
 class _Command(typer.core.TyperCommand):
     context_class = _Context
 
+    def collect_usage_pieces(self, ctx):
+        """The usage line as click and POSIX write it: a required argument bare (``RUN.nc``), an optional one in
+        brackets; Typer's braces (``{RUN.nc}``) read as a placeholder to fill in."""
+        return [re.sub(r"^\{(.+)\}((?:\.\.\.)?)$", r"\1\2", piece) for piece in super().collect_usage_pieces(ctx)]
+
 
 class _Group(typer.core.TyperGroup):
     context_class = _Context
@@ -217,9 +222,19 @@ def show_progress(quiet: bool) -> bool:
 # -- shared options -------------------------------------------------------------------------------
 # Vehicle flags default to the command's built-in vehicle (its value shown in --help), or to the --config
 # file's value when one is given; flags override the file.
-Config = Annotated[Optional[Path], typer.Option(
-    "--config", help="Scenario TOML with tables [vehicle], [initial], [run]; flags override it. Default: none "
-    "(built-in values).")]
+def config_option(reads: str):
+    """The ``--config`` option of a command that reads the scenario file's tables ``reads`` (said in its help)."""
+    return Annotated[Optional[Path], typer.Option(
+        "--config", help=f"Scenario TOML; this command reads {reads}; flags override it. Default: none (built-in "
+        "values).")]
+
+
+Config = config_option("its tables [vehicle], [initial], [run] and [inputs]")
+#: plan: a plan starts at rest on its path and finds its own traction
+PlanConfig = config_option("[vehicle] and [inputs]'s axle_drag and axle_force (a file with [initial] or [run] is "
+                           "refused: a plan starts at rest on its path and finds its own inputs)")
+#: the analyses: the vehicle alone
+VehicleConfig = config_option("[vehicle] (the other tables are not used)")
 
 #: The built-in vehicles of the analysis and run commands, in the source's form (``ntrailer.vehicle.preset``'s
 #: ``demo``, ``circles`` and ``one-trailer``; tests/test_cli_help.py holds them equal). Written out here so that

@@ -9,13 +9,13 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
-from .common import (Config, Direction, Feedback, Json, Maneuver, Method, Preset, ProgressBar, Scene, app, run_guarded,
-                     show_progress, value_of)
+from .common import (Direction, Feedback, Json, Maneuver, Method, PlanConfig, Preset, ProgressBar, Scene, app,
+                     run_guarded, show_progress, value_of)
 
 
 @app.command()
 def plan(
-    config: Config = None,
+    config: PlanConfig = None,
     waypoints: Annotated[Optional[Path], typer.Option(
         "--waypoints", help="CSV with columns x,y: points the last axle passes through, joined by a smooth "
         "B-spline. Default: none (a maneuver).")] = None,
