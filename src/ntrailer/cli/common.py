@@ -51,49 +51,34 @@ def value_of(option: Any) -> Any:
 Maneuver, Scene, Preset, EngineName, Form, Direction, Method, Feedback = (
     choice(k) for k in ("maneuver", "scene", "preset", "engine", "form", "direction", "method", "feedback"))
 
-class _HelpFormatter(typer.Context.formatter_class):
-    """The help formatter of Typer's click, wrapping whole words: ``--axle-drag`` or ``reverse-into-bay`` is never
-    split at its hyphen across two lines (click's wrapper breaks on hyphens, and ``wrap_text`` has no option)."""
+@contextlib.contextmanager
+def _whole_words():
+    """While help is formatted: wrap whole words, so that ``--axle-drag`` or ``reverse-into-bay`` is never split at
+    its hyphen across two lines (click's wrapper breaks on hyphens, and its ``wrap_text`` has no option)."""
+    try:  # the text wrapper of the click Typer formats with (its own copy, or click)
+        textwrap = importlib.import_module(typer.Context.formatter_class.__module__.rsplit(".", 1)[0] + "._textwrap")
+        base = textwrap.TextWrapper
+    except (ImportError, AttributeError):  # another layout: its own wrapping
+        yield
+        return
 
-    @contextlib.contextmanager
-    def _whole_words(self):
-        try:  # the text wrapper of the click this formatter comes from (Typer's own, or click)
-            textwrap = importlib.import_module(typer.Context.formatter_class.__module__.rsplit(".", 1)[0]
-                                               + "._textwrap")
-            base = textwrap.TextWrapper
-        except (ImportError, AttributeError):  # another layout: its own wrapping
-            yield
-            return
-
-        class WholeWords(base):
-            def __init__(self, *args, **kwargs):
-                kwargs["break_on_hyphens"] = False
-                super().__init__(*args, **kwargs)
-        textwrap.TextWrapper = WholeWords
-        try:
-            yield
-        finally:
-            textwrap.TextWrapper = base
-
-    def write_usage(self, *args, **kwargs):
-        with self._whole_words():
-            super().write_usage(*args, **kwargs)
-
-    def write_text(self, *args, **kwargs):
-        with self._whole_words():
-            super().write_text(*args, **kwargs)
-
-    def write_dl(self, *args, **kwargs):
-        with self._whole_words():
-            super().write_dl(*args, **kwargs)
-
-
-class _Context(typer.Context):
-    formatter_class = _HelpFormatter
+    class WholeWords(base):
+        def __init__(self, *args, **kwargs):
+            kwargs["break_on_hyphens"] = False
+            super().__init__(*args, **kwargs)
+    textwrap.TextWrapper = WholeWords
+    try:
+        yield
+    finally:
+        textwrap.TextWrapper = base
 
 
 class _Command(typer.core.TyperCommand):
-    context_class = _Context
+    """A command whose help wraps whole words and writes a required argument bare."""
+
+    def format_help(self, ctx, formatter):
+        with _whole_words():
+            super().format_help(ctx, formatter)
 
     def collect_usage_pieces(self, ctx):
         """The usage line as click and POSIX write it: a required argument bare (``RUN.nc``), an optional one in
@@ -102,11 +87,15 @@ class _Command(typer.core.TyperCommand):
 
 
 class _Group(typer.core.TyperGroup):
-    context_class = _Context
+    """The root: its help wraps whole words."""
+
+    def format_help(self, ctx, formatter):
+        with _whole_words():
+            super().format_help(ctx, formatter)
 
 
 class _Typer(typer.Typer):
-    """The app: every command's help wrapped by :class:`_HelpFormatter`."""
+    """The app: every command a :class:`_Command`."""
 
     def command(self, *args, cls=None, **kwargs):
         return super().command(*args, cls=cls or _Command, **kwargs)

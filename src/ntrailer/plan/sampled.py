@@ -24,6 +24,8 @@ from ..schema import trajectory
 from ..state import State
 from ..vehicle import Vehicle
 
+__all__ = ["sampled_run"]
+
 
 def sampled_run(vehicle: Vehicle, start: State, law: Callable[[float, np.ndarray], np.ndarray], times: np.ndarray,
                 *, feedforward: Callable[[float], np.ndarray] | None = None, passive: dict | None = None,
