@@ -11,7 +11,7 @@ asymptotically stable within its energy level — every trailer moving forward a
 # %%
 # The circles of one speed and yaw rate
 # -------------------------------------
-# :func:`ntrailer.analysis.circles.circles` lists every branch for B0's speed ``u0`` and yaw rate
+# :func:`ntrailer.analysis.circles` lists every branch for B0's speed ``u0`` and yaw rate
 # ``omega0``: its shape, the radius of B0's axle circle and what its transverse eigenvalues say.
 import matplotlib.pyplot as plt
 import numpy as np
@@ -45,18 +45,22 @@ stable = next(c for c in res.circles if all(s > 0 for s in c.cos_sign))
 start = from_energy_and_yaw_rate(v, stable.energy, 0.5, list(np.asarray(stable.alpha) + 0.3))
 traj = simulate(v, start, 60.0, dt=0.05)
 print(f"after 60: alpha = {np.round(traj.alpha[-1].values, 6)}, the circle's {np.round(stable.alpha, 6)}")
-fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+fig, left = plt.subplots(figsize=(7, 3.5), layout="constrained")
 for k in range(v.n):
     left.plot(traj.time, traj.alpha[:, k], color=f"C{k}", label=f"α{k + 1}")
     left.axhline(stable.alpha[k], color=f"C{k}", ls="--", lw=0.8)
 left.set_xlabel("t (time units)")
 left.set_ylabel("shape angle (rad)")
 left.legend()
-left.set_title("the shape settles onto the stable circle's")
+left.set_title("the shape settles onto the stable circle's angles (dashed)")
+
+# %%
+# Seen from above, the last axle spirals onto its circle.
+fig, right = plt.subplots(figsize=(5, 5), layout="constrained")
 right.plot(traj.axle_x[:, -1], traj.axle_y[:, -1], lw=1, color="C3")
 right.set_aspect("equal", adjustable="datalim")
 right.set_xlabel("x (length units)")
 right.set_ylabel("y (length units)")
 right.set_title("the last axle's path")
 
-# sphinx_gallery_thumbnail_number = 1
+# sphinx_gallery_thumbnail_number = 3
