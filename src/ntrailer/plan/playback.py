@@ -117,8 +117,8 @@ def replay(ds, *, path=None, engine: Any = "auto", tol: float | None = None, dt:
         T = mo.law.duration
         step = T / 1000 if dt is None else float(dt)
         times = np.append(np.arange(0.0, T, step), T) if T % step > 1e-9 * T else np.arange(0.0, T + 0.5 * step, step)
-        run = sampled_run(mo.vehicle, s, law, times, feedforward=feedback.inputs, passive=passive, engine=engine, tol=tol, progress=progress,
-                          name="LQR tracker")
+        run = sampled_run(mo.vehicle, s, law, times, feedforward=feedback.inputs, passive=passive, engine=engine,
+                          tol=tol, progress=progress, name="LQR tracker")
     else:
         def planned_force(t, y):
             return float(law(t, y)[0])

@@ -21,6 +21,7 @@ from ..applied import Function, Inputs, Schedule
 from ..engines import choose
 from ..engines.base import PROGRESS_INTERVAL
 from ..schema import trajectory
+from ..simulation import check_steer_limit
 from ..state import State
 from ..vehicle import Vehicle
 
@@ -105,6 +106,8 @@ def sampled_run(vehicle: Vehicle, start: State, law: Callable[[float, np.ndarray
             shown = _time.perf_counter()
     held[-1] = held[-2] if len(times) > 1 else held[-1]
     states = np.array(rows)
+    if vehicle.steered:  # as simulate does: a steering angle beyond the lock is refused, naming its time
+        check_steer_limit(vehicle, None, times, states[:, 1])
 
     def recorded(j: int) -> Function:
         return Function(lambda t, _y: float(held[min(max(int(np.searchsorted(times, t, side="right")) - 1, 0),

@@ -57,7 +57,7 @@ def plot_plan(ds: xr.Dataset, replayed: xr.Dataset | None = None, *, snapshots: 
     fp = default_footprints(v)
     P = np.column_stack([ds.axle_x.values[:, n], ds.axle_y.values[:, n]])
     every = np.column_stack([ds.axle_x.values.ravel(), ds.axle_y.values.ravel()])
-    road(ax, info["path"], P, every, fp)
+    _road(ax, info["path"], P, every, fp)
     colors = plt.get_cmap("tab10")
     idx = np.unique(np.linspace(0, len(t) - 1, snapshots).astype(int))
     labelled, span = [], float(np.ptp(every[:, 0]) + np.ptp(every[:, 1])) or 1.0
@@ -112,11 +112,11 @@ def plot_plan(ds: xr.Dataset, replayed: xr.Dataset | None = None, *, snapshots: 
     return fig
 
 
-def road(ax, path: dict, P: np.ndarray, every: np.ndarray, footprints: np.ndarray) -> None:
+def _road(ax, path: dict, P: np.ndarray, every: np.ndarray, footprints: np.ndarray) -> None:
     """Draw a built-in maneuver's road under a plan: a lane change's two lanes (edges solid, the centre line
     dashed, each lane as wide as the shift), a u-turn's lane out and lane back (three times the widest body) with
-    the turning area at their end, a reverse-into-bay's road and
-    its bay (1.6 times the widest body, as deep as the last straight run plus the last body's rear overhang).
+    the turning area at their end, a reverse-into-bay's road and its bay (1.6 times the widest body, as deep as
+    the last straight run plus the last body's rear overhang).
 
     ``path`` is the plan's record of its path (``attrs["plan"]["path"]``), ``P`` the last axle's samples,
     ``every`` every axle's (the road's extent), ``footprints`` the bodies' ``(front, rear, width)``.
