@@ -27,7 +27,7 @@ from ..applied import Inputs, Schedule
 from ..errors import field_error
 from ..parsing import moderate
 from ..schema import inputs_of, vehicle_of
-from ..simulation import simulate
+from ..simulation import simulate, time_grid
 from ..state import State
 from .feedback import linearisation
 from .sampled import sampled_run
@@ -484,7 +484,7 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
                 y=float(z0[n + 3] + offset * math.cos(z0[n + 4])), theta=float(z0[n + 4]))
     start = State(s=float(z0[0]), steer=float(z0[1]), **pose) if v.steered else State(u=float(z0[0]),
                                                                                        omega=float(z0[1]), **pose)
-    times = np.arange(0.0, duration + 0.5 * dt, dt)
+    times = time_grid(n, duration, dt)  # simulate's own samples, and its bound on them
     passive = {"axle_drag": inp.get("axle_drag"), "axle_force": inp.get("axle_force")}
     if feedback:  # a steered tractor: the lateral part in path coordinates; a torque-steered B0: both inputs by LQR
         law = LateralFollower(ds, v, knots=knots) if v.steered else PathFollower(ds, v, knots=knots)
@@ -493,7 +493,7 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         t = np.append(ds.time.values, ds.time.values[-1] + dt)
         inputs = Inputs(force=Schedule(tuple(t), tuple(np.append(W[:, 0], 0.0))),
                         **{second: Schedule(tuple(t), tuple(np.append(W[:, 1], 0.0)))}, **passive)
-        run = simulate(true, start, float(times[-1]), dt=dt, engine="auto", tol=1e-10, inputs=inputs)
+        run = simulate(true, start, duration, dt=dt, engine="auto", tol=1e-10, inputs=inputs)
     P = np.column_stack([ds.axle_x.values[:, -1], ds.axle_y.values[:, -1]])
     Q = np.column_stack([run.axle_x.values[:, -1], run.axle_y.values[:, -1]])
     d = P[1:] - P[:-1]

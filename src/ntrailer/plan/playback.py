@@ -28,7 +28,7 @@ import numpy as np
 from ..errors import field_error
 from ..parsing import real
 from ..applied import Function, Inputs
-from ..simulation import simulate
+from ..simulation import simulate, time_grid
 from .feedback import Tracker
 from .planner import motion_of
 from .samples import Interpolant
@@ -114,9 +114,7 @@ def replay(ds, *, path=None, engine: Any = "auto", tol: float | None = None, dt:
     passive = {"axle_drag": None if mo.drag is None else tuple(mo.drag),
                "axle_force": None if mo.axle_force is None else tuple(mo.axle_force)}
     if feedback is not None:  # a digital controller: the law read at each sample, held until the next
-        T = mo.law.duration
-        step = T / 1000 if dt is None else float(dt)
-        times = np.append(np.arange(0.0, T, step), T) if T % step > 1e-9 * T else np.arange(0.0, T + 0.5 * step, step)
+        times = time_grid(mo.vehicle.n, mo.law.duration, dt)  # simulate's own samples, and its bound on them
         run = sampled_run(mo.vehicle, s, law, times, feedforward=feedback.inputs, passive=passive, engine=engine,
                           tol=tol, progress=progress, name="LQR tracker")
     else:

@@ -78,11 +78,11 @@ def sampled_run(vehicle: Vehicle, start: State, law: Callable[[float, np.ndarray
     held = np.zeros((len(times), 2))
     wall = shown = _time.perf_counter()
 
-    def hold(u1: float, u2: float, h: float) -> Inputs:
-        return Inputs(force=Schedule((0.0, h), (u1, u1)), **{second: Schedule((0.0, h), (u2, u2))},
-                      **extra).for_vehicle(vehicle.n)
+    def piece(h: float, first: np.ndarray, last: np.ndarray) -> Inputs:  # one interval's inputs: lines in time
+        return Inputs(force=Schedule((0.0, h), (float(first[0]), float(last[0]))),
+                      **{second: Schedule((0.0, h), (float(first[1]), float(last[1])))}, **extra).for_vehicle(vehicle.n)
 
-    eng, tol_ = choose(engine, vehicle.n, tol, vehicle=vehicle, inputs=hold(0.0, 0.0, 1.0))
+    eng, tol_ = choose(engine, vehicle.n, tol, vehicle=vehicle, inputs=piece(1.0, np.zeros(2), np.zeros(2)))
     y = start.vector(vehicle)
     rows, steps, work = [np.concatenate([y, [0.0]])], 0, 0.0
     ff = (lambda _t: np.zeros(2)) if feedforward is None else (lambda t: np.asarray(feedforward(t), float)[:2])
@@ -92,10 +92,7 @@ def sampled_run(vehicle: Vehicle, start: State, law: Callable[[float, np.ndarray
         now, ahead = ahead, ff(float(times[k + 1]))
         held[k] = np.asarray(law(float(times[k]), y), dtype=float)[:2]
         fix = held[k] - now  # the correction, held; the feedforward from its value now to its next
-        ins = Inputs(force=Schedule((0.0, h), (float(now[0] + fix[0]), float(ahead[0] + fix[0]))),
-                     **{second: Schedule((0.0, h), (float(now[1] + fix[1]), float(ahead[1] + fix[1])))},
-                     **extra).for_vehicle(vehicle.n)
-        res = eng.integrate(vehicle, y, np.array([0.0, h]), tol_, None, inputs=ins)
+        res = eng.integrate(vehicle, y, np.array([0.0, h]), tol_, None, inputs=piece(h, now + fix, ahead + fix))
         end = np.array(res.states[-1], dtype=float)
         steps += int(res.steps)
         work += float(end[-1])
