@@ -2,8 +2,9 @@
 
 (a) the source's vehicle, n = 10, a = 0, t = 1000, tol 1e-10: heyoka on the source's field [3.1]
     against ``solve_ivp(method="DOP853")`` on the NumPy source field (as in bench_engines.py);
-    heyoka in its default mode (compact above a few trailers) and with ``compact_mode=False``
-    (unrolled code: faster steps, a longer first compile), both timed around the same solve_ivp run;
+    heyoka in its default code (``heyoka_system.default_code``: unrolled without LLVM's optimisations at n = 10)
+    and with ``compact_mode=False`` (optimised unrolled code: faster steps, a much longer first compile), both
+    timed around the same solve_ivp run;
 (b) a heterogeneous off-axle n = 10 convoy (every body its own mass, inertia, centre of mass,
     drawbar; hitches of both signs), coasting and with forces (sine traction, drag on every axle):
     heyoka on the general field against solve_ivp on the NumPy general field;
@@ -14,12 +15,13 @@
 (e) ensembles of general convoys (n = 3, every body its own parameters, offset hitches; t = 100,
     tol 1e-10): trajectories per second on one thread against a loop of solve_ivp on the NumPy
     general field (target >= 300x per core).
-(f) what unrolling costs: a cold compile (no cache of ntrailer's or heyoka's) of (a)'s and (b)'s forced
-    system in each mode.
-(g) the default, engine="auto": for each case of (a) and (b), the mode auto chooses (its reason printed)
-    and its ratio, timed in the same way around the same solve_ivp run. Auto chooses unrolled code where it is
-    compiled already (in this process or the disk cache): after (a) and (b) have compiled both modes, and on
-    any later run; a first run on a fresh machine gets compact code (the (a)/(b) "heyoka" column).
+(f) what each code costs: a cold compile (no cache of ntrailer's or heyoka's) of (a)'s and (b)'s forced
+    system in each of heyoka_system.CODES (compact, unrolled without LLVM's optimisations, optimised unrolled).
+(g) the default, engine="auto", as a first run on a fresh machine sees it (nothing compiled in this process or
+    the disk cache): for each case of (a) and (b), the code auto chooses for this run (t = 1000; its reason printed),
+    its compile from cold, and its ratio, timed in the same way around the same solve_ivp run, with compact code's
+    beside it; then what auto chooses once optimised unrolled code is compiled (after (a) and (b), and on any later
+    run once the disk cache holds it).
 
     python benchmarks/bench_general.py [--json]
 """
@@ -78,16 +80,19 @@ def against_scipy(ta, z0, pars, T, rhs, tol, full=None):
     return out
 
 
-def cold_compile(system, size, tol, compact: bool) -> float:
-    """Seconds to compile ``system`` with heyoka's own caches off (ntrailer's is not consulted here)."""
+def cold_compile(system, size, tol, code: str) -> float:
+    """Seconds to compile ``system`` in ``code`` (``heyoka_system.CODES``) with heyoka's own caches off (ntrailer's
+    is not consulted here)."""
     import heyoka as hy
+
+    from ntrailer.engines.heyoka_system import CODES
 
     was = hy.llvm_state.get_diskcache_enabled()
     hy.llvm_state.set_diskcache_enabled(False)
     hy.llvm_state.clear_memcache()
     try:
         t0 = time.perf_counter()
-        hy.taylor_adaptive(system, np.zeros(size), tol=tol, compact_mode=compact)
+        hy.taylor_adaptive(system, np.zeros(size), tol=tol, **CODES[code])
         return time.perf_counter() - t0
     finally:
         hy.llvm_state.set_diskcache_enabled(was)
@@ -195,24 +200,60 @@ def main() -> None:
     forced = Inputs(force=Sine(0.1, 0.3, 7.0, 0.0), axle_drag=0.02)
     gs = general_system(w, forced)
     out["f_cold_compile_s"] = {
-        f"{label}_{'compact' if compact else 'full'}": cold_compile(sys_, size, tol, compact)
+        f"{label}_{code}": cold_compile(sys_, size, tol, code)
         for label, sys_, size in (("source", system(n), n + 5), ("general_forced", gs.system(), n + 6))
-        for compact in (True, False)}
+        for code in ("compact", "unrolled-O0", "unrolled")}
+
+    import heyoka as hy
+
+    from ntrailer.engines import heyoka_system
+
+    def cold(fn):  # a fresh machine: neither ntrailer's caches nor heyoka's hold anything
+        memory, was = dict(heyoka_system._MEMORY), hy.llvm_state.get_diskcache_enabled()
+        heyoka_system._MEMORY.clear()
+        hy.llvm_state.set_diskcache_enabled(False)
+        hy.llvm_state.clear_memcache()
+        import os
+        import tempfile
+
+        old = os.environ.get("NTRAILER_CACHE")
+        with tempfile.TemporaryDirectory() as empty:
+            os.environ["NTRAILER_CACHE"] = empty
+            try:
+                return fn()
+            finally:
+                heyoka_system._MEMORY.update(memory)
+                hy.llvm_state.set_diskcache_enabled(was)
+                if old is None:
+                    os.environ.pop("NTRAILER_CACHE", None)
+                else:
+                    os.environ["NTRAILER_CACHE"] = old
 
     auto = {}
     y0 = State(1.0, 0.4, np.random.default_rng(n).uniform(-0.5, 0.5, n)).vector()  # (a)'s and (b)'s start again
     for key, vehicle, inputs in (("a_source", convoy(n, a=0.0), None), ("b_general_coasting", w, None),
                                  ("b_general_forced", w, forced)):
-        compact, why = auto_mode(vehicle, inputs, tol)
-        if inputs is None and key == "a_source":
-            ta, _ = build_integrator(n, tol, compact=compact)
+        source = inputs is None and key == "a_source"
+
+        def build(code):
+            if source:
+                return build_integrator(n, tol, code=code)[::-1]
+            ta, gs_, s_ = build_general(vehicle, inputs, tol, code=code)
+            return s_, ta, gs_
+
+        if source:
             pars, z0, rhs = vehicle.source_params, y0, lambda t, y, p=vehicle.source_params: dynamics.vector_field(y, p)
         else:
-            ta, gs, _ = build_general(vehicle, inputs, tol, compact=compact)
-            pars, z0 = gs.pars(vehicle, inputs, 0.0), (np.append(y0, 0.0) if gs.work else y0)
+            gs_ = general_system(vehicle, inputs)
+            pars, z0 = gs_.pars(vehicle, inputs, 0.0), (np.append(y0, 0.0) if gs_.work else y0)
             rhs = general_rhs(pg, inputs, n)
-        r = against_scipy(ta, z0, pars, T, rhs, tol)
-        auto[key] = {"mode": "compact" if compact else "unrolled", "reason": why, "ratio": r["ratio"]}
+        code, why = cold(lambda: auto_mode(vehicle, inputs, tol, T))
+        seconds, ta = cold(lambda: build(code))[:2]
+        ta_compact = build("compact")[1]
+        r = against_scipy(ta, z0, pars, T, rhs, tol, full=(ta_compact, 0.0))
+        later, why_later = auto_mode(vehicle, inputs, tol, T)
+        auto[key] = {"mode": code, "reason": why, "cold_compile_s": seconds, "ratio": r["ratio"],
+                     "ratio_compact": r["ratio_full"], "later_mode": later, "later_reason": why_later}
     out["g_auto"] = auto
 
     if args.json:
@@ -221,7 +262,7 @@ def main() -> None:
     for key, title in (("a_source", "(a) source's vehicle"), ("b_general_coasting", "(b) off-axle hetero, coasting"),
                        ("b_general_forced", "(b) off-axle hetero, forced")):
         r = out[key]
-        print(f"{title:34s} n=10 t=1000 tol=1e-10: heyoka {r['heyoka_s']:.4f} s ({r['heyoka_steps']} steps), "
+        print(f"{title:34s} n=10 t=1000 tol=1e-10: heyoka's default code {r['heyoka_s']:.4f} s ({r['heyoka_steps']} steps), "
               f"solve_ivp {r['scipy_s']:.3f} s ({r['scipy_steps']} steps): {r['ratio']:.0f}x; "
               f"compact_mode=False {r['heyoka_full_s']:.4f} s: {r['ratio_full']:.0f}x"
               + (f"; {r['decomposition']} operations, {r['per_step_us_interleaved']:.1f} us/step interleaved"
@@ -241,7 +282,9 @@ def main() -> None:
     c = out["f_cold_compile_s"]
     print("(f) cold compile, n=10: " + ", ".join(f"{k} {v:.2f} s" for k, v in c.items()))
     for key, r in out["g_auto"].items():
-        print(f"(g) engine='auto' on {key}: {r['mode']} code, {r['ratio']:.0f}x ({r['reason']})")
+        print(f"(g) engine='auto' on {key}, a first run: {r['mode']} code, compiled from cold in "
+              f"{r['cold_compile_s']:.2f} s, {r['ratio']:.0f}x (compact code {r['ratio_compact']:.0f}x) "
+              f"({r['reason']}); once compiled: {r['later_mode']} ({r['later_reason']})")
 
 
 if __name__ == "__main__":

@@ -130,13 +130,26 @@ def test_auto_uses_unrolled_code_once_it_is_compiled(tmp_path, monkeypatch):
     monkeypatch.setenv("NTRAILER_CACHE", str(tmp_path))
     v = Vehicle(mass=[2.0, 1.0, 0.8], inertia=[0.5, 0.2, 0.1], drawbar=[1.2, 1.0], hitch_offset=[0.25, 0.0])
     inputs = Inputs(force=0.3)
-    compact, why = heyoka_engine.auto_mode(v, inputs, 1e-10)
-    if not compact:  # this process compiled it already (another test)
+    code, why = heyoka_engine.auto_mode(v, inputs, 1e-10)
+    if code == "unrolled":  # this process compiled it already (another test)
         assert "already" in why
         return
+    assert code == "unrolled-O0"  # n = 2: the quick compile
     simulate(v, START, 0.5, engine=Heyoka(tol=1e-10, compact_mode=False), inputs=inputs)
     traj = simulate(v, START, 0.5, tol=1e-10, inputs=inputs)
     assert traj.attrs["engine_mode"] == "unrolled" and "already" in traj.attrs["engine_choice"]
+
+
+def test_auto_weighs_the_runs_length_against_compact_codes_compile():
+    from ntrailer.engines import heyoka_engine as he
+
+    v = Vehicle(mass=[1.0] * (he.GENERAL_QUICK_N + 2), inertia=[0.3] * (he.GENERAL_QUICK_N + 2), drawbar=[1.0] * (he.GENERAL_QUICK_N + 1),
+                hitch_offset=[0.1] * (he.GENERAL_QUICK_N + 1))
+    short, why_short = he.auto_mode(v, None, 1e-10, duration=10.0)
+    long_, why_long = he.auto_mode(v, None, 1e-10, duration=10 * he.QUICK_RUN)
+    assert (short, long_) == ("unrolled-O0", "compact") and "10 time units" in why_short
+    assert he.auto_mode(v, None, 1e-10)[0] == "compact"  # a length not known counts as long
+    assert he.auto_mode(convoy(he.QUICK_N), None, 1e-10, duration=1e6)[0] == "unrolled-O0"  # the source's field
 
 
 def test_the_schedule_pieces_of_a_long_schedule_are_found_by_bisection():

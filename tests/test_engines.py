@@ -129,7 +129,8 @@ def test_engines_as_option_objects():
 
 
 def test_compact_mode_off_unrolls_the_code_and_integrates_the_same_motion():
-    """``Heyoka(compact_mode=False)``: the other heyoka code path (full mode), same motion to the tolerance."""
+    """heyoka's three codes (compact, unrolled without LLVM's optimisations -- the default at these sizes -- and
+    optimised unrolled, ``Heyoka(compact_mode=False)``): the same motion to the tolerance."""
     from ntrailer import Heyoka, Inputs, NTrailerError, Vehicle
     from ntrailer.engines.heyoka_engine import build_general
 
@@ -139,11 +140,13 @@ def test_compact_mode_off_unrolls_the_code_and_integrates_the_same_motion():
     for vehicle, inputs in ((convoy(4), None), (truck, forced)):
         s = State(1.0, 0.3, [0.2, -0.1, 0.1, 0.0][: vehicle.n])
         runs = [simulate(vehicle, s, 20.0, dt=1.0, engine=Heyoka(tol=1e-13, compact_mode=mode), inputs=inputs)
-                for mode in (None, False)]
-        for name in ("u", "omega", "alpha", "axle_x", "axle_y"):
-            np.testing.assert_allclose(runs[0][name], runs[1][name], rtol=0, atol=1e-9)
+                for mode in (True, None, False)]
+        assert [r.attrs["engine_mode"] for r in runs] == ["compact", "unrolled-O0", "unrolled"]
+        for other in runs[1:]:
+            for name in ("u", "omega", "alpha", "axle_x", "axle_y"):
+                np.testing.assert_allclose(other[name], runs[0][name], rtol=0, atol=1e-9)
     ta, _, _ = build_general(truck, forced, 1e-13, compact=False)
-    assert not ta.compact_mode and build_general(truck, forced, 1e-13)[0].compact_mode  # both paths ran
+    assert not ta.compact_mode and build_general(truck, forced, 1e-13, compact=True)[0].compact_mode
     # ensembles take the option too: a source n = 4 convoy's batch integrator, built again unrolled
     from ntrailer.engines import heyoka_batch
     from ntrailer.ensemble import ensemble

@@ -487,7 +487,7 @@ def steered_speeds(s: Any, delta: Any, wheelbase: Any, xp: Any = np) -> tuple[An
 
 def vector_field(y: Any, p: Any, xp: Any = np, *, force: Any = 0.0, torque: Any = 0.0, drag: Any = None,
                  axle_force: Any = None, with_power: bool = False, wheelbase: Any = None,
-                 steer_rate: Any = 0.0) -> Any:
+                 steer_rate: Any = 0.0, inv_wheelbase: Any = None) -> Any:
     """``dy/dt`` of the general convoy (spec §11) and [3.12] for states ``y`` of shape ``(..., n + 5)``.
 
     ``p`` is the :func:`parameters` vector; ``force`` and ``torque`` broadcast against ``y[..., 0]``;
@@ -511,6 +511,9 @@ def vector_field(y: Any, p: Any, xp: Any = np, *, force: Any = 0.0, torque: Any 
     wheelbase, steer_rate : optional
         A steered tractor (spec §13): the state starts with ``(s, delta)`` instead of ``(u, omega)``, and
         ``steer_rate`` (broadcast like ``force``) is ``deltadot``; ``torque`` must be 0.
+    inv_wheelbase : optional
+        ``1 / wheelbase`` where the caller carries it (the engines' input parameters,
+        :func:`ntrailer.applied.input_layout`); computed otherwise.
 
     Returns
     -------
@@ -574,7 +577,8 @@ def vector_field(y: Any, p: Any, xp: Any = np, *, force: Any = 0.0, torque: Any 
         pw = pw + xp.sum(load * us, axis=-1)
     if steered:  # spec §13: (w^T MM w) sdot = w^T (Q - h - MM w_delta deltadot s)
         cd, sd = xp.cos(delta), xp.sin(delta)
-        w1, w2, z1, z2 = cd, sd / wheelbase, -sd, cd / wheelbase
+        iL = 1.0 / wheelbase if inv_wheelbase is None else inv_wheelbase
+        w1, w2, z1, z2 = cd, sd * iL, -sd, cd * iL
         Mw1, Mw2 = m11 * w1 + m12 * w2, m12 * w1 + m22 * w2
         udot = (w1 * r1 + w2 * r2 - (z1 * Mw1 + z2 * Mw2) * steer_rate * s_front) / (w1 * Mw1 + w2 * Mw2)
         omegadot = steer_rate + 0.0 * udot

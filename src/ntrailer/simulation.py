@@ -191,7 +191,7 @@ def simulate(vehicle: Vehicle, state: State, t_final: float, *, dt: float | None
         if not isinstance(inputs, Inputs):
             raise field_error("inputs", inputs, "a ntrailer.applied.Inputs")
         inputs = inputs.for_vehicle(vehicle.n)
-    eng, tol = choose(engine, vehicle.n, tol, vehicle=vehicle, inputs=inputs)
+    eng, tol = choose(engine, vehicle.n, tol, vehicle=vehicle, inputs=inputs, duration=float(t_final))
     times = time_grid(vehicle.n, t_final, dt)
     if vehicle.steered:
         inputs = inputs or Inputs().for_vehicle(vehicle.n)

@@ -114,7 +114,7 @@ def engines_that(capability: str) -> list[str]:
 
 
 def choose(engine, n: int, tol: float | None = None, *, vehicle=None, inputs=None,
-           needs: tuple[str, ...] = ()) -> tuple[Engine, float]:
+           needs: tuple[str, ...] = (), duration: float | None = None) -> tuple[Engine, float]:
     """The engine and tolerance of a run: ``engine`` is a name (``"auto"``: by the work) or an engine
     object such as ``Heyoka(tol=1e-12)``; ``tol`` may be given here or in the object, not in both.
 
@@ -136,6 +136,8 @@ def choose(engine, n: int, tol: float | None = None, *, vehicle=None, inputs=Non
         The run's applied forces (``auto`` picks an engine that takes them).
     needs : tuple of str
         Capabilities the run needs (``"batch"``, ``"events"``).
+    duration : float, optional
+        The run's length in time units (for heyoka's code under ``auto``).
 
     Returns
     -------
@@ -171,7 +173,7 @@ def choose(engine, n: int, tol: float | None = None, *, vehicle=None, inputs=Non
                           "(Heyoka(), Jax(), Scipy())")
     tol = check_tol(eng, tol)
     if engine == "auto" and eng.name == "heyoka" and vehicle is not None and not needs:
-        eng.compact_mode, mode = auto_mode(vehicle, inputs, tol)
+        eng.code, mode = auto_mode(vehicle, inputs, tol, duration)
         eng.choice += f"; {mode}"
     return eng, tol
 

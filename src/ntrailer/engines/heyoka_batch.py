@@ -93,7 +93,7 @@ def _speeds(gs):
     ``u = s cos(delta)``, ``omega = s sin(delta) / L`` with ``1/L`` the system's parameter."""
     if gs is None or not gs.steered:
         return lambda vs: (vs[0], vs[1])
-    inv = gs.slots["wheelbase"][1]
+    inv = gs.slot("wheelbase") + 1
 
     def speeds(vs):
         import heyoka as hy

@@ -19,11 +19,13 @@ from ..vehicle import Vehicle
 from . import base
 from .base import Engine, uses_source_field
 from .heyoka_batch import event_times, final_states, until_event
-from .heyoka_system import (COMPACT_MODE_N, GENERAL_COMPACT_MODE_N, SOURCES, GeneralSystem, auto_mode, build_general,
-                            build_integrator, cache_dir, general_system, system)
+from .heyoka_system import (CODES, COMPACT_MODE_N, GENERAL_COMPACT_MODE_N, GENERAL_QUICK_N, QUICK_N, QUICK_RUN, SOURCES,
+                            GeneralSystem, auto_mode, build_general, build_integrator, cache_dir, code_for, default_code,
+                            general_system, system)
 
 __all__ = ["HeyokaEngine", "build_integrator", "build_general", "general_system", "GeneralSystem", "cache_dir",
-           "system", "auto_mode", "COMPACT_MODE_N", "GENERAL_COMPACT_MODE_N", "SOURCES"]
+           "system", "auto_mode", "default_code", "code_for", "CODES", "COMPACT_MODE_N", "GENERAL_COMPACT_MODE_N", "QUICK_N",
+           "GENERAL_QUICK_N", "QUICK_RUN", "SOURCES"]
 
 
 class HeyokaEngine(Engine):
@@ -35,11 +37,13 @@ class HeyokaEngine(Engine):
     tol : float, optional
         The Taylor method's tolerance (default machine epsilon).
     compact_mode : bool, optional
-        heyoka's compact mode, for single runs, ensembles and events alike. By default it is on above a few trailers
-        (``COMPACT_MODE_N`` for the source's field, ``GENERAL_COMPACT_MODE_N`` for the
-        general one); off, the code is unrolled: 1.2-2.9x faster per step at n = 10, for a first
-        compile of 1.8 s instead of 0.8 s (the source's field) or 12.9 s instead of 2.5 s (a
-        general convoy with forces) on a machine; the disk caches keep it. For long runs
+        heyoka's compact mode (True) or unrolled code optimised by LLVM (False), for single runs, ensembles and
+        events alike. By default (None) a single run takes :func:`default_code`'s code (under ``engine="auto"``,
+        :func:`auto_mode`'s: the run's length and the caches count too): unrolled code for a few trailers, unrolled
+        code without LLVM's optimisation passes up to ``QUICK_N`` trailers (``GENERAL_QUICK_N`` for the general
+        field), compact code above; ensembles and events take compact code above ``COMPACT_MODE_N``
+        (``GENERAL_COMPACT_MODE_N``). Optimised unrolled code steps 2-5x faster at n = 10, for a first compile
+        of 36 s instead of 1.2 s (a general convoy with forces); the disk caches keep it. For long runs
         (``benchmarks/bench_general.py``).
     max_steps : int, optional
         The run's step budget (default 2,000,000).
@@ -65,6 +69,7 @@ class HeyokaEngine(Engine):
             raise NTrailerError(f"`compact_mode` must be None, True or False; got {compact_mode!r}",
                                 field="compact_mode", value=compact_mode, allowed="None, True, False")
         self.compact_mode = compact_mode
+        self.code: str | None = None  #: heyoka's code (CODES) that ``engine="auto"`` chose; None: compact_mode decides
 
     def __repr__(self) -> str:
         extra = "" if self.compact_mode is None else f", compact_mode={self.compact_mode!r}"
@@ -91,21 +96,22 @@ class HeyokaEngine(Engine):
         return until_event(vehicle, kind, y0, threshold, t_max, tol or self.default_tol, compact=self.compact_mode)
 
     def start(self, vehicle: Vehicle, inputs, tol: float, times: np.ndarray) -> base.Run:
-        return _HeyokaRun(vehicle, inputs, tol, float(times[0]), self.compact_mode)
+        return _HeyokaRun(vehicle, inputs, tol, float(times[0]), self.compact_mode, self.code)
 
 
 class _HeyokaRun(base.Run):
     """A copy of the cached integrator; schedules load each piece's line into its parameters."""
 
-    def __init__(self, vehicle: Vehicle, inputs, tol: float, t0: float, compact: bool | None) -> None:
+    def __init__(self, vehicle: Vehicle, inputs, tol: float, t0: float, compact: bool | None,
+                 code: str | None = None) -> None:
         self.vehicle, self.inputs, self.gs, self.full = vehicle, inputs, None, None
         if uses_source_field(vehicle, inputs):
-            self.ta, self.compile_s = build_integrator(vehicle.n, tol, compact=compact)
+            self.ta, self.compile_s = build_integrator(vehicle.n, tol, compact=compact, code=code)
             self.ta.pars[:] = vehicle.source_params[: len(self.ta.pars)]
         else:
-            self.ta, self.gs, self.compile_s = build_general(vehicle, inputs, tol, compact=compact)
+            self.ta, self.gs, self.compile_s = build_general(vehicle, inputs, tol, compact=compact, code=code)
             self.work = self.gs.work
-        self.mode = "compact" if self.ta.compact_mode else "unrolled"
+        self.mode = code_for(vehicle.n, self.gs is not None, compact, code)
         self.ta.time = t0
 
     def advance(self, y, a, b, samples, budget, tick):

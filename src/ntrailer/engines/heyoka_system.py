@@ -17,20 +17,37 @@ import time
 import numpy as np
 
 from .. import dynamics, mechanics
-from ..applied import COASTING, drag_force_arrays, sine_parameters
+from ..applied import (COASTING, LIVE_SLOTS, SIGNAL_SLOTS, drag_force_arrays, field_inputs, input_count,
+                       input_layout, input_parameters, signal_parameters)
 from ..errors import NTrailerError
 from ..vehicle import Vehicle
 from .base import uses_source_field
 from .cache import cache_dir, load as load_cached, store as store_cached
 
 __all__ = ["build_integrator", "build_general", "general_system", "GeneralSystem", "cache_dir", "system", "auto_mode",
-           "COMPACT_MODE_N", "GENERAL_COMPACT_MODE_N", "SOURCES"]
+           "default_code", "code_for", "CODES", "COMPACT_MODE_N", "GENERAL_COMPACT_MODE_N", "QUICK_N", "GENERAL_QUICK_N",
+           "QUICK_RUN", "SOURCES"]
 
 #: Above this many trailers heyoka's compact mode is used: compile time grows slowly with n.
 COMPACT_MODE_N = 3
 #: ... and for the general field, whose expressions are larger: a first compile of the n = 3 truck of
 #: examples/truck.toml (forces on) takes 13 s in full mode and 1.8 s in compact mode.
 GENERAL_COMPACT_MODE_N = 1
+
+#: heyoka's code for one integrator: compact mode, unrolled code optimised by LLVM (the fastest steps, the longest
+#: first compile), and unrolled code without LLVM's optimisation passes ("unrolled-O0"). Measured here for n = 10
+#: (``benchmarks/bench_general.py`` (f), (h); t = 1000, tol 1e-10): the off-axle convoy with forces compiles in 1.2 s
+#: unrolled-O0, 4.8 s compact, 36 s unrolled, and runs 0.14 s, 0.15 s, 0.07 s; coasting 0.014 s, 0.037 s, 0.003 s.
+CODES = {"compact": {"compact_mode": True}, "unrolled": {"compact_mode": False},
+         "unrolled-O0": {"compact_mode": False, "opt_level": 0}}
+#: Up to this many trailers unrolled-O0 code compiles faster than compact code and steps at least as fast: the
+#: source's field (n = 100: 2.9 s against 12 s to compile, 0.18 s against 0.29 s to run) ...
+QUICK_N = 100
+#: ... and the general field (n = 45 with forces: 4.7 s against 22 s, 4.2 s against 5.2 s for t = 300). Above it
+#: unrolled-O0 code still compiles 3x faster but steps up to 2.5x slower (n = 60: 8.7 s against 30 s to compile,
+#: 1.65 s against 0.66 s for t = 300), so it is chosen for runs up to QUICK_RUN time units and compact code after.
+GENERAL_QUICK_N = 45
+QUICK_RUN = 3000.0
 
 _MEMORY: dict[tuple[int, float], object] = {}
 #: Where this process's integrators came from: counts of "memory", "disk" and "compiled".
@@ -82,8 +99,8 @@ class GeneralSystem:
 
     Parameter layout: the :func:`~ntrailer.mechanics.parameters` vector, ``1/l_1..1/l_n``, the
     combinations ``J_i + m_i a_i^2``, ``m_i a_i`` (i = 0..n) and ``b_i / l_i`` (i = 1..n), then the
-    inputs' parameters (a constant: its value; a sine: offset, amplitude, 2 pi / period, phase; a
-    schedule: the intercept and slope of the current piece), then ``c_0..c_n`` and ``f_0..f_n``.
+    inputs' parameters in the layout every engine shares (:func:`ntrailer.applied.input_layout`); the
+    slots a signal's kind does not use and the axle loads no vehicle has are structural zeros.
 
     Parameters
     ----------
@@ -155,7 +172,11 @@ class GeneralSystem:
         self.key = (n, tuple(p == 0), *[self.kinds[k] for k in self.labels], tuple(~c), tuple(~f), self.steered)
         #: with applied forces the state carries one more component, the work (integral of the power)
         self.work = not all(i.coasting for i in all_inputs)
-        self.slots: dict[str, list[int]] = {}
+        self.count = self.size + input_count(n, self.steered)
+
+    def slot(self, label: str) -> int:
+        """The first runtime parameter of input ``label`` (:func:`ntrailer.applied.input_layout`)."""
+        return self.size + input_layout(self.n, self.steered)[label].start
 
     @staticmethod
     def signal(inputs, label: str):
@@ -189,61 +210,32 @@ class GeneralSystem:
         derived = {"axis": [0 if zJ[i] and za[i] else hy.par[j0 + i] for i in range(n + 1)],
                    "ma": [0 if za[i] else hy.par[j0 + n + 1 + i] for i in range(n + 1)],
                    "ilb": [0 if zb[i] else hy.par[j0 + 2 * n + 2 + i] for i in range(n)]}
-        nxt = [self.size]
-
-        def take(count: int, label: str) -> list:
-            idx = list(range(nxt[0], nxt[0] + count))
-            nxt[0] += count
-            self.slots[label] = idx
-            return [hy.par[i] for i in idx]
-
-        def sig(kind: str, label: str):
-            if kind == "zero":
-                return 0
-            if kind == "constant":
-                return take(1, label)[0]
-            if kind == "sine":
-                o, a, w, ph = take(4, label)
-                return o + a * hy.sin(w * hy.time + ph)
-            c0, c1 = take(2, label)  # schedule: intercept + slope * t on the current piece
-            return c0 + c1 * hy.time
-
-        F, T = sig(kf, "force"), sig(kt, self.labels[1])
-        drag = [0 if z else par for z, par in zip(zero_c, take(n + 1, "axle_drag"))]
-        axle = [0 if z else par for z, par in zip(zero_f, take(n + 1, "axle_force"))]
-        steer = {}
-        if steered:  # spec §13: the wheelbase and its inverse, and the steering rate in the second signal slot
-            L, iL = take(2, "wheelbase")
-            rate = hy.expression(0.0) if isinstance(T, int) else T  # a held angle: deltadot = 0, an expression
-            steer, T = {"wheelbase": L, "inv_wheelbase": iL, "steer_rate": rate}, 0
-        self.count = nxt[0]
-        rhs = mechanics.field_expressions(vs[0], vs[1], vs[2 : 2 + n], vs[n + 4], p, hy, force=F, torque=T,
-                                          drag=drag, axle_force=axle, inv_drawbar=inv, with_power=self.work,
-                                          derived=derived, **steer)
+        # the inputs' parameters in the one layout the engines share (ntrailer.applied.input_layout), a literal 0
+        # where structurally zero: a signal's slots its kind does not use, an axle load no vehicle has
+        lay = input_layout(n, steered)
+        q: list = [hy.par[i] for i in range(self.size, self.count)]
+        for label, kind in zip(self.labels, (kf, kt)):
+            live = LIVE_SLOTS[kind]
+            for j in range(len(SIGNAL_SLOTS)):
+                if j not in live:
+                    q[lay[label].start + j] = 0
+        for label, zeros in (("axle_drag", zero_c), ("axle_force", zero_f)):
+            for j, z in enumerate(zeros):
+                if z:
+                    q[lay[label].start + j] = 0
+        kw = field_inputs(q, n, steered, hy.time, hy.sin)
+        if steered and isinstance(kw["steer_rate"], int):  # a held angle: deltadot = 0, as an expression
+            kw["steer_rate"] = hy.expression(0.0)
+        rhs = mechanics.field_expressions(vs[0], vs[1], vs[2 : 2 + n], vs[n + 4], p, hy, inv_drawbar=inv,
+                                          with_power=self.work, derived=derived, **kw)
         return list(zip(vs, rhs))
 
     def pars(self, vehicle: Vehicle, inputs, t: float) -> np.ndarray:
         """The runtime parameters for ``vehicle`` and ``inputs`` on the piece of the schedules after ``t``."""
-        inputs = (inputs or COASTING).for_vehicle(vehicle.n)
-        out = np.zeros(self.count)
         m, J, a = (np.asarray(x) for x in (vehicle.mass, vehicle.inertia, vehicle.com))
         ell, b = np.asarray(vehicle.drawbar), np.asarray(vehicle.hitch_offset)
-        out[: self.size] = np.concatenate([mechanics.parameters(vehicle), 1.0 / ell, J + m * a * a, m * a, b / ell])
-        for label in self.labels:
-            s, idx = self.signal(inputs, label), self.slots.get(label)
-            if not idx:
-                continue
-            if self.kinds[label] == "constant":
-                out[idx] = [s.value]
-            elif self.kinds[label] == "sine":
-                out[idx] = sine_parameters(s)
-            else:
-                out[idx] = s.segment(t)
-        c, f = drag_force_arrays(inputs, vehicle.n)
-        out[self.slots["axle_drag"]], out[self.slots["axle_force"]] = c, f
-        if self.steered:
-            out[self.slots["wheelbase"]] = vehicle.wheelbase, 1.0 / vehicle.wheelbase
-        return out
+        return np.concatenate([mechanics.parameters(vehicle), 1.0 / ell, J + m * a * a, m * a, b / ell,
+                               input_parameters(inputs, vehicle, t)])
 
     def reload(self, pars: np.ndarray, inputs, t: float) -> None:
         """Load the schedules' pieces after ``t`` into ``pars`` (from :meth:`pars`), in place: what changes at a
@@ -251,76 +243,138 @@ class GeneralSystem:
         if inputs is None:
             return
         for label in self.labels:
-            idx = self.slots.get(label)
-            if idx and self.kinds[label] == "schedule":
-                pars[idx] = self.signal(inputs, label).segment(t)
+            if self.kinds[label] == "schedule":
+                i = self.slot(label)
+                pars[i : i + len(SIGNAL_SLOTS)] = signal_parameters(self.signal(inputs, label), t)
 
 
-def _file_name(sys_, n: int, tol: float, compact: bool) -> str:
+def _file_name(sys_, n: int, tol: float, code: str) -> str:
     """The disk cache's name for an integrator: a digest of the equations, so a changed field never loads a
     stale integrator."""
     import heyoka as hy
 
     digest = hashlib.sha256(repr(sys_).encode()).hexdigest()[:16]
-    return f"heyoka-{hy.__version__}-n{n}-tol{tol:.6e}-{'compact' if compact else 'full'}-{digest}.pkl"
+    return f"heyoka-{hy.__version__}-n{n}-tol{tol:.6e}-{code}-{digest}.pkl"
 
 
-def auto_mode(vehicle: Vehicle, inputs, tol: float) -> tuple[bool, str]:
-    """Compact or unrolled code for ``engine="auto"``, and why, from the work asked.
+def auto_mode(vehicle: Vehicle, inputs, tol: float, duration: float | None = None) -> tuple[str, str]:
+    """heyoka's code (:data:`CODES`) for ``engine="auto"``, and why, from the work asked: ``n``, the run's
+    ``duration`` and what is compiled already.
 
-    Unrolled code steps 1.2-2.9x faster at n = 10 but its first compile takes several times longer
-    (``benchmarks/bench_general.py`` (f)); so it is chosen where it compiles quickly (a few trailers) or
-    is already compiled for this structure (in this process or in the disk cache), and compact code
-    otherwise. ``Heyoka(compact_mode=False)`` compiles unrolled code once, for the runs after it.
+    Optimised unrolled code steps fastest but its first compile is the longest (36 s for the forced off-axle n = 10
+    convoy of ``benchmarks/bench_general.py`` (f), against 1.2 s unrolled-O0), so it is used where it compiles
+    quickly (a few trailers) or is compiled already for this structure (in this process or in the disk cache;
+    ``Heyoka(compact_mode=False)`` compiles it once). Otherwise unrolled-O0 code up to :data:`QUICK_N` trailers
+    (the general field: :data:`GENERAL_QUICK_N`, and above it for runs up to :data:`QUICK_RUN` time units), and
+    compact code for the longer runs of longer convoys.
 
     Parameters
     ----------
     vehicle : Vehicle
     inputs : Inputs or None
     tol : float
+    duration : float, optional
+        The run's length in time units (None: not known, taken as long).
 
     Returns
     -------
-    compact : bool
+    code : str
+        A key of :data:`CODES`.
     reason : str
 
     Examples
     --------
     >>> from ntrailer import convoy
     >>> auto_mode(convoy(2), None, 1e-12)
-    (False, 'unrolled code: n = 2 compiles quickly')
+    ('unrolled', 'unrolled code: n = 2 compiles quickly')
     """
-    if uses_source_field(vehicle, inputs):
-        key, limit, build = (vehicle.n, float(tol)), COMPACT_MODE_N, lambda: system(vehicle.n)
-    else:
+    general = not uses_source_field(vehicle, inputs)
+    if general:
         gs = general_system(vehicle, inputs)
-        key, limit, build = ("general", gs.key, float(tol)), GENERAL_COMPACT_MODE_N, gs.system
-    if vehicle.n <= limit:
-        return False, f"unrolled code: n = {vehicle.n} compiles quickly"
-    if (*key, False) in _MEMORY:
-        return False, "unrolled code: compiled in this process already"
+        key, build = ("general", gs.key, float(tol)), gs.system
+    else:
+        key, build = (vehicle.n, float(tol)), lambda: system(vehicle.n)
+    n = vehicle.n
+    if n <= (GENERAL_COMPACT_MODE_N if general else COMPACT_MODE_N):
+        return "unrolled", f"unrolled code: n = {n} compiles quickly"
+    if (*key, "unrolled") in _MEMORY:
+        return "unrolled", "unrolled code: compiled in this process already"
     folder = cache_dir()
-    if folder is not None and (folder / _file_name(build(), vehicle.n, tol, False)).is_file():
-        return False, "unrolled code: in the disk cache already"
-    return True, (f"compact code: at n = {vehicle.n} unrolled code (1.2-2.9x faster per step) compiles several times "
-                  "longer; Heyoka(compact_mode=False) compiles it once, and auto uses it from then on")
+    if folder is not None and (folder / _file_name(build(), n, tol, "unrolled")).is_file():
+        return "unrolled", "unrolled code: in the disk cache already"
+    if n <= (GENERAL_QUICK_N if general else QUICK_N):
+        return "unrolled-O0", (f"unrolled-O0 code: at n = {n} it compiles several times faster than compact code and "
+                               "steps as fast; Heyoka(compact_mode=False) compiles optimised unrolled code once (for "
+                               "long runs), and auto uses it from then on")
+    if duration is not None and duration <= QUICK_RUN:
+        return "unrolled-O0", (f"unrolled-O0 code: a run of {duration:g} time units at n = {n}, where its quicker "
+                               "compile outweighs its slower steps")
+    return "compact", (f"compact code: a run {'of unknown length' if duration is None else f'of {duration:g} time units'}"
+                       f" at n = {n}, long enough that compact code's faster steps repay its longer compile")
 
 
-def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0, compact: bool | None = None,
-            compact_n: int = COMPACT_MODE_N):
-    """An integrator for ``key`` from memory, disk or a fresh compile; ``(integrator, seconds)``.
+def default_code(n: int, general: bool) -> str:
+    """heyoka's code for ``n`` trailers when nothing else decides (:data:`CODES`): unrolled for a few trailers,
+    unrolled-O0 up to :data:`QUICK_N` (the general field: :data:`GENERAL_QUICK_N`), compact above.
 
-    ``compact``: heyoka's compact mode (None: above ``compact_n`` trailers)."""
+    Parameters
+    ----------
+    n : int
+    general : bool
+        The general field (spec §11) rather than the source's [3.1].
+
+    Returns
+    -------
+    str
+        A key of :data:`CODES`.
+
+    Examples
+    --------
+    >>> default_code(2, False), default_code(10, True), default_code(60, True)
+    ('unrolled', 'unrolled-O0', 'compact')
+    """
+    if n <= (GENERAL_COMPACT_MODE_N if general else COMPACT_MODE_N):
+        return "unrolled"
+    return "unrolled-O0" if n <= (GENERAL_QUICK_N if general else QUICK_N) else "compact"
+
+
+def code_for(n: int, general: bool, compact: bool | None = None, code: str | None = None) -> str:
+    """The code (:data:`CODES`) an integrator is built in: ``code`` if given, else ``compact`` (True: compact, False:
+    optimised unrolled), else :func:`default_code`.
+
+    Parameters
+    ----------
+    n : int
+    general : bool
+    compact : bool, optional
+    code : str, optional
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> code_for(10, True), code_for(10, True, compact=False), code_for(10, True, code="compact")
+    ('unrolled-O0', 'unrolled', 'compact')
+    """
+    if code is not None:
+        return code
+    return default_code(n, general) if compact is None else ("compact" if compact else "unrolled")
+
+
+def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0, code: str = "compact"):
+    """An integrator for ``key`` in heyoka's ``code`` (:data:`CODES`) from memory, disk or a fresh compile;
+    ``(integrator, seconds)``."""
     import heyoka as hy
 
-    compact = n > compact_n if compact is None else bool(compact)
-    key = (*key, compact)
+    key = (*key, code)
     t0 = time.perf_counter()
     if key in _MEMORY:
         SOURCES["memory"] += 1
         return copy.deepcopy(_MEMORY[key]), time.perf_counter() - t0
     sys_ = build_system()
-    name = _file_name(sys_, n, tol, compact)
+    name = _file_name(sys_, n, tol, code)
     ta = load_cached(name)
     if ta is not None and not hasattr(ta, "propagate_grid"):  # signed by us, but not an integrator
         ta = None
@@ -329,13 +383,13 @@ def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0, compac
     if ta is None:
         SOURCES["compiled"] += 1
         # heyoka counts parameters up to the highest index used; structural zeros at the end drop out
-        ta = hy.taylor_adaptive(sys_, np.zeros(n + 5 + extra), tol=tol, compact_mode=compact)
+        ta = hy.taylor_adaptive(sys_, np.zeros(n + 5 + extra), tol=tol, **CODES[code])
         store_cached(name, ta)  # the cache is an optimisation; a read-only or unsafe one is skipped
     _MEMORY[key] = ta
     return copy.deepcopy(ta), time.perf_counter() - t0
 
 
-def build_integrator(n: int, tol: float, *, compact: bool | None = None):
+def build_integrator(n: int, tol: float, *, compact: bool | None = None, code: str | None = None):
     """A heyoka integrator of the source's field [3.1] for ``n`` trailers, and its build time.
 
     Looked up in memory, then on disk (:mod:`ntrailer.engines.cache`), and compiled only when
@@ -348,7 +402,9 @@ def build_integrator(n: int, tol: float, *, compact: bool | None = None):
     tol : float
         The Taylor method's tolerance.
     compact : bool, optional
-        heyoka's compact mode (None: for ``n >`` ``COMPACT_MODE_N``).
+        heyoka's compact mode (True) or optimised unrolled code (False); None: :func:`default_code`.
+    code : str, optional
+        A key of :data:`CODES`, instead of ``compact``.
 
     Returns
     -------
@@ -363,7 +419,7 @@ def build_integrator(n: int, tol: float, *, compact: bool | None = None):
     >>> len(ta.state), ta.tol
     (6, 1e-12)
     """
-    return _cached((n, float(tol)), lambda: system(n), n, tol, compact=compact)
+    return _cached((n, float(tol)), lambda: system(n), n, tol, code=code_for(n, False, compact, code))
 
 
 _GENERAL: dict[tuple, GeneralSystem] = {}
@@ -395,7 +451,7 @@ def general_system(vehicle: Vehicle, inputs, *, others=(), other_inputs=()) -> G
     return gs
 
 
-def build_general(vehicle: Vehicle, inputs, tol: float, *, compact: bool | None = None):
+def build_general(vehicle: Vehicle, inputs, tol: float, *, compact: bool | None = None, code: str | None = None):
     """heyoka on the general field (spec §11) for the structure of ``vehicle`` and ``inputs``.
 
     Parameters
@@ -407,7 +463,9 @@ def build_general(vehicle: Vehicle, inputs, tol: float, *, compact: bool | None 
     tol : float
         The Taylor method's tolerance.
     compact : bool, optional
-        heyoka's compact mode (None: for ``n >`` ``GENERAL_COMPACT_MODE_N``).
+        heyoka's compact mode (True) or optimised unrolled code (False); None: :func:`default_code`.
+    code : str, optional
+        A key of :data:`CODES`, instead of ``compact``.
 
     Returns
     -------
@@ -427,6 +485,6 @@ def build_general(vehicle: Vehicle, inputs, tol: float, *, compact: bool | None 
     (6, False)
     """
     gs = general_system(vehicle, inputs)
-    ta, seconds = _cached(("general", gs.key, float(tol)), gs.system, vehicle.n, tol, int(gs.work), compact,
-                          GENERAL_COMPACT_MODE_N)
+    ta, seconds = _cached(("general", gs.key, float(tol)), gs.system, vehicle.n, tol, int(gs.work),
+                          code_for(vehicle.n, True, compact, code))
     return ta, gs, seconds

@@ -17,7 +17,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import dynamics, mechanics
-from ..applied import COASTING, drag_force_arrays, sine_parameters
+from ..applied import COASTING, field_inputs, input_count, input_layout, input_parameters
 from ..errors import IntegrationError, NTrailerError
 from ..interrupts import held
 from ..vehicle import Vehicle
@@ -136,11 +136,10 @@ def general_parameters(vehicle: Vehicle, inputs, t: float = 0.0) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
-        :func:`ntrailer.mechanics.parameters`, then force and torque each as ``(offset, amplitude,
-        2 pi / period, phase, slope)``, the signal ``offset + slope t + amplitude sin(2 pi t / period +
-        phase)`` (a constant: amplitude and slope 0; a schedule's piece: its line), then ``c_0..c_n`` and
-        ``f_0..f_n``. A steered tractor (spec §13): the steering rate in the torque's place, and the wheelbase
-        last.
+        :func:`ntrailer.mechanics.parameters`, then the inputs' parameters in the layout every engine
+        shares (:func:`ntrailer.applied.input_parameters`): force and torque (a steered tractor's steering
+        rate, spec §13) as ``(offset, amplitude, 2 pi / period, phase, slope)``, ``c_0..c_n``, ``f_0..f_n``
+        (and a steered tractor's wheelbase and its inverse).
 
     Raises
     ------
@@ -157,21 +156,10 @@ def general_parameters(vehicle: Vehicle, inputs, t: float = 0.0) -> np.ndarray:
     >>> general_parameters(convoy(1), Inputs(force=Schedule((0.0, 2.0), (1.0, 5.0))), 1.0)[k:k + 5].tolist()
     [1.0, 0.0, 0.0, 0.0, 2.0]
     """
-    inputs = (inputs or COASTING).for_vehicle(vehicle.n)
-    parts = [mechanics.parameters(vehicle)]
-    for s in (inputs.force, inputs.rate if vehicle.steered else inputs.torque):
-        if s.kind in ("constant", "sine"):
-            parts.append((*sine_parameters(s), 0.0))
-        elif s.kind == "schedule":
-            c0, c1 = s.segment(t)
-            parts.append((c0, 0.0, 0.0, 0.0, c1))
-        else:
-            raise NTrailerError("engine 'jax' takes constant, sine and schedule inputs, not a Python callable; use "
-                                "engine 'scipy'", field="engine", value="jax", allowed="scipy")
-    parts.extend(drag_force_arrays(inputs, vehicle.n))
-    if vehicle.steered:
-        parts.append([vehicle.wheelbase])
-    return np.concatenate([np.asarray(x, dtype=float) for x in parts])
+    if (inputs or COASTING).calls_python:
+        raise NTrailerError("engine 'jax' takes constant, sine and schedule inputs, not a Python callable; use "
+                            "engine 'scipy'", field="engine", value="jax", allowed="scipy")
+    return np.concatenate([mechanics.parameters(vehicle), input_parameters(inputs, vehicle, t)])
 
 
 @lru_cache(maxsize=None)
@@ -189,23 +177,18 @@ def _solver(n: int, quadratures: bool = False, general: bool = False, work: bool
     xp = array_namespace()
     if general:
         k = mechanics.parameter_count(n)
+        wheelbase = input_layout(n, steered)["wheelbase"].start if steered else None
 
         def general_field(t, y, p):
-            F = p[k] + p[k + 4] * t + p[k + 1] * jnp.sin(p[k + 2] * t + p[k + 3])
-            T = p[k + 5] + p[k + 9] * t + p[k + 6] * jnp.sin(p[k + 7] * t + p[k + 8])
-            c, f = p[k + 10 : k + 11 + n], p[k + 11 + n : k + 12 + 2 * n]
-            if steered:  # spec §13: T is the steering rate, the wheelbase last
-                return mechanics.vector_field(y, p[:k], xp=jnp, force=F, drag=c, axle_force=f, with_power=work,
-                                              wheelbase=p[k + 12 + 2 * n], steer_rate=T)
-            return mechanics.vector_field(y, p[:k], xp=jnp, force=F, torque=T, drag=c, axle_force=f,
-                                          with_power=work)
+            kw = field_inputs(p[k:], n, steered, t, jnp.sin)
+            return mechanics.vector_field(y, p[:k], xp=jnp, with_power=work, **kw)
 
         if quadratures:
             def field(t, z, p):
                 y = z[..., : n + 5]
                 q = y[..., : n + 2]
                 if steered:  # the integrals of u and omega, not of s and delta (spec §13)
-                    u, w = mechanics.steered_speeds(y[..., 0], y[..., 1], p[k + 12 + 2 * n], xp=jnp)
+                    u, w = mechanics.steered_speeds(y[..., 0], y[..., 1], p[k + wheelbase], xp=jnp)
                     q = jnp.concatenate([u[..., None], w[..., None], y[..., 2 : n + 2]], axis=-1)
                 return jnp.concatenate([general_field(t, y, p), q], axis=-1)
         else:
@@ -272,7 +255,7 @@ def _compiled(n: int, size: int, general: bool = False, work: bool = False, stee
     _, jnp = _jax()
     solve, _ = _solver(n, general=general, work=work, steered=steered)
     c0 = time.perf_counter()
-    npar = mechanics.parameter_count(n) + 12 + 2 * n + int(steered) if general else 6
+    npar = mechanics.parameter_count(n) + input_count(n, steered) if general else 6
     exe = solve.lower(jnp.zeros(n + 5 + int(work)), jnp.ones(npar), jnp.linspace(0.0, 1.0, size), 1e-12, 0.0).compile()
     _COMPILED[key] = exe
     return exe, time.perf_counter() - c0

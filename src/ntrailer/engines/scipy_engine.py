@@ -9,7 +9,7 @@ from .. import dynamics, mechanics
 from ..errors import IntegrationError
 from ..vehicle import Vehicle
 from . import base
-from ..applied import COASTING, drag_force_arrays
+from ..applied import COASTING, input_values
 from .base import Engine, uses_source_field
 
 __all__ = ["ScipyEngine"]
@@ -71,25 +71,16 @@ class _ScipyRun(base.Run):
             field = lambda _t, y: dynamics.vector_field(y, p)  # noqa: E731
         else:
             inputs = (inputs or COASTING).for_vehicle(vehicle.n)
-            p = mechanics.parameters(vehicle)
-            c, f = drag_force_arrays(inputs, vehicle.n)
-            F, T, k = inputs.force, inputs.torque, vehicle.n + 5
+            p, k = mechanics.parameters(vehicle), vehicle.n + 5
             self.work = work = not inputs.coasting
             xy = slice(vehicle.n + 2, vehicle.n + 4)
-            L = vehicle.wheelbase
-            if L is not None:  # spec §13: the second signal is the steering rate; the front axle takes any torque
-                T = inputs.rate
 
             def field(t, y):
                 state = y[:k]
                 if inputs.calls_python:  # the callable sees the absolute state (the run's is relative to its start)
                     state = state.copy()
                     state[xy] += self.origin
-                if L is not None:
-                    return mechanics.vector_field(y, p, force=F(t, state), drag=c, axle_force=f, with_power=work,
-                                                  wheelbase=L, steer_rate=T(t, state))
-                return mechanics.vector_field(y, p, force=F(t, state), torque=T(t, state), drag=c, axle_force=f,
-                                              with_power=work)
+                return mechanics.vector_field(y, p, with_power=work, **input_values(inputs, vehicle, t, state))
 
         def rhs(t, y):
             dy = field(t, y)

@@ -553,7 +553,7 @@ def _stitch(vehicle: Vehicle, sol: dict, tr, m: int, passive=None):
                      **{second: Schedule((0.0, h), (float(U[1, k]), float(U[1, k + 1])))}, **extra
                      ).for_vehicle(vehicle.n)
         if eng is None:
-            eng, tol = choose("auto", vehicle.n, vehicle=vehicle, inputs=ins)
+            eng, tol = choose("auto", vehicle.n, vehicle=vehicle, inputs=ins, duration=N * h)
         st = np.array(eng.integrate(vehicle, state_of(vehicle, Z[:, k]).vector(vehicle, ins), grid, tol, None,
                                     inputs=ins).states)
         st[:, -1] += work0

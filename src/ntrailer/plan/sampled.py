@@ -82,7 +82,8 @@ def sampled_run(vehicle: Vehicle, start: State, law: Callable[[float, np.ndarray
         return Inputs(force=Schedule((0.0, h), (float(first[0]), float(last[0]))),
                       **{second: Schedule((0.0, h), (float(first[1]), float(last[1])))}, **extra).for_vehicle(vehicle.n)
 
-    eng, tol_ = choose(engine, vehicle.n, tol, vehicle=vehicle, inputs=piece(1.0, np.zeros(2), np.zeros(2)))
+    eng, tol_ = choose(engine, vehicle.n, tol, vehicle=vehicle, inputs=piece(1.0, np.zeros(2), np.zeros(2)),
+                       duration=float(times[-1] - times[0]))
     y = start.vector(vehicle)
     rows, steps, work = [np.concatenate([y, [0.0]])], 0, 0.0
     ff = (lambda _t: np.zeros(2)) if feedforward is None else (lambda t: np.asarray(feedforward(t), float)[:2])
