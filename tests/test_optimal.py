@@ -13,7 +13,7 @@ import pytest
 from scipy.integrate import simpson
 from shapely.geometry import Polygon
 
-from ntrailer import Inputs, Schedule, State, Vehicle
+from ntrailer import Inputs, Schedule, State, Vehicle, simulate
 from ntrailer.errors import NTrailerError
 from ntrailer.plan import lane_change, plan
 from ntrailer.plan.limits import Limits
@@ -111,8 +111,16 @@ def test_a_reverse_bay_plan_obeys_the_dynamics_and_its_limits_and_misses_the_wal
     for i in range(ds.sizes["time"]):
         for b in footprint_polygons(fp, ds.axle_x.values[i], ds.axle_y.values[i], ds.heading.values[i]):
             assert not any(Polygon(b).intersects(w) for w in walls), i
-    # without feedback, reversing leaves the plan: reported, not hidden
-    assert info["open_loop_deviation"] > info["accuracy"]
+    # without feedback the controls drift off the plan: the drift reported is the one a replay of the controls from
+    # the start measures (here by scipy, not the plan's engine), and it is not zero
+    t = ds.time.values
+    tk = tuple(np.linspace(0.0, T, U.shape[1]))
+    loop = simulate(CAR_TRAILER, _start(ds), float(t[-1]), dt=float(t[1] - t[0]), engine="scipy", tol=1e-11,
+                    inputs=Inputs(force=Schedule(tk, tuple(U[0])), steer_rate=Schedule(tk, tuple(U[1]))))
+    k = min(loop.sizes["time"], len(t))
+    drift = float(np.max(np.hypot(loop.axle_x.values[:k, -1] - ds.axle_x.values[:k, -1],
+                                  loop.axle_y.values[:k, -1] - ds.axle_y.values[:k, -1])))
+    assert drift > 0 and info["open_loop_deviation"] == pytest.approx(drift, rel=0.02, abs=1e-7)
 
 
 def test_the_minimum_effort_plan_costs_no_more_than_the_flat_plan_it_contains():

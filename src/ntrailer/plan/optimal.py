@@ -20,7 +20,9 @@ program:
 * **objective**: ``time_weight T + effort_weight * integral of (F / F_ref)^2 + (w_2 / w_ref)^2 dt`` plus
   ``smoothness`` times the same integral of the controls' rates;
 * **continuation**: the first solve is on a coarse mesh (``COARSEST`` or more intervals), each mesh
-  warm-starts the next (IPOPT's barrier started low, ``WARM_MU``), and on a warm mesh only the
+  warm-starts the next -- its states, controls and separating lines interpolated in time, and its multipliers
+  too (each constraint block's, those of path constraints scaled by the ratio of the intervals), with IPOPT's
+  barrier started low (``WARM_MU``) and its warm-start pushes small (``WARM_PUSH``) -- and on a warm mesh only the
   (disc, obstacle) pairs near each other in the guess get separating lines (``NEAR``; the solution is
   checked against every pair at every node, and a pair that came close is added and the mesh solved again);
 * **accuracy**: each interval is integrated by the engine :func:`ntrailer.simulate` chooses (its integration only,
@@ -75,6 +77,9 @@ COARSEST = 8
 #: IPOPT's first barrier parameter on a warm-started mesh (its default, 0.1, would push the guess off its
 #: active constraints and undo most of the warm start).
 WARM_MU = 1e-5
+#: How far IPOPT may move a warm start's point and multipliers into its bounds (its defaults, 1e-3, would push a
+#: converged solution's active constraints apart and undo the warm start).
+WARM_PUSH = 1e-9
 #: On a warm-started mesh a (disc, obstacle) pair gets its separating line only at the nodes where the guess
 #: keeps the disc within this share of the convoy's length of the obstacle; the solution is then checked at
 #: every node and pair, and a pair that came closer than a quarter of it is added and the mesh solved again
@@ -330,67 +335,88 @@ class _Transcription:
 
     def solve(self, warm: dict | None, max_iter: int, max_cpu_s: float, near: np.ndarray | None = None) -> dict:
         """Solve the program from ``warm`` (a guess, or a previous mesh's solution interpolated; see :func:`_guess`),
-        with separating lines for the (obstacle, disc) pairs and nodes ``near`` marks (default every one)."""
+        with separating lines for the (obstacle, disc) pairs and nodes ``near`` marks (default every one).
+
+        Every constraint block is named with where its columns lie in time (nodes, midpoints, a set of nodes), so
+        that a solution's multipliers can start the next mesh's (:func:`_dual_guess`)."""
         ca, v, sc, N, nz = self.ca, self.v, self.sc, self.N, self.nz
         n = v.n
         opti = ca.Opti()
+        nodes, mids = np.linspace(0.0, 1.0, N + 1), (np.arange(N) + 0.5) / N
+        blocks: list[tuple[str, slice, np.ndarray | None, bool]] = []
+
+        at = [0]
+
+        def con(name: str, g, tau: np.ndarray | None = None, path: bool = True, bounded=None) -> None:
+            """``g`` as constraint block ``name``; ``tau``: its columns' times (None: one time, the start or the
+            goal); ``path``: a constraint at every node, whose multipliers scale with the interval (a defect of
+            the collocation's nodes carries the costate and does not); ``bounded``: the expression of a two-sided
+            bound (one multiplier per entry)."""
+            opti.subject_to(g)
+            count = (g if bounded is None else bounded).numel()
+            blocks.append((name, slice(at[0], at[0] + count), tau, path))
+            at[0] += count
+
         Z, U = opti.variable(nz, N + 1), opti.variable(2, N + 1)
         Zc = opti.variable(nz, N)
         Uc = (U[:, :-1] + U[:, 1:]) / 2  # controls linear on each interval: what the replay gives the vehicle
         T = opti.variable() if sc.duration is None else sc.duration
         h = T / N
         Fz, Fc = self.f.map(N + 1)(Z, U), self.f.map(N)(Zc, Uc)
-        opti.subject_to(Zc == (Z[:, :-1] + Z[:, 1:]) / 2 + h / 8 * (Fz[:, :-1] - Fz[:, 1:]))
-        opti.subject_to(Z[:, 1:] == Z[:, :-1] + h / 6 * (Fz[:, :-1] + 4 * Fc + Fz[:, 1:]))
+        con("midpoint", Zc == (Z[:, :-1] + Z[:, 1:]) / 2 + h / 8 * (Fz[:, :-1] - Fz[:, 1:]), mids)
+        con("defect", Z[:, 1:] == Z[:, :-1] + h / 6 * (Fz[:, :-1] + 4 * Fc + Fz[:, 1:]), nodes[1:], path=False)
         # the start, and the goal at rest (the last axle's pose and the shape)
         z0 = sc.start.vector(v)
-        opti.subject_to(Z[:, 0] == z0)
+        con("start", Z[:, 0] == z0)
         X, Y, H, u0, w0 = self.poses.map(N + 1)(Z)
         gx, gy, gh = sc.goal
-        opti.subject_to(X[n, -1] == gx)
-        opti.subject_to(Y[n, -1] == gy)
-        opti.subject_to(H[n, -1] == gh)
+        con("goal_x", X[n, -1] == gx)
+        con("goal_y", Y[n, -1] == gy)
+        con("goal_heading", H[n, -1] == gh)
         goal_alpha = np.zeros(n) if sc.goal_alpha is None else np.asarray(sc.goal_alpha, dtype=float)
         if n:
-            opti.subject_to(Z[2 : 2 + n, -1] == goal_alpha)
-        opti.subject_to(Z[0, -1] == 0)
+            con("goal_shape", Z[2 : 2 + n, -1] == goal_alpha)
+        con("goal_rest", Z[0, -1] == 0)
         if not v.steered:
-            opti.subject_to(Z[1, -1] == 0)
+            con("goal_yaw", Z[1, -1] == 0)
         # limits
         lim = sc.limits
         Fmax = lim.max_force if lim.max_force is not None else 0.5 * sum(v.mass)
         keep = 1 - CONTROL_SLACK  # IPOPT meets bounds to its tolerance: aim a hair inside them
-        opti.subject_to(opti.bounded(-keep * Fmax, U[0, :], keep * Fmax))
+        con("force", opti.bounded(-keep * Fmax, U[0, :], keep * Fmax), nodes, bounded=U[0, :])
         use = 1 - lim.steer_reserve  # the share of the lock and rate the plan may use (the rest: the feedback's)
         if v.steered:
-            opti.subject_to(opti.bounded(-keep * use * v.steer_rate_max, U[1, :], keep * use * v.steer_rate_max))
+            con("steer_rate", opti.bounded(-keep * use * v.steer_rate_max, U[1, :], keep * use * v.steer_rate_max),
+                nodes, bounded=U[1, :])
         elif sc.max_torque is not None:
-            opti.subject_to(opti.bounded(-keep * sc.max_torque, U[1, :], keep * sc.max_torque))
-        for S in (Z, Zc):  # states are bounded at the collocation points: keep STATE_SLACK inside the limits, so that
-            # the motion between them (and the replay's, integrated from the controls) stays within them too
+            con("torque", opti.bounded(-keep * sc.max_torque, U[1, :], keep * sc.max_torque), nodes, bounded=U[1, :])
+        for S, tag, tau in ((Z, "nodes", nodes), (Zc, "mids", mids)):  # states are bounded at the collocation
+            # points: keep STATE_SLACK inside the limits, so that the motion between them (and the replay's,
+            # integrated from the controls) stays within them too
             if v.steered:
                 dmax = (1 - STATE_SLACK) * use * v.steer_max
-                opti.subject_to(opti.bounded(-dmax, S[1, :], dmax))
+                con(f"steer_{tag}", opti.bounded(-dmax, S[1, :], dmax), tau, bounded=S[1, :])
         if v.steered:  # the angle is quadratic on each interval (its rate linear): bounded at eighths of it too
             for j in range(1, 8):
-                tau = j / 8 * h
-                d = Z[1, :-1] + U[1, :-1] * tau + (U[1, 1:] - U[1, :-1]) * tau**2 / (2 * h)
-                opti.subject_to(opti.bounded(-dmax, d, dmax))
+                tj = j / 8 * h
+                d = Z[1, :-1] + U[1, :-1] * tj + (U[1, 1:] - U[1, :-1]) * tj**2 / (2 * h)
+                con(f"steer_eighth_{j}", opti.bounded(-dmax, d, dmax), nodes[:-1] + j / (8 * N), bounded=d)
             if n:
                 amax = (1 - STATE_SLACK) * (0.5 * math.pi - lim.jackknife)
-                opti.subject_to(opti.bounded(-amax, S[2 : 2 + n, :], amax))
+                for S, tag, tau in ((Z, "nodes", nodes), (Zc, "mids", mids)):
+                    con(f"jackknife_{tag}", opti.bounded(-amax, S[2 : 2 + n, :], amax), tau, bounded=S[2 : 2 + n, :])
         uc = self.poses.map(N)(Zc)[3]  # B0's speed at the midpoints too: the motion between nodes
         if lim.max_speed is not None:  # every axle's speed, at nodes and midpoints
             vmax = (1 - STATE_SLACK) * lim.max_speed
-            for S in (self.speeds.map(N + 1)(Z), self.speeds.map(N)(Zc)):
-                opti.subject_to(opti.bounded(-vmax, S, vmax))
-        for speed in (u0, uc):
+            for S, tag, tau in ((self.speeds.map(N + 1)(Z), "nodes", nodes), (self.speeds.map(N)(Zc), "mids", mids)):
+                con(f"speed_{tag}", opti.bounded(-vmax, S, vmax), tau, bounded=S)
+        for speed, tag, tau in ((u0, "nodes", nodes), (uc, "mids", mids)):
             if sc.direction == "forward":
-                opti.subject_to(speed >= 0)
+                con(f"direction_{tag}", speed >= 0, tau)
             elif sc.direction == "reverse":
-                opti.subject_to(speed <= 0)
+                con(f"direction_{tag}", speed <= 0, tau)
         if sc.duration is None:
-            opti.subject_to(T >= 1e-3)
+            con("duration", T >= 1e-3)
         # obstacles: a separating line per (node, disc, obstacle)
         seps = []
         for o, poly in enumerate(sc.obstacles):
@@ -402,11 +428,12 @@ class _Transcription:
                 S = opti.variable(3, len(cols))  # normal (2) and offset
                 cx = X[k, cols] + d * ca.cos(H[k, cols])
                 cy = Y[k, cols] + d * ca.sin(H[k, cols])
-                opti.subject_to(S[0, :] ** 2 + S[1, :] ** 2 <= 1)
-                opti.subject_to(S[0, :] * cx + S[1, :] * cy - S[2, :] >= r)
-                for vx, vy in poly:
-                    opti.subject_to(S[0, :] * vx + S[1, :] * vy - S[2, :] <= 0)
-                seps.append((S, poly, k, d, cols))
+                tau = nodes[cols]
+                con(f"sep_{o}_{j}_normal", S[0, :] ** 2 + S[1, :] ** 2 <= 1, tau)
+                con(f"sep_{o}_{j}_disc", S[0, :] * cx + S[1, :] * cy - S[2, :] >= r, tau)
+                for q, (vx, vy) in enumerate(poly):
+                    con(f"sep_{o}_{j}_vertex_{q}", S[0, :] * vx + S[1, :] * vy - S[2, :] <= 0, tau)
+                seps.append((S, poly, k, d, cols, f"sep_{o}_{j}"))
         # objective
         Fref = Fmax
         wref = v.steer_rate_max if v.steered else (sc.max_torque or Fmax)
@@ -424,8 +451,13 @@ class _Transcription:
             opti.set_initial(U, g["U"])
             if sc.duration is None:
                 opti.set_initial(T, g["T"])
-        for S, poly, k, d, cols in seps:
+        lines = g.get("lines", {})
+        for S, poly, k, d, cols, name in seps:
             Zg = g.get("Z")
+            if name in lines:  # the previous mesh's line, at these nodes' times
+                old_tau, old = lines[name]
+                opti.set_initial(S, np.array([np.interp(nodes[cols], old_tau, row) for row in old]))
+                continue
             if Zg is None:
                 continue
             Xg, Yg, Hg, _, _ = (np.asarray(a)[:, cols] for a in self.poses.map(N + 1)(Zg))
@@ -436,10 +468,19 @@ class _Transcription:
             nx_, ny_ = nx_ / norm, ny_ / norm
             c = np.max(nx_[:, None] * poly[:, 0] + ny_[:, None] * poly[:, 1], axis=1)
             opti.set_initial(S, np.vstack([nx_, ny_, c]))
-        opti.solver("ipopt", {"print_time": False, "expand": True}, {"print_level": 0, "max_iter": int(max_iter),
-                                                       "max_cpu_time": float(max_cpu_s), "tol": 1e-8,
-                                                       "sb": "yes",
-                                                       **({"mu_init": WARM_MU} if g.get("warm") else {})})
+        options = {"print_level": 0, "max_iter": int(max_iter), "max_cpu_time": float(max_cpu_s), "tol": 1e-8,
+                   "sb": "yes"}
+        if g.get("warm"):
+            options["mu_init"] = WARM_MU
+        if g.get("duals"):  # the previous solution's multipliers, carried to this mesh: IPOPT starts from both
+            lam = np.zeros(at[0])
+            for name, rows, tau, path in blocks:
+                lam[rows] = _dual_guess(g["duals"].get(name), rows.stop - rows.start, tau, path, g.get("h_ratio", 1.0))
+            opti.set_initial(opti.lam_g, lam)
+            options |= {"warm_start_init_point": "yes", **{k_: WARM_PUSH for k_ in (
+                "warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
+                "warm_start_slack_bound_frac", "warm_start_mult_bound_push")}}
+        opti.solver("ipopt", {"print_time": False, "expand": True}, options)
         t0 = time.perf_counter()
         try:
             sol = opti.solve()
@@ -453,7 +494,37 @@ class _Transcription:
                "seconds": time.perf_counter() - t0, "ok": ok, "objective": float(val(opti.f))}
         if out["Z"].shape[0] != nz:
             out["Z"], out["Zc"] = out["Z"].reshape(nz, -1), out["Zc"].reshape(nz, -1)
+        if ok:  # what starts the next mesh: every block's multipliers and every separating line, with their times
+            lam = np.asarray(val(opti.lam_g)).ravel()
+            out["duals"] = {name: (_columns(lam[rows], tau), tau, path) for name, rows, tau, path in blocks}
+            out["lines"] = {name: (nodes[cols], np.atleast_2d(np.asarray(val(S))).reshape(3, -1, order="F"))
+                            for S, _, _, _, cols, name in seps}
         return out
+
+
+def _columns(values: np.ndarray, tau: np.ndarray | None) -> np.ndarray:
+    """A block's entries (CasADi's column-major order) as (rows, columns in time)."""
+    cols = 1 if tau is None else len(tau)
+    return values.reshape(len(values) // cols, cols, order="F")
+
+
+def _dual_guess(old, count: int, tau: np.ndarray | None, path: bool, h_ratio: float) -> np.ndarray:
+    """A constraint block's ``count`` multipliers on a new mesh from the previous solution's ``old`` ``(values,
+    times, path)``: interpolated in time row by row, and a path constraint's scaled by the ratio of the intervals
+    (its multipliers are a density times the interval; the defects' carry the costate). Zeros where the block is
+    new or changed its shape."""
+    if old is None:
+        return np.zeros(count)
+    values, old_tau, _ = old
+    if tau is None or old_tau is None:
+        return values.ravel(order="F") if values.size == count else np.zeros(count)
+    if values.shape[0] * len(tau) != count:
+        return np.zeros(count)
+    if len(old_tau) == 1:
+        out = np.repeat(values, len(tau), axis=1)
+    else:
+        out = np.array([np.interp(tau, old_tau, row) for row in values])
+    return (out * (h_ratio if path else 1.0)).ravel(order="F")
 
 
 def _guess(vehicle: Vehicle, sc: Scene, N: int, prev: dict | None) -> dict:
@@ -470,7 +541,8 @@ def _guess(vehicle: Vehicle, sc: Scene, N: int, prev: dict | None) -> dict:
         Za, ta = np.concatenate([prev["Z"], prev["Zc"]], 1)[:, order], ta[order]
         interp = lambda A, t, x: np.array([np.interp(t, x, row) for row in A])  # noqa: E731
         return {"Z": interp(Za, tau, ta), "Zc": interp(Za, tc, ta), "U": interp(prev["U"], tau, tp), "T": prev["T"],
-                "warm": True}
+                "warm": True, "duals": prev.get("duals"), "lines": prev.get("lines", {}),
+                "h_ratio": (prev["Z"].shape[1] - 1) / N}
     if sc.guess is not None:
         ds = sc.guess
         t = ds.time.values / ds.time.values[-1]
