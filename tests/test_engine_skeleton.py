@@ -152,6 +152,36 @@ def test_auto_weighs_the_runs_length_against_compact_codes_compile():
     assert he.auto_mode(convoy(he.QUICK_N), None, 1e-10, duration=1e6)[0] == "unrolled-O0"  # the source's field
 
 
+def test_every_engine_reads_the_inputs_from_one_layout():
+    """heyoka's runtime parameters, the jax engine's and scipy's field arguments all come from
+    ``applied.input_parameters`` / ``field_inputs`` / ``input_values``: one definition of how inputs enter the field."""
+    import math
+
+    from ntrailer import mechanics
+    from ntrailer.applied import field_inputs, input_parameters, input_values
+    from ntrailer.engines.heyoka_system import general_system
+    from ntrailer.engines.jax_engine import general_parameters
+
+    steered = Vehicle(mass=[2.0, 1.0], inertia=[0.8, 0.4], com=[0.5, 0.2], drawbar=[1.5], hitch_offset=[0.4],
+                      wheelbase=1.2, steer_max=0.6, steer_rate_max=1.0)
+    cases = [(TRUCK, Inputs(force=Sine(0.2, 0.1, 3.0, 0.4), torque=Schedule((0.0, 2.0), (0.1, -0.3)),
+                            axle_drag=[0.0, 0.05, 0.02], axle_force=[0.1, 0.0, 0.0])),
+             (steered, Inputs(force=0.3, steer=Sine(0.0, 0.2, 4.0, 0.0), axle_drag=0.02))]
+    for vehicle, inputs in cases:
+        inputs = inputs.for_vehicle(vehicle.n)
+        t = 1.3
+        q = input_parameters(inputs, vehicle, t)
+        gs = general_system(vehicle, inputs)
+        np.testing.assert_array_equal(gs.pars(vehicle, inputs, t)[gs.size:], q)
+        k = mechanics.parameter_count(vehicle.n)
+        np.testing.assert_array_equal(general_parameters(vehicle, inputs, t)[k:], q)
+        from_pars = field_inputs(q, vehicle.n, vehicle.steered, t, math.sin)
+        direct = input_values(inputs, vehicle, t, None)
+        assert from_pars.keys() == direct.keys()
+        for key, value in direct.items():  # the signals themselves, evaluated (scipy's route), agree
+            np.testing.assert_allclose(from_pars[key], value, rtol=1e-14, atol=1e-15, err_msg=key)
+
+
 def test_the_schedule_pieces_of_a_long_schedule_are_found_by_bisection():
     # 20,000 knots, 41 samples: the run loop must not scan the samples once per knot (O(rows x samples))
     t = np.linspace(0.0, 4.0, 20_001)
