@@ -256,3 +256,14 @@ def test_a_warm_mesh_with_separating_lines_only_where_bodies_come_near_reaches_t
     for i in range(21):
         bodies = footprint_polygons(fp, X[:, i], Y[:, i], H[:, i])
         assert not any(Polygon(b).intersects(p) for b in bodies for p in polys)
+
+
+def test_a_torque_steered_plan_keeps_the_jackknife_limit_where_the_free_optimum_folds_up():
+    # the last axle a quarter turn and 2 to the side, behind: unconstrained, the trailer would swing past pi; the
+    # limit |alpha| <= pi/2 - margin (spec §14) holds for a torque-steered B0 too, at every sample (plain arithmetic)
+    v = Vehicle(mass=[2.0, 1.0], inertia=[0.6, 0.2], com=[0.4, 0.0], drawbar=[1.0], hitch_offset=[0.3])
+    sc = Scene(start=State(u=0.0, omega=0.0, alpha=[0.0]), goal=(-2.0, 2.0, math.pi / 2),
+               limits=Limits(jackknife=0.2, max_force=2.0), max_torque=2.0)
+    ds = optimal_plan(v, sc, intervals=20)
+    assert float(np.max(np.abs(ds.alpha))) <= math.pi / 2 - 0.2
+    assert float(np.hypot(ds.axle_x[-1, -1] + 2.0, ds.axle_y[-1, -1] - 2.0)) < 1e-3

@@ -401,10 +401,10 @@ class _Transcription:
                 tj = j / 8 * h
                 d = Z[1, :-1] + U[1, :-1] * tj + (U[1, 1:] - U[1, :-1]) * tj**2 / (2 * h)
                 con(f"steer_eighth_{j}", opti.bounded(-dmax, d, dmax), nodes[:-1] + j / (8 * N), bounded=d)
-            if n:
-                amax = (1 - STATE_SLACK) * (0.5 * math.pi - lim.jackknife)
-                for S, tag, tau in ((Z, "nodes", nodes), (Zc, "mids", mids)):
-                    con(f"jackknife_{tag}", opti.bounded(-amax, S[2 : 2 + n, :], amax), tau, bounded=S[2 : 2 + n, :])
+        if n:  # the jack-knife limit |alpha_k| <= pi/2 - margin (spec §14), for either kind of tractor
+            amax = (1 - STATE_SLACK) * (0.5 * math.pi - lim.jackknife)
+            for S, tag, tau in ((Z, "nodes", nodes), (Zc, "mids", mids)):
+                con(f"jackknife_{tag}", opti.bounded(-amax, S[2 : 2 + n, :], amax), tau, bounded=S[2 : 2 + n, :])
         uc = self.poses.map(N)(Zc)[3]  # B0's speed at the midpoints too: the motion between nodes
         if lim.max_speed is not None:  # every axle's speed, at nodes and midpoints
             vmax = (1 - STATE_SLACK) * lim.max_speed
