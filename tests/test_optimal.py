@@ -267,3 +267,18 @@ def test_a_torque_steered_plan_keeps_the_jackknife_limit_where_the_free_optimum_
     ds = optimal_plan(v, sc, intervals=20)
     assert float(np.max(np.abs(ds.alpha))) <= math.pi / 2 - 0.2
     assert float(np.hypot(ds.axle_x[-1, -1] + 2.0, ds.axle_y[-1, -1] - 2.0)) < 1e-3
+
+
+def test_a_mesh_started_from_its_own_solution_and_multipliers_is_solved_at_once():
+    # the named constraint blocks carry every multiplier to where IPOPT expects it: a solution handed back with its
+    # multipliers satisfies the optimality conditions already (0 iterations); from the point alone IPOPT must
+    # rebuild the multipliers over many iterations
+    from ntrailer.plan import optimal as opt
+
+    sc = scene("reverse-into-bay", CAR_TRAILER)
+    tr = opt._Transcription(CAR_TRAILER, sc, 10, default_footprints(CAR_TRAILER))
+    cold = tr.solve(opt._guess(CAR_TRAILER, sc, 10, None), 3000, 100.0)
+    again = tr.solve({**cold, "warm": True}, 3000, 100.0)
+    point_only = tr.solve({k: v for k, v in cold.items() if k not in ("duals", "lines")} | {"warm": True}, 3000, 100.0)
+    assert cold["ok"] and again["ok"] and again["iterations"] <= 2 < 10 <= point_only["iterations"]
+    assert again["objective"] == pytest.approx(cold["objective"], rel=1e-9)

@@ -36,7 +36,7 @@ GENERAL_COMPACT_MODE_N = 1
 
 #: heyoka's code for one integrator: compact mode, unrolled code optimised by LLVM (the fastest steps, the longest
 #: first compile), and unrolled code without LLVM's optimisation passes ("unrolled-O0"). Measured here for n = 10
-#: (``benchmarks/bench_general.py`` (f), (h); t = 1000, tol 1e-10): the off-axle convoy with forces compiles in 1.2 s
+#: (``benchmarks/bench_general.py`` (f), (g); t = 1000, tol 1e-10): the off-axle convoy with forces compiles in 1.2 s
 #: unrolled-O0, 4.8 s compact, 36 s unrolled, and runs 0.14 s, 0.15 s, 0.07 s; coasting 0.014 s, 0.037 s, 0.003 s.
 CODES = {"compact": {"compact_mode": True}, "unrolled": {"compact_mode": False},
          "unrolled-O0": {"compact_mode": False, "opt_level": 0}}

@@ -472,7 +472,9 @@ class _Transcription:
                    "sb": "yes"}
         if g.get("warm"):
             options["mu_init"] = WARM_MU
-        if g.get("duals"):  # the previous solution's multipliers, carried to this mesh: IPOPT starts from both
+        counted = at[0] == opti.ng  # the blocks cover the constraints exactly (else no multipliers are carried)
+        if g.get("duals") and counted:  # the previous solution's multipliers, carried to this mesh: IPOPT starts
+            # from both
             lam = np.zeros(at[0])
             for name, rows, tau, path in blocks:
                 lam[rows] = _dual_guess(g["duals"].get(name), rows.stop - rows.start, tau, path, g.get("h_ratio", 1.0))
@@ -494,7 +496,7 @@ class _Transcription:
                "seconds": time.perf_counter() - t0, "ok": ok, "objective": float(val(opti.f))}
         if out["Z"].shape[0] != nz:
             out["Z"], out["Zc"] = out["Z"].reshape(nz, -1), out["Zc"].reshape(nz, -1)
-        if ok:  # what starts the next mesh: every block's multipliers and every separating line, with their times
+        if ok and counted:  # what starts the next mesh: every block's multipliers and every separating line
             lam = np.asarray(val(opti.lam_g)).ravel()
             out["duals"] = {name: (_columns(lam[rows], tau), tau, path) for name, rows, tau, path in blocks}
             out["lines"] = {name: (nodes[cols], np.atleast_2d(np.asarray(val(S))).reshape(3, -1, order="F"))
