@@ -176,7 +176,7 @@ def test_every_engine_reads_the_inputs_from_one_layout():
         k = mechanics.parameter_count(vehicle.n)
         np.testing.assert_array_equal(general_parameters(vehicle, inputs, t)[k:], q)
         from_pars = field_inputs(q, vehicle.n, vehicle.steered, t, math.sin)
-        direct = input_values(inputs, vehicle, t, None)
+        direct = input_values(inputs, vehicle)(t, None)
         assert from_pars.keys() == direct.keys()
         for key, value in direct.items():  # the signals themselves, evaluated (scipy's route), agree
             np.testing.assert_allclose(from_pars[key], value, rtol=1e-14, atol=1e-15, err_msg=key)

@@ -769,35 +769,38 @@ def field_inputs(q: Any, n: int, steered: bool, t: Any, sin: Callable[[Any], Any
     return out
 
 
-def input_values(inputs: Inputs, vehicle: Any, t: float, state: Any) -> dict[str, Any]:
-    """:func:`field_inputs` evaluated from the signals themselves (Python callables included, which see
-    ``state``): the NumPy field's keyword arguments at one time.
+def input_values(inputs: Inputs, vehicle: Any) -> Callable[[float, Any], dict[str, Any]]:
+    """:func:`field_inputs` evaluated from the signals themselves (Python callables included, which see the state):
+    the NumPy field's keyword arguments as a function of the time and the state, the axle loads built once.
 
     Parameters
     ----------
     inputs : Inputs
         Expanded to the vehicle (:meth:`Inputs.for_vehicle`).
     vehicle : Vehicle
-    t : float
-    state : numpy.ndarray
-        The state a Python callable sees.
 
     Returns
     -------
-    dict
+    callable
+        ``(t, state) -> dict`` with :func:`field_inputs`'s keys.
 
     Examples
     --------
     >>> from ntrailer import convoy
-    >>> kw = input_values(Inputs(force=lambda t, y: 2 * t).for_vehicle(1), convoy(1), 1.5, None)
+    >>> kw = input_values(Inputs(force=lambda t, y: 2 * t).for_vehicle(1), convoy(1))(1.5, None)
     >>> float(kw["force"]), float(kw["torque"]), kw["drag"].tolist()
     (3.0, 0.0, [0.0, 0.0])
     """
     c, f = drag_force_arrays(inputs, vehicle.n)
-    out = {"force": inputs.force(t, state), "drag": c, "axle_force": f}
-    second = _second(inputs, vehicle.steered)(t, state)
-    if vehicle.steered:
-        out |= {"steer_rate": second, "wheelbase": vehicle.wheelbase, "inv_wheelbase": 1.0 / vehicle.wheelbase}
-    else:
-        out["torque"] = second
-    return out
+    force, second, steered = inputs.force, _second(inputs, vehicle.steered), vehicle.steered
+    L = vehicle.wheelbase
+
+    def values(t: float, state: Any) -> dict[str, Any]:
+        out = {"force": force(t, state), "drag": c, "axle_force": f}
+        if steered:
+            out |= {"steer_rate": second(t, state), "wheelbase": L, "inv_wheelbase": 1.0 / L}
+        else:
+            out["torque"] = second(t, state)
+        return out
+
+    return values

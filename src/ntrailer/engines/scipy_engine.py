@@ -74,13 +74,14 @@ class _ScipyRun(base.Run):
             p, k = mechanics.parameters(vehicle), vehicle.n + 5
             self.work = work = not inputs.coasting
             xy = slice(vehicle.n + 2, vehicle.n + 4)
+            values = input_values(inputs, vehicle)
 
             def field(t, y):
                 state = y[:k]
                 if inputs.calls_python:  # the callable sees the absolute state (the run's is relative to its start)
                     state = state.copy()
                     state[xy] += self.origin
-                return mechanics.vector_field(y, p, with_power=work, **input_values(inputs, vehicle, t, state))
+                return mechanics.vector_field(y, p, with_power=work, **values(t, state))
 
         def rhs(t, y):
             dy = field(t, y)
