@@ -564,7 +564,7 @@ LIVE_SLOTS = {"zero": (), "constant": (0,), "sine": (0, 1, 2, 3), "schedule": (0
 
 
 def signal_parameters(s: Signal, t: float = 0.0) -> tuple[float, float, float, float, float]:
-    """A signal's :data:`SIGNAL_SLOTS` on the piece that holds just after ``t`` (a schedule's line there).
+    """A signal's ``SIGNAL_SLOTS`` on the piece that holds just after ``t`` (a schedule's line there).
 
     Parameters
     ----------
@@ -601,7 +601,7 @@ def _live(x: Any) -> bool:
 
 
 def signal_value(p: Any, t: Any, sin: Callable[[Any], Any]) -> Any:
-    """The value of a signal from its :data:`SIGNAL_SLOTS` ``p`` at time ``t``, in any algebra: numbers, heyoka
+    """The value of a signal from its ``SIGNAL_SLOTS`` ``p`` at time ``t``, in any algebra: numbers, heyoka
     expressions (``hy.time``, ``hy.sin``; a literal 0 in ``p`` is a structural zero and its term is left out),
     JAX arrays.
 
@@ -634,7 +634,7 @@ def signal_value(p: Any, t: Any, sin: Callable[[Any], Any]) -> Any:
 
 def input_layout(n: int, steered: bool = False) -> dict[str, slice]:
     """Where each input sits in the engines' input parameters (:func:`input_parameters`): ``force`` and the second
-    signal (``torque``, or ``steer_rate`` for a steered tractor, spec §13) as :data:`SIGNAL_SLOTS`, then
+    signal (``torque``, or ``steer_rate`` for a steered tractor, spec §13) as ``SIGNAL_SLOTS``, then
     ``axle_drag`` and ``axle_force`` (``n + 1`` each), then for a steered tractor ``wheelbase`` (L and 1/L).
 
     Parameters

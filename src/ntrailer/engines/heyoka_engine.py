@@ -19,13 +19,13 @@ from ..vehicle import Vehicle
 from . import base
 from .base import Engine, uses_source_field
 from .heyoka_batch import event_times, final_states, until_event
-from .heyoka_system import (CODES, COMPACT_MODE_N, GENERAL_COMPACT_MODE_N, GENERAL_QUICK_N, QUICK_N, QUICK_RUN, SOURCES,
-                            GeneralSystem, auto_mode, build_general, build_integrator, cache_dir, code_for, default_code,
-                            general_system, system)
+from .heyoka_system import (CODES, COMPACT_MODE_N, GENERAL_COMPACT_MODE_N, GENERAL_QUICK_N, QUICK_N, QUICK_RUN,
+                            SOURCES, GeneralSystem, auto_mode, build_general, build_integrator, cache_dir, code_for,
+                            default_code, general_system, system)
 
 __all__ = ["HeyokaEngine", "build_integrator", "build_general", "general_system", "GeneralSystem", "cache_dir",
-           "system", "auto_mode", "default_code", "code_for", "CODES", "COMPACT_MODE_N", "GENERAL_COMPACT_MODE_N", "QUICK_N",
-           "GENERAL_QUICK_N", "QUICK_RUN", "SOURCES"]
+           "system", "auto_mode", "default_code", "code_for", "CODES", "COMPACT_MODE_N", "GENERAL_COMPACT_MODE_N",
+           "QUICK_N", "GENERAL_QUICK_N", "QUICK_RUN", "SOURCES"]
 
 
 class HeyokaEngine(Engine):

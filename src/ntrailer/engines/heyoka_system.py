@@ -25,8 +25,8 @@ from .base import uses_source_field
 from .cache import cache_dir, load as load_cached, store as store_cached
 
 __all__ = ["build_integrator", "build_general", "general_system", "GeneralSystem", "cache_dir", "system", "auto_mode",
-           "default_code", "code_for", "CODES", "COMPACT_MODE_N", "GENERAL_COMPACT_MODE_N", "QUICK_N", "GENERAL_QUICK_N",
-           "QUICK_RUN", "SOURCES"]
+           "default_code", "code_for", "CODES", "COMPACT_MODE_N", "GENERAL_COMPACT_MODE_N", "QUICK_N",
+           "GENERAL_QUICK_N", "QUICK_RUN", "SOURCES"]
 
 #: Above this many trailers heyoka's compact mode is used: compile time grows slowly with n.
 COMPACT_MODE_N = 3
@@ -258,14 +258,14 @@ def _file_name(sys_, n: int, tol: float, code: str) -> str:
 
 
 def auto_mode(vehicle: Vehicle, inputs, tol: float, duration: float | None = None) -> tuple[str, str]:
-    """heyoka's code (:data:`CODES`) for ``engine="auto"``, and why, from the work asked: ``n``, the run's
+    """heyoka's code (``CODES``) for ``engine="auto"``, and why, from the work asked: ``n``, the run's
     ``duration`` and what is compiled already.
 
     Optimised unrolled code steps fastest but its first compile is the longest (36 s for the forced off-axle n = 10
     convoy of ``benchmarks/bench_general.py`` (f), against 1.2 s unrolled-O0), so it is used where it compiles
     quickly (a few trailers) or is compiled already for this structure (in this process or in the disk cache;
-    ``Heyoka(compact_mode=False)`` compiles it once). Otherwise unrolled-O0 code up to :data:`QUICK_N` trailers
-    (the general field: :data:`GENERAL_QUICK_N`, and above it for runs up to :data:`QUICK_RUN` time units), and
+    ``Heyoka(compact_mode=False)`` compiles it once). Otherwise unrolled-O0 code up to ``QUICK_N`` trailers
+    (the general field: ``GENERAL_QUICK_N``, and above it for runs up to ``QUICK_RUN`` time units), and
     compact code for the longer runs of longer convoys.
 
     Parameters
@@ -279,7 +279,7 @@ def auto_mode(vehicle: Vehicle, inputs, tol: float, duration: float | None = Non
     Returns
     -------
     code : str
-        A key of :data:`CODES`.
+        A key of ``CODES``.
     reason : str
 
     Examples
@@ -309,13 +309,14 @@ def auto_mode(vehicle: Vehicle, inputs, tol: float, duration: float | None = Non
     if duration is not None and duration <= QUICK_RUN:
         return "unrolled-O0", (f"unrolled-O0 code: a run of {duration:g} time units at n = {n}, where its quicker "
                                "compile outweighs its slower steps")
-    return "compact", (f"compact code: a run {'of unknown length' if duration is None else f'of {duration:g} time units'}"
-                       f" at n = {n}, long enough that compact code's faster steps repay its longer compile")
+    length = "of unknown length" if duration is None else f"of {duration:g} time units"
+    return "compact", (f"compact code: a run {length} at n = {n}, long enough that compact code's faster steps repay "
+                       "its longer compile")
 
 
 def default_code(n: int, general: bool) -> str:
-    """heyoka's code for ``n`` trailers when nothing else decides (:data:`CODES`): unrolled for a few trailers,
-    unrolled-O0 up to :data:`QUICK_N` (the general field: :data:`GENERAL_QUICK_N`), compact above.
+    """heyoka's code for ``n`` trailers when nothing else decides (``CODES``): unrolled for a few trailers,
+    unrolled-O0 up to ``QUICK_N`` (the general field: ``GENERAL_QUICK_N``), compact above.
 
     Parameters
     ----------
@@ -326,7 +327,7 @@ def default_code(n: int, general: bool) -> str:
     Returns
     -------
     str
-        A key of :data:`CODES`.
+        A key of ``CODES``.
 
     Examples
     --------
@@ -339,7 +340,7 @@ def default_code(n: int, general: bool) -> str:
 
 
 def code_for(n: int, general: bool, compact: bool | None = None, code: str | None = None) -> str:
-    """The code (:data:`CODES`) an integrator is built in: ``code`` if given, else ``compact`` (True: compact, False:
+    """The code (``CODES``) an integrator is built in: ``code`` if given, else ``compact`` (True: compact, False:
     optimised unrolled), else :func:`default_code`.
 
     Parameters
@@ -364,7 +365,7 @@ def code_for(n: int, general: bool, compact: bool | None = None, code: str | Non
 
 
 def _cached(key: tuple, build_system, n: int, tol: float, extra: int = 0, code: str = "compact"):
-    """An integrator for ``key`` in heyoka's ``code`` (:data:`CODES`) from memory, disk or a fresh compile;
+    """An integrator for ``key`` in heyoka's ``code`` (``CODES``) from memory, disk or a fresh compile;
     ``(integrator, seconds)``."""
     import heyoka as hy
 
@@ -404,7 +405,7 @@ def build_integrator(n: int, tol: float, *, compact: bool | None = None, code: s
     compact : bool, optional
         heyoka's compact mode (True) or optimised unrolled code (False); None: :func:`default_code`.
     code : str, optional
-        A key of :data:`CODES`, instead of ``compact``.
+        A key of ``CODES``, instead of ``compact``.
 
     Returns
     -------
@@ -465,7 +466,7 @@ def build_general(vehicle: Vehicle, inputs, tol: float, *, compact: bool | None 
     compact : bool, optional
         heyoka's compact mode (True) or optimised unrolled code (False); None: :func:`default_code`.
     code : str, optional
-        A key of :data:`CODES`, instead of ``compact``.
+        A key of ``CODES``, instead of ``compact``.
 
     Returns
     -------
