@@ -30,6 +30,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import tempfile
 import time
 
 import numpy as np
@@ -213,9 +215,6 @@ def main() -> None:
         heyoka_system._MEMORY.clear()
         hy.llvm_state.set_diskcache_enabled(False)
         hy.llvm_state.clear_memcache()
-        import os
-        import tempfile
-
         old = os.environ.get("NTRAILER_CACHE")
         with tempfile.TemporaryDirectory() as empty:
             os.environ["NTRAILER_CACHE"] = empty
