@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test bench docs clean browser
+.PHONY: demo test bench docs clean browser check-install
 
 $(STAMP): pyproject.toml requirements.lock
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -35,6 +35,11 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_plan.py
 	$(BIN)/python benchmarks/bench_steered.py
 	$(BIN)/python benchmarks/bench_optimal.py
+
+# A plain `pip install ".[all]"` as users type it (fresh venv, no lock), for every Python on this machine that
+# pyproject admits, then `ntrailer --version` and a two-second heyoka run in each (.ci/check-install).
+check-install:
+	.ci/check-install
 
 # The documentation site (Sphinx, PyData theme, numpydoc, an executed sphinx-gallery); warnings are errors.
 docs: $(STAMP) browser

@@ -21,14 +21,24 @@ def _norm(name: str) -> str:
     return re.sub(r"[-_.]+", "-", name).lower()
 
 
-def _declared() -> set[str]:
+#: The optional extras and the only modules that may import them (a user without the extra has the rest).
+EXTRA_MODULES = {"gym": ("gym/",), "commonroad": ("plan/commonroad.py",)}
+
+
+def _names(requirements) -> set[str]:
+    return {_norm(re.split(r"[<>=!~\[; ]", d, maxsplit=1)[0]) for d in requirements}
+
+
+def _declared(extra: str | None = None) -> set[str]:
     meta = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    return {_norm(re.split(r"[<>=!~\[; ]", d, maxsplit=1)[0]) for d in meta["dependencies"]}
+    return _names(meta["dependencies"] if extra is None else meta["optional-dependencies"][extra])
 
 
-def _imported_top_level() -> set[str]:
+def _imported_top_level(where=lambda rel: True) -> set[str]:
     names = set()
     for path in SRC.rglob("*.py"):
+        if not where(path.relative_to(SRC).as_posix()):
+            continue
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Import):
                 names |= {a.name.split(".")[0] for a in node.names}
@@ -37,15 +47,31 @@ def _imported_top_level() -> set[str]:
     return names
 
 
+def _extra_of(rel: str) -> str | None:
+    return next((e for e, prefixes in EXTRA_MODULES.items() if rel.startswith(prefixes)), None)
+
+
 def test_every_third_party_import_is_a_declared_dependency():
     dists = packages_distributions()
     missing = {}
-    for mod in sorted((_imported_top_level() | BACKENDS) - set(sys.stdlib_module_names) - {"ntrailer"}):
-        owners = {_norm(d) for d in dists.get(mod, [])}
-        assert owners, f"{mod} is imported but no installed distribution provides it"
-        if not owners & _declared():
-            missing[mod] = sorted(owners)
-    assert not missing, f"imported but not in pyproject's dependencies: {missing}"
+    for extra in (None, *EXTRA_MODULES):
+        declared = _declared() | (_declared(extra) if extra else set())
+        imported = _imported_top_level(lambda rel: _extra_of(rel) == extra)
+        for mod in sorted((imported | BACKENDS) - set(sys.stdlib_module_names) - {"ntrailer"}):
+            owners = {_norm(d) for d in dists.get(mod, [])}
+            assert owners, f"{mod} is imported but no installed distribution provides it"
+            if not owners & declared:
+                missing[mod] = (extra or "dependencies", sorted(owners))
+    assert not missing, f"imported but not declared where it is imported (module: (extra, owners)): {missing}"
+
+
+def test_the_extras_are_in_all_and_the_lock():
+    meta = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert set(EXTRA_MODULES) <= set(re.findall(r"\w+", meta["optional-dependencies"]["all"][0].split("[")[1]))
+    locked = _names(line for line in (ROOT / "requirements.lock").read_text().splitlines()
+                    if line and not line.startswith("#"))
+    for extra in EXTRA_MODULES:
+        assert _declared(extra) <= locked, f"the lock pins none of [{extra}]'s {sorted(_declared(extra))}"
 
 
 def test_one_version_string():
