@@ -53,7 +53,8 @@ def plan(
     dt: Annotated[Optional[float], typer.Option(
         "--dt", help="Time between saved samples. Default: duration / 1000.")] = None,
     out: Annotated[Optional[Path], typer.Option(
-        "--out", help="Write the plan (a trajectory with force and torque) to this NetCDF file (.nc). "
+        "--out", help="Write the plan (a trajectory with force and torque) to this NetCDF file (.nc); an optimal "
+        "plan also to .xml: CommonRoad, one dynamic obstacle per body (into a copy of a CommonRoad scene file). "
         "Default: not written.")] = None,
     plot: Annotated[Optional[Path], typer.Option(
         "--plot", help="Figure of the path, snapshots of the convoy and F(t), tau(t) (.png, .pdf, .svg). "
@@ -83,7 +84,9 @@ def plan(
         "Default: none.")] = None,
     scene_file: Annotated[Optional[Path], typer.Option(
         "--scene-file", help="With --method optimal: a scene of your own (TOML: [start], [goal], [[obstacles]], "
-        "[limits], [objective]; examples/scene-dock.toml), instead of --scene. Default: none.")] = None,
+        "[limits], [objective]; examples/scene-dock.toml), or a CommonRoad scenario (.xml: its static obstacles, "
+        "its road's edges as walls, its first planning problem; the extra [commonroad]), instead of --scene. "
+        "Default: none.")] = None,
     steer_reserve: Annotated[float, typer.Option(
         "--steer-reserve", help="With --method optimal and a steered tractor: the fraction of the steering lock and "
         "rate the plan leaves unused, for the feedback that follows it (reversing a truck needs some: 0.2).")] = 0.0,
@@ -215,12 +218,21 @@ def plan(
         file = sc.load_scenario(config) if config is not None else None
         vehicle = real.preset(preset) if preset is not None else sc.build_vehicle(file)
         passive = sc.build_inputs((file or {}).get("inputs"), vehicle.n, steered=vehicle.steered, passive=True)
-        check_output(out, overwrite=overwrite, suffixes=(".nc",), field="out")
+        check_output(out, overwrite=overwrite, suffixes=(".nc", ".xml"), field="out")
         check_output(plot, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="plot")
+        commonroad = scene_file is not None and scene_file.suffix.lower() == ".xml"
         if scene_file is not None and scene_name is not None:
             raise NTrailerError("give --scene or --scene-file, not both", field="scene", value=scene_name,
                                 allowed="one of them")
-        if scene_file is not None:
+        if commonroad:
+            from ..plan.commonroad import read_scenario, scenario_summary
+
+            problem = read_scenario(scene_file, vehicle)
+            left_out = scenario_summary(scene_file)["dynamic_obstacles"]
+            if left_out and not quiet:
+                typer.echo(f"note: {left_out} dynamic obstacle(s) of the scenario are not part of the (static) scene",
+                           err=True)
+        elif scene_file is not None:
             from ..plan.optimal import load_scene
 
             problem = load_scene(scene_file, vehicle)
@@ -241,7 +253,11 @@ def plan(
 
             followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path")
         with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
-            if tmp_out is not None:
+            if tmp_out is not None and out.suffix.lower() == ".xml":
+                from ..plan.commonroad import write_plan
+
+                write_plan(ds, tmp_out, scenario=scene_file if commonroad else None, overwrite=True)
+            elif tmp_out is not None:
                 write_netcdf(ds, tmp_out)
             if tmp_plot is not None:
                 from ..plot.common import write_figure
