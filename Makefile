@@ -35,6 +35,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_plan.py
 	$(BIN)/python benchmarks/bench_steered.py
 	$(BIN)/python benchmarks/bench_optimal.py
+	$(BIN)/python benchmarks/bench_gym.py
 
 # A plain `pip install ".[all]"` as users type it (fresh venv, no lock), for every Python on this machine that
 # pyproject admits, then `ntrailer --version` and a two-second heyoka run in each (.ci/check-install).

@@ -37,24 +37,26 @@ class Renderer:
         self.task = task
         w, h = FRAME_SIZE
         self.fig = Figure(figsize=(w / 100, h / 100), dpi=100)
-        ax = self.fig.add_axes((0.08, 0.08, 0.9, 0.86))
+        ax = self.fig.add_axes((0.1, 0.11, 0.88, 0.82))
         for o in task.obstacles:
             ax.add_patch(Polygon(o, closed=True, facecolor="0.55", edgecolor="0.3", lw=0.8, zorder=1))
         gx, gy, gh = task.goal
         scale = float(np.max(task.footprints[:, :2]))
         ax.add_patch(FancyArrow(gx, gy, 0.6 * scale * np.cos(gh), 0.6 * scale * np.sin(gh), width=0.08 * scale,
-                                color="C2", alpha=0.6, zorder=2, label="goal of the last axle"))
+                                color="0.15", alpha=0.7, zorder=2, label="goal of the last axle"))
         self.bodies = [ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, facecolor=f"C{i % 10}", alpha=0.55,
                                             edgecolor="k", lw=0.8, zorder=3, label=f"B{i}"))
                        for i in range(task.n + 1)]
         (self.axles,) = ax.plot([], [], "o-", color="k", ms=3, lw=1.2, zorder=4)
         x0, x1, y0, y1 = task.yard
+        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.5", lw=0.8, ls="--", zorder=0,
+                label="yard (leaving it ends the episode)")
         ax.set_xlim(x0, x1)
         ax.set_ylim(y0, y1)
         ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
-        ax.legend(fontsize=7, loc="upper left", ncol=task.n + 2)
+        ax.legend(fontsize=7, loc="upper left", ncol=3)
         self.title = ax.set_title("")
         self.ax = ax
 
