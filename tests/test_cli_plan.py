@@ -99,3 +99,67 @@ def test_bad_input_is_one_clear_line_and_nothing_is_written(tmp_path, files, arg
     assert needle in res.output, res.output
     assert not out.exists() and not fig.exists()
     assert [p.name for p in tmp_path.iterdir()] == sorted(files) or set(p.name for p in tmp_path.iterdir()) == set(files)
+
+
+SHORT_SCENE = """name = "short"
+[start]
+x = 0.0
+y = 0.0
+theta = 0.0
+alpha = [0.0]
+[goal]
+x = 12.0
+y = 0.0
+heading = 0.0
+[limits]
+max_force = 3000.0
+max_speed = 2.0
+margin = 0.3
+steer_reserve = 0.0
+"""
+
+
+def test_every_limit_flag_overrides_its_key_of_a_scene_file_and_says_so(tmp_path):
+    scene = tmp_path / "short.toml"
+    scene.write_text(SHORT_SCENE)
+    out = tmp_path / "plan.nc"
+    flags = {"margin": 0.25, "max_force": 1500.0, "max_speed": 0.5, "steer_reserve": 0.1}
+    res = run("--method", "optimal", "--preset", "car-caravan", "--scene-file", scene, "--out", out, "--quiet",
+              *[a for k, v in flags.items() for a in (f"--{k.replace('_', '-')}", v)])
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(out) as ds:
+        limits = json.loads(ds.attrs["scene"])["limits"]
+        assert json.loads(ds.attrs["limits_from_flags"]) == flags
+        assert limits["margin"] == flags["margin"] and limits["max_force"] == flags["max_force"]
+        assert limits["max_speed"] == flags["max_speed"] and limits["steer_reserve"] == flags["steer_reserve"]
+        # the plan obeys them: every axle at most 0.5 m/s (the file said 2), the traction within 1500 N
+        assert float(np.max(np.abs(ds.axle_speed))) <= 0.5 + 1e-6
+        assert float(np.max(np.abs(ds.force))) <= 1500.0 + 1e-6
+    res = run("--method", "optimal", "--preset", "car-caravan", "--scene-file", scene, "--out", tmp_path / "b.nc",
+              "--quiet")
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(tmp_path / "b.nc") as ds:
+        assert json.loads(ds.attrs["limits_from_flags"]) == {}
+        assert json.loads(ds.attrs["scene"])["limits"]["max_speed"] == 2.0  # the file's own
+
+
+@pytest.mark.parametrize("flag,value", [("--speed", 2), ("--width", 3), ("--waypoints", "nowhere.csv"), ("--dt", 0.1),
+                                        ("--ramp", 0.2), ("--maneuver", "u-turn")])
+def test_a_flat_plan_flag_is_refused_with_the_optimal_method(tmp_path, flag, value):
+    res = run("--method", "optimal", "--preset", "car-caravan", flag, value, "--out", tmp_path / "p.nc", "--quiet")
+    assert res.exit_code == 2 and res.output.strip().startswith(f"error: {flag} shapes a flat plan"), res.output
+    assert not (tmp_path / "p.nc").exists()
+
+
+def test_preset_and_a_config_vehicle_together_are_refused(tmp_path):
+    cfg = tmp_path / "v.toml"
+    cfg.write_text("[vehicle]\nn = 1\n")
+    res = run("--method", "optimal", "--preset", "car-caravan", "--config", cfg, "--quiet")
+    assert res.exit_code == 2 and "--preset or a --config with [vehicle]" in res.output
+
+
+def test_a_margin_of_zero_is_zero():
+    from ntrailer import presets
+    from ntrailer.plan.optimal import scene
+
+    assert scene("reverse-into-bay", presets.preset("car-caravan"), margin=0.0).limits.jackknife == 0.0

@@ -37,9 +37,9 @@ def plan(
         "--speed", help="Cruise speed of the last axle (> 0). Default: 1, unless --duration is given.")] = None,
     duration: Annotated[Optional[float], typer.Option(
         "--duration", help="Duration of the maneuver, instead of --speed. Default: from the speed.")] = None,
-    ramp: Annotated[float, typer.Option(
+    ramp: Annotated[Optional[float], typer.Option(
         "--ramp", help="Fraction of the duration spent speeding up from rest, and again slowing to rest "
-        "(0 to 0.5).")] = 0.25,
+        "(0 to 0.5). Default: 0.25.")] = None,
     margin: Annotated[Optional[float], typer.Option(
         "--margin", help="The jack-knife limit: refuse the plan where some |alpha_k| comes within this many radians "
         "of pi/2. Default: 0.2.")] = None,
@@ -87,9 +87,10 @@ def plan(
         "[limits], [objective]; examples/scene-dock.toml), or a CommonRoad scenario (.xml: its static obstacles, "
         "its road's edges as walls, its first planning problem; the extra [commonroad]), instead of --scene. "
         "Default: none.")] = None,
-    steer_reserve: Annotated[float, typer.Option(
+    steer_reserve: Annotated[Optional[float], typer.Option(
         "--steer-reserve", help="With --method optimal and a steered tractor: the fraction of the steering lock and "
-        "rate the plan leaves unused, for the feedback that follows it (reversing a truck needs some: 0.2).")] = 0.0,
+        "rate the plan leaves unused, for the feedback that follows it (reversing a truck needs some: 0.2). "
+        "Default: 0 (a scene file's [limits] steer_reserve).")] = None,
     model_error: Annotated[float, typer.Option(
         "--model-error", help="With --replay (open loop or --feedback path): the simulated vehicle's masses and "
         "inertias this much heavier (0.2: +20 %) than the plan's.")] = 0.0,
@@ -130,9 +131,9 @@ def plan(
                                 allowed="flat, optimal")
         if method == "optimal":
             return optimal()
-        if scene_name is not None or preset is not None or scene_file is not None:
-            raise NTrailerError("--scene, --scene-file and --preset plan with --method optimal", field="method",
-                                value=method, allowed="optimal")
+        if scene_name is not None or preset is not None or scene_file is not None or steer_reserve is not None:
+            raise NTrailerError("--scene, --scene-file, --preset and --steer-reserve plan with --method optimal",
+                                field="method", value=method, allowed="optimal")
         file = sc.load_scenario(config) if config is not None else None
         unread = [t for t in ("initial", "run") if (file or {}).get(t)]
         if unread:  # a plan starts from rest on its path, and its run is the plan's own: say so, do not ignore them
@@ -147,9 +148,9 @@ def plan(
         check_output(plot, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="plot")
         if out is not None and plot is not None and out.resolve() == plot.resolve():
             raise NTrailerError("`out` and `plot` name the same file", field="plot", value=str(plot))
-        ds = make_plan(vehicle, path, direction=direction, speed=speed, duration=duration, ramp=ramp, dt=dt,
-                       inputs=inputs, margin=margin, max_force=max_force, max_speed=max_speed,
-                       allow_infeasible=allow_infeasible)
+        ds = make_plan(vehicle, path, direction=direction, speed=speed, duration=duration,
+                       ramp=0.25 if ramp is None else ramp, dt=dt, inputs=inputs, margin=margin,
+                       max_force=max_force, max_speed=max_speed, allow_infeasible=allow_infeasible)
         run = followed = None
         check_replay()
         if replay_ and feedback == "time" and model_error:
@@ -215,7 +216,19 @@ def plan(
         from .. import presets as real
         from ..plan.optimal import optimal_plan, scene
 
+        # the flat planner's flags have no meaning here: refuse them rather than ignore them
+        flat_only = {"--waypoints": waypoints, "--maneuver": maneuver, "--width": width, "--length": length,
+                     "--radius": radius, "--lead": lead, "--depth": depth, "--direction": direction, "--speed": speed,
+                     "--duration": duration, "--ramp": ramp, "--dt": dt}
+        given = [flag for flag, value in flat_only.items() if value is not None]
+        if given:
+            raise NTrailerError(f"{given[0]} shapes a flat plan; --method optimal takes its path, speed and timing "
+                                "from the scene (its [objective] and [limits])", field=given[0].lstrip("-").replace(
+                                    "-", "_"), value=flat_only[given[0]], allowed="--method flat, or leave it out")
         file = sc.load_scenario(config) if config is not None else None
+        if preset is not None and (file or {}).get("vehicle"):
+            raise NTrailerError("give --preset or a --config with [vehicle], not both (which convoy would plan?)",
+                                field="preset", value=preset, allowed="--preset, or --config's [vehicle]")
         vehicle = real.preset(preset) if preset is not None else sc.build_vehicle(file)
         passive = sc.build_inputs((file or {}).get("inputs"), vehicle.n, steered=vehicle.steered, passive=True)
         check_output(out, overwrite=overwrite, suffixes=(".nc", ".xml"), field="out")
@@ -239,6 +252,17 @@ def plan(
         else:
             problem = scene(scene_name or "reverse-into-bay", vehicle, margin=margin,
                             max_force=max_force, max_speed=max_speed, steer_reserve=steer_reserve)
+        flags = {"margin": margin, "max_force": max_force, "max_speed": max_speed, "steer_reserve": steer_reserve}
+        overrides = {k: float(v) for k, v in flags.items() if v is not None}
+        if scene_file is not None and overrides:  # a flag overrides that key of the file's [limits]
+            import dataclasses
+
+            named = {"margin": "jackknife"}
+            problem = dataclasses.replace(problem, limits=dataclasses.replace(
+                problem.limits, **{named.get(k, k): v for k, v in overrides.items()}))
+            if not quiet:
+                typer.echo("limits from the command line over the scene file's: " + ", ".join(
+                    f"{k} = {v:g}" for k, v in overrides.items()), err=True)
         if not quiet:
             typer.echo(f"planning {problem.name} for n = {vehicle.n} (IPOPT; a first solve takes seconds)", err=True)
         check_replay()
@@ -247,6 +271,8 @@ def plan(
                                 "is followed along its path: --feedback path", field="feedback", value="time",
                                 allowed="path")
         ds = optimal_plan(vehicle, problem, inputs=passive, allow_infeasible=allow_infeasible)
+        if scene_file is not None:
+            ds.attrs["limits_from_flags"] = json.dumps(overrides)  # what the command line set over the scene file
         followed = None
         if replay_:  # path following (--feedback path) or the controls open loop, from --offset, with --model-error
             from ..plan.following import follow

@@ -1047,7 +1047,8 @@ def _limits(vehicle: Vehicle, given: dict) -> dict:
     unknown = set(given) - {"margin", "max_force", "max_speed", "steer_reserve"}
     if unknown:
         raise field_error(sorted(unknown)[0], given[sorted(unknown)[0]], "margin, max_force, max_speed or steer_reserve")
-    out = {"jackknife": given.get("margin", JACKKNIFE_MARGIN) or JACKKNIFE_MARGIN}
+    margin = given.get("margin")
+    out = {"jackknife": JACKKNIFE_MARGIN if margin is None else margin}  # an explicit 0 stays 0
     for k in ("max_force", "max_speed", "steer_reserve"):
         if given.get(k) is not None:
             out[k] = given[k]
