@@ -72,7 +72,7 @@ suppress_warnings = ["config.cache"]
 nitpicky = True
 # offline builds have no inventories of other projects: their names are not cross-referenced
 nitpick_ignore_regex = [(r"py:.*", r"(xarray|numpy|np|scipy|control|jax|heyoka|sympy|matplotlib|dask|os|pathlib|typing"
-                         r"|collections|fractions)(\..*)?"), (r"py:class", r"(Path|PathLike|Figure|Callable|Any|Sequence)"),
+                         r"|collections|fractions|gymnasium|shapely|commonroad)(\..*)?"), (r"py:class", r"(Path|PathLike|Figure|Callable|Any|Sequence)"),
                         # type hints name the defining submodules of what ntrailer.analysis exports
                         (r"py:class", r"ntrailer\.analysis\.(equilibria|circles)\.\w+")]
 smartquotes = False  # option names keep their two hyphens (--config)

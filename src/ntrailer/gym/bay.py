@@ -30,12 +30,12 @@ def spaces_of(task: BayTask) -> tuple[spaces.Box, spaces.Box]:
 
     Parameters
     ----------
-    task : BayTask
+    task : ntrailer.gym.task.BayTask
 
     Returns
     -------
     observation_space, action_space : gymnasium.spaces.Box
-        Observations as :meth:`BayTask.observe` lists them (angles within [-pi, pi], the steering angle within
+        Observations as :meth:`ntrailer.gym.task.BayTask.observe` lists them (angles within [-pi, pi], the steering angle within
         the lock); actions ``(F, deltadot)``: traction within ``+-max_force`` N and steering rate within the
         vehicle's ``+-steer_rate_max`` rad/s.
 
@@ -70,7 +70,7 @@ class BackIntoBayEnv(gymnasium.Env):
     dt : float
         Seconds each action is held (default 0.1: a 10 Hz agent).
     start_spread : (float, float, float)
-        Uniform spread of the seeded starts about the scene's (:data:`DEFAULT_SPREAD`).
+        Uniform spread of the seeded starts about the scene's (:data:`~ntrailer.gym.bay.DEFAULT_SPREAD`).
     max_force : float, optional
         The traction bound, N (default: the scene's, else half the total mass times 1 m/s^2).
     weights : Weights, optional
@@ -82,7 +82,7 @@ class BackIntoBayEnv(gymnasium.Env):
     Raises
     ------
     NTrailerError
-        A bad preset, ``n``, vehicle or scene (:func:`~ntrailer.gym.task.task_vehicle`, :class:`BayTask`), a ``dt``
+        A bad preset, ``n``, vehicle or scene (:func:`~ntrailer.gym.task.task_vehicle`, :class:`~ntrailer.gym.task.BayTask`), a ``dt``
         outside (0, 10], a bad ``start_spread`` or ``render_mode``; at a step, an action that is not two finite
         numbers.
 
@@ -125,6 +125,21 @@ class BackIntoBayEnv(gymnasium.Env):
         self._renderer: Renderer | None = None
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start an episode: the scene's start moved by a seeded draw within ``start_spread``, at rest.
+
+        Parameters
+        ----------
+        seed : int, optional
+            Seeds the draws (this episode's and the following ones').
+        options : dict, optional
+            Not used.
+
+        Returns
+        -------
+        observation : numpy.ndarray
+        info : dict
+            ``distance`` (m) and ``time`` (s).
+        """
         super().reset(seed=seed)
         self.state = self.task.starts(self.np_random, 1, self.start_spread)[0]
         self.time = 0.0
@@ -132,6 +147,31 @@ class BackIntoBayEnv(gymnasium.Env):
         return self.task.observe(self.state[None])[0], {"distance": distance, "time": 0.0}
 
     def step(self, action):
+        """Hold ``action`` for ``dt`` seconds on the exact model.
+
+        Parameters
+        ----------
+        action : array_like, shape (2,)
+            Traction ``F`` (N, clipped to ``+-max_force``) and steering rate (rad/s, clipped to the vehicle's
+            rate limit, and cut so that the angle stops at the lock).
+
+        Returns
+        -------
+        observation : numpy.ndarray
+        reward : float
+            The sum of ``info["reward_terms"]``.
+        terminated : bool
+            Success, a jack-knife, a collision or leaving the yard.
+        truncated : bool
+            Always False here (the registration's episode limit truncates).
+        info : dict
+            ``outcome``, ``reward_terms``, ``distance`` (m), ``time`` (s).
+
+        Raises
+        ------
+        NTrailerError
+            An action that is not two finite numbers.
+        """
         a = np.asarray(action, dtype=float).reshape(-1)
         if a.shape != (2,) or not np.all(np.isfinite(a)):
             raise field_error("action", np.asarray(action).tolist(), "two finite numbers: (F in N, steering rate in rad/s)")
@@ -149,6 +189,13 @@ class BackIntoBayEnv(gymnasium.Env):
         return obs[0], float(sum(terms.values())), code != 0, False, info
 
     def render(self):
+        """The frame of the current state (``render_mode="rgb_array"``), or None.
+
+        Returns
+        -------
+        numpy.ndarray or None
+            ``(480, 640, 3)`` uint8.
+        """
         if self.render_mode != "rgb_array":
             return None
         if self._renderer is None:
@@ -156,6 +203,7 @@ class BackIntoBayEnv(gymnasium.Env):
         return self._renderer.draw(self.state, self.time)
 
     def close(self):
+        """Let the figure go."""
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None

@@ -248,7 +248,7 @@ class BayTask:
                 + self.weights.heading * np.abs(_wrap(h[:, n] - self.goal[2])))
 
     def outcome(self, Y: np.ndarray, poses=None) -> np.ndarray:
-        """Each state's :data:`OUTCOMES` index: success before collision before jack-knife before leaving the yard."""
+        """Each state's :data:`~ntrailer.gym.task.OUTCOMES` index: success before collision before jack-knife before leaving the yard."""
         n = self.n
         poses = self.poses(Y) if poses is None else poses
         ax, ay, h = poses

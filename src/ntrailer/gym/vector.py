@@ -89,6 +89,20 @@ class BackIntoBayVectorEnv(VectorEnv):
         self._renderer: Renderer | None = None
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start every copy's episode (seeded draws about the scene's start, at rest).
+
+        Parameters
+        ----------
+        seed : int, optional
+        options : dict, optional
+            Not used.
+
+        Returns
+        -------
+        observations : numpy.ndarray, shape (num_envs, n + 9)
+        infos : dict
+            ``distance`` (m) and ``time`` (s), arrays.
+        """
         super().reset(seed=seed)
         self.states = self.task.starts(self.np_random, self.num_envs, self.start_spread)
         self.times[:] = 0.0
@@ -97,6 +111,24 @@ class BackIntoBayVectorEnv(VectorEnv):
         return self.task.observe(self.states), {"distance": self.task.distance(self.states), "time": self.times.copy()}
 
     def step(self, actions):
+        """Hold each copy's action for ``dt`` seconds; copies that ended at the last step start again instead.
+
+        Parameters
+        ----------
+        actions : array_like, shape (num_envs, 2)
+            Traction (N) and steering rate (rad/s) per copy.
+
+        Returns
+        -------
+        observations, rewards, terminated, truncated : numpy.ndarray
+        infos : dict
+            Arrays: ``outcome``, ``distance``, ``time`` and the reward's terms.
+
+        Raises
+        ------
+        NTrailerError
+            Actions of the wrong shape or not finite.
+        """
         A = np.asarray(actions, dtype=float)
         if A.shape != (self.num_envs, 2) or not np.all(np.isfinite(A)):
             raise field_error("actions", A.shape, f"({self.num_envs}, 2) finite numbers: (F in N, steering rate in rad/s)")
@@ -129,6 +161,12 @@ class BackIntoBayVectorEnv(VectorEnv):
         return obs, rewards, terminated, truncated, infos
 
     def render(self):
+        """The first copy's frame (``render_mode="rgb_array"``), or None.
+
+        Returns
+        -------
+        numpy.ndarray or None
+        """
         if self.render_mode != "rgb_array":
             return None
         if self._renderer is None:
@@ -136,6 +174,7 @@ class BackIntoBayVectorEnv(VectorEnv):
         return self._renderer.draw(self.states[0], float(self.times[0]))
 
     def close_extras(self, **kwargs):
+        """Let the figure go."""
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None

@@ -21,14 +21,18 @@ from ..errors import NTrailerError, field_error
 from ..parsing import moderate
 from ..records import Record
 
-__all__ = ["Limits", "Feasibility", "JACKKNIFE_MARGIN", "check_limits", "refuse", "UNITS"]
+__all__ = ["Limits", "Feasibility", "JACKKNIFE_MARGIN", "check_limits", "refuse", "UNITS", "clearances",
+           "CLEARANCE_REFINE"]
 
 #: Radians from pi/2 that every ``|alpha_k|`` keeps by default: the jack-knife limit.
 JACKKNIFE_MARGIN = 0.2
 
 #: The units of each limit (the model is unit-free: SI inputs make them rad, rad/s, N, m/s).
 UNITS = {"jackknife": "rad", "steer": "rad", "steer_rate": "rad / time", "force": "mass length / time^2",
-         "speed": "length / time"}
+         "speed": "length / time", "clearance": "length"}
+#: Between two saved samples of a plan, footprints are checked at this many instants (poses interpolated linearly):
+#: walls are kept at every instant, not only at the samples.
+CLEARANCE_REFINE = 4
 
 
 @dataclass(frozen=True)
@@ -120,6 +124,9 @@ class Feasibility(Record):
                               f"{b['limit']:.4g}",
                 "force": f"the traction |F| = {b['worst']:.4g} beyond max_force = {b['limit']:.4g}",
                 "speed": f"axle {b['body']}'s speed |u| = {b['worst']:.4g} beyond max_speed = {b['limit']:.4g}",
+                "clearance": (f"B{b['body']}'s footprint overlaps obstacle {b.get('obstacle')} by {-b['worst']:.4g}"
+                              if b["worst"] < 0 else f"B{b['body']}'s footprint comes {b['worst']:.4g} from obstacle "
+                              f"{b.get('obstacle')}, within the clearance {b['limit']:.4g}"),
                 }[self.binding]
         return (f"the plan is infeasible: {what} at t = {b['time']:.6g}, B{b['body']} near ({b['x']:.4g}, "
                 f"{b['y']:.4g})")
@@ -136,7 +143,9 @@ def check_limits(vehicle, out: dict[str, np.ndarray], limits: Limits | None = No
     vehicle : Vehicle
     out : dict
         ``time``, ``alpha`` (T, n), ``points`` (T, n + 1, 2), ``force``, and for a steered tractor ``steer``
-        and ``steer_rate``; ``axle_speed`` (T, n + 1) for a speed limit.
+        and ``steer_rate``; ``axle_speed`` (T, n + 1) for a speed limit; ``obstacles``, ``footprints`` and
+        ``headings`` (T, n + 1) for the walls (:func:`clearances`, at least ``clearance`` from each, default 0;
+        ``fine``: a dict of ``time``, ``points`` and ``headings`` of a finer run to check them on instead).
     limits : Limits, optional
         Default :class:`Limits` ().
 
@@ -176,10 +185,100 @@ def check_limits(vehicle, out: dict[str, np.ndarray], limits: Limits | None = No
         add("force", out["force"], limits.max_force)
     if limits.max_speed is not None:
         add("speed", out["axle_speed"], limits.max_speed, lambda k: k)
+    if out.get("obstacles") is not None and len(out["obstacles"]):
+        fine = out.get("fine", out)  # a finer run's time, points and headings, where the caller has one
+        c = clearances(out["footprints"], fine["time"], fine["points"], fine["headings"], out["obstacles"])
+        rows["clearance"] = {"worst": c["clearance"], "limit": float(out.get("clearance", 0.0)),
+                             "margin": c["clearance"] - float(out.get("clearance", 0.0)), "time": c["time"],
+                             "x": c["x"], "y": c["y"], "body": c["body"], "obstacle": c["obstacle"],
+                             "units": UNITS["clearance"]}
     if not rows:
         return Feasibility(True, {}, None)
-    binding = min(rows, key=lambda k: rows[k]["margin"] / max(rows[k]["limit"], 1e-300))
+    binding = min(rows, key=lambda k: rows[k]["margin"] / max(abs(rows[k]["limit"]), 1e-300))
     return Feasibility(all(r["margin"] >= 0 for r in rows.values()), rows, binding)
+
+
+def _depth(a: np.ndarray, b: np.ndarray) -> float:
+    """How deep two convex polygons (corner arrays) overlap: the least overlap of their projections over the
+    edge normals of both (the separating-axis theorem; 0 where they only touch)."""
+    best = math.inf
+    for poly in (a, b):
+        edges = np.roll(poly, -1, axis=0) - poly
+        for nx, ny in np.column_stack([-edges[:, 1], edges[:, 0]]):
+            norm = math.hypot(nx, ny)
+            if norm == 0:
+                continue
+            pa, pb = (a @ (nx, ny)) / norm, (b @ (nx, ny)) / norm
+            best = min(best, min(pa.max() - pb.min(), pb.max() - pa.min()))
+    return max(best, 0.0)
+
+
+def clearances(footprints, t: np.ndarray, points: np.ndarray, headings: np.ndarray, obstacles,
+               refine: int = CLEARANCE_REFINE) -> dict | None:
+    """The least signed distance between any body's footprint rectangle and any obstacle along a plan: the exact
+    distance where they are apart, minus the overlap's depth where they touch (shapely's STRtree for the nearest
+    obstacle, the separating-axis theorem for the depth), at every sample and ``refine`` instants per interval.
+
+    Parameters
+    ----------
+    footprints : array, shape (n + 1, 3)
+        Each body's ``(front, rear, width)`` about its axle midpoint (spec §14).
+    t : array, shape (T,)
+    points : array, shape (T, n + 1, 2)
+        The axle midpoints.
+    headings : array, shape (T, n + 1)
+    obstacles : sequence of (m, 2) arrays
+        Convex polygons.
+    refine : int
+        Instants per interval between samples (poses interpolated linearly, headings unwrapped).
+
+    Returns
+    -------
+    dict or None
+        ``clearance`` (length; < 0: an overlap this deep), ``time``, ``x``, ``y`` (the body's axle there),
+        ``body`` and ``obstacle`` (indices); None without obstacles.
+
+    Examples
+    --------
+    >>> box = np.array([[2.0, -1.0], [3.0, -1.0], [3.0, 1.0], [2.0, 1.0]])
+    >>> P = np.array([[[0.0, 0.0]], [[1.0, 0.0]]])          # one body moving 1 along x, facing +x
+    >>> c = clearances(np.array([[0.5, 0.5, 1.0]]), np.array([0.0, 1.0]), P, np.zeros((2, 1)), [box])
+    >>> round(c["clearance"], 12), c["time"]                  # its front at x = 1.5, the box from x = 2
+    (0.5, 1.0)
+    """
+    if not len(obstacles):
+        return None
+    import shapely
+
+    fp = np.asarray(footprints, dtype=float)
+    t, points, headings = (np.asarray(a, dtype=float) for a in (t, points, headings))
+    k = max(int(refine), 1)
+    tt = np.concatenate([np.linspace(t[i], t[i + 1], k, endpoint=False) for i in range(len(t) - 1)] + [t[-1:]])
+    h = np.unwrap(headings, axis=0)
+    H = np.stack([np.interp(tt, t, h[:, b]) for b in range(h.shape[1])], axis=1)
+    X = np.stack([np.interp(tt, t, points[:, b, 0]) for b in range(h.shape[1])], axis=1)
+    Y = np.stack([np.interp(tt, t, points[:, b, 1]) for b in range(h.shape[1])], axis=1)
+    c, s = np.cos(H)[..., None], np.sin(H)[..., None]
+    f, r, w = (fp[:, i][None, :, None] for i in range(3))
+    along, across = np.concatenate([-r, f, f, -r], -1), np.concatenate([-w, -w, w, w], -1) / 2
+    corners = np.stack([X[..., None] + along * c - across * s, Y[..., None] + along * s + across * c], -1)
+    flat = corners.reshape(-1, 4, 2)
+    rects = shapely.polygons(flat)
+    polys = [np.asarray(o, dtype=float) for o in obstacles]
+    tree = shapely.STRtree([shapely.Polygon(o) for o in polys])
+    (which, nearest), dist = tree.query_nearest(rects, return_distance=True, all_matches=False)
+    least = np.full(len(flat), np.inf)
+    obstacle = np.zeros(len(flat), dtype=int)
+    least[which], obstacle[which] = dist, nearest
+    hit_rect, hit_obstacle = tree.query(rects, predicate="intersects")
+    for i, j in zip(hit_rect, hit_obstacle):  # overlaps: their depth, negative
+        d = -_depth(flat[i], polys[j])
+        if d < least[i]:
+            least[i], obstacle[i] = d, j
+    at = int(np.argmin(least))
+    sample, body = divmod(at, fp.shape[0])
+    return {"clearance": float(least[at]), "time": float(tt[sample]), "x": float(X[sample, body]),
+            "y": float(Y[sample, body]), "body": int(body), "obstacle": int(obstacle[at])}
 
 
 def refuse(feasibility: Feasibility) -> None:

@@ -814,6 +814,10 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     loop = replay_controls(vehicle, sol, sc.start, dt=T / (N * m), inputs=inputs)
     drift = float(np.max(np.hypot(loop.axle_x.values[:, -1] - run.axle_x.values[:, -1],
                                   loop.axle_y.values[:, -1] - run.axle_y.values[:, -1])))
+    # every body's exact rectangle against every wall on the fine run (its samples and instants between them),
+    # before any coarser resampling for the file
+    fine = {"headings": run.heading.values, "points": np.stack([run.axle_x.values, run.axle_y.values], -1),
+            "time": run.time.values}
     if dt is not None:
         run = _stitch(vehicle, sol, tr, max(1, round(T / N / dt)), inputs)[0]
     info = OptimalPlan(status=sol["status"], iterations=sum(r["iterations"] for r in rounds), solve_s=total,
@@ -823,6 +827,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
            "force": run.force.values, "axle_speed": run.axle_speed.values}
     if vehicle.steered:
         out.update(steer=run.steer.values, steer_rate=run.steer_rate.values)
+    out.update(obstacles=sc.obstacles, footprints=fp, fine=fine)
     feas = check_limits(vehicle, out, sc.limits)
     if not feas.feasible and not allow_infeasible:
         refuse(feas)
