@@ -370,6 +370,9 @@ def read_toml(path: str | os.PathLike[str], label: str) -> dict:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise NTrailerError(f"{where} is not valid TOML: {exc}", field=field, value=str(path)) from None
+    except ValueError as exc:  # Python's bound on integer literals (more than 4300 digits), and the like
+        raise NTrailerError(f"{where} holds a value TOML cannot read: {str(exc)[:120]}", field=field,
+                            value=str(path)) from None
 
 
 def read_csv_columns(path: str | os.PathLike[str], columns: tuple[str, ...], *, field: str) -> dict[str, list[float]]:

@@ -54,7 +54,7 @@ from ..applied import Inputs, Schedule, drag_force_arrays
 from ..bodies import axles
 from ..engines import choose
 from ..errors import NTrailerError, field_error
-from ..parsing import check_keys, integer, moderate, read_toml
+from ..parsing import check_keys, integer, moderate, read_toml, real
 from ..records import Record
 from ..schema import trajectory
 from ..simulation import simulate
@@ -150,6 +150,11 @@ def _discs(footprints: np.ndarray) -> list[tuple[int, float, float]]:
     return out
 
 
+#: A scene's bounds: coordinates (m), the goal heading (rad, taken modulo 2 pi), an objective weight's smallest
+#: non-zero value (smaller ones leave the objective flat, and IPOPT wanders for minutes), the name's length.
+MAX_COORDINATE, MAX_HEADING, MIN_WEIGHT, MAX_NAME = 1e9, 1e6, 1e-6, 200
+
+
 @dataclass(frozen=True)
 class Scene:
     """A planning problem: where the convoy starts, where its last axle must end, what it must miss and respect.
@@ -212,22 +217,49 @@ class Scene:
     def __post_init__(self) -> None:
         if not isinstance(self.start, State):
             raise field_error("start", self.start, "a ntrailer.State")
-        if np.ndim(self.goal) != 1 or len(self.goal) != 3:
+        if isinstance(self.goal, (str, bytes)) or not hasattr(self.goal, "__len__") or len(self.goal) != 3:
             raise field_error("goal", self.goal, "(x, y, heading) of the last axle")
-        object.__setattr__(self, "goal", tuple(moderate(f"goal[{i}]", g, lower=False) for i, g in enumerate(self.goal)))
+        x, y, h = (real(f"goal.{k}", g) for k, g in zip(("x", "y", "heading"), self.goal))
+        for k, v in (("x", x), ("y", y)):
+            if abs(v) > MAX_COORDINATE:
+                raise field_error(f"goal.{k}", v, f"a coordinate of magnitude at most {MAX_COORDINATE:g}")
+        if abs(h) > MAX_HEADING:
+            raise field_error("goal.heading", h, f"an angle of magnitude at most {MAX_HEADING:g} rad (it is taken "
+                              "modulo 2 pi, nearest the start's last-axle heading)")
+        object.__setattr__(self, "goal", (x, y, h))
+        if self.goal_alpha is not None:
+            if isinstance(self.goal_alpha, (str, bytes)) or not hasattr(self.goal_alpha, "__len__"):
+                raise field_error("goal.alpha", self.goal_alpha, "a list of n shape angles (rad)")
+            object.__setattr__(self, "goal_alpha", tuple(real(f"goal.alpha[{k + 1}]", a)
+                                                         for k, a in enumerate(self.goal_alpha)))
         polys = []
         for i, p in enumerate(self.obstacles):
-            p = np.asarray(p, dtype=float)
+            try:
+                p = np.asarray(p, dtype=float)
+            except (TypeError, ValueError):
+                raise field_error(f"obstacles[{i}]", str(p)[:60], "a convex polygon: 3 or more [x, y] vertices "
+                                  "(numbers)") from None
             if p.ndim != 2 or p.shape[1] != 2 or len(p) < 3 or not np.all(np.isfinite(p)):
                 raise field_error(f"obstacles[{i}]", p.tolist() if p.size < 20 else p.shape,
                                   "a convex polygon: 3 or more (x, y) vertices")
+            if np.max(np.abs(p)) > MAX_COORDINATE:
+                raise field_error(f"obstacles[{i}]", float(np.max(np.abs(p))),
+                                  f"vertices of magnitude at most {MAX_COORDINATE:g}")
             polys.append(p)
         object.__setattr__(self, "obstacles", tuple(polys))
+        if self.max_torque is not None:
+            t = real("max_torque", self.max_torque)
+            if not t > 0:
+                raise field_error("max_torque", t, "> 0 (a torque-steered B0's |tau| bound), or none")
+            object.__setattr__(self, "max_torque", t)
+        if not isinstance(self.name, str) or len(self.name) > MAX_NAME:
+            raise field_error("name", f"{len(str(self.name))} characters", f"a string of at most {MAX_NAME}")
         if self.direction not in (None, "forward", "reverse"):
             raise field_error("direction", self.direction, "None (free), 'forward' or 'reverse'")
         for name in ("time_weight", "effort_weight", "smoothness"):
-            if not moderate(name, getattr(self, name), lower=False) >= 0:
-                raise field_error(name, getattr(self, name), ">= 0")
+            w = moderate(name, getattr(self, name), lower=False)
+            if not (w == 0 or MIN_WEIGHT <= w <= 1 / MIN_WEIGHT):
+                raise field_error(name, getattr(self, name), f"0 or in [{MIN_WEIGHT:g}, {1 / MIN_WEIGHT:g}]")
         if self.time_weight == 0 and self.effort_weight == 0:
             raise field_error("time_weight", 0, "> 0, or effort_weight > 0 (an objective)")
         if self.duration is None and self.time_weight == 0:
@@ -684,8 +716,23 @@ def replay_controls(vehicle: Vehicle, sol: dict, start: State, *, dt: float, inp
 
 
 def _check_scene(vehicle: Vehicle, sc: Scene, footprints: np.ndarray) -> None:
-    """Refuse a start already touching an obstacle or a goal inside one (exact polygons, shapely)."""
+    """Refuse shapes of the wrong length or beyond the jack-knife limit, a torque bound for a steered tractor, a start
+    already touching an obstacle or a goal inside one (exact polygons, shapely)."""
     from shapely.geometry import Point, Polygon
+
+    n, limit = vehicle.n, 0.5 * math.pi - sc.limits.jackknife
+    for where, shape in (("start.alpha", sc.start.alpha), ("goal.alpha", sc.goal_alpha)):
+        if shape is None:
+            continue
+        if len(shape) != n:
+            raise field_error(where, list(shape), f"{n} shape angle(s), one per trailer")
+        for k, a in enumerate(shape):
+            if not abs(a) <= limit:
+                raise field_error(f"{where}[{k + 1}]", a, f"within the jack-knife limit: |alpha| <= pi/2 - margin = "
+                                  f"{limit:.4g} rad")
+    if vehicle.steered and sc.max_torque is not None:
+        raise field_error("max_torque", sc.max_torque, "none for a steered tractor (it has no yaw torque: the front "
+                          "axle steers it)")
 
     polys = [Polygon(p) for p in sc.obstacles]
     for i, p in enumerate(polys):
@@ -704,6 +751,15 @@ def _check_scene(vehicle: Vehicle, sc: Scene, footprints: np.ndarray) -> None:
             if Polygon(body).intersects(p):
                 raise NTrailerError(f"the start is in collision: B{k}'s footprint touches obstacles[{i}]",
                                     field="start", value=f"B{k}", allowed="a start clear of every obstacle")
+
+
+def _nearest_goal_heading(vehicle: Vehicle, sc: Scene) -> Scene:
+    """The scene with its goal heading taken modulo 2 pi nearest the start's last-axle heading: a goal of 2 pi
+    straight ahead is the goal of 0, not a loop."""
+    last = float(sc.start.theta) - float(np.sum(sc.start.alpha))
+    gx, gy, gh = sc.goal
+    turns = round((gh - last) / (2 * math.pi))  # whole turns only: a half turn (a u-turn's pi) keeps its side
+    return sc if turns == 0 else dataclasses.replace(sc, goal=(gx, gy, gh - 2 * math.pi * turns))
 
 
 def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_intervals: int = 160,
@@ -777,6 +833,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
                                 "axle lengthens its body) or give it a footprint", field=f"footprint[{k}]",
                                 value=[float(f), float(r), float(w)], allowed=f"length <= {MAX_DISCS} x width")
     _check_scene(vehicle, sc, fp)
+    sc = _nearest_goal_heading(vehicle, sc)
     drag = axle = None
     if inputs is not None:
         drag, axle = drag_force_arrays(inputs.for_vehicle(vehicle.n), vehicle.n)
@@ -1144,6 +1201,9 @@ def load_scene(path: Any, vehicle: Vehicle) -> Scene:
     st = dict(tables["start"])
     alpha = st.pop("alpha", [0.0] * vehicle.n)
     pose = {k: st.pop(k, 0.0) for k in ("x", "y", "theta")}
+    if "u" in st and "s" in st:
+        raise NTrailerError("the scene's [start] gives both s and u; give one (a steered tractor's front-wheel speed s, "
+                            "or its rear-axle speed u)", field="start.u", value=st["u"], allowed="s or u, not both")
     if vehicle.steered:
         speed = {"u": st["u"]} if "u" in st else {"s": st.get("s", 0.0)}
         start = State(**speed, steer=st.get("steer", 0.0), alpha=alpha, **pose)
