@@ -139,12 +139,14 @@ def test_each_package_says_what_goes_in_it():
 LAYERS = [
     ("base", ["ntrailer.errors", "ntrailer.version", "ntrailer.records", "ntrailer.parsing", "ntrailer.interrupts"]),
     ("model", ["ntrailer.vehicle", "ntrailer.applied", "ntrailer.state", "ntrailer.dynamics", "ntrailer.mechanics",
-               "ntrailer.bodies", "ntrailer.lateral", "ntrailer.presets"]),
+               "ntrailer.bodies", "ntrailer.lateral", "ntrailer.presets", "ntrailer.kinematic"]),
     ("engines", ["ntrailer.engines"]),
     ("results", ["ntrailer.schema", "ntrailer.io"]),
-    ("runs", ["ntrailer.simulation", "ntrailer.ensemble", "ntrailer.scenario", "ntrailer.drive"]),
+    ("runs", ["ntrailer.simulation", "ntrailer.ensemble", "ntrailer.scenario", "ntrailer.drive",
+              "ntrailer.kinematic_simulation"]),
     ("analyses", ["ntrailer.analysis", "ntrailer.verify", "ntrailer.symbolic", "ntrailer.plan", "ntrailer.sweep"]),
-    ("presentation", ["ntrailer.plot", "ntrailer.accessor", "ntrailer.explorer", "ntrailer.cli", "ntrailer"]),
+    ("presentation", ["ntrailer.plot", "ntrailer.accessor", "ntrailer.explorer", "ntrailer.cli", "ntrailer",
+                      "ntrailer.gym"]),
 ]
 #: Deprecated methods kept for their users, each an up-call until it is removed (its docstring says so).
 DEPRECATED_SHIMS = {("ntrailer.vehicle", "ntrailer.io")}  # Vehicle.to_toml -> ntrailer.io.save_vehicle

@@ -21,6 +21,7 @@ _EXPORTS = {
     "field_expressions": "dynamics", "vector_field": "dynamics", "rod_coefficients": "dynamics",
     "inertia_R": "dynamics", "energy": "dynamics", "torus_field": "dynamics",
     "simulate": "simulation", "save": "simulation", "summary": "simulation",
+    "simulate_kinematic": "kinematic_simulation",
     "Inputs": "applied", "Constant": "applied", "Sine": "applied", "Schedule": "applied",
     "NTrailerError": "errors",
     "Heyoka": "engines", "Jax": "engines", "Scipy": "engines",
