@@ -373,3 +373,24 @@ def test_an_optimal_plan_draws_its_walls_and_follows_its_goal_when_dragged(serve
         assert second["goal"][0] == pytest.approx(first["goal"][0], abs=1e-3)  # dragged straight out, along y
         assert math.hypot(second["end"][0] - second["goal"][0], second["end"][1] - second["goal"][1]) < 0.1
         page.screenshot(path=str(ARTIFACTS / "explorer-optimal-plan.png"))
+
+
+@pytest.mark.parametrize("vehicle,field", [
+    ({"mass": [[], 1.0], "inertia": [1.0, 1.0], "com": [0.1, 0.0], "drawbar": [1.0], "hitch_offset": [0.0],
+      "wheelbase": 2.0}, "mass"),
+    ({"mass": [1.0, 1.0], "inertia": [[[[1.0]]], 1.0], "com": [0.1, 0.0], "drawbar": [1.0], "hitch_offset": [0.0],
+      "wheelbase": 2.0}, "inertia"),
+    ({"mass": [1.0, 1.0], "inertia": [1.0, 1.0], "com": [[1.0] * 100000, 0.0], "drawbar": [1.0],
+      "hitch_offset": [0.0], "wheelbase": 2.0}, "com"),
+])
+def test_a_list_inside_a_vehicle_list_is_a_400_naming_the_field(server, vehicle, field):
+    # the reported requests: 500 "setting an array element with a sequence" before
+    code, out = post(server + "/api/simulate", {"vehicle": vehicle, "initial": {"s": 1.0, "alpha": [0.0]},
+                                                "run": {"t_final": 2.0}, "inputs": {"steer": 0.2, "force": 0.1}})
+    assert code == 400 and out["field"] == field and f"`{field}[0]`" in out["error"], out
+
+
+@pytest.mark.parametrize("preset", [[], {}])
+def test_a_preset_that_is_not_a_name_is_a_400(server, preset):
+    code, out = post(server + "/api/plan/optimal", {"vehicle": {"preset": preset}, "scene": "parallel-park"})
+    assert code == 400 and out["field"] == "preset", out

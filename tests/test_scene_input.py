@@ -89,3 +89,13 @@ def test_a_goal_heading_of_two_pi_is_the_goal_straight_ahead(tmp_path):
     assert json.loads(ds.attrs["scene"])["goal"][2] == 0.0
     turned = np.unwrap(ds.heading.values[:, -1])
     assert float(np.max(np.abs(turned))) < 0.1  # no loop: the last body never turns away
+
+
+@pytest.mark.parametrize("text,field", [("[vehicle]\npreset = []\n", "preset"),
+                                        ("[vehicle]\nmass = [[1.0], 1.0]\ninertia = [1.0, 1.0]\ndrawbar = [1.0]\n",
+                                         "mass[0]")])
+def test_a_scenario_s_vehicle_typo_is_one_line(tmp_path, text, field):
+    f = tmp_path / "v.toml"
+    f.write_text(text)
+    res = CliRunner().invoke(app, ["simulate", "--config", str(f), "--t-final", "1", "--quiet"])
+    assert res.exit_code == 2 and res.output.startswith(f"error: `{field}`"), res.output

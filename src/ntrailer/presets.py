@@ -260,6 +260,6 @@ def preset(name: str) -> Vehicle:
     >>> preset("car-caravan").wheelbase
     2.7
     """
-    if name not in PRESETS:
+    if not isinstance(name, str) or name not in PRESETS:
         raise field_error("preset", name, f"one of {sorted(PRESETS)}")
     return PRESETS[name]()

@@ -115,7 +115,8 @@ def _steering(wheelbase: Any, steer_max: Any, steer_rate_max: Any) -> tuple:
 def _body_list(name: str, values: Any, length: int) -> tuple[float, ...]:
     meaning, rule = _BODY_MEANING[name]
     if (isinstance(values, (str, bytes, Mapping, set, frozenset)) or not hasattr(values, "__iter__")
-            or np.ndim(values) != 1):  # a set has no order; a 0-d array no entries
+            or (isinstance(values, np.ndarray) and values.ndim != 1)):  # a set has no order; a 0-d array no entries
+        # (each entry is checked below, by name: a nested list is refused as `mass[0]`, not by numpy's shape error)
         raise field_error(name, values, f"a list of {length} real numbers ({meaning})")
     values = list(values)
     if len(values) != length:
@@ -293,9 +294,9 @@ class Vehicle:
                 raise NTrailerError(f"missing vehicle field `{name}` (the per-body form needs mass, inertia and, "
                                     "with trailers, drawbar)", field=name)
         raw = given["mass"]
-        if (isinstance(raw, (str, bytes, Mapping, set, frozenset)) or not hasattr(raw, "__len__") or np.ndim(raw) != 1
-                or len(raw) == 0):
-            raise field_error("mass", raw, "a list of n + 1 >= 1 masses (B0..Bn)")
+        if (isinstance(raw, (str, bytes, Mapping, set, frozenset)) or not hasattr(raw, "__len__")
+                or (isinstance(raw, np.ndarray) and raw.ndim != 1) or len(raw) == 0):
+            raise field_error("mass", raw, "a list of n + 1 >= 1 masses (B0..Bn)")  # each entry: _body_list
         count = len(raw) - 1
         if n is not None and _count(n) != count:
             raise field_error("n", n, f"{count}, the number of trailers that `mass` lists ({count + 1} bodies)")
