@@ -2,6 +2,7 @@
 (each case the reported input, on the reported base scene)."""
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -56,6 +57,11 @@ CASES = {  # what the file says -> the key the error must name
     "both s and u": (START, START + "\ns = 1.0\nu = 1.0", "start.u"),
     "time_weight 1e-300": ("time_weight = 1.0", "time_weight = 1e-300", "time_weight"),
     "a 100,000-character name": ('name = "probe"', 'name = "' + "n" * 100_000 + '"', "name"),
+    "1,000 boxes": (WALL, WALL + "".join(f"\n[[obstacles]]\nvertices = [[{x}, 50.0], [{x + 0.5}, 50.0], [{x + 0.5}, "
+                                         f"50.5], [{x}, 50.5]]" for x in range(1000)), "obstacles"),
+    "a 10,000-vertex circle": (WALL, "vertices = [" + ", ".join(
+        f"[{30 + 2 * math.cos(a):.6f}, {20 + 2 * math.sin(a):.6f}]" for a in np.linspace(0, 6.28, 10000)) + "]",
+        "obstacles"),
 }
 
 
@@ -99,3 +105,12 @@ def test_a_scenario_s_vehicle_typo_is_one_line(tmp_path, text, field):
     f.write_text(text)
     res = CliRunner().invoke(app, ["simulate", "--config", str(f), "--t-final", "1", "--quiet"])
     assert res.exit_code == 2 and res.output.startswith(f"error: `{field}`"), res.output
+
+
+def test_a_plan_ends_at_its_time_limit_with_one_line(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text(BASE)
+    res = CliRunner().invoke(app, ["plan", "--method", "optimal", "--preset", "car-caravan", "--scene-file", str(f),
+                                   "--time-limit", "0.05", "--out", str(tmp_path / "p.nc"), "--quiet"])
+    assert res.exit_code == 2 and res.output.startswith("error: no plan within time_limit = 0.05 s"), res.output
+    assert not (tmp_path / "p.nc").exists()

@@ -87,6 +87,9 @@ def plan(
         "[limits], [objective]; examples/scene-dock.toml), or a CommonRoad scenario (.xml: its static obstacles, "
         "its road's edges as walls, its first planning problem; the extra [commonroad]), instead of --scene. "
         "Default: none.")] = None,
+    time_limit: Annotated[Optional[float], typer.Option(
+        "--time-limit", help="With --method optimal: seconds the solver may take for the whole plan; a plan not "
+        "done by then is an error. Default: 600.")] = None,
     steer_reserve: Annotated[Optional[float], typer.Option(
         "--steer-reserve", help="With --method optimal and a steered tractor: the fraction of the steering lock and "
         "rate the plan leaves unused, for the feedback that follows it (reversing a truck needs some: 0.2). "
@@ -131,9 +134,10 @@ def plan(
                                 allowed="flat, optimal")
         if method == "optimal":
             return optimal()
-        if scene_name is not None or preset is not None or scene_file is not None or steer_reserve is not None:
-            raise NTrailerError("--scene, --scene-file, --preset and --steer-reserve plan with --method optimal",
-                                field="method", value=method, allowed="optimal")
+        if (scene_name is not None or preset is not None or scene_file is not None or steer_reserve is not None
+                or time_limit is not None):
+            raise NTrailerError("--scene, --scene-file, --preset, --steer-reserve and --time-limit plan with --method "
+                                "optimal", field="method", value=method, allowed="optimal")
         file = sc.load_scenario(config) if config is not None else None
         unread = [t for t in ("initial", "run") if (file or {}).get(t)]
         if unread:  # a plan starts from rest on its path, and its run is the plan's own: say so, do not ignore them
@@ -270,7 +274,8 @@ def plan(
             raise NTrailerError("--feedback time (LQR gains at the plan's clock) replays flat plans; an optimal plan "
                                 "is followed along its path: --feedback path", field="feedback", value="time",
                                 allowed="path")
-        ds = optimal_plan(vehicle, problem, inputs=passive, allow_infeasible=allow_infeasible)
+        ds = optimal_plan(vehicle, problem, inputs=passive, allow_infeasible=allow_infeasible,
+                          **({} if time_limit is None else {"time_limit": time_limit}))
         if scene_file is not None:
             ds.attrs["limits_from_flags"] = json.dumps(overrides)  # what the command line set over the scene file
         followed = None

@@ -38,15 +38,12 @@ from ..schema import vehicle_of
 from ..state import State
 from ..vehicle import Vehicle
 from .limits import Limits
-from .optimal import Scene
+from .optimal import MAX_OBSTACLES, Scene
 
-__all__ = ["read_scenario", "write_plan", "scenario_summary", "MAX_FILE_BYTES", "MAX_OBSTACLES", "WALL_THICKNESS",
-           "REFERENCES"]
+__all__ = ["read_scenario", "write_plan", "scenario_summary", "MAX_FILE_BYTES", "WALL_THICKNESS", "REFERENCES"]
 
 #: The largest scenario file read (bytes).
 MAX_FILE_BYTES = 64 << 20
-#: The most obstacles (static obstacles and walls together) a scene takes from a scenario.
-MAX_OBSTACLES = 500
 #: How thick the walls along the drivable area's boundary are (m), and how far that boundary is simplified (m).
 WALL_THICKNESS, BOUNDARY_TOLERANCE = 0.5, 0.05
 #: What a planning problem's positions locate.
@@ -173,7 +170,7 @@ def read_scenario(path: str | os.PathLike[str], vehicle: Vehicle, *, planning_pr
     ------
     NTrailerError
         An unreadable file, no or an unknown planning problem, a goal without a position region or an orientation,
-        a bad ``reference``, more than :data:`MAX_OBSTACLES` obstacles.
+        a bad ``reference``, more than :data:`ntrailer.plan.optimal.MAX_OBSTACLES` obstacles and walls.
 
     Examples
     --------

@@ -153,6 +153,11 @@ def _discs(footprints: np.ndarray) -> list[tuple[int, float, float]]:
 #: A scene's bounds: coordinates (m), the goal heading (rad, taken modulo 2 pi), an objective weight's smallest
 #: non-zero value (smaller ones leave the objective flat, and IPOPT wanders for minutes), the name's length.
 MAX_COORDINATE, MAX_HEADING, MIN_WEIGHT, MAX_NAME = 1e9, 1e6, 1e-6, 200
+#: The most obstacles, and vertices over all of them, a scene may have: each (body, obstacle) pair is a separating
+#: line in the program (the work grows with their product; 100 boxes take a car and caravan about 30 s).
+MAX_OBSTACLES, MAX_VERTICES = 500, 5000
+#: Seconds a whole optimal plan may solve for by default (``optimal_plan(time_limit=...)``, ``--time-limit``).
+TIME_LIMIT = 600.0
 
 
 @dataclass(frozen=True)
@@ -247,6 +252,10 @@ class Scene:
                                   f"vertices of magnitude at most {MAX_COORDINATE:g}")
             polys.append(p)
         object.__setattr__(self, "obstacles", tuple(polys))
+        if len(polys) > MAX_OBSTACLES or sum(len(p) for p in polys) > MAX_VERTICES:
+            raise field_error("obstacles", f"{len(polys)} polygons, {sum(len(p) for p in polys)} vertices",
+                              f"at most {MAX_OBSTACLES} polygons and {MAX_VERTICES} vertices in all (leave out those no "
+                              "body can reach, or simplify them)")
         if self.max_torque is not None:
             t = real("max_torque", self.max_torque)
             if not t > 0:
@@ -764,7 +773,8 @@ def _nearest_goal_heading(vehicle: Vehicle, sc: Scene) -> Scene:
 
 def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_intervals: int = 160,
                  accuracy: float = 1e-3, footprints: Any = None, inputs=None, dt: float | None = None,
-                 max_iter: int = 3000, max_cpu_s: float = 120.0, allow_infeasible: bool = False):
+                 max_iter: int = 3000, max_cpu_s: float = 120.0, allow_infeasible: bool = False,
+                 time_limit: float = TIME_LIMIT):
     """Plan ``sc`` for ``vehicle`` by direct collocation (see the module docstring).
 
     Parameters
@@ -789,6 +799,9 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
         IPOPT's bounds per mesh.
     allow_infeasible : bool
         Keep a plan that breaks a limit on the fine resampling (marked) instead of refusing it.
+    time_limit : float
+        Seconds of solving the whole plan may take (default :data:`TIME_LIMIT`): each mesh gets what is left as
+        IPOPT's CPU limit, and a plan not done by then ends in an error naming ``time_limit``.
 
     Returns
     -------
@@ -840,11 +853,22 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     N, prev, rounds, total = int(intervals), None, [], 0.0
     while sc.guess is None and N // 2 >= COARSEST:  # without a guess, the continuation's coarse meshes first:
         N //= 2  # intervals / 2, / 4, ... down to COARSEST
+    limit = moderate("time_limit", time_limit)
+    if not limit > 0:
+        raise field_error("time_limit", time_limit, "> 0 seconds")
+    began = time.perf_counter()
     while True:
+        left = limit - (time.perf_counter() - began)
+        if left <= 0:
+            raise NTrailerError(f"no plan within time_limit = {limit:g} s (it was refining a mesh of {N} intervals); "
+                                "allow more time, or simplify the scene", field="time_limit", value=limit)
         tr = _Transcription(vehicle, sc, N, fp, drag, axle)
-        sol, solves = _solve_mesh(tr, _guess(vehicle, sc, N, prev), max_iter, max_cpu_s,
+        sol, solves = _solve_mesh(tr, _guess(vehicle, sc, N, prev), max_iter, min(max_cpu_s, left),
                                   NEAR * float(np.sum(fp[:, :2])))
         total += sum(s_["seconds"] for s_ in solves)
+        if not sol["ok"] and time.perf_counter() - began >= 0.98 * limit:
+            raise NTrailerError(f"no plan within time_limit = {limit:g} s (IPOPT stopped: {sol['status']}); allow "
+                                "more time, or simplify the scene", field="time_limit", value=limit)
         if not sol["ok"]:
             raise NTrailerError(_failure(vehicle, sc, sol, tr), field="scene", value=sol["status"],
                                 allowed="a scene a plan can satisfy")
