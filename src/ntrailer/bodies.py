@@ -1,8 +1,10 @@
-"""Every body's heading and axle midpoint, from B0's pose and the shape angles.
+"""Every body's heading, axle midpoint and footprint, from B0's pose and the shape angles.
 
 Headings ``theta_k = theta - sum_{j<=k} alpha_j`` [3.3]; axle midpoints
-``x_i = x - ell sum_{j<=i} cos theta_j``, ``y_i = y - ell sum_{j<=i} sin theta_j`` [2.4].
-All functions work along the last axis and broadcast over leading (e.g. time) axes.
+``x_i = x - ell sum_{j<=i} cos theta_j``, ``y_i = y - ell sum_{j<=i} sin theta_j`` [2.4] (spec §11's hitch
+recursion with offsets); each body's footprint rectangle ``[-r_i, f_i] x [-w_i/2, w_i/2]`` in its own frame
+(spec §14). All functions work along the last axis and broadcast over leading (e.g. time) axes; the planner,
+the follower, the environments, the feasibility check and the figures take their geometry from here.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["headings", "axles", "centres_of_mass"]
+__all__ = ["headings", "axles", "centres_of_mass", "footprint_corners", "footprint_polygons"]
 
 
 def headings(theta: Any, alpha: Any, xp: Any = np) -> Any:
@@ -108,3 +110,56 @@ def centres_of_mass(ax: Any, ay: Any, heading: Any, com: Any, xp: Any = np) -> t
     """
     com = xp.asarray(com)
     return ax + com * xp.cos(heading), ay + com * xp.sin(heading)
+
+
+def footprint_corners(footprints: Any, ax: Any, ay: Any, heading: Any, xp: Any = np) -> Any:
+    """Every body's footprint rectangle (spec §14) as its four corners, counter-clockwise from the rear right.
+
+    Parameters
+    ----------
+    footprints : array_like, shape (n + 1, 3)
+        Each body's ``(front, rear, width)`` about its axle midpoint (:attr:`ntrailer.Vehicle.footprints`).
+    ax, ay, heading : array_like, shape (..., n + 1)
+        Axle midpoints and headings.
+    xp : module, optional
+        The array namespace.
+
+    Returns
+    -------
+    array, shape (..., n + 1, 4, 2)
+
+    Examples
+    --------
+    >>> footprint_corners(np.array([[1.0, 0.5, 1.0]]), np.zeros(1), np.zeros(1), np.zeros(1))[0].tolist()
+    [[-0.5, -0.5], [1.0, -0.5], [1.0, 0.5], [-0.5, 0.5]]
+    """
+    fp = xp.asarray(footprints)
+    heading = xp.asarray(heading)
+    c, s = xp.cos(heading)[..., None], xp.sin(heading)[..., None]
+    f, r, w = fp[:, 0:1], fp[:, 1:2], fp[:, 2:3]
+    along = xp.concatenate([-r, f, f, -r], axis=-1)
+    across = xp.concatenate([-w, -w, w, w], axis=-1) / 2
+    ax, ay = xp.asarray(ax)[..., None], xp.asarray(ay)[..., None]
+    return xp.stack([ax + along * c - across * s, ay + along * s + across * c], axis=-1)
+
+
+def footprint_polygons(footprints: Any, ax: Any, ay: Any, heading: Any) -> list:
+    """Every body's footprint as a closed ``(5, 2)`` corner array at one instant (:func:`footprint_corners`).
+
+    Parameters
+    ----------
+    footprints : array, shape (n + 1, 3)
+    ax, ay, heading : array, shape (n + 1,)
+        Axle midpoints and headings.
+
+    Returns
+    -------
+    list of numpy.ndarray
+
+    Examples
+    --------
+    >>> footprint_polygons(np.array([[1.0, 0.5, 1.0]]), np.zeros(1), np.zeros(1), np.zeros(1))[0][:2].tolist()
+    [[-0.5, -0.5], [1.0, -0.5]]
+    """
+    corners = footprint_corners(footprints, np.ravel(ax), np.ravel(ay), np.ravel(heading))
+    return [np.concatenate([c, c[:1]]) for c in corners]

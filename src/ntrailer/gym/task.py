@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..bodies import axles, headings
+from ..bodies import axles, footprint_corners, headings
 from ..errors import field_error
 from ..mechanics import steered_speeds
 from ..plan.optimal import SCENES, Scene, scene as built_in_scene
@@ -199,11 +199,7 @@ class BayTask:
         """Every body's footprint rectangle: shape ``(batch, n + 1, 4, 2)``, counter-clockwise (``poses``: those
         of :meth:`poses`, where the caller has them)."""
         ax, ay, h = self.poses(Y) if poses is None else poses
-        c, s = np.cos(h)[..., None], np.sin(h)[..., None]
-        f, r, w = (self.footprints[:, i][None, :, None] for i in range(3))
-        along = np.concatenate([-r, f, f, -r], axis=-1)
-        across = np.concatenate([-w, -w, w, w], axis=-1) / 2
-        return np.stack([ax[..., None] + along * c - across * s, ay[..., None] + along * s + across * c], axis=-1)
+        return footprint_corners(self.footprints, ax, ay, h)
 
     def collisions(self, corners: np.ndarray) -> np.ndarray:
         """Whether any body's rectangle touches any obstacle, per state (exact: shapely, after a bounding-box

@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from .. import mechanics
+from ..bodies import axles, headings
 from ..applied import Inputs, Schedule
 from ..errors import field_error
 from ..parsing import moderate
@@ -204,6 +205,13 @@ class PathFollower:
         self.index = max(self.index, int(where))
         return where
 
+    def last_axle(self, y: np.ndarray) -> tuple[np.ndarray, float]:
+        """The last axle's midpoint and heading for an engine state ``y`` (:func:`ntrailer.bodies.axles`)."""
+        v, n = self.vehicle, self.vehicle.n
+        H = headings(y[n + 4], np.asarray(y[2 : 2 + n], dtype=float))
+        ax, ay = axles(y[n + 2], y[n + 3], H, np.asarray(v.drawbar), hitch_offset=np.asarray(v.hitch_offset))
+        return np.array([ax[-1], ay[-1]], dtype=float), float(H[-1])
+
     def reference(self, where: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The plan's state, inputs and gain at a fractional sample index."""
         i = min(int(where), len(self.t) - 2)
@@ -218,11 +226,7 @@ class PathFollower:
     def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
         v, n = self.vehicle, self.vehicle.n
         y = np.asarray(y, dtype=float)[: n + 5]
-        H = np.concatenate([[y[n + 4]], y[n + 4] - np.cumsum(y[2 : 2 + n])])
-        p = y[n + 2 : n + 4].copy()
-        for i in range(1, n + 1):
-            p = p - v.hitch_offset[i - 1] * np.array([math.cos(H[i - 1]), math.sin(H[i - 1])]) \
-                - v.drawbar[i - 1] * np.array([math.cos(H[i]), math.sin(H[i])])
+        p, _ = self.last_axle(y)
         where = self.nearest(p, y[0])
         ref, w, K = self.reference(where)
         # progress: the speed and the traction are the plan's a little ahead of the nearest point, so that a
@@ -326,25 +330,15 @@ class LateralFollower(PathFollower):
         self.creep = creep * self.top_speed
         self.k_end = float(k_end)
 
-    # -- the geometry: the last axle's pose from a state, a state from the last axle's pose and the shape --
-    def last_axle(self, y: np.ndarray) -> tuple[np.ndarray, float]:
-        v, n = self.vehicle, self.vehicle.n
-        H = np.concatenate([[y[n + 4]], y[n + 4] - np.cumsum(y[2 : 2 + n])])
-        p = np.array(y[n + 2 : n + 4], dtype=float)
-        for i in range(1, n + 1):
-            p = p - v.hitch_offset[i - 1] * np.array([math.cos(H[i - 1]), math.sin(H[i - 1])]) \
-                - v.drawbar[i - 1] * np.array([math.cos(H[i]), math.sin(H[i])])
-        return p, float(H[-1])
-
+    # -- the geometry (ntrailer.bodies): a state from the last axle's pose and the shape --
     def state_at(self, p_n: np.ndarray, theta_n: float, alpha: np.ndarray) -> np.ndarray:
-        """``(alpha, x, y, theta)`` of the convoy whose last axle is at ``p_n`` with heading ``theta_n``."""
-        v, n = self.vehicle, self.vehicle.n
+        """``(alpha, x, y, theta)`` of the convoy whose last axle is at ``p_n`` with heading ``theta_n``: B0's axle
+        lies where the hitch recursion from B0's own axle puts the last one, moved onto ``p_n``."""
+        v = self.vehicle
         theta = theta_n + float(np.sum(alpha))
-        H = np.concatenate([[theta], theta - np.cumsum(alpha)])
-        p = np.array(p_n, dtype=float)
-        for i in range(n, 0, -1):
-            p = p + v.drawbar[i - 1] * np.array([math.cos(H[i]), math.sin(H[i])]) \
-                + v.hitch_offset[i - 1] * np.array([math.cos(H[i - 1]), math.sin(H[i - 1])])
+        ax, ay = axles(0.0, 0.0, headings(theta, np.asarray(alpha, dtype=float)), np.asarray(v.drawbar),
+                       hitch_offset=np.asarray(v.hitch_offset))
+        p = np.asarray(p_n, dtype=float) - np.array([ax[-1], ay[-1]])
         return np.concatenate([alpha, p, [theta]])
 
     def kinematics(self, q: np.ndarray, delta: float, way: float) -> np.ndarray:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..bodies import footprint_corners
 from ..errors import NTrailerError, field_error
 from ..parsing import moderate
 from ..records import Record
@@ -258,11 +259,7 @@ def clearances(footprints, t: np.ndarray, points: np.ndarray, headings: np.ndarr
     H = np.stack([np.interp(tt, t, h[:, b]) for b in range(h.shape[1])], axis=1)
     X = np.stack([np.interp(tt, t, points[:, b, 0]) for b in range(h.shape[1])], axis=1)
     Y = np.stack([np.interp(tt, t, points[:, b, 1]) for b in range(h.shape[1])], axis=1)
-    c, s = np.cos(H)[..., None], np.sin(H)[..., None]
-    f, r, w = (fp[:, i][None, :, None] for i in range(3))
-    along, across = np.concatenate([-r, f, f, -r], -1), np.concatenate([-w, -w, w, w], -1) / 2
-    corners = np.stack([X[..., None] + along * c - across * s, Y[..., None] + along * s + across * c], -1)
-    flat = corners.reshape(-1, 4, 2)
+    flat = footprint_corners(fp, X, Y, H).reshape(-1, 4, 2)
     rects = shapely.polygons(flat)
     polys = [np.asarray(o, dtype=float) for o in obstacles]
     tree = shapely.STRtree([shapely.Polygon(o) for o in polys])

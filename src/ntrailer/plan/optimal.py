@@ -51,7 +51,7 @@ import numpy as np
 
 from .. import mechanics
 from ..applied import Inputs, Schedule, drag_force_arrays
-from ..bodies import axles
+from ..bodies import axles, footprint_polygons  # noqa: F401  (footprint_polygons: re-exported for its users)
 from ..engines import choose
 from ..errors import NTrailerError, field_error
 from ..parsing import check_keys, integer, moderate, read_toml, real
@@ -106,33 +106,6 @@ def default_footprints(vehicle: Vehicle) -> np.ndarray:
     [[0.85, 0.25, 0.44], [0.3, 0.25, 0.44]]
     """
     return vehicle.footprints
-
-
-def footprint_polygons(footprints: np.ndarray, ax: np.ndarray, ay: np.ndarray, heading: np.ndarray) -> list:
-    """Every body's footprint as a closed ``(5, 2)`` corner array at one instant.
-
-    Parameters
-    ----------
-    footprints : array, shape (n + 1, 3)
-    ax, ay, heading : array, shape (n + 1,)
-        Axle midpoints and headings.
-
-    Returns
-    -------
-    list of numpy.ndarray
-
-    Examples
-    --------
-    >>> footprint_polygons(np.array([[1.0, 0.5, 1.0]]), np.zeros(1), np.zeros(1), np.zeros(1))[0][:2].tolist()
-    [[-0.5, -0.5], [1.0, -0.5]]
-    """
-    out = []
-    for (f, r, w), x, y, h in zip(footprints, ax, ay, heading):
-        e, l = np.array([math.cos(h), math.sin(h)]), np.array([-math.sin(h), math.cos(h)])
-        c = np.array([x, y])
-        pts = [c - r * e - w / 2 * l, c + f * e - w / 2 * l, c + f * e + w / 2 * l, c - r * e + w / 2 * l]
-        out.append(np.array(pts + pts[:1]))
-    return out
 
 
 MAX_DISCS = 32  # the most discs that cover one body's footprint (its length over its width, rounded up)

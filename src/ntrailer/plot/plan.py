@@ -8,7 +8,7 @@ import numpy as np
 import xarray as xr
 
 from . import common  # noqa: F401  (selects the headless backend)
-from ..plan.optimal import default_footprints, footprint_polygons
+from ..bodies import footprint_polygons
 from ..schema import vehicle_of
 
 __all__ = ["plot_plan", "plot_scene"]
@@ -54,7 +54,7 @@ def plot_plan(ds: xr.Dataset, replayed: xr.Dataset | None = None, *, snapshots: 
     fig = plt.figure(figsize=(11, 4.2 + 1.9 * rows), layout="constrained")
     grid = fig.add_gridspec(2 + rows, 1, height_ratios=[2.2, 2.2] + [1] * rows)
     ax = fig.add_subplot(grid[:2, 0])
-    fp = default_footprints(v)
+    fp = v.footprints
     P = np.column_stack([ds.axle_x.values[:, n], ds.axle_y.values[:, n]])
     every = np.column_stack([ds.axle_x.values.ravel(), ds.axle_y.values.ravel()])
     _road(ax, info["path"], P, every, fp)

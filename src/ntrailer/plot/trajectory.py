@@ -7,7 +7,7 @@ import xarray as xr
 
 from . import common  # noqa: F401  (selects the headless backend)
 from ..schema import vehicle_of
-from ..plan.optimal import footprint_polygons
+from ..bodies import footprint_polygons
 
 __all__ = ["plot_trajectory"]
 
