@@ -38,17 +38,22 @@ def test_the_symbolic_forms_are_checked_by_the_library():
             fn()
 
 
-def test_vehicle_to_toml_is_deprecated_for_io_save_vehicle(tmp_path):
+def test_the_deprecated_names_are_gone_and_io_saves_vehicles(tmp_path):
+    # Vehicle.to_toml, Vehicle.params and the old module names were deprecated for a release (CHANGELOG.md)
+    import importlib
+
     from ntrailer import Vehicle
     from ntrailer.io import save_vehicle
 
     v = convoy(2)
-    with pytest.warns(DeprecationWarning, match="save_vehicle"):
-        v.to_toml(tmp_path / "a.toml")
+    assert not hasattr(v, "to_toml") and not hasattr(v, "params")
+    for old in ("ntrailer.inputs", "ntrailer.forces", "ntrailer.signals", "ntrailer.explorer.drive"):
+        with pytest.raises(ModuleNotFoundError):
+            importlib.import_module(old)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         save_vehicle(v, tmp_path / "b.toml")
-    assert Vehicle.from_toml(tmp_path / "a.toml") == Vehicle.from_toml(tmp_path / "b.toml") == v
+    assert Vehicle.from_toml(tmp_path / "b.toml") == v
 
 
 def test_a_path_that_reverses_is_refused_saying_where(tmp_path):
@@ -94,18 +99,6 @@ def test_python_api_misuse_gets_a_clear_error():
     # a list of State objects is a list of states
     ds = ensemble(convoy(1), [State(1.0, 0.2, [0.1])] * 2, 1.0)
     assert ds.sizes["trajectory"] == 2
-
-
-def test_the_old_module_names_still_import_the_same_modules_with_a_warning():
-    import importlib
-    import sys
-
-    for old, new in (("ntrailer.inputs", "ntrailer.parsing"), ("ntrailer.forces", "ntrailer.lateral"),
-                     ("ntrailer.signals", "ntrailer.interrupts")):
-        sys.modules.pop(old, None)
-        with pytest.warns(DeprecationWarning, match=new):
-            mod = importlib.import_module(old)
-        assert mod is importlib.import_module(new)
 
 
 def test_per_body_flags_replace_a_source_form_vehicle_in_the_file(tmp_path):

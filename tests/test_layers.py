@@ -148,8 +148,6 @@ LAYERS = [
     ("presentation", ["ntrailer.plot", "ntrailer.accessor", "ntrailer.explorer", "ntrailer.cli", "ntrailer",
                       "ntrailer.gym"]),
 ]
-#: Deprecated methods kept for their users, each an up-call until it is removed (its docstring says so).
-DEPRECATED_SHIMS = {("ntrailer.vehicle", "ntrailer.io")}  # Vehicle.to_toml -> ntrailer.io.save_vehicle
 #: Third-party libraries heavy enough that importing them lazily (or a module of ours that imports them at the
 #: top) is worth an import inside a function.
 HEAVY = {"matplotlib", "jax", "diffrax", "heyoka", "dask", "distributed", "sympy", "casadi", "xarray", "scipy",
@@ -189,7 +187,7 @@ def package_of(module: str) -> str:
 
 
 def test_no_cycle_between_packages_imports_in_functions_included():
-    g = {m: {d for d in e if (m, d) not in DEPRECATED_SHIMS} for m, e in graph().items()}
+    g = {m: set(e) for m, e in graph().items()}
     index, low, stack, on, comps, counter = {}, {}, [], set(), [], [0]
 
     def strong(v):  # Tarjan's strongly connected components
@@ -224,7 +222,7 @@ def test_each_module_imports_only_its_layer_or_below():
     bad = []
     for name, edges in graph().items():
         for target, node in edges.items():
-            if (name, target) not in DEPRECATED_SHIMS and layer_of(target) > layer_of(name):
+            if layer_of(target) > layer_of(name):
                 bad.append(f"{name}:{node.lineno} ({LAYERS[layer_of(name)][0]}) imports {target} "
                            f"({LAYERS[layer_of(target)][0]})")
     assert not bad, "up-calls:\n" + "\n".join(bad)
@@ -243,7 +241,7 @@ def test_imports_inside_functions_only_defer_a_heavy_dependency():
             continue
         top = set(graph(top_level_only=True)[name])
         for target, node in graph()[name].items():
-            if target in top or (name, target) in DEPRECATED_SHIMS:
+            if target in top:
                 continue
             if not heavy_at_top(target):
                 bad.append(f"{rel}:{node.lineno} imports {target} inside a function, which defers nothing heavy")

@@ -40,8 +40,10 @@ def test_sleigh_may_have_any_trailer_mass():
 
 
 def test_toml_round_trip(tmp_path):
+    from ntrailer.io import save_vehicle
+
     v = convoy(4, a=-0.25)
-    v.to_toml(tmp_path / "v.toml")
+    save_vehicle(v, tmp_path / "v.toml")
     assert Vehicle.from_toml(tmp_path / "v.toml") == v
     (tmp_path / "bad.toml").write_text("[vehicle]\nn = 1\nM = 1\nJ0 = 1\na = 0\nm = 1\nJ = 0\nell = 1\nwheels = 4\n")
     with pytest.raises(NTrailerError, match="unknown key"):

@@ -50,32 +50,6 @@ class _AfterXarray(importlib.abc.MetaPathFinder):
         return spec
 
 
-#: Modules renamed so that their names say what they own; the old names still import (the same module object)
-#: with a DeprecationWarning, until 0.5.
-RENAMED = {"ntrailer.inputs": "ntrailer.parsing", "ntrailer.forces": "ntrailer.lateral",
-           "ntrailer.signals": "ntrailer.interrupts", "ntrailer.explorer.drive": "ntrailer.explorer.sessions"}
-
-
-class _Renamed(importlib.abc.MetaPathFinder, importlib.abc.Loader):
-    """``import ntrailer.inputs`` gives ``ntrailer.parsing`` itself, with a DeprecationWarning (:data:`RENAMED`)."""
-
-    def find_spec(self, name, path=None, target=None):
-        return importlib.util.spec_from_loader(name, self) if name in RENAMED else None
-
-    def create_module(self, spec):
-        import warnings
-
-        warnings.warn(f"{spec.name} is now {RENAMED[spec.name]}; the old name goes in 0.5", DeprecationWarning,
-                      stacklevel=2)
-        return importlib.import_module(RENAMED[spec.name])
-
-    def exec_module(self, module) -> None:
-        pass
-
-
-sys.meta_path.append(_Renamed())
-
-
 def _register_accessor() -> None:
     # deferred by design: importing the accessor imports xarray (0.8 s), which ``import ntrailer`` and the command
     # line's --help must not pay; it runs as soon as xarray has loaded (or at once when it already has)

@@ -462,14 +462,6 @@ class Vehicle:
         out.flags.writeable = False
         return out
 
-    @property
-    def params(self) -> np.ndarray:
-        """Deprecated name of :attr:`source_params` (until 0.5)."""
-        import warnings
-
-        warnings.warn("Vehicle.params is now Vehicle.source_params", DeprecationWarning, stacklevel=2)
-        return self.source_params
-
     def replace(self, **changes: Any) -> "Vehicle":
         """A copy with some fields changed (validated again), in the form the changes use."""
         source = {"n", *PARAMETERS}
@@ -539,18 +531,6 @@ class Vehicle:
         data = read_toml(path, "vehicle")
         return cls.from_dict(data.get("vehicle", data))
 
-    def to_toml(self, path: str | os.PathLike[str], *, overwrite: bool = True) -> None:
-        """Deprecated: use :func:`ntrailer.io.save_vehicle` (only :mod:`ntrailer.io` writes files).
-
-        Writes a ``[vehicle]`` table, atomically.
-        """
-        import warnings
-
-        from .io import save_vehicle  # deprecated shim (tests/test_layers.py DEPRECATED_SHIMS): removed in 0.5
-
-        warnings.warn("Vehicle.to_toml is deprecated; use ntrailer.io.save_vehicle(vehicle, path)",
-                      DeprecationWarning, stacklevel=2)
-        save_vehicle(self, path, overwrite=overwrite)
 
 # -- presets (DESIGN.md rule 2: canonical models, shared by tests, docs and the CLI) -----------
 def chaplygin_sleigh(*, M: float = 1.0, J0: float = 0.5, a: float = 0.5) -> Vehicle:
