@@ -24,7 +24,7 @@ __all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress",
 
 # The names the choice options offer (--help shows them as [a|b|c], and the shell completes them). They are
 # written here, not imported, so that --help loads no numerics; tests/test_cli_help.py holds each equal to the
-# library's own table (ntrailer.plan.maneuvers.MANEUVERS, ntrailer.plan.optimal.SCENES, ntrailer.presets.PRESETS,
+# library's own table (ntrailer.plan.maneuvers.MANEUVERS, ntrailer.plan.scenes.SCENES, ntrailer.presets.PRESETS,
 # ntrailer.engines.ENGINES, ntrailer.symbolic.display.FORMS).
 CHOICES: dict[str, tuple[str, ...]] = {
     "maneuver": ("lane-change", "u-turn", "reverse-into-bay"),

@@ -17,7 +17,7 @@ import numpy as np
 from ..bodies import axles, footprint_corners, headings
 from ..errors import field_error
 from ..mechanics import steered_speeds
-from ..plan.optimal import SCENES, Scene, scene as built_in_scene
+from ..plan.scenes import SCENES, Scene, scene as built_in_scene
 from ..presets import PRESETS, preset as preset_vehicle
 from ..vehicle import Vehicle
 
@@ -130,8 +130,8 @@ class BayTask:
     vehicle : Vehicle
         A steered tractor with any trailers.
     scene : str or Scene
-        A built-in scene's name (:data:`ntrailer.plan.optimal.SCENES`, sized from the vehicle; default
-        ``"reverse-into-bay"``) or a :class:`~ntrailer.plan.optimal.Scene`.
+        A built-in scene's name (:data:`ntrailer.plan.scenes.SCENES`, sized from the vehicle; default
+        ``"reverse-into-bay"``) or a :class:`~ntrailer.plan.scenes.Scene`.
     max_force : float, optional
         ``|F| <=`` this, N (default: the scene's ``max_force``, else half the total mass times 1 m/s^2).
     weights : Weights, optional
@@ -162,7 +162,7 @@ class BayTask:
                  weights: Weights | None = None) -> None:
         if isinstance(scene, str):
             if scene not in SCENES:
-                raise field_error("scene", scene, f"one of {sorted(SCENES)} or a ntrailer.plan.optimal.Scene")
+                raise field_error("scene", scene, f"one of {sorted(SCENES)} or a ntrailer.plan.scenes.Scene")
             scene = built_in_scene(scene, vehicle)
         if not isinstance(scene, Scene):
             raise field_error("scene", type(scene).__name__, "a built-in scene's name or a Scene")

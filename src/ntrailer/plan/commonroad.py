@@ -1,7 +1,7 @@
 """CommonRoad scenarios as planning scenes, and plans as CommonRoad trajectories (the extra ``[commonroad]``).
 
 CommonRoad (commonroad-io) is where planning researchers keep their benchmark scenarios. :func:`read_scenario`
-turns a scenario file (2020a XML) and one of its planning problems into a :class:`~ntrailer.plan.optimal.Scene`:
+turns a scenario file (2020a XML) and one of its planning problems into a :class:`~ntrailer.plan.scenes.Scene`:
 
 * **obstacles**: every static obstacle's occupancy as a polygon (a non-convex one as its convex hull, which covers
   it; a circle as the regular 16-gon around it);
@@ -38,7 +38,7 @@ from ..schema import vehicle_of
 from ..state import State
 from ..vehicle import Vehicle
 from .limits import Limits
-from .optimal import MAX_OBSTACLES, Scene
+from .scenes import MAX_OBSTACLES, Scene
 
 __all__ = ["read_scenario", "write_plan", "scenario_summary", "MAX_FILE_BYTES", "WALL_THICKNESS", "REFERENCES"]
 
@@ -143,7 +143,7 @@ def scenario_summary(path: str | os.PathLike[str]) -> dict[str, Any]:
 def read_scenario(path: str | os.PathLike[str], vehicle: Vehicle, *, planning_problem: int | None = None,
                   walls: bool = True, reference: str = "rear-axle", limits: Limits | None = None,
                   **objective: Any) -> Scene:
-    """A planning :class:`~ntrailer.plan.optimal.Scene` from a CommonRoad scenario file (see the module docstring).
+    """A planning :class:`~ntrailer.plan.scenes.Scene` from a CommonRoad scenario file (see the module docstring).
 
     Parameters
     ----------
@@ -170,7 +170,7 @@ def read_scenario(path: str | os.PathLike[str], vehicle: Vehicle, *, planning_pr
     ------
     NTrailerError
         An unreadable file, no or an unknown planning problem, a goal without a position region or an orientation,
-        a bad ``reference``, more than :data:`ntrailer.plan.optimal.MAX_OBSTACLES` obstacles and walls.
+        a bad ``reference``, more than :data:`ntrailer.plan.scenes.MAX_OBSTACLES` obstacles and walls.
 
     Examples
     --------

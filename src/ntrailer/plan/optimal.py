@@ -32,10 +32,13 @@ program:
   is below ``accuracy`` times the path length or ``max_intervals`` is reached (``attrs["optimal"]``'s
   ``refinement`` lists each mesh). The plan's Trajectory is those integrated intervals joined. The controls
   integrated from the start without feedback are reported too (``open_loop_deviation``): forward motion
-  stays on the plan, reversing is unstable and drifts.
+  stays on the plan, reversing is unstable and drifts;
+* **safety**: every body's exact rectangle is checked against every obstacle on the integrated plan and between
+  its samples (:func:`ntrailer.plan.limits.clearances`), with the limits; a plan that breaks one is refused unless
+  ``allow_infeasible``.
 
-A :class:`Scene` holds the start, the goal, the obstacles and the limits; :func:`scene` builds the
-built-in ones sized from the vehicle.
+A :class:`~ntrailer.plan.scenes.Scene` holds the start, the goal, the obstacles and the limits;
+:func:`~ntrailer.plan.scenes.scene` builds the built-in ones sized from the vehicle (:mod:`ntrailer.plan.scenes`).
 """
 
 from __future__ import annotations
@@ -44,26 +47,27 @@ import dataclasses
 import json
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from .. import mechanics
 from ..applied import Inputs, Schedule, drag_force_arrays
-from ..bodies import axles, footprint_polygons  # noqa: F401  (footprint_polygons: re-exported for its users)
+from ..bodies import footprint_polygons  # noqa: F401  (its old home: importable from here)
 from ..engines import choose
 from ..errors import NTrailerError, field_error
-from ..parsing import check_keys, integer, moderate, read_toml, real
+from ..parsing import integer, moderate
 from ..records import Record
 from ..schema import trajectory
 from ..simulation import simulate
 from ..state import State
 from ..vehicle import Vehicle
-from .limits import JACKKNIFE_MARGIN, Limits, check_limits, refuse
+from .limits import check_limits, refuse
+# the scenes moved to ntrailer.plan.scenes: importable from here as before
+from .scenes import SCENE_KEYS, SCENES, Scene, check_scene, load_scene, nearest_goal_heading, scene  # noqa: F401
 
-__all__ = ["Scene", "OptimalPlan", "optimal_plan", "default_footprints", "footprint_polygons", "replay_controls",
-           "state_of", "SCENES", "scene", "load_scene", "SCENE_KEYS"]
+__all__ = ["OptimalPlan", "optimal_plan", "default_footprints", "replay_controls", "state_of", "TIME_LIMIT"]
 
 
 #: The fraction of a state limit (the steering lock, the jack-knife limit) the collocation keeps free: its bounds
@@ -123,131 +127,8 @@ def _discs(footprints: np.ndarray) -> list[tuple[int, float, float]]:
     return out
 
 
-#: A scene's bounds: coordinates (m), the goal heading (rad, taken modulo 2 pi), an objective weight's smallest
-#: non-zero value (smaller ones leave the objective flat, and IPOPT wanders for minutes), the name's length.
-MAX_COORDINATE, MAX_HEADING, MIN_WEIGHT, MAX_NAME = 1e9, 1e6, 1e-6, 200
-#: The most obstacles, and vertices over all of them, a scene may have: each (body, obstacle) pair is a separating
-#: line in the program (the work grows with their product; 100 boxes take a car and caravan about 30 s).
-MAX_OBSTACLES, MAX_VERTICES = 500, 5000
 #: Seconds a whole optimal plan may solve for by default (``optimal_plan(time_limit=...)``, ``--time-limit``).
 TIME_LIMIT = 600.0
-
-
-@dataclass(frozen=True)
-class Scene:
-    """A planning problem: where the convoy starts, where its last axle must end, what it must miss and respect.
-
-    Parameters
-    ----------
-    start : State
-        The initial state (at rest by default: speeds 0); a steered tractor's takes ``s`` (or ``u``) and ``steer``.
-    goal : (float, float, float)
-        The last axle midpoint's ``(x, y, heading)`` at the end.
-    goal_alpha : sequence of float, optional
-        The shape at the end (default: straight, every ``alpha_k = 0``).
-    obstacles : sequence of (m, 2) arrays
-        Convex polygons (walls, parked vehicles) that no footprint may touch.
-    limits : Limits
-        Jack-knife margin, ``max_force`` (default: 0.5 times the total mass: half a unit of acceleration),
-        ``max_speed``.
-    max_torque : float, optional
-        A torque-steered B0's ``|tau|`` bound (default: none).
-    duration : float, optional
-        A fixed final time (default: free).
-    direction : {None, "forward", "reverse"}
-        The sign of B0's speed throughout (default: free; the solver may change direction).
-    time_weight, effort_weight, smoothness : float
-        The objective's weights on the final time, on the control effort ``integral of (F / F_ref)^2 + (w_2 /
-        w_ref)^2 dt`` and on the controls' rates ``integral of (Fdot / F_ref)^2 + (w_2dot / w_ref)^2 dt`` (which
-        keeps a plan from chattering where the problem leaves it free, e.g. steering at rest).
-    guess : object, optional
-        A warm start: a plan Trajectory (e.g. a flat plan, or an earlier plan of a similar scene) whose states and
-        inputs are interpolated; the first mesh is then the given one (no coarse continuation) and is solved as warm.
-    name : str
-        What the scene is called (recorded).
-
-    Raises
-    ------
-    NTrailerError
-        A goal that is not three finite numbers, weights that are negative or both zero, a bad direction.
-
-    Examples
-    --------
-    >>> from ntrailer import State
-    >>> Scene(start=State(u=0.0, omega=0.0, alpha=[0.0]), goal=(10.0, 0.0, 0.0)).direction is None
-    True
-    """
-
-    start: State
-    goal: tuple[float, float, float]
-    goal_alpha: Any = None
-    obstacles: tuple = ()
-    limits: Limits = field(default_factory=Limits)
-    max_torque: float | None = None
-    duration: float | None = None
-    direction: str | None = None
-    time_weight: float = 1.0
-    effort_weight: float = 0.1
-    smoothness: float = 0.1
-    guess: Any = None
-    name: str = "scene"
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.start, State):
-            raise field_error("start", self.start, "a ntrailer.State")
-        if isinstance(self.goal, (str, bytes)) or not hasattr(self.goal, "__len__") or len(self.goal) != 3:
-            raise field_error("goal", self.goal, "(x, y, heading) of the last axle")
-        x, y, h = (real(f"goal.{k}", g) for k, g in zip(("x", "y", "heading"), self.goal))
-        for k, v in (("x", x), ("y", y)):
-            if abs(v) > MAX_COORDINATE:
-                raise field_error(f"goal.{k}", v, f"a coordinate of magnitude at most {MAX_COORDINATE:g}")
-        if abs(h) > MAX_HEADING:
-            raise field_error("goal.heading", h, f"an angle of magnitude at most {MAX_HEADING:g} rad (it is taken "
-                              "modulo 2 pi, nearest the start's last-axle heading)")
-        object.__setattr__(self, "goal", (x, y, h))
-        if self.goal_alpha is not None:
-            if isinstance(self.goal_alpha, (str, bytes)) or not hasattr(self.goal_alpha, "__len__"):
-                raise field_error("goal.alpha", self.goal_alpha, "a list of n shape angles (rad)")
-            object.__setattr__(self, "goal_alpha", tuple(real(f"goal.alpha[{k + 1}]", a)
-                                                         for k, a in enumerate(self.goal_alpha)))
-        polys = []
-        for i, p in enumerate(self.obstacles):
-            try:
-                p = np.asarray(p, dtype=float)
-            except (TypeError, ValueError):
-                raise field_error(f"obstacles[{i}]", str(p)[:60], "a convex polygon: 3 or more [x, y] vertices "
-                                  "(numbers)") from None
-            if p.ndim != 2 or p.shape[1] != 2 or len(p) < 3 or not np.all(np.isfinite(p)):
-                raise field_error(f"obstacles[{i}]", p.tolist() if p.size < 20 else p.shape,
-                                  "a convex polygon: 3 or more (x, y) vertices")
-            if np.max(np.abs(p)) > MAX_COORDINATE:
-                raise field_error(f"obstacles[{i}]", float(np.max(np.abs(p))),
-                                  f"vertices of magnitude at most {MAX_COORDINATE:g}")
-            polys.append(p)
-        object.__setattr__(self, "obstacles", tuple(polys))
-        if len(polys) > MAX_OBSTACLES or sum(len(p) for p in polys) > MAX_VERTICES:
-            raise field_error("obstacles", f"{len(polys)} polygons, {sum(len(p) for p in polys)} vertices",
-                              f"at most {MAX_OBSTACLES} polygons and {MAX_VERTICES} vertices in all (leave out those no "
-                              "body can reach, or simplify them)")
-        if self.max_torque is not None:
-            t = real("max_torque", self.max_torque)
-            if not t > 0:
-                raise field_error("max_torque", t, "> 0 (a torque-steered B0's |tau| bound), or none")
-            object.__setattr__(self, "max_torque", t)
-        if not isinstance(self.name, str) or len(self.name) > MAX_NAME:
-            raise field_error("name", f"{len(str(self.name))} characters", f"a string of at most {MAX_NAME}")
-        if self.direction not in (None, "forward", "reverse"):
-            raise field_error("direction", self.direction, "None (free), 'forward' or 'reverse'")
-        for name in ("time_weight", "effort_weight", "smoothness"):
-            w = moderate(name, getattr(self, name), lower=False)
-            if not (w == 0 or MIN_WEIGHT <= w <= 1 / MIN_WEIGHT):
-                raise field_error(name, getattr(self, name), f"0 or in [{MIN_WEIGHT:g}, {1 / MIN_WEIGHT:g}]")
-        if self.time_weight == 0 and self.effort_weight == 0:
-            raise field_error("time_weight", 0, "> 0, or effort_weight > 0 (an objective)")
-        if self.duration is None and self.time_weight == 0:
-            raise field_error("duration", None, "a fixed duration when the objective has no time weight")
-        if self.duration is not None and not moderate("duration", self.duration) > 0:
-            raise field_error("duration", self.duration, "> 0")
 
 
 @dataclass(frozen=True, eq=False)
@@ -697,53 +578,6 @@ def replay_controls(vehicle: Vehicle, sol: dict, start: State, *, dt: float, inp
     return simulate(vehicle, start, sol["T"], dt=dt, engine=engine, tol=tol, inputs=Inputs(**kw))
 
 
-def _check_scene(vehicle: Vehicle, sc: Scene, footprints: np.ndarray) -> None:
-    """Refuse shapes of the wrong length or beyond the jack-knife limit, a torque bound for a steered tractor, a start
-    already touching an obstacle or a goal inside one (exact polygons, shapely)."""
-    from shapely.geometry import Point, Polygon
-
-    n, limit = vehicle.n, 0.5 * math.pi - sc.limits.jackknife
-    for where, shape in (("start.alpha", sc.start.alpha), ("goal.alpha", sc.goal_alpha)):
-        if shape is None:
-            continue
-        if len(shape) != n:
-            raise field_error(where, list(shape), f"{n} shape angle(s), one per trailer")
-        for k, a in enumerate(shape):
-            if not abs(a) <= limit:
-                raise field_error(f"{where}[{k + 1}]", a, f"within the jack-knife limit: |alpha| <= pi/2 - margin = "
-                                  f"{limit:.4g} rad")
-    if vehicle.steered and sc.max_torque is not None:
-        raise field_error("max_torque", sc.max_torque, "none for a steered tractor (it has no yaw torque: the front "
-                          "axle steers it)")
-
-    polys = [Polygon(p) for p in sc.obstacles]
-    for i, p in enumerate(polys):
-        if not p.is_valid or p.area <= 0:
-            raise field_error(f"obstacles[{i}]", sc.obstacles[i].tolist(), "a simple polygon of positive area")
-        if Point(sc.goal[0], sc.goal[1]).within(p) or Point(sc.goal[0], sc.goal[1]).touches(p):
-            raise NTrailerError(f"the goal ({sc.goal[0]:.4g}, {sc.goal[1]:.4g}) is inside obstacles[{i}]: no plan can "
-                                "end there", field="goal", value=list(sc.goal), allowed="a point outside every obstacle")
-    z0 = sc.start.vector(vehicle)
-    n = vehicle.n
-    H = np.concatenate([[z0[n + 4]], z0[n + 4] - np.cumsum(z0[2 : 2 + n])])
-    ax, ay = axles(np.array(z0[n + 2]), np.array(z0[n + 3]), H, np.asarray(vehicle.drawbar),
-                   hitch_offset=np.asarray(vehicle.hitch_offset))
-    for k, body in enumerate(footprint_polygons(footprints, np.ravel(ax), np.ravel(ay), H)):
-        for i, p in enumerate(polys):
-            if Polygon(body).intersects(p):
-                raise NTrailerError(f"the start is in collision: B{k}'s footprint touches obstacles[{i}]",
-                                    field="start", value=f"B{k}", allowed="a start clear of every obstacle")
-
-
-def _nearest_goal_heading(vehicle: Vehicle, sc: Scene) -> Scene:
-    """The scene with its goal heading taken modulo 2 pi nearest the start's last-axle heading: a goal of 2 pi
-    straight ahead is the goal of 0, not a loop."""
-    last = float(sc.start.theta) - float(np.sum(sc.start.alpha))
-    gx, gy, gh = sc.goal
-    turns = round((gh - last) / (2 * math.pi))  # whole turns only: a half turn (a u-turn's pi) keeps its side
-    return sc if turns == 0 else dataclasses.replace(sc, goal=(gx, gy, gh - 2 * math.pi * turns))
-
-
 def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_intervals: int = 160,
                  accuracy: float = 1e-3, footprints: Any = None, inputs=None, dt: float | None = None,
                  max_iter: int = 3000, max_cpu_s: float = 120.0, allow_infeasible: bool = False,
@@ -804,7 +638,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     if not isinstance(vehicle, Vehicle):
         raise field_error("vehicle", vehicle, "a ntrailer.Vehicle")
     if not isinstance(sc, Scene):
-        raise field_error("scene", sc, "a ntrailer.plan.optimal.Scene")
+        raise field_error("scene", sc, "a ntrailer.plan.scenes.Scene")
     integer("intervals", intervals, 2)
     integer("max_intervals", max_intervals, intervals)
     sc.start.check(vehicle)
@@ -818,8 +652,8 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
                                 "are beyond reason; check the vehicle's lengths (a centre of mass far ahead of its "
                                 "axle lengthens its body) or give it a footprint", field=f"footprint[{k}]",
                                 value=[float(f), float(r), float(w)], allowed=f"length <= {MAX_DISCS} x width")
-    _check_scene(vehicle, sc, fp)
-    sc = _nearest_goal_heading(vehicle, sc)
+    check_scene(vehicle, sc, fp)
+    sc = nearest_goal_heading(vehicle, sc)
     drag = axle = None
     if inputs is not None:
         drag, axle = drag_force_arrays(inputs.for_vehicle(vehicle.n), vehicle.n)
@@ -942,279 +776,3 @@ def _failure(vehicle: Vehicle, sc: Scene, sol: dict, tr) -> str:
     name, ratio = max(presses, key=lambda p: p[1])
     return (f"{what}: {name} binds in the solver's last iterate ({ratio:.0%} of it; IPOPT status {status} after "
             f"{sol['iterations']} iterations); relax the limits, move the goal or give the obstacles more room")
-
-
-# -- built-in scenes, sized from the vehicle ---------------------------------------------------------------------
-def _size(vehicle: Vehicle, footprints: Any) -> tuple[np.ndarray, float, float, float]:
-    """``(footprints, length, width, turning radius)`` of the convoy: its footprints (given, or the default), their
-    span, the widest body, and the tractor's tightest turn (``L / tan(steer_max)``, or two drawbars for a
-    torque-steered B0): what every built-in scene is sized from."""
-    footprints = default_footprints(vehicle) if footprints is None else np.asarray(footprints, float)
-    length = float(footprints[0, 0] + sum(vehicle.drawbar) + sum(vehicle.hitch_offset) + footprints[-1, 1])
-    width = float(np.max(footprints[:, 2]))
-    radius = (vehicle.wheelbase / math.tan(vehicle.steer_max) if vehicle.steered
-              else 2 * (float(np.mean(vehicle.drawbar)) if vehicle.n else 1.0))
-    return footprints, length, width, radius
-
-
-def _rest(vehicle: Vehicle, x: float, y: float, theta: float) -> State:
-    alpha = [0.0] * vehicle.n
-    if vehicle.steered:
-        return State(s=0.0, steer=0.0, alpha=alpha, x=x, y=y, theta=theta)
-    return State(u=0.0, omega=0.0, alpha=alpha, x=x, y=y, theta=theta)
-
-
-def _box(x0: float, x1: float, y0: float, y1: float) -> np.ndarray:
-    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
-
-
-def reverse_into_bay_scene(vehicle: Vehicle, footprints: Any = None, **limits: Any) -> Scene:
-    """Back the last body into a bay at right angles to the road, between two walls.
-
-    The convoy starts straight on the road (along +x), its last axle two turning radii past the bay's mouth;
-    the bay, two widths wide and a convoy length deep, opens downwards from the road's edge; its side walls
-    and the back wall are obstacles. Sized from the vehicle (length, width, turning radius). The direction is
-    left free: the solver may pull forward to line up before backing in.
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-    footprints : array, optional
-    **limits
-        ``margin``, ``max_force``, ``max_speed`` for :class:`~ntrailer.plan.limits.Limits`.
-
-    Returns
-    -------
-    Scene
-
-    Examples
-    --------
-    >>> from ntrailer import presets
-    >>> sc = reverse_into_bay_scene(presets.preset("general-2trailer"))
-    >>> len(sc.obstacles), sc.goal[2]
-    (3, 1.5707963267948966)
-    """
-    fp, length, width, radius = _size(vehicle, footprints)
-    bay_w, depth = 2.0 * width, max(length, 2 * width)
-    reach = sum(vehicle.drawbar) + sum(vehicle.hitch_offset)
-    lane = width  # the road's half width beside the bay's mouth
-    # B0's axle on the road, the last axle radius + width past the bay's centre line
-    start_last = 2 * radius + width
-    start = _rest(vehicle, start_last + reach, lane, 0.0)
-    goal = (0.0, -depth + fp[-1, 1] + 0.5 * width, math.pi / 2)  # the last axle deep in the bay, facing out (+y)
-    wall = 0.5 * width
-    obstacles = (_box(-bay_w / 2 - wall, -bay_w / 2, -depth - wall, 0.0),  # left wall
-                 _box(bay_w / 2, bay_w / 2 + wall, -depth - wall, 0.0),  # right wall
-                 _box(-bay_w / 2, bay_w / 2, -depth - wall, -depth))  # back wall
-    return Scene(start=start, goal=goal, obstacles=obstacles, limits=Limits(**_limits(vehicle, limits)),
-                 name="reverse-into-bay")  # the direction is free: the solver may pull forward to line up
-
-
-def parallel_park_scene(vehicle: Vehicle, footprints: Any = None, **limits: Any) -> Scene:
-    """Park alongside the kerb between two parked vehicles, backing in (a direction change allowed).
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-    footprints : array, optional
-    **limits
-        As for :func:`reverse_into_bay_scene`.
-
-    Returns
-    -------
-    Scene
-
-    Examples
-    --------
-    >>> from ntrailer import presets
-    >>> len(parallel_park_scene(presets.preset("car-caravan")).obstacles)
-    2
-    """
-    fp, length, width, radius = _size(vehicle, footprints)
-    gap = 1.6 * length
-    reach = sum(vehicle.drawbar) + sum(vehicle.hitch_offset)
-    # the slot: y in [0, width], x in [0, gap]; parked vehicles before and after it
-    goal_last = fp[-1, 1] + 0.1 * length
-    goal = (goal_last, 0.5 * width + 0.1 * width, 0.0)
-    start = _rest(vehicle, gap + reach + 0.5 * length, 2.2 * width, 0.0)
-    obstacles = (_box(-length, 0.0, 0.05 * width, 1.05 * width), _box(gap, gap + length, 0.05 * width, 1.05 * width))
-    return Scene(start=start, goal=goal, obstacles=obstacles, limits=Limits(**_limits(vehicle, limits)),
-                 name="parallel-park")
-
-
-def three_point_turn_scene(vehicle: Vehicle, footprints: Any = None, **limits: Any) -> Scene:
-    """Turn round on a road too narrow to turn in one sweep (its edges are walls): forward, back, forward.
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-    footprints : array, optional
-    **limits
-        As for :func:`reverse_into_bay_scene`.
-
-    Returns
-    -------
-    Scene
-
-    Examples
-    --------
-    >>> from ntrailer import presets
-    >>> three_point_turn_scene(presets.preset("car-caravan")).goal[2] == np.pi
-    True
-    """
-    fp, length, width, radius = _size(vehicle, footprints)
-    road = 1.6 * radius + width  # narrower than a U-turn needs (2 radius + width)
-    reach = sum(vehicle.drawbar) + sum(vehicle.hitch_offset)
-    start = _rest(vehicle, reach, -road / 2 + 0.75 * width, 0.0)
-    goal = (reach, road / 2 - 0.75 * width, math.pi)
-    span = 4 * length
-    obstacles = (_box(-span, span, -road / 2 - width, -road / 2), _box(-span, span, road / 2, road / 2 + width))
-    return Scene(start=start, goal=goal, obstacles=obstacles, limits=Limits(**_limits(vehicle, limits)),
-                 name="three-point-turn")
-
-
-def loading_dock_scene(vehicle: Vehicle, footprints: Any = None, **limits: Any) -> Scene:
-    """Back straight-on to a loading dock: the dock a wall across the yard, the last body's rear at it.
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-    footprints : array, optional
-    **limits
-        As for :func:`reverse_into_bay_scene`.
-
-    Returns
-    -------
-    Scene
-
-    Examples
-    --------
-    >>> from ntrailer import presets
-    >>> loading_dock_scene(presets.preset("tractor-semitrailer")).direction
-    'reverse'
-    """
-    fp, length, width, radius = _size(vehicle, footprints)
-    reach = sum(vehicle.drawbar) + sum(vehicle.hitch_offset)
-    start = _rest(vehicle, 1.5 * length + reach, 1.5 * width, 0.0)
-    goal = (fp[-1, 1] + 0.6 * width, 0.0, 0.0)  # the discs covering a footprint reach about half a width past it
-    obstacles = (_box(-width, 0.0, -3 * width, 3 * width),)
-    return Scene(start=start, goal=goal, obstacles=obstacles, limits=Limits(**_limits(vehicle, limits)),
-                 direction="reverse", name="loading-dock")
-
-
-def _limits(vehicle: Vehicle, given: dict) -> dict:
-    unknown = set(given) - {"margin", "max_force", "max_speed", "steer_reserve"}
-    if unknown:
-        raise field_error(sorted(unknown)[0], given[sorted(unknown)[0]], "margin, max_force, max_speed or steer_reserve")
-    margin = given.get("margin")
-    out = {"jackknife": JACKKNIFE_MARGIN if margin is None else margin}  # an explicit 0 stays 0
-    for k in ("max_force", "max_speed", "steer_reserve"):
-        if given.get(k) is not None:
-            out[k] = given[k]
-    return out
-
-
-#: The built-in scenes by name, each sized from the vehicle.
-SCENES = {"reverse-into-bay": reverse_into_bay_scene, "parallel-park": parallel_park_scene,
-          "three-point-turn": three_point_turn_scene, "loading-dock": loading_dock_scene}
-
-
-def scene(name: str, vehicle: Vehicle, **kwargs: Any) -> Scene:
-    """The built-in scene ``name`` (:data:`SCENES`) for ``vehicle``.
-
-    Parameters
-    ----------
-    name : str
-    vehicle : Vehicle
-    **kwargs
-        ``footprints`` and the limits (``margin``, ``max_force``, ``max_speed``, ``steer_reserve``).
-
-    Returns
-    -------
-    Scene
-
-    Raises
-    ------
-    NTrailerError
-        An unknown name.
-
-    Examples
-    --------
-    >>> from ntrailer import presets
-    >>> scene("loading-dock", presets.preset("car-caravan")).name
-    'loading-dock'
-    """
-    if name not in SCENES:
-        raise field_error("scene", name, f"one of {sorted(SCENES)}")
-    return SCENES[name](vehicle, **kwargs)
-
-
-#: A scene file's tables and keys (``ntrailer plan --method optimal --scene-file``).
-SCENE_KEYS = {"start": ("x", "y", "theta", "alpha", "s", "u", "steer"), "goal": ("x", "y", "heading", "alpha"),
-              "limits": ("margin", "max_force", "max_speed", "max_torque", "steer_reserve"),
-              "objective": ("time_weight", "effort_weight", "smoothness", "duration", "direction"),
-              "obstacles": None, "name": None}
-
-
-def load_scene(path: Any, vehicle: Vehicle) -> Scene:
-    """A :class:`Scene` from a TOML file: ``[start]`` (B0's pose and the shape, at rest unless a speed is given),
-    ``[goal]`` (the last axle's ``x``, ``y``, ``heading``, and the shape), ``[[obstacles]]`` (each ``vertices =
-    [[x, y], ...]``, a convex polygon), ``[limits]`` and ``[objective]``; ``examples/scene-dock.toml`` is one.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-    vehicle : Vehicle
-        The convoy the scene is for (its ``n`` sizes the shapes).
-
-    Returns
-    -------
-    Scene
-
-    Raises
-    ------
-    NTrailerError
-        An unreadable file, an unknown table or key, a missing goal, or a value out of range (named).
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> from ntrailer import Vehicle
-    >>> f = pathlib.Path(tempfile.mkdtemp()) / "s.toml"
-    >>> _ = f.write_text('[goal]\\nx = 5.0\\ny = 0.0\\nheading = 0.0\\n[[obstacles]]\\nvertices = [[2, 1], [3, 1], [3, 2]]\\n')
-    >>> sc = load_scene(f, Vehicle(mass=[1.0], inertia=[0.5]))
-    >>> sc.goal, len(sc.obstacles)
-    ((5.0, 0.0, 0.0), 1)
-    """
-    data = read_toml(path, "scene")
-    unknown = [k for k in data if k not in SCENE_KEYS]
-    if unknown:
-        raise NTrailerError(f"unknown table(s) {unknown} in the scene {str(path)!r}; allowed: {list(SCENE_KEYS)}",
-                            field=str(unknown[0]), value=unknown[0], allowed=", ".join(SCENE_KEYS))
-    tables = {k: check_keys(k, data.get(k, {}) or {}, keys) for k, keys in SCENE_KEYS.items() if keys}
-    if not {"x", "y", "heading"} <= set(tables["goal"]):
-        raise NTrailerError("the scene's [goal] needs x, y and heading (the last axle's pose at the end)",
-                            field="goal", value=sorted(tables["goal"]), allowed="x, y, heading")
-    st = dict(tables["start"])
-    alpha = st.pop("alpha", [0.0] * vehicle.n)
-    pose = {k: st.pop(k, 0.0) for k in ("x", "y", "theta")}
-    if "u" in st and "s" in st:
-        raise NTrailerError("the scene's [start] gives both s and u; give one (a steered tractor's front-wheel speed s, "
-                            "or its rear-axle speed u)", field="start.u", value=st["u"], allowed="s or u, not both")
-    if vehicle.steered:
-        speed = {"u": st["u"]} if "u" in st else {"s": st.get("s", 0.0)}
-        start = State(**speed, steer=st.get("steer", 0.0), alpha=alpha, **pose)
-    else:
-        start = State(u=st.get("u", 0.0), omega=0.0, alpha=alpha, **pose)
-    obstacles = []
-    for i, o in enumerate(data.get("obstacles", []) or []):
-        if not isinstance(o, dict) or set(o) != {"vertices"}:
-            raise field_error(f"obstacles[{i}]", o, "a table with `vertices = [[x, y], ...]`")
-        obstacles.append(o["vertices"])
-    lim = tables["limits"]
-    limits = Limits(jackknife=lim.get("margin", JACKKNIFE_MARGIN), max_force=lim.get("max_force"),
-                    max_speed=lim.get("max_speed"), steer_reserve=lim.get("steer_reserve", 0.0))
-    g = tables["goal"]
-    return Scene(start=start, goal=(g["x"], g["y"], g["heading"]), goal_alpha=g.get("alpha"),
-                 obstacles=tuple(obstacles), limits=limits, max_torque=lim.get("max_torque"),
-                 name=str(data.get("name", "scene")), **tables["objective"])
