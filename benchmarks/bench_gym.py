@@ -30,8 +30,8 @@ def policy(env_task, k: int, count: int = 1) -> np.ndarray:
     return np.tile(a, (count, 1)) if count > 1 else a
 
 
-def single(steps: int) -> float:
-    env = BackIntoBayEnv(preset=PRESET)
+def timed(env, steps: int) -> float:
+    """Steps per second of ``env`` under the policy, episodes reset as they end."""
     env.reset(seed=0)
     t0 = time.perf_counter()
     for k in range(steps):
@@ -39,6 +39,10 @@ def single(steps: int) -> float:
         if terminated or truncated:
             env.reset()
     return steps / (time.perf_counter() - t0)
+
+
+def single(steps: int) -> float:
+    return timed(BackIntoBayEnv(preset=PRESET), steps)
 
 
 def single_scipy(steps: int) -> float:
@@ -54,13 +58,7 @@ def single_scipy(steps: int) -> float:
             return sol.y[:, -1]
 
     env.stepper = ScipyStepper()
-    env.reset(seed=0)
-    t0 = time.perf_counter()
-    for k in range(steps):
-        *_, terminated, truncated, _ = env.step(policy(env.task, k))
-        if terminated or truncated:
-            env.reset()
-    return steps / (time.perf_counter() - t0)
+    return timed(env, steps)
 
 
 def batched(num_envs: int, steps: int) -> tuple[float, int]:
