@@ -82,3 +82,21 @@ def kill_during_store_creation() -> None:
         return out
 
     xr.Dataset.to_zarr = to_zarr
+
+
+def inside_ipopt(signum: int = signal.SIGINT, iteration: int = 2) -> None:
+    """Signal from inside IPOPT's iterations: CasADi calls an Opti iteration callback from its C++ loop, and the
+    signal's KeyboardInterrupt surfaces there, where CasADi turns it into a failed solve of its own."""
+    import casadi
+
+    orig = casadi.Opti.solve
+
+    def solve(self, *args, **kwargs):
+        def callback(i):
+            if i == iteration:
+                os.kill(os.getpid(), signum)
+
+        self.callback(callback)
+        return orig(self, *args, **kwargs)
+
+    casadi.Opti.solve = solve

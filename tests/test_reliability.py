@@ -574,3 +574,16 @@ def test_a_store_whose_metadata_declare_a_huge_array_is_refused_before_it_is_ope
     res = cli("plot-sweep", store, "--out", tmp_path / "big.png")
     one_error_line(res, "declares an array `omega` of shape [1000000000000]", "the limit is")
     assert not (tmp_path / "big.png").exists()
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_inside_ipopt_is_an_interrupt_not_a_failed_plan(tmp_path, signum):
+    # CasADi turns the interrupt into "NonIpopt_Exception_Thrown"; the command must still say interrupted
+    args = ["plan", "--method", "optimal", "--preset", "car-caravan", "--scene", "loading-dock", "--out", "p.nc",
+            "--quiet"]
+    res = hooked(f"import interrupt_hooks as h; h.inside_ipopt({int(signum)}); h.cli(*{args!r})", tmp_path,
+                 timeout=300)
+    assert res.returncode == 128 + signum, res.stderr
+    word = "interrupted" if signum == signal.SIGINT else "terminated"
+    assert res.stderr.strip().splitlines()[-1] == f"error: {word}; no output was written", res.stderr
+    assert "no plan" not in res.stderr and os.listdir(tmp_path) == []

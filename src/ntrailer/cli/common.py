@@ -153,6 +153,8 @@ def run_guarded(fn: Callable[[], Any]) -> Any:
         try:
             out = fn()
         except NTrailerError as exc:
+            if seen():  # a library turned the signal into a failure of its own (IPOPT: NonIpopt_Exception_Thrown)
+                raise typer.Exit(report(seen()[0])) from None
             typer.echo(f"error: {as_flags(str(exc))}", err=True)
             raise typer.Exit(2) from None
         except Terminated:
