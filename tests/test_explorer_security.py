@@ -231,3 +231,19 @@ def test_a_request_that_drips_is_cut_at_its_deadline(httpd, monkeypatch):
             closed = s.recv(4096) == b"" or True
     assert closed, "the dripping request was never cut"
     s.close()
+
+
+def test_a_content_length_of_five_thousand_digits_is_413(httpd):
+    # int() of it raised in the handler: the connection closed with no answer and a traceback in the server's log
+    status, out = request(httpd, "POST", "/api/simulate", raw=b"{}",
+                          headers={"Content-Length": "9" * 5000, "Content-Type": "application/json"})
+    assert status == 413 and "larger than" in out["error"]
+    assert request(httpd, "POST", "/api/simulate", body={"vehicle": {"n": 1}, "run": {"t_final": 0.5}})[0] == 200
+
+
+@pytest.mark.parametrize("method", ["PUT", "DELETE", "HEAD", "OPTIONS", "PATCH"])
+def test_methods_the_server_has_no_use_for_are_405(httpd, method):
+    status, out = request(httpd, method, "/api/simulate")
+    assert status == 405
+    if method != "HEAD":
+        assert "not allowed" in out["error"]

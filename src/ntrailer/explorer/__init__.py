@@ -136,6 +136,22 @@ class Handler(BaseHTTPRequestHandler):
             return False
         return True
 
+    def _not_allowed(self) -> None:
+        """405 for the methods this server has no use for (it answers GET and POST)."""
+        self._arrived()
+        self.close_connection = True
+        body = json.dumps({"error": f"method {self.command} is not allowed: GET a page, POST to the API",
+                           "field": None}).encode()
+        self.send_response(405)
+        self.send_header("Allow", "GET, POST")
+        self.send_header("Content-Type", "application/json")
+        self.send_header("Content-Length", str(0 if self.command == "HEAD" else len(body)))
+        self.end_headers()
+        if self.command != "HEAD":
+            self.wfile.write(body)
+
+    do_PUT = do_DELETE = do_PATCH = do_OPTIONS = do_HEAD = _not_allowed  # noqa: N815
+
     def do_GET(self) -> None:  # noqa: N802
         self._arrived()
         url = urlsplit(self.path)
@@ -171,7 +187,10 @@ class Handler(BaseHTTPRequestHandler):
             return
         text = self.headers.get("Content-Length")
         if text is None or not text.isdigit():
-            self._refuse(400, f"Content-Length must be a number of bytes >= 0; got {text!r}")
+            self._refuse(400, f"Content-Length must be a number of bytes >= 0; got {text[:40] if text else text!r}")
+            return
+        if len(text) > len(str(MAX_BODY)):  # too many digits to be within the bound (and int() of 5,000 raises)
+            self._refuse(413, f"request body of {len(text)} digits of bytes is larger than {MAX_BODY}")
             return
         length = int(text)
         if length > MAX_BODY:

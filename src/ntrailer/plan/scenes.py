@@ -1,5 +1,5 @@
 """Planning scenes (spec §14): what a plan starts from, where it must end, what it must miss and respect -- the
-:class:`Scene` and its checks, the built-in scenes sized from the vehicle, and the scene file
+:class:`~ntrailer.plan.scenes.Scene` and its checks, the built-in scenes sized from the vehicle, and the scene file
 (``ntrailer plan --method optimal --scene-file``). :mod:`ntrailer.plan.optimal` solves them; the CommonRoad reader
 (:mod:`ntrailer.plan.commonroad`) and the environments (:mod:`ntrailer.gym`) make and read them too."""
 
