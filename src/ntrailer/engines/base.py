@@ -12,6 +12,7 @@ A new engine is one module: a subclass of :class:`~ntrailer.engines.base.Engine`
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from typing import Callable
@@ -30,6 +31,9 @@ Progress = Callable[[float], None]
 
 #: Seconds between progress reports from the engines.
 PROGRESS_INTERVAL = 0.1
+#: A run's default budget of wall-clock seconds for integrating (compiles not counted): an engine's
+#: ``default_max_seconds``, or this. A hopeless run ends in an IntegrationError naming ``max_seconds``.
+MAX_SECONDS = 600.0
 
 #: The kinds of input signal (:mod:`ntrailer.applied`); an engine declares those it integrates.
 SIGNAL_KINDS = ("constant", "sine", "schedule", "function")
@@ -77,8 +81,8 @@ class Stop(Exception):
         The time reached.
     y : numpy.ndarray
         The state there (may be non-finite).
-    why : {"nonfinite", "budget", "failed"}
-        The state became non-finite, the step budget was spent, or the integrator gave up.
+    why : {"nonfinite", "budget", "time", "failed"}
+        The state became non-finite, the step budget or the time budget was spent, or the integrator gave up.
     detail : str
         The integrator's own words, for ``"failed"``.
 
@@ -208,6 +212,10 @@ def integration_error(engine: str, stop: Stop, names: list[str], budget: int) ->
     >>> str(e).split(":")[0], e.component
     ('the state became non-finite at t = 0.31 (first `u`)', 'u')
     """
+    if stop.why == "time":
+        return IntegrationError(f"engine '{engine}' ran past its time budget of {stop.detail} by t = {stop.t:.6g}: "
+                                f"{HINT}; or give the run more time ({engine.capitalize()}(max_seconds=...))",
+                                time=stop.t, field="max_seconds", value=None)
     y = stop.y[: len(names)]
     bad = ~np.isfinite(y)
     k = int(np.argmax(bad)) if bad.any() else int(np.argmax(np.abs(y))) if y.size else 0
@@ -231,13 +239,18 @@ REGISTRY: dict[str, type] = {}
 
 
 class _Clock:
-    """Progress reports at most every PROGRESS_INTERVAL seconds of wall time."""
+    """Progress reports at most every PROGRESS_INTERVAL seconds of wall time, and the run's time budget: a step
+    after ``deadline`` stops the run (a :class:`Stop` with ``why = "time"``)."""
 
-    def __init__(self, progress: Progress | None) -> None:
-        self.progress, self.next = progress, time.perf_counter() + PROGRESS_INTERVAL
+    def __init__(self, progress: Progress | None, seconds: float = math.inf) -> None:
+        now = time.perf_counter()
+        self.progress, self.next, self.seconds, self.deadline = progress, now + PROGRESS_INTERVAL, seconds, now + seconds
 
     def tick(self, t: float) -> None:
-        if self.progress is not None and time.perf_counter() > self.next:
+        now = time.perf_counter()
+        if now > self.deadline:
+            raise Stop(t, np.full(1, np.nan), "time", f"{self.seconds:g} s")
+        if self.progress is not None and now > self.next:
             self.progress(float(t))
             self.next = time.perf_counter() + PROGRESS_INTERVAL
 
@@ -257,6 +270,9 @@ class Engine:
     max_steps : int, optional
         The run's step budget (``None``: the engine's ``default_max_steps``); a run that needs more
         stops with an :class:`~ntrailer.errors.IntegrationError`.
+    max_seconds : float, optional
+        The run's budget of wall-clock seconds for integrating (``None``: :data:`MAX_SECONDS`); a run that is
+        not done by then stops with an :class:`~ntrailer.errors.IntegrationError` naming ``max_seconds``.
 
     Attributes
     ----------
@@ -284,6 +300,7 @@ class Engine:
     default_tol = 1e-12
     min_tol = 1e-15
     default_max_steps = 1_000_000
+    default_max_seconds = MAX_SECONDS
     batch = False
     events = False
     signals: tuple[str, ...] = ("constant", "sine", "schedule")
@@ -293,14 +310,21 @@ class Engine:
         super().__init_subclass__(**kwargs)
         REGISTRY[cls.name] = cls  # every engine class is known by its name, in the order defined
 
-    def __init__(self, tol: float | None = None, *, max_steps: int | None = None) -> None:
+    def __init__(self, tol: float | None = None, *, max_steps: int | None = None,
+                 max_seconds: float | None = None) -> None:
         if max_steps is not None:
             integer("max_steps", max_steps, 1, "a positive integer (the run's step budget)")
+        if max_seconds is not None and not (isinstance(max_seconds, (int, float)) and not isinstance(max_seconds, bool)
+                                            and max_seconds > 0):
+            raise NTrailerError(f"`max_seconds` must be a number of seconds > 0; got {max_seconds!r}",
+                                field="max_seconds", value=max_seconds, allowed="> 0")
         self.tol = tol
         self.max_steps = None if max_steps is None else int(max_steps)
+        self.max_seconds = None if max_seconds is None else float(max_seconds)
 
     def _options(self) -> str:
-        return "" if self.max_steps is None else f", max_steps={self.max_steps!r}"
+        return ("" if self.max_steps is None else f", max_steps={self.max_steps!r}") + (
+            "" if self.max_seconds is None else f", max_seconds={self.max_seconds!r}")
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(tol={self.tol!r}{self._options()})"
@@ -411,12 +435,14 @@ class Engine:
             out[:, xy] += origin
             return EngineResult(out, 0, run.compile_s, 0.0, run.mode)
         names, budget = state_names(vehicle.n, run.work, vehicle.steered), self.max_steps or self.default_max_steps
-        clock, steps, i, w0 = _Clock(progress), 0, 1, time.perf_counter()
+        clock = _Clock(progress, self.max_seconds or self.default_max_seconds)
+        steps, i, w0 = 0, 1, time.perf_counter()
         try:
             # schedules: one piece at a time, each smooth, stopping and restarting at each knot
             for a, b in pieces(times, () if inputs is None else inputs.knots()):
                 j = int(np.searchsorted(times, b, side="right"))
-                ys, y, k = run.advance(y, a, b, times[i:j], budget - steps, clock.tick if progress else None)
+                ys, y, k = run.advance(y, a, b, times[i:j], budget - steps, clock.tick)
+                clock.tick(b)  # an engine that calls tick only now and then: the budget holds between pieces
                 steps += k
                 if not (np.isfinite(ys).all() and np.isfinite(y).all()):
                     bad = ys if not np.isfinite(ys).all() else y[None, :]
@@ -425,7 +451,8 @@ class Engine:
                 out[i:j] = ys
                 i = j
         except Stop as stop:
-            stop.y[xy] += origin
+            if stop.why != "time":  # (a time stop carries no state: the clock sees only the time)
+                stop.y[xy] += origin
             raise integration_error(self.name, stop, names, budget) from None
         out[:, xy] += origin
         if progress is not None:

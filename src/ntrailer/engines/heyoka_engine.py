@@ -47,6 +47,8 @@ class HeyokaEngine(Engine):
         (``benchmarks/bench_general.py``).
     max_steps : int, optional
         The run's step budget (default 2,000,000).
+    max_seconds : float, optional
+        The run's budget of wall-clock seconds (default :data:`ntrailer.engines.base.MAX_SECONDS`).
 
     Raises
     ------
@@ -63,8 +65,8 @@ class HeyokaEngine(Engine):
     """
 
     def __init__(self, tol: float | None = None, *, compact_mode: bool | None = None,
-                 max_steps: int | None = None) -> None:
-        super().__init__(tol, max_steps=max_steps)
+                 max_steps: int | None = None, max_seconds: float | None = None) -> None:
+        super().__init__(tol, max_steps=max_steps, max_seconds=max_seconds)
         if compact_mode is not None and not isinstance(compact_mode, bool):
             raise NTrailerError(f"`compact_mode` must be None, True or False; got {compact_mode!r}",
                                 field="compact_mode", value=compact_mode, allowed="None, True, False")

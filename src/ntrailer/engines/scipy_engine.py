@@ -28,6 +28,8 @@ class ScipyEngine(Engine):
         ``rtol = atol`` (default 1e-12).
     max_steps : int, optional
         The run's step budget (default 50,000; the demo's run takes about 2,000).
+    max_seconds : float, optional
+        The run's budget of wall-clock seconds (default 60: a hopeless run ends within a minute).
 
     Examples
     --------
@@ -40,6 +42,7 @@ class ScipyEngine(Engine):
     default_tol = 1e-12
     min_tol = 100 * float(np.finfo(float).eps)  # scipy's own lower bound on rtol
     default_max_steps = 50_000  # 15-35 s of DOP853 steps on small convoys; a long run asks for more
+    default_max_seconds = 60.0  # the forced general field's 50,000 steps take minutes: a hopeless run ends sooner
     batch = False
     events = False
     signals = ("constant", "sine", "schedule", "function")
