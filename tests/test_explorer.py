@@ -394,3 +394,19 @@ def test_a_list_inside_a_vehicle_list_is_a_400_naming_the_field(server, vehicle,
 def test_a_preset_that_is_not_a_name_is_a_400(server, preset):
     code, out = post(server + "/api/plan/optimal", {"vehicle": {"preset": preset}, "scene": "parallel-park"})
     assert code == 400 and out["field"] == "preset", out
+
+
+def test_optimal_plans_are_solved_one_at_a_time_and_the_server_keeps_serving(server):
+    # the report: 20 at once, 10 answered 503, 10 never, then SIGSEGV. Now a plan asked for while one is being
+    # solved is answered 503 at once (the solve's slot held here, so nothing depends on timing)
+    from ntrailer.explorer import sessions
+
+    body = {"vehicle": {"preset": "car-caravan"}, "scene": "loading-dock"}
+    assert sessions._SOLVES.acquire(blocking=False)
+    try:
+        code, out = post(server + "/api/plan/optimal", body)
+        assert code == 503 and "try again" in out["error"]
+        assert post(server + "/api/simulate", {"vehicle": {"n": 1}, "run": {"t_final": 0.5}})[0] == 200
+    finally:
+        sessions._SOLVES.release()
+    assert post(server + "/api/plan/optimal", body)[0] == 200  # the slot free again: it plans

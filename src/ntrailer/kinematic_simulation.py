@@ -1,7 +1,8 @@
-"""Runs of the kinematic model (spec §15): :func:`~ntrailer.kinematic_simulation.simulate_kinematic`, the kinematic
-counterpart of :func:`ntrailer.simulate`, giving the same Trajectory layout without the dynamic variables (no
-energy, no forces): poses, axles, headings, the shape, every axle's speed and yaw rate, and B0's speed ``u`` and
-steering ``steer``."""
+"""Runs of the kinematic model (spec §15).
+
+:func:`~ntrailer.kinematic_simulation.simulate_kinematic` is the kinematic counterpart of :func:`ntrailer.simulate`,
+giving the same Trajectory layout without the dynamic variables (no energy, no forces): poses, axles, headings, the
+shape, every axle's speed and yaw rate, and B0's speed ``u`` and steering ``steer``."""
 
 from __future__ import annotations
 

@@ -271,7 +271,7 @@ class Engine:
         The run's step budget (``None``: the engine's ``default_max_steps``); a run that needs more
         stops with an :class:`~ntrailer.errors.IntegrationError`.
     max_seconds : float, optional
-        The run's budget of wall-clock seconds for integrating (``None``: :data:`MAX_SECONDS`); a run that is
+        The run's budget of wall-clock seconds for integrating (``None``: the engine's ``default_max_seconds``, else ``MAX_SECONDS``, 600); a run that is
         not done by then stops with an :class:`~ntrailer.errors.IntegrationError` naming ``max_seconds``.
 
     Attributes

@@ -48,7 +48,7 @@ class HeyokaEngine(Engine):
     max_steps : int, optional
         The run's step budget (default 2,000,000).
     max_seconds : float, optional
-        The run's budget of wall-clock seconds (default :data:`ntrailer.engines.base.MAX_SECONDS`).
+        The run's budget of wall-clock seconds (default 600).
 
     Raises
     ------

@@ -44,7 +44,7 @@ from typing import Any, Callable
 from urllib.parse import urlsplit
 
 from ..errors import NTrailerError
-from .api import (LIMITS, MAX_FRAMES, Cancelled, field_of, circles_payload, equilibria_payload, limits_text,
+from .api import (LIMITS, MAX_FRAMES, Busy, Cancelled, field_of, circles_payload, equilibria_payload, limits_text,
                   simulate_payload, vehicle_payload)
 from .sessions import DriveSessions, optimal_payload, plan_payload
 
@@ -229,6 +229,8 @@ class Handler(BaseHTTPRequestHandler):
         except Cancelled as exc:
             if not self._client_gone():
                 self._json(409, {"error": str(exc), "field": None})
+        except Busy as exc:
+            self._json(503, {"error": str(exc), "field": None})
         except RecursionError:
             self._json(400, {"error": "the request is nested too deeply", "field": None})
         except Exception as exc:  # a bug, not bad input: say so, keep serving

@@ -21,7 +21,7 @@ from ..scenario import VEHICLE_KEYS, build_scenario, build_vehicle, scenario_tab
 from ..simulation import sample_count, simulate, summary
 
 __all__ = ["simulate_payload", "vehicle_payload", "equilibria_payload", "circles_payload", "frames", "check_limits",
-           "limits_text", "field_of", "MAX_FRAMES", "FRAME_FLOATS", "frame_count", "LIMITS", "Cancelled"]
+           "limits_text", "field_of", "MAX_FRAMES", "FRAME_FLOATS", "frame_count", "LIMITS", "Cancelled", "Busy"]
 
 #: Samples sent to the page per run: every one up to about FRAME_FLOATS numbers in all, at least MAX_FRAMES
 #: (a long run of a long convoy is decimated evenly, and the page says so).
@@ -53,6 +53,10 @@ LIMITS = {"n": 100, "samples": 20_000, "wall_s": 30.0, "plan_n": 10}
 
 class Cancelled(Exception):
     """A simulation stopped because its client went away, a newer run replaced it, or it ran too long."""
+
+
+class Busy(Exception):
+    """Every slot of a costly kind of request is taken: answered 503 at once, to be tried again."""
 
 
 def field_of(exc: NTrailerError) -> str | None:

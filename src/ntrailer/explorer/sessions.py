@@ -28,7 +28,7 @@ from ..parsing import check_keys, moderate, real
 from ..plan import plan, summarize
 from ..plan.maneuvers import path_from
 from ..plan.optimal import SCENES, optimal_plan, scene
-from .api import LIMITS, bodies, frame_count, frames, vehicle_payload
+from .api import LIMITS, Busy, bodies, frame_count, frames, vehicle_payload
 
 __all__ = ["DriveSessions", "plan_payload"]
 
@@ -111,6 +111,10 @@ def plan_payload(payload: Any) -> dict[str, Any]:
 
 
 OPTIMAL_INTERVALS = 40  # the explorer solves one mesh, within its time limit (the CLI refines further)
+#: Optimal plans solved at once: each holds IPOPT's and CasADi's memory, which does not survive a failed
+#: allocation (twenty at once took the server down); one more is answered 503 at once.
+MAX_SOLVES = 1
+_SOLVES = threading.BoundedSemaphore(MAX_SOLVES)
 
 
 def optimal_payload(payload: Any) -> dict[str, Any]:
@@ -134,8 +138,13 @@ def optimal_payload(payload: Any) -> dict[str, Any]:
             raise NTrailerError("`goal` must be [x, y, heading]: the last axle's position and heading (rad)",
                                 field="goal", value=str(goal)[:80], allowed="[x, y, heading]")
         sc = dataclasses.replace(sc, goal=tuple(moderate(f"goal[{i}]", g, lower=False) for i, g in enumerate(goal)))
-    ds = optimal_plan(vehicle, sc, inputs=Inputs(**passive) if passive else None, max_intervals=OPTIMAL_INTERVALS,
-                      max_cpu_s=LIMITS["wall_s"])
+    if not _SOLVES.acquire(blocking=False):
+        raise Busy(f"an optimal plan is being solved ({MAX_SOLVES} at a time): try again when it is done")
+    try:
+        ds = optimal_plan(vehicle, sc, inputs=Inputs(**passive) if passive else None, max_intervals=OPTIMAL_INTERVALS,
+                          max_cpu_s=LIMITS["wall_s"], time_limit=LIMITS["wall_s"])
+    finally:
+        _SOLVES.release()
     info = json.loads(ds.attrs["optimal"])
     idx = np.unique(np.linspace(0, ds.sizes["time"] - 1, frame_count(vehicle.n, ds.sizes["time"])).astype(int))
     summary = {k: info[k] for k in ("duration", "intervals", "iterations", "solve_s", "accuracy")}

@@ -1,7 +1,8 @@
-"""Planning scenes (spec §14): what a plan starts from, where it must end, what it must miss and respect -- the
-:class:`~ntrailer.plan.scenes.Scene` and its checks, the built-in scenes sized from the vehicle, and the scene file
-(``ntrailer plan --method optimal --scene-file``). :mod:`ntrailer.plan.optimal` solves them; the CommonRoad reader
-(:mod:`ntrailer.plan.commonroad`) and the environments (:mod:`ntrailer.gym`) make and read them too."""
+"""Planning scenes (spec §14): what a plan starts from, where it must end, what it must miss and respect.
+
+The :class:`~ntrailer.plan.scenes.Scene` and its checks, the built-in scenes sized from the vehicle, and the scene
+file (``ntrailer plan --method optimal --scene-file``). :mod:`ntrailer.plan.optimal` solves them; the CommonRoad
+reader (:mod:`ntrailer.plan.commonroad`) and the environments (:mod:`ntrailer.gym`) make and read them too."""
 
 from __future__ import annotations
 
@@ -443,7 +444,7 @@ SCENE_KEYS = {"start": ("x", "y", "theta", "alpha", "s", "u", "steer"), "goal": 
 
 
 def load_scene(path: Any, vehicle: Vehicle) -> Scene:
-    """A :class:`Scene` from a TOML file: ``[start]`` (B0's pose and the shape, at rest unless a speed is given),
+    """A :class:`~ntrailer.plan.scenes.Scene` from a TOML file: ``[start]`` (B0's pose and the shape, at rest unless a speed is given),
     ``[goal]`` (the last axle's ``x``, ``y``, ``heading``, and the shape), ``[[obstacles]]`` (each ``vertices =
     [[x, y], ...]``, a convex polygon), ``[limits]`` and ``[objective]``; ``examples/scene-dock.toml`` is one.
 
