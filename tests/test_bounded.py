@@ -209,8 +209,9 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-@pytest.mark.parametrize("signum,code", [(15, 143), (2, 130)])
+@pytest.mark.parametrize("signum,code", [(15, 143), (2, 0)])
 def test_the_explorer_stopped_mid_run_exits_with_the_signals_code(tmp_path, signum, code):
+    # Ctrl-C is how the explorer's banner says to stop it: exit 0 and one line; SIGTERM is 143
     import json
     import re
     import threading
@@ -242,6 +243,8 @@ def test_the_explorer_stopped_mid_run_exits_with_the_signals_code(tmp_path, sign
             p.communicate()
     assert p.returncode == code, err
     assert "terminate called" not in err and "Traceback" not in err, err
+    assert err.strip().splitlines()[-1] == ("ntrailer explorer: stopped" if signum == 2 else
+                                            "error: terminated; no output was written"), err
 
 
 @pytest.mark.parametrize("args,needle", [(["simulate", "--force", "abc"], "'--force'"),

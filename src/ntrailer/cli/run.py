@@ -226,7 +226,11 @@ def explore(
 
             from ..interrupts import Terminated, report
 
-            code = report(signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT)
+            if isinstance(exc, Terminated):
+                code = report(signal.SIGTERM)
+            else:  # Ctrl-C is how the banner says to stop it: a normal end, said in one line
+                typer.echo("ntrailer explorer: stopped", err=True)
+                code = 0
             httpd.server_close()
             sys.stdout.flush()
             # a request's thread may be inside a native integrator: finalizing the interpreter under it aborts
