@@ -120,3 +120,11 @@ def test_plan_refuses_the_config_tables_it_does_not_read(tmp_path):
     cfg.write_text("[vehicle]\nn = 1\na = 0.0\n[initial]\nu = 2.0\n")
     res = CliRunner(env={"COLUMNS": "250"}).invoke(app, ["plan", "--config", str(cfg), "--quiet"])
     assert res.exit_code == 2 and "[initial], which plan does not read" in res.output, res.output
+
+
+def test_dir_of_the_package_is_its_api():
+    import ntrailer
+
+    names = dir(ntrailer)
+    assert "simulate" in names and "simulate_kinematic" in names
+    assert not {"sys", "importlib", "package_version"} & set(names)

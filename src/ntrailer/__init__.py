@@ -74,4 +74,5 @@ def __getattr__(name: str):
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+    """The public API (and the module's own dunders), not the modules the package imports for itself."""
+    return sorted(set(__all__) | {k for k in globals() if k.startswith("__") and k.endswith("__")})
