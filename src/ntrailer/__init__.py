@@ -1,6 +1,6 @@
 """ntrailer: dynamics of an articulated n-trailer vehicle (a car towing n trailers on no-slip axles).
 
-The public API; everything not listed here is private. Spec: ``shared/spec/MODEL.md``.
+The public API; everything not listed here is private. Spec: ``docs/spec.md``.
 Names are imported on first use (PEP 562), so ``import ntrailer`` and the command line's start
 cost nothing until a name is needed.
 """

@@ -91,7 +91,7 @@ class Scenario:
     Examples
     --------
     >>> s = build_scenario()
-    >>> s.vehicle.n, s.t_final, s.dt, s.engine          # the built-in scenario (examples/demo.toml)
+    >>> s.vehicle.n, s.t_final, s.dt, s.engine          # the built-in scenario (examples/demo.toml's convoy)
     (3, 40.0, None, 'auto')
     """
 
