@@ -44,7 +44,7 @@ check-install:
 
 # The documentation site (Sphinx, PyData theme, numpydoc, an executed sphinx-gallery); warnings are errors.
 docs: $(STAMP) browser
-	$(BIN)/sphinx-build -W --keep-going -q -b html docs out/docs
+	$(BIN)/sphinx-build -E -W --keep-going -q -b html docs out/docs  # -E: a fresh environment, no stale references
 	$(BIN)/python -m pytest -q -p no:cacheprovider tests/test_site.py  # each page kind in chromium, offline
 	@echo "documentation: out/docs/index.html"
 
