@@ -77,7 +77,8 @@ ax.axvline(0.15, color="C2", lw=1.0, ls="--", label="success: 15 cm")
 ax.set_xscale("log")
 ax.set_yticks([0, 1], list(results))
 ax.set_xlabel("last axle's final distance to the goal (m)")
-ax.legend(fontsize=8, loc="lower right")
+ax.set_ylim(-0.6, 1.9)
+ax.legend(fontsize=8, loc="upper right")
 
 # %%
 # What the environment draws

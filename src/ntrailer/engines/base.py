@@ -271,8 +271,9 @@ class Engine:
         The run's step budget (``None``: the engine's ``default_max_steps``); a run that needs more
         stops with an :class:`~ntrailer.errors.IntegrationError`.
     max_seconds : float, optional
-        The run's budget of wall-clock seconds for integrating (``None``: the engine's ``default_max_seconds``, else ``MAX_SECONDS``, 600); a run that is
-        not done by then stops with an :class:`~ntrailer.errors.IntegrationError` naming ``max_seconds``.
+        The run's budget of wall-clock seconds for integrating (``None``: the engine's ``default_max_seconds``,
+        else ``MAX_SECONDS``, 600); a run not done by then stops with an :class:`~ntrailer.errors.IntegrationError`
+        naming ``max_seconds``.
 
     Attributes
     ----------
@@ -441,8 +442,8 @@ class Engine:
             # schedules: one piece at a time, each smooth, stopping and restarting at each knot
             for a, b in pieces(times, () if inputs is None else inputs.knots()):
                 j = int(np.searchsorted(times, b, side="right"))
+                clock.tick(a)  # an engine that calls tick only now and then: the budget holds between pieces too
                 ys, y, k = run.advance(y, a, b, times[i:j], budget - steps, clock.tick)
-                clock.tick(b)  # an engine that calls tick only now and then: the budget holds between pieces
                 steps += k
                 if not (np.isfinite(ys).all() and np.isfinite(y).all()):
                     bad = ys if not np.isfinite(ys).all() else y[None, :]
