@@ -220,3 +220,9 @@ def test_bad_settings_are_refused_naming_the_field():
     assert BackIntoBayEnv(preset="tugger-train", n=2).task.n == 2
     assert BackIntoBayEnv(preset=CAR, n=2).task.vehicle.drawbar == presets.preset(CAR).drawbar * 2
     assert presets.preset("tugger-train").n == 4
+
+
+def test_the_module_qualified_id_needs_no_import():
+    e = gymnasium.make("ntrailer.gym:ntrailer/BackIntoBay-v0", preset=CAR)
+    assert e.unwrapped.task.vehicle.n == 1
+    e.close()
