@@ -100,3 +100,19 @@ def inside_ipopt(signum: int = signal.SIGINT, iteration: int = 2) -> None:
         return orig(self, *args, **kwargs)
 
     casadi.Opti.solve = solve
+
+
+def after_first_chunk(signum: int = signal.SIGINT) -> None:
+    """Signal once the sweep's progress shows its first chunk done (the command line's progress callback)."""
+    from ntrailer.cli import common
+
+    orig = common.ProgressBar.__call__
+
+    def call(self, t):
+        out = orig(self, t)
+        if t >= 1 and not getattr(call, "fired", False):
+            call.fired = True
+            os.kill(os.getpid(), signum)
+        return out
+
+    common.ProgressBar.__call__ = call

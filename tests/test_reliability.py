@@ -587,3 +587,20 @@ def test_a_signal_inside_ipopt_is_an_interrupt_not_a_failed_plan(tmp_path, signu
     word = "interrupted" if signum == signal.SIGINT else "terminated"
     assert res.stderr.strip().splitlines()[-1] == f"error: {word}; no output was written", res.stderr
     assert "no plan" not in res.stderr and os.listdir(tmp_path) == []
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_an_interrupted_sweep_says_in_one_line_that_it_kept_its_store_and_resumes(tmp_path, signum):
+    # the report: 3-61 lines of the cluster's shutdown on stderr, and "no output was written" beside a partial store
+    (tmp_path / "s.toml").write_text(SWEEP.replace("[0.5, 1.0]", "[0.1, 0.2, 0.3, 0.4, 0.5, 0.6]")
+                                     .replace('observables = ["final_state"]', 'observables = ["final_state"]\nchunk = 1'))
+    args = ["sweep", "s.toml", "--out", "s.zarr", "--workers", "2", "--quiet"]
+    res = hooked(f"import interrupt_hooks as h; h.after_first_chunk({int(signum)}); h.cli(*{args!r})", tmp_path,
+                 timeout=300)
+    word = "interrupted" if signum == signal.SIGINT else "terminated"
+    assert res.returncode == 128 + signum, res.stderr
+    assert res.stderr.strip().splitlines() == [f"error: {word}; s.zarr holds the chunks done so far: the same command "
+                                               "resumes it"], res.stderr
+    again = subprocess.run([sys.executable, "-m", "ntrailer.cli", *args], cwd=tmp_path, capture_output=True, text=True,
+                           timeout=300)
+    assert again.returncode == 0 and "already done" in again.stdout and "0 already done" not in again.stdout

@@ -71,8 +71,9 @@ def install() -> None:
     signal.signal(signal.SIGTERM, on_signal)
 
 
-def report(signum: int, *, raw: bool = False) -> int:
-    """Print ``error: interrupted; no output was written`` (``terminated`` for SIGTERM) and note it.
+def report(signum: int, *, raw: bool = False, kept: str | None = None) -> int:
+    """Print ``error: interrupted; no output was written`` (``terminated`` for SIGTERM) and note it; ``kept``
+    replaces "no output was written" where the run keeps what it has done (a sweep's store, which resumes).
 
     Parameters
     ----------
@@ -81,6 +82,8 @@ def report(signum: int, *, raw: bool = False) -> int:
     raw : bool, optional
         Write to file descriptor 2 directly (inside a signal handler, just before ``os._exit``), not
         through ``sys.stderr``.
+    kept : str, optional
+        What was kept, said instead of "no output was written".
 
     Returns
     -------
@@ -98,6 +101,8 @@ def report(signum: int, *, raw: bool = False) -> int:
     """
     _REPORTED.append(True)
     line = f"error: {TERMINATED if signum == signal.SIGTERM else INTERRUPTED}\n"
+    if kept is not None:
+        line = f"error: {'terminated' if signum == signal.SIGTERM else 'interrupted'}; {kept}\n"
     if raw:
         os.write(2, line.encode())
     else:

@@ -161,6 +161,8 @@ def run_guarded(fn: Callable[[], Any]) -> Any:
             raise typer.Exit(report(signal.SIGTERM)) from None
         except KeyboardInterrupt:
             raise typer.Exit(report(signal.SIGINT)) from None
+        except typer.Exit:  # a command that said its own last line (an interrupted sweep: what it kept)
+            raise
         except Exception:
             # a signal that landed inside a library's import or C code can surface as another error
             if seen():

@@ -265,6 +265,16 @@ def sweep(
         try:
             res = run_sweep(s, out, scheduler=scheduler, workers=workers, overwrite=overwrite,
                             progress=lambda done, total: bar(done))
+        except KeyboardInterrupt as exc:  # SIGTERM too (Terminated)
+            import signal
+
+            from ..interrupts import Terminated, report
+
+            signum = signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT
+            if not Path(out).exists():
+                raise
+            raise typer.Exit(report(signum, kept=f"{out} holds the chunks done so far: the same command "
+                                                   "resumes it")) from None
         finally:
             bar.close()
         if json_:

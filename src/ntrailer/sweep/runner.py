@@ -290,8 +290,12 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
                                         "out for a local cluster (the store is kept: the same command resumes)",
                                         field="scheduler", value=scheduler) from None
             else:
+                import logging
+
+                # the workers log only what is critical: a failed block reaches the client as its exception; their
+                # warnings and errors while a cluster shuts down (a cancelled task, a lost heartbeat) say nothing
                 cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=None)
+                                       dashboard_address=None, silence_logs=logging.CRITICAL)
                 client = Client(cluster)
         try:
             futures = client.map(run_block, [str(store)] * len(todo), [spec.source] * len(todo),
@@ -301,6 +305,12 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
                 if progress:
                     progress(finished, total)
             client.gather(futures)
+        except KeyboardInterrupt:  # (SIGTERM too) the cluster's shutdown chatter would bury the one line said after
+            import logging
+
+            for name in ("distributed", "tornado", "asyncio"):
+                logging.getLogger(name).setLevel(logging.CRITICAL)
+            raise
         finally:
             if own:
                 client.close()
