@@ -36,6 +36,7 @@ BASE = {
     "derive": ["--n", "1"],
     "figures": ["--out", "{figures}"],
     "animate": ["{run}", "--out", "{gif}", "--frames", "2", "--overwrite"],
+    "export": ["{run}", "--out", "{csv}", "--overwrite"],
     "sweep": ["{spec}", "--out", "{store}", "--scheduler", "synchronous", "--quiet"],
     "plot-sweep": ["{store}", "--out", "{png}", "--overwrite"],
     "explore": [],  # it serves until stopped: only values that are not a port are given (below)
@@ -62,7 +63,7 @@ def test_every_command_has_a_base_and_every_option_is_a_target():
 def files(tmp_path_factory):
     root = tmp_path_factory.mktemp("fuzz")
     f = {"vehicle": root / "v.toml", "spec": root / "tiny.toml", "store": root / "t.zarr", "run": root / "r.nc",
-         "gif": root / "a.gif", "png": root / "p.png", "figures": root / "figures"}
+         "gif": root / "a.gif", "png": root / "p.png", "figures": root / "figures", "csv": root / "r.csv"}
     f["vehicle"].write_text("[vehicle]\nn = 1\na = 0.0\n")  # plan takes its vehicle from a file (it has no --n)
     f["spec"].write_text(TINY_SWEEP)
     assert runner.invoke(app, ["sweep", str(f["spec"]), "--out", str(f["store"]), "--scheduler", "synchronous",

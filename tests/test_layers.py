@@ -141,7 +141,7 @@ LAYERS = [
     ("model", ["ntrailer.vehicle", "ntrailer.applied", "ntrailer.state", "ntrailer.dynamics", "ntrailer.mechanics",
                "ntrailer.bodies", "ntrailer.lateral", "ntrailer.presets", "ntrailer.kinematic"]),
     ("engines", ["ntrailer.engines"]),
-    ("results", ["ntrailer.schema", "ntrailer.io"]),
+    ("results", ["ntrailer.schema", "ntrailer.export", "ntrailer.io"]),
     ("runs", ["ntrailer.simulation", "ntrailer.ensemble", "ntrailer.scenario", "ntrailer.drive",
               "ntrailer.kinematic_simulation"]),
     ("analyses", ["ntrailer.analysis", "ntrailer.verify", "ntrailer.symbolic", "ntrailer.plan", "ntrailer.sweep"]),

@@ -111,6 +111,23 @@ class TrajectoryAccessor:
 
         return save_trajectory(self._ds, path, overwrite=overwrite)
 
+    def export(self, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
+        """Write the run as a table, one row per sample, each column's unit in its name: ``.csv`` or ``.json``
+        (:func:`ntrailer.io.export_trajectory`).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+        overwrite : bool, optional
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        from .io import export_trajectory
+
+        return export_trajectory(self._ds, path, overwrite=overwrite)
+
     def animate(self, path: str | os.PathLike[str], **options) -> Path:
         """An animation (.gif, or .mp4 with ffmpeg).
 

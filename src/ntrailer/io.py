@@ -20,6 +20,8 @@ The rules, tested in ``tests/test_reliability.py``:
 from __future__ import annotations
 
 import contextlib
+import csv
+import json
 import os
 import re
 import secrets
@@ -32,9 +34,10 @@ from typing import Iterator, Sequence
 from .schema import REQUIRED, vehicle_of
 from .interrupts import Terminated, report, seen  # SIGTERM, raised like KeyboardInterrupt; the line it prints
 from .errors import NTrailerError, field_error
+from .export import FORMATS, table
 from .parsing import physical_memory
 
-__all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_path", "atomic_dir",
+__all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_path", "atomic_dir", "export_trajectory",
            "remove_stale", "deferred_interrupts", "save_trajectory", "load_trajectory", "vehicle_of",
            "write_netcdf", "write_figure", "write_animation", "write_zarr", "discard_folder", "save_vehicle"]
 
@@ -460,6 +463,54 @@ def save_trajectory(ds, path: str | os.PathLike[str], *, overwrite: bool = False
     with atomic_path(path, overwrite=overwrite) as tmp:
         write_netcdf(ds, tmp)
     return Path(path)
+
+
+def export_trajectory(ds, path: str | os.PathLike[str], *, fmt: str | None = None, overwrite: bool = False) -> Path:
+    """Write a Trajectory as a table (:func:`ntrailer.export.table`): CSV with a header row of ``column [unit]``, or
+    JSON ``{"columns", "units", "rows"}``; through a temporary file renamed on success.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+    path : str or os.PathLike
+        ``.csv`` or ``.json``.
+    fmt : {"csv", "json"}, optional
+        Default: from the suffix.
+    overwrite : bool
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    NTrailerError
+        An unknown format.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from ntrailer import State, convoy, simulate
+    >>> run = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
+    >>> out = export_trajectory(run, pathlib.Path(tempfile.mkdtemp()) / "run.csv")
+    >>> out.read_text().splitlines()[0].split(",")[:3]
+    ['time [time]', 'u [length / time]', 'omega [rad / time]']
+    """
+    path = Path(path)
+    kind = fmt or path.suffix.lstrip(".").lower()
+    if kind not in FORMATS:
+        raise NTrailerError(f"`to` = {kind!r}: one of {', '.join(FORMATS)} (parquet needs pyarrow, which ntrailer "
+                            "does not install)", field="to", value=kind, allowed=", ".join(FORMATS))
+    columns, units, rows = table(ds)
+    with atomic_path(path, overwrite=overwrite) as tmp:
+        with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            if kind == "csv":
+                w = csv.writer(fh)
+                w.writerow([f"{c} [{units[c]}]" if units[c] else c for c in columns])
+                w.writerows(rows.tolist())
+            else:
+                json.dump({"columns": columns, "units": units, "rows": rows.tolist()}, fh)
+    return path
 
 
 def write_netcdf(ds, tmp: Path) -> None:

@@ -197,6 +197,27 @@ def animate(
 
 
 @app.command()
+def export(
+    run: Annotated[Path, typer.Argument(metavar="RUN.nc", help="A trajectory written by `ntrailer simulate --out` (NetCDF).")],
+    to: Annotated[str, typer.Option("--to", help="The table's format: csv or json.")] = "csv",
+    out: Annotated[Optional[Path], typer.Option("--out", help="The table file. Default: beside the run, .csv or .json.")] = None,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing file.")] = False,
+) -> None:
+    """Write a saved run as a table: one row per sample, a column per variable and body, each column's unit in its
+    name (CSV: a header row of `name [unit]`; JSON: columns, units and rows)."""
+    def body():
+        from ..io import check_output, export_trajectory, load_trajectory
+
+        target = out or run.with_suffix(f".{to}")
+        check_output(target, overwrite=overwrite, suffixes=(f".{to}",) if to in ("csv", "json") else (), field="out")
+        ds = load_trajectory(run)
+        export_trajectory(ds, target, fmt=to, overwrite=overwrite)
+        typer.echo(f"table: {target}")
+
+    run_guarded(body)
+
+
+@app.command()
 def explore(
     port: Annotated[int, typer.Option("--port", min=0, max=65535, help="Port on 127.0.0.1 (0: any free one).")] = 8765,
     verbose: Annotated[bool, typer.Option("--verbose", help="Log every request.")] = False,
