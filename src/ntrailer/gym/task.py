@@ -178,8 +178,7 @@ class BayTask:
         self.obstacles = [np.asarray(o, dtype=float) for o in scene.obstacles]
         self._obstacle_boxes = np.array([[o[:, 0].min(), o[:, 0].max(), o[:, 1].min(), o[:, 1].max()]
                                          for o in self.obstacles]).reshape(-1, 4)
-        st = scene.start
-        self.start = np.array([st.s or 0.0, st.steer or 0.0, *st.alpha, st.x, st.y, st.theta], dtype=float)
+        self.start = np.asarray(scene.start.vector(vehicle), dtype=float)[: vehicle.n + 5]  # the engines' state
         pts = [self.goal[None, :2], self.corners(self.start[None])[0].reshape(-1, 2), *self.obstacles]
         allp = np.concatenate(pts)
         pad = float(np.sum(self.footprints[:, :2]) + sum(vehicle.drawbar))
