@@ -32,7 +32,36 @@ from .parsing import integer, real
 from .simulation import simulate
 from .state import State
 
-__all__ = ["Drive"]
+__all__ = ["Drive", "hold_steering"]
+
+
+def hold_steering(vehicle, delta, rate, dt: float):
+    """The steering rate a step of ``dt`` can hold: within ``|rate| <= steer_rate_max`` and cut so that the angle
+    reaches the lock ``steer_max`` and goes no further (what every :meth:`Drive.step` holds).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        A steered tractor.
+    delta, rate : float or array
+        The steering angle now (rad) and the rate asked for (rad/s).
+    dt : float
+        The step (s, or the model's time unit).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The rate held over the step.
+
+    Examples
+    --------
+    >>> from ntrailer import presets
+    >>> truck = presets.preset("tractor-semitrailer")
+    >>> round(float(hold_steering(truck, truck.steer_max - 0.01, 1.0, 0.1)), 12)   # 0.01 rad left to the lock
+    0.1
+    """
+    r = np.clip(rate, -vehicle.steer_rate_max, vehicle.steer_rate_max)
+    return np.clip(r, (-vehicle.steer_max - delta) / dt, (vehicle.steer_max - delta) / dt)
 
 
 class Drive:
@@ -104,10 +133,8 @@ class Drive:
         if v.steered:
             if T != 0:
                 raise field_error("torque", T, "0 for a steered tractor (steer it with steer_rate)")
-            r = float(np.clip(real("steer_rate", 0.0 if steer_rate is None else steer_rate), -v.steer_rate_max,
-                              v.steer_rate_max))
-            d0 = self.state.steer or 0.0
-            r = float(np.clip(r, (-v.steer_max - d0) / dt, (v.steer_max - d0) / dt))  # to the lock, not beyond
+            r = float(hold_steering(v, self.state.steer or 0.0, real("steer_rate", 0.0 if steer_rate is None
+                                                                    else steer_rate), dt))  # to the lock, not beyond
             inputs = Inputs(force=F, steer_rate=r, **passive)
         else:
             if steer_rate is not None and real("steer_rate", steer_rate) != 0:

@@ -8,7 +8,7 @@ rate ``omega`` for a torque-steered one. The bodies' speeds follow by spec §11'
 ``alphadot_k = omega_(k-1) - omega_k`` and B0's axle by ``xdot = u cos theta_0``, ``ydot = u sin theta_0``. It is
 the same motion as the inertial model's, with the speeds prescribed instead of integrated: no masses, no forces.
 
-A front-wheel speed ``s`` (spec §13) is given as ``u = s cos(delta)`` (:func:`front_to_rear`).
+A front-wheel speed ``s`` (spec §13) is given as ``u = s cos(delta)`` (:func:`ntrailer.mechanics.steered_speeds`).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import numpy as np
 from .mechanics import body_speeds, parameters
 from .vehicle import Vehicle
 
-__all__ = ["kinematic_field", "yaw_rate", "front_to_rear", "state_size"]
+__all__ = ["kinematic_field", "yaw_rate", "state_size"]
 
 
 def state_size(n: int) -> int:
@@ -69,26 +69,6 @@ def yaw_rate(vehicle: Vehicle, u: Any, second: Any, xp: Any = np) -> Any:
     0.2
     """
     return u * xp.tan(second) / vehicle.wheelbase if vehicle.steered else second + 0.0 * u
-
-
-def front_to_rear(s: Any, delta: Any, xp: Any = np) -> Any:
-    """B0's rear-axle speed from the front wheels' ``s``: ``u = s cos(delta)`` (spec §13).
-
-    Parameters
-    ----------
-    s, delta : array_like
-    xp : module, optional
-
-    Returns
-    -------
-    array
-
-    Examples
-    --------
-    >>> float(front_to_rear(2.0, 0.0))
-    2.0
-    """
-    return s * xp.cos(delta)
 
 
 def kinematic_field(z: Any, u: Any, second: Any, vehicle: Vehicle, xp: Any = np) -> Any:

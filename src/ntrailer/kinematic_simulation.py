@@ -14,7 +14,8 @@ import numpy as np
 from .applied import signal
 from .engines.kinematic_engine import integrate_kinematic
 from .errors import field_error
-from .kinematic import front_to_rear, yaw_rate
+from .kinematic import yaw_rate
+from .mechanics import steered_speeds
 from .parsing import moderate
 from .schema import trajectory
 from .state import State
@@ -99,7 +100,7 @@ def simulate_kinematic(vehicle: Vehicle, start: State, t_final: float, *, speed:
         front = signal("front_speed", front_speed)
 
         def u_of(t, z):
-            return front_to_rear(float(front(t, z)), float(second(t, z)))
+            return float(steered_speeds(float(front(t, z)), float(second(t, z)), vehicle.wheelbase)[0])
         knots = _knots(front) + _knots(second)
     else:
         rear = signal("speed", speed)

@@ -29,39 +29,10 @@ from ..vehicle import Vehicle
 from .heyoka_system import build_general
 from .jax_engine import array_namespace
 
-__all__ = ["Stepper", "BatchStepper", "hold_steering"]
+__all__ = ["Stepper", "BatchStepper"]
 
 #: Steps one batch step may take (a static bound of diffrax's loop); a step that needs more raises.
 BATCH_MAX_STEPS = 4096
-
-
-def hold_steering(vehicle: Vehicle, delta, rate, dt: float):
-    """The steering rate a step of ``dt`` can hold: within ``|rate| <= steer_rate_max`` and cut so that the angle
-    reaches the lock ``steer_max`` and goes no further (as :class:`ntrailer.drive.Drive` does).
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-        A steered tractor.
-    delta, rate : float or array
-        The steering angle now (rad) and the rate asked for (rad/s).
-    dt : float
-        The step (s, or the model's time unit).
-
-    Returns
-    -------
-    float or numpy.ndarray
-        The rate held over the step.
-
-    Examples
-    --------
-    >>> from ntrailer import presets
-    >>> truck = presets.preset("tractor-semitrailer")
-    >>> round(float(hold_steering(truck, truck.steer_max - 0.01, 1.0, 0.1)), 12)   # 0.01 rad left to the lock
-    0.1
-    """
-    r = np.clip(rate, -vehicle.steer_rate_max, vehicle.steer_rate_max)
-    return np.clip(r, (-vehicle.steer_max - delta) / dt, (vehicle.steer_max - delta) / dt)
 
 
 class Stepper:

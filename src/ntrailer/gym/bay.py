@@ -13,7 +13,8 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from ..engines.stepping import Stepper, hold_steering
+from ..drive import hold_steering
+from ..engines.stepping import Stepper
 from ..errors import field_error
 from ..parsing import real
 from .render import Renderer

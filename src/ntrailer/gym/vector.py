@@ -11,7 +11,8 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ..engines.stepping import BatchStepper, hold_steering
+from ..drive import hold_steering
+from ..engines.stepping import BatchStepper
 from ..errors import field_error
 from ..parsing import integer, real
 from .bay import DEFAULT_SPREAD, spaces_of
