@@ -169,3 +169,16 @@ def test_the_command_line_plans_in_a_commonroad_file_and_writes_one(planned, tmp
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 2 and res.stderr.strip().startswith("error:") and "missing.xml" in res.stderr
     assert not (tmp_path / "x.xml").exists()
+
+
+def test_dynamic_obstacles_left_out_are_said_not_dropped_in_silence(tmp_path, car):
+    from commonroad.common.file_reader import CommonRoadFileReader
+
+    from ntrailer import State, simulate
+
+    # a scenario holding one moving body: a run written by write_plan is one
+    run = simulate(car, State(s=1.0, steer=0.0, alpha=[0.0], x=0.0, y=-1.8), 2.0, dt=0.1)
+    path = write_plan(run, tmp_path / "moving.xml", scenario=write_scenario(tmp_path / "road.xml"))
+    assert len(CommonRoadFileReader(str(path)).open()[0].dynamic_obstacles) == 2
+    with pytest.warns(UserWarning, match="2 dynamic obstacle"):
+        read_scenario(path, car)

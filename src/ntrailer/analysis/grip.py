@@ -16,6 +16,8 @@ A load that comes out negative lifts that axle: no grip is left there.
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import xarray as xr
 
@@ -105,8 +107,6 @@ def grip(ds, mu: float = MU_DRY_ASPHALT, g: float = G) -> xr.Dataset:
     >>> bool(grip(run).utilisation.max() < 1)           # at walking pace nothing skids
     True
     """
-    import json
-
     if "lateral_force" not in ds:
         raise field_error("ds", "no lateral_force", "a Trajectory run with lateral_forces=True")
     mu = moderate("mu", mu)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 from typing import Annotated, Optional
@@ -242,13 +243,9 @@ def plan(
             raise NTrailerError("give --scene or --scene-file, not both", field="scene", value=scene_name,
                                 allowed="one of them")
         if commonroad:
-            from ..plan.commonroad import read_scenario, scenario_summary
+            from ..plan.commonroad import read_scenario
 
-            problem = read_scenario(scene_file, vehicle)
-            left_out = scenario_summary(scene_file)["dynamic_obstacles"]
-            if left_out and not quiet:
-                typer.echo(f"note: {left_out} dynamic obstacle(s) of the scenario are not part of the (static) scene",
-                           err=True)
+            problem = read_scenario(scene_file, vehicle)  # (a warning for dynamic obstacles it leaves out)
         elif scene_file is not None:
             from ..plan.optimal import load_scene
 
@@ -259,8 +256,6 @@ def plan(
         flags = {"margin": margin, "max_force": max_force, "max_speed": max_speed, "steer_reserve": steer_reserve}
         overrides = {k: float(v) for k, v in flags.items() if v is not None}
         if scene_file is not None and overrides:  # a flag overrides that key of the file's [limits]
-            import dataclasses
-
             named = {"margin": "jackknife"}
             problem = dataclasses.replace(problem, limits=dataclasses.replace(
                 problem.limits, **{named.get(k, k): v for k, v in overrides.items()}))

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
+import sys
 from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
 
 from ..errors import NTrailerError
+from ..interrupts import Terminated, report
 from .common import (Config, EngineName, Json, VehicleOptions, Preset, ProgressBar, app,
                      parse_floats, run_guarded, show_progress, value_of, vehicle_overrides)
 
@@ -241,12 +245,6 @@ def explore(
         try:
             httpd.serve_forever()
         except KeyboardInterrupt as exc:  # Terminated (SIGTERM) too
-            import os
-            import signal
-            import sys
-
-            from ..interrupts import Terminated, report
-
             if isinstance(exc, Terminated):
                 code = report(signal.SIGTERM)
             else:  # Ctrl-C is how the banner says to stop it: a normal end, said in one line
@@ -287,10 +285,6 @@ def sweep(
             res = run_sweep(s, out, scheduler=scheduler, workers=workers, overwrite=overwrite,
                             progress=lambda done, total: bar(done))
         except KeyboardInterrupt as exc:  # SIGTERM too (Terminated)
-            import signal
-
-            from ..interrupts import Terminated, report
-
             signum = signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT
             if not Path(out).exists():
                 raise

@@ -13,7 +13,7 @@ turns a scenario file (2020a XML) and one of its planning problems into a :class
 * **goal**: the first goal state's position region (its centre) and orientation interval (its middle), for the
   last body (ntrailer's goal: the last axle, or with ``"centre"`` the last footprint's centre). Goal times are
   not used (the plan's duration is its own). Dynamic obstacles are not part of a static scene: they are left out,
-  and :func:`scenario_summary` counts them.
+  with a warning that counts them (:func:`scenario_summary` counts them too).
 
 :func:`write_plan` writes a plan (any ntrailer Trajectory with axles and headings) as one CommonRoad dynamic
 obstacle per body -- its footprint rectangle, whose origin is the body's axle midpoint, and its trajectory sampled
@@ -26,6 +26,7 @@ import contextlib
 import io
 import math
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -205,6 +206,9 @@ def read_scenario(path: str | os.PathLike[str], vehicle: Vehicle, *, planning_pr
         raise field_error("reference", reference, f"one of {list(REFERENCES)}")
     scenario, problems = _open(path)
     pp = _problem(problems, planning_problem)
+    if scenario.dynamic_obstacles:  # said, not dropped in silence (the command line shows it as a warning line)
+        warnings.warn(f"{len(scenario.dynamic_obstacles)} dynamic obstacle(s) of the scenario are not part of the "
+                      "(static) scene", UserWarning, stacklevel=2)
     obstacles = [_polygon(o.occupancy_at_time(o.initial_state.time_step)) for o in scenario.static_obstacles]
     if walls:
         obstacles += _walls(scenario.lanelet_network.lanelets, WALL_THICKNESS)
