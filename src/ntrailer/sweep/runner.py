@@ -6,6 +6,7 @@ Where a new way of scheduling the blocks goes.
 from __future__ import annotations
 
 import itertools
+import logging
 import os
 from pathlib import Path
 from dataclasses import dataclass
@@ -154,6 +155,8 @@ def run_block(store: str, source: str, block: tuple[int, int], index: int) -> in
 
 
 CONNECT_TIMEOUT_S = 10.0  # how long a sweep waits for a running Dask scheduler to answer
+#: The loggers an interrupted sweep quiets while its local cluster shuts down (restored after).
+SHUTDOWN_LOGGERS = ("distributed", "tornado", "asyncio")
 
 
 def check_scheduler(scheduler: str | None) -> None:
@@ -290,13 +293,12 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
                                         "out for a local cluster (the store is kept: the same command resumes)",
                                         field="scheduler", value=scheduler) from None
             else:
-                import logging
-
                 # the workers log only what is critical: a failed block reaches the client as its exception; their
                 # warnings and errors while a cluster shuts down (a cancelled task, a lost heartbeat) say nothing
                 cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                        dashboard_address=None, silence_logs=logging.CRITICAL)
                 client = Client(cluster)
+        quiet: dict[str, int] = {}
         try:
             futures = client.map(run_block, [str(store)] * len(todo), [spec.source] * len(todo),
                                  [blocks[i] for i in todo], todo, pure=False)
@@ -306,9 +308,8 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
                     progress(finished, total)
             client.gather(futures)
         except KeyboardInterrupt:  # (SIGTERM too) the cluster's shutdown chatter would bury the one line said after
-            import logging
-
-            for name in ("distributed", "tornado", "asyncio"):
+            quiet = {name: logging.getLogger(name).level for name in SHUTDOWN_LOGGERS}
+            for name in quiet:
                 logging.getLogger(name).setLevel(logging.CRITICAL)
             raise
         finally:
@@ -316,4 +317,6 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
                 client.close()
                 if cluster is not None:
                     cluster.close()
+            for name, level in quiet.items():  # as they were, for whoever uses them next in this process
+                logging.getLogger(name).setLevel(level)
     return SweepResult(blocks=total, computed=len(todo), skipped=len(done), store=str(store))
