@@ -238,15 +238,18 @@ def test_a_python_input_sees_the_absolute_position():
     assert seen[0] == 7.0 and 7.0 <= max(seen) <= 7.5 + 1e-9
 
 
-@pytest.mark.parametrize("engine", ["scipy", "heyoka"])
+@pytest.mark.parametrize("engine", ["scipy", "heyoka", "jax"])
 def test_a_run_past_its_time_budget_is_an_integration_error_naming_it(engine):
     # a run that needs minutes (scipy's forced general field over a long time), cut at its stated budget
     from ntrailer import Heyoka, Inputs, Scipy, Vehicle
     from ntrailer.errors import IntegrationError
 
     v = Vehicle(mass=[2.0, 1.0], inertia=[1.0, 0.5], com=[0.3, 0.1], drawbar=[1.0], hitch_offset=[0.2])
-    eng = Scipy(max_seconds=1.0, max_steps=10**9) if engine == "scipy" else Heyoka(max_seconds=1.0, max_steps=10**12)
+    eng = {"scipy": lambda: Scipy(max_seconds=1.0, max_steps=10**9), "heyoka": lambda: Heyoka(max_seconds=1.0,
+           max_steps=10**12), "jax": lambda: Jax(max_seconds=1.0, max_steps=10**12)}[engine]()
     with pytest.raises(IntegrationError, match="time budget of 1 s") as err:
-        simulate(v, State(1.0, 0.2, [0.1]), 1e9, dt=1e6, engine=eng, inputs=Inputs(force=0.01, axle_drag=0.01))
+        # (jax: samples close enough that no one compiled solve needs more than its static bound of steps)
+        T, dt = (1e7, 100.0) if engine == "jax" else (1e9, 1e6)
+        simulate(v, State(1.0, 0.2, [0.1]), T, dt=dt, engine=eng, inputs=Inputs(force=0.01, axle_drag=0.01))
     assert err.value.field == "max_seconds"
     assert Scipy().default_max_seconds == 60.0  # a hopeless scipy run ends within a minute by default
