@@ -28,7 +28,7 @@ __all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress",
 # ntrailer.engines.ENGINES, ntrailer.symbolic.display.FORMS).
 CHOICES: dict[str, tuple[str, ...]] = {
     "maneuver": ("lane-change", "u-turn", "reverse-into-bay"),
-    "scene": ("reverse-into-bay", "parallel-park", "three-point-turn", "loading-dock"),
+    "scene": ("reverse-into-bay", "parallel-park", "three-point-turn", "loading-dock", "yard"),
     "preset": ("tractor-semitrailer", "truck-dolly-semitrailer", "car-caravan", "tugger-train", "general-2trailer"),
     "engine": ("auto", "heyoka", "scipy", "jax"),
     "form": ("reduced", "cse", "auto"),

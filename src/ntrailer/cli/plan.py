@@ -91,6 +91,10 @@ def plan(
     time_limit: Annotated[Optional[float], typer.Option(
         "--time-limit", help="With --method optimal: seconds the solver may take for the whole plan; a plan not "
         "done by then is an error. Default: 600.")] = None,
+    search: Annotated[Optional[str], typer.Option(
+        "--search", help="With --method optimal: search a path among the obstacles first (hybrid A* on the kinematic "
+        "model) and start the optimisation from it: auto (when an obstacle stands between the start and the goal), "
+        "on or off (the straight-line start). Default: auto.")] = None,
     steer_reserve: Annotated[Optional[float], typer.Option(
         "--steer-reserve", help="With --method optimal and a steered tractor: the fraction of the steering lock and "
         "rate the plan leaves unused, for the feedback that follows it (reversing a truck needs some: 0.2). "
@@ -136,9 +140,9 @@ def plan(
         if method == "optimal":
             return optimal()
         if (scene_name is not None or preset is not None or scene_file is not None or steer_reserve is not None
-                or time_limit is not None):
-            raise NTrailerError("--scene, --scene-file, --preset, --steer-reserve and --time-limit plan with --method "
-                                "optimal", field="method", value=method, allowed="optimal")
+                or time_limit is not None or search is not None):
+            raise NTrailerError("--scene, --scene-file, --preset, --steer-reserve, --search and --time-limit plan with "
+                                "--method optimal", field="method", value=method, allowed="optimal")
         file = sc.load_scenario(config) if config is not None else None
         unread = [t for t in ("initial", "run") if (file or {}).get(t)]
         if unread:  # a plan starts from rest on its path, and its run is the plan's own: say so, do not ignore them
@@ -219,7 +223,8 @@ def plan(
 
     def optimal():
         from .. import presets as real
-        from ..plan.optimal import optimal_plan, scene
+        from ..plan.optimal import scene
+        from ..plan.pipeline import SEARCH_CHOICES, blocked, plan_scene
 
         # the flat planner's flags have no meaning here: refuse them rather than ignore them
         flat_only = {"--waypoints": waypoints, "--maneuver": maneuver, "--width": width, "--length": length,
@@ -269,8 +274,14 @@ def plan(
             raise NTrailerError("--feedback time (LQR gains at the plan's clock) replays flat plans; an optimal plan "
                                 "is followed along its path: --feedback path", field="feedback", value="time",
                                 allowed="path")
-        ds = optimal_plan(vehicle, problem, inputs=passive, allow_infeasible=allow_infeasible,
-                          **({} if time_limit is None else {"time_limit": time_limit}))
+        mode = "auto" if search is None else search
+        if mode not in SEARCH_CHOICES:
+            raise NTrailerError(f"--search {mode!r}: one of {', '.join(SEARCH_CHOICES)}", field="search", value=mode,
+                                allowed=", ".join(SEARCH_CHOICES))
+        if not quiet and (mode == "on" or (mode == "auto" and blocked(vehicle, problem))):
+            typer.echo("searching a path among the obstacles (hybrid A*), then optimising from it", err=True)
+        ds = plan_scene(vehicle, problem, search_mode=mode, inputs=passive, allow_infeasible=allow_infeasible,
+                        **({} if time_limit is None else {"time_limit": time_limit}))
         if scene_file is not None:
             ds.attrs["limits_from_flags"] = json.dumps(overrides)  # what the command line set over the scene file
         followed = None
@@ -293,7 +304,9 @@ def plan(
         info = json.loads(ds.attrs["optimal"])
         feas = json.loads(ds.attrs["feasibility"])
         replayed = followed_report(followed)
+        stages = json.loads(ds.attrs["stages"])
         report = {"method": "optimal", "scene": problem.name, "n": vehicle.n, **info, **feas, "replay": replayed,
+                  "stages": stages,
                   "units": {"duration": "time", "accuracy": "length", "open_loop_deviation": "length",
                             "max_path_deviation": "length", "final_position_error": "length",
                             "final_heading_error": "rad"},
@@ -305,6 +318,10 @@ def plan(
                    f"intervals ({info['iterations']} IPOPT iterations, {info['solve_s']:.2g} s); collocation error "
                    f"{info['accuracy']:.2g}, open loop the controls stray {info['open_loop_deviation']:.2g}"
                    + ("" if feas["feasible"] else "; INFEASIBLE (kept: --allow-infeasible)"))
+        for st in stages:
+            if st["stage"] == "search":
+                typer.echo(f"search: a path of {st['length']:.4g} with {st['cusps']} direction change(s), "
+                           f"{st['expansions']} expansions, {st['seconds']:.2g} s")
         if followed is not None:
             typer.echo(followed_line(followed))
         for label, p in (("plan", out), ("figure", plot)):

@@ -21,7 +21,7 @@ from ..vehicle import Vehicle
 from .limits import JACKKNIFE_MARGIN, Limits
 
 __all__ = ["Scene", "SCENES", "scene", "load_scene", "SCENE_KEYS", "check_scene", "nearest_goal_heading",
-           "reverse_into_bay_scene", "parallel_park_scene", "three_point_turn_scene", "loading_dock_scene",
+           "reverse_into_bay_scene", "parallel_park_scene", "three_point_turn_scene", "loading_dock_scene", "yard_scene",
            "MAX_COORDINATE", "MAX_HEADING", "MIN_WEIGHT", "MAX_NAME", "MAX_OBSTACLES", "MAX_VERTICES"]
 
 #: A scene's bounds: coordinates (m), the goal heading (rad, taken modulo 2 pi), an objective weight's smallest
@@ -389,6 +389,46 @@ def loading_dock_scene(vehicle: Vehicle, footprints: Any = None, **limits: Any) 
                  direction="reverse", name="loading-dock")
 
 
+def yard_scene(vehicle: Vehicle, footprints: Any = None, **limits: Any) -> Scene:
+    """Cross a yard round a building, then back the last body into a dock bay between two parked trailers.
+
+    The convoy starts straight on the far side of a building (a box a convoy length either side of the bay's centre
+    line) that stands between it and the bay: no straight way leads from start to goal, so the optimal plan needs the
+    search's path (:mod:`ntrailer.plan.pipeline`). The bay is as :func:`reverse_into_bay_scene`'s, its sides two
+    parked trailers (boxes a width wide and a convoy length long) and its back a fence.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    footprints : array, optional
+    **limits
+        As for :func:`reverse_into_bay_scene`.
+
+    Returns
+    -------
+    Scene
+
+    Examples
+    --------
+    >>> from ntrailer import presets
+    >>> sc = yard_scene(presets.preset("car-caravan"))
+    >>> len(sc.obstacles), sc.goal[2]
+    (4, 1.5707963267948966)
+    """
+    fp, length, width, radius = _size(vehicle, footprints)
+    bay_w, depth = 2.0 * width, max(length, 2 * width)
+    reach = sum(vehicle.drawbar) + sum(vehicle.hitch_offset)
+    goal = (0.0, -depth + fp[-1, 1] + 0.5 * width, math.pi / 2)
+    y0 = 2 * radius + 2 * width  # the building's near side: room to turn in front of the bay
+    y1 = y0 + 2 * width
+    start = _rest(vehicle, reach, y1 + radius + width, 0.0)  # on the far side, heading along +x
+    obstacles = (_box(-bay_w / 2 - width, -bay_w / 2, -depth, 0.0),  # parked trailers either side of the bay
+                 _box(bay_w / 2, bay_w / 2 + width, -depth, 0.0),
+                 _box(-bay_w / 2 - width, bay_w / 2 + width, -depth - 0.5 * width, -depth),  # the fence
+                 _box(-length, length, y0, y1))  # the building
+    return Scene(start=start, goal=goal, obstacles=obstacles, limits=Limits(**_limits(vehicle, limits)), name="yard")
+
+
 def _limits(vehicle: Vehicle, given: dict) -> dict:
     unknown = set(given) - {"margin", "max_force", "max_speed", "steer_reserve"}
     if unknown:
@@ -403,7 +443,7 @@ def _limits(vehicle: Vehicle, given: dict) -> dict:
 
 #: The built-in scenes by name, each sized from the vehicle.
 SCENES = {"reverse-into-bay": reverse_into_bay_scene, "parallel-park": parallel_park_scene,
-          "three-point-turn": three_point_turn_scene, "loading-dock": loading_dock_scene}
+          "three-point-turn": three_point_turn_scene, "loading-dock": loading_dock_scene, "yard": yard_scene}
 
 
 def scene(name: str, vehicle: Vehicle, **kwargs: Any) -> Scene:

@@ -1,0 +1,22 @@
+"""Search a path among obstacles before optimising it (spec §15): hybrid A* over the kinematic model's primitives.
+
+What each module owns: ``world`` (the obstacles, swept-footprint checks, the grid heuristic), ``primitives`` (B0's
+arcs and the trailers' response along them) and ``hybrid_astar`` (the search, its heuristic and analytic
+expansion). :mod:`ntrailer.plan.pipeline` hands its path to the optimal planner as a warm start.
+
+Examples
+--------
+>>> from ntrailer import State, Vehicle
+>>> from ntrailer.plan.scenes import Scene
+>>> from ntrailer.plan.search import search
+>>> car = Vehicle(mass=[1500.0], inertia=[2500.0], wheelbase=2.7)
+>>> round(search(car, Scene(start=State(s=0.0, steer=0.0), goal=(-8.0, 0.0, 0.0))).length, 9)   # straight back
+8.0
+"""
+
+from .hybrid_astar import SearchPath, goal_pose_of_b0, search
+from .primitives import Expander, Primitives, body_poses, primitives, turning_radius
+from .world import World
+
+__all__ = ["search", "SearchPath", "goal_pose_of_b0", "World", "Primitives", "primitives", "Expander", "body_poses",
+           "turning_radius"]
