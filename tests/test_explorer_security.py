@@ -127,13 +127,52 @@ def test_a_stalled_client_is_disconnected(httpd, data):
     s.close()
 
 
-def test_concurrent_connections_are_capped(httpd, monkeypatch):
-    monkeypatch.setattr(explorer.Handler, "timeout", 60.0)  # the idle ones hold their slots for the whole test
+def test_connections_that_drip_their_headers_hold_no_slot(httpd, monkeypatch):
+    # slowloris: as many connections as there are slots, each with headers that never end, no longer lock out a
+    # real request (a slot is taken once the headers are complete)
+    monkeypatch.setattr(explorer.Handler, "timeout", 60.0)
     idle = [_open(httpd) for _ in range(explorer.MAX_CONNECTIONS)]
     for s in idle:
-        s.sendall(b"GET / HTTP/1.1\r\n")  # each holds a slot until its timeout
-    # every idle connection has its thread (the server's own count, notified as it changes)
+        s.sendall(b"GET / HTTP/1.1\r\nX-Drip: a")
+    assert httpd.wait_for(lambda: httpd.open == explorer.MAX_CONNECTIONS, 30)  # each has its thread, reading
+    assert httpd.busy == 0
+    code, _ = request(httpd, "POST", "/api/simulate", SIM)
+    assert code == 200
+    for s in idle:
+        s.close()
+
+
+def test_requests_beyond_the_slots_are_answered_503_after_their_body_is_read(httpd, monkeypatch):
+    monkeypatch.setattr(explorer.Handler, "timeout", 60.0)  # the holders wait for bodies that never come
+    port = httpd.server_address[1]
+    head = (b"POST /api/simulate HTTP/1.1\r\nHost: 127.0.0.1:%d\r\nContent-Type: application/json\r\n"
+            b"X-Ntrailer-Token: %s\r\nContent-Length: %d\r\n\r\n")
+    holders = [_open(httpd) for _ in range(explorer.MAX_CONNECTIONS)]
+    for s in holders:
+        s.sendall(head % (port, httpd.token.encode(), 100))  # headers complete: each takes a slot
     assert httpd.wait_for(lambda: httpd.busy == explorer.MAX_CONNECTIONS, 30)
+    body = json.dumps(SIM).encode() + b" " * 200_000  # a large body, sent whole: read before the answer
+    extra = _open(httpd)
+    extra.settimeout(30)
+    extra.sendall(head % (port, httpd.token.encode(), len(body)) + body)
+    got = b""
+    while b"\r\n\r\n" not in got or not got.rstrip().endswith(b"}"):
+        chunk = extra.recv(65536)
+        if not chunk:
+            break
+        got += chunk
+    assert got.startswith(b"HTTP/1.0 503") or got.startswith(b"HTTP/1.1 503"), got[:80]
+    assert b"is serving 8 requests" in got
+    for s in holders + [extra]:
+        s.close()
+
+
+def test_open_connections_are_capped(httpd, monkeypatch):
+    monkeypatch.setattr(explorer.Handler, "timeout", 60.0)
+    idle = [_open(httpd) for _ in range(explorer.MAX_OPEN)]
+    for s in idle:
+        s.sendall(b"GET / HTTP/1.1\r\n")
+    assert httpd.wait_for(lambda: httpd.open == explorer.MAX_OPEN, 30)
     extra = _open(httpd)
     extra.sendall(b"GET / HTTP/1.1\r\nHost: 127.0.0.1:%d\r\n\r\n" % httpd.server_address[1])
     assert extra.recv(4096).startswith(b"HTTP/1.0 503")
@@ -180,7 +219,7 @@ def test_a_run_stops_when_its_client_disconnects(httpd):
 @pytest.mark.parametrize("after_start", [True, False], ids=["after the thread began", "before it began"])
 def test_a_signal_inside_thread_start_reaches_the_server_loop(monkeypatch, after_start):
     """Ctrl-C or SIGTERM landing inside ``Thread.start`` while a request is handed to its thread: the
-    interrupt leaves ``process_request`` as it is (the loop then stops), and the connection slot is
+    interrupt leaves ``process_request`` as it is (the loop then stops), and the connection's place is
     released exactly once, by whichever side holds it. It once came out as "Semaphore released too many
     times", which the server loop swallowed: SIGTERM then left the explorer running."""
     srv = explorer.ExplorerServer(("127.0.0.1", 0), explorer.Handler, token="t")
@@ -199,9 +238,9 @@ def test_a_signal_inside_thread_start_reaches_the_server_loop(monkeypatch, after
         with pytest.raises(KeyboardInterrupt):
             srv.process_request(a, ("127.0.0.1", 1))
         monkeypatch.setattr(threading.Thread, "start", real_start)
-        assert srv.busy == 0
-        taken = [srv.slots.acquire(blocking=False) for _ in range(explorer.MAX_CONNECTIONS + 1)]
-        assert taken.count(True) == explorer.MAX_CONNECTIONS  # every slot back, none twice
+        assert srv.open == 0 and srv.busy == 0
+        taken = [srv.connections.acquire(blocking=False) for _ in range(explorer.MAX_OPEN + 1)]
+        assert taken.count(True) == explorer.MAX_OPEN  # every place back, none twice
     finally:
         a.close()
         b.close()

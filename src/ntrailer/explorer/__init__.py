@@ -22,8 +22,10 @@ port and, when it has one, a same-origin ``Origin``; API bodies must be ``applic
 (so no other web page can make the server work, and DNS rebinding cannot read it). Each
 simulation is bounded by :data:`LIMITS` (``n``, saved samples, wall time), and is cancelled when
 its client disconnects or the same page starts a new run. Sockets time out after
-:data:`SOCKET_TIMEOUT_S` (a whole request must arrive within :data:`REQUEST_DEADLINE_S`) and at most
-:data:`MAX_CONNECTIONS` requests are served at once.
+:data:`SOCKET_TIMEOUT_S` (a whole request must arrive within :data:`REQUEST_DEADLINE_S`); at most
+:data:`MAX_OPEN` connections are read at once, and a request takes one of the :data:`MAX_CONNECTIONS` slots only
+once its headers are complete (a client that drips its headers holds no slot), or is answered 503 after its body
+(bounded) has been read.
 
 What goes where: :mod:`ntrailer.explorer.api` holds one function per endpoint (a new endpoint is one
 function there and one entry in ``ROUTES`` here), :mod:`ntrailer.explorer.sessions` the live drives and the
@@ -55,6 +57,8 @@ SOCKET_TIMEOUT_S = 10.0
 #: A whole request (request line, headers and body) must arrive within this many seconds, however it drips.
 REQUEST_DEADLINE_S = 20.0
 MAX_CONNECTIONS = 8
+#: Connections read at once (each until its request's headers are complete, or its deadline).
+MAX_OPEN = 64
 
 
 def _plan(payload: dict[str, Any]) -> dict[str, Any]:
@@ -83,10 +87,44 @@ class Handler(BaseHTTPRequestHandler):
         self._watch = threading.Timer(REQUEST_DEADLINE_S, self._cut)
         self._watch.daemon = True
         self._watch.start()
+        self._slot = False
         try:
             super().handle_one_request()
         finally:
             self._watch.cancel()
+            if self._slot:
+                self._slot = False
+                self.server.give_slot()
+
+    def parse_request(self) -> bool:
+        """The request line and headers have arrived: take a slot (or answer 503, its body read first)."""
+        if not super().parse_request():
+            return False
+        if not self.server.take_slot():
+            self._drain()
+            self.close_connection = True
+            self._json(503, {"error": f"the explorer is serving {MAX_CONNECTIONS} requests; try again in a moment",
+                             "field": None})
+            return False
+        self._slot = True
+        return True
+
+    def _drain(self) -> None:
+        """Read a refused request's body (at most MAX_BODY bytes, within the deadline), so that its client reads the
+        answer instead of a reset connection."""
+        try:
+            length = int(self.headers.get("Content-Length") or 0)
+        except ValueError:
+            return
+        left = min(max(length, 0), MAX_BODY)
+        try:
+            while left > 0:
+                chunk = self.rfile.read(min(left, 65536))
+                if not chunk:
+                    break
+                left -= len(chunk)
+        except OSError:
+            pass
 
     def _cut(self) -> None:
         self.close_connection = True
@@ -248,12 +286,14 @@ class ExplorerServer(ThreadingHTTPServer):
 
         self.token = token
         self.drives = DriveSessions()  #: one live drive per page (the drive mode)
-        self.slots = threading.BoundedSemaphore(MAX_CONNECTIONS)
+        self.slots = threading.BoundedSemaphore(MAX_CONNECTIONS)  #: requests served at once (headers complete)
+        self.connections = threading.BoundedSemaphore(MAX_OPEN)  #: connections read at once
         self._runs: dict[str, int] = {}
         self._lock = threading.Lock()
         self.active: dict[str, int] = {}  #: simulations running now, per page
         self.cancelled = 0  #: simulations stopped early (client gone, replaced, over time)
-        self.busy = 0  #: requests being served now
+        self.busy = 0  #: requests being served now (each holds a slot)
+        self.open = 0  #: connections being read or served now
         self.changed = threading.Condition(self._lock)  #: notified whenever the counters above change
 
     def wait_for(self, predicate: Callable[[], bool], timeout: float) -> bool:
@@ -283,15 +323,26 @@ class ExplorerServer(ThreadingHTTPServer):
             return
         super().handle_error(request, client_address)
 
-    def process_request(self, request, client_address):
+    def take_slot(self) -> bool:
+        """Take one of the MAX_CONNECTIONS slots for a request whose headers are complete (False: none free)."""
         if not self.slots.acquire(blocking=False):
+            return False
+        self._count("busy")
+        return True
+
+    def give_slot(self) -> None:
+        self._count("busy", delta=-1)
+        self.slots.release()
+
+    def process_request(self, request, client_address):
+        if not self.connections.acquire(blocking=False):
             try:
                 request.sendall(b"HTTP/1.0 503 Service Unavailable\r\nContent-Length: 0\r\n\r\n")
             except OSError:
                 pass
             self.shutdown_request(request)
             return
-        self._count("busy")
+        self._count("open")
         # the slot belongs to whoever takes ``claim`` first: the request's thread once it runs, or this
         # thread if starting it fails (a signal can land inside Thread.start, after the thread began:
         # releasing the slot twice then raised ValueError, which the server swallowed with the signal)
@@ -305,8 +356,8 @@ class ExplorerServer(ThreadingHTTPServer):
             threading.Thread(target=run, daemon=self.daemon_threads).start()
         except BaseException:
             if claim.acquire(blocking=False):
-                self._count("busy", delta=-1)
-                self.slots.release()
+                self._count("open", delta=-1)
+                self.connections.release()
                 self.shutdown_request(request)
             raise
 
@@ -314,8 +365,8 @@ class ExplorerServer(ThreadingHTTPServer):
         try:
             super().process_request_thread(request, client_address)
         finally:
-            self._count("busy", delta=-1)
-            self.slots.release()
+            self._count("open", delta=-1)
+            self.connections.release()
 
     def run_latest(self, client: str, payload: Any, gone: Callable[[], bool]) -> dict[str, Any]:
         """Simulate for ``client``; a newer request of the same client cancels this one."""
