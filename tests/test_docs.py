@@ -40,7 +40,9 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.plan.samples", "ntrailer.plan.sampled", "ntrailer.engines.stepping", "ntrailer.gym",
             "ntrailer.gym.task", "ntrailer.gym.bay", "ntrailer.gym.vector", "ntrailer.gym.render", "ntrailer.plan.commonroad", "ntrailer.kinematic",
             "ntrailer.kinematic_simulation", "ntrailer.engines.kinematic_engine", "ntrailer.plan.scenes",
-            "ntrailer.analysis.grip", "ntrailer.export"]
+            "ntrailer.analysis.grip", "ntrailer.export", "ntrailer.engines.arc_batch", "ntrailer.plan.search",
+            "ntrailer.plan.search.world", "ntrailer.plan.search.primitives", "ntrailer.plan.search.hybrid_astar",
+            "ntrailer.plan.pipeline"]
 
 #: the front-ends: they parse, call the library and format; documented by their --help and the guide
 FRONT_ENDS = ("ntrailer.cli", "ntrailer.explorer", "ntrailer.interrupts")  # explorer.api and explorer.drive with it

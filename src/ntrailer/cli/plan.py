@@ -224,7 +224,7 @@ def plan(
     def optimal():
         from .. import presets as real
         from ..plan.optimal import scene
-        from ..plan.pipeline import SEARCH_CHOICES, blocked, plan_scene
+        from ..plan.pipeline import SEARCH_CHOICES, plan_scene
 
         # the flat planner's flags have no meaning here: refuse them rather than ignore them
         flat_only = {"--waypoints": waypoints, "--maneuver": maneuver, "--width": width, "--length": length,
@@ -278,7 +278,7 @@ def plan(
         if mode not in SEARCH_CHOICES:
             raise NTrailerError(f"--search {mode!r}: one of {', '.join(SEARCH_CHOICES)}", field="search", value=mode,
                                 allowed=", ".join(SEARCH_CHOICES))
-        if not quiet and (mode == "on" or (mode == "auto" and blocked(vehicle, problem))):
+        if not quiet and mode == "on":
             typer.echo("searching a path among the obstacles (hybrid A*), then optimising from it", err=True)
         ds = plan_scene(vehicle, problem, search_mode=mode, inputs=passive, allow_infeasible=allow_infeasible,
                         **({} if time_limit is None else {"time_limit": time_limit}))
@@ -319,6 +319,9 @@ def plan(
                    f"{info['accuracy']:.2g}, open loop the controls stray {info['open_loop_deviation']:.2g}"
                    + ("" if feas["feasible"] else "; INFEASIBLE (kept: --allow-infeasible)"))
         for st in stages:
+            if st["stage"] == "straight":
+                typer.echo(f"from the straight-line start: {st['failed'].split(';')[0]} ({st['seconds']:.2g} s); "
+                           "searched a path instead")
             if st["stage"] == "search":
                 typer.echo(f"search: a path of {st['length']:.4g} with {st['cusps']} direction change(s), "
                            f"{st['expansions']} expansions, {st['seconds']:.2g} s")

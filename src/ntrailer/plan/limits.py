@@ -278,12 +278,18 @@ def clearances(footprints, t: np.ndarray, points: np.ndarray, headings: np.ndarr
             "y": float(Y[sample, body]), "body": int(body), "obstacle": int(obstacle[at])}
 
 
-def refuse(feasibility: Feasibility) -> None:
+#: What a flat plan's user can change when one is refused (``refuse``'s default advice).
+FLAT_ADVICE = "relax the maneuver (a larger radius, a longer run, a lower speed)"
+
+
+def refuse(feasibility: Feasibility, advice: str = FLAT_ADVICE) -> None:
     """Raise the binding limit of an infeasible plan as an :class:`~ntrailer.errors.NTrailerError`.
 
     Parameters
     ----------
     feasibility : Feasibility
+    advice : str
+        What the planner that made the plan reads and the user may change (default: a flat plan's).
 
     Raises
     ------
@@ -297,6 +303,6 @@ def refuse(feasibility: Feasibility) -> None:
     if feasibility.feasible:
         return
     b = feasibility.limits[feasibility.binding]
-    raise NTrailerError(feasibility.message() + "; relax the maneuver (a larger radius, a longer run, a lower speed) "
-                        "or pass allow_infeasible (--allow-infeasible) to keep it, marked", field=feasibility.binding,
+    raise NTrailerError(feasibility.message() + f"; {advice} or pass allow_infeasible (--allow-infeasible) to keep it, "
+                        "marked", field=feasibility.binding,
                         value=b["worst"], allowed=f"<= {b['limit']:.6g}")

@@ -70,6 +70,11 @@ from .scenes import SCENE_KEYS, SCENES, Scene, check_scene, load_scene, nearest_
 __all__ = ["OptimalPlan", "optimal_plan", "default_footprints", "replay_controls", "state_of", "TIME_LIMIT"]
 
 
+#: What an optimal plan's user can change when one is refused between its nodes (and, from the straight-line start,
+#: the search first).
+OPTIMAL_ADVICE = "give the obstacles more room, relax the scene's [limits], or plan on a finer mesh (max_intervals)"
+SEARCH_ADVICE = "start from a path searched among the obstacles (search on, --search on), "
+
 #: The fraction of a state limit (the steering lock, the jack-knife limit) the collocation keeps free: its bounds
 #: hold at the collocation points, and this keeps the motion between them within the limit.
 STATE_SLACK = 5e-3
@@ -718,7 +723,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     out.update(obstacles=sc.obstacles, footprints=fp, fine=fine)
     feas = check_limits(vehicle, out, sc.limits)
     if not feas.feasible and not allow_infeasible:
-        refuse(feas)
+        refuse(feas, (SEARCH_ADVICE if sc.guess is None else "") + OPTIMAL_ADVICE)
     start = {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(sc.start).items() if v is not None}
     run.attrs.update({"engine": "optimal", "optimal": json.dumps(info.to_dict()), "feasible": int(feas.feasible),
                       "start": json.dumps(start),

@@ -10,9 +10,11 @@ cannot find its way round an obstacle that stands between them. :func:`plan_scen
    the steering's rate read off the path: a whole guess of the states and controls;
 3. **the inertial plan** (:func:`ntrailer.plan.optimal.optimal_plan`) warm-started from that guess.
 
-``search="auto"`` searches when an obstacle stands between the start and the goal (the band a body's width wide
-from the last axle's start to its goal touches one); ``"on"`` always, ``"off"`` never (the straight-line start of
-§14). Each stage's time and result are in the plan's ``attrs["stages"]``."""
+``search="auto"`` (the default) plans from §14's straight-line start first and searches where that plan fails or
+breaks a limit or a wall between its nodes (an obstacle between the start and the goal: :func:`blocked` says
+whether one stands in the band between them), so that every scene the straight start plans is planned as before;
+``"on"`` always searches first, ``"off"`` never. Each stage's time and result are in the plan's
+``attrs["stages"]``."""
 
 from __future__ import annotations
 
@@ -24,11 +26,11 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import field_error
+from ..errors import NTrailerError, field_error
 from ..vehicle import Vehicle
 from .optimal import optimal_plan
 from .scenes import check_scene
-from .search import body_poses, search
+from .search import goal_pose_of_b0, search
 
 __all__ = ["plan_scene", "path_guess", "blocked", "SEARCH_CHOICES"]
 
@@ -37,8 +39,9 @@ SEARCH_CHOICES = ("auto", "on", "off")
 
 
 def blocked(vehicle: Vehicle, sc) -> bool:
-    """Whether an obstacle stands between the start and the goal: the straight band, the widest body wide, from the
-    last axle's start to its goal touches one (exact, shapely).
+    """Whether an obstacle stands between the start and the goal: the straight band, the widest body wide, from B0's
+    axle at the start to where it is at the goal (:func:`ntrailer.plan.search.goal_pose_of_b0`) touches one (exact,
+    shapely). Walls beside the goal (a bay's) do not count: B0 stops outside them.
 
     Parameters
     ----------
@@ -64,8 +67,8 @@ def blocked(vehicle: Vehicle, sc) -> bool:
         return False
     z0 = sc.start.vector(vehicle)
     n = vehicle.n
-    ax, ay, _ = body_poses(vehicle, np.concatenate([[z0[n + 2], z0[n + 3], z0[n + 4]], z0[2 : 2 + n]]))
-    band = shapely.LineString([(float(ax[-1]), float(ay[-1])), sc.goal[:2]]).buffer(
+    gx, gy, _ = goal_pose_of_b0(vehicle, sc.goal, sc.goal_alpha)
+    band = shapely.LineString([(float(z0[n + 2]), float(z0[n + 3])), (gx, gy)]).buffer(
         0.5 * float(np.max(vehicle.footprints[:, 2])))
     return any(band.intersects(shapely.Polygon(p)) for p in sc.obstacles)
 
@@ -155,15 +158,17 @@ def path_guess(vehicle: Vehicle, path, sc, *, samples: int = 60):
 
 def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_options: dict | None = None,
                intervals: int | None = None, **optimal: Any):
-    """Plan ``sc``: the search and its timing first where ``search_mode`` asks for them, then the optimal plan (see the
-    module docstring).
+    """Plan ``sc``: the optimal plan, from the search's path where ``search_mode`` asks for it (see the module
+    docstring).
 
     Parameters
     ----------
     vehicle : Vehicle
     sc : Scene
     search_mode : {"auto", "on", "off"}
-        ``"auto"``: search when :func:`blocked`.
+        ``"off"``: the straight-line start only; ``"on"``: the search's path first; ``"auto"``: the straight-line
+        start first and, where its plan fails or breaks a limit or a wall (``allow_infeasible`` or not), the search's
+        path (the straight attempt's time and failure are recorded as a stage).
     search_options : dict, optional
         Keywords for :func:`ntrailer.plan.search.search`.
     intervals : int, optional
@@ -195,27 +200,50 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
     """
     if search_mode not in SEARCH_CHOICES:
         raise field_error("search", search_mode, f"one of {', '.join(SEARCH_CHOICES)}")
-    stages, found = [], None
     footprints = optimal.get("footprints")
     check_scene(vehicle, sc, vehicle.footprints if footprints is None else np.asarray(footprints, float))
-    if search_mode == "on" or (search_mode == "auto" and sc.guess is None and blocked(vehicle, sc)):
+    stages: list[dict] = []
+    kept = None  # the straight-line attempt's plan, where it was kept although infeasible
+    if search_mode == "off" or sc.guess is not None:
+        return _optimal(vehicle, sc, intervals, optimal, stages)
+    if search_mode == "auto":
+        t0 = time.perf_counter()
+        try:
+            ds = _optimal(vehicle, sc, intervals, optimal, stages)
+        except NTrailerError as e:
+            if e.field == "time_limit":
+                raise
+            stages.append({"stage": "straight", "seconds": time.perf_counter() - t0, "failed": str(e)})
+        else:
+            if int(ds.attrs["feasible"]):
+                return ds
+            kept, stages = ds, [{**stages[-1], "stage": "straight", "failed": "infeasible (kept)"}]
+    try:
         found = search(vehicle, sc, footprints=footprints, **(search_options or {}))
-        stages.append({"stage": "search", "seconds": found.seconds, "length": found.length, "cusps": found.cusps,
-                       "expansions": found.expansions, "nodes": found.nodes, "cost": found.cost})
-        guess = path_guess(vehicle, found, sc)
-        sc = dataclasses.replace(sc, guess=guess)
-        if intervals is None:
-            intervals = max(40, 16 * (found.cusps + 1))
-    t0 = time.perf_counter()
+    except NTrailerError:
+        if kept is not None:  # allow_infeasible: the straight attempt's plan stands, marked
+            kept.attrs["stages"] = json.dumps(stages)
+            return kept
+        raise
+    stages.append({"stage": "search", "seconds": found.seconds, "length": found.length, "cusps": found.cusps,
+                   "expansions": found.expansions, "nodes": found.nodes, "cost": found.cost})
+    guess = path_guess(vehicle, found, sc)
+    ds = _optimal(vehicle, dataclasses.replace(sc, guess=guess),
+                  max(40, 16 * (found.cusps + 1)) if intervals is None else intervals, optimal, stages)
+    ds.attrs["search"] = json.dumps(found.summary())
+    return ds
+
+
+def _optimal(vehicle: Vehicle, sc, intervals, optimal: dict, stages: list):
+    """The optimal plan of ``sc`` (its stage appended to ``stages`` and written into its attributes)."""
     kw = dict(optimal)
     if intervals is not None:
         kw["intervals"] = intervals
         kw["max_intervals"] = max(kw.get("max_intervals", 160), intervals)
+    t0 = time.perf_counter()
     ds = optimal_plan(vehicle, sc, **kw)
     info = json.loads(ds.attrs["optimal"])
     stages.append({"stage": "inertial", "seconds": time.perf_counter() - t0, "objective": info["objective"],
-                   "duration": info["duration"], "iterations": info["iterations"]})
+                   "duration": info["duration"], "iterations": info["iterations"], "feasible": int(ds.attrs["feasible"])})
     ds.attrs["stages"] = json.dumps(stages)
-    if found is not None:
-        ds.attrs["search"] = json.dumps(found.summary())
     return ds

@@ -70,6 +70,15 @@ class SearchPath(Record):
         Whether the path ends with a Reeds-Shepp expansion.
     radius : float
         The turning radius the search used.
+
+    Examples
+    --------
+    >>> from ntrailer import State, Vehicle
+    >>> from ntrailer.plan.scenes import Scene
+    >>> p = search(Vehicle(mass=[1.0], inertia=[1.0], wheelbase=1.0), Scene(start=State(s=0.0, steer=0.0),
+    ...                                                                    goal=(3.0, 0.0, 0.0)))
+    >>> round(p.length, 9), p.cusps
+    (3.0, 0)
     """
 
     states: np.ndarray

@@ -32,6 +32,12 @@ class Primitives:
         B0's arc length per primitive.
     sigma : array, shape (S,)
         The arc lengths (from 0 to ``step``) where each primitive is sampled.
+
+    Examples
+    --------
+    >>> p = Primitives(np.array([0.0]), np.array([1.0]), 1.0, np.array([0.0, 1.0]))
+    >>> p.step
+    1.0
     """
 
     kappa: np.ndarray
@@ -84,6 +90,11 @@ def primitives(radius: float, step: float, spacing: float, *, curvatures: int = 
     Returns
     -------
     Primitives
+
+    Raises
+    ------
+    NTrailerError
+        Fewer than 2 curvatures.
 
     Examples
     --------
@@ -139,6 +150,16 @@ class Expander:
     world : World
     alpha_max : float
         The jack-knife limit ``pi/2 - margin`` (rad).
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> from ntrailer.plan.search.world import World
+    >>> v = convoy(1)
+    >>> ex = Expander(v, primitives(2.0, 0.5, 0.25), World([], v.footprints, (-9, -9, 9, 9), 0.25), 1.3)
+    >>> Z, ok = ex.expand(np.zeros(4))
+    >>> Z.shape, bool(ok.all())      # 10 arcs, 3 samples each, all free in an empty world
+    ((10, 3, 4), True)
     """
 
     def __init__(self, vehicle: Vehicle, prims: Primitives, world, alpha_max: float) -> None:
