@@ -116,3 +116,40 @@ def after_first_chunk(signum: int = signal.SIGINT) -> None:
         return out
 
     common.ProgressBar.__call__ = call
+
+
+def inside_xla(signum: int = signal.SIGTERM, piece: int = 1, where: str = "run") -> None:
+    """Signal from another thread while the main thread is inside JAX's compiled solve (``where="run"``, at its
+    ``piece``-th call) or inside XLA's compile (``where="compile"``): the helper thread waits for the main thread to
+    reach the call, then signals at once, so the signal lands inside native code, not between bytecodes."""
+    import threading
+
+    from ntrailer.engines import jax_engine
+
+    orig = jax_engine._compiled
+    reached = threading.Event()
+    calls = [0]
+
+    def fire():
+        reached.wait()
+        os.kill(os.getpid(), signum)
+
+    threading.Thread(target=fire, daemon=True).start()
+
+    class Exe:
+        def __init__(self, exe):
+            self.exe = exe
+
+        def __call__(self, *args):
+            calls[0] += 1
+            if calls[0] == piece:
+                reached.set()
+            return self.exe(*args)
+
+    def compiled(*args, **kwargs):
+        if where == "compile" and not reached.is_set():
+            reached.set()
+        exe, seconds = orig(*args, **kwargs)
+        return Exe(exe), seconds
+
+    jax_engine._compiled = compiled

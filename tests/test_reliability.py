@@ -589,6 +589,21 @@ def test_a_signal_inside_ipopt_is_an_interrupt_not_a_failed_plan(tmp_path, signu
     assert "no plan" not in res.stderr and os.listdir(tmp_path) == []
 
 
+@pytest.mark.parametrize("where,signum", [("compile", signal.SIGTERM), ("run", signal.SIGTERM), ("run", signal.SIGINT)],
+                         ids=["SIGTERM inside XLA's compile", "SIGTERM inside the compiled solve",
+                              "SIGINT inside the compiled solve"])
+def test_a_signal_inside_jaxs_native_code_ends_the_run_with_its_code_and_one_line(tmp_path, where, signum):
+    # the report: SIGTERM 5-7 s into a jax run printed the line, then died by SIGSEGV (139) in 3 of 5 trials
+    args = ["simulate", "--engine", "jax", "--n", "3", "--t-final", "300", "--out", "j.nc", "--plot", "j.png",
+            "--quiet"]
+    res = hooked(f"import interrupt_hooks as h; h.inside_xla({int(signum)}, 1, {where!r}); h.cli(*{args!r})",
+                 tmp_path, timeout=300)
+    assert res.returncode == 128 + signum, res.stderr
+    word = "interrupted" if signum == signal.SIGINT else "terminated"
+    assert res.stderr.strip().splitlines() == [f"error: {word}; no output was written"], res.stderr
+    assert os.listdir(tmp_path) == []
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_an_interrupted_sweep_says_in_one_line_that_it_kept_its_store_and_resumes(tmp_path, signum):
     # the report: 3-61 lines of the cluster's shutdown on stderr, and "no output was written" beside a partial store

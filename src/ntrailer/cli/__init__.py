@@ -10,6 +10,7 @@ SIGTERM at any moment (even while a library is importing) ends with one line and
 
 from __future__ import annotations
 
+import os
 import sys
 
 __all__ = ["app", "main", "parse_floats", "run_guarded", "ProgressBar", "show_progress"]
@@ -57,6 +58,11 @@ def main(argv: list[str] | None = None) -> None:  # console-script entry point
             code = _interrupted(None)
         else:
             raise
+    if signals.reported():  # a signal ended the run, its line printed and every output cleaned up: skip the
+        # interpreter's teardown, where native libraries' threads (XLA's) may crash on the way out and turn 143 into 139
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
     sys.exit(code)
 
 
