@@ -30,7 +30,11 @@ program:
   exactly); the last axle's distance from the next node is
   the interval's local error, their sum the mesh's error, and the mesh is doubled (warm-started) until that
   is below ``accuracy`` times the path length or ``max_intervals`` is reached (``attrs["optimal"]``'s
-  ``refinement`` lists each mesh). The plan's Trajectory is those integrated intervals joined. The controls
+  ``refinement`` lists each mesh). A mesh whose integrated plan breaks a limit or touches a wall between its
+  nodes (the check below) is solved again (at most ``SAFETY_ROUNDS`` times; its round is marked ``"safety"`` with
+  what it broke): on a doubled mesh while ``max_intervals`` allows, with the broken bound held inside the limit by
+  twice the excess, or the discs kept off the touched obstacle by twice the depth; a plan is refused for a
+  between-node violation only where those rounds could not remove it. The plan's Trajectory is those integrated intervals joined. The controls
   integrated from the start without feedback are reported too (``open_loop_deviation``): forward motion
   stays on the plan, reversing is unstable and drifts;
 * **safety**: every body's exact rectangle is checked against every obstacle on the integrated plan and between
@@ -69,6 +73,10 @@ from .scenes import SCENE_KEYS, SCENES, Scene, check_scene, load_scene, nearest_
 
 __all__ = ["OptimalPlan", "optimal_plan", "default_footprints", "replay_controls", "state_of", "TIME_LIMIT"]
 
+
+#: The most safety rounds of a plan: each refines the mesh (while ``max_intervals`` allows) and keeps the limit or
+#: the wall that its plan broke between nodes a little further off.
+SAFETY_ROUNDS = 4
 
 #: What an optimal plan's user can change when one is refused between its nodes (and, from the straight-line start,
 #: the search first).
@@ -182,8 +190,14 @@ class OptimalPlan(Record):
 class _Transcription:
     """The nonlinear program of one scene on one mesh (see the module docstring)."""
 
-    def __init__(self, vehicle: Vehicle, sc: Scene, N: int, footprints: np.ndarray, drag=None, axle_force=None):
+    def __init__(self, vehicle: Vehicle, sc: Scene, N: int, footprints: np.ndarray, drag=None, axle_force=None,
+                 pad=None, tight=None):
         import casadi as ca
+
+        #: the safety rounds' tightening: room added to every disc's radius per obstacle, and each state limit's
+        #: factor (``jackknife``, ``steer``, ``speed``), where the plan broke one between its nodes
+        self.pad = np.zeros(len(sc.obstacles)) if pad is None else np.asarray(pad, float)
+        self.tight = {"jackknife": 1.0, "steer": 1.0, "speed": 1.0, **(tight or {})}
 
         self.ca, self.v, self.sc, self.N = ca, vehicle, sc, N
         n = vehicle.n
@@ -294,7 +308,7 @@ class _Transcription:
             # points: keep STATE_SLACK inside the limits, so that the motion between them (and the replay's,
             # integrated from the controls) stays within them too
             if v.steered:
-                dmax = (1 - STATE_SLACK) * use * v.steer_max
+                dmax = (1 - STATE_SLACK) * use * v.steer_max * self.tight["steer"]
                 con(f"steer_{tag}", opti.bounded(-dmax, S[1, :], dmax), tau, bounded=S[1, :])
         if v.steered:  # the angle is quadratic on each interval (its rate linear): bounded at eighths of it too
             for j in range(1, 8):
@@ -302,12 +316,12 @@ class _Transcription:
                 d = Z[1, :-1] + U[1, :-1] * tj + (U[1, 1:] - U[1, :-1]) * tj**2 / (2 * h)
                 con(f"steer_eighth_{j}", opti.bounded(-dmax, d, dmax), nodes[:-1] + j / (8 * N), bounded=d)
         if n:  # the jack-knife limit |alpha_k| <= pi/2 - margin (spec §14), for either kind of tractor
-            amax = (1 - STATE_SLACK) * (0.5 * math.pi - lim.jackknife)
+            amax = (1 - STATE_SLACK) * (0.5 * math.pi - lim.jackknife) * self.tight["jackknife"]
             for S, tag, tau in ((Z, "nodes", nodes), (Zc, "mids", mids)):
                 con(f"jackknife_{tag}", opti.bounded(-amax, S[2 : 2 + n, :], amax), tau, bounded=S[2 : 2 + n, :])
         uc = self.poses.map(N)(Zc)[3]  # B0's speed at the midpoints too: the motion between nodes
         if lim.max_speed is not None:  # every axle's speed, at nodes and midpoints
-            vmax = (1 - STATE_SLACK) * lim.max_speed
+            vmax = (1 - STATE_SLACK) * lim.max_speed * self.tight["speed"]
             for S, tag, tau in ((self.speeds.map(N + 1)(Z), "nodes", nodes), (self.speeds.map(N)(Zc), "mids", mids)):
                 con(f"speed_{tag}", opti.bounded(-vmax, S, vmax), tau, bounded=S)
         for speed, tag, tau in ((u0, "nodes", nodes), (uc, "mids", mids)):
@@ -330,7 +344,7 @@ class _Transcription:
                 cy = Y[k, cols] + d * ca.sin(H[k, cols])
                 tau = nodes[cols]
                 con(f"sep_{o}_{j}_normal", S[0, :] ** 2 + S[1, :] ** 2 <= 1, tau)
-                con(f"sep_{o}_{j}_disc", S[0, :] * cx + S[1, :] * cy - S[2, :] >= r, tau)
+                con(f"sep_{o}_{j}_disc", S[0, :] * cx + S[1, :] * cy - S[2, :] >= r + self.pad[o], tau)
                 for q, (vx, vy) in enumerate(poly):
                     con(f"sep_{o}_{j}_vertex_{q}", S[0, :] * vx + S[1, :] * vy - S[2, :] <= 0, tau)
                 seps.append((S, poly, k, d, cols, f"sep_{o}_{j}"))
@@ -663,6 +677,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     if inputs is not None:
         drag, axle = drag_force_arrays(inputs.for_vehicle(vehicle.n), vehicle.n)
     N, prev, rounds, total = int(intervals), None, [], 0.0
+    pad, tight = np.zeros(len(sc.obstacles)), {"jackknife": 1.0, "steer": 1.0, "speed": 1.0}
     while sc.guess is None and N // 2 >= COARSEST:  # without a guess, the continuation's coarse meshes first:
         N //= 2  # intervals / 2, / 4, ... down to COARSEST
     limit = moderate("time_limit", time_limit)
@@ -674,7 +689,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
         if left <= 0:
             raise NTrailerError(f"no plan within time_limit = {limit:g} s (it was refining a mesh of {N} intervals); "
                                 "allow more time, or simplify the scene", field="time_limit", value=limit)
-        tr = _Transcription(vehicle, sc, N, fp, drag, axle)
+        tr = _Transcription(vehicle, sc, N, fp, drag, axle, pad, tight)
         sol, solves = _solve_mesh(tr, _guess(vehicle, sc, N, prev), max_iter, min(max_cpu_s, left),
                                   NEAR * float(np.sum(fp[:, :2])))
         total += sum(s_["seconds"] for s_ in solves)
@@ -700,9 +715,22 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
         rounds.append({"intervals": N, "iterations": sum(s_["iterations"] for s_ in solves),
                        "seconds": sum(s_["seconds"] for s_ in solves), "solves": len(solves), "stage": "refinement",
                        "accuracy": err, "relative_accuracy": err / length, "max_local_error": float(np.max(local))})
-        if err <= accuracy * length or 2 * N > max_intervals:
+        if err > accuracy * length and 2 * N <= max_intervals:
+            N *= 2
+            continue
+        # safe at every instant: a limit or a wall broken between the nodes (on the fine run) refines the mesh where
+        # it can, until the plan holds everywhere or max_intervals is reached
+        safe = _check(vehicle, run, sc, fp)
+        if safe.feasible or len([r for r in rounds if r["stage"] == "safety"]) >= SAFETY_ROUNDS:
             break
-        N *= 2
+        rounds[-1]["stage"], rounds[-1]["broken"] = "safety", safe.binding
+        worst = safe.limits[safe.binding]
+        if safe.binding == "clearance":  # the discs kept further off the obstacle that was touched
+            pad[worst["obstacle"]] += 2 * abs(worst["worst"]) + 1e-3 * float(np.max(fp[:, 2]))
+        elif safe.binding in tight:  # the bound held a little inside the limit, by twice the excess
+            tight[safe.binding] *= max(1 - 2 * abs(worst["margin"]) / max(abs(worst["limit"]), 1e-300), 0.5)
+        if 2 * N <= max_intervals:
+            N *= 2
     # the controls replayed open loop from the start: forward motion follows the plan, reversing drifts (reported)
     loop = replay_controls(vehicle, sol, sc.start, dt=T / (N * m), inputs=inputs)
     drift = float(np.max(np.hypot(loop.axle_x.values[:, -1] - run.axle_x.values[:, -1],
@@ -735,6 +763,17 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
                                                "max_speed": sc.limits.max_speed, "max_torque": sc.max_torque,
                                                "steer_reserve": sc.limits.steer_reserve}})})
     return run
+
+
+def _check(vehicle: Vehicle, run, sc: Scene, fp: np.ndarray):
+    """Every limit and every wall on an integrated plan ``run``, its samples and the instants between them."""
+    out = {"time": run.time.values, "alpha": run.alpha.values,
+           "points": np.stack([run.axle_x.values, run.axle_y.values], -1), "force": run.force.values,
+           "axle_speed": run.axle_speed.values, "obstacles": sc.obstacles, "footprints": fp,
+           "headings": run.heading.values}
+    if vehicle.steered:
+        out.update(steer=run.steer.values, steer_rate=run.steer_rate.values)
+    return check_limits(vehicle, out, sc.limits)
 
 
 def _solve_mesh(tr: _Transcription, guess: dict, max_iter: int, max_cpu_s: float, near: float) -> tuple[dict, list]:
