@@ -135,15 +135,18 @@ def yard():
     return car, scene("yard", car)
 
 
-def test_the_yard_plans_with_the_search_and_not_without_it(yard):
-    # a building between start and bay: from the straight line, IPOPT ends in a plan through the building (refused);
-    # from the search's path it finds one clear of every wall at every instant
+def test_the_yard_plans_far_better_with_the_search_than_without_it(yard):
+    # a building between start and bay: from the straight line, IPOPT's plan is a long detour (the first meshes cut
+    # through the building; the safety rounds push it out); from the search's path the plan goes round it directly.
+    # auto plans both and keeps the better
     car, sc = yard
     assert blocked(car, sc)
-    ds = plan_scene(car, sc, search_mode="auto")  # the straight start first (search off), refused; then the search
+    ds = plan_scene(car, sc, search_mode="auto")
     stages = json.loads(ds.attrs["stages"])
     assert [s["stage"] for s in stages] == ["straight", "search", "inertial"]
-    assert re.search(r"B1's footprint overlaps obstacle 3 .* --search on", stages[0]["failed"])  # 3: the building
+    straight, searched = stages[0], stages[2]
+    assert searched["objective"] < 0.85 * straight["objective"] and searched["duration"] < straight["duration"]
+    assert "search" in ds.attrs and json.loads(ds.attrs["optimal"])["objective"] == searched["objective"]
     feas = json.loads(ds.attrs["feasibility"])
     assert feas["feasible"]
     # exact rectangles on the saved samples, by shapely, against every obstacle: the plan's own check, done again
@@ -154,6 +157,17 @@ def test_the_yard_plans_with_the_search_and_not_without_it(yard):
     info = json.loads(ds.attrs["optimal"])
     assert info["refinement"][-1]["relative_accuracy"] < 1e-3  # the intervals integrated agree with the nodes
     assert abs(float(ds.axle_x[-1, -1]) - sc.goal[0]) < 1e-6 and abs(float(ds.axle_y[-1, -1]) - sc.goal[1]) < 1e-6
+
+
+def test_without_refinement_the_straight_start_cuts_through_the_building(yard):
+    # the same plan held to its first measured mesh (no safety rounds: max_intervals = intervals, one round is the
+    # measured mesh): the walls hold only at its nodes, and it is refused, naming the building and the search
+    car, sc = yard
+    from ntrailer.plan import optimal
+
+    with pytest.raises(NTrailerError, match=r"B1's footprint overlaps obstacle 3 .* --search on") as e:
+        optimal.optimal_plan(car, sc, max_intervals=40, safety_rounds=0)
+    assert e.value.field == "clearance"
 
 
 def test_a_scene_the_straight_start_plans_does_not_search_by_default():

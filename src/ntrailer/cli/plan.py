@@ -320,11 +320,15 @@ def plan(
                    + ("" if feas["feasible"] else "; INFEASIBLE (kept: --allow-infeasible)"))
         for st in stages:
             if st["stage"] == "straight":
-                typer.echo(f"from the straight-line start: {st['failed'].split(';')[0]} ({st['seconds']:.2g} s); "
-                           "searched a path instead")
-            if st["stage"] == "search":
+                typer.echo(f"from the straight-line start: {st['failed'].split(';')[0]}" if "failed" in st else
+                           f"from the straight-line start: objective {st['objective']:.4g} ({st['seconds']:.2g} s)")
+            elif st["stage"] == "search" and "failed" in st:
+                typer.echo(f"search: {st['failed'].split(';')[0]}")
+            elif st["stage"] == "search":
                 typer.echo(f"search: a path of {st['length']:.4g} with {st['cusps']} direction change(s), "
-                           f"{st['expansions']} expansions, {st['seconds']:.2g} s")
+                           f"{st['expansions']} expansions, {st['seconds']:.2g} s"
+                           + ("; the plan from it is kept" if "search" in ds.attrs else
+                              "; the straight start's plan is kept (the better)"))
         if followed is not None:
             typer.echo(followed_line(followed))
         for label, p in (("plan", out), ("figure", plot)):

@@ -600,7 +600,7 @@ def replay_controls(vehicle: Vehicle, sol: dict, start: State, *, dt: float, inp
 def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_intervals: int = 160,
                  accuracy: float = 1e-3, footprints: Any = None, inputs=None, dt: float | None = None,
                  max_iter: int = 3000, max_cpu_s: float = 120.0, allow_infeasible: bool = False,
-                 time_limit: float = TIME_LIMIT):
+                 time_limit: float = TIME_LIMIT, safety_rounds: int = SAFETY_ROUNDS):
     """Plan ``sc`` for ``vehicle`` by direct collocation (see the module docstring).
 
     Parameters
@@ -628,6 +628,9 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     time_limit : float
         Seconds of solving the whole plan may take (default :data:`TIME_LIMIT`): each mesh gets what is left as
         IPOPT's CPU limit, and a plan not done by then ends in an error naming ``time_limit``.
+    safety_rounds : int
+        The most solves again of a plan that breaks a limit or a wall between its nodes (default
+        :data:`SAFETY_ROUNDS`; 0: none, the nodes' constraints alone).
 
     Returns
     -------
@@ -660,6 +663,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
         raise field_error("scene", sc, "a ntrailer.plan.scenes.Scene")
     integer("intervals", intervals, 2)
     integer("max_intervals", max_intervals, intervals)
+    integer("safety_rounds", safety_rounds, 0)
     sc.start.check(vehicle)
     fp = default_footprints(vehicle) if footprints is None else np.asarray(footprints, dtype=float)
     if fp.shape != (vehicle.n + 1, 3) or not np.all(fp > 0):
@@ -721,7 +725,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
         # safe at every instant: a limit or a wall broken between the nodes (on the fine run) refines the mesh where
         # it can, until the plan holds everywhere or max_intervals is reached
         safe = _check(vehicle, run, sc, fp)
-        if safe.feasible or len([r for r in rounds if r["stage"] == "safety"]) >= SAFETY_ROUNDS:
+        if safe.feasible or len([r for r in rounds if r["stage"] == "safety"]) >= safety_rounds:
             break
         rounds[-1]["stage"], rounds[-1]["broken"] = "safety", safe.binding
         worst = safe.limits[safe.binding]

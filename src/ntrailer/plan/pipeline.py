@@ -10,11 +10,12 @@ cannot find its way round an obstacle that stands between them. :func:`plan_scen
    the steering's rate read off the path: a whole guess of the states and controls;
 3. **the inertial plan** (:func:`ntrailer.plan.optimal.optimal_plan`) warm-started from that guess.
 
-``search="auto"`` (the default) plans from §14's straight-line start first and searches where that plan fails or
-breaks a limit or a wall between its nodes (an obstacle between the start and the goal: :func:`blocked` says
-whether one stands in the band between them), so that every scene the straight start plans is planned as before;
-``"on"`` always searches first, ``"off"`` never. Each stage's time and result are in the plan's
-``attrs["stages"]``."""
+``search="auto"`` (the default) plans from §14's straight-line start first; it searches where that plan fails or
+breaks a limit or a wall between its nodes, and also, within ``AUTO_SEARCH_S``, where an obstacle stands between
+the start and the goal (:func:`blocked`), keeping whichever feasible plan has the lower objective (a way round a
+building can be much shorter than the straight start's detour). ``"on"`` always searches first, ``"off"`` never.
+Each stage's time and result are in the plan's ``attrs["stages"]`` (``straight``: the straight-line start's
+plan, ``search``, ``inertial``: the plan from the search's path)."""
 
 from __future__ import annotations
 
@@ -36,12 +37,15 @@ __all__ = ["plan_scene", "path_guess", "blocked", "SEARCH_CHOICES"]
 
 #: ``search=`` values.
 SEARCH_CHOICES = ("auto", "on", "off")
+#: The search's time limit (s) in ``auto`` when the straight-line start has already given a feasible plan.
+AUTO_SEARCH_S = 15.0
 
 
 def blocked(vehicle: Vehicle, sc) -> bool:
     """Whether an obstacle stands between the start and the goal: the straight band, the widest body wide, from B0's
-    axle at the start to where it is at the goal (:func:`ntrailer.plan.search.goal_pose_of_b0`) touches one (exact,
-    shapely). Walls beside the goal (a bay's) do not count: B0 stops outside them.
+    axle at the start to where it is at the goal (:func:`ntrailer.plan.search.goal_pose_of_b0`), less a disc of B0's
+    length and the width about each end, touches one (exact, shapely). Walls beside the start or the goal (a bay's
+    sides, a kerb) do not count.
 
     Parameters
     ----------
@@ -68,8 +72,11 @@ def blocked(vehicle: Vehicle, sc) -> bool:
     z0 = sc.start.vector(vehicle)
     n = vehicle.n
     gx, gy, _ = goal_pose_of_b0(vehicle, sc.goal, sc.goal_alpha)
-    band = shapely.LineString([(float(z0[n + 2]), float(z0[n + 3])), (gx, gy)]).buffer(
-        0.5 * float(np.max(vehicle.footprints[:, 2])))
+    fp = vehicle.footprints
+    a, b = (float(z0[n + 2]), float(z0[n + 3])), (gx, gy)
+    band = shapely.LineString([a, b]).buffer(0.5 * float(np.max(fp[:, 2])))
+    ends = float(fp[0, 0] + fp[0, 1] + np.max(fp[:, 2]))
+    band = band.difference(shapely.Point(a).buffer(ends)).difference(shapely.Point(b).buffer(ends))
     return any(band.intersects(shapely.Polygon(p)) for p in sc.obstacles)
 
 
@@ -166,9 +173,8 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
     vehicle : Vehicle
     sc : Scene
     search_mode : {"auto", "on", "off"}
-        ``"off"``: the straight-line start only; ``"on"``: the search's path first; ``"auto"``: the straight-line
-        start first and, where its plan fails or breaks a limit or a wall (``allow_infeasible`` or not), the search's
-        path (the straight attempt's time and failure are recorded as a stage).
+        ``"off"``: the straight-line start only; ``"on"``: the search's path first; ``"auto"``: see the module
+        docstring.
     search_options : dict, optional
         Keywords for :func:`ntrailer.plan.search.search`.
     intervals : int, optional
@@ -206,6 +212,8 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
     kept = None  # the straight-line attempt's plan, where it was kept although infeasible
     if search_mode == "off" or sc.guess is not None:
         return _optimal(vehicle, sc, intervals, optimal, stages)
+    straight = None  # auto: the straight-line start's plan, feasible, where an obstacle stands in the way
+    options = dict(search_options or {})
     if search_mode == "auto":
         t0 = time.perf_counter()
         try:
@@ -215,22 +223,43 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
                 raise
             stages.append({"stage": "straight", "seconds": time.perf_counter() - t0, "failed": str(e)})
         else:
+            stages[-1]["stage"] = "straight"
             if int(ds.attrs["feasible"]):
-                return ds
-            kept, stages = ds, [{**stages[-1], "stage": "straight", "failed": "infeasible (kept)"}]
+                if not blocked(vehicle, sc):
+                    stages[-1]["stage"] = "inertial"
+                    ds.attrs["stages"] = json.dumps(stages)
+                    return ds
+                straight = ds  # a way round an obstacle may be much better: search it, briefly, and keep the better
+                options.setdefault("time_limit", AUTO_SEARCH_S)
+            else:
+                kept, stages[-1]["failed"] = ds, "infeasible (kept)"
     try:
-        found = search(vehicle, sc, footprints=footprints, **(search_options or {}))
-    except NTrailerError:
-        if kept is not None:  # allow_infeasible: the straight attempt's plan stands, marked
-            kept.attrs["stages"] = json.dumps(stages)
-            return kept
-        raise
+        found = search(vehicle, sc, footprints=footprints, **options)
+    except NTrailerError as e:
+        fallback = straight if straight is not None else kept
+        if fallback is None:
+            raise
+        stages.append({"stage": "search", "seconds": float(options.get("time_limit", 0.0)), "failed": str(e)})
+        fallback.attrs["stages"] = json.dumps(stages)  # the straight start's plan stands
+        return fallback
     stages.append({"stage": "search", "seconds": found.seconds, "length": found.length, "cusps": found.cusps,
                    "expansions": found.expansions, "nodes": found.nodes, "cost": found.cost})
     guess = path_guess(vehicle, found, sc)
-    ds = _optimal(vehicle, dataclasses.replace(sc, guess=guess),
-                  max(40, 16 * (found.cusps + 1)) if intervals is None else intervals, optimal, stages)
+    try:
+        ds = _optimal(vehicle, dataclasses.replace(sc, guess=guess),
+                      max(40, 16 * (found.cusps + 1)) if intervals is None else intervals, optimal, stages)
+    except NTrailerError as e:
+        if straight is None or e.field == "time_limit":
+            raise
+        stages.append({"stage": "inertial", "failed": str(e)})
+        straight.attrs["stages"] = json.dumps(stages)
+        return straight
     ds.attrs["search"] = json.dumps(found.summary())
+    if straight is not None:
+        a, b = (json.loads(x.attrs["optimal"])["objective"] for x in (straight, ds))
+        if not (int(ds.attrs["feasible"]) and b < a):
+            straight.attrs["stages"] = ds.attrs["stages"]  # the straight start's plan was the better
+            return straight
     return ds
 
 
