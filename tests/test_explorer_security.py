@@ -286,3 +286,14 @@ def test_methods_the_server_has_no_use_for_are_405(httpd, method):
     assert status == 405
     if method != "HEAD":
         assert "not allowed" in out["error"]
+
+
+def test_hopeless_requests_end_by_their_step_budget_not_their_wall_time(httpd):
+    # the report: /api/drive/step with a torque of 2**63 held a thread 18 s, /api/simulate with force 1e20 ran its whole
+    # 30 s and answered 409; both now end by the integrator's step budget, answered 400 with what to change
+    code, out = request(httpd, "POST", "/api/simulate", {"vehicle": {"n": 1}, "run": {"t_final": 2.0},
+                                                        "inputs": {"force": 1e20}})
+    assert code == 400 and "budget" in out["error"] and "too large" in out["error"]
+    assert request(httpd, "POST", "/api/drive/start", {"vehicle": {"n": 1}})[0] == 200
+    code, out = request(httpd, "POST", "/api/drive/step", {"torque": 2**63, "force": 0.0})
+    assert code == 400 and "budget" in out["error"]
