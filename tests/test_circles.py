@@ -141,3 +141,4 @@ def test_cli_circles_json_and_figure(tmp_path):
     fig = tmp_path / "c.png"
     res = runner.invoke(app, ["circles", "--u0", "2", "--omega0", "1", "--figure", str(fig)])
     assert res.exit_code == 0 and fig.read_bytes()[:4] == b"\x89PNG"
+    assert res.output.splitlines()[-1] == f"figure: {fig}"  # the line every command that draws prints

@@ -95,6 +95,7 @@ def test_cli_nonholonomy(tmp_path):
     fig = tmp_path / "deg.png"
     res = runner.invoke(app, ["nonholonomy", "--n", "2", "--alpha", "0,0", "--figure", str(fig)])
     assert res.exit_code == 0 and fig.read_bytes()[:4] == b"\x89PNG"
+    assert res.output.splitlines()[-1] == f"figure: {fig}"  # the line every command that draws prints
 
 
 def test_degree_map_shows_the_singular_lines():

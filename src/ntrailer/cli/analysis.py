@@ -114,12 +114,15 @@ def circles(
         if not cs.exists:
             typer.echo(f"no circles: n ell^2 omega0^2 > u0^2 [3.31]; the least speed for omega0 = {omega0:g} "
                        f"is {cs.min_speed:.6g}")
-            return
-        typer.echo(f"n = {v.n}: B0 on a circle of radius {abs(u0 / omega0):.6g}; axle radii "
-                   f"{fmt_values(cs.circles[0].axle_radii)}; least speed {cs.min_speed:.6g}")
-        for c in cs.circles:
-            sig = " ".join({1: "+", -1: "-", 0: "0"}[s] for s in c.cos_sign)
-            typer.echo(f"cos signs {sig:<{2 * v.n}}  alpha {fmt_values(c.alpha)}  {c.stability}  eigenvalues {fmt_values(c.eigenvalues)}")
+        else:
+            typer.echo(f"n = {v.n}: B0 on a circle of radius {abs(u0 / omega0):.6g}; axle radii "
+                       f"{fmt_values(cs.circles[0].axle_radii)}; least speed {cs.min_speed:.6g}")
+            for c in cs.circles:
+                sig = " ".join({1: "+", -1: "-", 0: "0"}[s] for s in c.cos_sign)
+                typer.echo(f"cos signs {sig:<{2 * v.n}}  alpha {fmt_values(c.alpha)}  {c.stability}  "
+                           f"eigenvalues {fmt_values(c.eigenvalues)}")
+        if figure is not None:
+            typer.echo(f"figure: {figure}")  # as every command that draws one says
 
     run_guarded(body)
 
@@ -226,6 +229,8 @@ def nonholonomy_cmd(
         else:
             typer.echo(f"n = {n}, joints {r.code or '-'}: growth vector {list(r.growth_vector)}, degree {r.degree}, "
                        f"{'singular' if r.singular else 'regular'}")
+            if figure is not None:
+                typer.echo(f"figure: {figure}")  # as every command that draws one says
 
     run_guarded(body)
 
