@@ -141,7 +141,7 @@ def test_the_yard_plans_far_better_with_the_search_than_without_it(yard):
     # auto plans both and keeps the better
     car, sc = yard
     assert blocked(car, sc)
-    ds = plan_scene(car, sc, search_mode="auto")
+    ds = plan_scene(car, sc, search_mode="auto", search_options={"time_limit": 600.0})  # bounded by expansions alone
     stages = json.loads(ds.attrs["stages"])
     assert [s["stage"] for s in stages] == ["straight", "search", "inertial"]
     straight, searched = stages[0], stages[2]

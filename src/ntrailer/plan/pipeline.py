@@ -11,7 +11,7 @@ cannot find its way round an obstacle that stands between them. :func:`plan_scen
 3. **the inertial plan** (:func:`ntrailer.plan.optimal.optimal_plan`) warm-started from that guess.
 
 ``search="auto"`` (the default) plans from §14's straight-line start first; it searches where that plan fails or
-breaks a limit or a wall between its nodes, and also, within ``AUTO_SEARCH_S``, where an obstacle stands between
+breaks a limit or a wall between its nodes, and also, within ``AUTO_EXPANSIONS``, where an obstacle stands between
 the start and the goal (:func:`blocked`), keeping whichever feasible plan has the lower objective (a way round a
 building can be much shorter than the straight start's detour). ``"on"`` always searches first, ``"off"`` never.
 Each stage's time and result are in the plan's ``attrs["stages"]`` (``straight``: the straight-line start's
@@ -37,8 +37,9 @@ __all__ = ["plan_scene", "path_guess", "blocked", "SEARCH_CHOICES"]
 
 #: ``search=`` values.
 SEARCH_CHOICES = ("auto", "on", "off")
-#: The search's time limit (s) in ``auto`` when the straight-line start has already given a feasible plan.
-AUTO_SEARCH_S = 15.0
+#: The search's bound in ``auto`` when the straight-line start has already given a feasible plan: expansions (not
+#: seconds, so that what ``auto`` returns does not depend on the machine's load; the yard takes about 2,200).
+AUTO_EXPANSIONS = 5_000
 
 
 def blocked(vehicle: Vehicle, sc) -> bool:
@@ -230,7 +231,7 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
                     ds.attrs["stages"] = json.dumps(stages)
                     return ds
                 straight = ds  # a way round an obstacle may be much better: search it, briefly, and keep the better
-                options.setdefault("time_limit", AUTO_SEARCH_S)
+                options.setdefault("max_expansions", AUTO_EXPANSIONS)
             else:
                 kept, stages[-1]["failed"] = ds, "infeasible (kept)"
     try:
@@ -239,7 +240,7 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
         fallback = straight if straight is not None else kept
         if fallback is None:
             raise
-        stages.append({"stage": "search", "seconds": float(options.get("time_limit", 0.0)), "failed": str(e)})
+        stages.append({"stage": "search", "failed": str(e)})
         fallback.attrs["stages"] = json.dumps(stages)  # the straight start's plan stands
         return fallback
     stages.append({"stage": "search", "seconds": found.seconds, "length": found.length, "cusps": found.cusps,

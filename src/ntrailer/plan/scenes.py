@@ -255,6 +255,15 @@ def _box(x0: float, x1: float, y0: float, y1: float) -> np.ndarray:
     return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
 
 
+def _bay(fp: np.ndarray, length: float, width: float, side: float) -> tuple[tuple, tuple]:
+    """A bay at right angles to the road, two widths wide and a convoy length deep, opening upwards from ``y = 0``:
+    the goal deep in it (the last axle facing out, +y) and its sides (``side`` thick) and back (half a width)."""
+    bay_w, depth, back = 2.0 * width, max(length, 2 * width), 0.5 * width
+    goal = (0.0, -depth + fp[-1, 1] + 0.5 * width, math.pi / 2)
+    return goal, (_box(-bay_w / 2 - side, -bay_w / 2, -depth - back, 0.0), _box(bay_w / 2, bay_w / 2 + side, -depth - back, 0.0),
+                  _box(-bay_w / 2, bay_w / 2, -depth - back, -depth))
+
+
 def reverse_into_bay_scene(vehicle: Vehicle, footprints: Any = None, **limits: Any) -> Scene:
     """Back the last body into a bay at right angles to the road, between two walls.
 
@@ -282,17 +291,11 @@ def reverse_into_bay_scene(vehicle: Vehicle, footprints: Any = None, **limits: A
     (3, 1.5707963267948966)
     """
     fp, length, width, radius = _size(vehicle, footprints)
-    bay_w, depth = 2.0 * width, max(length, 2 * width)
     reach = sum(vehicle.drawbar) + sum(vehicle.hitch_offset)
     lane = width  # the road's half width beside the bay's mouth
     # B0's axle on the road, the last axle radius + width past the bay's centre line
-    start_last = 2 * radius + width
-    start = _rest(vehicle, start_last + reach, lane, 0.0)
-    goal = (0.0, -depth + fp[-1, 1] + 0.5 * width, math.pi / 2)  # the last axle deep in the bay, facing out (+y)
-    wall = 0.5 * width
-    obstacles = (_box(-bay_w / 2 - wall, -bay_w / 2, -depth - wall, 0.0),  # left wall
-                 _box(bay_w / 2, bay_w / 2 + wall, -depth - wall, 0.0),  # right wall
-                 _box(-bay_w / 2, bay_w / 2, -depth - wall, -depth))  # back wall
+    start = _rest(vehicle, 2 * radius + width + reach, lane, 0.0)
+    goal, obstacles = _bay(fp, length, width, 0.5 * width)  # its side walls and back wall
     return Scene(start=start, goal=goal, obstacles=obstacles, limits=Limits(**_limits(vehicle, limits)),
                  name="reverse-into-bay")  # the direction is free: the solver may pull forward to line up
 
@@ -416,16 +419,12 @@ def yard_scene(vehicle: Vehicle, footprints: Any = None, **limits: Any) -> Scene
     (4, 1.5707963267948966)
     """
     fp, length, width, radius = _size(vehicle, footprints)
-    bay_w, depth = 2.0 * width, max(length, 2 * width)
     reach = sum(vehicle.drawbar) + sum(vehicle.hitch_offset)
-    goal = (0.0, -depth + fp[-1, 1] + 0.5 * width, math.pi / 2)
+    goal, bay = _bay(fp, length, width, width)  # its sides two parked trailers, a width wide; its back a fence
     y0 = 2 * radius + 2 * width  # the building's near side: room to turn in front of the bay
     y1 = y0 + 2 * width
     start = _rest(vehicle, reach, y1 + radius + width, 0.0)  # on the far side, heading along +x
-    obstacles = (_box(-bay_w / 2 - width, -bay_w / 2, -depth, 0.0),  # parked trailers either side of the bay
-                 _box(bay_w / 2, bay_w / 2 + width, -depth, 0.0),
-                 _box(-bay_w / 2 - width, bay_w / 2 + width, -depth - 0.5 * width, -depth),  # the fence
-                 _box(-length, length, y0, y1))  # the building
+    obstacles = bay + (_box(-length, length, y0, y1),)  # the building
     return Scene(start=start, goal=goal, obstacles=obstacles, limits=Limits(**_limits(vehicle, limits)), name="yard")
 
 
