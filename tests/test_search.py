@@ -165,7 +165,7 @@ def test_without_refinement_the_straight_start_cuts_through_the_building(yard):
     car, sc = yard
     from ntrailer.plan import optimal
 
-    with pytest.raises(NTrailerError, match=r"B1's footprint overlaps obstacle 3 .* --search on") as e:
+    with pytest.raises(NTrailerError, match=r"B\d's footprint overlaps obstacle 3 .* --search on") as e:
         optimal.optimal_plan(car, sc, max_intervals=40, safety_rounds=0)
     assert e.value.field == "clearance"
 

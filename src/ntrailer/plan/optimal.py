@@ -34,8 +34,8 @@ program:
   nodes (the check below) is solved again (at most ``SAFETY_ROUNDS`` times; its round is marked ``"safety"`` with
   what it broke): on a doubled mesh while ``max_intervals`` allows, with the broken bound held inside the limit by
   twice the excess, or the discs kept off the touched obstacle by twice the depth; a plan is refused for a
-  between-node violation only where those rounds could not remove it. The plan's Trajectory is those integrated intervals joined. The controls
-  integrated from the start without feedback are reported too (``open_loop_deviation``): forward motion
+  between-node violation only where those rounds could not remove it. The plan's Trajectory is those integrated
+  intervals joined. The controls integrated from the start without feedback are reported too (``open_loop_deviation``): forward motion
   stays on the plan, reversing is unstable and drifts;
 * **safety**: every body's exact rectangle is checked against every obstacle on the integrated plan and between
   its samples (:func:`ntrailer.plan.limits.clearances`), with the limits; a plan that breaks one is refused unless
@@ -727,6 +727,8 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
         safe = _check(vehicle, run, sc, fp)
         if safe.feasible or len([r for r in rounds if r["stage"] == "safety"]) >= safety_rounds:
             break
+        if 2 * N > max_intervals and safe.binding not in tight and safe.binding != "clearance":
+            break  # a control's limit on the finest mesh: solving it again would give the same plan
         rounds[-1]["stage"], rounds[-1]["broken"] = "safety", safe.binding
         worst = safe.limits[safe.binding]
         if safe.binding == "clearance":  # the discs kept further off the obstacle that was touched
@@ -748,12 +750,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     info = OptimalPlan(status=sol["status"], iterations=sum(r["iterations"] for r in rounds), solve_s=total,
                        intervals=N, duration=T, objective=sol["objective"], accuracy=err, refinement=rounds,
                        open_loop_deviation=drift)
-    out = {"time": run.time.values, "alpha": run.alpha.values, "points": np.stack([run.axle_x.values, run.axle_y.values], -1),
-           "force": run.force.values, "axle_speed": run.axle_speed.values}
-    if vehicle.steered:
-        out.update(steer=run.steer.values, steer_rate=run.steer_rate.values)
-    out.update(obstacles=sc.obstacles, footprints=fp, fine=fine)
-    feas = check_limits(vehicle, out, sc.limits)
+    feas = _check(vehicle, run, sc, fp, fine)
     if not feas.feasible and not allow_infeasible:
         refuse(feas, (SEARCH_ADVICE if sc.guess is None else "") + OPTIMAL_ADVICE)
     start = {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(sc.start).items() if v is not None}
@@ -769,12 +766,15 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     return run
 
 
-def _check(vehicle: Vehicle, run, sc: Scene, fp: np.ndarray):
-    """Every limit and every wall on an integrated plan ``run``, its samples and the instants between them."""
+def _check(vehicle: Vehicle, run, sc: Scene, fp: np.ndarray, fine: dict | None = None):
+    """Every limit on an integrated plan ``run`` and every wall, on its samples and the instants between them (or on
+    ``fine``'s: a finer run's ``time``, ``points`` and ``headings``)."""
     out = {"time": run.time.values, "alpha": run.alpha.values,
            "points": np.stack([run.axle_x.values, run.axle_y.values], -1), "force": run.force.values,
            "axle_speed": run.axle_speed.values, "obstacles": sc.obstacles, "footprints": fp,
            "headings": run.heading.values}
+    if fine is not None:
+        out["fine"] = fine
     if vehicle.steered:
         out.update(steer=run.steer.values, steer_rate=run.steer_rate.values)
     return check_limits(vehicle, out, sc.limits)

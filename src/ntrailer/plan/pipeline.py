@@ -37,6 +37,9 @@ __all__ = ["plan_scene", "path_guess", "blocked", "SEARCH_CHOICES"]
 
 #: ``search=`` values.
 SEARCH_CHOICES = ("auto", "on", "off")
+#: The failures of the straight start's plan that ``auto`` answers with a search: IPOPT's (``scene``) and a limit or
+#: a wall broken between the nodes.
+SEARCHABLE = frozenset({"scene", "clearance", "jackknife", "steer", "steer_rate", "speed", "force"})
 #: The search's bound in ``auto`` when the straight-line start has already given a feasible plan: expansions (not
 #: seconds, so that what ``auto`` returns does not depend on the machine's load; the yard takes about 2,200).
 AUTO_EXPANSIONS = 5_000
@@ -220,7 +223,7 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
         try:
             ds = _optimal(vehicle, sc, intervals, optimal, stages)
         except NTrailerError as e:
-            if e.field == "time_limit":
+            if e.field not in SEARCHABLE:  # bad input or the time limit: a search would not help
                 raise
             stages.append({"stage": "straight", "seconds": time.perf_counter() - t0, "failed": str(e)})
         else:
@@ -250,11 +253,12 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
         ds = _optimal(vehicle, dataclasses.replace(sc, guess=guess),
                       max(40, 16 * (found.cusps + 1)) if intervals is None else intervals, optimal, stages)
     except NTrailerError as e:
-        if straight is None or e.field == "time_limit":
+        fallback = straight if straight is not None else kept
+        if fallback is None or e.field == "time_limit":
             raise
         stages.append({"stage": "inertial", "failed": str(e)})
-        straight.attrs["stages"] = json.dumps(stages)
-        return straight
+        fallback.attrs["stages"] = json.dumps(stages)  # the straight start's plan stands
+        return fallback
     ds.attrs["search"] = json.dumps(found.summary())
     if straight is not None:
         a, b = (json.loads(x.attrs["optimal"])["objective"] for x in (straight, ds))
