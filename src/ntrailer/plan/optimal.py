@@ -71,7 +71,8 @@ from .limits import check_limits, refuse
 # the scenes moved to ntrailer.plan.scenes: importable from here as before
 from .scenes import SCENE_KEYS, SCENES, Scene, check_scene, load_scene, nearest_goal_heading, scene  # noqa: F401
 
-__all__ = ["OptimalPlan", "optimal_plan", "default_footprints", "replay_controls", "state_of", "TIME_LIMIT"]
+__all__ = ["OptimalPlan", "optimal_plan", "default_footprints", "replay_controls", "state_of", "TIME_LIMIT",
+           "SAFETY_ROUNDS"]
 
 
 #: The most safety rounds of a plan: each refines the mesh (while ``max_intervals`` allows) and keeps the limit or

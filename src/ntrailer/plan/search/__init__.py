@@ -15,8 +15,7 @@ Examples
 """
 
 from .hybrid_astar import SearchPath, goal_pose_of_b0, search
-from .primitives import Expander, Primitives, body_poses, primitives, turning_radius
+from .primitives import Expander, Primitives, body_poses, turning_radius
 from .world import World
 
-__all__ = ["search", "SearchPath", "goal_pose_of_b0", "World", "Primitives", "primitives", "Expander", "body_poses",
-           "turning_radius"]
+__all__ = ["search", "SearchPath", "goal_pose_of_b0", "World", "Primitives", "Expander", "body_poses", "turning_radius"]

@@ -133,7 +133,7 @@ class World:
         Raises
         ------
         NTrailerError
-            A region of more than :data:`MAX_CELLS` cells.
+            A region of more than :data:`~ntrailer.plan.search.world.MAX_CELLS` cells.
         """
         import shapely
         from scipy.sparse import coo_matrix
