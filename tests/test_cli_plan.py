@@ -88,6 +88,8 @@ def test_feedback_by_the_path_or_by_the_clock_replays_a_reversing_plan(tmp_path)
     ({"v.toml": "[inputs]\nforce = 2.0\n"}, ["--config", "v.toml"], "`inputs.force` sets what a plan finds"),
     ({"v.toml": "[inputs]\nschedule = 's.csv'\n"}, ["--config", "v.toml"], "`inputs.schedule` sets what a plan finds"),
     ({}, ["--width", "1e29"], "more than 1e+06 times as wide as it is long"),
+    ({}, ["--search", "on"], "--search and --time-limit plan with --method optimal"),
+    ({}, ["--method", "optimal", "--preset", "car-caravan", "--search", "maybe"], "--search 'maybe': one of auto, on, off"),
 ])
 def test_bad_input_is_one_clear_line_and_nothing_is_written(tmp_path, files, args, needle):
     for name, text in files.items():

@@ -92,9 +92,10 @@ def plan(
         "--time-limit", help="With --method optimal: seconds the solver may take for the whole plan; a plan not "
         "done by then is an error. Default: 600.")] = None,
     search: Annotated[Optional[str], typer.Option(
-        "--search", help="With --method optimal: search a path among the obstacles first (hybrid A* on the kinematic "
-        "model) and start the optimisation from it: auto (when an obstacle stands between the start and the goal), "
-        "on or off (the straight-line start). Default: auto.")] = None,
+        "--search", help="With --method optimal: search a path among the obstacles (hybrid A* on the kinematic model) "
+        "and start the optimisation from it. auto: the straight-line start first, then the search where that plan "
+        "fails or breaks a limit or a wall, or where an obstacle stands between start and goal (the better plan is "
+        "kept); on: the search first; off: the straight-line start only. Default: auto.")] = None,
     steer_reserve: Annotated[Optional[float], typer.Option(
         "--steer-reserve", help="With --method optimal and a steered tractor: the fraction of the steering lock and "
         "rate the plan leaves unused, for the feedback that follows it (reversing a truck needs some: 0.2). "

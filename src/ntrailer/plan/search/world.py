@@ -183,4 +183,4 @@ class World:
         i = np.clip(np.rint((np.asarray(x) - x0) / r).astype(int), 0, nx - 1)
         j = np.clip(np.rint((np.asarray(y) - y0) / r).astype(int), 0, ny - 1)
         d = dist[i, j]
-        return np.maximum((d - 2 * r * math.sqrt(2)) / GRID_STRETCH, 0.0)
+        return np.maximum((d - r * math.sqrt(2)) / GRID_STRETCH, 0.0)  # less a point's and the goal's half-diagonals
