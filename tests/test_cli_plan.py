@@ -89,6 +89,9 @@ def test_feedback_by_the_path_or_by_the_clock_replays_a_reversing_plan(tmp_path)
     ({"v.toml": "[inputs]\nschedule = 's.csv'\n"}, ["--config", "v.toml"], "`inputs.schedule` sets what a plan finds"),
     ({}, ["--width", "1e29"], "more than 1e+06 times as wide as it is long"),
     ({}, ["--search", "on"], "--search and --time-limit plan with --method optimal"),
+    ({}, ["--sensor-noise", "0.1,0,0"], "shape the closed loop of a replay by path following"),
+    ({}, ["--replay", "--feedback", "path", "--sensor-noise", "0.1"], "three standard deviations"),
+    ({}, ["--replay", "--feedback", "path", "--steer-lag", "-1"], "`actuator.tau`"),
     ({}, ["--method", "optimal", "--preset", "car-caravan", "--search", "maybe"], "--search 'maybe': one of auto, on, off"),
 ])
 def test_bad_input_is_one_clear_line_and_nothing_is_written(tmp_path, files, args, needle):

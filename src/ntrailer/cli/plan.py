@@ -100,6 +100,19 @@ def plan(
         "--steer-reserve", help="With --method optimal and a steered tractor: the fraction of the steering lock and "
         "rate the plan leaves unused, for the feedback that follows it (reversing a truck needs some: 0.2). "
         "Default: 0 (a scene file's [limits] steer_reserve).")] = None,
+    sensor_noise: Annotated[Optional[str], typer.Option(
+        "--sensor-noise", help="With --replay --feedback path: what the controller reads, as POSITION,HEADING,"
+        "ARTICULATION standard deviations (m or length, rad, rad; e.g. 0.05,0.01,0.005: GNSS and encoders), seeded "
+        "by --seed. Default: the exact state.")] = None,
+    sensor_delay: Annotated[int, typer.Option(
+        "--sensor-delay", help="With --replay --feedback path: samples between a reading and its use. Default: 0.")] = 0,
+    steer_lag: Annotated[float, typer.Option(
+        "--steer-lag", help="With --replay --feedback path: the steering actuator's first-order lag, its time "
+        "constant (s or time; 0: none). Default: 0.")] = 0.0,
+    actuator_delay: Annotated[int, typer.Option(
+        "--actuator-delay", help="With --replay --feedback path: samples between a command and its start, for the "
+        "traction and the steering. Default: 0.")] = 0,
+    seed: Annotated[int, typer.Option("--seed", help="With --sensor-noise: the noise's seed. Default: 0.")] = 0,
     model_error: Annotated[float, typer.Option(
         "--model-error", help="With --replay (open loop or --feedback path): the simulated vehicle's masses and "
         "inertias this much heavier (0.2: +20 %) than the plan's.")] = 0.0,
@@ -129,10 +142,31 @@ def plan(
     maneuver, direction, feedback, method, scene_name, preset = (
         value_of(x) for x in (maneuver, direction, feedback, method, scene_name, preset))
 
+    looped = sensor_noise is not None or sensor_delay or steer_lag or actuator_delay
+
     def check_replay():
         if (feedback or offset or model_error) and not replay_:
             raise NTrailerError("--feedback, --offset and --model-error shape the replay: add --replay", field="replay",
                                 value=False, allowed="--replay")
+        if looped and not (replay_ and feedback == "path"):
+            raise NTrailerError("--sensor-noise, --sensor-delay, --steer-lag and --actuator-delay shape the closed loop "
+                                "of a replay by path following: add --replay --feedback path", field="sensor_noise",
+                                value=sensor_noise, allowed="--replay --feedback path")
+
+    def loop_settings() -> dict:
+        """The closed loop's sensors and actuators from the flags (none given: the exact state, at once)."""
+        if not looped:
+            return {}
+        from ..parsing import parse_floats
+        from ..plan.closed_loop import Actuator, Sensors
+
+        sigma = parse_floats("sensor_noise", sensor_noise) if sensor_noise is not None else [0.0, 0.0, 0.0]
+        if len(sigma) != 3:
+            raise NTrailerError(f"--sensor-noise {sensor_noise!r}: three standard deviations, POSITION,HEADING,"
+                                "ARTICULATION", field="sensor_noise", value=sensor_noise, allowed="three numbers")
+        return {"sensors": Sensors(position=sigma[0], heading=sigma[1], articulation=sigma[2], delay=sensor_delay,
+                                   seed=seed),
+                "steering": Actuator(tau=steer_lag, delay=actuator_delay), "traction": Actuator(delay=actuator_delay)}
 
     def body():
         if method not in ("flat", "optimal"):
@@ -170,7 +204,8 @@ def plan(
         if replay_ and (feedback == "path" or model_error):  # path following, or open loop on a heavier vehicle
             from ..plan.following import follow
 
-            followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path")
+            followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path",
+                              **loop_settings())
         elif replay_:
             bar = ProgressBar(float(ds.time[-1]), enabled=show_progress(quiet), label="replaying")
             try:
@@ -289,7 +324,8 @@ def plan(
         if replay_:  # path following (--feedback path) or the controls open loop, from --offset, with --model-error
             from ..plan.following import follow
 
-            followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path")
+            followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path",
+                              **loop_settings())
         with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
             if tmp_out is not None and out.suffix.lower() == ".xml":
                 from ..plan.commonroad import write_plan
@@ -343,13 +379,21 @@ def followed_report(followed) -> dict | None:
     """The replay's record for --json: how it was driven and how far it strayed (None: no such replay)."""
     if followed is None:
         return None
-    return {k: followed.attrs[k] for k in ("feedback", "offset", "model_error", "max_path_deviation",
-                                           "final_position_error", "final_heading_error")}
+    out = {k: followed.attrs[k] for k in ("feedback", "offset", "model_error", "max_path_deviation",
+                                          "final_position_error", "final_heading_error")}
+    if "loop" in followed.attrs:
+        out["loop"] = json.loads(followed.attrs["loop"])
+    return out
 
 
 def followed_line(followed) -> str:
     a = followed.attrs
     how = "path following" if a["feedback"] == "path" else "open loop"
+    if "loop" in a:  # the closed loop's sensors and actuators
+        lp = json.loads(a["loop"])
+        se, st = lp["sensors"], lp["steering"]
+        how += (f", sensors sigma {se['position']:g}/{se['heading']:g}/{se['articulation']:g} delay {se['delay']}, "
+                f"steering lag {st['tau']:g} delay {st['delay']}")
     return (f"replay ({how}, offset {a['offset']:g}, model error {a['model_error']:+.0%}): the last axle strays at most "
             f"{a['max_path_deviation']:.3g} from the path and ends {a['final_position_error']:.3g} and "
             f"{a['final_heading_error']:.3g} rad from the goal")

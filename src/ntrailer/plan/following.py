@@ -17,6 +17,7 @@ heavier or lighter than the one the controller knows) and reports how far it str
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -30,6 +31,7 @@ from ..parsing import moderate
 from ..schema import inputs_of, vehicle_of
 from ..simulation import simulate, time_grid
 from ..state import State
+from .closed_loop import Loop
 from .feedback import linearisation
 from .sampled import sampled_run
 
@@ -415,8 +417,29 @@ class LateralFollower(PathFollower):
         return np.array([float(np.clip(force, -self.max_force, self.max_force)), rate])
 
 
+def _add_loop(run, loop: Loop, n: int) -> None:
+    """The controller's readings and commands into the run (the last sample repeats the one before: the law is not
+    called at the run's end)."""
+    rec = loop.record()
+    seen, asked = (np.concatenate([a, a[-1:]]) if len(a) else a for a in (rec["seen"], rec["asked"]))
+    units = {"x": "length", "y": "length", "theta": "rad"}
+    for name, col in (("x", n + 2), ("y", n + 3), ("theta", n + 4)):
+        run[f"seen_{name}"] = (("time",), seen[:, col], {"long_name": f"B0's {name} as the sensors report it",
+                                                          "units": units[name]})
+    if n:
+        run["seen_alpha"] = (("time", "trailer"), seen[:, 2 : 2 + n], {"long_name": "the articulation angles as the "
+                                                                     "sensors report them", "units": "rad"})
+    run["commanded_force"] = (("time",), asked[:, 0], {"long_name": "the traction the controller asked for"})
+    run["commanded_second"] = (("time",), asked[:, 1], {"long_name": "the steering rate (or yaw torque) the "
+                                                         "controller asked for"})
+    s, (a, b) = loop.sensors, loop.actuators
+    run.attrs["loop"] = json.dumps({"period": loop.period, "sensors": dataclasses.asdict(s),
+                                    "traction": dataclasses.asdict(a), "steering": dataclasses.asdict(b)})
+
+
 def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float | None = None,
-           dt: float | None = None, feedback: bool = True, knots: int = 96):
+           dt: float | None = None, feedback: bool = True, knots: int = 96, sensors=None, traction=None,
+           steering=None):
     """Replay a plan with path following: from ``offset`` to the left of its start, the simulated vehicle's masses
     and inertias ``1 + model_error`` times the plan's (the controller knows the plan's).
 
@@ -438,13 +461,20 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         Path following (default); False replays the plan's inputs open loop for comparison.
     knots : int
         As for :class:`PathFollower`.
+    sensors : ntrailer.plan.closed_loop.Sensors, optional
+        What the controller reads: noise and delay (default: the exact state, at once).
+    traction, steering : ntrailer.plan.closed_loop.Actuator, optional
+        The traction's and the steering rate's (a torque-steered B0: the yaw torque's) delay, lag and limit
+        (default: delivered at once, as commanded).
 
     Returns
     -------
     xarray.Dataset
         The simulated Trajectory with ``path_deviation(time)``, the last axle's distance from the plan's path;
         ``attrs``: ``max_path_deviation``, ``final_position_error`` and ``final_heading_error`` (the last axle's,
-        against the plan's end), ``feedback``, ``offset``, ``model_error``.
+        against the plan's end), ``feedback``, ``offset``, ``model_error``. With sensors or actuators also what the
+        controller saw (``seen_x``, ``seen_y``, ``seen_theta``, ``seen_alpha``) and commanded
+        (``commanded_force``, ``commanded_second``) at each sample, and ``attrs["loop"]`` naming every setting.
 
     Raises
     ------
@@ -480,9 +510,17 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
                                                                                        omega=float(z0[1]), **pose)
     times = time_grid(n, duration, dt)  # simulate's own samples, and its bound on them
     passive = {"axle_drag": inp.get("axle_drag"), "axle_force": inp.get("axle_force")}
+    loop = None
     if feedback:  # a steered tractor: the lateral part in path coordinates; a torque-steered B0: both inputs by LQR
         law = LateralFollower(ds, v, knots=knots) if v.steered else PathFollower(ds, v, knots=knots)
+        if sensors is not None or traction is not None or steering is not None:
+            loop = law = Loop(law, n, dt, sensors=sensors, traction=traction, second=steering,
+                              lock=v.steer_max if v.steered else None)
         run = sampled_run(true, start, law, times, passive=passive, tol=1e-10, name="path follower")
+        if loop is not None:
+            _add_loop(run, loop, n)
+    elif sensors is not None or traction is not None or steering is not None:
+        raise field_error("sensors", sensors, "none without feedback (the open-loop replay reads no sensor)")
     else:  # the plan's inputs as the schedules they are (linear between samples), ramped to none after its end
         t = np.append(ds.time.values, ds.time.values[-1] + dt)
         inputs = Inputs(force=Schedule(tuple(t), tuple(np.append(W[:, 0], 0.0))),
