@@ -74,3 +74,18 @@ def test_bad_loop_settings_are_named():
         with pytest.raises(NTrailerError) as e:
             build()
         assert e.value.field == field
+
+
+def test_a_plant_whose_geometry_is_off_by_a_share_is_drawn_within_it_and_still_followed():
+    sled = Vehicle(mass=[1.0, 0.5], inertia=[0.5, 0.2], com=[0.3, 0.0], drawbar=[1.0], hitch_offset=[0.0],
+                   wheelbase=0.8, steer_max=0.6, steer_rate_max=1.5)
+    p = plan(sled, Waypoints([[0.0, 0.0], [6.0, 0.0], [12.0, 1.5]]), speed=0.5, dt=0.1)
+    run = follow(p, geometry_error=0.2, seed=4)
+    plant = json.loads(run.attrs["plant"])
+    assert abs(plant["drawbar"][0] - 1.0) <= 0.2 and plant["drawbar"][0] != 1.0
+    assert abs(plant["com"][0] - 0.3) <= 0.2 * 0.3 and plant["com"][1] == 0.0 and plant["hitch_offset"] == [0.0]
+    assert run.attrs["max_path_deviation"] < 0.2
+    assert follow(p, geometry_error=0.2, seed=4).attrs["plant"] == run.attrs["plant"]  # seeded: the same draw
+    with pytest.raises(NTrailerError) as e:
+        follow(p, geometry_error=1.5)
+    assert e.value.field == "geometry_error"

@@ -439,7 +439,7 @@ def _add_loop(run, loop: Loop, n: int) -> None:
 
 def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float | None = None,
            dt: float | None = None, feedback: bool = True, knots: int = 96, sensors=None, traction=None,
-           steering=None):
+           steering=None, geometry_error: float = 0.0, seed: int = 0):
     """Replay a plan with path following: from ``offset`` to the left of its start, the simulated vehicle's masses
     and inertias ``1 + model_error`` times the plan's (the controller knows the plan's).
 
@@ -466,6 +466,11 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     traction, steering : ntrailer.plan.closed_loop.Actuator, optional
         The traction's and the steering rate's (a torque-steered B0: the yaw torque's) delay, lag and limit
         (default: delivered at once, as commanded).
+    geometry_error : float
+        The simulated vehicle's centres of mass, drawbars and hitch offsets each drawn uniformly within this share
+        of the plan's (0.2: +-20 %; a zero stays zero), seeded by ``seed``; the controller knows the plan's.
+    seed : int
+        The geometry's draw.
 
     Returns
     -------
@@ -498,6 +503,14 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     Y, W = plan_states(ds)
     n = v.n
     true = v.replace(mass=[m * (1 + model_error) for m in v.mass], inertia=[J * (1 + model_error) for J in v.inertia])
+    share = moderate("geometry_error", geometry_error, lower=False)
+    if not 0 <= share < 1:
+        raise field_error("geometry_error", geometry_error, "in [0, 1) (the share each length may be off by)")
+    if share:
+        rng = np.random.default_rng(seed)
+        drawn = {k: [float(x) * (1 + share * rng.uniform(-1.0, 1.0)) for x in getattr(v, k)]
+                 for k in ("com", "drawbar", "hitch_offset")}
+        true = true.replace(**drawn)
     T = float(ds.time.values[-1])
     duration = 1.25 * T if duration is None else moderate("duration", duration)
     dt = float(ds.time.values[1] - ds.time.values[0]) if dt is None else dt
@@ -542,5 +555,7 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
                      final_heading_error=float(abs((run.heading.values[-1, -1] - end + math.pi) % (2 * math.pi)
                                                    - math.pi)),
                      feedback="path" if feedback else "none", offset=offset, model_error=model_error,
+                     geometry_error=share, plant=json.dumps({k: list(getattr(true, k)) for k in (
+                         "mass", "inertia", "com", "drawbar", "hitch_offset")}),
                      plan=json.dumps({"duration": T}))
     return run
