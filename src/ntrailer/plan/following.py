@@ -484,7 +484,8 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     Raises
     ------
     NTrailerError
-        A non-finite offset or a model error at or below -1.
+        A non-finite offset, a model error at or below -1, a geometry error outside [0, 1), sensors or actuators
+        without feedback.
 
     Examples
     --------
