@@ -112,7 +112,11 @@ def plan(
     actuator_delay: Annotated[int, typer.Option(
         "--actuator-delay", help="With --replay --feedback path: samples between a command and its start, for the "
         "traction and the steering. Default: 0.")] = 0,
-    seed: Annotated[int, typer.Option("--seed", help="With --sensor-noise: the noise's seed. Default: 0.")] = 0,
+    geometry_error: Annotated[float, typer.Option(
+        "--geometry-error", help="With --replay --feedback path: the simulated vehicle's centres of mass, drawbars and "
+        "hitch offsets each drawn within this share of the plan's (0.2: +-20 %), seeded by --seed. Default: 0.")] = 0.0,
+    seed: Annotated[int, typer.Option("--seed", help="With --sensor-noise or --geometry-error: the draws' seed. "
+                                      "Default: 0.")] = 0,
     model_error: Annotated[float, typer.Option(
         "--model-error", help="With --replay (open loop or --feedback path): the simulated vehicle's masses and "
         "inertias this much heavier (0.2: +20 %) than the plan's.")] = 0.0,
@@ -142,15 +146,16 @@ def plan(
     maneuver, direction, feedback, method, scene_name, preset = (
         value_of(x) for x in (maneuver, direction, feedback, method, scene_name, preset))
 
-    looped = sensor_noise is not None or sensor_delay or steer_lag or actuator_delay
+    looped = sensor_noise is not None or sensor_delay or steer_lag or actuator_delay or geometry_error
 
     def check_replay():
         if (feedback or offset or model_error) and not replay_:
             raise NTrailerError("--feedback, --offset and --model-error shape the replay: add --replay", field="replay",
                                 value=False, allowed="--replay")
         if looped and not (replay_ and feedback == "path"):
-            raise NTrailerError("--sensor-noise, --sensor-delay, --steer-lag and --actuator-delay shape the closed loop "
-                                "of a replay by path following: add --replay --feedback path", field="sensor_noise",
+            raise NTrailerError("--sensor-noise, --sensor-delay, --steer-lag, --actuator-delay and --geometry-error "
+                                "shape the closed loop of a replay by path following: add --replay --feedback path",
+                                field="sensor_noise",
                                 value=sensor_noise, allowed="--replay --feedback path")
 
     def loop_settings() -> dict:
@@ -166,7 +171,8 @@ def plan(
                                 "ARTICULATION", field="sensor_noise", value=sensor_noise, allowed="three numbers")
         return {"sensors": Sensors(position=sigma[0], heading=sigma[1], articulation=sigma[2], delay=sensor_delay,
                                    seed=seed),
-                "steering": Actuator(tau=steer_lag, delay=actuator_delay), "traction": Actuator(delay=actuator_delay)}
+                "steering": Actuator(tau=steer_lag, delay=actuator_delay), "traction": Actuator(delay=actuator_delay),
+                "geometry_error": geometry_error, "seed": seed}
 
     def body():
         if method not in ("flat", "optimal"):
@@ -379,7 +385,7 @@ def followed_report(followed) -> dict | None:
     """The replay's record for --json: how it was driven and how far it strayed (None: no such replay)."""
     if followed is None:
         return None
-    out = {k: followed.attrs[k] for k in ("feedback", "offset", "model_error", "max_path_deviation",
+    out = {k: followed.attrs[k] for k in ("feedback", "offset", "model_error", "geometry_error", "max_path_deviation",
                                           "final_position_error", "final_heading_error")}
     if "loop" in followed.attrs:
         out["loop"] = json.loads(followed.attrs["loop"])
@@ -389,6 +395,8 @@ def followed_report(followed) -> dict | None:
 def followed_line(followed) -> str:
     a = followed.attrs
     how = "path following" if a["feedback"] == "path" else "open loop"
+    if a.get("geometry_error"):
+        how += f", geometry error +-{a['geometry_error']:.0%}"
     if "loop" in a:  # the closed loop's sensors and actuators
         lp = json.loads(a["loop"])
         se, st = lp["sensors"], lp["steering"]
