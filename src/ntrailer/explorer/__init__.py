@@ -343,9 +343,9 @@ class ExplorerServer(ThreadingHTTPServer):
             self.shutdown_request(request)
             return
         self._count("open")
-        # the slot belongs to whoever takes ``claim`` first: the request's thread once it runs, or this
-        # thread if starting it fails (a signal can land inside Thread.start, after the thread began:
-        # releasing the slot twice then raised ValueError, which the server swallowed with the signal)
+        # the connection's place belongs to whoever takes ``claim`` first: the request's thread once it runs, or
+        # this thread if starting it fails (a signal can land inside Thread.start, after the thread began:
+        # releasing it twice then raised ValueError, which the server swallowed with the signal)
         claim = threading.Lock()
 
         def run():
