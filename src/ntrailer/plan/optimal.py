@@ -751,7 +751,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     info = OptimalPlan(status=sol["status"], iterations=sum(r["iterations"] for r in rounds), solve_s=total,
                        intervals=N, duration=T, objective=sol["objective"], accuracy=err, refinement=rounds,
                        open_loop_deviation=drift)
-    feas = _check(vehicle, run, sc, fp, fine)
+    feas = safe if dt is None else _check(vehicle, run, sc, fp, fine)  # the fine run itself: checked already
     if not feas.feasible and not allow_infeasible:
         refuse(feas, (SEARCH_ADVICE if sc.guess is None else "") + OPTIMAL_ADVICE)
     start = {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(sc.start).items() if v is not None}
