@@ -154,11 +154,11 @@ def test_auto_weighs_the_runs_length_against_compact_codes_compile():
 
 def test_every_engine_reads_the_inputs_from_one_layout():
     """heyoka's runtime parameters, the jax engine's and scipy's field arguments all come from
-    ``applied.input_parameters`` / ``field_inputs`` / ``input_values``: one definition of how inputs enter the field."""
+    ``engines.packing.input_parameters`` / ``field_inputs`` / ``input_values``: one definition of how inputs enter the field."""
     import math
 
     from ntrailer import mechanics
-    from ntrailer.applied import field_inputs, input_parameters, input_values
+    from ntrailer.engines.packing import field_inputs, input_parameters, input_values
     from ntrailer.engines.heyoka_system import general_system
     from ntrailer.engines.jax_engine import general_parameters
 

@@ -513,7 +513,7 @@ def vector_field(y: Any, p: Any, xp: Any = np, *, force: Any = 0.0, torque: Any 
         ``steer_rate`` (broadcast like ``force``) is ``deltadot``; ``torque`` must be 0.
     inv_wheelbase : optional
         ``1 / wheelbase`` where the caller carries it (the engines' input parameters,
-        :func:`ntrailer.applied.input_layout`); computed otherwise.
+        :func:`ntrailer.engines.packing.input_layout`); computed otherwise.
 
     Returns
     -------

@@ -17,8 +17,9 @@ import time
 import numpy as np
 
 from .. import dynamics, mechanics
-from ..applied import (COASTING, LIVE_SLOTS, SIGNAL_SLOTS, drag_force_arrays, field_inputs, input_count,
-                       input_layout, input_parameters, signal_parameters)
+from ..applied import COASTING, drag_force_arrays
+from .packing import (LIVE_SLOTS, SIGNAL_SLOTS, field_inputs, input_count, input_layout, input_parameters,
+                      signal_parameters)
 from ..errors import NTrailerError
 from ..vehicle import Vehicle
 from .base import uses_source_field
@@ -99,7 +100,7 @@ class GeneralSystem:
 
     Parameter layout: the :func:`~ntrailer.mechanics.parameters` vector, ``1/l_1..1/l_n``, the
     combinations ``J_i + m_i a_i^2``, ``m_i a_i`` (i = 0..n) and ``b_i / l_i`` (i = 1..n), then the
-    inputs' parameters in the layout every engine shares (:func:`ntrailer.applied.input_layout`); the
+    inputs' parameters in the layout every engine shares (:func:`ntrailer.engines.packing.input_layout`); the
     slots a signal's kind does not use and the axle loads no vehicle has are structural zeros.
 
     Parameters
@@ -175,7 +176,7 @@ class GeneralSystem:
         self.count = self.size + input_count(n, self.steered)
 
     def slot(self, label: str) -> int:
-        """The first runtime parameter of input ``label`` (:func:`ntrailer.applied.input_layout`)."""
+        """The first runtime parameter of input ``label`` (:func:`ntrailer.engines.packing.input_layout`)."""
         return self.size + input_layout(self.n, self.steered)[label].start
 
     @staticmethod
@@ -210,7 +211,7 @@ class GeneralSystem:
         derived = {"axis": [0 if zJ[i] and za[i] else hy.par[j0 + i] for i in range(n + 1)],
                    "ma": [0 if za[i] else hy.par[j0 + n + 1 + i] for i in range(n + 1)],
                    "ilb": [0 if zb[i] else hy.par[j0 + 2 * n + 2 + i] for i in range(n)]}
-        # the inputs' parameters in the one layout the engines share (ntrailer.applied.input_layout), a literal 0
+        # the inputs' parameters in the one layout the engines share (ntrailer.engines.packing.input_layout), a literal 0
         # where structurally zero: a signal's slots its kind does not use, an axle load no vehicle has
         lay = input_layout(n, steered)
         q: list = [hy.par[i] for i in range(self.size, self.count)]

@@ -17,7 +17,8 @@ from functools import lru_cache
 import numpy as np
 
 from .. import dynamics, mechanics
-from ..applied import COASTING, field_inputs, input_count, input_layout, input_parameters
+from ..applied import COASTING
+from .packing import field_inputs, input_count, input_layout, input_parameters
 from ..errors import IntegrationError, NTrailerError
 from ..interrupts import held
 from ..vehicle import Vehicle
@@ -137,7 +138,7 @@ def general_parameters(vehicle: Vehicle, inputs, t: float = 0.0) -> np.ndarray:
     -------
     numpy.ndarray
         :func:`ntrailer.mechanics.parameters`, then the inputs' parameters in the layout every engine
-        shares (:func:`ntrailer.applied.input_parameters`): force and torque (a steered tractor's steering
+        shares (:func:`ntrailer.engines.packing.input_parameters`): force and torque (a steered tractor's steering
         rate, spec §13) as ``(offset, amplitude, 2 pi / period, phase, slope)``, ``c_0..c_n``, ``f_0..f_n``
         (and a steered tractor's wheelbase and its inverse).
 

@@ -9,7 +9,8 @@ from .. import dynamics, mechanics
 from ..errors import IntegrationError
 from ..vehicle import Vehicle
 from . import base
-from ..applied import COASTING, input_values
+from ..applied import COASTING
+from .packing import input_values
 from .base import Engine, uses_source_field
 
 __all__ = ["ScipyEngine"]
