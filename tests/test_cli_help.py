@@ -67,7 +67,7 @@ def test_help_does_not_import_the_numerical_stack():
 @pytest.mark.parametrize("name,preset_name", [("circles", "circles"), ("one-trailer", "one-trailer"),
                                               ("equilibria", "demo"), ("simulate", "demo")])
 def test_help_states_the_built_in_vehicle(name, preset_name):
-    from ntrailer.vehicle import preset
+    from ntrailer.vehicle import built_in as preset
 
     v = preset(preset_name).to_dict()
     text = " ".join(runner.invoke(app, [name, "--help"]).output.split())
@@ -86,7 +86,8 @@ def test_usage_errors_through_the_console_entry_point(args, needle):
 
 
 def test_the_choices_the_command_line_offers_are_the_librarys():
-    """cli.common writes the choices out (so that --help loads no numerics); they must be the library's tables."""
+    """cli.common takes the built-ins' names from ntrailer.registry (so that --help loads no numerics); they must be
+    the library's tables, each entry the object the table holds."""
     from ntrailer import presets
     from ntrailer.cli.common import CHOICES
     from ntrailer.engines import ENGINES
@@ -97,6 +98,15 @@ def test_the_choices_the_command_line_offers_are_the_librarys():
     assert CHOICES["maneuver"] == tuple(MANEUVERS) and CHOICES["scene"] == tuple(SCENES)
     assert CHOICES["preset"] == tuple(presets.PRESETS) and CHOICES["form"] == FORMS
     assert set(CHOICES["engine"]) == {"auto", *ENGINES}
+    from ntrailer import registry
+
+    tables = {"maneuver": {k: f for k, (f, _) in MANEUVERS.items()}, "scene": SCENES, "preset": presets.PRESETS,
+              "engine": ENGINES}
+    assert set(tables) == set(registry.ENTRIES)
+    for kind, table in tables.items():
+        assert set(registry.names(kind)) == set(table), kind
+        for name in registry.names(kind):
+            assert registry.load(kind, name) is table[name], (kind, name)
     for cmd, option, values in [("plan", "--maneuver", "lane-change|u-turn|reverse-into-bay"),
                                 ("simulate", "--engine", "auto|heyoka|scipy|jax"), ("plan", "--feedback", "path|time")]:
         text = runner.invoke(app, [cmd, "--help"]).output
@@ -107,7 +117,7 @@ def test_the_choices_the_command_line_offers_are_the_librarys():
                                               ("equilibria", "demo"), ("simulate", "demo")])
 def test_every_vehicle_flag_shows_its_built_in_value(name, preset_name):
     from ntrailer.cli.common import BUILT_IN
-    from ntrailer.vehicle import preset
+    from ntrailer.vehicle import built_in as preset
 
     v = preset(preset_name).to_dict()
     assert {k: float(v[k]) for k in BUILT_IN[preset_name]} == {k: float(x) for k, x in BUILT_IN[preset_name].items()}

@@ -42,7 +42,8 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.kinematic_simulation", "ntrailer.engines.kinematic_engine", "ntrailer.plan.scenes",
             "ntrailer.analysis.grip", "ntrailer.export", "ntrailer.engines.arc_batch", "ntrailer.plan.search",
             "ntrailer.plan.search.world", "ntrailer.plan.search.primitives", "ntrailer.plan.search.hybrid_astar",
-            "ntrailer.plan.pipeline", "ntrailer.plan.closed_loop"]
+            "ntrailer.plan.pipeline", "ntrailer.plan.closed_loop", "ntrailer.model", "ntrailer.engines.packing",
+            "ntrailer.registry"]
 
 #: the front-ends: they parse, call the library and format; documented by their --help and the guide
 FRONT_ENDS = ("ntrailer.cli", "ntrailer.explorer", "ntrailer.interrupts")  # explorer.api and explorer.drive with it

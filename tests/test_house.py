@@ -128,3 +128,22 @@ def test_dir_of_the_package_is_its_api():
     names = dir(ntrailer)
     assert "simulate" in names and "simulate_kinematic" in names
     assert not {"sys", "importlib", "package_version"} & set(names)
+
+
+def test_one_preset_function_and_the_canonical_vehicles_renamed():
+    # ntrailer.presets.preset is the one preset(); the unit-free canonical vehicles are vehicle.BUILT_IN, and the old
+    # names (the same words with another kind of value) warn for a release
+    from ntrailer import presets, vehicle
+
+    assert presets.preset("car-caravan").wheelbase == 2.7
+    assert vehicle.built_in("circles") == convoy(3, a=0.0)
+    with pytest.warns(DeprecationWarning, match="built_in"):
+        old = vehicle.preset
+    assert old is vehicle.built_in
+    with pytest.warns(DeprecationWarning, match="BUILT_IN"):
+        assert vehicle.PRESETS is vehicle.BUILT_IN
+    with pytest.raises(NTrailerError, match="one of") as e:
+        vehicle.built_in("car-caravan")
+    assert e.value.field == "vehicle"
+    with pytest.raises(AttributeError):
+        vehicle.no_such_name

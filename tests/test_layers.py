@@ -137,9 +137,10 @@ def test_each_package_says_what_goes_in_it():
 
 #: The layers, lowest first (DESIGN.md, "The shape now"): a module imports only its own layer or those below.
 LAYERS = [
-    ("base", ["ntrailer.errors", "ntrailer.version", "ntrailer.records", "ntrailer.parsing", "ntrailer.interrupts"]),
+    ("base", ["ntrailer.errors", "ntrailer.version", "ntrailer.records", "ntrailer.parsing", "ntrailer.interrupts",
+              "ntrailer.registry"]),
     ("model", ["ntrailer.vehicle", "ntrailer.applied", "ntrailer.state", "ntrailer.dynamics", "ntrailer.mechanics",
-               "ntrailer.bodies", "ntrailer.lateral", "ntrailer.presets", "ntrailer.kinematic"]),
+               "ntrailer.bodies", "ntrailer.lateral", "ntrailer.presets", "ntrailer.kinematic", "ntrailer.model"]),
     ("engines", ["ntrailer.engines"]),
     ("results", ["ntrailer.schema", "ntrailer.export", "ntrailer.io"]),
     ("runs", ["ntrailer.simulation", "ntrailer.ensemble", "ntrailer.scenario", "ntrailer.drive",

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["headings", "axles", "centres_of_mass", "footprint_corners", "footprint_polygons"]
+__all__ = ["headings", "axles", "chain", "speed_chain", "centres_of_mass", "footprint_corners", "footprint_polygons"]
 
 
 def headings(theta: Any, alpha: Any, xp: Any = np) -> Any:
@@ -82,6 +82,77 @@ def axles(x: Any, y: Any, heading: Any, ell: Any, xp: Any = np, hitch_offset: An
     dx = xp.concatenate([zero, xp.cumsum(cx, axis=-1)], axis=-1)
     dy = xp.concatenate([zero, xp.cumsum(cy, axis=-1)], axis=-1)
     return xp.asarray(x)[..., None] - dx, xp.asarray(y)[..., None] - dy
+
+
+def chain(x: Any, y: Any, theta: Any, alpha: Any, drawbar: Any, hitch_offset: Any, lib: Any = np
+          ) -> tuple[list, list, list]:
+    """Every body's axle midpoint and heading by spec §11's hitch recursion, one body at a time, for scalar
+    expressions (CasADi, heyoka, SymPy or floats; ``lib`` gives ``cos`` and ``sin``):
+    ``theta_i = theta_(i-1) - alpha_i``, ``p_i = p_(i-1) - b_i e_(i-1) - l_i e_i``. :func:`headings` and
+    :func:`axles` are the same geometry along an array axis.
+
+    Parameters
+    ----------
+    x, y, theta : scalar
+        B0's axle midpoint and heading.
+    alpha : sequence of scalars, length n
+        Shape angles [2.9].
+    drawbar, hitch_offset : sequence of float, length n
+        ``l_1..l_n`` and ``b_1..b_n``.
+    lib : module, optional
+        The namespace of ``cos`` and ``sin``.
+
+    Returns
+    -------
+    xs, ys, headings : list, length n + 1
+
+    Examples
+    --------
+    >>> import math
+    >>> xs, ys, hs = chain(0.0, 0.0, math.pi / 2, [math.pi / 2], [2.0], [0.5], math)
+    >>> [round(v, 12) for v in (xs[1], ys[1], hs[1])]   # the hitch 0.5 behind B0, the drawbar 2 along +x
+    [-2.0, -0.5, 0.0]
+    """
+    X, Y, H = [x], [y], [theta]
+    for i, a in enumerate(alpha):
+        H.append(H[-1] - a)
+        b, ell = hitch_offset[i], drawbar[i]
+        X.append(X[-1] - b * lib.cos(H[-2]) - ell * lib.cos(H[-1]))
+        Y.append(Y[-1] - b * lib.sin(H[-2]) - ell * lib.sin(H[-1]))
+    return X, Y, H
+
+
+def speed_chain(u: Any, omega: Any, alpha: Any, drawbar: Any, hitch_offset: Any, lib: Any = np
+                ) -> tuple[list, list]:
+    """Every axle's speed and yaw rate by spec §11's velocity recursion ``(u_i, omega_i) = K_i(alpha_i)
+    (u_(i-1), omega_(i-1))``, ``u_i = c u + b s omega``, ``omega_i = (s u - b c omega) / l_i``, for scalar
+    expressions (as :func:`chain`; :func:`ntrailer.mechanics.body_speeds` is the same along an array axis).
+
+    Parameters
+    ----------
+    u, omega : scalar
+        B0's axle speed and yaw rate.
+    alpha : sequence of scalars, length n
+    drawbar, hitch_offset : sequence of float, length n
+    lib : module, optional
+
+    Returns
+    -------
+    speeds, yaw_rates : list, length n + 1
+
+    Examples
+    --------
+    >>> import math
+    >>> us, ws = speed_chain(1.0, 0.0, [math.pi / 2], [2.0], [0.0], math)
+    >>> [round(v, 12) for v in (us[1], ws[1])]   # a trailer across B0's path: it turns, its axle stands
+    [0.0, 0.5]
+    """
+    U, W = [u], [omega]
+    for i, a in enumerate(alpha):
+        c, s = lib.cos(a), lib.sin(a)
+        b, ell = hitch_offset[i], drawbar[i]
+        U, W = U + [c * U[-1] + b * s * W[-1]], W + [(s * U[-1] - b * c * W[-1]) / ell]
+    return U, W
 
 
 def centres_of_mass(ax: Any, ay: Any, heading: Any, com: Any, xp: Any = np) -> tuple[Any, Any]:

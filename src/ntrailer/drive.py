@@ -28,6 +28,7 @@ import numpy as np
 
 from .applied import Inputs
 from .errors import field_error
+from .model import model
 from .parsing import integer, real
 from .simulation import simulate
 from .state import State
@@ -98,8 +99,7 @@ class Drive:
                  frames: int = 5, engine: Any = "auto", tol: float | None = None):
         self.vehicle = vehicle
         if state is None:
-            state = (State(s=0.0, steer=0.0, alpha=[0.0] * vehicle.n) if vehicle.steered
-                     else State(0.0, 0.0, [0.0] * vehicle.n))
+            state = model(vehicle).state(np.zeros(vehicle.n + 5))  # at rest, straight, at the origin
         self.state = state
         self.state.check(vehicle)
         self.passive = Inputs(axle_drag=axle_drag, axle_force=axle_force).for_vehicle(vehicle.n)

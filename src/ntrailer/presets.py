@@ -30,6 +30,7 @@ import functools
 
 from dataclasses import dataclass
 
+from . import registry
 from .errors import field_error
 from .vehicle import Vehicle
 
@@ -208,13 +209,7 @@ def general_2trailer() -> Vehicle:
 
 
 #: The real vehicles by name (``ntrailer simulate --preset NAME``, the explorer, the docs).
-PRESETS = {
-    "tractor-semitrailer": tractor_semitrailer,
-    "truck-dolly-semitrailer": truck_dolly_semitrailer,
-    "car-caravan": car_caravan,
-    "tugger-train": tugger_train,
-    "general-2trailer": general_2trailer,
-}
+PRESETS = registry.own("preset", __name__, globals())
 
 #: Each preset's bodies' footprints (m): what the drawings and the planner's obstacle checks use.
 FOOTPRINTS = {

@@ -29,7 +29,7 @@ from typing import Any, Mapping
 from .parsing import check_keys, read_toml, real
 from .errors import NTrailerError, field_error
 from .state import State, from_energy_and_yaw_rate, from_torus
-from .vehicle import BODY_FIELDS, PARAMETERS, STEERING_FIELDS, Vehicle, preset
+from .vehicle import BODY_FIELDS, PARAMETERS, STEERING_FIELDS, Vehicle, built_in
 from .applied import Inputs, Schedule, from_schedule_csv
 from .parsing import read_csv_columns
 from .presets import preset as real_preset
@@ -49,7 +49,7 @@ RUN_KEYS = ("t_final", "dt", "engine", "tol")
 
 #: The built-in scenario: three trailers, a > 0, turning as it starts (what ``make demo`` runs).
 DEFAULTS: dict[str, dict[str, Any]] = {
-    "vehicle": preset("demo").to_dict(),
+    "vehicle": built_in("demo").to_dict(),
     "initial": {"u": 1.0, "omega": 0.6, "x": 0.0, "y": 0.0, "theta": 0.0},
     "run": {"t_final": 40.0, "dt": None, "engine": "auto", "tol": None},
 }

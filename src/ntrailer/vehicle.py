@@ -11,6 +11,7 @@ own mass, inertia and centre of mass, every trailer its own drawbar, and a hitch
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, Mapping
@@ -26,8 +27,8 @@ __all__ = [
     "chaplygin_sleigh",
     "one_trailer",
     "convoy",
-    "PRESETS",
-    "preset",
+    "BUILT_IN",
+    "built_in",
     "MAX_N",
     "BODY_FIELDS",
     "STEERING_FIELDS",
@@ -605,10 +606,11 @@ def convoy(n: int, *, M: float = 2.0, J0: float = 0.6, a: float = 0.4, m: float 
     return Vehicle(n=n, M=M, J0=J0, a=a, m=m, J=J, ell=ell)
 
 
-#: The canonical vehicles, by name: the built-in defaults of the CLI, the scenario files and the
-#: explorer, and the tests' fixtures. ``demo`` is what ``make demo`` and ``ntrailer simulate`` run;
-#: ``circles`` the a = 0 convoy of ``ntrailer circles``; ``one-trailer`` the case of spec §8.
-PRESETS: dict[str, Vehicle] = {
+#: The canonical vehicles, by name (unit-free; the real ones in SI are :func:`ntrailer.presets.preset`): the
+#: built-in defaults of the CLI, the scenario files and the explorer, and the tests' fixtures. ``demo`` is what
+#: ``make demo`` and ``ntrailer simulate`` run; ``circles`` the a = 0 convoy of ``ntrailer circles``; ``one-trailer``
+#: the case of spec §8.
+BUILT_IN: dict[str, Vehicle] = {
     "demo": convoy(3),
     "circles": convoy(3, a=0.0),
     "one-trailer": one_trailer(),
@@ -616,13 +618,13 @@ PRESETS: dict[str, Vehicle] = {
 }
 
 
-def preset(name: str) -> Vehicle:
-    """The canonical vehicle called ``name`` (:data:`PRESETS`).
+def built_in(name: str) -> Vehicle:
+    """The canonical vehicle called ``name`` (:data:`BUILT_IN`).
 
     Parameters
     ----------
-    name : {"demo", "circles", "one-trailer", ...}
-        A key of :data:`PRESETS`.
+    name : {"demo", "circles", "one-trailer", "sleigh"}
+        A key of :data:`BUILT_IN`.
 
     Returns
     -------
@@ -635,9 +637,22 @@ def preset(name: str) -> Vehicle:
 
     Examples
     --------
-    >>> preset("circles").a
+    >>> built_in("circles").a
     0.0
     """
-    if name not in PRESETS:
-        raise field_error("preset", name, f"one of {sorted(PRESETS)}")
-    return PRESETS[name]
+    if not isinstance(name, str) or name not in BUILT_IN:
+        raise field_error("vehicle", name, f"one of {sorted(BUILT_IN)}")
+    return BUILT_IN[name]
+
+
+#: Names renamed for one release: the canonical vehicles were ``PRESETS`` / ``preset()``, the same words as the
+#: real vehicles' :func:`ntrailer.presets.preset` with another kind of value.
+_RENAMED = {"PRESETS": "BUILT_IN", "preset": "built_in"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _RENAMED:
+        warnings.warn(f"ntrailer.vehicle.{name} is now ntrailer.vehicle.{_RENAMED[name]} (ntrailer.presets.preset is "
+                      "the real vehicles'); the old name goes in the next release", DeprecationWarning, stacklevel=2)
+        return globals()[_RENAMED[name]]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

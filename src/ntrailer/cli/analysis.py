@@ -97,9 +97,9 @@ def circles(
     from ..analysis.circles import circles as find
 
     def body():
-        from ..vehicle import preset
+        from ..vehicle import built_in
 
-        v = vehicle_from(config, n, M, J0, a, m, J, ell, defaults=preset("circles").to_dict())
+        v = vehicle_from(config, n, M, J0, a, m, J, ell, defaults=built_in("circles").to_dict())
         cs = find(v, u0, omega0, physical_only=physical_only)
         if figure is not None:
             from ..plot import save_figure
@@ -144,10 +144,10 @@ def one_trailer_cmd(
     import warnings
 
     from ..analysis.one_trailer import PhysicalAssumptionWarning, one_trailer_analysis
-    from ..vehicle import preset
+    from ..vehicle import built_in
 
     def body():
-        v = vehicle_from(config, None, M, J0, None, m, J, ell, defaults=preset("one-trailer").to_dict())
+        v = vehicle_from(config, None, M, J0, None, m, J, ell, defaults=built_in("one-trailer").to_dict())
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", PhysicalAssumptionWarning)
             r = one_trailer_analysis(v, energy, omega0)

@@ -15,6 +15,7 @@ from typing import Annotated, Any, Callable, Optional
 import typer
 import typer.core
 
+from .. import registry
 from ..errors import NTrailerError
 from ..parsing import parse_floats
 from ..interrupts import Terminated, report, seen
@@ -22,15 +23,14 @@ from ..interrupts import Terminated, report, seen
 __all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress", "vehicle_overrides", "vehicle_from",
            "fmt_values", "choice", "value_of", "CHOICES"]
 
-# The names the choice options offer (--help shows them as [a|b|c], and the shell completes them). They are
-# written here, not imported, so that --help loads no numerics; tests/test_cli_help.py holds each equal to the
-# library's own table (ntrailer.plan.maneuvers.MANEUVERS, ntrailer.plan.scenes.SCENES, ntrailer.presets.PRESETS,
-# ntrailer.engines.ENGINES, ntrailer.symbolic.display.FORMS).
+# The names the choice options offer (--help shows them as [a|b|c], and the shell completes them): the built-ins'
+# from ntrailer.registry (one table, no numerics imported); the symbolic forms are written here (tests/test_cli_help.py
+# holds them equal to ntrailer.symbolic.display.FORMS, whose module imports SymPy).
 CHOICES: dict[str, tuple[str, ...]] = {
-    "maneuver": ("lane-change", "u-turn", "reverse-into-bay"),
-    "scene": ("reverse-into-bay", "parallel-park", "three-point-turn", "loading-dock", "yard"),
-    "preset": ("tractor-semitrailer", "truck-dolly-semitrailer", "car-caravan", "tugger-train", "general-2trailer"),
-    "engine": ("auto", "heyoka", "scipy", "jax"),
+    "maneuver": registry.names("maneuver"),
+    "scene": registry.names("scene"),
+    "preset": registry.names("preset"),
+    "engine": ("auto", *registry.names("engine")),
     "form": ("reduced", "cse", "auto"),
     "direction": ("forward", "reverse"),
     "method": ("flat", "optimal"),

@@ -34,9 +34,9 @@ import numpy as np
 
 from ..errors import NTrailerError, field_error
 from ..io import atomic_path
+from ..model import model
 from ..parsing import read_bytes
 from ..schema import vehicle_of
-from ..state import State
 from ..vehicle import Vehicle
 from .limits import Limits
 from .scenes import MAX_OBSTACLES, Scene
@@ -228,7 +228,7 @@ def read_scenario(path: str | os.PathLike[str], vehicle: Vehicle, *, planning_pr
         x, y = x - shift * math.cos(theta), y - shift * math.sin(theta)
     speed = float(init.velocity or 0.0)
     pose = dict(alpha=[0.0] * vehicle.n, x=x, y=y, theta=theta)
-    start = State(u=speed, steer=0.0, **pose) if vehicle.steered else State(u=speed, omega=0.0, **pose)
+    start = model(vehicle).state([speed, 0.0, *pose["alpha"], x, y, theta])  # straight ahead: s = u
     goal_state = pp.goal.state_list[0]
     where, heading = getattr(goal_state, "position", None), getattr(goal_state, "orientation", None)
     if where is None or heading is None:

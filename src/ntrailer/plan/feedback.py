@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import field_error
+from ..model import model
 from .. import mechanics
 from ..analysis.linear import complex_step_jacobian
 from .samples import Interpolant, state_columns
@@ -56,12 +57,12 @@ def linearisation(vehicle, y: np.ndarray, force: float, torque: float, drag=None
     """
     n = vehicle.n
     p = list(mechanics.parameters(vehicle))
+    form = model(vehicle)
 
     def field(Z):
         z = [Z[:, j] for j in range(n + 7)]
-        second = ({"steer_rate": z[n + 6], "wheelbase": vehicle.wheelbase} if vehicle.steered  # spec §13
-                  else {"torque": z[n + 6]})
-        cols = mechanics.field_expressions(z[0], z[1], z[2 : 2 + n], z[n + 4], p, np, force=z[n + 5], **second,
+        cols = mechanics.field_expressions(z[0], z[1], z[2 : 2 + n], z[n + 4], p, np, force=z[n + 5],
+                                           **form.field_keywords(z[n + 6]),
                                            drag=None if drag is None else list(drag),
                                            axle_force=None if axle_force is None else list(axle_force))
         return np.stack(np.broadcast_arrays(*cols, z[0]), axis=1)[:, : n + 5]
@@ -122,7 +123,7 @@ class Tracker:
         fast = np.abs(o["u"]) >= min_speed * max(float(np.max(np.abs(o["u"]))), 1e-300)
         if not np.any(fast):
             raise field_error("min_speed", min_speed, "a fraction of the largest speed that some knot reaches")
-        second = o["steer_rate"] if v.steered else o["torque"]  # a steered tractor's second input: deltadot
+        second = o[model(v).inputs[1]]  # a steered tractor's second input: deltadot
         t, y, F, tau = t[fast], y[fast], o["force"][fast], second[fast]
         self.times = t
         self.gains = np.array([control.lqr(*linearisation(v, y[j], F[j], tau[j], mo.drag, mo.axle_force), Q, R)[0]

@@ -27,10 +27,10 @@ from .. import mechanics
 from ..bodies import axles, headings
 from ..applied import Inputs, Schedule
 from ..errors import field_error
+from ..model import model
 from ..parsing import moderate
 from ..schema import inputs_of, vehicle_of
 from ..simulation import simulate, time_grid
-from ..state import State
 from .closed_loop import Loop
 from .feedback import linearisation
 from .sampled import sampled_run
@@ -59,13 +59,7 @@ def plan_states(ds) -> tuple[np.ndarray, np.ndarray]:
     >>> [a.shape for a in plan_states(plan(sled, Waypoints([[0.0, 0.0], [4.0, 0.0]]), speed=1.0, dt=0.5))]
     [(12, 5), (12, 2)]
     """
-    steered = "steer" in ds
-    first = (ds.front_speed.values, ds.steer.values) if steered else (ds.u.values, ds.omega.values)
-    n = ds.sizes["trailer"]
-    Y = np.column_stack([first[0], first[1], *(ds.alpha.values.T if n else []), ds.x.values, ds.y.values,
-                         np.unwrap(ds.theta.values)])
-    W = np.column_stack([ds.force.values, ds.steer_rate.values if steered else ds.torque.values])
-    return Y, W
+    return model(vehicle_of(ds)).rows(ds)
 
 
 def scheduled_gains(gain, knots: int, speed: np.ndarray, way: np.ndarray, min_speed: float):
@@ -141,17 +135,19 @@ class PathFollower:
         import control
 
         self.vehicle = v = vehicle_of(ds) if vehicle is None else vehicle
+        self.model = model(v)
         n = v.n
-        self.Y, self.W = plan_states(ds)
+        self.Y, self.W = self.model.rows(ds)
         self.t = ds.time.values
         self.P = np.column_stack([ds.axle_x.values[:, -1], ds.axle_y.values[:, -1]])  # the last axle's path
         inp = inputs_of(ds)
         self.drag, self.axle_force = inp.get("axle_drag"), inp.get("axle_force")
         ell = float(np.mean(v.drawbar)) if n else 1.0
         Fref = max(float(np.max(np.abs(self.W[:, 0]))), 1e-3 * sum(v.mass))
-        wref = v.steer_rate_max if v.steered else max(float(np.max(np.abs(self.W[:, 1]))), 0.1 * Fref * ell)
+        rate = self.model.rate_limit()  # a steering rate's bound is the vehicle's; a torque's, the plan's scale
+        wref = rate or max(float(np.max(np.abs(self.W[:, 1]))), 0.1 * Fref * ell)
         self.max_force = 1.5 * Fref if max_force is None else float(max_force)
-        self.max_w2 = (v.steer_rate_max if v.steered else 1.5 * wref) if max_w2 is None else float(max_w2)
+        self.max_w2 = (rate or 1.5 * wref) if max_w2 is None else float(max_w2)
         speed = np.abs(ds.u.values)
         Q = np.diag([1.0 / (ell * ell), 1.0] + [q_shape] * n + [10.0 / (ell * ell)] * 2 + [10.0])
         R = np.diag([0.1 / Fref**2, 0.1 / wref**2])
@@ -226,7 +222,7 @@ class PathFollower:
         return y, u, g
 
     def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
-        v, n = self.vehicle, self.vehicle.n
+        n = self.vehicle.n
         y = np.asarray(y, dtype=float)[: n + 5]
         p, _ = self.last_axle(y)
         where = self.nearest(p, y[0])
@@ -241,8 +237,9 @@ class PathFollower:
         out = w - K @ e
         out[0] = float(np.clip(out[0], -self.max_force, self.max_force))
         out[1] = float(np.clip(out[1], -self.max_w2, self.max_w2))
-        if v.steered:  # ease the steering off before the lock: it reaches the lock and stays there, never past it
-            room = (1 - 1e-3) * v.steer_max - abs(y[1])  # aim a hair inside: the integrator rounds
+        lock = self.model.lock()
+        if lock is not None:  # ease the steering off before the lock: it reaches the lock and stays there, never past it
+            room = (1 - 1e-3) * lock - abs(y[1])  # aim a hair inside: the integrator rounds
             if out[1] * y[1] > 0 and room < 0.05:
                 out[1] *= max(room, 0.0) / 0.05
         return out
@@ -316,7 +313,7 @@ class LateralFollower(PathFollower):
 
         super().__init__(ds, vehicle, knots=3, min_speed=min_speed, lead=lead)  # the segments, nearest point, limits
         v, n = self.vehicle, self.vehicle.n
-        if not v.steered:
+        if self.model.form != "steered":
             raise field_error("vehicle", v, "a steered tractor (a wheelbase): LateralFollower steers its front axle")
         self.p = mechanics.parameters(v)
         self.k_servo, self.k_speed, self.mass = float(k_servo), float(k_speed), float(sum(v.mass))
@@ -437,6 +434,11 @@ def _add_loop(run, loop: Loop, n: int) -> None:
                                     "traction": dataclasses.asdict(a), "steering": dataclasses.asdict(b)})
 
 
+#: The path follower of each dynamic form: a steered tractor's lateral part in path coordinates, a torque-steered
+#: B0's both inputs by LQR.
+FOLLOWERS = {"steered": LateralFollower, "torque-steered": PathFollower}
+
+
 def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float | None = None,
            dt: float | None = None, feedback: bool = True, knots: int = 96, sensors=None, traction=None,
            steering=None, geometry_error: float = 0.0, seed: int = 0):
@@ -516,20 +518,19 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     duration = 1.25 * T if duration is None else moderate("duration", duration)
     dt = float(ds.time.values[1] - ds.time.values[0]) if dt is None else dt
     inp = inputs_of(ds)
-    second = "steer_rate" if v.steered else "torque"
-    z0 = Y[0]
-    pose = dict(alpha=list(z0[2 : 2 + n]), x=float(z0[n + 2] - offset * math.sin(z0[n + 4])),
-                y=float(z0[n + 3] + offset * math.cos(z0[n + 4])), theta=float(z0[n + 4]))
-    start = State(s=float(z0[0]), steer=float(z0[1]), **pose) if v.steered else State(u=float(z0[0]),
-                                                                                       omega=float(z0[1]), **pose)
+    form = model(v)
+    second = form.inputs[1]
+    z0 = np.array(Y[0], dtype=float)
+    z0[n + 2] -= offset * math.sin(z0[n + 4])
+    z0[n + 3] += offset * math.cos(z0[n + 4])
+    start = form.state(z0)
     times = time_grid(n, duration, dt)  # simulate's own samples, and its bound on them
     passive = {"axle_drag": inp.get("axle_drag"), "axle_force": inp.get("axle_force")}
     loop = None
     if feedback:  # a steered tractor: the lateral part in path coordinates; a torque-steered B0: both inputs by LQR
-        law = LateralFollower(ds, v, knots=knots) if v.steered else PathFollower(ds, v, knots=knots)
+        law = FOLLOWERS[form.form](ds, v, knots=knots)
         if sensors is not None or traction is not None or steering is not None:
-            loop = law = Loop(law, n, dt, sensors=sensors, traction=traction, second=steering,
-                              lock=v.steer_max if v.steered else None)
+            loop = law = Loop(law, n, dt, sensors=sensors, traction=traction, second=steering, lock=form.lock())
         run = sampled_run(true, start, law, times, passive=passive, tol=1e-10, name="path follower")
         if loop is not None:
             _add_loop(run, loop, n)

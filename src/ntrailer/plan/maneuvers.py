@@ -6,12 +6,14 @@ every ``n``: ``lane_change`` (a :class:`~ntrailer.plan.paths.Curve`), ``u_turn``
 
 from __future__ import annotations
 
+import inspect
 import os
 from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
 
+from .. import registry
 from ..errors import NTrailerError, field_error
 from ..parsing import moderate
 from .timing import PLAN_SCALE
@@ -188,12 +190,10 @@ def reverse_into_bay(radius: float = 6.0, lead: float | None = None, depth: floa
                    name="reverse-into-bay", params={"radius": R, "lead": lead, "depth": depth})
 
 
-#: the built-in maneuvers by name and the parameters each takes
+#: the built-in maneuvers by name (:mod:`ntrailer.registry`) and the parameters each takes (its keywords)
 MANEUVERS: dict[str, tuple[Callable[..., Path], tuple[str, ...]]] = {
-    "lane-change": (lane_change, ("width", "length")),
-    "u-turn": (u_turn, ("radius", "lead")),
-    "reverse-into-bay": (reverse_into_bay, ("radius", "lead", "depth")),
-}
+    name: (f, tuple(p for p in inspect.signature(f).parameters)) for name, f in
+    registry.own("maneuver", __name__, globals()).items()}
 
 
 def maneuver(name: str, **params: Any) -> Path:

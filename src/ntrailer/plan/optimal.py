@@ -58,9 +58,10 @@ import numpy as np
 
 from .. import mechanics
 from ..applied import Inputs, Schedule, drag_force_arrays
-from ..bodies import footprint_polygons  # noqa: F401  (its old home: importable from here)
+from ..bodies import chain, footprint_polygons, speed_chain  # noqa: F401  (footprint_polygons: its old home)
 from ..engines import choose
 from ..errors import NTrailerError, field_error
+from ..model import model
 from ..parsing import integer, moderate
 from ..records import Record
 from ..schema import trajectory
@@ -205,27 +206,18 @@ class _Transcription:
         self.nz = nz = n + 5
         p = [float(x) for x in mechanics.parameters(vehicle)]
         z, w = ca.SX.sym("z", nz), ca.SX.sym("w", 2)
-        second = ({"steer_rate": w[1], "wheelbase": vehicle.wheelbase} if vehicle.steered else {"torque": w[1]})
+        self.model = form = model(vehicle)
         rhs = mechanics.field_expressions(z[0], z[1], [z[2 + i] for i in range(n)], z[n + 4], p, ca, force=w[0],
                                           drag=None if drag is None else [float(c) for c in drag],
                                           axle_force=None if axle_force is None else [float(f) for f in axle_force],
-                                          **second)
+                                          **form.field_keywords(w[1]))
         self.f = ca.Function("f", [z, w], [ca.vertcat(*[r if not isinstance(r, (int, float)) else ca.SX(r)
                                                         for r in rhs])])
-        # every body's axle midpoint and heading from B0's pose and the shape (spec §11's geometry)
-        if vehicle.steered:
-            u0, w0 = z[0] * ca.cos(z[1]), z[0] * ca.sin(z[1]) / vehicle.wheelbase
-        else:
-            u0, w0 = z[0], z[1]
-        X, Y, H = [z[n + 2]], [z[n + 3]], [z[n + 4]]
-        Us, Wk = [u0], w0  # every axle's speed by the velocity recursion (spec §11)
-        for i in range(1, n + 1):
-            H.append(H[-1] - z[1 + i])
-            b, ell = vehicle.hitch_offset[i - 1], vehicle.drawbar[i - 1]
-            X.append(X[-1] - b * ca.cos(H[-2]) - ell * ca.cos(H[-1]))
-            Y.append(Y[-1] - b * ca.sin(H[-2]) - ell * ca.sin(H[-1]))
-            c, s_ = ca.cos(z[1 + i]), ca.sin(z[1 + i])
-            Us, Wk = Us + [c * Us[-1] + b * s_ * Wk], (s_ * Us[-1] - b * c * Wk) / ell
+        # every body's axle midpoint and heading from B0's pose and the shape, and every axle's speed (spec §11)
+        u0, w0 = form.b0_speeds(z[0], z[1], ca)
+        shape, bars, hitches = [z[2 + i] for i in range(n)], list(vehicle.drawbar), list(vehicle.hitch_offset)
+        X, Y, H = chain(z[n + 2], z[n + 3], z[n + 4], shape, bars, hitches, ca)
+        Us, _ = speed_chain(u0, w0, shape, bars, hitches, ca)
         self.poses = ca.Function("poses", [z], [ca.vertcat(*X), ca.vertcat(*Y), ca.vertcat(*H), u0, w0])
         self.speeds = ca.Function("speeds", [z], [ca.vertcat(*Us)])
         self.footprints, self.discs = footprints, _discs(footprints)
@@ -291,27 +283,26 @@ class _Transcription:
         goal_alpha = np.zeros(n) if sc.goal_alpha is None else np.asarray(sc.goal_alpha, dtype=float)
         if n:
             con("goal_shape", Z[2 : 2 + n, -1] == goal_alpha)
-        con("goal_rest", Z[0, -1] == 0)
-        if not v.steered:
-            con("goal_yaw", Z[1, -1] == 0)
+        form = self.model
+        for i in form.rest:  # at rest at the goal: the speed (and a torque-steered B0's yaw rate; an angle may stay)
+            con(("goal_rest", "goal_yaw")[i], Z[i, -1] == 0)
         # limits
         lim = sc.limits
         Fmax = lim.max_force if lim.max_force is not None else 0.5 * sum(v.mass)
         keep = 1 - CONTROL_SLACK  # IPOPT meets bounds to its tolerance: aim a hair inside them
         con("force", opti.bounded(-keep * Fmax, U[0, :], keep * Fmax), nodes, bounded=U[0, :])
         use = 1 - lim.steer_reserve  # the share of the lock and rate the plan may use (the rest: the feedback's)
-        if v.steered:
-            con("steer_rate", opti.bounded(-keep * use * v.steer_rate_max, U[1, :], keep * use * v.steer_rate_max),
-                nodes, bounded=U[1, :])
-        elif sc.max_torque is not None:
-            con("torque", opti.bounded(-keep * sc.max_torque, U[1, :], keep * sc.max_torque), nodes, bounded=U[1, :])
+        rate, lock = form.rate_limit(), form.lock()  # the steering's own limits (a torque's: the scene's)
+        w2max = keep * use * rate if rate is not None else None if sc.max_torque is None else keep * sc.max_torque
+        if w2max is not None:
+            con(form.inputs[1], opti.bounded(-w2max, U[1, :], w2max), nodes, bounded=U[1, :])
         for S, tag, tau in ((Z, "nodes", nodes), (Zc, "mids", mids)):  # states are bounded at the collocation
             # points: keep STATE_SLACK inside the limits, so that the motion between them (and the replay's,
             # integrated from the controls) stays within them too
-            if v.steered:
-                dmax = (1 - STATE_SLACK) * use * v.steer_max * self.tight["steer"]
+            if lock is not None:
+                dmax = (1 - STATE_SLACK) * use * lock * self.tight["steer"]
                 con(f"steer_{tag}", opti.bounded(-dmax, S[1, :], dmax), tau, bounded=S[1, :])
-        if v.steered:  # the angle is quadratic on each interval (its rate linear): bounded at eighths of it too
+        if lock is not None:  # the angle is quadratic on each interval (its rate linear): bounded at eighths of it too
             for j in range(1, 8):
                 tj = j / 8 * h
                 d = Z[1, :-1] + U[1, :-1] * tj + (U[1, 1:] - U[1, :-1]) * tj**2 / (2 * h)
@@ -351,7 +342,7 @@ class _Transcription:
                 seps.append((S, poly, k, d, cols, f"sep_{o}_{j}"))
         # objective
         Fref = Fmax
-        wref = v.steer_rate_max if v.steered else (sc.max_torque or Fmax)
+        wref = rate or sc.max_torque or Fmax
         eff = lambda W: (W[0, :] / Fref) ** 2 + (W[1, :] / wref) ** 2  # noqa: E731
         E = h / 6 * (ca.sum2(eff(U)[:, :-1]) + 4 * ca.sum2(eff(Uc)) + ca.sum2(eff(U)[:, 1:]))
         dU = U[:, 1:] - U[:, :-1]  # the controls' rates: integral of (Fdot / F_ref)^2 + (w2dot / w_ref)^2 dt
@@ -463,11 +454,7 @@ def _guess(vehicle: Vehicle, sc: Scene, N: int, prev: dict | None) -> dict:
     if sc.guess is not None:
         ds = sc.guess
         t = ds.time.values / ds.time.values[-1]
-        first = (ds.front_speed.values, ds.steer.values) if vehicle.steered else (ds.u.values, ds.omega.values)
-        S = np.vstack([first[0], first[1], *(ds.alpha.values.T if vehicle.n else []), ds.x.values, ds.y.values,
-                       np.unwrap(ds.theta.values)])
-        second = ds.steer_rate.values if vehicle.steered else ds.torque.values
-        W = np.vstack([ds.force.values, second])
+        S, W = (a.T for a in model(vehicle).rows(ds))
         interp = lambda A, tt: np.array([np.interp(tt, t, row) for row in A])  # noqa: E731
         return {"Z": interp(S, tau), "Zc": interp(S, tc), "U": interp(W, tau), "T": float(ds.time.values[-1]),
                 "warm": True}
@@ -518,11 +505,7 @@ def state_of(vehicle: Vehicle, z: np.ndarray) -> State:
     >>> state_of(Vehicle(mass=[1.0], inertia=[0.5], wheelbase=2.0), np.array([1.0, 0.1, 0, 0, 0])).steer
     0.1
     """
-    n = vehicle.n
-    pose = dict(alpha=[float(a) for a in z[2 : 2 + n]], x=float(z[n + 2]), y=float(z[n + 3]), theta=float(z[n + 4]))
-    if vehicle.steered:
-        return State(s=float(z[0]), steer=float(z[1]), **pose)
-    return State(u=float(z[0]), omega=float(z[1]), **pose)
+    return model(vehicle).state(z)
 
 
 def _stitch(vehicle: Vehicle, sol: dict, tr, m: int, passive=None):
@@ -531,7 +514,7 @@ def _stitch(vehicle: Vehicle, sol: dict, tr, m: int, passive=None):
     U, Z, T = sol["U"], sol["Z"], sol["T"]
     N = U.shape[1] - 1
     h = T / N
-    second = "steer_rate" if vehicle.steered else "torque"
+    second = model(vehicle).inputs[1]
     extra = {} if passive is None else {"axle_drag": passive.axle_drag, "axle_force": passive.axle_force}
     X, Y = (np.asarray(a) for a in tr.poses.map(N + 1)(Z)[:2])
     rows, times, ends, work0 = [], [], [], 0.0
@@ -592,7 +575,7 @@ def replay_controls(vehicle: Vehicle, sol: dict, start: State, *, dt: float, inp
     2.0
     """
     force, other = _controls(sol)
-    kw = {"force": force, "steer_rate" if vehicle.steered else "torque": other}
+    kw = dict(zip(model(vehicle).inputs, (force, other)))
     if inputs is not None:
         kw.update(axle_drag=inputs.axle_drag, axle_force=inputs.axle_force)
     return simulate(vehicle, start, sol["T"], dt=dt, engine=engine, tol=tol, inputs=Inputs(**kw))
@@ -776,8 +759,7 @@ def _check(vehicle: Vehicle, run, sc: Scene, fp: np.ndarray, fine: dict | None =
            "headings": run.heading.values}
     if fine is not None:
         out["fine"] = fine
-    if vehicle.steered:
-        out.update(steer=run.steer.values, steer_rate=run.steer_rate.values)
+    out.update({k: run[k].values for k in ("steer", "steer_rate") if k in run})  # where B0 has a steering angle
     return check_limits(vehicle, out, sc.limits)
 
 
@@ -815,9 +797,10 @@ def _failure(vehicle: Vehicle, sc: Scene, sol: dict, tr) -> str:
     Z, U = sol["Z"], sol["U"]
     presses = []
     n = vehicle.n
-    if vehicle.steered:
-        presses.append(("the steering lock", float(np.max(np.abs(Z[1]))) / vehicle.steer_max))
-        presses.append(("the steering rate limit", float(np.max(np.abs(U[1]))) / vehicle.steer_rate_max))
+    form = model(vehicle)
+    if form.lock() is not None:
+        presses.append(("the steering lock", float(np.max(np.abs(Z[1]))) / form.lock()))
+        presses.append(("the steering rate limit", float(np.max(np.abs(U[1]))) / form.rate_limit()))
     if n:
         presses.append(("the jack-knife limit", float(np.max(np.abs(Z[2 : 2 + n]))) / (0.5 * math.pi - sc.limits.jackknife)))
     Fmax = sc.limits.max_force if sc.limits.max_force is not None else 0.5 * sum(vehicle.mass)

@@ -26,7 +26,7 @@ from .. import mechanics
 from ..applied import Constant, Inputs, drag_force_arrays
 from ..schema import inputs_of, trajectory, vehicle_of
 from ..simulation import time_grid
-from ..state import State
+from ..model import model
 from ..vehicle import Vehicle
 
 __all__ = ["plan", "motion", "motion_of", "Motion", "PlanSummary", "summarize", "DIRECTIONS", "MAX_PLAN_N",
@@ -167,10 +167,8 @@ class Motion:
         """The convoy's :class:`~ntrailer.State` at time ``t`` (a steered tractor's: ``s`` and ``steer``)."""
         o = self.at(np.array([t]))
         x, y = o["points"][0, 0]
-        pose = dict(alpha=[float(a) for a in o["alpha"][0]], x=float(x), y=float(y), theta=float(o["theta"][0]))
-        if self.vehicle.steered:
-            return State(s=float(o["front_speed"][0]), steer=float(o["steer"][0]), **pose)
-        return State(u=float(o["u"][0]), omega=float(o["omega"][0]), **pose)
+        form = model(self.vehicle)
+        return form.state([*(o[k][0] for k in form.speeds), *o["alpha"][0], x, y, o["theta"][0]])
 
     def describe(self) -> dict[str, Any]:
         return {"path": self.path.describe(), "direction": "forward" if self.direction > 0 else "reverse",
@@ -385,7 +383,7 @@ def _dataset(mo: Motion, out: dict, extra: dict):
     t = out["time"]
     theta = np.unwrap(out["theta"])
     x, y = out["points"][:, 0, 0], out["points"][:, 0, 1]
-    first = (out["front_speed"], out["steer"]) if v.steered else (out["u"], out["omega"])  # spec §13: (s, delta)
+    first = [out[k] for k in model(v).speeds]  # the integrated states ahead of the shape (spec §13: s, delta)
     states = np.concatenate([first[0][:, None], first[1][:, None], out["alpha"], x[:, None], y[:, None],
                              theta[:, None]], axis=1)
     p = mechanics.parameters(v)

@@ -28,6 +28,7 @@ import numpy as np
 from ..errors import field_error
 from ..parsing import real
 from ..applied import Function, Inputs
+from ..model import model
 from ..simulation import simulate, time_grid
 from .feedback import Tracker
 from .planner import motion_of
@@ -124,8 +125,8 @@ def replay(ds, *, path=None, engine: Any = "auto", tol: float | None = None, dt:
         def planned_torque(t, y):
             return float(law(t, y)[1])
 
-        second = ({"steer_rate": Function(planned_torque, f.breaks, name="steer_rate")} if mo.vehicle.steered
-                  else {"torque": Function(planned_torque, f.breaks)})  # a steered tractor: traction and deltadot
+        name = model(mo.vehicle).inputs[1]  # a steered tractor: traction and deltadot
+        second = {name: Function(planned_torque, f.breaks, name=name)}
         inputs = Inputs(force=Function(planned_force, f.breaks), **second, **passive)
         run = simulate(mo.vehicle, s, mo.law.duration, dt=dt, engine=engine, tol=tol, inputs=inputs,
                        progress=progress)

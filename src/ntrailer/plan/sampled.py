@@ -19,6 +19,7 @@ import numpy as np
 
 from ..applied import Function, Inputs, Schedule
 from ..engines import choose
+from ..model import model
 from ..engines.base import PROGRESS_INTERVAL
 from ..schema import trajectory
 from ..simulation import check_steer_limit
@@ -73,7 +74,7 @@ def sampled_run(vehicle: Vehicle, start: State, law: Callable[[float, np.ndarray
     1.0
     """
     times = np.asarray(times, dtype=float)
-    second = "steer_rate" if vehicle.steered else "torque"
+    second = model(vehicle).inputs[1]
     extra = {k: v for k, v in (passive or {}).items() if v is not None}
     held = np.zeros((len(times), 2))
     wall = shown = _time.perf_counter()

@@ -15,6 +15,8 @@ import numpy as np
 
 from ..bodies import axles, footprint_polygons
 from ..errors import NTrailerError, field_error
+from .. import registry
+from ..model import model
 from ..parsing import check_keys, moderate, read_toml, real
 from ..state import State
 from ..vehicle import Vehicle
@@ -239,16 +241,12 @@ def _size(vehicle: Vehicle, footprints: Any) -> tuple[np.ndarray, float, float, 
     footprints = vehicle.footprints if footprints is None else np.asarray(footprints, float)
     length = float(footprints[0, 0] + sum(vehicle.drawbar) + sum(vehicle.hitch_offset) + footprints[-1, 1])
     width = float(np.max(footprints[:, 2]))
-    radius = (vehicle.wheelbase / math.tan(vehicle.steer_max) if vehicle.steered
-              else 2 * (float(np.mean(vehicle.drawbar)) if vehicle.n else 1.0))
+    radius = model(vehicle).turning_radius()
     return footprints, length, width, radius
 
 
 def _rest(vehicle: Vehicle, x: float, y: float, theta: float) -> State:
-    alpha = [0.0] * vehicle.n
-    if vehicle.steered:
-        return State(s=0.0, steer=0.0, alpha=alpha, x=x, y=y, theta=theta)
-    return State(u=0.0, omega=0.0, alpha=alpha, x=x, y=y, theta=theta)
+    return model(vehicle).state([0.0, 0.0, *[0.0] * vehicle.n, x, y, theta])
 
 
 def _box(x0: float, x1: float, y0: float, y1: float) -> np.ndarray:
@@ -441,8 +439,7 @@ def _limits(vehicle: Vehicle, given: dict) -> dict:
 
 
 #: The built-in scenes by name, each sized from the vehicle.
-SCENES = {"reverse-into-bay": reverse_into_bay_scene, "parallel-park": parallel_park_scene,
-          "three-point-turn": three_point_turn_scene, "loading-dock": loading_dock_scene, "yard": yard_scene}
+SCENES = registry.own("scene", __name__, globals())
 
 
 def scene(name: str, vehicle: Vehicle, **kwargs: Any) -> Scene:

@@ -15,6 +15,7 @@ import numpy as np
 from ...bodies import axles, headings
 from ...engines.arc_batch import arc_batch
 from ...errors import field_error
+from ...model import model
 from ...vehicle import Vehicle
 
 __all__ = ["Primitives", "primitives", "Expander", "turning_radius", "body_poses"]
@@ -70,9 +71,7 @@ def turning_radius(vehicle: Vehicle, lock_share: float = 0.9, steer_reserve: flo
     >>> bool(np.isclose(turning_radius(truck, lock_share=1.0), 3.7 / math.tan(0.7)))
     True
     """
-    if vehicle.steered:
-        return float(vehicle.wheelbase / math.tan(lock_share * (1 - steer_reserve) * vehicle.steer_max))
-    return 2.0 * (float(np.mean(vehicle.drawbar)) if vehicle.n else 1.0)
+    return model(vehicle).turning_radius(lock_share * (1 - steer_reserve))
 
 
 def primitives(radius: float, step: float, spacing: float, *, curvatures: int = 5,

@@ -1,0 +1,278 @@
+"""The model object: one convoy in one form, naming its states, inputs and parameters (in the manner of
+python-control's ``nlsys``).
+
+A :class:`Model` is built once from a vehicle (:func:`model`) and is what planners, followers, the schema and the
+engines' callers ask instead of deciding the form of B0 themselves. Its three forms are three implementations of
+one interface:
+
+* :class:`TorqueSteered`: the source's sleigh (spec §3, §11): states ``(u, omega, alpha_1..alpha_n, x, y,
+  theta)``, inputs ``(force, torque)``;
+* :class:`Steered`: a car-like tractor (spec §13): states ``(s, delta, alpha, x, y, theta)`` (the front wheels'
+  speed and the steering angle; ``(u, omega) = w(delta) s``), inputs ``(force, steer_rate)``;
+* :class:`Kinematic`: the no-slip constraints alone (spec §15): states ``(x, y, theta, alpha)``, inputs B0's
+  rear-axle speed ``u`` and its steering angle ``steer`` (a steered tractor) or yaw rate ``omega``.
+
+The decision itself is made once, in :func:`model`. The field's mathematics stays where it is defined
+(:mod:`ntrailer.mechanics`, :mod:`ntrailer.kinematic`); a form says which of its variables are which.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+
+from . import mechanics
+from .errors import field_error
+from .kinematic import yaw_rate
+from .state import State
+from .vehicle import Vehicle
+
+__all__ = ["Model", "TorqueSteered", "Steered", "Kinematic", "model", "FORMS"]
+
+
+class Model:
+    """A convoy in one form: its named states, inputs and parameters, and the conversions between them.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The convoy.
+
+    Raises
+    ------
+    NTrailerError
+        ``vehicle`` is not a :class:`~ntrailer.Vehicle`; a kinematic model asked for a dynamic form's state or
+        field.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> m = model(convoy(1))
+    >>> m.form, m.states, m.inputs
+    ('torque-steered', ('u', 'omega', 'alpha_1', 'x', 'y', 'theta'), ('force', 'torque'))
+    """
+
+    #: the form's name (a key of :data:`FORMS`)
+    form: ClassVar[str]
+    #: the Trajectory's variables of the two states ahead of the shape (dynamic forms)
+    speeds: ClassVar[tuple[str, str]]
+    #: :class:`~ntrailer.State`'s keywords for them
+    keywords: ClassVar[tuple[str, str]]
+    #: the two inputs' names (in the Trajectory and :class:`~ntrailer.Inputs`)
+    inputs: ClassVar[tuple[str, str]]
+    #: the states that are zero when the convoy is at rest (indices of :attr:`states`)
+    rest: ClassVar[tuple[int, ...]]
+
+    def __init__(self, vehicle: Vehicle) -> None:
+        if not isinstance(vehicle, Vehicle):
+            raise field_error("vehicle", vehicle, "a Vehicle")
+        self.vehicle = vehicle
+        self.n = vehicle.n
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(n={self.n})"
+
+    @property
+    def states(self) -> tuple[str, ...]:
+        """The integrated state's names, in its order."""
+        return (*self.keywords, *(f"alpha_{k}" for k in range(1, self.n + 1)), "x", "y", "theta")
+
+    @property
+    def parameters(self) -> dict[str, np.ndarray]:
+        """The named parameters (spec §11): ``mass``, ``inertia``, ``com`` (n + 1 each), ``drawbar`` and
+        ``hitch_offset`` (n each); :func:`ntrailer.mechanics.parameters` is their concatenation."""
+        v = self.vehicle
+        return {k: np.asarray(getattr(v, k), dtype=float) for k in ("mass", "inertia", "com", "drawbar", "hitch_offset")}
+
+    @property
+    def p(self) -> np.ndarray:
+        """The engines' parameter vector (:func:`ntrailer.mechanics.parameters`)."""
+        return mechanics.parameters(self.vehicle)
+
+    def lock(self) -> float | None:
+        """The steering lock (rad), or None where B0 is not steered by an angle."""
+        return None
+
+    def rate_limit(self) -> float | None:
+        """The bound of the second input set by the vehicle (the steering rate's, rad/s), or None."""
+        return None
+
+    def turning_radius(self, share: float = 1.0) -> float:
+        """The radius of the circle B0's axle is planned on at its tightest: a steered tractor's
+        ``L / tan(share * steer_max)``; a torque-steered B0 turns on the spot, so the planners' choice for it,
+        twice the mean drawbar (1 without a trailer), a circle its trailers follow without jack-knifing."""
+        v = self.vehicle
+        return 2.0 * (float(np.mean(v.drawbar)) if v.n else 1.0)
+
+    def state(self, z: Any) -> State:
+        """The :class:`~ntrailer.State` of an integrated state vector ``z`` (in :attr:`states`' order)."""
+        n = self.n
+        pose = dict(alpha=[float(a) for a in z[2 : 2 + n]], x=float(z[n + 2]), y=float(z[n + 3]),
+                    theta=float(z[n + 4]))
+        return State(**{k: float(z[i]) for i, k in enumerate(self.keywords)}, **pose)
+
+    def rows(self, ds: Any) -> tuple[np.ndarray, np.ndarray]:
+        """A Trajectory's integrated states ``(T, n + 5)`` (theta unwrapped) and its two inputs ``(T, 2)``."""
+        n = ds.sizes["trailer"]
+        Y = np.column_stack([ds[self.speeds[0]].values, ds[self.speeds[1]].values,
+                             *(ds.alpha.values.T if n else []), ds.x.values, ds.y.values, np.unwrap(ds.theta.values)])
+        W = np.column_stack([ds[k].values for k in self.inputs])
+        return Y, W
+
+    def b0_speeds(self, first: Any, second: Any, xp: Any = np) -> tuple[Any, Any]:
+        """B0's rear-axle speed and yaw rate ``(u, omega)`` from the two states ahead of the shape."""
+        return first, second
+
+    def field_keywords(self, second: Any) -> dict[str, Any]:
+        """The keywords :func:`ntrailer.mechanics.field_expressions` takes for the second input's value."""
+        return {"torque": second}
+
+
+class TorqueSteered(Model):
+    """B0 the source's sleigh, turned by a torque (spec §3, §11): states ``(u, omega, alpha, x, y, theta)``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        A convoy without a ``wheelbase``.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> TorqueSteered(convoy(2)).state([1.0, 0.0, 0.1, 0.2, 0.0, 0.0, 0.0]).omega
+    0.0
+    """
+
+    form = "torque-steered"
+    speeds = ("u", "omega")
+    keywords = ("u", "omega")
+    inputs = ("force", "torque")
+    rest = (0, 1)
+
+
+class Steered(Model):
+    """A car-like tractor (spec §13): states ``(s, delta, alpha, x, y, theta)``, inputs ``(force, steer_rate)``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        A convoy with a ``wheelbase``.
+
+    Examples
+    --------
+    >>> from ntrailer import presets
+    >>> m = model(presets.preset("car-caravan"))
+    >>> m.form, m.states[:2], m.inputs[1], m.lock()
+    ('steered', ('s', 'steer'), 'steer_rate', 0.6)
+    """
+
+    form = "steered"
+    speeds = ("front_speed", "steer")
+    keywords = ("s", "steer")
+    inputs = ("force", "steer_rate")
+    rest = (0,)  # the angle may stay turned at rest
+
+    def lock(self) -> float | None:
+        return self.vehicle.steer_max
+
+    def rate_limit(self) -> float | None:
+        return self.vehicle.steer_rate_max
+
+    def turning_radius(self, share: float = 1.0) -> float:
+        return float(self.vehicle.wheelbase / np.tan(share * self.vehicle.steer_max))
+
+    def b0_speeds(self, first: Any, second: Any, xp: Any = np) -> tuple[Any, Any]:
+        return mechanics.steered_speeds(first, second, self.vehicle.wheelbase, xp)
+
+    def field_keywords(self, second: Any) -> dict[str, Any]:
+        return {"steer_rate": second, "wheelbase": self.vehicle.wheelbase}
+
+
+class Kinematic(Model):
+    """The kinematic model of the convoy (spec §15): states ``(x, y, theta, alpha)``; inputs B0's rear-axle
+    speed ``u`` and its steering angle ``steer`` (a steered tractor) or its yaw rate ``omega``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Any convoy.
+
+    Examples
+    --------
+    >>> from ntrailer import presets
+    >>> m = model(presets.preset("car-caravan"), "kinematic")
+    >>> m.states, m.inputs
+    (('x', 'y', 'theta', 'alpha_1'), ('u', 'steer'))
+    """
+
+    form = "kinematic"
+    speeds = ()
+    keywords = ()
+    rest = ()
+
+    def __init__(self, vehicle: Vehicle) -> None:
+        super().__init__(vehicle)
+        self.inputs = ("u", "steer") if vehicle.steered else ("u", "omega")
+
+    @property
+    def states(self) -> tuple[str, ...]:
+        return ("x", "y", "theta", *(f"alpha_{k}" for k in range(1, self.n + 1)))
+
+    def lock(self) -> float | None:
+        return self.vehicle.steer_max if self.vehicle.steered else None
+
+    def state(self, z: Any) -> State:
+        raise field_error("form", self.form, "a dynamic form: the kinematic state has no speeds (a State needs them)")
+
+    def rows(self, ds: Any) -> tuple[np.ndarray, np.ndarray]:
+        n = ds.sizes["trailer"]
+        Y = np.column_stack([ds.x.values, ds.y.values, np.unwrap(ds.theta.values), *(ds.alpha.values.T if n else [])])
+        W = np.column_stack([ds.u.values, ds[self.inputs[1]].values])
+        return Y, W
+
+    def b0_speeds(self, first: Any, second: Any, xp: Any = np) -> tuple[Any, Any]:
+        return first, yaw_rate(self.vehicle, first, second, xp)
+
+    def field_keywords(self, second: Any) -> dict[str, Any]:
+        raise field_error("form", self.form, "a dynamic form: the kinematic model has no forces")
+
+
+#: The forms by name.
+FORMS: dict[str, type[Model]] = {"torque-steered": TorqueSteered, "steered": Steered, "kinematic": Kinematic}
+
+
+def model(vehicle: Vehicle, form: str | None = None) -> Model:
+    """The model of ``vehicle`` in ``form``: by default its dynamic form (:class:`Steered` with a ``wheelbase``,
+    :class:`TorqueSteered` without), the one place that decides it.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The convoy.
+    form : {"torque-steered", "steered", "kinematic"}, optional
+        ``"kinematic"`` for the kinematic model (spec §15); a dynamic form must be the vehicle's own.
+
+    Returns
+    -------
+    Model
+
+    Raises
+    ------
+    NTrailerError
+        An unknown form, or a dynamic form the vehicle does not have.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> model(convoy(2)).rest, model(convoy(2), "kinematic").inputs
+    ((0, 1), ('u', 'omega'))
+    """
+    own = "steered" if getattr(vehicle, "steered", False) else "torque-steered"
+    if form is None:
+        form = own
+    if not isinstance(form, str) or form not in FORMS:
+        raise field_error("form", form, f"one of {sorted(FORMS)}")
+    if form != "kinematic" and form != own:
+        raise field_error("form", form, f"{own!r} (the vehicle's own B0) or 'kinematic'")
+    return FORMS[form](vehicle)
