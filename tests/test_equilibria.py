@@ -112,8 +112,8 @@ def test_cli_equilibria(tmp_path):
     assert {"sigma", "u", "omega", "alpha", "eigenvalues", "kind"} <= set(out["equilibria"][0])
     res = runner.invoke(app, ["equilibria", "--n", "13", "--energy", "1"])
     assert res.exit_code == 2 and "--physical-only" in res.output
-    res = runner.invoke(app, ["equilibria", "--n", "14", "--energy", "1", "--stream", "--json"])
-    assert res.exit_code == 0 and len(json.loads(res.stdout)["equilibria"]) == 2**15
+    res = runner.invoke(app, ["equilibria", "--n", "13", "--energy", "1", "--stream", "--json"])  # the least n
+    assert res.exit_code == 0 and len(json.loads(res.stdout)["equilibria"]) == 2**14  # the listing refuses
     res = runner.invoke(app, ["equilibria", "--n", "2", "--energy", "-1"])
     assert res.exit_code == 2 and "`energy`" in res.output
     res = runner.invoke(app, ["equilibria", "--n", "1", "--energy", "1"])

@@ -103,8 +103,13 @@ SWEEP = '[base.vehicle]\nn = 1\n[base.run]\nt_final = 1.0\n[vary]\n"initial.omeg
 
 @pytest.mark.slow
 def test_a_fresh_venv_with_the_wheel_runs_every_command(tmp_path):
-    """pip install of the wheel alone (versions held to the lock), outside the dev tree: simulate, a tiny
-    sweep, and the explorer serving its page."""
+    """The wheel alone, installed into a fresh virtual environment outside the dev tree, runs: simulate, a tiny
+    sweep, and the explorer serving its page (its package data, entry points and static files are in it).
+
+    The wheel goes in with ``--no-deps``; its dependencies are the test environment's own (the lock's, which
+    ``make test`` installed), seen through a path file. Resolving the dependencies from the package's metadata
+    without the lock is ``make check-install``'s part (CI, every admitted Python): here it would download and
+    install the whole lock again (three minutes) to prove it a second time."""
     import os
     import re
     import urllib.request
@@ -117,7 +122,14 @@ def test_a_fresh_venv_with_the_wheel_runs_every_command(tmp_path):
     (wheel,) = (tmp_path / "dist").glob("ntrailer-*.whl")
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300, env=env)
-    res = subprocess.run([str(venv / "bin" / "pip"), "install", "-q", str(wheel), "-c", str(ROOT / "requirements.lock")],
+    import sysconfig
+
+    here = sysconfig.get_paths()["purelib"]  # the test environment's packages (a path line: its own .pth files,
+    # the editable install of the dev tree among them, are not read)
+    there = subprocess.run([str(venv / "bin" / "python"), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                           capture_output=True, text=True, check=True, timeout=120).stdout.strip()
+    Path(there, "locked-dependencies.pth").write_text(here + "\n")
+    res = subprocess.run([str(venv / "bin" / "pip"), "install", "-q", "--no-deps", str(wheel)],
                          capture_output=True, text=True, timeout=1200, env=env)
     assert res.returncode == 0, res.stderr[-2000:]
     run_dir = tmp_path / "work"
