@@ -54,11 +54,12 @@ def test_each_reader_refuses_a_file_over_its_limit_saying_how_large(tmp_path):
 
 def test_a_huge_trajectory_file_is_refused_before_it_is_opened(tmp_path, monkeypatch):
     from ntrailer import io
+    from ntrailer.io import formats
 
     f = tmp_path / "run.nc"
     with open(f, "wb") as fh:
         fh.truncate(1 << 30)
-    monkeypatch.setattr(io, "TRAJECTORY_MEMORY_FRACTION", 1e-12)
+    monkeypatch.setattr(formats, "TRAJECTORY_MEMORY_FRACTION", 1e-12)  # the reader's bound, where it lives
     with pytest.raises(NTrailerError, match="the limit is"):
         io.load_trajectory(f)
     with pytest.raises(NTrailerError, match="not a device or a pipe"):

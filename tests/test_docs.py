@@ -43,7 +43,8 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.analysis.grip", "ntrailer.export", "ntrailer.engines.arc_batch", "ntrailer.plan.search",
             "ntrailer.plan.search.world", "ntrailer.plan.search.primitives", "ntrailer.plan.search.hybrid_astar",
             "ntrailer.plan.pipeline", "ntrailer.plan.closed_loop", "ntrailer.model", "ntrailer.engines.packing",
-            "ntrailer.registry"]
+            "ntrailer.registry", "ntrailer.plan.kinematic_plan",
+            "ntrailer.io.atomic", "ntrailer.io.formats"]
 
 #: the front-ends: they parse, call the library and format; documented by their --help and the guide
 FRONT_ENDS = ("ntrailer.cli", "ntrailer.explorer", "ntrailer.interrupts")  # explorer.api and explorer.drive with it

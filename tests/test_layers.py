@@ -83,7 +83,7 @@ def test_no_private_name_is_imported_across_modules(name, rel, tree, is_package)
 
 @pytest.mark.parametrize("name,rel,tree,is_package", ALL, ids=[m[1] for m in ALL])
 def test_only_io_writes_files(name, rel, tree, is_package):
-    if rel in ("io.py", *WRITER_EXCEPTIONS):
+    if rel.startswith("io/") or rel in WRITER_EXCEPTIONS:  # the package ntrailer.io
         return
     for node in ast.walk(tree):
         if isinstance(node, ast.Call):

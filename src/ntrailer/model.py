@@ -24,6 +24,7 @@ import numpy as np
 
 from . import mechanics
 from .errors import field_error
+from .bodies import speed_chain
 from .kinematic import yaw_rate
 from .state import State
 from .vehicle import Vehicle
@@ -114,7 +115,7 @@ class Model:
 
     def rows(self, ds: Any) -> tuple[np.ndarray, np.ndarray]:
         """A Trajectory's integrated states ``(T, n + 5)`` (theta unwrapped) and its two inputs ``(T, 2)``."""
-        n = ds.sizes["trailer"]
+        n = self.n
         Y = np.column_stack([ds[self.speeds[0]].values, ds[self.speeds[1]].values,
                              *(ds.alpha.values.T if n else []), ds.x.values, ds.y.values, np.unwrap(ds.theta.values)])
         W = np.column_stack([ds[k].values for k in self.inputs])
@@ -127,6 +128,34 @@ class Model:
     def field_keywords(self, second: Any) -> dict[str, Any]:
         """The keywords :func:`ntrailer.mechanics.field_expressions` takes for the second input's value."""
         return {"torque": second}
+
+    #: the planner's controls (spec §14: the inputs; spec §15's kinematic planning: their rates)
+    @property
+    def controls(self) -> tuple[str, str]:
+        return self.inputs
+
+    def planning_rows(self, ds: Any) -> tuple[np.ndarray, np.ndarray]:
+        """A Trajectory (a plan, a searched path) as the planner's states and controls: :meth:`rows`."""
+        return self.rows(ds)
+
+    def planning_vector(self, state: State) -> np.ndarray:
+        """The planner's state of a :class:`~ntrailer.State`, in :attr:`states`' order (the engines' vector)."""
+        return state.vector(self.vehicle)
+
+    def planning_field(self, z: Any, w: Any, lib: Any, *, drag: Any = None, axle_force: Any = None) -> list:
+        """The planner's ``dz/dt`` for scalar expressions (CasADi, floats): the dynamic forms' exact field
+        (:func:`ntrailer.mechanics.field_expressions`, spec §11, §13) with controls ``w`` as inputs; the integrated
+        work is left out."""
+        n = self.n
+        rhs = mechanics.field_expressions(z[0], z[1], [z[2 + i] for i in range(n)], z[n + 4],
+                                          [float(x) for x in self.p], lib, force=w[0], drag=drag,
+                                          axle_force=axle_force, **self.field_keywords(w[1]))
+        return list(rhs[: n + 5])
+
+    def control_bound(self, max_force: float) -> float:
+        """The bound of the first control given the traction's: the traction itself (kinematic: the acceleration
+        it gives the whole convoy, ``max_force / sum(mass)``)."""
+        return float(max_force)
 
 
 class TorqueSteered(Model):
@@ -209,11 +238,46 @@ class Kinematic(Model):
     form = "kinematic"
     speeds = ()
     keywords = ()
-    rest = ()
+    rest = (0,)  # the planner's: at rest, the speed is zero (the angle, or the yaw rate, may stay)
 
     def __init__(self, vehicle: Vehicle) -> None:
         super().__init__(vehicle)
         self.inputs = ("u", "steer") if vehicle.steered else ("u", "omega")
+
+    @property
+    def controls(self) -> tuple[str, str]:
+        """The planner's controls (spec §15): B0's acceleration and the rate of its second input."""
+        return ("acceleration", "steer_rate" if self.vehicle.steered else "yaw_acceleration")
+
+    @property
+    def planning_states(self) -> tuple[str, ...]:
+        """The planner's state: B0's speed and second input ahead of the shape and pose (the dynamic forms'
+        layout, so that one transcription serves every form)."""
+        return (*self.inputs, *(f"alpha_{k}" for k in range(1, self.n + 1)), "x", "y", "theta")
+
+    def planning_vector(self, state: State) -> np.ndarray:
+        v = self.vehicle
+        if v.steered:
+            d = 0.0 if state.steer is None else float(state.steer)
+            u = float(state.u) if state.u is not None else float(state.s or 0.0) * float(np.cos(d))
+            second = d
+        else:
+            u, second = float(state.u or 0.0), float(state.omega or 0.0)
+        return np.array([u, second, *state.alpha, state.x, state.y, state.theta], dtype=float)
+
+    def planning_field(self, z: Any, w: Any, lib: Any, *, drag: Any = None, axle_force: Any = None) -> list:
+        """``(udot, seconddot, alphadot, xdot, ydot, thetadot)`` = ``(w_0, w_1, ...)`` and spec §15's recursion
+        (:func:`ntrailer.bodies.speed_chain`, the scalar form of :func:`ntrailer.kinematic.kinematic_field`);
+        passive forces do not enter a kinematic model."""
+        n, v = self.n, self.vehicle
+        u, omega = self.b0_speeds(z[0], z[1], lib)
+        alpha = [z[2 + i] for i in range(n)]
+        _, W = speed_chain(u, omega, alpha, list(v.drawbar), list(v.hitch_offset), lib)
+        theta = z[n + 4]
+        return [w[0], w[1], *[W[i] - W[i + 1] for i in range(n)], u * lib.cos(theta), u * lib.sin(theta), omega]
+
+    def control_bound(self, max_force: float) -> float:
+        return float(max_force) / float(sum(self.vehicle.mass))
 
     @property
     def states(self) -> tuple[str, ...]:
@@ -222,11 +286,28 @@ class Kinematic(Model):
     def lock(self) -> float | None:
         return self.vehicle.steer_max if self.vehicle.steered else None
 
+    def rate_limit(self) -> float | None:
+        return self.vehicle.steer_rate_max if self.vehicle.steered else None
+
+    def turning_radius(self, share: float = 1.0) -> float:
+        return (Steered if self.vehicle.steered else TorqueSteered)(self.vehicle).turning_radius(share)
+
     def state(self, z: Any) -> State:
         raise field_error("form", self.form, "a dynamic form: the kinematic state has no speeds (a State needs them)")
 
+    def planning_rows(self, ds: Any) -> tuple[np.ndarray, np.ndarray]:
+        """``(u, second, alpha, x, y, theta)`` and ``(udot, seconddot)`` of a Trajectory of either form (the rates
+        by differences where the run does not hold them)."""
+        n, t = self.n, ds.time.values
+        u = ds.u.values if "u" in ds else ds.front_speed.values * np.cos(ds.steer.values)
+        second = ds[self.inputs[1]].values
+        rate = ds.steer_rate.values if "steer_rate" in ds else np.gradient(second, t)
+        Y = np.column_stack([u, second, *(ds.alpha.values.T if n else []), ds.x.values, ds.y.values,
+                             np.unwrap(ds.theta.values)])
+        return Y, np.column_stack([np.gradient(u, t), rate])
+
     def rows(self, ds: Any) -> tuple[np.ndarray, np.ndarray]:
-        n = ds.sizes["trailer"]
+        n = self.n
         Y = np.column_stack([ds.x.values, ds.y.values, np.unwrap(ds.theta.values), *(ds.alpha.values.T if n else [])])
         W = np.column_stack([ds.u.values, ds[self.inputs[1]].values])
         return Y, W

@@ -51,6 +51,10 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "front_speed": (("time",), "speed s of B0's front axle midpoint along its wheels (spec §13)", "length / time"),
     "front_lateral_force": (("time",), "side force on B0's steered front axle, positive towards the left of the "
                             "wheels (spec §13)", "mass length / time^2"),
+    "acceleration": (("time",), "rate of B0's rear-axle speed u (a kinematic plan's control, spec §15)",
+                     "length / time^2"),
+    "yaw_acceleration": (("time",), "rate of B0's yaw rate (a torque-steered B0's kinematic plan, spec §15)",
+                         "rad / time^2"),
 }
 
 #: The variables every Trajectory has (what :func:`ntrailer.io.load_trajectory` checks).

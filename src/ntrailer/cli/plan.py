@@ -96,6 +96,11 @@ def plan(
         "and start the optimisation from it. auto: the straight-line start first, then the search where that plan "
         "fails or breaks a limit or a wall, or where an obstacle stands between start and goal (the better plan is "
         "kept); on: the search first; off: the straight-line start only. Default: auto.")] = None,
+    model: Annotated[Optional[str], typer.Option(
+        "--model", help="With --method optimal: the model planned on. inertial: the exact inertial field, its "
+        "controls the traction and the steering rate (or yaw torque); kinematic: the no-slip constraints alone "
+        "(spec §15), its controls B0's acceleration (bounded by --max-force over the convoy's mass) and steering "
+        "rate, as the field's planners use. Default: inertial.")] = None,
     steer_reserve: Annotated[Optional[float], typer.Option(
         "--steer-reserve", help="With --method optimal and a steered tractor: the fraction of the steering lock and "
         "rate the plan leaves unused, for the feedback that follows it (reversing a truck needs some: 0.2). "
@@ -181,9 +186,9 @@ def plan(
         if method == "optimal":
             return optimal()
         if (scene_name is not None or preset is not None or scene_file is not None or steer_reserve is not None
-                or time_limit is not None or search is not None):
-            raise NTrailerError("--scene, --scene-file, --preset, --steer-reserve, --search and --time-limit plan with "
-                                "--method optimal", field="method", value=method, allowed="optimal")
+                or time_limit is not None or search is not None or model is not None):
+            raise NTrailerError("--scene, --scene-file, --preset, --steer-reserve, --search, --model and --time-limit "
+                                "plan with --method optimal", field="method", value=method, allowed="optimal")
         file = sc.load_scenario(config) if config is not None else None
         unread = [t for t in ("initial", "run") if (file or {}).get(t)]
         if unread:  # a plan starts from rest on its path, and its run is the plan's own: say so, do not ignore them
@@ -241,9 +246,10 @@ def plan(
         alphas = ", ".join(f"{a:.3g}" for a in info["max_abs_alpha"]) or "none"
         second = (f"max |steer| = {info['max_abs_steer']:.3g} rad, max |steer rate| = {info['max_abs_steer_rate']:.3g} "
                   "rad/time" if info["steered"] else f"max |tau| = {info['max_abs_torque']:.4g}")
+        push = (f"max |F| = {info['max_abs_force']:.4g}" if info["max_abs_force"] is not None else
+                f"kinematic model: max |acceleration| = {info['max_abs_acceleration']:.4g}")
         typer.echo(f"n = {info['n']}, {info['direction']}: path {info['path_length']:.6g} long in "
-                   f"{info['duration']:.6g}; max |F| = {info['max_abs_force']:.4g}, {second}, max |alpha_k| = "
-                   f"[{alphas}] rad")
+                   f"{info['duration']:.6g}; {push}, {second}, max |alpha_k| = [{alphas}] rad")
         if info["binding"] is not None:
             b = info["limits"][info["binding"]]
             typer.echo(f"{'feasible' if info['feasible'] else 'INFEASIBLE'}: the closest limit is {info['binding']} "
@@ -277,6 +283,14 @@ def plan(
             raise NTrailerError(f"{given[0]} shapes a flat plan; --method optimal takes its path, speed and timing "
                                 "from the scene (its [objective] and [limits])", field=given[0].lstrip("-").replace(
                                     "-", "_"), value=flat_only[given[0]], allowed="--method flat, or leave it out")
+        planned_on = "inertial" if model is None else model
+        if planned_on not in ("inertial", "kinematic"):
+            raise NTrailerError(f"--model {model!r}: inertial or kinematic", field="model", value=model,
+                                allowed="inertial, kinematic")
+        if planned_on == "kinematic" and replay_:
+            raise NTrailerError("--replay follows a plan with its own traction on the inertial model; a kinematic plan "
+                                "has none (plan on --model inertial to replay it)", field="replay", value=True,
+                                allowed="no --replay with --model kinematic")
         file = sc.load_scenario(config) if config is not None else None
         if preset is not None and (file or {}).get("vehicle"):
             raise NTrailerError("give --preset or a --config with [vehicle], not both (which convoy would plan?)",
@@ -323,7 +337,7 @@ def plan(
         if not quiet and mode == "on":
             typer.echo("searching a path among the obstacles (hybrid A*), then optimising from it", err=True)
         ds = plan_scene(vehicle, problem, search_mode=mode, inputs=passive, allow_infeasible=allow_infeasible,
-                        **({} if time_limit is None else {"time_limit": time_limit}))
+                        model=planned_on, **({} if time_limit is None else {"time_limit": time_limit}))
         if scene_file is not None:
             ds.attrs["limits_from_flags"] = json.dumps(overrides)  # what the command line set over the scene file
         followed = None
@@ -348,7 +362,8 @@ def plan(
         feas = json.loads(ds.attrs["feasibility"])
         replayed = followed_report(followed)
         stages = json.loads(ds.attrs["stages"])
-        report = {"method": "optimal", "scene": problem.name, "n": vehicle.n, **info, **feas, "replay": replayed,
+        report = {"method": "optimal", "model": planned_on, "scene": problem.name, "n": vehicle.n, **info, **feas,
+                  "replay": replayed,
                   "stages": stages,
                   "units": {"duration": "time", "accuracy": "length", "open_loop_deviation": "length",
                             "max_path_deviation": "length", "final_position_error": "length",
@@ -357,7 +372,8 @@ def plan(
         if json_:
             typer.echo(json.dumps(report))
             return
-        typer.echo(f"{problem.name}, n = {vehicle.n}: {info['duration']:.4g} time units on {info['intervals']} "
+        typer.echo(f"{problem.name}, n = {vehicle.n}" + (" (kinematic model)" if planned_on == "kinematic" else "")
+                   + f": {info['duration']:.4g} time units on {info['intervals']} "
                    f"intervals ({info['iterations']} IPOPT iterations, {info['solve_s']:.2g} s); collocation error "
                    f"{info['accuracy']:.2g}, open loop the controls stray {info['open_loop_deviation']:.2g}"
                    + ("" if feas["feasible"] else "; INFEASIBLE (kept: --allow-infeasible)"))

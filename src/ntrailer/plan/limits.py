@@ -182,7 +182,7 @@ def check_limits(vehicle, out: dict[str, np.ndarray], limits: Limits | None = No
     if vehicle.steered:
         add("steer", out["steer"], vehicle.steer_max)
         add("steer_rate", out["steer_rate"], vehicle.steer_rate_max)
-    if limits.max_force is not None:
+    if limits.max_force is not None and out.get("force") is not None:  # (a kinematic plan has no traction)
         add("force", out["force"], limits.max_force)
     if limits.max_speed is not None:
         add("speed", out["axle_speed"], limits.max_speed, lambda k: k)

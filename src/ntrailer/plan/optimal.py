@@ -61,13 +61,14 @@ from ..applied import Inputs, Schedule, drag_force_arrays
 from ..bodies import chain, footprint_polygons, speed_chain  # noqa: F401  (footprint_polygons: its old home)
 from ..engines import choose
 from ..errors import NTrailerError, field_error
-from ..model import model
+from ..model import model as form_of
 from ..parsing import integer, moderate
 from ..records import Record
 from ..schema import trajectory
 from ..simulation import simulate
 from ..state import State
 from ..vehicle import Vehicle
+from . import kinematic_plan
 from .limits import check_limits, refuse
 # the scenes moved to ntrailer.plan.scenes: importable from here as before
 from .scenes import SCENE_KEYS, SCENES, Scene, check_scene, load_scene, nearest_goal_heading, scene  # noqa: F401
@@ -75,6 +76,9 @@ from .scenes import SCENE_KEYS, SCENES, Scene, check_scene, load_scene, nearest_
 __all__ = ["OptimalPlan", "optimal_plan", "default_footprints", "replay_controls", "state_of", "TIME_LIMIT",
            "SAFETY_ROUNDS"]
 
+
+#: The models a plan may be made on (:func:`optimal_plan`'s ``model``).
+MODELS = ("inertial", "kinematic")
 
 #: The most safety rounds of a plan: each refines the mesh (while ``max_intervals`` allows) and keeps the limit or
 #: the wall that its plan broke between nodes a little further off.
@@ -193,7 +197,7 @@ class _Transcription:
     """The nonlinear program of one scene on one mesh (see the module docstring)."""
 
     def __init__(self, vehicle: Vehicle, sc: Scene, N: int, footprints: np.ndarray, drag=None, axle_force=None,
-                 pad=None, tight=None):
+                 pad=None, tight=None, form=None):
         import casadi as ca
 
         #: the safety rounds' tightening: room added to every disc's radius per obstacle, and each state limit's
@@ -204,13 +208,10 @@ class _Transcription:
         self.ca, self.v, self.sc, self.N = ca, vehicle, sc, N
         n = vehicle.n
         self.nz = nz = n + 5
-        p = [float(x) for x in mechanics.parameters(vehicle)]
         z, w = ca.SX.sym("z", nz), ca.SX.sym("w", 2)
-        self.model = form = model(vehicle)
-        rhs = mechanics.field_expressions(z[0], z[1], [z[2 + i] for i in range(n)], z[n + 4], p, ca, force=w[0],
-                                          drag=None if drag is None else [float(c) for c in drag],
-                                          axle_force=None if axle_force is None else [float(f) for f in axle_force],
-                                          **form.field_keywords(w[1]))
+        self.model = form = form_of(vehicle) if form is None else form  # the form's field (spec §11, §13, §15)
+        rhs = form.planning_field(z, w, ca, drag=None if drag is None else [float(c) for c in drag],
+                                  axle_force=None if axle_force is None else [float(f) for f in axle_force])
         self.f = ca.Function("f", [z, w], [ca.vertcat(*[r if not isinstance(r, (int, float)) else ca.SX(r)
                                                         for r in rhs])])
         # every body's axle midpoint and heading from B0's pose and the shape, and every axle's speed (spec §11)
@@ -273,7 +274,7 @@ class _Transcription:
         con("midpoint", Zc == (Z[:, :-1] + Z[:, 1:]) / 2 + h / 8 * (Fz[:, :-1] - Fz[:, 1:]), mids)
         con("defect", Z[:, 1:] == Z[:, :-1] + h / 6 * (Fz[:, :-1] + 4 * Fc + Fz[:, 1:]), nodes[1:], path=False)
         # the start, and the goal at rest (the last axle's pose and the shape)
-        z0 = sc.start.vector(v)
+        z0 = self.model.planning_vector(sc.start)
         con("start", Z[:, 0] == z0)
         X, Y, H, u0, w0 = self.poses.map(N + 1)(Z)
         gx, gy, gh = sc.goal
@@ -288,14 +289,14 @@ class _Transcription:
             con(("goal_rest", "goal_yaw")[i], Z[i, -1] == 0)
         # limits
         lim = sc.limits
-        Fmax = lim.max_force if lim.max_force is not None else 0.5 * sum(v.mass)
+        Fmax = form.control_bound(lim.max_force if lim.max_force is not None else 0.5 * sum(v.mass))
         keep = 1 - CONTROL_SLACK  # IPOPT meets bounds to its tolerance: aim a hair inside them
-        con("force", opti.bounded(-keep * Fmax, U[0, :], keep * Fmax), nodes, bounded=U[0, :])
+        con(form.controls[0], opti.bounded(-keep * Fmax, U[0, :], keep * Fmax), nodes, bounded=U[0, :])
         use = 1 - lim.steer_reserve  # the share of the lock and rate the plan may use (the rest: the feedback's)
         rate, lock = form.rate_limit(), form.lock()  # the steering's own limits (a torque's: the scene's)
         w2max = keep * use * rate if rate is not None else None if sc.max_torque is None else keep * sc.max_torque
         if w2max is not None:
-            con(form.inputs[1], opti.bounded(-w2max, U[1, :], w2max), nodes, bounded=U[1, :])
+            con(form.controls[1], opti.bounded(-w2max, U[1, :], w2max), nodes, bounded=U[1, :])
         for S, tag, tau in ((Z, "nodes", nodes), (Zc, "mids", mids)):  # states are bounded at the collocation
             # points: keep STATE_SLACK inside the limits, so that the motion between them (and the replay's,
             # integrated from the controls) stays within them too
@@ -347,7 +348,9 @@ class _Transcription:
         E = h / 6 * (ca.sum2(eff(U)[:, :-1]) + 4 * ca.sum2(eff(Uc)) + ca.sum2(eff(U)[:, 1:]))
         dU = U[:, 1:] - U[:, :-1]  # the controls' rates: integral of (Fdot / F_ref)^2 + (w2dot / w_ref)^2 dt
         R = ca.sum2((dU[0, :] / Fref) ** 2 + (dU[1, :] / wref) ** 2) / h
-        opti.minimize(sc.time_weight * T + sc.effort_weight * E + sc.smoothness * R)
+        art = lambda S: ca.sum1(S[2 : 2 + n, :] ** 2) if n else ca.DM.zeros(1, S.shape[1])  # noqa: E731
+        A = h / 6 * (ca.sum2(art(Z)[:, :-1]) + 4 * ca.sum2(art(Zc)) + ca.sum2(art(Z)[:, 1:]))  # integral sum alpha^2
+        opti.minimize(sc.time_weight * T + sc.effort_weight * E + sc.smoothness * R + sc.articulation_weight * A)
         opti.set_linear_scale(U, ca.DM([[Fref] * (N + 1), [wref] * (N + 1)]))  # controls of order one to IPOPT
         # initial guess
         g = warm or {}
@@ -435,9 +438,10 @@ def _dual_guess(old, count: int, tau: np.ndarray | None, path: bool, h_ratio: fl
     return (out * (h_ratio if path else 1.0)).ravel(order="F")
 
 
-def _guess(vehicle: Vehicle, sc: Scene, N: int, prev: dict | None) -> dict:
+def _guess(vehicle: Vehicle, sc: Scene, N: int, prev: dict | None, form=None) -> dict:
     """A warm start on ``N`` intervals: the previous mesh's solution or the scene's guess interpolated, else a
     straight-line guess of B0's pose from the start towards the goal at rest."""
+    form = form_of(vehicle) if form is None else form
     nz = vehicle.n + 5
     tau = np.linspace(0.0, 1.0, N + 1)
     tc = (tau[:-1] + tau[1:]) / 2
@@ -454,11 +458,11 @@ def _guess(vehicle: Vehicle, sc: Scene, N: int, prev: dict | None) -> dict:
     if sc.guess is not None:
         ds = sc.guess
         t = ds.time.values / ds.time.values[-1]
-        S, W = (a.T for a in model(vehicle).rows(ds))
+        S, W = (a.T for a in form.planning_rows(ds))
         interp = lambda A, tt: np.array([np.interp(tt, t, row) for row in A])  # noqa: E731
         return {"Z": interp(S, tau), "Zc": interp(S, tc), "U": interp(W, tau), "T": float(ds.time.values[-1]),
                 "warm": True}
-    z0 = sc.start.vector(vehicle)
+    z0 = form.planning_vector(sc.start)
     gx, gy, gh = sc.goal
     # B0's goal from the last axle's, the shape straight: back along the goal heading by the drawbars and hitches
     reach = sum(vehicle.drawbar) + sum(vehicle.hitch_offset)
@@ -505,7 +509,7 @@ def state_of(vehicle: Vehicle, z: np.ndarray) -> State:
     >>> state_of(Vehicle(mass=[1.0], inertia=[0.5], wheelbase=2.0), np.array([1.0, 0.1, 0, 0, 0])).steer
     0.1
     """
-    return model(vehicle).state(z)
+    return form_of(vehicle).state(z)
 
 
 def _stitch(vehicle: Vehicle, sol: dict, tr, m: int, passive=None):
@@ -514,7 +518,7 @@ def _stitch(vehicle: Vehicle, sol: dict, tr, m: int, passive=None):
     U, Z, T = sol["U"], sol["Z"], sol["T"]
     N = U.shape[1] - 1
     h = T / N
-    second = model(vehicle).inputs[1]
+    second = form_of(vehicle).inputs[1]
     extra = {} if passive is None else {"axle_drag": passive.axle_drag, "axle_force": passive.axle_force}
     X, Y = (np.asarray(a) for a in tr.poses.map(N + 1)(Z)[:2])
     rows, times, ends, work0 = [], [], [], 0.0
@@ -575,7 +579,7 @@ def replay_controls(vehicle: Vehicle, sol: dict, start: State, *, dt: float, inp
     2.0
     """
     force, other = _controls(sol)
-    kw = dict(zip(model(vehicle).inputs, (force, other)))
+    kw = dict(zip(form_of(vehicle).inputs, (force, other)))
     if inputs is not None:
         kw.update(axle_drag=inputs.axle_drag, axle_force=inputs.axle_force)
     return simulate(vehicle, start, sol["T"], dt=dt, engine=engine, tol=tol, inputs=Inputs(**kw))
@@ -584,7 +588,7 @@ def replay_controls(vehicle: Vehicle, sol: dict, start: State, *, dt: float, inp
 def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_intervals: int = 160,
                  accuracy: float = 1e-3, footprints: Any = None, inputs=None, dt: float | None = None,
                  max_iter: int = 3000, max_cpu_s: float = 120.0, allow_infeasible: bool = False,
-                 time_limit: float = TIME_LIMIT, safety_rounds: int = SAFETY_ROUNDS):
+                 time_limit: float = TIME_LIMIT, safety_rounds: int = SAFETY_ROUNDS, model: str = "inertial"):
     """Plan ``sc`` for ``vehicle`` by direct collocation (see the module docstring).
 
     Parameters
@@ -615,6 +619,11 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     safety_rounds : int
         The most solves again of a plan that breaks a limit or a wall between its nodes (default
         :data:`SAFETY_ROUNDS`; 0: none, the nodes' constraints alone).
+    model : {"inertial", "kinematic"}
+        The convoy's model: the exact inertial field (default; controls the traction and the steering rate or
+        yaw torque), or the kinematic model of spec §15 (:mod:`ntrailer.plan.kinematic_plan`: states B0's
+        rear-axle speed and steering angle, controls their rates; ``max_force`` bounds the acceleration by
+        ``max_force / sum(mass)``, what the traction gives the whole convoy; passive forces do not enter).
 
     Returns
     -------
@@ -648,6 +657,11 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     integer("intervals", intervals, 2)
     integer("max_intervals", max_intervals, intervals)
     integer("safety_rounds", safety_rounds, 0)
+    if model not in MODELS:
+        raise field_error("model", model, f"one of {', '.join(MODELS)}")
+    form = form_of(vehicle, "kinematic" if model == "kinematic" else None)
+    stitch, replay = (kinematic_plan.stitch, kinematic_plan.replay) if model == "kinematic" else (
+        _stitch, replay_controls)
     sc.start.check(vehicle)
     fp = default_footprints(vehicle) if footprints is None else np.asarray(footprints, dtype=float)
     if fp.shape != (vehicle.n + 1, 3) or not np.all(fp > 0):
@@ -677,8 +691,8 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
         if left <= 0:
             raise NTrailerError(f"no plan within time_limit = {limit:g} s (it was refining a mesh of {N} intervals); "
                                 "allow more time, or simplify the scene", field="time_limit", value=limit)
-        tr = _Transcription(vehicle, sc, N, fp, drag, axle, pad, tight)
-        sol, solves = _solve_mesh(tr, _guess(vehicle, sc, N, prev), max_iter, min(max_cpu_s, left),
+        tr = _Transcription(vehicle, sc, N, fp, drag, axle, pad, tight, form)
+        sol, solves = _solve_mesh(tr, _guess(vehicle, sc, N, prev, form), max_iter, min(max_cpu_s, left),
                                   NEAR * float(np.sum(fp[:, :2])))
         total += sum(s_["seconds"] for s_ in solves)
         if not sol["ok"] and time.perf_counter() - began >= 0.98 * limit:
@@ -696,7 +710,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
             N *= 2
             continue
         m = max(1, math.ceil(400 / N))  # samples per interval
-        run, local = _stitch(vehicle, sol, tr, m, inputs)
+        run, local = stitch(vehicle, sol, tr, m, inputs)
         Xp, Yp = (np.asarray(a) for a in tr.poses.map(N + 1)(sol["Z"])[:2])
         length = float(np.sum(np.hypot(np.diff(Xp[-1]), np.diff(Yp[-1])))) or 1.0
         err = float(np.sum(local))  # the local errors' sum: the mesh's error before any instability amplifies it
@@ -722,7 +736,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
         if 2 * N <= max_intervals:
             N *= 2
     # the controls replayed open loop from the start: forward motion follows the plan, reversing drifts (reported)
-    loop = replay_controls(vehicle, sol, sc.start, dt=T / (N * m), inputs=inputs)
+    loop = replay(vehicle, sol, sc.start, dt=T / (N * m), inputs=inputs)
     drift = float(np.max(np.hypot(loop.axle_x.values[:, -1] - run.axle_x.values[:, -1],
                                   loop.axle_y.values[:, -1] - run.axle_y.values[:, -1])))
     # every body's exact rectangle against every wall on the fine run (its samples and instants between them),
@@ -730,7 +744,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     fine = {"headings": run.heading.values, "points": np.stack([run.axle_x.values, run.axle_y.values], -1),
             "time": run.time.values}
     if dt is not None:
-        run = _stitch(vehicle, sol, tr, max(1, round(T / N / dt)), inputs)[0]
+        run = stitch(vehicle, sol, tr, max(1, round(T / N / dt)), inputs)[0]
     info = OptimalPlan(status=sol["status"], iterations=sum(r["iterations"] for r in rounds), solve_s=total,
                        intervals=N, duration=T, objective=sol["objective"], accuracy=err, refinement=rounds,
                        open_loop_deviation=drift)
@@ -738,7 +752,8 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     if not feas.feasible and not allow_infeasible:
         refuse(feas, (SEARCH_ADVICE if sc.guess is None else "") + OPTIMAL_ADVICE)
     start = {k: (list(v) if isinstance(v, tuple) else v) for k, v in dataclasses.asdict(sc.start).items() if v is not None}
-    run.attrs.update({"engine": "optimal", "optimal": json.dumps(info.to_dict()), "feasible": int(feas.feasible),
+    run.attrs.update({"engine": "optimal", "model": model, "optimal": json.dumps(info.to_dict()),
+                      "feasible": int(feas.feasible),
                       "start": json.dumps(start),
                       "feasibility": feas.to_json(), "controls": json.dumps({"U": sol["U"].tolist(), "T": T}),
                       "scene": json.dumps({"name": sc.name, "goal": list(sc.goal),
@@ -754,7 +769,8 @@ def _check(vehicle: Vehicle, run, sc: Scene, fp: np.ndarray, fine: dict | None =
     """Every limit on an integrated plan ``run`` and every wall, on its samples and the instants between them (or on
     ``fine``'s: a finer run's ``time``, ``points`` and ``headings``)."""
     out = {"time": run.time.values, "alpha": run.alpha.values,
-           "points": np.stack([run.axle_x.values, run.axle_y.values], -1), "force": run.force.values,
+           "points": np.stack([run.axle_x.values, run.axle_y.values], -1),
+           "force": run.force.values if "force" in run else None,  # the kinematic model has none
            "axle_speed": run.axle_speed.values, "obstacles": sc.obstacles, "footprints": fp,
            "headings": run.heading.values}
     if fine is not None:
@@ -797,14 +813,14 @@ def _failure(vehicle: Vehicle, sc: Scene, sol: dict, tr) -> str:
     Z, U = sol["Z"], sol["U"]
     presses = []
     n = vehicle.n
-    form = model(vehicle)
+    form = tr.model
     if form.lock() is not None:
         presses.append(("the steering lock", float(np.max(np.abs(Z[1]))) / form.lock()))
         presses.append(("the steering rate limit", float(np.max(np.abs(U[1]))) / form.rate_limit()))
     if n:
         presses.append(("the jack-knife limit", float(np.max(np.abs(Z[2 : 2 + n]))) / (0.5 * math.pi - sc.limits.jackknife)))
-    Fmax = sc.limits.max_force if sc.limits.max_force is not None else 0.5 * sum(vehicle.mass)
-    presses.append(("the traction limit", float(np.max(np.abs(U[0]))) / Fmax))
+    Fmax = form.control_bound(sc.limits.max_force if sc.limits.max_force is not None else 0.5 * sum(vehicle.mass))
+    presses.append(("the traction limit" if form.controls[0] == "force" else "the acceleration limit", float(np.max(np.abs(U[0]))) / Fmax))
     name, ratio = max(presses, key=lambda p: p[1])
     return (f"{what}: {name} binds in the solver's last iterate ({ratio:.0%} of it; IPOPT status {status} after "
             f"{sol['iterations']} iterations); relax the limits, move the goal or give the obstacles more room")

@@ -15,7 +15,7 @@ breaks a limit or a wall between its nodes, and also, within ``AUTO_EXPANSIONS``
 the start and the goal (:func:`blocked`), keeping whichever feasible plan has the lower objective (a way round a
 building can be much shorter than the straight start's detour). ``"on"`` always searches first, ``"off"`` never.
 Each stage's time and result are in the plan's ``attrs["stages"]`` (``straight``: the straight-line start's
-plan, ``search``, ``inertial``: the plan from the search's path)."""
+plan, ``search``, ``inertial`` (or ``kinematic``, the model planned on): the plan from the search's path)."""
 
 from __future__ import annotations
 
@@ -230,7 +230,7 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
             stages[-1]["stage"] = "straight"
             if int(ds.attrs["feasible"]):
                 if not blocked(vehicle, sc):
-                    stages[-1]["stage"] = "inertial"
+                    stages[-1]["stage"] = optimal.get("model", "inertial")
                     ds.attrs["stages"] = json.dumps(stages)
                     return ds
                 straight = ds  # a way round an obstacle may be much better: search it, briefly, and keep the better
@@ -256,7 +256,7 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
         fallback = straight if straight is not None else kept
         if fallback is None or e.field == "time_limit":
             raise
-        stages.append({"stage": "inertial", "failed": str(e)})
+        stages.append({"stage": optimal.get("model", "inertial"), "failed": str(e)})
         fallback.attrs["stages"] = json.dumps(stages)  # the straight start's plan stands
         return fallback
     ds.attrs["search"] = json.dumps(found.summary())
@@ -277,7 +277,7 @@ def _optimal(vehicle: Vehicle, sc, intervals, optimal: dict, stages: list):
     t0 = time.perf_counter()
     ds = optimal_plan(vehicle, sc, **kw)
     info = json.loads(ds.attrs["optimal"])
-    stages.append({"stage": "inertial", "seconds": time.perf_counter() - t0, "objective": info["objective"],
+    stages.append({"stage": optimal.get("model", "inertial"), "seconds": time.perf_counter() - t0, "objective": info["objective"],
                    "duration": info["duration"], "iterations": info["iterations"], "feasible": int(ds.attrs["feasible"])})
     ds.attrs["stages"] = json.dumps(stages)
     return ds

@@ -415,7 +415,8 @@ class PlanSummary(Record):
         The last axle's path length and the maneuver's duration.
     direction : str
         ``forward`` or ``reverse``.
-    max_abs_force, max_abs_torque : float
+    max_abs_force, max_abs_torque : float or None
+        None for a kinematic plan (no forces); its ``max_abs_acceleration`` instead.
         The largest traction and torque the plan needs.
     max_abs_alpha : list of float
         Every shape angle's largest magnitude.
@@ -432,8 +433,8 @@ class PlanSummary(Record):
     path_length: float
     duration: float
     direction: str
-    max_abs_force: float
-    max_abs_torque: float
+    max_abs_force: float | None
+    max_abs_torque: float | None
     max_abs_alpha: list
     max_deviation: float | None = None  #: replay: ``max |p_n(t) - p_n^plan(t)|``
     max_rel_deviation: float | None = None  #: the same over the path length
@@ -447,6 +448,8 @@ class PlanSummary(Record):
     max_abs_steer: float | None = None
     max_abs_steer_rate: float | None = None
     units: dict | None = None  #: of the figures above
+    model: str = "inertial"  #: the model planned on ("kinematic": spec §15)
+    max_abs_acceleration: float | None = None  #: a kinematic plan's largest acceleration of B0's rear axle
 
 
 def summarize(ds, replayed=None) -> PlanSummary:
@@ -477,8 +480,8 @@ def summarize(ds, replayed=None) -> PlanSummary:
     steered = "steer" in ds
     return PlanSummary(
         n=int(ds.attrs["n"]), path_length=float(info["length"]), duration=float(info["duration"]),
-        direction=info["direction"], max_abs_force=float(np.max(np.abs(ds.force))),
-        max_abs_torque=float(np.max(np.abs(ds.torque))),
+        direction=info["direction"], max_abs_force=_largest(ds, "force"), max_abs_torque=_largest(ds, "torque"),
+        model=str(ds.attrs.get("model", "inertial")), max_abs_acceleration=_largest(ds, "acceleration"),
         max_abs_alpha=[float(a) for a in np.max(np.abs(ds.alpha.values), axis=0)] if ds.sizes["trailer"] else [],
         max_deviation=dev, max_rel_deviation=None if dev is None else dev / float(info["length"]),
         final_deviation=None if replayed is None else float(replayed.attrs["final_deviation"]),
@@ -489,7 +492,13 @@ def summarize(ds, replayed=None) -> PlanSummary:
         max_abs_steer_rate=float(np.max(np.abs(ds.steer_rate))) if steered else None,
         units={"path_length": "length", "duration": "time", "max_abs_force": "mass length / time^2",
                "max_abs_torque": "mass length^2 / time^2", "max_abs_alpha": "rad", "max_deviation": "length",
-               "max_abs_steer": "rad", "max_abs_steer_rate": "rad / time"})
+               "max_abs_steer": "rad", "max_abs_steer_rate": "rad / time", "max_abs_acceleration": "length / time^2"})
+
+
+def _largest(ds, name: str) -> float | None:
+    """The largest magnitude of a run's variable ``name``, or None where the run has none (a kinematic plan's
+    forces)."""
+    return float(np.max(np.abs(ds[name]))) if name in ds else None
 
 
 def motion_of(ds, path: Path | None = None) -> Motion:

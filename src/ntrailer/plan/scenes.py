@@ -57,6 +57,8 @@ class Scene:
         A fixed final time (default: free).
     direction : {None, "forward", "reverse"}
         The sign of B0's speed throughout (default: free; the solver may change direction).
+    articulation_weight : float
+        The objective's weight on the articulation, ``integral of sum_k alpha_k^2 dt`` (rad^2 time; default 0).
     time_weight, effort_weight, smoothness : float
         The objective's weights on the final time, on the control effort ``integral of (F / F_ref)^2 + (w_2 /
         w_ref)^2 dt`` and on the controls' rates ``integral of (Fdot / F_ref)^2 + (w_2dot / w_ref)^2 dt`` (which
@@ -90,6 +92,7 @@ class Scene:
     time_weight: float = 1.0
     effort_weight: float = 0.1
     smoothness: float = 0.1
+    articulation_weight: float = 0.0
     guess: Any = None
     name: str = "scene"
 
@@ -139,7 +142,7 @@ class Scene:
             raise field_error("name", f"{len(str(self.name))} characters", f"a string of at most {MAX_NAME}")
         if self.direction not in (None, "forward", "reverse"):
             raise field_error("direction", self.direction, "None (free), 'forward' or 'reverse'")
-        for name in ("time_weight", "effort_weight", "smoothness"):
+        for name in ("time_weight", "effort_weight", "smoothness", "articulation_weight"):
             w = moderate(name, getattr(self, name), lower=False)
             if not (w == 0 or MIN_WEIGHT <= w <= 1 / MIN_WEIGHT):
                 raise field_error(name, getattr(self, name), f"0 or in [{MIN_WEIGHT:g}, {1 / MIN_WEIGHT:g}]")
@@ -475,7 +478,8 @@ def scene(name: str, vehicle: Vehicle, **kwargs: Any) -> Scene:
 #: A scene file's tables and keys (``ntrailer plan --method optimal --scene-file``).
 SCENE_KEYS = {"start": ("x", "y", "theta", "alpha", "s", "u", "steer"), "goal": ("x", "y", "heading", "alpha"),
               "limits": ("margin", "max_force", "max_speed", "max_torque", "steer_reserve"),
-              "objective": ("time_weight", "effort_weight", "smoothness", "duration", "direction"),
+              "objective": ("time_weight", "effort_weight", "smoothness", "articulation_weight", "duration",
+                            "direction"),
               "obstacles": None, "name": None}
 
 

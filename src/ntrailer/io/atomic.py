@@ -1,7 +1,5 @@
-"""Every file ntrailer writes, and the trajectories it reads back: one place for all of them.
-
-Where a new output format goes: a ``save_*``/``load_*`` pair here, written through
-:func:`atomic_outputs` (or :func:`atomic_dir` for a folder store).
+"""All-or-nothing writes: temporary names beside their targets, overwrite checks before any work, deferred
+interrupts, stale temporaries removed (the rules of :mod:`ntrailer.io`).
 
 The rules, tested in ``tests/test_reliability.py``:
 
@@ -20,8 +18,6 @@ The rules, tested in ``tests/test_reliability.py``:
 from __future__ import annotations
 
 import contextlib
-import csv
-import json
 import os
 import re
 import secrets
@@ -31,15 +27,11 @@ import threading
 from pathlib import Path
 from typing import Iterator, Sequence
 
-from .schema import REQUIRED, vehicle_of
-from .interrupts import Terminated, report, seen  # SIGTERM, raised like KeyboardInterrupt; the line it prints
-from .errors import NTrailerError, field_error
-from .export import FORMATS, table
-from .parsing import physical_memory
+from ..interrupts import Terminated, report, seen  # SIGTERM, raised like KeyboardInterrupt; the line it prints
+from ..errors import NTrailerError, field_error
 
-__all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_path", "atomic_dir", "export_trajectory",
-           "remove_stale", "deferred_interrupts", "save_trajectory", "load_trajectory", "vehicle_of",
-           "write_netcdf", "write_figure", "write_animation", "write_zarr", "discard_folder", "save_vehicle"]
+__all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_path", "atomic_dir", "remove_stale",
+           "deferred_interrupts", "temp_name"]
 
 #: Every temporary file or folder of ours has this in its name: ``.{name}.ntrailer-tmp-{pid}-{token}``.
 TMP_TAG = ".ntrailer-tmp-"
@@ -51,7 +43,24 @@ _PENDING: set[str] = set()  # temporary paths of this process, removed by a seco
 
 
 # -- temporary names --------------------------------------------------------------------------------
-def _temp_name(path: Path) -> Path:
+def temp_name(path: Path) -> Path:
+    """A temporary name beside ``path`` that nothing else matches: ``.{name}{TMP_TAG}{pid}-{token}{suffix}``, the
+    name cut short to fit the file system's 255 bytes.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> t = temp_name(Path("/tmp/run.nc"))
+    >>> t.parent == Path("/tmp") and t.name.startswith(".run.nc" + TMP_TAG) and t.suffix == ".nc"
+    True
+    """
     tail = f"{TMP_TAG}{os.getpid()}-{secrets.token_hex(6)}{path.suffix}"
     room = NAME_MAX - 1 - len(os.fsencode(tail))  # a long target name is cut short in its temporary name
     head = os.fsencode(path.name)[: max(room, 1)].decode(errors="ignore")
@@ -292,7 +301,7 @@ def atomic_outputs(paths: Sequence[str | os.PathLike[str] | None], *, overwrite:
                 temps.append(None)
                 continue
             remove_stale(t.parent)
-            tmp = _temp_name(t)
+            tmp = temp_name(t)
             fd = os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666)  # the umask applies
             os.close(fd)
             _PENDING.add(str(tmp))
@@ -314,7 +323,7 @@ def _publish(items: list[tuple[Path, Path, str]], overwrite: bool) -> None:
         for tmp, target, f in items:
             backup = None
             if overwrite and target.exists():
-                backup = _temp_name(target)
+                backup = temp_name(target)
                 try:
                     os.link(target, backup)  # kept until every output is in place, to undo with
                     _PENDING.add(str(backup))
@@ -420,7 +429,7 @@ def atomic_dir(path: str | os.PathLike[str], *, field: str = "out") -> Iterator[
     """
     target = Path(path)
     remove_stale(target.parent)
-    tmp = _temp_name(target)
+    tmp = temp_name(target)
     os.mkdir(tmp)
     _PENDING.add(str(tmp))
     try:
@@ -432,318 +441,3 @@ def atomic_dir(path: str | os.PathLike[str], *, field: str = "out") -> Iterator[
     finally:
         _remove(tmp)
         _PENDING.discard(str(tmp))
-
-
-# -- trajectories -----------------------------------------------------------------------------------
-def save_trajectory(ds, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
-    """Write a Trajectory to NetCDF, through a temporary file renamed on success.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        The Trajectory.
-    path : str or os.PathLike
-        The ``.nc`` file.
-    overwrite : bool
-        Replace an existing file.
-
-    Returns
-    -------
-    pathlib.Path
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> folder = pathlib.Path(tempfile.mkdtemp())
-    >>> from ntrailer import State, convoy, simulate
-    >>> run = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
-    >>> save_trajectory(run, folder / "run.nc").name
-    'run.nc'
-    """
-    with atomic_path(path, overwrite=overwrite) as tmp:
-        write_netcdf(ds, tmp)
-    return Path(path)
-
-
-def export_trajectory(ds, path: str | os.PathLike[str], *, fmt: str | None = None, overwrite: bool = False) -> Path:
-    """Write a Trajectory as a table (:func:`ntrailer.export.table`): CSV with a header row of ``column [unit]``, or
-    JSON ``{"columns", "units", "rows"}``; through a temporary file renamed on success.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-    path : str or os.PathLike
-        ``.csv`` or ``.json``.
-    fmt : {"csv", "json"}, optional
-        Default: from the suffix.
-    overwrite : bool
-
-    Returns
-    -------
-    pathlib.Path
-
-    Raises
-    ------
-    NTrailerError
-        An unknown format.
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> from ntrailer import State, convoy, simulate
-    >>> run = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
-    >>> out = export_trajectory(run, pathlib.Path(tempfile.mkdtemp()) / "run.csv")
-    >>> out.read_text().splitlines()[0].split(",")[:3]
-    ['time [time]', 'u [length / time]', 'omega [rad / time]']
-    """
-    path = Path(path)
-    kind = fmt or path.suffix.lstrip(".").lower()
-    if kind not in FORMATS:
-        raise NTrailerError(f"`to` = {kind!r}: one of {', '.join(FORMATS)} (parquet needs pyarrow, which ntrailer "
-                            "does not install)", field="to", value=kind, allowed=", ".join(FORMATS))
-    columns, units, rows = table(ds)
-    with atomic_path(path, overwrite=overwrite) as tmp:
-        with open(tmp, "w", newline="", encoding="utf-8") as fh:
-            if kind == "csv":
-                w = csv.writer(fh)
-                w.writerow([f"{c} [{units[c]}]" if units[c] else c for c in columns])
-                w.writerows(rows.tolist())
-            else:
-                json.dump({"columns": columns, "units": units, "rows": rows.tolist()}, fh)
-    return path
-
-
-def write_netcdf(ds, tmp: Path) -> None:
-    """``ds.to_netcdf(tmp)`` with Ctrl-C and SIGTERM held until the library has closed the file.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-    tmp : pathlib.Path
-        A temporary path (from :func:`atomic_outputs`).
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> folder = pathlib.Path(tempfile.mkdtemp())
-    >>> from ntrailer import State, convoy, simulate
-    >>> run = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
-    >>> with atomic_path(folder / "run.nc") as tmp:
-    ...     write_netcdf(run, tmp)
-    >>> (folder / "run.nc").exists()
-    True
-    """
-    with deferred_interrupts():
-        ds.to_netcdf(tmp, engine="netcdf4")
-
-
-def write_figure(fig, tmp: str | os.PathLike[str], suffix: str, *, close: bool = True) -> None:
-    """Write a matplotlib figure to the (temporary) path ``tmp`` in the format of ``suffix``.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-    tmp : str or os.PathLike
-        A temporary path.
-    suffix : str
-        ``.png``, ``.pdf`` or ``.svg``: the format.
-    close : bool
-        Close the figure afterwards.
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> folder = pathlib.Path(tempfile.mkdtemp())
-    >>> import matplotlib.pyplot as plt
-    >>> with atomic_path(folder / "f.png") as tmp:
-    ...     write_figure(plt.figure(), tmp, ".png")
-    >>> (folder / "f.png").read_bytes()[:4]
-    b'\\x89PNG'
-    """
-    fmt = suffix.lstrip(".").lower() or "png"
-    fig.savefig(tmp, format=fmt, dpi=120, bbox_inches="tight")
-    if close:
-        import matplotlib.pyplot as plt
-
-        plt.close(fig)
-
-
-def write_animation(anim, tmp: str | os.PathLike[str], writer) -> None:
-    """Write a matplotlib animation to the (temporary) path ``tmp`` with ``writer``.
-
-    Parameters
-    ----------
-    anim : matplotlib.animation.Animation
-    tmp : str or os.PathLike
-        A temporary path.
-    writer : matplotlib.animation.AbstractMovieWriter
-        The writer (pillow for GIF, ffmpeg for MP4).
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> import matplotlib.pyplot as plt
-    >>> from matplotlib.animation import FuncAnimation, PillowWriter
-    >>> fig = plt.figure()
-    >>> anim = FuncAnimation(fig, lambda i: [], frames=2)
-    >>> target = pathlib.Path(tempfile.mkdtemp()) / "a.gif"
-    >>> with atomic_path(target) as tmp:
-    ...     write_animation(anim, tmp, PillowWriter(fps=2))
-    >>> target.read_bytes()[:3]
-    b'GIF'
-    """
-    anim.save(tmp, writer=writer)
-
-
-def write_zarr(ds, store: str | os.PathLike[str], **options) -> None:
-    """``ds.to_zarr(store, consolidated=False, **options)``: a sweep store's creation or one region of it.
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-    store : str or os.PathLike
-        The Zarr store.
-    **options
-        Passed to :meth:`xarray.Dataset.to_zarr` (``mode``, ``region``, ...).
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> import xarray as xr
-    >>> store = pathlib.Path(tempfile.mkdtemp()) / "r.zarr"
-    >>> write_zarr(xr.Dataset({"x": ("i", [1.0, 2.0])}), store, mode="w")
-    >>> xr.open_zarr(store, consolidated=False).x.values.tolist()
-    [1.0, 2.0]
-    """
-    ds.to_zarr(store, consolidated=False, **options)
-
-
-def discard_folder(path: str | os.PathLike[str]) -> None:
-    """Remove a folder of ours: renamed aside first to a temporary name (which a later run clears if
-    this one is killed), then deleted.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> folder = pathlib.Path(tempfile.mkdtemp())
-    >>> (folder / "old").mkdir()
-    >>> discard_folder(folder / "old"); (folder / "old").exists()
-    False
-    """
-    p = Path(path)
-    aside = _temp_name(p)
-    os.rename(p, aside)
-    shutil.rmtree(aside, ignore_errors=True)
-
-
-def save_vehicle(vehicle, path: str | os.PathLike[str], *, overwrite: bool = True) -> Path:
-    """Write a ``[vehicle]`` table (TOML), through a temporary file renamed on success.
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-    path : str or os.PathLike
-        The TOML file.
-    overwrite : bool
-        Replace an existing file (default: yes).
-
-    Returns
-    -------
-    pathlib.Path
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> folder = pathlib.Path(tempfile.mkdtemp())
-    >>> from ntrailer import convoy
-    >>> print(save_vehicle(convoy(1), folder / "v.toml").read_text().splitlines()[0])
-    [vehicle]
-    """
-    import tomli_w
-
-    with atomic_path(path, overwrite=overwrite, field="path") as tmp:
-        with open(tmp, "wb") as fh:
-            tomli_w.dump({"vehicle": vehicle.to_dict()}, fh)
-    return Path(path)
-
-
-#: What a file must hold to be read back as a Trajectory.
-TRAJECTORY_VARIABLES = REQUIRED
-#: A trajectory read back may take at most this fraction of the machine's memory.
-TRAJECTORY_MEMORY_FRACTION = 0.25
-
-
-def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
-    """Read a Trajectory written by :func:`save_trajectory`, checking that it is one.
-
-    A missing file, a file that is not NetCDF (or is truncated), missing variables or vehicle
-    attributes, or non-finite samples are :class:`~ntrailer.errors.NTrailerError` naming the file.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The file.
-    field : str
-        The name errors call it by.
-
-    Returns
-    -------
-    xarray.Dataset
-        The Trajectory as it was saved: :func:`ntrailer.simulate`'s variables and attributes
-        (:mod:`ntrailer.schema`; a plan's too), with the ``ntrailer`` accessor.
-
-    Raises
-    ------
-    NTrailerError
-        As above.
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> folder = pathlib.Path(tempfile.mkdtemp())
-    >>> from ntrailer import State, convoy, simulate
-    >>> run = simulate(convoy(1), State(1.0, 0.2, [0.1]), 1.0, dt=0.5)
-    >>> back = load_trajectory(save_trajectory(run, folder / "run.nc"))
-    >>> back.sizes["time"], float(back.energy[0]) == float(run.energy[0])
-    (3, True)
-    """
-    import numpy as np
-    import xarray as xr
-
-    p = Path(path)
-    if not p.exists():
-        raise NTrailerError(f"`{field}` file {str(p)!r} does not exist", field=field, value=str(p))
-    if p.is_dir():
-        raise field_error(field, str(p), "a NetCDF file written by `ntrailer simulate --out`, not a folder")
-    if not p.is_file():
-        raise field_error(field, str(p), "a NetCDF file written by `ntrailer simulate --out`, not a device or a pipe")
-    limit = int(TRAJECTORY_MEMORY_FRACTION * physical_memory())
-    if p.stat().st_size > limit:
-        raise NTrailerError(f"`{field}` file {str(p)!r} is {p.stat().st_size / 2**20:.3g} MB; the limit is "
-                            f"{limit / 2**20:.3g} MB ({TRAJECTORY_MEMORY_FRACTION:.0%} of this machine's memory)",
-                            field=field, value=str(p), allowed=f"at most {limit / 2**20:.3g} MB")
-    try:
-        with xr.open_dataset(p, engine="netcdf4") as ds:
-            ds = ds.load()
-    except Exception as exc:  # netCDF4 raises OSError, ValueError or RuntimeError on bad files
-        raise NTrailerError(f"`{field}` file {str(p)!r} is not a readable NetCDF trajectory "
-                            f"({type(exc).__name__}: {str(exc)[:120]})", field=field, value=str(p)) from None
-    missing = [v for v in TRAJECTORY_VARIABLES if v not in ds.variables]
-    if missing:
-        raise NTrailerError(f"`{field}` file {str(p)!r} is not an ntrailer trajectory: variables {missing} are "
-                            "missing", field=field, value=str(p))
-    try:
-        vehicle_of(ds)
-    except (KeyError, TypeError, ValueError) as exc:
-        raise NTrailerError(f"`{field}` file {str(p)!r} does not record a valid vehicle in its attributes ({exc})",
-                            field=field, value=str(p)) from None
-    if ds.sizes.get("time", 0) < 1:
-        raise NTrailerError(f"`{field}` file {str(p)!r} holds no samples", field=field, value=str(p))
-    for v in ("axle_x", "axle_y", "heading", "time"):
-        if not np.all(np.isfinite(ds[v].values)):
-            raise NTrailerError(f"`{field}` file {str(p)!r} has non-finite values in `{v}`", field=field, value=str(p))
-    return ds
