@@ -84,3 +84,62 @@ def test_the_first_skid_speed_is_sqrt_mu_g_r_of_the_front_axle():
     assert json.loads(grip(below, mu=mu).attrs["first_skid"]) is None
     skid = json.loads(grip(above, mu=mu).attrs["first_skid"])
     assert skid["axle"] == "B0 front" and skid["time"] == 0.0 and skid["utilisation"] == pytest.approx(1.01**2)
+
+
+def test_the_same_motion_k_times_faster_uses_k_squared_of_the_grip():
+    # a run and its copy on the same path k times faster (speeds x k, time / k, traction x k^2, steering rate x k):
+    # every side force, so every utilisation, k^2 times the first run's at the matching instants (spec §11's field
+    # is quadratic in the speeds); at the factor skid_speed_factor gives, the copy just reaches the grip's limit
+    from ntrailer.analysis.grip import skid_speed_factor
+
+    car = presets.preset("car-caravan")
+
+    def run(k, T=6.0):
+        return simulate(car, State(s=2.0 * k, steer=0.1, alpha=[0.05]), T / k, dt=0.01 / k, lateral_forces=True,
+                        inputs=Inputs(force=400.0 * k * k, steer_rate=0.04 * k))
+    g1 = grip(run(1.0))
+    k = skid_speed_factor(g1)
+    assert 1.5 < k < 20  # a gentle turn at walking pace
+    g2 = grip(run(1.7))
+    np.testing.assert_allclose(g2.utilisation.values, 1.7**2 * g1.utilisation.values, rtol=1e-7, atol=1e-12)
+    at_limit = grip(run(k))
+    assert float(at_limit.attrs["max_utilisation"]) == pytest.approx(1.0, rel=1e-7)
+
+
+def test_a_followed_plan_reports_its_grip_and_a_faster_copy_skids():
+    from ntrailer.plan import Waypoints, plan
+    from ntrailer.plan.following import follow
+
+    car = Vehicle(mass=[1500.0, 900.0], inertia=[2000.0, 1200.0], com=[1.2, 0.3], drawbar=[4.5], hitch_offset=[0.0],
+                  wheelbase=2.7, steer_max=0.6, steer_rate_max=1.0)  # a car and an on-axle trailer (a flat plan)
+    slow = follow(plan(car, Waypoints([[0.0, 0.0], [15.0, 0.0], [25.0, 6.0], [40.0, 6.0]]), speed=2.0, dt=0.05))
+    assert "utilisation" in slow and "front_utilisation" in slow and slow.attrs["mu"] == 0.8
+    assert json.loads(slow.attrs["first_skid"]) is None and slow.attrs["max_utilisation"] < 1
+    k = slow.attrs["skid_speed_factor"]
+    assert k == pytest.approx(1 / math.sqrt(slow.attrs["max_utilisation"]))
+    fast = follow(plan(car, Waypoints([[0.0, 0.0], [15.0, 0.0], [25.0, 6.0], [40.0, 6.0]]), speed=2.0 * 1.3 * k,
+                       dt=0.05 / (1.3 * k)))
+    skid = json.loads(fast.attrs["first_skid"])
+    assert skid is not None and skid["utilisation"] > 1 and fast.attrs["max_utilisation"] > 1
+    assert "utilisation" not in follow(plan(car, Waypoints([[0.0, 0.0], [6.0, 0.0]]), speed=1.0, dt=0.1), mu=None)
+
+
+def test_the_command_line_reports_the_replays_grip(tmp_path):
+    from typer.testing import CliRunner
+
+    from ntrailer.cli import app
+
+    (tmp_path / "v.toml").write_text("[vehicle]\nn = 1\n")
+    runner = CliRunner(env={"COLUMNS": "250"})
+    base = ["plan", "--config", str(tmp_path / "v.toml"), "--maneuver", "lane-change", "--width", "2", "--length", "20",
+            "--replay", "--feedback", "path"]
+    res = runner.invoke(app, base)
+    assert res.exit_code == 0, res.output
+    assert "grip: at most" in res.output and "times faster would skid" in res.output
+    res = runner.invoke(app, [*base, "--json", "--mu", "1e-4"])  # on ice of 1e-4 it skids: a warning, not an error  # on ice of 1e-4 the same run skids: a warning, not an error
+    assert res.exit_code == 0, res.output
+    grip_ = json.loads(res.stdout)["replay"]["grip"]
+    assert grip_["mu"] == 1e-4 and grip_["first_skid"]["utilisation"] > 1 and grip_["max_utilisation"] > 1
+    assert grip_["skid_speed_factor"] == pytest.approx(1 / math.sqrt(grip_["max_utilisation"]))
+    res = runner.invoke(app, [*base, "--mu", "1e-4"])
+    assert res.exit_code == 0 and "warning: B" in res.output and "axle skids at t =" in res.output

@@ -26,7 +26,7 @@ from ..parsing import moderate
 from ..schema import vehicle_of
 from ..vehicle import Vehicle
 
-__all__ = ["axle_loads", "grip", "MU_DRY_ASPHALT", "G"]
+__all__ = ["axle_loads", "grip", "skid_speed_factor", "MU_DRY_ASPHALT", "G"]
 
 #: The friction coefficient of a tyre on dry asphalt (the default ``mu``), and standard gravity (m/s^2).
 MU_DRY_ASPHALT, G = 0.8, 9.80665
@@ -129,8 +129,42 @@ def grip(ds, mu: float = MU_DRY_ASPHALT, g: float = G) -> xr.Dataset:
         if np.any(f_use > 1):
             worst.append((float(ds.time[int(np.argmax(f_use > 1))]), "B0 front", float(np.max(f_use))))
     first = min(worst) if worst else None
-    out.attrs.update({"mu": mu, "g": float(g), "axle_loads": json.dumps(rear.tolist()),
+    peak = max(float(np.max(use)) if use.size else 0.0, float(np.max(out["front_utilisation"])) if
+               "front_utilisation" in out else 0.0)
+    out.attrs.update({"max_utilisation": peak, "mu": mu, "g": float(g), "axle_loads": json.dumps(rear.tolist()),
                       "front_axle_load": -1.0 if front is None else front,
                       "first_skid": json.dumps(None if first is None else
                                                {"time": first[0], "axle": first[1], "utilisation": first[2]})})
     return out
+
+
+def skid_speed_factor(g: xr.Dataset) -> float:
+    """How many times faster the same motion could run before an axle skids: ``1 / sqrt(max utilisation)``.
+
+    A copy of a run on the same path with every speed ``k`` times larger (its time ``1 / k`` times shorter) has
+    every acceleration ``k^2`` times larger; spec §11's field is quadratic in the speeds, so with the applied forces
+    scaled by ``k^2`` it is the same motion and every constraint force, the side forces among them, scales by
+    ``k^2`` too. The utilisation then reaches 1 at ``k = 1 / sqrt(max utilisation)``. (Passive drag, linear in the
+    speeds, does not scale so: with drag the factor is an estimate.)
+
+    Parameters
+    ----------
+    g : xarray.Dataset
+        :func:`grip`'s result.
+
+    Returns
+    -------
+    float
+        ``inf`` where nothing presses sideways.
+
+    Examples
+    --------
+    >>> from ntrailer import State, presets, simulate
+    >>> car = presets.preset("car-caravan")
+    >>> k = skid_speed_factor(grip(simulate(car, State(s=2.0, steer=0.3, alpha=[0.0]), 5.0, lateral_forces=True)))
+    >>> bool(k > 1)                                     # walking pace: far from skidding
+    True
+    """
+    peak = float(g.attrs["max_utilisation"])
+    return float("inf") if peak <= 0 else 1.0 / float(np.sqrt(peak))
+

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -122,6 +123,9 @@ def plan(
         "hitch offsets each drawn within this share of the plan's (0.2: +-20 %), seeded by --seed. Default: 0.")] = 0.0,
     seed: Annotated[int, typer.Option("--seed", help="With --sensor-noise or --geometry-error: the draws' seed. "
                                       "Default: 0.")] = 0,
+    mu: Annotated[float, typer.Option(
+        "--mu", help="With --replay: the tyre-road friction coefficient of the grip check (every axle's side force "
+        "against mu times its load; a warning where one skids). Default: 0.8 (dry asphalt).")] = 0.8,
     model_error: Annotated[float, typer.Option(
         "--model-error", help="With --replay (open loop or --feedback path): the simulated vehicle's masses and "
         "inertias this much heavier (0.2: +20 %) than the plan's.")] = 0.0,
@@ -154,6 +158,12 @@ def plan(
     looped = sensor_noise is not None or sensor_delay or steer_lag or actuator_delay or geometry_error
 
     def check_replay():
+        if not (math.isfinite(mu) and mu > 0):
+            raise NTrailerError(f"--mu {mu!r}: the friction coefficient must be > 0 (0.8 dry asphalt, 0.3 wet snow)",
+                                field="mu", value=mu, allowed="> 0")
+        if mu != 0.8 and not replay_:
+            raise NTrailerError("--mu checks the grip of a replay: add --replay", field="mu", value=mu,
+                                allowed="with --replay")
         if (feedback or offset or model_error) and not replay_:
             raise NTrailerError("--feedback, --offset and --model-error shape the replay: add --replay", field="replay",
                                 value=False, allowed="--replay")
@@ -208,6 +218,10 @@ def plan(
                        max_force=max_force, max_speed=max_speed, allow_infeasible=allow_infeasible)
         run = followed = None
         check_replay()
+        if mu != 0.8 and not (feedback == "path" or model_error):
+            raise NTrailerError("--mu checks the grip of a replay by path following (--feedback path) or on a heavier "
+                                "vehicle (--model-error); this replay plays the flat plan's inputs back as they are",
+                                field="mu", value=mu, allowed="with --feedback path or --model-error")
         if replay_ and feedback == "time" and model_error:
             raise NTrailerError("--model-error replays by path following or open loop (--feedback path, or none); "
                                 "the time LQR replays the plan's own vehicle", field="model_error", value=model_error,
@@ -215,7 +229,7 @@ def plan(
         if replay_ and (feedback == "path" or model_error):  # path following, or open loop on a heavier vehicle
             from ..plan.following import follow
 
-            followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path",
+            followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path", mu=mu,
                               **loop_settings())
         elif replay_:
             bar = ProgressBar(float(ds.time[-1]), enabled=show_progress(quiet), label="replaying")
@@ -258,6 +272,9 @@ def plan(
             typer.echo(f"warning: {w}", err=True)
         if followed is not None:
             typer.echo(followed_line(followed))
+            note = grip_line(followed)
+            if note is not None:
+                typer.echo(note, err=note.startswith("warning:"))
         if run is not None:
             how = "with LQR feedback" if feedback else "open loop"
             start = f" from an offset of {offset:g}" if offset else ""
@@ -344,7 +361,7 @@ def plan(
         if replay_:  # path following (--feedback path) or the controls open loop, from --offset, with --model-error
             from ..plan.following import follow
 
-            followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path",
+            followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path", mu=mu,
                               **loop_settings())
         with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
             if tmp_out is not None and out.suffix.lower() == ".xml":
@@ -390,6 +407,9 @@ def plan(
                               "; the straight start's plan is kept (the better)"))
         if followed is not None:
             typer.echo(followed_line(followed))
+            note = grip_line(followed)
+            if note is not None:
+                typer.echo(note, err=note.startswith("warning:"))
         for label, p in (("plan", out), ("figure", plot)):
             if p is not None:
                 typer.echo(f"{label}: {p}")
@@ -405,6 +425,10 @@ def followed_report(followed) -> dict | None:
                                           "final_position_error", "final_heading_error")}
     if "loop" in followed.attrs:
         out["loop"] = json.loads(followed.attrs["loop"])
+    if "mu" in followed.attrs:  # the grip check
+        out["grip"] = {"mu": followed.attrs["mu"], "max_utilisation": followed.attrs["max_utilisation"],
+                       "first_skid": json.loads(followed.attrs["first_skid"]),
+                       "skid_speed_factor": followed.attrs.get("skid_speed_factor")}
     return out
 
 
@@ -421,3 +445,18 @@ def followed_line(followed) -> str:
     return (f"replay ({how}, offset {a['offset']:g}, model error {a['model_error']:+.0%}): the last axle strays at most "
             f"{a['max_path_deviation']:.3g} from the path and ends {a['final_position_error']:.3g} and "
             f"{a['final_heading_error']:.3g} rad from the goal")
+
+
+def grip_line(followed) -> str | None:
+    """The replay's grip in one line: a ``warning:`` where an axle skids, else how much grip it used (None: no
+    check)."""
+    a = followed.attrs
+    if "mu" not in a:
+        return None
+    skid = json.loads(a["first_skid"])
+    if skid is not None:
+        return (f"warning: {skid['axle']}'s axle skids at t = {skid['time']:.4g} (its side force {skid['utilisation']:.3g} "
+                f"times mu = {a['mu']:g} times its load)")
+    faster = a.get("skid_speed_factor")
+    return (f"grip: at most {a['max_utilisation']:.0%} of mu = {a['mu']:g} times each axle's load"
+            + (f" (the same maneuver {faster:.3g} times faster would skid)" if faster else ""))

@@ -26,6 +26,7 @@ import numpy as np
 from .. import mechanics
 from ..bodies import axles, headings
 from ..applied import Inputs, Schedule
+from ..analysis.grip import MU_DRY_ASPHALT, grip, skid_speed_factor
 from ..errors import field_error
 from ..model import model
 from ..parsing import moderate
@@ -441,7 +442,7 @@ FOLLOWERS = {"steered": LateralFollower, "torque-steered": PathFollower}
 
 def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float | None = None,
            dt: float | None = None, feedback: bool = True, knots: int = 96, sensors=None, traction=None,
-           steering=None, geometry_error: float = 0.0, seed: int = 0):
+           steering=None, geometry_error: float = 0.0, seed: int = 0, mu: float | None = MU_DRY_ASPHALT):
     """Replay a plan with path following: from ``offset`` to the left of its start, the simulated vehicle's masses
     and inertias ``1 + model_error`` times the plan's (the controller knows the plan's).
 
@@ -473,6 +474,9 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         of the plan's (0.2: +-20 %; a zero stays zero), seeded by ``seed``; the controller knows the plan's.
     seed : int
         The geometry's draw.
+    mu : float or None
+        The tyre-road friction coefficient of the grip check (default 0.8, dry asphalt; None: no check): every
+        axle's side force against ``mu`` times its static load at every sample (:func:`ntrailer.analysis.grip.grip`).
 
     Returns
     -------
@@ -482,6 +486,10 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         against the plan's end), ``feedback``, ``offset``, ``model_error``. With sensors or actuators also what the
         controller saw (``seen_x``, ``seen_y``, ``seen_theta``, ``seen_alpha``) and commanded
         (``commanded_force``, ``commanded_second``) at each sample, and ``attrs["loop"]`` naming every setting.
+        With ``mu``: ``lateral_force``, ``utilisation(time, body)`` (1: the grip's limit; ``front_utilisation`` for
+        a steered tractor's front axle), ``attrs["mu"]``, ``attrs["max_utilisation"]`` and ``attrs["first_skid"]``
+        (JSON: when, which axle, how far over; null when no axle skids), ``attrs["skid_speed_factor"]`` (how many
+        times faster the same maneuver would first skid: :func:`ntrailer.analysis.grip.skid_speed_factor`).
 
     Raises
     ------
@@ -531,7 +539,8 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         law = FOLLOWERS[form.form](ds, v, knots=knots)
         if sensors is not None or traction is not None or steering is not None:
             loop = law = Loop(law, n, dt, sensors=sensors, traction=traction, second=steering, lock=form.lock())
-        run = sampled_run(true, start, law, times, passive=passive, tol=1e-10, name="path follower")
+        run = sampled_run(true, start, law, times, passive=passive, tol=1e-10, name="path follower",
+                          lateral_forces=mu is not None)
         if loop is not None:
             _add_loop(run, loop, n)
     elif sensors is not None or traction is not None or steering is not None:
@@ -540,7 +549,8 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         t = np.append(ds.time.values, ds.time.values[-1] + dt)
         inputs = Inputs(force=Schedule(tuple(t), tuple(np.append(W[:, 0], 0.0))),
                         **{second: Schedule(tuple(t), tuple(np.append(W[:, 1], 0.0)))}, **passive)
-        run = simulate(true, start, duration, dt=dt, engine="auto", tol=1e-10, inputs=inputs)
+        run = simulate(true, start, duration, dt=dt, engine="auto", tol=1e-10, inputs=inputs,
+                       lateral_forces=mu is not None)
     P = np.column_stack([ds.axle_x.values[:, -1], ds.axle_y.values[:, -1]])
     Q = np.column_stack([run.axle_x.values[:, -1], run.axle_y.values[:, -1]])
     d = P[1:] - P[:-1]
@@ -560,4 +570,13 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
                      geometry_error=share, plant=json.dumps({k: list(getattr(true, k)) for k in (
                          "mass", "inertia", "com", "drawbar", "hitch_offset")}),
                      plan=json.dumps({"duration": T}))
+    if mu is not None:  # how much of each axle's grip the run uses, and where it would skid
+        g = grip(run, mu)
+        for name in ("utilisation", "front_utilisation"):
+            if name in g:
+                run[name] = g[name]
+        run.attrs.update(mu=float(mu), max_utilisation=float(g.attrs["max_utilisation"]),
+                         first_skid=g.attrs["first_skid"])
+        if math.isfinite(skid_speed_factor(g)):  # (nothing pressing sideways: no factor)
+            run.attrs["skid_speed_factor"] = skid_speed_factor(g)
     return run

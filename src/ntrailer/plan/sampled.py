@@ -32,7 +32,7 @@ __all__ = ["sampled_run"]
 def sampled_run(vehicle: Vehicle, start: State, law: Callable[[float, np.ndarray], np.ndarray], times: np.ndarray,
                 *, feedforward: Callable[[float], np.ndarray] | None = None, passive: dict | None = None,
                 engine="auto", tol: float | None = None, progress=None,
-                name: str = "feedback"):
+                name: str = "feedback", lateral_forces: bool = False):
     """Integrate ``vehicle`` from ``start`` over ``times`` under ``law`` sampled at every time, held between.
 
     Parameters
@@ -58,6 +58,8 @@ def sampled_run(vehicle: Vehicle, start: State, law: Callable[[float, np.ndarray
         Called with the time reached, at most every ``PROGRESS_INTERVAL`` seconds and at the end.
     name : str
         The law's name in the trajectory's record of its inputs.
+    lateral_forces : bool
+        Also every axle's side force at the samples (as :func:`ntrailer.simulate`), from the held inputs.
 
     Returns
     -------
@@ -115,6 +117,7 @@ def sampled_run(vehicle: Vehicle, start: State, law: Callable[[float, np.ndarray
     period = float(times[1] - times[0]) if len(times) > 1 else 0.0
     ds = trajectory(vehicle, times, states, attrs={
         "engine": eng.name, "engine_choice": eng.choice, "engine_mode": res.mode if len(times) > 1 else "",
-        "tol": tol_, "steps": steps, "compile_s": 0.0, "wall_s": _time.perf_counter() - wall}, inputs=inputs)
+        "tol": tol_, "steps": steps, "compile_s": 0.0, "wall_s": _time.perf_counter() - wall}, inputs=inputs,
+        lateral_forces=lateral_forces)
     ds.attrs["sampled"] = period
     return ds
