@@ -300,14 +300,9 @@ def plan(
             raise NTrailerError(f"{given[0]} shapes a flat plan; --method optimal takes its path, speed and timing "
                                 "from the scene (its [objective] and [limits])", field=given[0].lstrip("-").replace(
                                     "-", "_"), value=flat_only[given[0]], allowed="--method flat, or leave it out")
-        planned_on = "inertial" if model is None else model
-        if planned_on not in ("inertial", "kinematic"):
+        if model is not None and model not in ("inertial", "kinematic"):
             raise NTrailerError(f"--model {model!r}: inertial or kinematic", field="model", value=model,
                                 allowed="inertial, kinematic")
-        if planned_on == "kinematic" and replay_:
-            raise NTrailerError("--replay follows a plan with its own traction on the inertial model; a kinematic plan "
-                                "has none (plan on --model inertial to replay it)", field="replay", value=True,
-                                allowed="no --replay with --model kinematic")
         file = sc.load_scenario(config) if config is not None else None
         if preset is not None and (file or {}).get("vehicle"):
             raise NTrailerError("give --preset or a --config with [vehicle], not both (which convoy would plan?)",
@@ -340,6 +335,13 @@ def plan(
             if not quiet:
                 typer.echo("limits from the command line over the scene file's: " + ", ".join(
                     f"{k} = {v:g}" for k, v in overrides.items()), err=True)
+        if model is not None:  # the flag over a scene file's [objective] model
+            problem = dataclasses.replace(problem, model=model)
+        planned_on = problem.model
+        if planned_on == "kinematic" and replay_:
+            raise NTrailerError("--replay follows a plan with its own traction on the inertial model; a kinematic plan "
+                                "has none (plan on --model inertial to replay it)", field="replay", value=True,
+                                allowed="no --replay with a kinematic plan")
         if not quiet:
             typer.echo(f"planning {problem.name} for n = {vehicle.n} (IPOPT; a first solve takes seconds)", err=True)
         check_replay()
@@ -354,7 +356,7 @@ def plan(
         if not quiet and mode == "on":
             typer.echo("searching a path among the obstacles (hybrid A*), then optimising from it", err=True)
         ds = plan_scene(vehicle, problem, search_mode=mode, inputs=passive, allow_infeasible=allow_infeasible,
-                        model=planned_on, **({} if time_limit is None else {"time_limit": time_limit}))
+                        **({} if time_limit is None else {"time_limit": time_limit}))
         if scene_file is not None:
             ds.attrs["limits_from_flags"] = json.dumps(overrides)  # what the command line set over the scene file
         followed = None

@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -21,6 +22,7 @@ from ..bodies import footprint_corners
 from ..errors import NTrailerError, field_error
 from ..parsing import moderate
 from ..records import Record
+from ..vehicle import MAX_N
 
 __all__ = ["Limits", "Feasibility", "JACKKNIFE_MARGIN", "check_limits", "refuse", "UNITS", "clearances",
            "CLEARANCE_REFINE"]
@@ -46,12 +48,15 @@ class Limits:
         Every ``|alpha_k| <= pi/2 - jackknife`` (rad, in [0, pi/2)). Default ``JACKKNIFE_MARGIN``.
     max_force : float, optional
         ``|F| <=`` this (the traction; default: no limit).
-    max_speed : float, optional
-        Every axle's ``|u_i| <=`` this (default: no limit).
+    max_speed : float or sequence of float, optional
+        Every axle's ``|u_i| <=`` this (default: no limit); one number, or one per body (``n + 1``: a tractor's
+        limit need not be its trailers').
     steer_reserve : float
         The fraction of a steered tractor's lock and rate limit an optimal plan leaves unused, for the feedback
         that follows it (in [0, 1); default 0). Path following while reversing needs some: the reversing
         literature plans within about 80 % of the lock.
+    clearance : float
+        The least distance an optimal plan keeps every footprint from every obstacle (length; default 0).
 
     A steered tractor's steering lock and rate limit are the vehicle's own (``steer_max``,
     ``steer_rate_max``).
@@ -69,8 +74,9 @@ class Limits:
 
     jackknife: float = JACKKNIFE_MARGIN
     max_force: float | None = None
-    max_speed: float | None = None
+    max_speed: Any = None
     steer_reserve: float = 0.0
+    clearance: float = 0.0
 
     def __post_init__(self) -> None:
         r = moderate("steer_reserve", self.steer_reserve, lower=False)
@@ -81,13 +87,55 @@ class Limits:
         if not 0 <= j < 0.5 * math.pi:
             raise field_error("margin", j, "in [0, pi/2) (radians from pi/2: the jack-knife limit)")
         object.__setattr__(self, "jackknife", j)
-        for name in ("max_force", "max_speed"):
+        c = moderate("clearance", self.clearance, lower=False)
+        if not c >= 0:
+            raise field_error("clearance", c, ">= 0 (the least distance kept from every obstacle)")
+        object.__setattr__(self, "clearance", c)
+        if isinstance(self.max_speed, (list, tuple)):  # one limit per body
+            if not 1 <= len(self.max_speed) <= MAX_N + 1:
+                raise field_error("max_speed", f"{len(self.max_speed)} values", "one number, or one per body")
+            speeds = tuple(moderate(f"max_speed[{k}]", v) for k, v in enumerate(self.max_speed))
+            for k, v in enumerate(speeds):
+                if not v > 0:
+                    raise field_error(f"max_speed[{k}]", v, "> 0")
+            object.__setattr__(self, "max_speed", speeds)
+        for name in ("max_force",) + (() if isinstance(self.max_speed, tuple) else ("max_speed",)):
             value = getattr(self, name)
             if value is not None:
                 value = moderate(name, value)
                 if not value > 0:
                     raise field_error(name, value, "> 0")
                 object.__setattr__(self, name, value)
+
+    def speed_limits(self, n: int) -> np.ndarray | None:
+        """Every axle's speed limit, ``(n + 1,)`` (None: no limit).
+
+        Parameters
+        ----------
+        n : int
+            Trailers.
+
+        Returns
+        -------
+        numpy.ndarray or None
+
+        Raises
+        ------
+        NTrailerError
+            Per-body limits that are not ``n + 1``.
+
+        Examples
+        --------
+        >>> Limits(max_speed=[3.0, 2.0]).speed_limits(1).tolist(), Limits(max_speed=2.0).speed_limits(2).tolist()
+        ([3.0, 2.0], [2.0, 2.0, 2.0])
+        """
+        if self.max_speed is None:
+            return None
+        if isinstance(self.max_speed, tuple):
+            if len(self.max_speed) != n + 1:
+                raise field_error("max_speed", list(self.max_speed), f"one number, or one per body: n + 1 = {n + 1}")
+            return np.array(self.max_speed, dtype=float)
+        return np.full(n + 1, float(self.max_speed))
 
 
 @dataclass(frozen=True, eq=False)
@@ -167,13 +215,14 @@ def check_limits(vehicle, out: dict[str, np.ndarray], limits: Limits | None = No
     t, P = out["time"], out["points"]
     rows: dict[str, dict] = {}
 
-    def add(name, values, limit, body_of=None):
+    def add(name, values, limit, body_of=None):  # limit: one number, or one per column (body)
         values = np.abs(np.asarray(values, dtype=float))
         if values.ndim == 1:
             values = values[:, None]
-        j, k = np.unravel_index(int(np.argmax(values)), values.shape)
+        lim = np.broadcast_to(np.asarray(limit, dtype=float), values.shape[1:])
+        j, k = np.unravel_index(int(np.argmax(values / lim)), values.shape)
         body = int(body_of(k) if body_of else 0)
-        rows[name] = {"worst": float(values[j, k]), "limit": float(limit), "margin": float(limit - values[j, k]),
+        rows[name] = {"worst": float(values[j, k]), "limit": float(lim[k]), "margin": float(lim[k] - values[j, k]),
                       "time": float(t[j]), "x": float(P[j, body, 0]), "y": float(P[j, body, 1]), "body": body,
                       "units": UNITS[name]}
 
@@ -185,12 +234,12 @@ def check_limits(vehicle, out: dict[str, np.ndarray], limits: Limits | None = No
     if limits.max_force is not None and out.get("force") is not None:  # (a kinematic plan has no traction)
         add("force", out["force"], limits.max_force)
     if limits.max_speed is not None:
-        add("speed", out["axle_speed"], limits.max_speed, lambda k: k)
+        add("speed", out["axle_speed"], limits.speed_limits(vehicle.n), lambda k: k)
     if out.get("obstacles") is not None and len(out["obstacles"]):
         fine = out.get("fine", out)  # a finer run's time, points and headings, where the caller has one
         c = clearances(out["footprints"], fine["time"], fine["points"], fine["headings"], out["obstacles"])
-        rows["clearance"] = {"worst": c["clearance"], "limit": float(out.get("clearance", 0.0)),
-                             "margin": c["clearance"] - float(out.get("clearance", 0.0)), "time": c["time"],
+        keep = float(out.get("clearance", limits.clearance))
+        rows["clearance"] = {"worst": c["clearance"], "limit": keep, "margin": c["clearance"] - keep, "time": c["time"],
                              "x": c["x"], "y": c["y"], "body": c["body"], "obstacle": c["obstacle"],
                              "units": UNITS["clearance"]}
     if not rows:

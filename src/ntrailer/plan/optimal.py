@@ -281,9 +281,8 @@ class _Transcription:
         con("goal_x", X[n, -1] == gx)
         con("goal_y", Y[n, -1] == gy)
         con("goal_heading", H[n, -1] == gh)
-        goal_alpha = np.zeros(n) if sc.goal_alpha is None else np.asarray(sc.goal_alpha, dtype=float)
-        if n:
-            con("goal_shape", Z[2 : 2 + n, -1] == goal_alpha)
+        if n and sc.goal_alpha != "free":  # the shape at the goal (straight by default), or any within the limits
+            con("goal_shape", Z[2 : 2 + n, -1] == sc.target_alpha(n))
         form = self.model
         for i in form.rest:  # at rest at the goal: the speed (and a torque-steered B0's yaw rate; an angle may stay)
             con(("goal_rest", "goal_yaw")[i], Z[i, -1] == 0)
@@ -313,10 +312,11 @@ class _Transcription:
             for S, tag, tau in ((Z, "nodes", nodes), (Zc, "mids", mids)):
                 con(f"jackknife_{tag}", opti.bounded(-amax, S[2 : 2 + n, :], amax), tau, bounded=S[2 : 2 + n, :])
         uc = self.poses.map(N)(Zc)[3]  # B0's speed at the midpoints too: the motion between nodes
-        if lim.max_speed is not None:  # every axle's speed, at nodes and midpoints
-            vmax = (1 - STATE_SLACK) * lim.max_speed * self.tight["speed"]
+        if lim.max_speed is not None:  # every axle's speed (one limit, or one per body), at nodes and midpoints
+            vmax = (1 - STATE_SLACK) * lim.speed_limits(n) * self.tight["speed"]
             for S, tag, tau in ((self.speeds.map(N + 1)(Z), "nodes", nodes), (self.speeds.map(N)(Zc), "mids", mids)):
-                con(f"speed_{tag}", opti.bounded(-vmax, S, vmax), tau, bounded=S)
+                V = ca.repmat(ca.DM(vmax), 1, S.shape[1])
+                con(f"speed_{tag}", opti.bounded(-V, S, V), tau, bounded=S)
         for speed, tag, tau in ((u0, "nodes", nodes), (uc, "mids", mids)):
             if sc.direction == "forward":
                 con(f"direction_{tag}", speed >= 0, tau)
@@ -337,7 +337,7 @@ class _Transcription:
                 cy = Y[k, cols] + d * ca.sin(H[k, cols])
                 tau = nodes[cols]
                 con(f"sep_{o}_{j}_normal", S[0, :] ** 2 + S[1, :] ** 2 <= 1, tau)
-                con(f"sep_{o}_{j}_disc", S[0, :] * cx + S[1, :] * cy - S[2, :] >= r + self.pad[o], tau)
+                con(f"sep_{o}_{j}_disc", S[0, :] * cx + S[1, :] * cy - S[2, :] >= r + self.pad[o] + lim.clearance, tau)
                 for q, (vx, vy) in enumerate(poly):
                     con(f"sep_{o}_{j}_vertex_{q}", S[0, :] * vx + S[1, :] * vy - S[2, :] <= 0, tau)
                 seps.append((S, poly, k, d, cols, f"sep_{o}_{j}"))
@@ -588,7 +588,8 @@ def replay_controls(vehicle: Vehicle, sol: dict, start: State, *, dt: float, inp
 def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_intervals: int = 160,
                  accuracy: float = 1e-3, footprints: Any = None, inputs=None, dt: float | None = None,
                  max_iter: int = 3000, max_cpu_s: float = 120.0, allow_infeasible: bool = False,
-                 time_limit: float = TIME_LIMIT, safety_rounds: int = SAFETY_ROUNDS, model: str = "inertial"):
+                 time_limit: float = TIME_LIMIT, safety_rounds: int = SAFETY_ROUNDS,
+                 model: str | None = None):
     """Plan ``sc`` for ``vehicle`` by direct collocation (see the module docstring).
 
     Parameters
@@ -619,8 +620,9 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     safety_rounds : int
         The most solves again of a plan that breaks a limit or a wall between its nodes (default
         :data:`SAFETY_ROUNDS`; 0: none, the nodes' constraints alone).
-    model : {"inertial", "kinematic"}
-        The convoy's model: the exact inertial field (default; controls the traction and the steering rate or
+    model : {"inertial", "kinematic"}, optional
+        The convoy's model (default: the scene's ``model``, itself ``"inertial"`` by default): the exact inertial
+        field (controls the traction and the steering rate or
         yaw torque), or the kinematic model of spec §15 (:mod:`ntrailer.plan.kinematic_plan`: states B0's
         rear-axle speed and steering angle, controls their rates; ``max_force`` bounds the acceleration by
         ``max_force / sum(mass)``, what the traction gives the whole convoy; passive forces do not enter).
@@ -657,6 +659,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
     integer("intervals", intervals, 2)
     integer("max_intervals", max_intervals, intervals)
     integer("safety_rounds", safety_rounds, 0)
+    model = sc.model if model is None else model
     if model not in MODELS:
         raise field_error("model", model, f"one of {', '.join(MODELS)}")
     form = form_of(vehicle, "kinematic" if model == "kinematic" else None)
@@ -761,7 +764,10 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
                                            "footprints": fp.tolist(), "limits": {
                                                "margin": sc.limits.jackknife, "max_force": sc.limits.max_force,
                                                "max_speed": sc.limits.max_speed, "max_torque": sc.max_torque,
-                                               "steer_reserve": sc.limits.steer_reserve}})})
+                                               "steer_reserve": sc.limits.steer_reserve,
+                                               "clearance": sc.limits.clearance},
+                                           "goal_alpha": sc.goal_alpha if sc.goal_alpha == "free" else
+                                           sc.target_alpha(vehicle.n).tolist()})})
     return run
 
 

@@ -75,7 +75,7 @@ def blocked(vehicle: Vehicle, sc) -> bool:
         return False
     z0 = sc.start.vector(vehicle)
     n = vehicle.n
-    gx, gy, _ = goal_pose_of_b0(vehicle, sc.goal, sc.goal_alpha)
+    gx, gy, _ = goal_pose_of_b0(vehicle, sc.goal, sc.target_alpha(n))
     fp = vehicle.footprints
     a, b = (float(z0[n + 2]), float(z0[n + 3])), (gx, gy)
     band = shapely.LineString([a, b]).buffer(0.5 * float(np.max(fp[:, 2])))
@@ -118,7 +118,7 @@ def path_guess(vehicle: Vehicle, path, sc, *, samples: int = 60):
     n, M = vehicle.n, float(np.sum(vehicle.mass))
     Fmax = sc.limits.max_force if sc.limits.max_force is not None else 0.5 * M
     a = 0.5 * Fmax / M
-    vcap = 0.6 * sc.limits.max_speed if sc.limits.max_speed is not None else math.inf
+    vcap = 0.6 * float(np.min(sc.limits.speed_limits(n))) if sc.limits.max_speed is not None else math.inf
     Z, sigma, d, kappa = path.states, path.sigma, path.direction, path.kappa
     Z = Z.copy()
     Z[:, 2] = np.unwrap(Z[:, 2])
@@ -230,7 +230,7 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
             stages[-1]["stage"] = "straight"
             if int(ds.attrs["feasible"]):
                 if not blocked(vehicle, sc):
-                    stages[-1]["stage"] = optimal.get("model", "inertial")
+                    stages[-1]["stage"] = (optimal.get("model") or sc.model)
                     ds.attrs["stages"] = json.dumps(stages)
                     return ds
                 straight = ds  # a way round an obstacle may be much better: search it, briefly, and keep the better
@@ -256,7 +256,7 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
         fallback = straight if straight is not None else kept
         if fallback is None or e.field == "time_limit":
             raise
-        stages.append({"stage": optimal.get("model", "inertial"), "failed": str(e)})
+        stages.append({"stage": (optimal.get("model") or sc.model), "failed": str(e)})
         fallback.attrs["stages"] = json.dumps(stages)  # the straight start's plan stands
         return fallback
     ds.attrs["search"] = json.dumps(found.summary())
@@ -277,7 +277,7 @@ def _optimal(vehicle: Vehicle, sc, intervals, optimal: dict, stages: list):
     t0 = time.perf_counter()
     ds = optimal_plan(vehicle, sc, **kw)
     info = json.loads(ds.attrs["optimal"])
-    stages.append({"stage": optimal.get("model", "inertial"), "seconds": time.perf_counter() - t0, "objective": info["objective"],
+    stages.append({"stage": (optimal.get("model") or sc.model), "seconds": time.perf_counter() - t0, "objective": info["objective"],
                    "duration": info["duration"], "iterations": info["iterations"], "feasible": int(ds.attrs["feasible"])})
     ds.attrs["stages"] = json.dumps(stages)
     return ds

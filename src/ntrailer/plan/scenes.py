@@ -44,8 +44,8 @@ class Scene:
         The initial state (at rest by default: speeds 0); a steered tractor's takes ``s`` (or ``u``) and ``steer``.
     goal : (float, float, float)
         The last axle midpoint's ``(x, y, heading)`` at the end.
-    goal_alpha : sequence of float, optional
-        The shape at the end (default: straight, every ``alpha_k = 0``).
+    goal_alpha : sequence of float or "free", optional
+        The shape at the end (default: straight, every ``alpha_k = 0``; ``"free"``: any shape within the limits).
     obstacles : sequence of (m, 2) arrays
         Convex polygons (walls, parked vehicles) that no footprint may touch.
     limits : Limits
@@ -59,6 +59,9 @@ class Scene:
         The sign of B0's speed throughout (default: free; the solver may change direction).
     articulation_weight : float
         The objective's weight on the articulation, ``integral of sum_k alpha_k^2 dt`` (rad^2 time; default 0).
+    model : {"inertial", "kinematic"}
+        The model a plan of this scene is made on by default (:func:`~ntrailer.plan.optimal.optimal_plan`'s
+        ``model``).
     time_weight, effort_weight, smoothness : float
         The objective's weights on the final time, on the control effort ``integral of (F / F_ref)^2 + (w_2 /
         w_ref)^2 dt`` and on the controls' rates ``integral of (Fdot / F_ref)^2 + (w_2dot / w_ref)^2 dt`` (which
@@ -93,8 +96,15 @@ class Scene:
     effort_weight: float = 0.1
     smoothness: float = 0.1
     articulation_weight: float = 0.0
+    model: str = "inertial"
     guess: Any = None
     name: str = "scene"
+
+    def target_alpha(self, n: int) -> np.ndarray:
+        """The shape the goal asks for, ``(n,)``: ``goal_alpha``, or straight where it is unset or ``"free"`` (what a
+        search and a first guess aim at)."""
+        return np.zeros(n) if self.goal_alpha is None or self.goal_alpha == "free" else np.asarray(self.goal_alpha,
+                                                                                                  dtype=float)
 
     def __post_init__(self) -> None:
         if not isinstance(self.start, State):
@@ -109,9 +119,11 @@ class Scene:
             raise field_error("goal.heading", h, f"an angle of magnitude at most {MAX_HEADING:g} rad (it is taken "
                               "modulo 2 pi, nearest the start's last-axle heading)")
         object.__setattr__(self, "goal", (x, y, h))
-        if self.goal_alpha is not None:
+        if self.model not in ("inertial", "kinematic"):
+            raise field_error("model", self.model, "'inertial' or 'kinematic' (the model planned on)")
+        if self.goal_alpha is not None and not (isinstance(self.goal_alpha, str) and self.goal_alpha == "free"):
             if isinstance(self.goal_alpha, (str, bytes)) or not hasattr(self.goal_alpha, "__len__"):
-                raise field_error("goal.alpha", self.goal_alpha, "a list of n shape angles (rad)")
+                raise field_error("goal.alpha", self.goal_alpha, "a list of n shape angles (rad), or 'free'")
             object.__setattr__(self, "goal_alpha", tuple(real(f"goal.alpha[{k + 1}]", a)
                                                          for k, a in enumerate(self.goal_alpha)))
         polys = []
@@ -179,7 +191,7 @@ def check_scene(vehicle: Vehicle, sc: Scene, footprints: np.ndarray) -> None:
 
     n, limit = vehicle.n, 0.5 * math.pi - sc.limits.jackknife
     for where, shape in (("start.alpha", sc.start.alpha), ("goal.alpha", sc.goal_alpha)):
-        if shape is None:
+        if shape is None or shape == "free":
             continue
         if len(shape) != n:
             raise field_error(where, list(shape), f"{n} shape angle(s), one per trailer")
@@ -477,9 +489,9 @@ def scene(name: str, vehicle: Vehicle, **kwargs: Any) -> Scene:
 
 #: A scene file's tables and keys (``ntrailer plan --method optimal --scene-file``).
 SCENE_KEYS = {"start": ("x", "y", "theta", "alpha", "s", "u", "steer"), "goal": ("x", "y", "heading", "alpha"),
-              "limits": ("margin", "max_force", "max_speed", "max_torque", "steer_reserve"),
+              "limits": ("margin", "max_force", "max_speed", "max_torque", "steer_reserve", "clearance"),
               "objective": ("time_weight", "effort_weight", "smoothness", "articulation_weight", "duration",
-                            "direction"),
+                            "direction", "model"),
               "obstacles": None, "name": None}
 
 
@@ -540,7 +552,8 @@ def load_scene(path: Any, vehicle: Vehicle) -> Scene:
         obstacles.append(o["vertices"])
     lim = tables["limits"]
     limits = Limits(jackknife=lim.get("margin", JACKKNIFE_MARGIN), max_force=lim.get("max_force"),
-                    max_speed=lim.get("max_speed"), steer_reserve=lim.get("steer_reserve", 0.0))
+                    max_speed=lim.get("max_speed"), steer_reserve=lim.get("steer_reserve", 0.0),
+                    clearance=lim.get("clearance", 0.0))
     g = tables["goal"]
     return Scene(start=start, goal=(g["x"], g["y"], g["heading"]), goal_alpha=g.get("alpha"),
                  obstacles=tuple(obstacles), limits=limits, max_torque=lim.get("max_torque"),

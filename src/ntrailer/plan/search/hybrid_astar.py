@@ -212,7 +212,7 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
     alpha_max = 0.5 * math.pi - sc.limits.jackknife
     z0 = sc.start.vector(vehicle)
     start = np.concatenate([[z0[n + 2], z0[n + 3], z0[n + 4]], z0[2 : 2 + n]])
-    goal_alpha = np.zeros(n) if sc.goal_alpha is None else np.asarray(sc.goal_alpha, float)
+    goal_alpha = sc.target_alpha(n)  # (a free shape: the search aims at the straight one)
     gb = goal_pose_of_b0(vehicle, sc.goal, goal_alpha)
     reach = float(np.sum(fp[:, :2]) + np.sum(vehicle.drawbar) + np.sum(np.abs(vehicle.hitch_offset)))
     pts = [start[:2], np.array(gb[:2])] + [np.asarray(p) for p in sc.obstacles]
