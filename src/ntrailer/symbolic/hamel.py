@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import sympy as sp
+from sympy.matrices.utilities import dotprodsimp
 
 __all__ = ["lie_bracket", "HamelSystem", "hamel_equations"]
 
@@ -174,12 +175,14 @@ def hamel_equations(L: sp.Expr, q: Sequence[sp.Symbol], qdot: Sequence[sp.Symbol
     if any(s in g.free_symbols for s in qdot):
         raise ValueError("the kinetic energy must be quadratic in the velocities")
     G = (rho.T * g * rho).applyfunc(sp.expand)
-    Ginv = G.adjugate() / G.det(method="berkowitz")  # no simplification inside: fast for small m
+    with dotprodsimp(False):  # no simplification inside (SymPy's default simplifies every product of the
+        Ginv = G.adjugate() / G.det(method="berkowitz")  # determinant: most of a two-trailer derivation's time)
     C = [[[sp.S.Zero] * m for _ in range(m)] for _ in range(m)]
     for a in range(m):
         for b in range(a + 1, m):
             br = sp.Matrix(lie_bracket(frame[a], frame[b], q))
-            coeff = Ginv * (rho.T * g * br)
+            with dotprodsimp(False):
+                coeff = Ginv * (rho.T * g * br)
             for c in range(m):
                 val = sp.simplify(coeff[c]) if simplify else coeff[c]
                 C[c][a][b] = val
@@ -195,7 +198,8 @@ def hamel_equations(L: sp.Expr, q: Sequence[sp.Symbol], qdot: Sequence[sp.Symbol
             C[c][a][b] * v[b] * p[c] for b in range(m) for c in range(m))
         eqs.append(lhs - rhs)
     A, rhs_vec = sp.linear_eq_to_matrix(eqs, vdot_syms)
-    vdot = A.LUsolve(rhs_vec)
+    with dotprodsimp(False):
+        vdot = A.LUsolve(rhs_vec)
     if simplify:
         vdot = vdot.applyfunc(sp.simplify)
     return HamelSystem(v=v, vdot=vdot, qdot=qd_of_v, C=C, Lc=Lc, frame=frame)
