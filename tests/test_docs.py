@@ -44,7 +44,8 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.plan.search.world", "ntrailer.plan.search.primitives", "ntrailer.plan.search.hybrid_astar",
             "ntrailer.plan.pipeline", "ntrailer.plan.closed_loop", "ntrailer.model", "ntrailer.engines.packing",
             "ntrailer.registry", "ntrailer.plan.kinematic_plan",
-            "ntrailer.io.atomic", "ntrailer.io.formats"]
+            "ntrailer.io.atomic", "ntrailer.io.formats", "ntrailer.plan.montecarlo",
+            "ntrailer.plot.montecarlo"]
 
 #: the front-ends: they parse, call the library and format; documented by their --help and the guide
 FRONT_ENDS = ("ntrailer.cli", "ntrailer.explorer", "ntrailer.interrupts")  # explorer.api and explorer.drive with it

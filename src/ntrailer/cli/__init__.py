@@ -18,7 +18,7 @@ __all__ = ["app", "main", "parse_floats", "run_guarded", "ProgressBar", "show_pr
 
 def __getattr__(name: str):
     if name in __all__ and name != "main":
-        from . import run, plan, analysis  # noqa: F401, I001  (registers the commands: running ones first)
+        from . import run, plan, control, analysis  # noqa: F401, I001  (registers the commands: running ones first)
         from . import common
 
         return getattr(common, name)
@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> None:  # console-script entry point
     signals.install()
     code = 0
     try:
-        from . import run, plan, analysis, common  # noqa: F401, I001  (the order --help lists the commands in)
+        from . import run, plan, control, analysis, common  # noqa: F401, I001  (the order --help lists the commands in)
 
         rv = common.app(args=argv, standalone_mode=False)
         code = rv if isinstance(rv, int) else 0

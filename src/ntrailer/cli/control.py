@@ -1,0 +1,105 @@
+"""The commands that drive a plan as a truck is driven: ``montecarlo`` (many seeded closed-loop runs)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from ..errors import NTrailerError
+from .common import ProgressBar, app, parse_floats, run_guarded, show_progress
+
+
+@app.command()
+def montecarlo(
+    plan_file: Annotated[Path, typer.Argument(metavar="PLAN.nc", help="A plan written by `ntrailer plan --out` "
+                                              "(flat or optimal, on the inertial model).")],
+    runs: Annotated[int, typer.Option("--runs", help="How many seeded runs.")] = 100,
+    sensor_noise: Annotated[Optional[str], typer.Option(
+        "--sensor-noise", help="POSITION,HEADING,ARTICULATION standard deviations of the sensors (m or length, rad, "
+        "rad; e.g. 0.05,0.01,0.005: GNSS and encoders). Default: the exact state.")] = None,
+    sensor_delay: Annotated[int, typer.Option("--sensor-delay", help="Samples between a reading and its use.")] = 0,
+    steer_lag: Annotated[float, typer.Option("--steer-lag", help="The steering actuator's first-order lag, its "
+                                             "time constant (s or time; 0: none).")] = 0.0,
+    actuator_delay: Annotated[int, typer.Option("--actuator-delay", help="Samples between a command and its start, "
+                                                "for the traction and the steering.")] = 0,
+    mass_error: Annotated[float, typer.Option("--mass-error", help="Each run's masses and inertias off by a share "
+                                              "drawn within +- this (0.2: +-20 %).")] = 0.0,
+    geometry_error: Annotated[float, typer.Option("--geometry-error", help="Each run's centres of mass, drawbars and "
+                                                  "hitch offsets each drawn within +- this share.")] = 0.0,
+    offset: Annotated[float, typer.Option("--offset", help="The start moved sideways by a normal draw of this "
+                                          "standard deviation (m or length).")] = 0.0,
+    seed: Annotated[int, typer.Option("--seed", help="Run i's seed is SEED + i.")] = 0,
+    mu: Annotated[float, typer.Option("--mu", help="The tyre-road friction coefficient of the grip check (a run "
+                                      "that skids fails).")] = 0.8,
+    tolerance: Annotated[str, typer.Option("--tolerance", help="DISTANCE,HEADING: the success criterion, the last "
+                                           "axle's distance and heading error at the end.")] = "0.15,0.1",
+    workers: Annotated[int, typer.Option("--workers", help="Worker processes of the local Dask cluster.")] = 2,
+    scheduler: Annotated[Optional[str], typer.Option(
+        "--scheduler", help="The address of a running Dask scheduler (tcp://host:port), or synchronous (in this "
+        "process). Default: a local cluster of --workers processes.")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", help="The runs' table (NetCDF, .nc). Default: none.")] = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="A figure of the distributions (.png, .pdf, .svg). "
+                                                 "Default: none.")] = None,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace existing output files.")] = False,
+    json_: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+) -> None:
+    """Follow a saved plan many times as a real truck would be driven: each run with its own sensor noise, delays,
+    steering lag, mass and geometry errors and start offset (seeded), on a Dask cluster; print how many succeed
+    (the last axle within --tolerance of the plan's end, no jack-knife, no skid), the jack-knives, skids and the
+    worst deviation from the path."""
+    def body():
+        from ..io import atomic_outputs, check_output, load_trajectory, write_figure, write_netcdf
+        from ..plan.montecarlo import Spread, montecarlo as run_all
+
+        sigma = parse_floats("sensor_noise", sensor_noise) if sensor_noise is not None else [0.0, 0.0, 0.0]
+        if len(sigma) != 3:
+            raise NTrailerError(f"--sensor-noise {sensor_noise!r}: three standard deviations, POSITION,HEADING,"
+                                "ARTICULATION", field="sensor_noise", value=sensor_noise, allowed="three numbers")
+        tol = parse_floats("tolerance", tolerance)
+        if len(tol) != 2:
+            raise NTrailerError(f"--tolerance {tolerance!r}: DISTANCE,HEADING", field="tolerance", value=tolerance,
+                                allowed="two numbers")
+        spread = Spread(position=sigma[0], heading=sigma[1], articulation=sigma[2], sensor_delay=sensor_delay,
+                        steer_lag=steer_lag, actuator_delay=actuator_delay, mass_error=mass_error,
+                        geometry_error=geometry_error, offset=offset)
+        if not mu > 0:
+            raise NTrailerError(f"--mu {mu!r}: the friction coefficient must be > 0", field="mu", value=mu,
+                                allowed="> 0")
+        check_output(out, overwrite=overwrite, suffixes=(".nc",), field="out")
+        check_output(plot, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="plot")
+        ds = load_trajectory(plan_file, field="plan_file")
+        bar = ProgressBar(float(runs), enabled=show_progress(quiet), label="runs")
+        try:
+            mc = run_all(ds, runs, spread=spread, seed=seed, mu=mu, tolerance=(tol[0], tol[1]), scheduler=scheduler,
+                         workers=workers, progress=lambda done, total: bar(float(done)))
+        finally:
+            bar.close()
+        with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
+            if tmp_out is not None:
+                write_netcdf(mc, tmp_out)
+            if tmp_plot is not None:
+                from ..plot.montecarlo import plot_montecarlo
+
+                write_figure(plot_montecarlo(mc), tmp_plot, plot.suffix)
+        a = mc.attrs
+        summary = {k: a[k] for k in ("runs", "successes", "success_rate", "jackknives", "skids", "failures",
+                                     "worst_path_deviation")}
+        summary |= {"tolerance": json.loads(a["tolerance"]), "spread": json.loads(a["spread"]), "seed": seed,
+                    "out": str(out) if out else None, "plot": str(plot) if plot else None,
+                    "units": {"worst_path_deviation": "length", "tolerance": ["length", "rad"]}}
+        if json_:
+            typer.echo(json.dumps(summary))
+            return
+        typer.echo(f"{a['runs']} runs: {a['successes']} succeed ({a['success_rate']:.1%}: the last axle within "
+                   f"{summary['tolerance'][0]:g} and {summary['tolerance'][1]:g} rad of the end), {a['jackknives']} "
+                   f"jack-knife(s), {a['skids']} skid(s), {a['failures']} failed run(s); the worst deviation from the "
+                   f"path {a['worst_path_deviation']:.3g}")
+        for label, p in (("table", out), ("figure", plot)):
+            if p is not None:
+                typer.echo(f"{label}: {p}")
+
+    run_guarded(body)
