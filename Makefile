@@ -7,11 +7,13 @@ STAMP  := $(VENV)/.installed
 .PHONY: demo test bench docs clean browser check-install
 
 $(STAMP): pyproject.toml requirements.lock
+	@echo "installing ntrailer and its locked dependencies into $(VENV) (a few minutes on a fresh clone)"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -r requirements.lock
 	$(BIN)/python -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
+	@echo "installed: $(BIN)/ntrailer"
 
 demo: $(STAMP)
 	mkdir -p out
@@ -46,6 +48,7 @@ check-install:
 
 # The documentation site (Sphinx, PyData theme, numpydoc, an executed sphinx-gallery); warnings are errors.
 docs: $(STAMP) browser
+	@echo "building the documentation (the gallery's examples run: a few minutes)"
 	$(BIN)/sphinx-build -E -W --keep-going -q -b html docs out/docs  # -E: a fresh environment, no stale references
 	$(BIN)/python -m pytest -q -p no:cacheprovider tests/test_site.py  # each page kind in chromium, offline
 	@echo "documentation: out/docs/index.html"

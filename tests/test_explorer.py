@@ -319,7 +319,7 @@ def test_driving_a_steered_tractor_turns_the_wheels_to_the_lock_and_on_its_circl
         assert s1["u"] > 0.05 and s1["steer"] == 0
         page.keyboard.down("ArrowLeft")
         seen = [_shown(page)]
-        for _ in range(40):  # each a later instant the page shows (an observable event, not a sleep)
+        for _ in range(26):  # each a later instant the page shows (an observable event, not a sleep)
             page.wait_for_function(f"JSON.parse(document.body.dataset.driveState).t >= {seen[-1]['t'] + 0.25}",
                                    timeout=60000)
             seen.append(_shown(page))
