@@ -8,9 +8,13 @@ delay, +-20 % mass and inertia and +-10 % geometry error, and a start offset of 
 
 Printed (not asserted): ``monte_carlo`` (runs, success_rate, jackknives, skids, failures, worst path deviation,
 seconds), ``lqr_cpu_ms_per_s`` (CPU milliseconds per simulated second of one closed-loop run, the plant included),
-and what is not built yet (``nmpc_cpu_ms_per_s``, ``identification``: null).
+``identification`` (over ``--logs`` seeded 60 s logs of the truck driven forward by
+``ntrailer.analysis.identification.excitation`` at 10 Hz, its masses, inertias and centres of mass drawn within
++-20 % and hidden, the pose and joint angles noisy as above, the steering angle 0.002 rad: the largest relative
+error of the determined combinations (the total mass M and the axle inertias K_k), the share of their 95 % intervals
+that cover the truth, and the median fit time), and what is not built yet (``nmpc_cpu_ms_per_s``: null).
 
-    python benchmarks/bench_control.py [--runs 20] [--workers 2] [--json]
+    python benchmarks/bench_control.py [--runs 20] [--workers 2] [--logs 10] [--json]
 """
 
 from __future__ import annotations
@@ -19,17 +23,51 @@ import argparse
 import json
 import time
 
-from ntrailer import presets
+import numpy as np
+
+from ntrailer import State, presets, simulate
+from ntrailer.analysis.identification import combinations, excitation, identify
+from ntrailer.applied import Inputs
 from ntrailer.plan.closed_loop import Actuator, Sensors
 from ntrailer.plan.following import follow
 from ntrailer.plan.montecarlo import Spread, montecarlo
 from ntrailer.plan.optimal import optimal_plan, scene
 
 
+SIGMA = dict(position=0.05, heading=0.01, articulation=0.005, steer=0.002)
+
+
+def identification(logs: int) -> dict:
+    """Fits of hidden trucks from noisy logs: the worst relative error of M and K_k, their intervals' coverage."""
+    v = presets.preset("truck-dolly-semitrailer")
+    drag = [240.0, 25.0, 335.0]
+    errors, covered, seconds = [], [], []
+    for seed in range(logs):
+        rng = np.random.default_rng(1000 + seed)
+        draw = lambda x: tuple(float(a) * rng.uniform(0.8, 1.2) for a in x)  # noqa: E731
+        truth = v.replace(mass=draw(v.mass), inertia=draw(v.inertia), com=draw(v.com))
+        cmd = excitation(v, 60.0, drag=drag, seed=seed)
+        log = simulate(truth, State(s=2.0, steer=0.0, alpha=[0.0, 0.0]), 60.0, dt=0.1,
+                       inputs=Inputs(force=cmd.force, steer_rate=cmd.steer_rate, axle_drag=drag))
+        log = log[["x", "y", "theta", "alpha", "steer", "force", "steer_rate"]]
+        for k, key in (("x", "position"), ("y", "position"), ("theta", "heading"), ("alpha", "articulation"),
+                       ("steer", "steer")):
+            log[k] = log[k] + rng.normal(size=log[k].shape) * SIGMA[key]
+        fit = identify(log, v, drag=drag, sigma=SIGMA)
+        want, _ = combinations(truth)
+        for k, (est, std) in fit.combinations.items():
+            errors.append(abs(est - want[k]) / abs(want[k]))
+            covered.append(abs(est - want[k]) <= 1.96 * std)
+        seconds.append(fit.wall_s)
+    return {"logs": logs, "max_rel_error": float(max(errors)), "coverage": float(np.mean(covered)),
+            "median_fit_s": float(np.median(seconds))}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=20)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--logs", type=int, default=10)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     truck = presets.preset("truck-dolly-semitrailer")
@@ -49,7 +87,8 @@ def main() -> None:
     out = {"plan_s": plan_s, "plan_duration_s": float(plan.time[-1]),
            "monte_carlo": {k: a[k] for k in ("runs", "success_rate", "jackknives", "skids", "failures",
                                             "worst_path_deviation")} | {"seconds": mc_s, "workers": args.workers},
-           "lqr_cpu_ms_per_s": 1e3 * cpu / float(one.time[-1]), "nmpc_cpu_ms_per_s": None, "identification": None}
+           "lqr_cpu_ms_per_s": 1e3 * cpu / float(one.time[-1]), "nmpc_cpu_ms_per_s": None,
+           "identification": identification(args.logs)}
     if args.json:
         print(json.dumps(out))
         return
@@ -59,7 +98,10 @@ def main() -> None:
           f"{m['jackknives']} jack-knives, {m['skids']} skids, {m['failures']} failed, worst deviation "
           f"{m['worst_path_deviation']:.3g} m")
     print(f"LQR closed loop: {out['lqr_cpu_ms_per_s']:.0f} ms of CPU per simulated second (plant included)")
-    print("NMPC, identification: not built")
+    i = out["identification"]
+    print(f"identification: {i['logs']} logs, the determined combinations within {i['max_rel_error']:.1%} of the "
+          f"truth, {i['coverage']:.0%} of their 95 % intervals cover it; a fit takes {i['median_fit_s']:.1f} s")
+    print("NMPC: not built")
 
 
 if __name__ == "__main__":

@@ -40,6 +40,7 @@ BASE = {
     "sweep": ["{spec}", "--out", "{store}", "--scheduler", "synchronous", "--quiet"],
     "plot-sweep": ["{store}", "--out", "{png}", "--overwrite"],
     "montecarlo": ["{plan}", "--runs", "2", "--scheduler", "synchronous", "--json", "--quiet"],
+    "identify": ["{log}", "--config", "{vehicle}", "--json"],
     "explore": [],  # it serves until stopped: only values that are not a port are given (below)
 }
 # options whose fuzzing needs a partner option to mean anything
@@ -65,13 +66,15 @@ def files(tmp_path_factory):
     root = tmp_path_factory.mktemp("fuzz")
     f = {"vehicle": root / "v.toml", "spec": root / "tiny.toml", "store": root / "t.zarr", "run": root / "r.nc",
          "gif": root / "a.gif", "png": root / "p.png", "figures": root / "figures", "csv": root / "r.csv",
-         "plan": root / "plan.nc"}
+         "plan": root / "plan.nc", "log": root / "log.nc"}
     f["vehicle"].write_text("[vehicle]\nn = 1\na = 0.0\n")  # plan takes its vehicle from a file (it has no --n)
     f["spec"].write_text(TINY_SWEEP)
     assert runner.invoke(app, ["sweep", str(f["spec"]), "--out", str(f["store"]), "--scheduler", "synchronous",
                                "--quiet"]).exit_code == 0
     assert runner.invoke(app, ["simulate", "--n", "1", "--t-final", "1", "--out", str(f["run"]),
                                "--quiet"]).exit_code == 0
+    assert runner.invoke(app, ["simulate", "--n", "1", "--t-final", "2", "--dt", "0.1", "--force", "0.1", "--torque",
+                               "0.05", "--out", str(f["log"]), "--quiet"]).exit_code == 0
     assert runner.invoke(app, ["plan", "--config", str(f["vehicle"]), "--maneuver", "lane-change", "--length", "8",
                                "--width", "1", "--out", str(f["plan"]), "--quiet"]).exit_code == 0
     return {k: str(v) for k, v in f.items()} | {"root": root}

@@ -142,13 +142,16 @@ class Model:
         """The planner's state of a :class:`~ntrailer.State`, in :attr:`states`' order (the engines' vector)."""
         return state.vector(self.vehicle)
 
-    def planning_field(self, z: Any, w: Any, lib: Any, *, drag: Any = None, axle_force: Any = None) -> list:
+    def planning_field(self, z: Any, w: Any, lib: Any, *, drag: Any = None, axle_force: Any = None,
+                       p: Any = None) -> list:
         """The planner's ``dz/dt`` for scalar expressions (CasADi, floats): the dynamic forms' exact field
         (:func:`ntrailer.mechanics.field_expressions`, spec §11, §13) with controls ``w`` as inputs; the integrated
-        work is left out."""
+        work is left out. ``p``: the parameter vector (:attr:`p`'s layout) as expressions of the caller's (the
+        identification's unknowns), by default the vehicle's numbers."""
         n = self.n
+        p = [float(x) for x in self.p] if p is None else list(p)
         rhs = mechanics.field_expressions(z[0], z[1], [z[2 + i] for i in range(n)], z[n + 4],
-                                          [float(x) for x in self.p], lib, force=w[0], drag=drag,
+                                          p, lib, force=w[0], drag=drag,
                                           axle_force=axle_force, **self.field_keywords(w[1]))
         return list(rhs[: n + 5])
 
@@ -265,10 +268,11 @@ class Kinematic(Model):
             u, second = float(state.u or 0.0), float(state.omega or 0.0)
         return np.array([u, second, *state.alpha, state.x, state.y, state.theta], dtype=float)
 
-    def planning_field(self, z: Any, w: Any, lib: Any, *, drag: Any = None, axle_force: Any = None) -> list:
+    def planning_field(self, z: Any, w: Any, lib: Any, *, drag: Any = None, axle_force: Any = None,
+                       p: Any = None) -> list:
         """``(udot, seconddot, alphadot, xdot, ydot, thetadot)`` = ``(w_0, w_1, ...)`` and spec §15's recursion
         (:func:`ntrailer.bodies.speed_chain`, the scalar form of :func:`ntrailer.kinematic.kinematic_field`);
-        passive forces do not enter a kinematic model."""
+        passive forces (and ``p``'s masses) do not enter a kinematic model."""
         n, v = self.n, self.vehicle
         u, omega = self.b0_speeds(z[0], z[1], lib)
         alpha = [z[2 + i] for i in range(n)]

@@ -1,4 +1,5 @@
-"""The commands that drive a plan as a truck is driven: ``montecarlo`` (many seeded closed-loop runs)."""
+"""The commands that drive a plan as a truck is driven: ``montecarlo`` (many seeded closed-loop runs) and
+``identify`` (the truck's inertial parameters and drag from a logged run)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
-from .common import ProgressBar, app, parse_floats, run_guarded, show_progress
+from .common import Preset, ProgressBar, VehicleConfig, app, parse_floats, run_guarded, show_progress, value_of
 
 
 @app.command()
@@ -101,5 +102,79 @@ def montecarlo(
         for label, p in (("table", out), ("figure", plot)):
             if p is not None:
                 typer.echo(f"{label}: {p}")
+
+    run_guarded(body)
+
+
+@app.command()
+def identify(
+    log_file: Annotated[Path, typer.Argument(metavar="LOG.nc", help="A logged run (NetCDF): time (s, evenly "
+                                             "sampled), x, y, theta, alpha(time, trailer), optionally steer, and the "
+                                             "commands force and steer_rate (or torque).")],
+    preset: Annotated[Optional[Preset], typer.Option(
+        "--preset", help="The nominal vehicle (ntrailer.presets): its geometry is used, its masses, inertias and "
+        "centres of mass start the fit. Default: --config's [vehicle].")] = None,
+    config: VehicleConfig = None,
+    drag: Annotated[Optional[str], typer.Option(
+        "--drag", help="C0,C1,...: the axles' nominal drag coefficients (N s/m or force/speed), one per axle. "
+        "Default: 0 each.")] = None,
+    sigma: Annotated[Optional[str], typer.Option(
+        "--sigma", help="POSITION,HEADING,ARTICULATION[,STEER]: the sensors' standard deviations (m, rad, rad, "
+        "rad). Default: estimated from the fit's residuals.")] = None,
+    time_limit: Annotated[float, typer.Option("--time-limit", help="Seconds the fit may take.")] = 300.0,
+    out: Annotated[Optional[Path], typer.Option("--out", help="The fit as JSON (.json). Default: none.")] = None,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output file.")] = False,
+    json_: Annotated[bool, typer.Option("--json", help="Print the fit as JSON.")] = False,
+) -> None:
+    """Fit the convoy's masses, inertias, centres of mass and axle drag to a logged run (the exact model, multiple
+    shooting with CasADi and IPOPT), with 95 % intervals; say which parameters the log does not determine (the
+    zero directions of its Fisher information) and the combinations it does (the total mass and each body's
+    inertia about its axle, as the kinetic energy holds them)."""
+    def body():
+        from .. import presets as real
+        from .. import scenario as sc
+        from ..analysis.identification import identify as fit_log
+        from ..io import atomic_outputs, check_output, read_netcdf, write_json
+
+        file = sc.load_scenario(config) if config is not None else None
+        if preset is not None and (file or {}).get("vehicle"):
+            raise NTrailerError("give --preset or a --config with [vehicle], not both (which vehicle is nominal?)",
+                                field="preset", value=value_of(preset), allowed="--preset, or --config's [vehicle]")
+        if preset is None and not (file or {}).get("vehicle"):
+            raise NTrailerError("identify needs the nominal vehicle: --preset NAME or --config FILE with [vehicle]",
+                                field="preset", value=None, allowed="a preset's name or a [vehicle] table")
+        vehicle = real.preset(value_of(preset)) if preset is not None else sc.build_vehicle(file)
+        c = parse_floats("drag", drag) if drag is not None else None
+        s = None
+        if sigma is not None:
+            values = parse_floats("sigma", sigma)
+            if len(values) not in (3, 4):
+                raise NTrailerError(f"--sigma {sigma!r}: POSITION,HEADING,ARTICULATION[,STEER]", field="sigma",
+                                    value=sigma, allowed="three or four numbers")
+            s = dict(zip(("position", "heading", "articulation", "steer"), values))
+            if len(values) == 3:
+                s["steer"] = values[2]
+        check_output(out, overwrite=overwrite, suffixes=(".json",), field="out")
+        log = read_netcdf(log_file, field="log_file")
+        if s is not None and not (vehicle.steered and "steer" in log):
+            s.pop("steer")
+        if s is not None and vehicle.n == 0:
+            s.pop("articulation")
+        fit = fit_log(log, vehicle, drag=c, sigma=s, time_limit=time_limit)
+        result = fit.to_json() | {"out": str(out) if out else None}
+        with atomic_outputs([out], overwrite=overwrite, field=["out"]) as (tmp,):
+            if tmp is not None:
+                write_json(result, tmp)
+        if json_:
+            typer.echo(json.dumps(result))
+            return
+        typer.echo(fit.table())
+        if fit.null_directions:
+            typer.echo(f"the log does not determine {len(fit.null_directions)} direction(s) of the parameters (zero "
+                       "directions of its Fisher information; --json lists them)")
+        typer.echo(f"fitted in {fit.wall_s:.3g} s, {fit.iterations} iterations; noise "
+                   + ", ".join(f"{k} {v:.3g}" for k, v in sorted(fit.sigma.items())))
+        if out is not None:
+            typer.echo(f"fit: {out}")
 
     run_guarded(body)

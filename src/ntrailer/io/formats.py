@@ -21,7 +21,7 @@ from .atomic import temp_name, atomic_path, deferred_interrupts
 
 __all__ = ["export_trajectory", "save_trajectory", "load_trajectory", "vehicle_of", "write_netcdf", "write_figure",
            "write_animation", "write_zarr", "discard_folder", "save_vehicle", "TRAJECTORY_VARIABLES",
-           "TRAJECTORY_MEMORY_FRACTION"]
+           "TRAJECTORY_MEMORY_FRACTION", "read_netcdf", "write_json"]
 
 # -- trajectories -----------------------------------------------------------------------------------
 def save_trajectory(ds, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
@@ -301,26 +301,9 @@ def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
     (3, True)
     """
     import numpy as np
-    import xarray as xr
 
     p = Path(path)
-    if not p.exists():
-        raise NTrailerError(f"`{field}` file {str(p)!r} does not exist", field=field, value=str(p))
-    if p.is_dir():
-        raise field_error(field, str(p), "a NetCDF file written by `ntrailer simulate --out`, not a folder")
-    if not p.is_file():
-        raise field_error(field, str(p), "a NetCDF file written by `ntrailer simulate --out`, not a device or a pipe")
-    limit = int(TRAJECTORY_MEMORY_FRACTION * physical_memory())
-    if p.stat().st_size > limit:
-        raise NTrailerError(f"`{field}` file {str(p)!r} is {p.stat().st_size / 2**20:.3g} MB; the limit is "
-                            f"{limit / 2**20:.3g} MB ({TRAJECTORY_MEMORY_FRACTION:.0%} of this machine's memory)",
-                            field=field, value=str(p), allowed=f"at most {limit / 2**20:.3g} MB")
-    try:
-        with xr.open_dataset(p, engine="netcdf4") as ds:
-            ds = ds.load()
-    except Exception as exc:  # netCDF4 raises OSError, ValueError or RuntimeError on bad files
-        raise NTrailerError(f"`{field}` file {str(p)!r} is not a readable NetCDF trajectory "
-                            f"({type(exc).__name__}: {str(exc)[:120]})", field=field, value=str(p)) from None
+    ds = read_netcdf(p, field=field)
     missing = [v for v in TRAJECTORY_VARIABLES if v not in ds.variables]
     if missing:
         raise NTrailerError(f"`{field}` file {str(p)!r} is not an ntrailer trajectory: variables {missing} are "
@@ -336,3 +319,75 @@ def load_trajectory(path: str | os.PathLike[str], *, field: str = "run"):
         if not np.all(np.isfinite(ds[v].values)):
             raise NTrailerError(f"`{field}` file {str(p)!r} has non-finite values in `{v}`", field=field, value=str(p))
     return ds
+
+
+def read_netcdf(path: str | os.PathLike[str], *, field: str = "log"):
+    """Read any NetCDF dataset (a logged run, a table), bounded by the machine's memory as
+    :func:`load_trajectory` is, without requiring a Trajectory's variables.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    field : str
+        The name errors call it by.
+
+    Returns
+    -------
+    xarray.Dataset
+        Loaded into memory (the file is closed).
+
+    Raises
+    ------
+    NTrailerError
+        A missing file, a folder or device, a file over the bound, or one that is not readable NetCDF.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, xarray as xr
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> xr.Dataset({"x": ("time", [0.0, 1.0])}).to_netcdf(folder / "log.nc")
+    >>> read_netcdf(folder / "log.nc").sizes["time"]
+    2
+    """
+    import xarray as xr
+
+    p = Path(path)
+    if not p.exists():
+        raise NTrailerError(f"`{field}` file {str(p)!r} does not exist", field=field, value=str(p))
+    if p.is_dir():
+        raise field_error(field, str(p), "a NetCDF file, not a folder")
+    if not p.is_file():
+        raise field_error(field, str(p), "a NetCDF file, not a device or a pipe")
+    limit = int(TRAJECTORY_MEMORY_FRACTION * physical_memory())
+    if p.stat().st_size > limit:
+        raise NTrailerError(f"`{field}` file {str(p)!r} is {p.stat().st_size / 2**20:.3g} MB; the limit is "
+                            f"{limit / 2**20:.3g} MB ({TRAJECTORY_MEMORY_FRACTION:.0%} of this machine's memory)",
+                            field=field, value=str(p), allowed=f"at most {limit / 2**20:.3g} MB")
+    try:
+        with xr.open_dataset(p, engine="netcdf4") as ds:
+            return ds.load()
+    except Exception as exc:  # netCDF4 raises OSError, ValueError or RuntimeError on bad files
+        raise NTrailerError(f"`{field}` file {str(p)!r} is not a readable NetCDF file "
+                            f"({type(exc).__name__}: {str(exc)[:120]})", field=field, value=str(p)) from None
+
+
+def write_json(data, tmp: str | os.PathLike[str]) -> None:
+    """Write ``data`` as JSON to ``tmp`` (a temporary path of :func:`~ntrailer.io.atomic_outputs`).
+
+    Parameters
+    ----------
+    data : JSON-ready value
+    tmp : str or os.PathLike
+        The temporary file that is renamed on success.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> tmp = pathlib.Path(tempfile.mkdtemp()) / "fit.json"
+    >>> write_json({"M": 1.0}, tmp)
+    >>> tmp.read_text().replace(chr(10), "")
+    '{ "M": 1.0}'
+    """
+    with open(tmp, "w", encoding="utf-8") as fh:
+        json.dump(data, fh, indent=1)
