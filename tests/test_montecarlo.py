@@ -82,16 +82,18 @@ def test_the_command_line_runs_a_saved_plan_and_writes_its_table_and_figure(tmp_
     save_trajectory(bend, tmp_path / "p.nc")
     runner = CliRunner(env={"COLUMNS": "250"})
     args = ["montecarlo", str(tmp_path / "p.nc"), "--runs", "2", "--sensor-noise", "0.02,0.01,0", "--mass-error", "0.1",
-            "--scheduler", "synchronous", "--out", str(tmp_path / "mc.nc"), "--plot", str(tmp_path / "mc.png")]
+            "--joints", "last", "--scheduler", "synchronous", "--out", str(tmp_path / "mc.nc"), "--plot", str(tmp_path / "mc.png")]
     res = runner.invoke(app, [*args, "--json"])
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert out["runs"] == 2 and 0 <= out["success_rate"] <= 1 and out["spread"]["mass_error"] == 0.1
+    assert out["spread"]["joints"] == "last"
     assert (tmp_path / "mc.nc").exists() and (tmp_path / "mc.png").stat().st_size > 0
     res = runner.invoke(app, [*args, "--overwrite"])
     assert res.exit_code == 0 and "2 runs:" in res.output and "figure:" in res.output
     for bad, needle in ((["--runs", "0"], "`runs`"), (["--sensor-noise", "0.1"], "three standard deviations"),
-                        (["--tolerance", "0.1"], "DISTANCE,HEADING"), (["--mu", "0"], "--mu")):
+                        (["--tolerance", "0.1"], "DISTANCE,HEADING"), (["--mu", "0"], "--mu"),
+                        (["--joints", "gps"], "'gps' is not one of")):
         res = runner.invoke(app, ["montecarlo", str(tmp_path / "p.nc"), "--scheduler", "synchronous", *bad,
                                   "--out", str(tmp_path / "no.nc")])
         assert res.exit_code == 2 and needle in res.output and "Traceback" not in res.output, res.output

@@ -20,7 +20,7 @@ import numpy as np
 from .mechanics import body_speeds, parameters
 from .vehicle import Vehicle
 
-__all__ = ["kinematic_field", "yaw_rate", "state_size"]
+__all__ = ["kinematic_field", "speeds_field", "yaw_rate", "state_size"]
 
 
 def state_size(n: int) -> int:
@@ -100,11 +100,41 @@ def kinematic_field(z: Any, u: Any, second: Any, vehicle: Vehicle, xp: Any = np)
     >>> kinematic_field(np.array([0.0, 0.0, 0.0, np.pi / 2]), 1.0, 0.0, v).round(12).tolist()
     [1.0, 0.0, 0.0, -0.5]
     """
+    return speeds_field(z, u, yaw_rate(vehicle, u, second, xp), vehicle, xp)
+
+
+def speeds_field(z: Any, u: Any, omega: Any, vehicle: Vehicle, xp: Any = np) -> Any:
+    """``dz/dt`` of the kinematic model (spec §15) from B0's rear-axle speed ``u`` and yaw rate ``omega``, whatever
+    steers it: the same for every form of B0 (:func:`kinematic_field` with the yaw rate of its input).
+
+    Parameters
+    ----------
+    z : array_like, shape (..., n + 3)
+        ``(x, y, theta_0, alpha_1..alpha_n)``.
+    u, omega : array_like, shape (...)
+        B0's rear-axle speed and yaw rate.
+    vehicle : Vehicle
+        Its drawbars and hitch offsets.
+    xp : module, optional
+        The array namespace.
+
+    Returns
+    -------
+    array, shape (..., n + 3)
+
+    Examples
+    --------
+    A lone B0 turning on the spot: only its heading moves.
+
+    >>> from ntrailer import Vehicle
+    >>> speeds_field(np.zeros(3), 0.0, 0.5, Vehicle(mass=[1.0], inertia=[1.0])).tolist()
+    [0.0, 0.0, 0.5]
+    """
     z = xp.asarray(z)
     n = vehicle.n
     theta, alpha = z[..., 2], z[..., 3 : 3 + n]
-    omega = yaw_rate(vehicle, u, second, xp)
+    u, omega = u + 0.0 * theta, omega + 0.0 * theta  # one speed for a batch of states
     _, w = body_speeds(u, omega, alpha, parameters(vehicle), xp)
     alpha_dot = w[..., :-1] - w[..., 1:]
-    pose = xp.stack([u * xp.cos(theta), u * xp.sin(theta), omega + 0.0 * theta], axis=-1)
+    pose = xp.stack([u * xp.cos(theta), u * xp.sin(theta), omega], axis=-1)
     return xp.concatenate([pose, alpha_dot], axis=-1)

@@ -10,7 +10,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
-from .common import Preset, ProgressBar, VehicleConfig, app, parse_floats, run_guarded, show_progress, value_of
+from .common import Joints, Preset, ProgressBar, VehicleConfig, app, parse_floats, run_guarded, show_progress, value_of
 
 
 @app.command()
@@ -22,6 +22,10 @@ def montecarlo(
         "--sensor-noise", help="POSITION,HEADING,ARTICULATION standard deviations of the sensors (m or length, rad, "
         "rad; e.g. 0.05,0.01,0.005: GNSS and encoders). Default: the exact state.")] = None,
     sensor_delay: Annotated[int, typer.Option("--sensor-delay", help="Samples between a reading and its use.")] = 0,
+    joints: Annotated[Joints, typer.Option("--joints", help="Where the controller's joint angles come from: encoders "
+                                        "(the ARTICULATION noise), pose (estimated from B0's pose alone) or last "
+                                        "(from B0's pose and the last body's relative heading, a rear lidar with "
+                                        "the ARTICULATION noise).")] = "encoders",
     steer_lag: Annotated[float, typer.Option("--steer-lag", help="The steering actuator's first-order lag, its "
                                              "time constant (s or time; 0: none).")] = 0.0,
     actuator_delay: Annotated[int, typer.Option("--actuator-delay", help="Samples between a command and its start, "
@@ -66,7 +70,7 @@ def montecarlo(
                                 allowed="two numbers")
         spread = Spread(position=sigma[0], heading=sigma[1], articulation=sigma[2], sensor_delay=sensor_delay,
                         steer_lag=steer_lag, actuator_delay=actuator_delay, mass_error=mass_error,
-                        geometry_error=geometry_error, offset=offset)
+                        geometry_error=geometry_error, offset=offset, joints=value_of(joints))
         if not mu > 0:
             raise NTrailerError(f"--mu {mu!r}: the friction coefficient must be > 0", field="mu", value=mu,
                                 allowed="> 0")

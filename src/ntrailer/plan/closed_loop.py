@@ -5,7 +5,8 @@ A controller ``law(t, y) -> (force, second)`` (:mod:`ntrailer.plan.following`) i
 
 * it **sees** the plant's state as a real truck's sensors report it (:class:`Sensors`): B0's position and heading
   with Gaussian noise of a stated standard deviation (GNSS-like), every articulation angle with its own (an
-  encoder), each the reading of ``delay`` samples ago; speeds and the steering angle as the plant has them;
+  encoder) or estimated from B0's pose (:mod:`ntrailer.plan.estimation`), each the reading of ``delay`` samples
+  ago; speeds and the steering angle as the plant has them;
 * its **commands** reach the plant through actuators (:class:`Actuator`, one for the traction and one for the
   steering rate or yaw torque): ``delay`` samples late, then a first-order lag of time constant ``tau`` (exact at
   the samples: ``a_k = a_(k-1) + (1 - exp(-h / tau)) (c_k - a_(k-1))``), then clipped to ``limit``.
@@ -21,12 +22,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import field_error
+from ..model import model
 from ..parsing import integer, moderate
+from .estimation import ShapeEstimator
 
-__all__ = ["Sensors", "Actuator", "Loop", "MAX_DELAY"]
+__all__ = ["Sensors", "Actuator", "Loop", "MAX_DELAY", "JOINTS"]
 
 #: The longest delay (samples) a sensor or an actuator may have.
 MAX_DELAY = 1000
+
+#: Where the joint angles come from (:class:`Sensors`' ``joints``).
+JOINTS = ("encoders", "pose", "last")
 
 
 def _sigma(name: str, value: float) -> float:
@@ -52,11 +58,16 @@ class Sensors:
         Samples between a reading and its use.
     seed : int
         The noise's seed.
+    joints : {'encoders', 'pose', 'last'}
+        Where the controller's joint angles come from: ``'encoders'`` (default) reads each with the noise
+        ``articulation``; ``'pose'`` estimates them from B0's pose alone, ``'last'`` from B0's pose and the last
+        body's heading relative to B0 (a rear-looking lidar, noise ``articulation``), both by the extended Kalman
+        filter :class:`ntrailer.plan.estimation.ShapeEstimator` on the controller's vehicle.
 
     Raises
     ------
     NTrailerError
-        A negative or non-finite deviation, a delay outside ``[0, MAX_DELAY]``.
+        A negative or non-finite deviation, a delay outside ``[0, MAX_DELAY]``, an unknown ``joints``.
 
     Examples
     --------
@@ -69,8 +80,11 @@ class Sensors:
     articulation: float = 0.0
     delay: int = 0
     seed: int = 0
+    joints: str = "encoders"
 
     def __post_init__(self) -> None:
+        if self.joints not in JOINTS:
+            raise field_error("sensors.joints", self.joints, ", ".join(JOINTS))
         for name in ("position", "heading", "articulation"):
             object.__setattr__(self, name, _sigma(f"sensors.{name}", getattr(self, name)))
         integer("sensors.delay", self.delay, 0)
@@ -132,6 +146,14 @@ class Loop:
     lock : float, optional
         A steered tractor's steering lock (rad): the steering stops at it, as its mechanical stop does (the
         delivered rate is cut where it would carry the plant's angle past it within the sample).
+    vehicle : Vehicle, optional
+        The controller's vehicle: required where the sensors estimate the joint angles (``joints`` other than
+        ``'encoders'``); the estimator predicts with it.
+
+    Raises
+    ------
+    NTrailerError
+        An estimating sensor without ``vehicle``, or with one of another ``n``.
 
     Examples
     --------
@@ -144,10 +166,21 @@ class Loop:
     """
 
     def __init__(self, law, n: int, period: float, *, sensors: Sensors | None = None,
-                 traction: Actuator | None = None, second: Actuator | None = None, lock: float | None = None) -> None:
+                 traction: Actuator | None = None, second: Actuator | None = None, lock: float | None = None,
+                 vehicle=None) -> None:
         self.law, self.n, self.lock = law, int(n), lock
         self.period = moderate("period", period)
         self.sensors = sensors or Sensors()
+        self.estimator = self.form = None
+        self.deviations: list[np.ndarray] = []
+        if self.sensors.joints != "encoders":
+            if vehicle is None or getattr(vehicle, "n", None) != self.n:
+                raise field_error("vehicle", vehicle, f"the controller's vehicle with {self.n} trailers (the "
+                                  f"sensors estimate the joint angles: joints = {self.sensors.joints!r})")
+            s = self.sensors
+            self.form = model(vehicle)
+            self.estimator = ShapeEstimator(vehicle, self.period, position=s.position, heading=s.heading,
+                                            last=s.articulation if s.joints == "last" else None)
         self.actuators = (traction or Actuator(), second or Actuator())
         self.rng = np.random.default_rng(self.sensors.seed)
         self.true: list[np.ndarray] = []
@@ -162,9 +195,18 @@ class Loop:
         self.true.append(y.copy())
         s, n = self.sensors, self.n
         z = self.true[max(len(self.true) - 1 - s.delay, 0)].copy()
-        z[2 : 2 + n] += s.articulation * self.rng.standard_normal(n)
+        encoders = s.articulation * self.rng.standard_normal(n)
         z[n + 2 : n + 4] += s.position * self.rng.standard_normal(2)
         z[n + 4] += s.heading * self.rng.standard_normal()
+        if self.estimator is None:
+            z[2 : 2 + n] += encoders
+        else:  # the joints from the pose (and the last body's relative heading) by the filter
+            last = None
+            if s.joints == "last":
+                last = float(np.sum(z[2 : 2 + n])) + s.articulation * self.rng.standard_normal()
+            u, omega = self.form.b0_speeds(z[0], z[1])
+            z[2 : 2 + n] = self.estimator.step(z[n + 2 : n + 5], u, omega, last)
+            self.deviations.append(self.estimator.deviation)
         self.seen.append(z)
         return z
 
@@ -194,6 +236,10 @@ class Loop:
         Returns
         -------
         dict
-            ``true`` and ``seen`` (samples, state size), ``asked`` and ``given`` (samples, 2).
+            ``true`` and ``seen`` (samples, state size), ``asked`` and ``given`` (samples, 2); where the joints are
+            estimated, ``deviation`` (samples, n): the filter's standard deviation of each angle.
         """
-        return {k: np.array(getattr(self, k)) for k in ("true", "seen", "asked", "given")}
+        out = {k: np.array(getattr(self, k)) for k in ("true", "seen", "asked", "given")}
+        if self.estimator is not None:
+            out["deviation"] = np.array(self.deviations).reshape(-1, self.n)
+        return out

@@ -26,7 +26,7 @@ from ..errors import NTrailerError, field_error
 from ..parsing import integer, moderate
 from ..records import Record
 from ..sweep.runner import check_scheduler
-from .closed_loop import MAX_DELAY, Actuator, Sensors
+from .closed_loop import JOINTS, MAX_DELAY, Actuator, Sensors
 from .following import follow
 from .limits import JACKKNIFE_MARGIN
 
@@ -60,11 +60,15 @@ class Spread(Record):
         The plant's centres of mass, drawbars and hitch offsets each within this share of the plan's (in [0, 1)).
     offset : float
         The start moved sideways by a normal draw of this deviation (length).
+    joints : {'encoders', 'pose', 'last'}
+        Where the controller's joint angles come from (:class:`~ntrailer.plan.closed_loop.Sensors`): encoders
+        with the noise ``articulation`` (default), or the estimator from B0's pose, or from B0's pose and the last
+        body's relative heading.
 
     Raises
     ------
     NTrailerError
-        A negative deviation, lag or delay, a share outside [0, 1).
+        A negative deviation, lag or delay, a share outside [0, 1), an unknown ``joints``.
 
     Examples
     --------
@@ -81,8 +85,11 @@ class Spread(Record):
     mass_error: float = 0.0
     geometry_error: float = 0.0
     offset: float = 0.0
+    joints: str = "encoders"
 
     def __post_init__(self) -> None:
+        if self.joints not in JOINTS:
+            raise field_error("spread.joints", self.joints, ", ".join(JOINTS))
         for name in ("position", "heading", "articulation", "steer_lag", "offset"):
             v = moderate(name, getattr(self, name), lower=False)
             if not v >= 0:
@@ -138,9 +145,10 @@ def run_one(ds, spread: Spread, seed: int, mu: float | None = 0.8) -> dict[str, 
     rng = np.random.default_rng(seed)
     share = rng.uniform(-spread.mass_error, spread.mass_error) if spread.mass_error else 0.0
     offset = float(rng.normal(0.0, spread.offset)) if spread.offset else 0.0
-    noisy = spread.position or spread.heading or spread.articulation or spread.sensor_delay
+    noisy = (spread.position or spread.heading or spread.articulation or spread.sensor_delay
+             or spread.joints != "encoders")
     sensors = (Sensors(position=spread.position, heading=spread.heading, articulation=spread.articulation,
-                       delay=spread.sensor_delay, seed=seed) if noisy else None)
+                       delay=spread.sensor_delay, seed=seed, joints=spread.joints) if noisy else None)
     steering = Actuator(tau=spread.steer_lag, delay=spread.actuator_delay) if (
         spread.steer_lag or spread.actuator_delay) else None
     traction = Actuator(delay=spread.actuator_delay) if spread.actuator_delay else None
