@@ -12,7 +12,11 @@ seconds), ``lqr_cpu_ms_per_s`` (CPU milliseconds per simulated second of one clo
 ``ntrailer.analysis.identification.excitation`` at 10 Hz, its masses, inertias and centres of mass drawn within
 +-20 % and hidden, the pose and joint angles noisy as above, the steering angle 0.002 rad: the largest relative
 error of the determined combinations (the total mass M and the axle inertias K_k), the share of their 95 % intervals
-that cover the truth, and the median fit time), and what is not built yet (``nmpc_cpu_ms_per_s``: null).
+that cover the truth, and the median fit time), ``joints`` (the same plan followed under the sensors and actuators
+alone, no model error, with the joint angles from encoders, estimated from B0's pose and the last body's relative
+heading (0.005 rad), or from B0's pose alone: ``Sensors.joints``), ``nmpc_cpu_ms_per_s`` and ``nmpc`` (the
+same closed-loop run with ``follower="nmpc"``: its solve times, and both followers' deviation and final error,
+exact and noisy).
 
     python benchmarks/bench_control.py [--runs 20] [--workers 2] [--logs 10] [--json]
 """
@@ -80,6 +84,12 @@ def main() -> None:
     one = follow(plan, sensors=Sensors(position=0.05, heading=0.01, articulation=0.005, delay=1, seed=0),
                  steering=Actuator(tau=0.1, delay=1), traction=Actuator(delay=1))
     cpu = time.process_time() - c0
+    c0 = time.process_time()
+    nmpc = follow(plan, follower="nmpc", sensors=Sensors(position=0.05, heading=0.01, articulation=0.005, delay=1,
+                                                         seed=0), steering=Actuator(tau=0.1, delay=1),
+                  traction=Actuator(delay=1))
+    nmpc_cpu = time.process_time() - c0
+    exact = {f: follow(plan, follower=f) for f in ("lqr", "nmpc")}
     t0 = time.perf_counter()
     mc = montecarlo(plan, args.runs, spread=spread, workers=args.workers)
     mc_s = time.perf_counter() - t0
@@ -87,8 +97,20 @@ def main() -> None:
     out = {"plan_s": plan_s, "plan_duration_s": float(plan.time[-1]),
            "monte_carlo": {k: a[k] for k in ("runs", "success_rate", "jackknives", "skids", "failures",
                                             "worst_path_deviation")} | {"seconds": mc_s, "workers": args.workers},
-           "lqr_cpu_ms_per_s": 1e3 * cpu / float(one.time[-1]), "nmpc_cpu_ms_per_s": None,
-           "identification": identification(args.logs)}
+           "lqr_cpu_ms_per_s": 1e3 * cpu / float(one.time[-1]), "nmpc_cpu_ms_per_s": 1e3 * nmpc_cpu / float(nmpc.time[-1]),
+           "nmpc": json.loads(nmpc.attrs["nmpc"]) | {
+               "noisy": {k: float(nmpc.attrs[k]) for k in ("max_path_deviation", "final_position_error")},
+               "lqr_noisy": {k: float(one.attrs[k]) for k in ("max_path_deviation", "final_position_error")},
+               "exact": {f: {k: float(r.attrs[k]) for k in ("max_path_deviation", "final_position_error")}
+                         for f, r in exact.items()}},
+           "joints": {}, "identification": identification(args.logs)}
+    for source in ("encoders", "last", "pose"):  # the joint angles read, or estimated: sensors and actuators only
+        t0 = time.perf_counter()
+        mj = montecarlo(plan, args.runs, spread=Spread(position=0.05, heading=0.01, articulation=0.005,
+                                                       sensor_delay=1, steer_lag=0.1, actuator_delay=1,
+                                                       joints=source), workers=args.workers)
+        out["joints"][source] = {k: mj.attrs[k] for k in ("runs", "success_rate", "jackknives", "worst_path_deviation")
+                                 } | {"seconds": time.perf_counter() - t0}
     if args.json:
         print(json.dumps(out))
         return
@@ -98,10 +120,18 @@ def main() -> None:
           f"{m['jackknives']} jack-knives, {m['skids']} skids, {m['failures']} failed, worst deviation "
           f"{m['worst_path_deviation']:.3g} m")
     print(f"LQR closed loop: {out['lqr_cpu_ms_per_s']:.0f} ms of CPU per simulated second (plant included)")
+    for source, j in out["joints"].items():
+        print(f"joints from {source}, sensors and actuators only: {j['runs']} runs, success {j['success_rate']:.1%}, "
+              f"{j['jackknives']} jack-knives, worst deviation {j['worst_path_deviation']:.3g} m")
     i = out["identification"]
     print(f"identification: {i['logs']} logs, the determined combinations within {i['max_rel_error']:.1%} of the "
           f"truth, {i['coverage']:.0%} of their 95 % intervals cover it; a fit takes {i['median_fit_s']:.1f} s")
-    print("NMPC: not built")
+    nm = out["nmpc"]
+    print(f"NMPC closed loop: {out['nmpc_cpu_ms_per_s']:.0f} ms of CPU per simulated second (plant included), solves "
+          f"median {1e3 * nm['median_s']:.1f} ms, worst {1e3 * nm['worst_s']:.1f} ms, {nm['fallbacks']} fallbacks")
+    for label, d in (("exact, LQR", nm["exact"]["lqr"]), ("exact, NMPC", nm["exact"]["nmpc"]),
+                     ("noisy, LQR", nm["lqr_noisy"]), ("noisy, NMPC", nm["noisy"])):
+        print(f"  {label}: strays {d['max_path_deviation']:.3g} m, ends {d['final_position_error']:.3g} m")
 
 
 if __name__ == "__main__":

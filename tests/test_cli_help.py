@@ -100,8 +100,13 @@ def test_the_choices_the_command_line_offers_are_the_librarys():
     assert set(CHOICES["engine"]) == {"auto", *ENGINES}
     from ntrailer import registry
 
+    from ntrailer.plan.closed_loop import JOINTS
+    from ntrailer.plan.following import LateralFollower
+    from ntrailer.plan.predictive import PredictiveFollower
+
+    assert CHOICES["joints"] == JOINTS
     tables = {"maneuver": {k: f for k, (f, _) in MANEUVERS.items()}, "scene": SCENES, "preset": presets.PRESETS,
-              "engine": ENGINES}
+              "engine": ENGINES, "follower": {"lqr": LateralFollower, "nmpc": PredictiveFollower}}
     assert set(tables) == set(registry.ENTRIES)
     for kind, table in tables.items():
         assert set(registry.names(kind)) == set(table), kind

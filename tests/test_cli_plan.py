@@ -98,6 +98,8 @@ def test_feedback_by_the_path_or_by_the_clock_replays_a_reversing_plan(tmp_path)
     ({}, ["--sensor-noise", "0.1,0,0"], "shape the closed loop of a replay by path following"),
     ({}, ["--replay", "--feedback", "path", "--sensor-noise", "0.1"], "three standard deviations"),
     ({}, ["--replay", "--feedback", "path", "--steer-lag", "-1"], "`actuator.tau`"),
+    ({}, ["--joints", "last"], "shape the closed loop of a replay by path following"),
+    ({}, ["--replay", "--feedback", "path", "--joints", "lidar"], "'lidar' is not one of"),
     ({}, ["--geometry-error", "0.2"], "shape the closed loop of a replay by path following"),
     ({}, ["--replay", "--feedback", "path", "--geometry-error", "1.5"], "`geometry_error`"),
     ({}, ["--method", "optimal", "--preset", "car-caravan", "--search", "maybe"], "--search 'maybe': one of auto, on, off"),

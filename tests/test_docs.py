@@ -45,7 +45,8 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.plan.pipeline", "ntrailer.plan.closed_loop", "ntrailer.model", "ntrailer.engines.packing",
             "ntrailer.registry", "ntrailer.plan.kinematic_plan",
             "ntrailer.io.atomic", "ntrailer.io.formats", "ntrailer.plan.montecarlo",
-            "ntrailer.plot.montecarlo", "ntrailer.analysis.identification"]
+            "ntrailer.plot.montecarlo", "ntrailer.analysis.identification", "ntrailer.plan.estimation",
+            "ntrailer.plan.predictive"]
 
 #: the front-ends: they parse, call the library and format; documented by their --help and the guide
 FRONT_ENDS = ("ntrailer.cli", "ntrailer.explorer", "ntrailer.interrupts")  # explorer.api and explorer.drive with it

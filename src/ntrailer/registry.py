@@ -3,7 +3,8 @@
 
 The command line reads the names from here without importing the numerics (its ``--help`` stays light); the library
 builds its own tables from it (:func:`own`: ``ntrailer.plan.scenes.SCENES``, ``ntrailer.plan.maneuvers.MANEUVERS``,
-``ntrailer.presets.PRESETS``, ``ntrailer.engines.ENGINES``) and anyone may load an entry on first use
+``ntrailer.presets.PRESETS``, ``ntrailer.engines.ENGINES``; :func:`ntrailer.plan.following.follow` its followers)
+and anyone may load an entry on first use
 (:func:`load`). A new built-in is its definition and one line here.
 """
 
@@ -35,6 +36,10 @@ ENTRIES: dict[str, dict[str, str]] = {
         "u-turn": "ntrailer.plan.maneuvers:u_turn",
         "reverse-into-bay": "ntrailer.plan.maneuvers:reverse_into_bay",
     },
+    "follower": {  # a steered tractor's path followers (a torque-steered B0 has the whole field's LQR)
+        "lqr": "ntrailer.plan.following:LateralFollower",
+        "nmpc": "ntrailer.plan.predictive:PredictiveFollower",
+    },
     "preset": {
         "tractor-semitrailer": "ntrailer.presets:tractor_semitrailer",
         "truck-dolly-semitrailer": "ntrailer.presets:truck_dolly_semitrailer",
@@ -56,7 +61,7 @@ def names(kind: str) -> tuple[str, ...]:
 
     Parameters
     ----------
-    kind : {"engine", "scene", "maneuver", "preset"}
+    kind : {"engine", "scene", "maneuver", "follower", "preset"}
 
     Returns
     -------
@@ -80,7 +85,7 @@ def load(kind: str, name: str) -> Any:
 
     Parameters
     ----------
-    kind : {"engine", "scene", "maneuver", "preset"}
+    kind : {"engine", "scene", "maneuver", "follower", "preset"}
     name : str
         A name of that kind (:func:`names`).
 

@@ -35,6 +35,8 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "direction": ("forward", "reverse"),
     "method": ("flat", "optimal"),
     "feedback": ("path", "time"),
+    "follower": registry.names("follower"),
+    "joints": ("encoders", "pose", "last"),
 }
 
 
@@ -48,8 +50,9 @@ def value_of(option: Any) -> Any:
     return getattr(option, "value", option)
 
 
-Maneuver, Scene, Preset, EngineName, Form, Direction, Method, Feedback = (
-    choice(k) for k in ("maneuver", "scene", "preset", "engine", "form", "direction", "method", "feedback"))
+Maneuver, Scene, Preset, EngineName, Form, Direction, Method, Feedback, Follower, Joints = (
+    choice(k) for k in ("maneuver", "scene", "preset", "engine", "form", "direction", "method", "feedback",
+                        "follower", "joints"))
 
 @contextlib.contextmanager
 def _whole_words():

@@ -11,7 +11,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
-from .common import (Direction, Feedback, Json, Maneuver, Method, PlanConfig, Preset, ProgressBar, Scene, app,
+from .common import (Direction, Feedback, Follower, Joints, Json, Maneuver, Method, PlanConfig, Preset, ProgressBar, Scene, app,
                      run_guarded, show_progress, value_of)
 
 
@@ -69,6 +69,10 @@ def plan(
         "(path following: the errors in the path's own coordinates, LQR gains along the path, indexed by the "
         "plan's progress, not its clock) or time (LQR gains on the linearised field at the plan's time, "
         "python-control; flat plans). Default: open loop (the plan's inputs as they are).")] = None,
+    follower: Annotated[Follower, typer.Option(
+        "--follower", help="With --replay --feedback path and a steered tractor: lqr (gains along the path) or nmpc "
+        "(model-predictive control on the kinematic model, CasADi and IPOPT, the steering's lock and rate as "
+        "constraints; its solve times are printed).")] = "lqr",
     offset: Annotated[float, typer.Option(
         "--offset", help="With --replay: start the replay this far to the left of the plan (the whole convoy moved "
         "sideways).")] = 0.0,
@@ -112,6 +116,10 @@ def plan(
         "by --seed. Default: the exact state.")] = None,
     sensor_delay: Annotated[int, typer.Option(
         "--sensor-delay", help="With --replay --feedback path: samples between a reading and its use. Default: 0.")] = 0,
+    joints: Annotated[Joints, typer.Option(
+        "--joints", help="With --replay --feedback path: where the controller's joint angles come from: encoders (the "
+        "ARTICULATION noise), pose (estimated from B0's pose alone) or last (from B0's pose and the last body's "
+        "relative heading, a rear lidar with the ARTICULATION noise).")] = "encoders",
     steer_lag: Annotated[float, typer.Option(
         "--steer-lag", help="With --replay --feedback path: the steering actuator's first-order lag, its time "
         "constant (s or time; 0: none). Default: 0.")] = 0.0,
@@ -152,10 +160,11 @@ def plan(
     from ..plan import replay, summarize
     from ..plan.maneuvers import path_from
 
-    maneuver, direction, feedback, method, scene_name, preset = (
-        value_of(x) for x in (maneuver, direction, feedback, method, scene_name, preset))
+    maneuver, direction, feedback, method, scene_name, preset, follower, joints = (
+        value_of(x) for x in (maneuver, direction, feedback, method, scene_name, preset, follower, joints))
 
-    looped = sensor_noise is not None or sensor_delay or steer_lag or actuator_delay or geometry_error
+    looped = (sensor_noise is not None or sensor_delay or steer_lag or actuator_delay or geometry_error
+              or joints != "encoders")
 
     def check_replay():
         if not (math.isfinite(mu) and mu > 0):
@@ -167,9 +176,13 @@ def plan(
         if (feedback or offset or model_error) and not replay_:
             raise NTrailerError("--feedback, --offset and --model-error shape the replay: add --replay", field="replay",
                                 value=False, allowed="--replay")
+        if follower != "lqr" and not (replay_ and feedback == "path"):
+            raise NTrailerError(f"--follower {follower}: the path follower of a replay: add --replay --feedback path",
+                                field="follower", value=follower, allowed="--replay --feedback path")
         if looped and not (replay_ and feedback == "path"):
-            raise NTrailerError("--sensor-noise, --sensor-delay, --steer-lag, --actuator-delay and --geometry-error "
-                                "shape the closed loop of a replay by path following: add --replay --feedback path",
+            raise NTrailerError("--sensor-noise, --sensor-delay, --joints, --steer-lag, --actuator-delay and "
+                                "--geometry-error shape the closed loop of a replay by path following: add --replay "
+                                "--feedback path",
                                 field="sensor_noise",
                                 value=sensor_noise, allowed="--replay --feedback path")
 
@@ -185,7 +198,7 @@ def plan(
             raise NTrailerError(f"--sensor-noise {sensor_noise!r}: three standard deviations, POSITION,HEADING,"
                                 "ARTICULATION", field="sensor_noise", value=sensor_noise, allowed="three numbers")
         return {"sensors": Sensors(position=sigma[0], heading=sigma[1], articulation=sigma[2], delay=sensor_delay,
-                                   seed=seed),
+                                   seed=seed, joints=joints),
                 "steering": Actuator(tau=steer_lag, delay=actuator_delay), "traction": Actuator(delay=actuator_delay),
                 "geometry_error": geometry_error, "seed": seed}
 
@@ -230,7 +243,7 @@ def plan(
             from ..plan.following import follow
 
             followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path", mu=mu,
-                              **loop_settings())
+                              follower=follower, **loop_settings())
         elif replay_:
             bar = ProgressBar(float(ds.time[-1]), enabled=show_progress(quiet), label="replaying")
             try:
@@ -364,7 +377,7 @@ def plan(
             from ..plan.following import follow
 
             followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path", mu=mu,
-                              **loop_settings())
+                              follower=follower, **loop_settings())
         with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
             if tmp_out is not None and out.suffix.lower() == ".xml":
                 from ..plan.commonroad import write_plan
@@ -443,7 +456,13 @@ def followed_line(followed) -> str:
         lp = json.loads(a["loop"])
         se, st = lp["sensors"], lp["steering"]
         how += (f", sensors sigma {se['position']:g}/{se['heading']:g}/{se['articulation']:g} delay {se['delay']}, "
-                f"steering lag {st['tau']:g} delay {st['delay']}")
+                + (f"joints estimated from {'the pose' if se['joints'] == 'pose' else 'the pose and the last body'}, "
+                   if se.get("joints", "encoders") != "encoders" else "")
+                + f"steering lag {st['tau']:g} delay {st['delay']}")
+    if "nmpc" in a:
+        t = json.loads(a["nmpc"])
+        how += (f", NMPC over {t['horizon']:g} of travel in {t['steps']} steps: {t['solves']} solves, median "
+                f"{1e3 * t['median_s']:.1f} ms, worst {1e3 * t['worst_s']:.1f} ms, {t['fallbacks']} fallback(s)")
     return (f"replay ({how}, offset {a['offset']:g}, model error {a['model_error']:+.0%}): the last axle strays at most "
             f"{a['max_path_deviation']:.3g} from the path and ends {a['final_position_error']:.3g} and "
             f"{a['final_heading_error']:.3g} rad from the goal")

@@ -30,6 +30,7 @@ from ..analysis.grip import MU_DRY_ASPHALT, grip, skid_speed_factor
 from ..errors import field_error
 from ..model import model
 from ..parsing import moderate
+from ..registry import load
 from ..schema import inputs_of, vehicle_of
 from ..simulation import simulate, time_grid
 from .closed_loop import Loop
@@ -382,12 +383,11 @@ class LateralFollower(PathFollower):
         B = ((self.error_rate(j, np.zeros(n + 2), d0 + h) - self.error_rate(j, np.zeros(n + 2), d0 - h)) / (2 * h))
         return A, B[:, None]
 
-    def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
-        v, n = self.vehicle, self.vehicle.n
-        y = np.asarray(y, dtype=float)[: n + 5]
+    def steer(self, y: np.ndarray, where: float, ref: np.ndarray, w: np.ndarray) -> float:
+        """The steering rate at state ``y``, the plan's nearest point ``where`` (its state ``ref``, inputs ``w``):
+        the plan's rate and a servo to the LQR's angle ``ref_delta - K e`` (within the lock)."""
+        n = self.vehicle.n
         p, th = self.last_axle(y)
-        where = self.nearest(p, y[0])
-        ref, w, _ = self.reference(where)
         kj = np.interp(where, self.knots, np.arange(len(self.knots)))
         j = min(int(kj), len(self.knots) - 2)
         K = (1 - (kj - j)) * self.gains[j] + (kj - j) * self.gains[j + 1]
@@ -395,9 +395,18 @@ class LateralFollower(PathFollower):
         nu = np.array([-math.sin(th_ref), math.cos(th_ref)])
         e = np.concatenate([y[2 : 2 + n] - ref[2 : 2 + n], [(p - p_ref) @ nu,
                                                               (th - th_ref + math.pi) % (2 * math.pi) - math.pi]])
-        lock = (1 - 1e-3) * v.steer_max
+        lock = (1 - 1e-3) * self.vehicle.steer_max
         target = float(np.clip(ref[1] - K @ e, -lock, lock))
-        rate = float(np.clip(w[1] + self.k_servo * (target - y[1]), -self.max_w2, self.max_w2))
+        return float(w[1] + self.k_servo * (target - y[1]))
+
+    def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
+        v, n = self.vehicle, self.vehicle.n
+        y = np.asarray(y, dtype=float)[: n + 5]
+        p, th = self.last_axle(y)
+        where = self.nearest(p, y[0])
+        ref, w, _ = self.reference(where)
+        lock = (1 - 1e-3) * v.steer_max
+        rate = float(np.clip(self.steer(y, where, ref, w), -self.max_w2, self.max_w2))
         room = lock - abs(y[1])
         if rate * y[1] > 0 and room < 0.05:  # ease off before the lock: reach it, never pass it
             rate *= max(room, 0.0) / 0.05
@@ -427,6 +436,10 @@ def _add_loop(run, loop: Loop, n: int) -> None:
     if n:
         run["seen_alpha"] = (("time", "trailer"), seen[:, 2 : 2 + n], {"long_name": "the articulation angles as the "
                                                                      "sensors report them", "units": "rad"})
+    if "deviation" in rec:  # the joints were estimated: the filter's own standard deviation of each
+        dev = rec["deviation"]
+        run["alpha_deviation"] = (("time", "trailer"), np.concatenate([dev, dev[-1:]]) if len(dev) else dev, {
+            "long_name": "the estimator's standard deviation of each articulation angle", "units": "rad"})
     run["commanded_force"] = (("time",), asked[:, 0], {"long_name": "the traction the controller asked for"})
     run["commanded_second"] = (("time",), asked[:, 1], {"long_name": "the steering rate (or yaw torque) the "
                                                          "controller asked for"})
@@ -442,7 +455,8 @@ FOLLOWERS = {"steered": LateralFollower, "torque-steered": PathFollower}
 
 def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float | None = None,
            dt: float | None = None, feedback: bool = True, knots: int = 96, sensors=None, traction=None,
-           steering=None, geometry_error: float = 0.0, seed: int = 0, mu: float | None = MU_DRY_ASPHALT):
+           steering=None, geometry_error: float = 0.0, seed: int = 0, mu: float | None = MU_DRY_ASPHALT,
+           follower: str = "lqr", horizon: float | None = None):
     """Replay a plan with path following: from ``offset`` to the left of its start, the simulated vehicle's masses
     and inertias ``1 + model_error`` times the plan's (the controller knows the plan's).
 
@@ -464,6 +478,12 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         Path following (default); False replays the plan's inputs open loop for comparison.
     knots : int
         As for :class:`PathFollower`.
+    follower : {'lqr', 'nmpc'}
+        The path follower: the LQR of the plan's linearisation (default), or (a steered tractor) the NMPC on the
+        kinematic model, :class:`ntrailer.plan.predictive.PredictiveFollower` (its solve times in
+        ``attrs["nmpc"]``).
+    horizon : float, optional
+        The NMPC's horizon (length of B0's travel; default the convoy's length).
     sensors : ntrailer.plan.closed_loop.Sensors, optional
         What the controller reads: noise and delay (default: the exact state, at once).
     traction, steering : ntrailer.plan.closed_loop.Actuator, optional
@@ -536,13 +556,23 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     passive = {"axle_drag": inp.get("axle_drag"), "axle_force": inp.get("axle_force")}
     loop = None
     if feedback:  # a steered tractor: the lateral part in path coordinates; a torque-steered B0: both inputs by LQR
-        law = FOLLOWERS[form.form](ds, v, knots=knots)
+        kind = load("follower", follower)  # (the registry: the NMPC's module builds on this one)
+        if follower == "nmpc":
+            if form.form != "steered":
+                raise field_error("follower", follower, "lqr for a torque-steered B0 (the NMPC steers a front axle)")
+            law = predictive = kind(ds, v, knots=knots, horizon=horizon)
+        else:
+            law, predictive = FOLLOWERS[form.form](ds, v, knots=knots), None
         if sensors is not None or traction is not None or steering is not None:
-            loop = law = Loop(law, n, dt, sensors=sensors, traction=traction, second=steering, lock=form.lock())
+            loop = law = Loop(law, n, dt, sensors=sensors, traction=traction, second=steering, lock=form.lock(),
+                              vehicle=v)
         run = sampled_run(true, start, law, times, passive=passive, tol=1e-10, name="path follower",
                           lateral_forces=mu is not None)
         if loop is not None:
             _add_loop(run, loop, n)
+        if predictive is not None:
+            run.attrs["nmpc"] = json.dumps(predictive.timing() | {"horizon": predictive.horizon,
+                                                                  "steps": predictive.steps})
     elif sensors is not None or traction is not None or steering is not None:
         raise field_error("sensors", sensors, "none without feedback (the open-loop replay reads no sensor)")
     else:  # the plan's inputs as the schedules they are (linear between samples), ramped to none after its end
@@ -566,7 +596,8 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     run.attrs.update(max_path_deviation=float(dev.max()), final_position_error=float(np.hypot(*(Q[-1] - P[-1]))),
                      final_heading_error=float(abs((run.heading.values[-1, -1] - end + math.pi) % (2 * math.pi)
                                                    - math.pi)),
-                     feedback="path" if feedback else "none", offset=offset, model_error=model_error,
+                     feedback="path" if feedback else "none", follower=follower if feedback else "none",
+                     offset=offset, model_error=model_error,
                      geometry_error=share, plant=json.dumps({k: list(getattr(true, k)) for k in (
                          "mass", "inertia", "com", "drawbar", "hitch_offset")}),
                      plan=json.dumps({"duration": T}))
