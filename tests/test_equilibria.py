@@ -118,3 +118,14 @@ def test_cli_equilibria(tmp_path):
     assert res.exit_code == 2 and "`energy`" in res.output
     res = runner.invoke(app, ["equilibria", "--n", "1", "--energy", "1"])
     assert "stable node" in res.output and "saddle" in res.output
+
+
+def test_lengths_beyond_double_precisions_reach_are_refused_before_any_equilibrium():
+    """A drawbar of 1e-20 beside a = 0.4: the closed form's eigenvalue 7e19 came out 5e26 from the field's Jacobian
+    (the digits are lost), so such a vehicle is refused up front, naming the spread; 1e-5 is still computed, and the
+    closed form and the Jacobian agree there."""
+    with pytest.raises(NTrailerError) as e:
+        next(iter_equilibria(convoy(2, ell=1e-20), 1.0))
+    assert e.value.field == "vehicle" and "1e-20 to 0.4" in str(e.value)
+    eq = equilibria(convoy(2, ell=1e-5), 1.0)
+    assert len(eq) == 8 and all(np.allclose(q.eigenvalues, q.eigenvalues_numerical, rtol=1e-6) for q in eq)

@@ -52,6 +52,11 @@ from ..parsing import moderate
 from ..vehicle import Vehicle
 from .linear import classify, complex_step_jacobian
 
+#: The widest spread of a vehicle's nonzero lengths (drawbars, centres of mass, hitch offsets) over which the
+#: field's Jacobian keeps the digits the closed-form check needs (``equilibria --ell 1e-20`` beside a = 0.4 loses
+#: them: the closed form's 7e19 against 5e26).
+LENGTH_SPREAD = 1e6
+
 __all__ = ["Equilibrium", "equilibria", "iter_equilibria", "MAX_LISTED_N", "closed_form_eigenvalues", "closed_form_applies"]
 
 #: Up to this n all 2^{n+1} equilibria are listed by default; beyond, ask for physical ones or stream.
@@ -172,6 +177,13 @@ def _check(vehicle: Vehicle, energy: float) -> float:
     energy = moderate("energy", energy)
     if energy <= 0:
         raise field_error("energy", energy, "> 0 (an energy level; E = 0 is the convoy at rest)")
+    lengths = [abs(float(x)) for x in (*vehicle.drawbar, *vehicle.com, *vehicle.hitch_offset) if x]
+    if lengths and max(lengths) > LENGTH_SPREAD * min(lengths):  # the eigenvalues' digits would be lost
+        raise NTrailerError(
+            f"the equilibria's eigenvalues cannot be computed to double precision for this vehicle: its lengths "
+            f"(drawbars, centres of mass, hitch offsets) span {min(lengths):.3g} to {max(lengths):.3g}, more than "
+            f"{LENGTH_SPREAD:g} times: rescale them", field="vehicle", value=lengths,
+            allowed=f"nonzero lengths within {LENGTH_SPREAD:g} times of each other")
     return float(energy)
 
 
