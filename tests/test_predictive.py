@@ -64,7 +64,7 @@ def test_the_follower_is_named_and_a_torque_steered_b0_keeps_the_lqr(plans):
     sled = Vehicle(mass=[1.0], inertia=[0.5])
     with pytest.raises(NTrailerError) as e:
         follow(plan(sled, Waypoints([[0.0, 0.0], [4.0, 0.0]]), speed=1.0, dt=0.1), follower="nmpc")
-    assert e.value.field == "follower" and "torque-steered" in str(e.value)
+    assert e.value.field == "vehicle" and "a steered tractor" in str(e.value)
 
 
 def test_the_command_line_follows_by_nmpc_and_prints_its_solve_times(tmp_path):

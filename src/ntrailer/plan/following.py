@@ -557,9 +557,7 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     loop = None
     if feedback:  # a steered tractor: the lateral part in path coordinates; a torque-steered B0: both inputs by LQR
         kind = load("follower", follower)  # (the registry: the NMPC's module builds on this one)
-        if follower == "nmpc":
-            if form.form != "steered":
-                raise field_error("follower", follower, "lqr for a torque-steered B0 (the NMPC steers a front axle)")
+        if follower == "nmpc":  # (a steered tractor's: it refuses any other)
             law = predictive = kind(ds, v, knots=knots, horizon=horizon)
         else:
             law, predictive = FOLLOWERS[form.form](ds, v, knots=knots), None
