@@ -62,7 +62,7 @@ class Model:
     keywords: ClassVar[tuple[str, str]]
     #: the two inputs' names (in the Trajectory and :class:`~ntrailer.Inputs`)
     inputs: ClassVar[tuple[str, str]]
-    #: the states that are zero when the convoy is at rest (indices of :attr:`states`)
+    #: the states that are zero when the convoy is at rest (indices of ``states``)
     rest: ClassVar[tuple[int, ...]]
 
     def __init__(self, vehicle: Vehicle) -> None:

@@ -247,7 +247,7 @@ def input_values(inputs: Inputs, vehicle: Any) -> Callable[[float, Any], dict[st
     Parameters
     ----------
     inputs : Inputs
-        Expanded to the vehicle (:meth:`Inputs.for_vehicle`).
+        Expanded to the vehicle (:meth:`~ntrailer.applied.Inputs.for_vehicle`).
     vehicle : Vehicle
 
     Returns

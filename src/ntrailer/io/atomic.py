@@ -30,7 +30,7 @@ from typing import Iterator, Sequence
 from ..interrupts import Terminated, report, seen  # SIGTERM, raised like KeyboardInterrupt; the line it prints
 from ..errors import NTrailerError, field_error
 
-__all__ = ["TMP_TAG", "Terminated", "check_output", "atomic_outputs", "atomic_path", "atomic_dir", "remove_stale",
+__all__ = ["TMP_TAG", "check_output", "atomic_outputs", "atomic_path", "atomic_dir", "remove_stale",
            "deferred_interrupts", "temp_name"]
 
 #: Every temporary file or folder of ours has this in its name: ``.{name}.ntrailer-tmp-{pid}-{token}``.
@@ -80,7 +80,7 @@ def _alive(pid: int) -> bool:
 def remove_stale(folder: str | os.PathLike[str]) -> list[Path]:
     """Remove our temporary files and folders in ``folder`` whose writing process is gone.
 
-    Only names of our own pattern (:data:`TMP_TAG`), owned by this user, are touched. Returns what
+    Only names of our own pattern (``TMP_TAG``), owned by this user, are touched. Returns what
     was removed.
 
     Parameters

@@ -109,7 +109,7 @@ def write_netcdf(ds, tmp: Path) -> None:
     ----------
     ds : xarray.Dataset
     tmp : pathlib.Path
-        A temporary path (from :func:`atomic_outputs`).
+        A temporary path (from :func:`~ntrailer.io.atomic.atomic_outputs`).
 
     Examples
     --------

@@ -12,14 +12,14 @@ heading relative to B0 (Ljungqvist et al., J. Field Robotics 2019). :class:`Shap
 * **update** with the readings, which are linear in ``z``: ``x``, ``y``, ``theta_0`` and, where measured, the last
   body's heading relative to B0, ``theta_0 - theta_n = alpha_1 + ... + alpha_n`` (angles compared modulo 2π).
 
-The filter's equations are filterpy's (:class:`filterpy.kalman.ExtendedKalmanFilter`, the Joseph form of the
+The filter's equations are filterpy's (``filterpy.kalman.ExtendedKalmanFilter``, the Joseph form of the
 covariance update); this module supplies the model.
 
 What the readings can determine (a property of the model, not of the filter): B0's motion in the kinematic model
 does not depend on its trailers, so **B0's pose alone carries no information on the shape**. The filter then runs
 open loop on the shape, and its error obeys the shape's own dynamics: driven forward, trailers line up behind
 their tractor whatever their start, so the error and the reported deviation decay together; reversing, the shape is
-unstable, and both grow (the reported deviation up to :data:`CAP`). A measurement of the last body's heading makes
+unstable, and both grow (the reported deviation up to ``CAP``). A measurement of the last body's heading makes
 the shape observable in reverse too (for ``n = 1`` directly; for the dolly of a truck with dolly and semitrailer through the semitrailer's motion).
 """
 

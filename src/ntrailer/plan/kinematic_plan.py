@@ -161,7 +161,7 @@ def replay(vehicle: Vehicle, sol: dict, start: State, *, dt: float, inputs=None,
     dt : float
         Sample spacing (about; each interval gets a whole number of samples).
     inputs, engine, tol
-        Not used (the kinematic model has no forces; it is integrated by DOP853 at :data:`TOL`).
+        Not used (the kinematic model has no forces; it is integrated by DOP853 at ``TOL``).
 
     Returns
     -------

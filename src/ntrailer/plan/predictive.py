@@ -21,8 +21,8 @@ speed loop, and replaces its LQR steering by the first move of an optimal contro
   solved by IPOPT, warm-started from the last solution and its multipliers.
 
 The steering rate applied is the first interval's ``v`` times B0's speed. Every solve's wall time is kept
-(:attr:`PredictiveFollower.solve_times`); a solve that fails falls back to the LQR's rate for that sample and is
-counted (:attr:`PredictiveFollower.fallbacks`).
+(``solve_times``, :meth:`PredictiveFollower.timing`); a solve that fails falls back to the LQR's rate for that sample and is
+counted (``fallbacks``).
 """
 
 from __future__ import annotations
