@@ -9,7 +9,7 @@ import pytest
 
 from ntrailer import Sine, State, Vehicle
 from ntrailer.errors import NTrailerError
-from ntrailer.kinematic import kinematic_field, speeds_field, yaw_rate
+from ntrailer.kinematic import kinematic_field, yaw_rate
 from ntrailer.kinematic_simulation import simulate_kinematic
 from ntrailer.plan import Waypoints, plan
 from ntrailer.plan.closed_loop import Loop, Sensors
@@ -43,14 +43,24 @@ def estimate(run, seed: int, *, last: float | None, sigma=(0.05, 0.01)):
     return np.array(est), np.array(sd)
 
 
-def test_the_field_from_speeds_is_the_kinematic_field_at_the_yaw_rate_of_the_steering():
+def test_the_filters_step_is_the_kinematic_flow_and_its_jacobian_that_flows():
+    """One period of the filter's prediction against DOP853 on the kinematic field (spec §15, its array form), and its
+    Jacobian against central differences of that DOP853 flow."""
+    from scipy.integrate import solve_ivp
+
+    f = ShapeEstimator(TRUCK, 0.5, position=0.1, heading=0.1, substeps=8)
     z = np.array([1.0, -2.0, 0.4, 0.3, -0.2])
-    for u, delta in ((2.0, 0.1), (-1.0, -0.3)):
-        omega = u * math.tan(delta) / TRUCK.wheelbase  # the kinematic car (spec §15), written out here
-        assert omega == pytest.approx(float(yaw_rate(TRUCK, u, delta)), rel=1e-15)
-        np.testing.assert_allclose(speeds_field(z, u, omega, TRUCK), kinematic_field(z, u, delta, TRUCK), rtol=1e-14)
-    batch = speeds_field(np.stack([z, 2 * z]), 1.0, 0.2, TRUCK)  # one speed for a batch of states
-    np.testing.assert_allclose(batch[1], speeds_field(2 * z, 1.0, 0.2, TRUCK), rtol=1e-15)
+    delta = 0.15
+    u, omega = -1.2, float(yaw_rate(TRUCK, -1.2, delta))
+
+    def flow(z0):
+        return solve_ivp(lambda t, y: kinematic_field(y, u, delta, TRUCK), (0.0, 0.5), z0, method="DOP853",
+                         rtol=1e-12, atol=1e-12).y[:, -1]
+    end, F = (np.array(a) for a in f.step_function(z, [u, omega, u, omega]))
+    np.testing.assert_allclose(end.ravel(), flow(z), atol=1e-7)
+    h = 1e-6
+    fd = np.column_stack([(flow(z + h * e) - flow(z - h * e)) / (2 * h) for e in np.eye(5)])
+    np.testing.assert_allclose(F, fd, atol=1e-6)
 
 
 def test_driven_forward_from_b0s_pose_alone_the_shape_is_found_as_the_trailers_line_up():

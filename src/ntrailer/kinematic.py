@@ -17,10 +17,11 @@ from typing import Any
 
 import numpy as np
 
+from .bodies import speed_chain
 from .mechanics import body_speeds, parameters
 from .vehicle import Vehicle
 
-__all__ = ["kinematic_field", "speeds_field", "yaw_rate", "state_size"]
+__all__ = ["kinematic_field", "chain_rates", "yaw_rate", "state_size"]
 
 
 def state_size(n: int) -> int:
@@ -100,41 +101,48 @@ def kinematic_field(z: Any, u: Any, second: Any, vehicle: Vehicle, xp: Any = np)
     >>> kinematic_field(np.array([0.0, 0.0, 0.0, np.pi / 2]), 1.0, 0.0, v).round(12).tolist()
     [1.0, 0.0, 0.0, -0.5]
     """
-    return speeds_field(z, u, yaw_rate(vehicle, u, second, xp), vehicle, xp)
-
-
-def speeds_field(z: Any, u: Any, omega: Any, vehicle: Vehicle, xp: Any = np) -> Any:
-    """``dz/dt`` of the kinematic model (spec §15) from B0's rear-axle speed ``u`` and yaw rate ``omega``, whatever
-    steers it: the same for every form of B0 (:func:`kinematic_field` with the yaw rate of its input).
-
-    Parameters
-    ----------
-    z : array_like, shape (..., n + 3)
-        ``(x, y, theta_0, alpha_1..alpha_n)``.
-    u, omega : array_like, shape (...)
-        B0's rear-axle speed and yaw rate.
-    vehicle : Vehicle
-        Its drawbars and hitch offsets.
-    xp : module, optional
-        The array namespace.
-
-    Returns
-    -------
-    array, shape (..., n + 3)
-
-    Examples
-    --------
-    A lone B0 turning on the spot: only its heading moves.
-
-    >>> from ntrailer import Vehicle
-    >>> speeds_field(np.zeros(3), 0.0, 0.5, Vehicle(mass=[1.0], inertia=[1.0])).tolist()
-    [0.0, 0.0, 0.5]
-    """
     z = xp.asarray(z)
     n = vehicle.n
     theta, alpha = z[..., 2], z[..., 3 : 3 + n]
-    u, omega = u + 0.0 * theta, omega + 0.0 * theta  # one speed for a batch of states
+    omega = yaw_rate(vehicle, u, second, xp)
     _, w = body_speeds(u, omega, alpha, parameters(vehicle), xp)
     alpha_dot = w[..., :-1] - w[..., 1:]
-    pose = xp.stack([u * xp.cos(theta), u * xp.sin(theta), omega], axis=-1)
+    pose = xp.stack([u * xp.cos(theta), u * xp.sin(theta), omega + 0.0 * theta], axis=-1)
     return xp.concatenate([pose, alpha_dot], axis=-1)
+
+
+def chain_rates(u: Any, omega: Any, alpha: Any, theta: Any, vehicle: Vehicle, lib: Any = np) -> list:
+    """:func:`kinematic_field` for scalar expressions (CasADi, SymPy or floats; ``lib`` gives ``cos``, ``sin``),
+    from B0's rear-axle speed and yaw rate whatever steers it: ``(xdot, ydot, thetadot, alphadot_1..alphadot_n)``
+    by spec §11's velocity recursion (:func:`ntrailer.bodies.speed_chain`).
+
+    Parameters
+    ----------
+    u, omega : scalar
+        B0's rear-axle speed and yaw rate.
+    alpha : sequence of scalars, length n
+        The shape angles.
+    theta : scalar
+        B0's heading.
+    vehicle : Vehicle
+        Its drawbars and hitch offsets.
+    lib : module, optional
+        The namespace of ``cos`` and ``sin``.
+
+    Returns
+    -------
+    list, length n + 3
+
+    Examples
+    --------
+    The same rates as the array form:
+
+    >>> import math
+    >>> from ntrailer import Vehicle
+    >>> v = Vehicle(mass=[1.0, 1.0], inertia=[1.0, 1.0], drawbar=[2.0], hitch_offset=[0.5])
+    >>> r = chain_rates(1.0, 0.3, [0.4], 0.2, v, math)
+    >>> bool(np.allclose(r, kinematic_field(np.array([0.0, 0.0, 0.2, 0.4]), 1.0, 0.3, v)))
+    True
+    """
+    _, W = speed_chain(u, omega, list(alpha), list(vehicle.drawbar), list(vehicle.hitch_offset), lib)
+    return [u * lib.cos(theta), u * lib.sin(theta), omega, *[W[i] - W[i + 1] for i in range(vehicle.n)]]

@@ -24,8 +24,7 @@ import numpy as np
 
 from . import mechanics
 from .errors import field_error
-from .bodies import speed_chain
-from .kinematic import yaw_rate
+from .kinematic import chain_rates, yaw_rate
 from .state import State
 from .vehicle import Vehicle
 
@@ -271,14 +270,12 @@ class Kinematic(Model):
     def planning_field(self, z: Any, w: Any, lib: Any, *, drag: Any = None, axle_force: Any = None,
                        p: Any = None) -> list:
         """``(udot, seconddot, alphadot, xdot, ydot, thetadot)`` = ``(w_0, w_1, ...)`` and spec §15's recursion
-        (:func:`ntrailer.bodies.speed_chain`, the scalar form of :func:`ntrailer.kinematic.kinematic_field`);
+        (:func:`ntrailer.kinematic.chain_rates`, the scalar form of :func:`ntrailer.kinematic.kinematic_field`);
         passive forces (and ``p``'s masses) do not enter a kinematic model."""
-        n, v = self.n, self.vehicle
+        n = self.n
         u, omega = self.b0_speeds(z[0], z[1], lib)
-        alpha = [z[2 + i] for i in range(n)]
-        _, W = speed_chain(u, omega, alpha, list(v.drawbar), list(v.hitch_offset), lib)
-        theta = z[n + 4]
-        return [w[0], w[1], *[W[i] - W[i + 1] for i in range(n)], u * lib.cos(theta), u * lib.sin(theta), omega]
+        r = chain_rates(u, omega, [z[2 + i] for i in range(n)], z[n + 4], self.vehicle, lib)
+        return [w[0], w[1], *r[3:], *r[:3]]
 
     def control_bound(self, max_force: float) -> float:
         return float(max_force) / float(sum(self.vehicle.mass))

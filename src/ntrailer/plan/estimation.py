@@ -6,9 +6,9 @@ heading relative to B0 (Ljungqvist et al., J. Field Robotics 2019). :class:`Shap
 ``z = (x, y, theta_0, alpha_1..alpha_n)`` of the kinematic model from these, at each sample:
 
 * **predict** over the sample period by the kinematic field from B0's rear-axle speed and yaw rate
-  (:func:`ntrailer.kinematic.speeds_field`; both read at the sample's two ends and taken linear between them;
-  classical Runge–Kutta in ``substeps`` steps), its Jacobian by central differences of that step (all perturbed
-  states in one array pass), the process noise ``Q = diag(q_pos^2, q_pos^2, q_ang^2, ...) h``;
+  (:func:`ntrailer.kinematic.chain_rates`; both read at the sample's two ends and taken linear between them;
+  classical Runge–Kutta in ``substeps`` steps, CasADi's fixed-step integrator), its Jacobian by the integrator's
+  sensitivities, the process noise ``Q = diag(q_pos^2, q_pos^2, q_ang^2, ...) h``;
 * **update** with the readings, which are linear in ``z``: ``x``, ``y``, ``theta_0`` and, where measured, the last
   body's heading relative to B0, ``theta_0 - theta_n = alpha_1 + ... + alpha_n`` (angles compared modulo 2π).
 
@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import field_error
-from ..kinematic import speeds_field
+from ..kinematic import chain_rates
 from ..parsing import integer, moderate
 from ..vehicle import Vehicle
 
@@ -119,6 +119,7 @@ class ShapeEstimator:
         if len(q) != 2:
             raise field_error("estimator.process", process, "two intensities (q_pos, q_ang)")
         self.substeps = integer("estimator.substeps", substeps, 1)
+        self.step_function = self.build()
         self.H = np.zeros((3 + (self.last is not None), n + 3))
         self.H[:3, :3] = np.eye(3)
         if self.last is not None:
@@ -129,33 +130,27 @@ class ShapeEstimator:
         self.previous: tuple[float, float] | None = None
         self.angles = [2] + ([3] if self.last is not None else [])  # the readings compared modulo 2 pi
 
-    def flow(self, Z: np.ndarray, speeds: tuple[float, float], ends: tuple[float, float]) -> np.ndarray:
-        """The kinematic model's states ``Z`` (..., n + 3) one period on, B0's speeds going linearly from
-        ``speeds`` to ``ends`` (classical Runge–Kutta)."""
-        h = self.period / self.substeps
-        (u0, w0), (u1, w1) = speeds, ends
+    def build(self):
+        """The kinematic model's state one period on and its Jacobian, ``(z, (u0, w0, u1, w1)) -> (z1, dz1/dz)``:
+        B0's speed and yaw rate linear from ``(u0, w0)`` to ``(u1, w1)`` over the period, classical Runge–Kutta in
+        ``substeps`` steps (CasADi's fixed-step integrator), the Jacobian by its sensitivities."""
+        import casadi as ca
 
-        def f(s, z):
-            share = s / self.period
-            return speeds_field(z, u0 + share * (u1 - u0), w0 + share * (w1 - w0), self.vehicle)
-        for i in range(self.substeps):
-            s = i * h
-            k1 = f(s, Z)
-            k2 = f(s + h / 2, Z + h / 2 * k1)
-            k3 = f(s + h / 2, Z + h / 2 * k2)
-            k4 = f(s + h, Z + h * k3)
-            Z = Z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        return Z
+        v, n = self.vehicle, self.vehicle.n
+        z, p, t = ca.SX.sym("z", n + 3), ca.SX.sym("p", 4), ca.SX.sym("t")
+        u, w = p[0] + t * (p[2] - p[0]), p[1] + t * (p[3] - p[1])
+        ode = self.period * ca.vertcat(*chain_rates(u, w, [z[3 + k] for k in range(n)], z[2], v, ca))
+        flow = ca.integrator("flow", "rk", {"x": z, "p": p, "t": t, "ode": ode}, 0.0, 1.0,
+                             {"number_of_finite_elements": self.substeps, "simplify": True})
+        Z, P = ca.MX.sym("Z", n + 3), ca.MX.sym("P", 4)
+        end = flow(x0=Z, p=P)["xf"]
+        return ca.Function("step", [Z, P], [end, ca.jacobian(end, Z)]).expand()
 
     def predict(self, speeds: tuple[float, float], ends: tuple[float, float]) -> None:
-        """The prior at the next sample (state by :meth:`flow`, covariance by its Jacobian)."""
-        x = self.ekf.x.reshape(-1)
-        m = x.size
-        step = 1e-6 * np.maximum(1.0, np.abs(x))
-        Z = np.vstack([x, x + np.diag(step), x - np.diag(step)])
-        out = self.flow(Z, speeds, ends)
-        self.ekf.F = (out[1 : m + 1] - out[m + 1 :]).T / (2 * step)
-        self.ekf.predict_x = lambda u=0: setattr(self.ekf, "x", out[0].reshape(-1, 1))
+        """The prior at the next sample (state and Jacobian by :meth:`build`'s step)."""
+        end, F = self.step_function(self.ekf.x.reshape(-1), [*speeds, *ends])
+        self.ekf.F = np.array(F)
+        self.ekf.predict_x = lambda u=0: setattr(self.ekf, "x", np.array(end).reshape(-1, 1))
         self.ekf.predict()
         sd = np.sqrt(np.diag(self.ekf.P))  # an angle unknown beyond pi is unknown: the bound keeps P finite
         scale = np.minimum(1.0, CAP / np.maximum(sd, 1e-300))

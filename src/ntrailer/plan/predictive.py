@@ -7,8 +7,8 @@ speed loop, and replaces its LQR steering by the first move of an optimal contro
 
 * the prediction runs in **B0's rear-axle travel** ``sigma`` (a horizon in metres of path, ``steps`` intervals),
   in the direction of the plan's current segment, so that it does not depend on how fast the truck goes:
-  ``dz/dsigma = f(z) / |u|`` with ``f`` the kinematic field at unit speed (``omega = tan(delta) / L``;
-  :func:`ntrailer.bodies.speed_chain` for the shape), and ``d delta / d sigma = v`` the control;
+  ``dz/dsigma = f(z) / |u|`` with ``f`` the kinematic field at unit speed (:func:`ntrailer.kinematic.chain_rates`
+  at the kinematic car's yaw rate), and ``d delta / d sigma = v`` the control;
 * the reference is the plan's state at the same travel from the nearest point, up to the segment's end (where the
   prediction stops);
 * the cost weighs the last axle's offset across its reference's heading (per drawbar squared; along the path the
@@ -17,7 +17,7 @@ speed loop, and replaces its LQR steering by the first move of an optimal contro
   apart from the plan's: on the plan, the plan's own steering is the optimum;
 * the constraints: the steering within its lock, its change per metre within ``steer_rate_max / |u|`` (the rate
   at the speed the truck goes now);
-* one classical Runge–Kutta step per interval (multiple shooting), the NLP built once (CasADi, ``expand``) and
+* one classical Runge–Kutta step per interval (CasADi's fixed-step integrator; multiple shooting), the NLP built once (CasADi, ``expand``) and
   solved by IPOPT, warm-started from the last solution and its multipliers.
 
 The steering rate applied is the first interval's ``v`` times B0's speed. Every solve's wall time is kept
@@ -32,8 +32,9 @@ import time
 
 import numpy as np
 
-from ..bodies import chain, speed_chain
+from ..bodies import chain
 from ..errors import field_error
+from ..kinematic import chain_rates, yaw_rate
 from ..parsing import integer, moderate
 from .following import LateralFollower
 
@@ -112,15 +113,11 @@ class PredictiveFollower(LateralFollower):
         v, n, N = self.vehicle, self.vehicle.n, self.steps
         nz = n + 4
         z, c, ds, way = ca.SX.sym("z", nz), ca.SX.sym("c"), ca.SX.sym("ds"), ca.SX.sym("way")
-        omega = way * ca.tan(z[n + 3]) / v.wheelbase
-        _, ws = speed_chain(way, omega, [z[3 + k] for k in range(n)], v.drawbar, v.hitch_offset, ca)
-        rhs = ca.vertcat(way * ca.cos(z[2]), way * ca.sin(z[2]), omega, *[ws[k] - ws[k + 1] for k in range(n)], c)
-        f = ca.Function("f", [z, c, way], [rhs])
-        k1 = f(z, c, way)
-        k2 = f(z + ds / 2 * k1, c, way)
-        k3 = f(z + ds / 2 * k2, c, way)
-        k4 = f(z + ds * k3, c, way)
-        step = ca.Function("step", [z, c, ds, way], [z + ds / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+        rates = chain_rates(way, yaw_rate(v, way, z[n + 3], ca), [z[3 + k] for k in range(n)], z[2], v, ca)
+        # one classical Runge-Kutta step (CasADi's fixed-step integrator) over an interval of ds of travel
+        flow = ca.integrator("flow", "rk", {"x": z, "p": ca.vertcat(c, ds, way), "ode": ds * ca.vertcat(*rates, c)},
+                             0.0, 1.0, {"number_of_finite_elements": 1, "simplify": True})
+        step = lambda zk, ck, dk, wk: flow(x0=zk, p=ca.vertcat(ck, dk, wk))["xf"]  # noqa: E731
         X, Y, H = chain(z[0], z[1], z[2], [z[3 + k] for k in range(n)], v.drawbar, v.hitch_offset, ca)
         last = ca.Function("last", [z], [ca.vertcat(X[-1], Y[-1], H[-1])])
 
