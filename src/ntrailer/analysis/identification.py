@@ -40,6 +40,7 @@ import numpy as np
 from ..applied import Inputs, Schedule
 from ..errors import NTrailerError, field_error
 from ..model import model as make_model
+from ..plan.collocation import hermite_simpson
 from ..records import Record
 from ..vehicle import Vehicle
 
@@ -424,9 +425,9 @@ def identify(log: Any, vehicle: Vehicle, *, drag: Any = None, sigma: Mapping[str
     X, Xm, Z = opti.variable(nx, N), opti.variable(nx, N - 1), opti.variable(npar)
     Fk = f.map(N)(X, W.T, ca.repmat(Z, 1, N))
     Fm = f.map(N - 1)(Xm, (0.5 * (W[:-1] + W[1:])).T, ca.repmat(Z, 1, N - 1))
-    A, B, fa, fb = X[:, :-1], X[:, 1:], Fk[:, :-1], Fk[:, 1:]
-    opti.subject_to(B - A - H / 6 * (fa + 4 * Fm + fb) == 0)  # Hermite-Simpson (spec §14's transcription)
-    opti.subject_to(Xm - 0.5 * (A + B) - H / 8 * (fa - fb) == 0)
+    midpoint, defect = hermite_simpson(X, Xm, Fk, Fm, H)  # spec §14's transcription
+    opti.subject_to(defect == 0)
+    opti.subject_to(midpoint == 0)
     opti.subject_to(opti.bounded(-0.99, Z[:nb], 10.0))  # masses stay > 0
     opti.subject_to(opti.bounded(-0.99, Z[nb:2 * nb], 10.0))  # inertias too
     weights = opti.parameter(len(keys))

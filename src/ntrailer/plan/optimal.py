@@ -69,6 +69,7 @@ from ..simulation import simulate
 from ..state import State
 from ..vehicle import Vehicle
 from . import kinematic_plan
+from .collocation import hermite_simpson
 from .limits import check_limits, refuse
 # the scenes moved to ntrailer.plan.scenes: importable from here as before
 from .scenes import SCENE_KEYS, SCENES, Scene, check_scene, load_scene, nearest_goal_heading, scene  # noqa: F401
@@ -271,8 +272,9 @@ class _Transcription:
         T = opti.variable() if sc.duration is None else sc.duration
         h = T / N
         Fz, Fc = self.f.map(N + 1)(Z, U), self.f.map(N)(Zc, Uc)
-        con("midpoint", Zc == (Z[:, :-1] + Z[:, 1:]) / 2 + h / 8 * (Fz[:, :-1] - Fz[:, 1:]), mids)
-        con("defect", Z[:, 1:] == Z[:, :-1] + h / 6 * (Fz[:, :-1] + 4 * Fc + Fz[:, 1:]), nodes[1:], path=False)
+        midpoint, defect = hermite_simpson(Z, Zc, Fz, Fc, h)
+        con("midpoint", midpoint == 0, mids)
+        con("defect", defect == 0, nodes[1:], path=False)
         # the start, and the goal at rest (the last axle's pose and the shape)
         z0 = self.model.planning_vector(sc.start)
         con("start", Z[:, 0] == z0)
