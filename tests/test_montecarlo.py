@@ -98,3 +98,14 @@ def test_the_command_line_runs_a_saved_plan_and_writes_its_table_and_figure(tmp_
                                   "--out", str(tmp_path / "no.nc")])
         assert res.exit_code == 2 and needle in res.output and "Traceback" not in res.output, res.output
         assert not (tmp_path / "no.nc").exists()
+
+
+def test_a_scheduler_that_does_not_answer_is_named(bend, monkeypatch):
+    """The Monte-Carlo opens its cluster as the sweep does (ntrailer.sweep.runner.dask_client): an address where no
+    scheduler listens ends in one error naming it, within the connect timeout (shortened here)."""
+    from ntrailer.sweep import runner
+
+    monkeypatch.setattr(runner, "CONNECT_TIMEOUT_S", 1.0)
+    with pytest.raises(NTrailerError) as e:
+        montecarlo(bend, 1, scheduler="tcp://127.0.0.1:9")
+    assert e.value.field == "scheduler" and "no Dask scheduler answered at 'tcp://127.0.0.1:9'" in str(e.value)

@@ -15,7 +15,6 @@ cluster (a local one by default, or a running scheduler's address), as sweeps do
 from __future__ import annotations
 
 import json
-import logging
 import math
 from dataclasses import asdict, dataclass
 from typing import Any, Callable
@@ -25,7 +24,7 @@ import numpy as np
 from ..errors import NTrailerError, field_error
 from ..parsing import integer, moderate
 from ..records import Record
-from ..sweep.runner import check_scheduler
+from ..sweep.runner import check_scheduler, dask_client
 from .closed_loop import JOINTS, MAX_DELAY, Actuator, Sensors
 from .following import follow
 from .limits import JACKKNIFE_MARGIN
@@ -245,22 +244,14 @@ def montecarlo(ds, runs: int = 100, *, spread: Spread | None = None, seed: int =
             if progress:
                 progress(len(rows), runs)
     else:
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import as_completed
 
-        cluster = None
-        client = Client(scheduler) if scheduler else Client(cluster := LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-            silence_logs=logging.CRITICAL))
-        try:
+        with dask_client(scheduler, workers) as client:
             futures = client.map(run_one, [ds] * runs, [spread] * runs, seeds, [mu] * runs, pure=False)
             for _ in as_completed(futures):
                 if progress:
                     progress(sum(f.done() for f in futures), runs)
             rows = client.gather(futures)
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
     table = {k: np.array([r[k] for r in rows]) for k in rows[0]}
     ok = ((table["final_position_error"] <= tol[0]) & (table["final_heading_error"] <= tol[1])
           & ~table["jackknife"] & ~table["skid"] & (table["failed"] == ""))

@@ -5,12 +5,13 @@ Where a new way of scheduling the blocks goes.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import logging
 import os
 from pathlib import Path
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Iterator
 
 import numpy as np
 
@@ -24,7 +25,7 @@ from ..scenario import build_scenario
 from .schema import SweepSpec, from_source, parse_sweep, point_tables
 from .store import create_store, done_blocks, extra_entries, store_kind
 
-__all__ = ["compute_block", "run_block", "run_sweep", "SweepResult"]
+__all__ = ["compute_block", "run_block", "run_sweep", "SweepResult", "dask_client", "check_scheduler"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,13 +155,87 @@ def run_block(store: str, source: str, block: tuple[int, int], index: int) -> in
     return index
 
 
-CONNECT_TIMEOUT_S = 10.0  # how long a sweep waits for a running Dask scheduler to answer
+CONNECT_TIMEOUT_S = 10.0  # how long a sweep or a Monte-Carlo waits for a running Dask scheduler to answer
 #: The loggers an interrupted sweep quiets while its local cluster shuts down (restored after).
 SHUTDOWN_LOGGERS = ("distributed", "tornado", "asyncio")
 
 
+@contextlib.contextmanager
+def dask_client(scheduler: str | None, workers: int, *, client=None, after: str = "") -> Iterator:
+    """The Dask client a run of many tasks uses: ``client`` itself where given, else one connected to the scheduler
+    at ``scheduler`` (within :data:`CONNECT_TIMEOUT_S`), else a local cluster of ``workers`` processes, one thread
+    each, its workers logging only what is critical; what it opened is closed after the block. Interrupted
+    (SIGINT, or SIGTERM), the cluster's shutdown chatter is silenced so that the one line said after stands alone.
+
+    Parameters
+    ----------
+    scheduler : str or None
+        A scheduler's address, or None for a local cluster.
+    workers : int
+        The local cluster's processes.
+    client : dask.distributed.Client, optional
+        A client of the caller's (used as it is, and left open).
+    after : str
+        What the error of an unanswered address adds (what the caller keeps).
+
+    Yields
+    ------
+    dask.distributed.Client
+
+    Raises
+    ------
+    NTrailerError
+        No scheduler answered at ``scheduler``.
+
+    Examples
+    --------
+    A client of the caller's is used as it is: nothing is opened or closed.
+
+    >>> with dask_client(None, 2, client="the caller's") as c:
+    ...     c
+    "the caller's"
+    """
+    from dask.distributed import Client, LocalCluster
+
+    own = client is None
+    cluster = None
+    if own:
+        if scheduler:
+            try:
+                client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+            except (OSError, TimeoutError) as exc:
+                raise NTrailerError(f"no Dask scheduler answered at {scheduler!r} within {CONNECT_TIMEOUT_S:g} s "
+                                    f"({type(exc).__name__}); start one (`dask scheduler`) or leave `scheduler` "
+                                    f"out for a local cluster{after}", field="scheduler", value=scheduler) from None
+        else:
+            # the workers log only what is critical: a failed task reaches the client as its exception; their
+            # warnings and errors while a cluster shuts down (a cancelled task, a lost heartbeat) say nothing
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.CRITICAL)
+            client = Client(cluster)
+    quiet: dict[str, int] = {}
+    try:
+        yield client
+    except KeyboardInterrupt:  # (SIGTERM too) the cluster's shutdown chatter would bury the one line said after
+        quiet = {name: logging.getLogger(name).level for name in SHUTDOWN_LOGGERS}
+        for name in quiet:
+            logging.getLogger(name).setLevel(logging.CRITICAL)
+        raise
+    finally:
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        for name, level in quiet.items():  # as they were, for whoever uses them next in this process
+            logging.getLogger(name).setLevel(level)
+
+
 def check_scheduler(scheduler: str | None) -> None:
     """Refuse a ``scheduler`` that is not ``None``, ``"synchronous"`` or a Dask address (``tcp://host:port``).
+
+    Parameters
+    ----------
+    scheduler : str or None
 
     Raises
     ------
@@ -279,27 +354,10 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
             if progress:
                 progress(finished, total)
     elif todo:
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import as_completed
 
-        own = client is None
-        cluster = None
-        if own:
-            if scheduler:
-                try:
-                    client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
-                except (OSError, TimeoutError) as exc:
-                    raise NTrailerError(f"no Dask scheduler answered at {scheduler!r} within {CONNECT_TIMEOUT_S:g} s "
-                                        f"({type(exc).__name__}); start one (`dask scheduler`) or leave `scheduler` "
-                                        "out for a local cluster (the store is kept: the same command resumes)",
-                                        field="scheduler", value=scheduler) from None
-            else:
-                # the workers log only what is critical: a failed block reaches the client as its exception; their
-                # warnings and errors while a cluster shuts down (a cancelled task, a lost heartbeat) say nothing
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, silence_logs=logging.CRITICAL)
-                client = Client(cluster)
-        quiet: dict[str, int] = {}
-        try:
+        with dask_client(scheduler, workers, client=client,
+                         after=" (the store is kept: the same command resumes)") as client:
             futures = client.map(run_block, [str(store)] * len(todo), [spec.source] * len(todo),
                                  [blocks[i] for i in todo], todo, pure=False)
             for _ in as_completed(futures):
@@ -307,16 +365,4 @@ def run_sweep(spec: SweepSpec, store: str | os.PathLike[str], *, scheduler: str 
                 if progress:
                     progress(finished, total)
             client.gather(futures)
-        except KeyboardInterrupt:  # (SIGTERM too) the cluster's shutdown chatter would bury the one line said after
-            quiet = {name: logging.getLogger(name).level for name in SHUTDOWN_LOGGERS}
-            for name in quiet:
-                logging.getLogger(name).setLevel(logging.CRITICAL)
-            raise
-        finally:
-            if own:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
-            for name, level in quiet.items():  # as they were, for whoever uses them next in this process
-                logging.getLogger(name).setLevel(level)
     return SweepResult(blocks=total, computed=len(todo), skipped=len(done), store=str(store))
