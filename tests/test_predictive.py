@@ -41,7 +41,7 @@ def test_from_an_offset_it_returns_to_the_plan_within_the_steerings_limits(plans
     lqr = follow(p, offset=0.2)
     nmpc = follow(p, offset=0.2, follower="nmpc")
     t = json.loads(nmpc.attrs["nmpc"])
-    assert t["solves"] == nmpc.sizes["time"] - 1 and t["fallbacks"] == 0 and t["worst_s"] >= t["median_s"] > 0
+    assert 0.5 * nmpc.sizes["time"] < t["solves"] <= nmpc.sizes["time"] - 1 and t["fallbacks"] == 0 and t["worst_s"] >= t["median_s"] > 0
     assert nmpc.attrs["follower"] == "nmpc" and lqr.attrs["follower"] == "lqr"
     assert nmpc.attrs["max_path_deviation"] <= 0.2 + 1e-3  # it never strays further than it started
     assert nmpc.attrs["final_position_error"] < 0.02 and nmpc.attrs["final_heading_error"] < 0.02

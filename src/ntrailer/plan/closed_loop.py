@@ -195,7 +195,7 @@ class Loop:
         self.true.append(y.copy())
         s, n = self.sensors, self.n
         z = self.true[max(len(self.true) - 1 - s.delay, 0)].copy()
-        encoders = s.articulation * self.rng.standard_normal(n)
+        encoders = s.articulation * self.rng.standard_normal(n)  # drawn in every mode: one seed, one pose noise
         z[n + 2 : n + 4] += s.position * self.rng.standard_normal(2)
         z[n + 4] += s.heading * self.rng.standard_normal()
         if self.estimator is None:

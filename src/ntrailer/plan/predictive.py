@@ -21,8 +21,9 @@ speed loop, and replaces its LQR steering by the first move of an optimal contro
   solved by IPOPT, warm-started from the last solution and its multipliers.
 
 The steering rate applied is the first interval's ``v`` times B0's speed. Every solve's wall time is kept
-(``solve_times``, :meth:`PredictiveFollower.timing`); a solve that fails falls back to the LQR's rate for that sample and is
-counted (``fallbacks``).
+(``solve_times``, :meth:`PredictiveFollower.timing`); a solve that fails falls back to the LQR's rate for that
+sample and is counted (``fallbacks``); at a segment's end, where nothing is left to predict, the LQR's servo holds
+the angle without a solve.
 """
 
 from __future__ import annotations
@@ -153,6 +154,8 @@ class PredictiveFollower(LateralFollower):
         end = float(self.travel[hi])
         nodes = np.minimum(start + self.horizon * np.arange(1, N + 1) / N, end)
         dsig = np.diff(np.concatenate([[start], nodes]))
+        if dsig[0] <= 1e-9:  # at the segment's end: nothing left to predict; the LQR's servo holds the angle
+            return super().steer(y, where, ref, w)
         idx = np.interp(nodes, self.travel[lo : hi + 1], np.arange(lo, hi + 1)) if end > start else np.full(N, hi)
         refs = np.empty((n + 4, N))
         for k, j in enumerate(idx):
@@ -190,8 +193,7 @@ class PredictiveFollower(LateralFollower):
             return super().steer(y, where, ref, w)
         x = np.asarray(sol["x"]).ravel()
         self.guess = (x, np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel())
-        first = float(x[nz * (N + 1)])
-        return first * crawl if dsig[0] > 1e-9 else super().steer(y, where, ref, w)
+        return float(x[nz * (N + 1)]) * crawl
 
     def timing(self) -> dict:
         """The solves' median and worst wall time (s), their count and the fallbacks.
