@@ -163,7 +163,7 @@ SHUTDOWN_LOGGERS = ("distributed", "tornado", "asyncio")
 @contextlib.contextmanager
 def dask_client(scheduler: str | None, workers: int, *, client=None, after: str = "") -> Iterator:
     """The Dask client a run of many tasks uses: ``client`` itself where given, else one connected to the scheduler
-    at ``scheduler`` (within :data:`CONNECT_TIMEOUT_S`), else a local cluster of ``workers`` processes, one thread
+    at ``scheduler`` (within ``CONNECT_TIMEOUT_S``), else a local cluster of ``workers`` processes, one thread
     each, its workers logging only what is critical; what it opened is closed after the block. Interrupted
     (SIGINT, or SIGTERM), the cluster's shutdown chatter is silenced so that the one line said after stands alone.
 
