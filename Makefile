@@ -40,6 +40,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_gym.py
 	$(BIN)/python benchmarks/bench_search.py
 	$(BIN)/python benchmarks/bench_control.py
+	$(BIN)/python benchmarks/bench_animate.py
 
 # A plain `pip install ".[all]"` as users type it (fresh venv, no lock), for every Python on this machine that
 # pyproject admits, then `ntrailer --version` and a two-second heyoka run in each (.ci/check-install).

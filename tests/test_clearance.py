@@ -80,7 +80,7 @@ def test_a_written_plan_carries_its_least_clearance_checked_between_samples(dock
     truck, sc, ds = dock_plan
     feas = json.loads(ds.attrs["feasibility"])
     row = feas["limits"]["clearance"]
-    assert feas["feasible"] and row["worst"] >= 0 and row["units"] == "length"
+    assert feas["feasible"] and row["worst"] >= 0 and row["units"] == "m"  # an SI preset's
     # independently, at the saved samples only (the checker looks between them too, so it finds no more room)
     walls = [shapely.Polygon(o) for o in sc.obstacles]
     least = math.inf

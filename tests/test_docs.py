@@ -44,9 +44,9 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.plan.search.world", "ntrailer.plan.search.primitives", "ntrailer.plan.search.hybrid_astar",
             "ntrailer.plan.pipeline", "ntrailer.plan.closed_loop", "ntrailer.model", "ntrailer.engines.packing",
             "ntrailer.registry", "ntrailer.plan.kinematic_plan",
-            "ntrailer.io.atomic", "ntrailer.io.formats", "ntrailer.plan.montecarlo",
+            "ntrailer.io.atomic", "ntrailer.io.formats", "ntrailer.io.parquet", "ntrailer.plan.montecarlo",
             "ntrailer.plot.montecarlo", "ntrailer.analysis.identification", "ntrailer.plan.estimation",
-            "ntrailer.plan.predictive", "ntrailer.plan.collocation"]
+            "ntrailer.plan.predictive", "ntrailer.plan.collocation", "ntrailer.units"]
 
 #: the front-ends: they parse, call the library and format; documented by their --help and the guide
 FRONT_ENDS = ("ntrailer.cli", "ntrailer.explorer", "ntrailer.interrupts")  # explorer.api and explorer.drive with it
@@ -221,7 +221,9 @@ def test_the_units_page_gives_every_trajectory_variable_its_units():
     from pathlib import Path
 
     from ntrailer.schema import VARIABLES
+    from ntrailer.units import unit
 
     text = (Path(__file__).resolve().parents[1] / "docs" / "guide" / "units.md").read_text()
-    for name, (dims, _, units) in VARIABLES.items():
-        assert f"| `{name}` | {' × '.join(dims)} |" in text and f"| {units} |" in text, name
+    for name, (dims, meaning, quantity) in VARIABLES.items():
+        row = f"| `{name}` | {' × '.join(dims)} | {meaning} | {unit(quantity)} | {unit(quantity, 'SI')} |"
+        assert row in text, row

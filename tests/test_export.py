@@ -41,5 +41,30 @@ def test_the_command_writes_beside_the_run_and_refuses_what_it_cannot(run, tmp_p
     assert res.exit_code == 0 and (tmp_path / "r.json").exists(), res.output
     res = CliRunner().invoke(app, ["export", str(nc), "--to", "json"])
     assert res.exit_code == 2 and "exists" in res.output  # no silent overwrite
-    res = CliRunner().invoke(app, ["export", str(nc), "--to", "parquet", "--out", str(tmp_path / "r.parquet")])
-    assert res.exit_code == 2 and res.output.startswith("error:") and not (tmp_path / "r.parquet").exists()
+    res = CliRunner().invoke(app, ["export", str(nc), "--to", "xlsx", "--out", str(tmp_path / "r.xlsx")])
+    assert res.exit_code == 2 and res.output.startswith("error:") and not (tmp_path / "r.xlsx").exists()
+    assert "csv, json, parquet" in res.output
+
+
+def test_the_parquet_table_carries_each_column_s_unit_in_name_and_metadata(run, tmp_path):
+    pq = pytest.importorskip("pyarrow.parquet")
+    nc = tmp_path / "r.nc"
+    run.ntrailer.save(nc)
+    res = CliRunner().invoke(app, ["export", str(nc), "--to", "parquet"])
+    assert res.exit_code == 0, res.output
+    frame = pq.read_table(tmp_path / "r.parquet")
+    assert frame.num_rows == run.sizes["time"] and frame.schema.metadata[b"unit_system"] == b"unit-free"
+    field = frame.schema.field("axle_x_2 [length]")
+    assert field.metadata[b"unit"] == b"length"
+    assert np.array_equal(frame.column("axle_x_2 [length]").to_numpy(), run.axle_x.values[:, 2])
+
+
+def test_parquet_without_pyarrow_is_one_clear_error_and_no_file(run, tmp_path, monkeypatch):
+    import sys
+
+    from ntrailer.errors import NTrailerError
+
+    monkeypatch.setitem(sys.modules, "pyarrow", None)  # import pyarrow now raises ImportError
+    with pytest.raises(NTrailerError, match=r"pyarrow: pip install \"ntrailer\[parquet\]\""):
+        run.ntrailer.export(tmp_path / "r.parquet")
+    assert not (tmp_path / "r.parquet").exists()

@@ -138,7 +138,7 @@ def test_each_package_says_what_goes_in_it():
 #: The layers, lowest first (DESIGN.md, "The shape now"): a module imports only its own layer or those below.
 LAYERS = [
     ("base", ["ntrailer.errors", "ntrailer.version", "ntrailer.records", "ntrailer.parsing", "ntrailer.interrupts",
-              "ntrailer.registry"]),
+              "ntrailer.registry", "ntrailer.units"]),
     ("model", ["ntrailer.vehicle", "ntrailer.applied", "ntrailer.state", "ntrailer.dynamics", "ntrailer.mechanics",
                "ntrailer.bodies", "ntrailer.lateral", "ntrailer.presets", "ntrailer.kinematic", "ntrailer.model"]),
     ("engines", ["ntrailer.engines"]),

@@ -22,7 +22,7 @@ def _norm(name: str) -> str:
 
 
 #: The optional extras and the only modules that may import them (a user without the extra has the rest).
-EXTRA_MODULES = {"gym": ("gym/",), "commonroad": ("plan/commonroad.py",)}
+EXTRA_MODULES = {"gym": ("gym/",), "commonroad": ("plan/commonroad.py",), "parquet": ("io/parquet.py",)}
 
 
 def _names(requirements) -> set[str]:

@@ -294,7 +294,7 @@ def test_the_plan_figure_draws_the_maneuvers_road_and_every_body():
     bodies = [p for p in plane.patches if isinstance(p, Patch) and p.get_zorder() == 2]
     assert len({p.get_facecolor()[:3] for p in bodies}) == v.n + 1  # every body its own colour
     assert len(bodies) % (v.n + 1) == 0 and len(bodies) >= 5 * (v.n + 1)  # at every snapshot
-    assert "mass·length/time²" in fig.axes[1].get_ylabel() and "time units" in fig.axes[-1].get_xlabel()
+    assert "mass length / time^2" in fig.axes[1].get_ylabel() and "time units" in fig.axes[-1].get_xlabel()
     plt.close(fig)
     ds = plan(v, reverse_into_bay(6.0), speed=1.0, dt=0.5)
     fig = plot_plan(ds)

@@ -22,6 +22,9 @@ def test_each_preset_is_its_example_file_and_runs(name):
         if field == "footprint":  # rows of (front, rear, width)
             assert [list(r) for r in s.vehicle.footprint] == want, field
             continue
+        if field == "units":  # a preset is in SI, and its file says so
+            assert want == s.vehicle.units == "SI"
+            continue
         assert getattr(s.vehicle, field) == pytest.approx(want, rel=1e-9), field
     assert v.steered and 0 < v.steer_max < math.pi / 2 and name in presets.SOURCES and name in presets.FOOTPRINTS
     assert len(presets.FOOTPRINTS[name]) == v.n + 1

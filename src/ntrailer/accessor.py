@@ -112,8 +112,8 @@ class TrajectoryAccessor:
         return save_trajectory(self._ds, path, overwrite=overwrite)
 
     def export(self, path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:
-        """Write the run as a table, one row per sample, each column's unit in its name: ``.csv`` or ``.json``
-        (:func:`ntrailer.io.export_trajectory`).
+        """Write the run as a table, one row per sample, each column's unit in its name: ``.csv``, ``.json`` or
+        ``.parquet`` (:func:`ntrailer.io.export_trajectory`).
 
         Parameters
         ----------
@@ -128,20 +128,21 @@ class TrajectoryAccessor:
 
         return export_trajectory(self._ds, path, overwrite=overwrite)
 
-    def animate(self, path: str | os.PathLike[str], **options) -> Path:
-        """An animation (.gif, or .mp4 with ffmpeg).
+    def animate(self, path: str | os.PathLike[str] | None = None, **options):
+        """An animation: written to ``path`` (.gif or .mp4), or, without a path, returned to display (a notebook
+        shows it as a player).
 
         Parameters
         ----------
-        path : str or os.PathLike
+        path : str or os.PathLike, optional
             The file.
         **options
-            As for :func:`ntrailer.plot.animate.animate`.
+            As for :func:`ntrailer.plot.animate.animate` (``frames``, ``size``, ``panel``, ``follow``, ...).
 
         Returns
         -------
-        pathlib.Path
-            The file written.
+        pathlib.Path or matplotlib.animation.FuncAnimation
+            The file written, or the animation.
         """
         from .plot.animate import animate
 

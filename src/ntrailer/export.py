@@ -1,16 +1,17 @@
 """A Trajectory as a table: one row per sample, one column per variable and body (or trailer), each column's unit in
-its name -- what :func:`ntrailer.io.export_trajectory` writes as CSV or JSON (``ntrailer export``)."""
+its name -- what :func:`ntrailer.io.export_trajectory` writes as CSV, JSON or Parquet (``ntrailer export``)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from .errors import field_error
+from .units import shown
 
 __all__ = ["table", "FORMATS"]
 
-#: The table formats written.
-FORMATS = ("csv", "json")
+#: The table formats written (Parquet with pyarrow: ``pip install "ntrailer[parquet]"``).
+FORMATS = ("csv", "json", "parquet")
 
 
 def table(ds) -> tuple[list[str], dict[str, str], np.ndarray]:
@@ -42,11 +43,11 @@ def table(ds) -> tuple[list[str], dict[str, str], np.ndarray]:
     """
     if "time" not in ds.coords:
         raise field_error("run", "no time coordinate", "a Trajectory (ntrailer simulate --out)")
-    columns, units, data = ["time"], {"time": ds.time.attrs.get("units", "time")}, [ds.time.values.astype(float)]
+    columns, units, data = ["time"], {"time": shown(ds.time.attrs) or "time"}, [ds.time.values.astype(float)]
     for name, var in ds.data_vars.items():
         if "time" not in var.dims or var.ndim > 2:
             continue
-        unit = str(var.attrs.get("units", ""))
+        unit = shown(var.attrs)
         if var.ndim == 1:
             columns.append(name)
             units[name] = unit

@@ -116,7 +116,7 @@ def tractor_semitrailer() -> Vehicle:
     """
     return Vehicle(mass=[7500.0, 32500.0], inertia=[box_inertia(7500.0, 6.0, 2.5), box_inertia(32500.0, 13.6, 2.55)],
                    com=[2.5, 2.5], drawbar=[7.7], hitch_offset=[-0.6], wheelbase=3.7, steer_max=0.7,
-                   steer_rate_max=0.4)
+                   steer_rate_max=0.4, units="SI")
 
 
 @_footprinted("truck-dolly-semitrailer")
@@ -140,7 +140,7 @@ def truck_dolly_semitrailer() -> Vehicle:
                    inertia=[box_inertia(24000.0, 9.0, 2.55), box_inertia(2500.0, 4.5, 2.4),
                             box_inertia(33500.0, 13.6, 2.55)],
                    com=[2.6, 0.0, 2.5], drawbar=[4.0, 7.7], hitch_offset=[1.5, 0.0], wheelbase=5.5, steer_max=0.65,
-                   steer_rate_max=0.4)
+                   steer_rate_max=0.4, units="SI")
 
 
 @_footprinted("car-caravan")
@@ -161,7 +161,7 @@ def car_caravan() -> Vehicle:
     """
     return Vehicle(mass=[1600.0, 1300.0], inertia=[box_inertia(1600.0, 4.8, 1.8), box_inertia(1300.0, 6.5, 2.3)],
                    com=[1.2, 0.3], drawbar=[4.5], hitch_offset=[1.0], wheelbase=2.7, steer_max=0.6,
-                   steer_rate_max=1.0)
+                   steer_rate_max=1.0, units="SI")
 
 
 @_footprinted("tugger-train")
@@ -183,7 +183,7 @@ def tugger_train() -> Vehicle:
     cart = 800.0
     return Vehicle(mass=[2000.0] + [cart] * 4, inertia=[box_inertia(2000.0, 2.8, 1.3)] + [box_inertia(cart, 3.0, 1.5)] * 4,
                    com=[0.6] + [0.8] * 4, drawbar=[2.0] * 4, hitch_offset=[0.5] * 4, wheelbase=1.6, steer_max=0.7,
-                   steer_rate_max=1.0)
+                   steer_rate_max=1.0, units="SI")
 
 
 @_footprinted("general-2trailer")
@@ -205,7 +205,7 @@ def general_2trailer() -> Vehicle:
     return Vehicle(mass=[9000.0, 1000.0, 20000.0],
                    inertia=[box_inertia(9000.0, 6.5, 2.5), box_inertia(1000.0, 4.0, 2.4), box_inertia(20000.0, 11.0, 2.55)],
                    com=[2.0, 0.0, 3.0], drawbar=[3.87, 8.0], hitch_offset=[1.66, 0.0], wheelbase=4.62, steer_max=0.73,
-                   steer_rate_max=0.8)
+                   steer_rate_max=0.8, units="SI")
 
 
 #: The real vehicles by name (``ntrailer simulate --preset NAME``, the explorer, the docs).
@@ -252,9 +252,10 @@ def preset(name: str) -> Vehicle:
 
     Examples
     --------
-    >>> preset("car-caravan").wheelbase
-    2.7
+    >>> v = preset("car-caravan")
+    >>> v.wheelbase, v.units, v.preset
+    (2.7, 'SI', 'car-caravan')
     """
     if not isinstance(name, str) or name not in PRESETS:
         raise field_error("preset", name, f"one of {sorted(PRESETS)}")
-    return PRESETS[name]()
+    return PRESETS[name]().labelled(preset=name)

@@ -38,7 +38,7 @@ from .simulation import sample_count
 __all__ = ["Scenario", "DEFAULTS", "TABLES", "scenario_tables", "load_scenario", "build_scenario",
            "build_vehicle", "build_inputs", "default_alpha"]
 
-VEHICLE_KEYS = ("n", *PARAMETERS, *BODY_FIELDS, *STEERING_FIELDS, "footprint", "preset")
+VEHICLE_KEYS = ("n", *PARAMETERS, *BODY_FIELDS, *STEERING_FIELDS, "footprint", "units", "preset")
 INPUT_KEYS = ("force", "torque", "axle_drag", "axle_force", "schedule", "steer", "steer_rate")
 VELOCITY_KEYS = ("u", "omega")
 TORUS_KEYS = ("energy", "beta")
@@ -289,8 +289,9 @@ def build_vehicle(file: Mapping[str, Mapping[str, Any]] | None = None,
     flags = {k: v for k, v in (overrides or {}).items() if v is not None}
     name = flags.pop("preset", given.pop("preset", None))
     if name is not None:  # a real vehicle (ntrailer.presets) under the file's and the flags' changes
-        base = real_preset(name).to_dict()
-        return Vehicle.from_dict({**base, **{k: v for k, v in {**given, **flags}.items() if k not in ("n",)}})
+        base = real_preset(name)
+        changes = {k: v for k, v in {**given, **flags}.items() if k not in ("n",)}
+        return Vehicle.from_dict({**base.to_dict(), **changes}).labelled(preset=None if changes else base.preset)
     source = {"n", *PARAMETERS}
     if any(k in BODY_FIELDS for k in flags) and not any(k in source - {"n"} for k in flags):
         given = {k: v for k, v in given.items() if k not in source}  # per-body flags replace a source-form file

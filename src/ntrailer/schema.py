@@ -20,54 +20,57 @@ import xarray as xr
 from . import bodies, mechanics
 from .applied import drag_force_arrays
 from .lateral import lateral_forces as side_forces
+from .units import SI, UNIT_FREE, netcdf_attrs, system_of, unit
 from .vehicle import BODY_FIELDS, PARAMETERS, STEERING_FIELDS, Vehicle
 from .version import __version__
 
 __all__ = ["VARIABLES", "REQUIRED", "trajectory", "variable", "vehicle_of", "inputs_of", "describe"]
 
-#: Every variable a Trajectory may hold: ``name: (dimensions, meaning, units)``. The model is unit-free:
-#: units are written in the base quantities (length, time, mass); with SI inputs they are m, s, kg.
+#: Every variable a Trajectory may hold: ``name: (dimensions, meaning, quantity)``; the quantity is a key of
+#: :data:`ntrailer.units.QUANTITIES`, whose unit follows the vehicle's system (words when unit-free, SI units).
 VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
-    "u": (("time",), "speed of B0's axle midpoint along its axis", "length / time"),
-    "omega": (("time",), "yaw rate of B0", "rad / time"),
-    "alpha": (("time", "trailer"), "shape angles [2.9]", "rad"),
+    "u": (("time",), "speed of B0's axle midpoint along its axis", "speed"),
+    "omega": (("time",), "yaw rate of B0", "angular_rate"),
+    "alpha": (("time", "trailer"), "shape angles [2.9]", "angle"),
     "x": (("time",), "x of B0's axle midpoint", "length"),
     "y": (("time",), "y of B0's axle midpoint", "length"),
-    "theta": (("time",), "heading of B0", "rad"),
-    "heading": (("time", "body"), "heading of each body [3.3]", "rad"),
+    "theta": (("time",), "heading of B0", "angle"),
+    "heading": (("time", "body"), "heading of each body [3.3]", "angle"),
     "axle_x": (("time", "body"), "x of each body's axle midpoint [2.4]", "length"),
     "axle_y": (("time", "body"), "y of each body's axle midpoint [2.4]", "length"),
-    "energy": (("time",), "kinetic energy ([3.17]; spec §11)", "mass length^2 / time^2"),
-    "axle_speed": (("time", "body"), "signed speed of each axle midpoint along its body's axis", "length / time"),
-    "yaw_rate": (("time", "body"), "yaw rate of each body", "rad / time"),
-    "force": (("time",), "traction (> 0) or braking (< 0) force along B0's axis", "mass length / time^2"),
-    "torque": (("time",), "yaw torque on B0", "mass length^2 / time^2"),
-    "power": (("time",), "power of the applied forces (spec §11)", "mass length^2 / time^3"),
-    "work": (("time",), "work of the applied forces since t = 0 (integral of power)", "mass length^2 / time^2"),
+    "energy": (("time",), "kinetic energy ([3.17]; spec §11)", "energy"),
+    "axle_speed": (("time", "body"), "signed speed of each axle midpoint along its body's axis", "speed"),
+    "yaw_rate": (("time", "body"), "yaw rate of each body", "angular_rate"),
+    "force": (("time",), "traction (> 0) or braking (< 0) force along B0's axis", "force"),
+    "torque": (("time",), "yaw torque on B0", "torque"),
+    "power": (("time",), "power of the applied forces (spec §11)", "power"),
+    "work": (("time",), "work of the applied forces since t = 0 (integral of power)", "energy"),
     "lateral_force": (("time", "body"), "side force on each axle, positive towards the left of its heading",
-                      "mass length / time^2"),
-    "steer": (("time",), "steering angle of B0's front wheels, from B0's axis (spec §13)", "rad"),
-    "steer_rate": (("time",), "rate of the steering angle (spec §13)", "rad / time"),
-    "front_speed": (("time",), "speed s of B0's front axle midpoint along its wheels (spec §13)", "length / time"),
+                      "force"),
+    "steer": (("time",), "steering angle of B0's front wheels, from B0's axis (spec §13)", "angle"),
+    "steer_rate": (("time",), "rate of the steering angle (spec §13)", "angular_rate"),
+    "front_speed": (("time",), "speed s of B0's front axle midpoint along its wheels (spec §13)", "speed"),
     "front_lateral_force": (("time",), "side force on B0's steered front axle, positive towards the left of the "
-                            "wheels (spec §13)", "mass length / time^2"),
+                            "wheels (spec §13)", "force"),
     "acceleration": (("time",), "rate of B0's rear-axle speed u (a kinematic plan's control, spec §15)",
-                     "length / time^2"),
+                     "acceleration"),
     "yaw_acceleration": (("time",), "rate of B0's yaw rate (a torque-steered B0's kinematic plan, spec §15)",
-                         "rad / time^2"),
+                         "angular_acceleration"),
 }
 
 #: The variables every Trajectory has (what :func:`ntrailer.io.load_trajectory` checks).
 REQUIRED = ("u", "omega", "alpha", "x", "y", "theta", "heading", "axle_x", "axle_y", "energy")
 
 
-def variable(name: str, data) -> tuple:
-    """``(dims, data, attrs)`` for variable ``name`` of :data:`VARIABLES`, ready for a Dataset.
+def variable(name: str, data, system: str = UNIT_FREE) -> tuple:
+    """``(dims, data, attrs)`` for variable ``name`` of :data:`VARIABLES`, ready for a Dataset, its units in the
+    unit system ``system`` (:func:`ntrailer.units.netcdf_attrs`: UDUNITS-2 strings, CF conventions).
 
     Parameters
     ----------
     name : str
     data : array_like
+    system : {"unit-free", "SI"}
 
     Returns
     -------
@@ -75,11 +78,11 @@ def variable(name: str, data) -> tuple:
 
     Examples
     --------
-    >>> variable("theta", [0.0])[2]
-    {'long_name': 'heading of B0', 'units': 'rad'}
+    >>> variable("theta", [0.0])[2], variable("u", [1.0], "SI")[2]["units"], variable("u", [1.0])[2]["quantity"]
+    ({'long_name': 'heading of B0', 'units': 'rad'}, 'm/s', 'length / time')
     """
-    dims, meaning, units = VARIABLES[name]
-    return dims, data, {"long_name": meaning, "units": units}
+    dims, meaning, quantity = VARIABLES[name]
+    return dims, data, {"long_name": meaning, **netcdf_attrs(quantity, system)}
 
 
 def describe() -> str:
@@ -92,9 +95,9 @@ def describe() -> str:
     Examples
     --------
     >>> print(describe().splitlines()[2])
-    ``alpha(time, trailer)``: shape angles [2.9] [rad]
+    ``alpha(time, trailer)``: shape angles [2.9] [rad; SI: rad]
     """
-    return "\n".join(f"``{k}({', '.join(d)})``: {m} [{u}]" for k, (d, m, u) in VARIABLES.items())
+    return "\n".join(f"``{k}({', '.join(d)})``: {m} [{unit(q)}; SI: {unit(q, SI)}]" for k, (d, m, q) in VARIABLES.items())
 
 
 def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: dict, *,
@@ -132,8 +135,8 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
     --------
     >>> from ntrailer import convoy
     >>> ds = trajectory(convoy(1), np.array([0.0, 1.0]), np.array([[1.0, 0, 0, 0, 0, 0], [1.0, 0, 0, 1, 0, 0]]), {})
-    >>> sorted(ds.sizes.items()), ds.u.attrs["units"]
-    ([('body', 2), ('time', 2), ('trailer', 1)], 'length / time')
+    >>> sorted(ds.sizes.items()), ds.u.attrs["units"], ds.u.attrs["quantity"], ds.attrs["unit_system"]
+    ([('body', 2), ('time', 2), ('trailer', 1)], '1', 'length / time', 'unit-free')
     """
     n = vehicle.n
     steered = {}
@@ -160,7 +163,7 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
     values = {"u": u, "omega": omega, "alpha": alpha, "x": x, "y": y, "theta": theta, "heading": heading,
               "axle_x": ax, "axle_y": ay, "energy": E, "axle_speed": us, "yaw_rate": ws, **steered}
     ds = xr.Dataset(
-        {name: variable(name, data) for name, data in values.items()},
+        {name: variable(name, data, vehicle.units) for name, data in values.items()},
         coords={"time": times, "trailer": np.arange(1, n + 1), "body": np.arange(0, n + 1)},
     )
     if inputs is not None and (applied is not None or not inputs.coasting):
@@ -168,24 +171,28 @@ def trajectory(vehicle: Vehicle, times: np.ndarray, states: np.ndarray, attrs: d
             np.array([float(s(t_, y_)) for t_, y_ in zip(times, raw[:, : n + 5])]) if s.kind == "function"
             else np.broadcast_to(s(times), times.shape).astype(float) for s in (inputs.force, inputs.torque))
         c, f = drag_force_arrays(inputs, n)
-        ds["force"] = variable("force", F)
-        ds["torque"] = variable("torque", T)
-        ds["power"] = variable("power", mechanics.power(u, omega, alpha, F, T, c, f, pg))
-        ds["work"] = variable("work", states[:, n + 5])
+        ds["force"] = variable("force", F, vehicle.units)
+        ds["torque"] = variable("torque", T, vehicle.units)
+        ds["power"] = variable("power", mechanics.power(u, omega, alpha, F, T, c, f, pg), vehicle.units)
+        ds["work"] = variable("work", states[:, n + 5], vehicle.units)
     if lateral_forces:
         if vehicle.steered:
             rear, front = side_forces(vehicle, states, inputs=inputs, times=times, steer=steered["steer"],
                                       steer_rate=steered["steer_rate"])
-            ds["front_lateral_force"] = variable("front_lateral_force", front)
+            ds["front_lateral_force"] = variable("front_lateral_force", front, vehicle.units)
         else:
             rear = side_forces(vehicle, states, inputs=inputs, times=times)
-        ds["lateral_force"] = variable("lateral_force", rear)
+        ds["lateral_force"] = variable("lateral_force", rear, vehicle.units)
     if vehicle.is_source:
         ds.attrs.update({"n": n, **{k: getattr(vehicle, k) for k in PARAMETERS}})
     else:
-        ds.attrs.update({"n": n, **{k: v for k, v in vehicle.to_body_dict().items() if k != "footprint"}})
+        ds.attrs.update({"n": n, **{k: v for k, v in vehicle.to_body_dict().items() if k not in ("footprint", "units")}})
     if vehicle.footprint is not None:  # rows of three: NetCDF keeps only flat lists, so a flat one (front, rear, width)*
         ds.attrs["footprint"] = [x for row in vehicle.footprint for x in row]
+    ds.time.attrs.update({"long_name": "time", **netcdf_attrs("time", vehicle.units)})
+    ds.attrs["unit_system"] = vehicle.units
+    if vehicle.preset is not None:
+        ds.attrs["preset"] = vehicle.preset
     if inputs is not None:
         ds.attrs["inputs"] = json.dumps(inputs.to_dict())
     ds.attrs.update(attrs)
@@ -226,12 +233,16 @@ def vehicle_of(ds) -> Vehicle:
         raise ValueError(f"n = {n}")
     footprint = (np.asarray(ds.attrs["footprint"], dtype=float).reshape(-1, 3).tolist() if "footprint" in ds.attrs
                  else None)
+    labels = {"units": system_of(ds)}
     if "mass" in ds.attrs:  # a general convoy: per-body lists (NetCDF stores a one-element list as a scalar)
         lists = {k: np.atleast_1d(np.asarray(ds.attrs.get(k, []), dtype=float)).tolist() for k in BODY_FIELDS}
         steering = {k: float(ds.attrs[k]) for k in STEERING_FIELDS if k in ds.attrs}
-        return Vehicle(**{k: (v if int(n) or k in ("mass", "inertia", "com") else []) for k, v in lists.items()},
-                       **steering, footprint=footprint)
-    return Vehicle(n=int(n), **{k: float(ds.attrs[k]) for k in PARAMETERS}, footprint=footprint)
+        vehicle = Vehicle(**{k: (v if int(n) or k in ("mass", "inertia", "com") else []) for k, v in lists.items()},
+                          **steering, footprint=footprint, **labels)
+    else:
+        vehicle = Vehicle(n=int(n), **{k: float(ds.attrs[k]) for k in PARAMETERS}, footprint=footprint, **labels)
+    preset = ds.attrs.get("preset")
+    return vehicle.labelled(preset=preset) if isinstance(preset, str) else vehicle
 
 
 def inputs_of(ds) -> dict:

@@ -24,6 +24,7 @@ from .io import save_trajectory
 from .records import Record
 from .schema import describe, trajectory
 from .state import State
+from .units import system_of, unit
 from .vehicle import Vehicle
 
 __all__ = ["simulate", "check_steer_limit", "save", "summary", "RunSummary", "time_grid", "sample_count", "MEMORY_FRACTION"]
@@ -270,6 +271,8 @@ class RunSummary(Record):
         The integrator's steps, name, tolerance and timings.
     max_rel_energy_balance_error : float, optional
         With applied forces: the energy balance's largest error (spec §11).
+    units : dict, optional
+        The unit of ``t_final`` and the energies in the run's unit system (:mod:`ntrailer.units`).
 
     Examples
     --------
@@ -292,6 +295,7 @@ class RunSummary(Record):
     wall_s: float
     #: with applied forces: ``max |E(t) - E(0) - work(t)| / max E`` (spec §11's energy balance); else None
     max_rel_energy_balance_error: float | None = None
+    units: dict | None = None
 
 
 def summary(ds: xr.Dataset) -> RunSummary:
@@ -331,6 +335,8 @@ def summary(ds: xr.Dataset) -> RunSummary:
         wall_s=float(ds.attrs["wall_s"]),
         max_rel_energy_balance_error=(float(np.max(np.abs(E - E[0] - ds.work.values)) / max(np.max(np.abs(E)), 1e-300))
                                       if "work" in ds else None),
+        units={"t_final": unit("time", system_of(ds)), "energy_initial": unit("energy", system_of(ds)),
+               "energy_final": unit("energy", system_of(ds)), "unit_system": system_of(ds)},
     )
 
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from .errors import NTrailerError, field_error
 from .parsing import element, integer, moderate, read_toml
+from .units import UNIT_FREE, check_system
 
 __all__ = [
     "Vehicle",
@@ -211,6 +212,13 @@ class Vehicle:
         behind its axle, and its width (spec §14). The planner keeps it off obstacles, and the drawings,
         animations and the explorer draw it. Absent: from the drawings' geometry (:attr:`footprints`).
         It does not enter the dynamics.
+    units : {"unit-free", "SI"}, keyword only
+        The unit system the numbers are in (:mod:`ntrailer.units`): ``"SI"`` (kg, m, s; every preset) makes
+        figures, text, JSON and NetCDF say m, m/s, N, J and s. Default unit-free. It does not enter the dynamics
+        (nor equality).
+    preset : str, keyword only, optional
+        The preset's name (:func:`ntrailer.presets.preset` sets it; a Trajectory records it). Any change
+        through :meth:`replace` drops it.
 
     Raises
     ------
@@ -245,11 +253,16 @@ class Vehicle:
     steer_rate_max: float | None = None
     #: each body's rectangle (front, rear, width) as given; None: from the drawings' geometry (see ``footprints``)
     footprint: tuple[tuple[float, float, float], ...] | None = None
+    #: the unit system of the numbers (labels only: not in the dynamics, nor in equality)
+    units: str = field(default=UNIT_FREE, compare=False)
+    #: the preset this vehicle is, by name (labels only)
+    preset: str | None = field(default=None, compare=False)
 
     def __init__(self, n: Any = None, M: Any = None, J0: Any = None, a: Any = None, m: Any = None,
                  J: Any = None, ell: Any = None, *, mass: Any = None, inertia: Any = None, com: Any = None,
                  drawbar: Any = None, hitch_offset: Any = None, wheelbase: Any = None, steer_max: Any = None,
-                 steer_rate_max: Any = None, footprint: Any = None) -> None:
+                 steer_rate_max: Any = None, footprint: Any = None, units: Any = UNIT_FREE,
+                 preset: Any = None) -> None:
         for name, value in zip(STEERING_FIELDS, _steering(wheelbase, steer_max, steer_rate_max)):
             object.__setattr__(self, name, value)
         source = {k: v for k, v in zip(("M", "J0", "a", "m", "J", "ell"), (M, J0, a, m, J, ell)) if v is not None}
@@ -264,6 +277,10 @@ class Vehicle:
         else:
             self._init_source(n, source)
         object.__setattr__(self, "footprint", _footprint(footprint, self.n + 1))
+        object.__setattr__(self, "units", check_system(units))
+        if preset is not None and not isinstance(preset, str):
+            raise field_error("preset", preset, "a preset's name (a string) or none")
+        object.__setattr__(self, "preset", preset)
 
     def _init_source(self, n: Any, given: dict) -> None:
         missing = [k for k in PARAMETERS if k not in given]
@@ -466,6 +483,7 @@ class Vehicle:
     def replace(self, **changes: Any) -> "Vehicle":
         """A copy with some fields changed (validated again), in the form the changes use."""
         source = {"n", *PARAMETERS}
+        units = changes.pop("units", self.units)
         given_fp = "footprint" in changes
         fp = changes.pop("footprint", self.footprint)
         steering = {k: changes.pop(k) for k in STEERING_FIELDS if k in changes}
@@ -478,12 +496,21 @@ class Vehicle:
                       len(mass) if mass is not None and np.ndim(mass) == 1 else self.n + 1)
             fp = fp if bodies == self.n + 1 else None
         if set(changes) <= source and self._bodies_of_source_form():
-            return Vehicle(**{**self._source_dict(), **changes, **steer}, footprint=fp)
+            return Vehicle(**{**self._source_dict(), **changes, **steer}, footprint=fp, units=units)
         unknown = set(changes) - set(BODY_FIELDS)
         if unknown:
             raise NTrailerError(f"unknown vehicle field(s) {sorted(unknown)}; allowed: {['n', *PARAMETERS]} "
                                 f"(source's form) or {list(BODY_FIELDS)} and {list(STEERING_FIELDS)}")
-        return Vehicle(**{**self._body_lists(), **changes, **steer}, footprint=fp)
+        return Vehicle(**{**self._body_lists(), **changes, **steer}, footprint=fp, units=units)
+
+    def labelled(self, *, preset: str | None = None) -> "Vehicle":
+        """The same vehicle named as preset ``preset`` (what :func:`ntrailer.presets.preset` returns)."""
+        out = Vehicle.__new__(Vehicle)
+        out.__dict__.update(self.__dict__)  # the same numbers (cached values included)
+        if preset is not None and not isinstance(preset, str):
+            raise field_error("preset", preset, "a preset's name (a string) or none")
+        object.__setattr__(out, "preset", preset)
+        return out
 
     def _bodies_of_source_form(self) -> bool:
         """Whether the bodies (steering aside) are of the source's form: ``replace`` keeps that form."""
@@ -503,18 +530,23 @@ class Vehicle:
         it, else the per-body lists (:meth:`to_body_dict`)."""
         if self.is_source:
             return {"n": self.n, "M": self.M, "J0": self.J0, "a": self.a, "m": self.m, "J": self.J, "ell": self.ell,
-                    **self.footprint_dict()}
+                    **self.footprint_dict(), **self.units_dict()}
         return self.to_body_dict()
+
+    def units_dict(self) -> dict[str, str]:
+        """``{"units": "SI"}`` for an SI vehicle, ``{}`` for a unit-free one (the default, not written)."""
+        return {} if self.units == UNIT_FREE else {"units": self.units}
 
     def to_body_dict(self) -> dict[str, Any]:
         """``{"mass": [...], "inertia": [...], "com": [...], "drawbar": [...], "hitch_offset": [...]}``, and a
-        steered tractor's ``wheelbase``, ``steer_max`` and ``steer_rate_max``, and a given ``footprint``."""
-        return {**self._body_lists(), **self.steering_dict(), **self.footprint_dict()}
+        steered tractor's ``wheelbase``, ``steer_max`` and ``steer_rate_max``, a given ``footprint`` and an SI
+        vehicle's ``units``."""
+        return {**self._body_lists(), **self.steering_dict(), **self.footprint_dict(), **self.units_dict()}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], *, where: str = "vehicle") -> "Vehicle":
         """Build from a mapping in either form; unknown, missing or mixed keys are errors that name them."""
-        allowed = ["n", *PARAMETERS, *BODY_FIELDS, *STEERING_FIELDS, "footprint"]
+        allowed = ["n", *PARAMETERS, *BODY_FIELDS, *STEERING_FIELDS, "footprint", "units"]
         unknown = [k for k in data if k not in allowed]
         if unknown:
             raise NTrailerError(f"unknown key(s) {unknown} in [{where}]; allowed keys: {['n', *PARAMETERS]} "

@@ -10,6 +10,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
+from ..units import unit
 from .common import Joints, Preset, ProgressBar, VehicleConfig, app, parse_floats, run_guarded, show_progress, value_of
 
 
@@ -95,7 +96,8 @@ def montecarlo(
                                      "worst_path_deviation")}
         summary |= {"tolerance": json.loads(a["tolerance"]), "spread": json.loads(a["spread"]), "seed": seed,
                     "out": str(out) if out else None, "plot": str(plot) if plot else None,
-                    "units": {"worst_path_deviation": "length", "tolerance": ["length", "rad"]}}
+                    "units": {"worst_path_deviation": unit("length", a.get("unit_system", "unit-free")),
+                              "tolerance": [unit("length", a.get("unit_system", "unit-free")), "rad"]}}
         if json_:
             typer.echo(json.dumps(summary))
             return

@@ -11,6 +11,7 @@ from typing import Annotated, Optional
 import typer
 
 from ..errors import NTrailerError
+from ..units import spoken, unit
 from .common import (Direction, Feedback, Follower, Joints, Json, Maneuver, Method, PlanConfig, Preset, ProgressBar, Scene, app,
                      run_guarded, show_progress, value_of)
 
@@ -271,12 +272,14 @@ def plan(
                                    "plot": str(plot) if plot else None}))
             return
         alphas = ", ".join(f"{a:.3g}" for a in info["max_abs_alpha"]) or "none"
+        u = info["units"]
         second = (f"max |steer| = {info['max_abs_steer']:.3g} rad, max |steer rate| = {info['max_abs_steer_rate']:.3g} "
-                  "rad/time" if info["steered"] else f"max |tau| = {info['max_abs_torque']:.4g}")
-        push = (f"max |F| = {info['max_abs_force']:.4g}" if info["max_abs_force"] is not None else
-                f"kinematic model: max |acceleration| = {info['max_abs_acceleration']:.4g}")
-        typer.echo(f"n = {info['n']}, {info['direction']}: path {info['path_length']:.6g} long in "
-                   f"{info['duration']:.6g}; {push}, {second}, max |alpha_k| = [{alphas}] rad")
+                  f"{u['max_abs_steer_rate']}" if info["steered"] else
+                  f"max |tau| = {info['max_abs_torque']:.4g} {u['max_abs_torque']}")
+        push = (f"max |F| = {info['max_abs_force']:.4g} {u['max_abs_force']}" if info["max_abs_force"] is not None else
+                f"kinematic model: max |acceleration| = {info['max_abs_acceleration']:.4g} {u['max_abs_acceleration']}")
+        typer.echo(f"n = {info['n']}, {info['direction']}: path {info['path_length']:.6g} {u['path_length']} long in "
+                   f"{info['duration']:.6g} {u['duration']}; {push}, {second}, max |alpha_k| = [{alphas}] rad")
         if info["binding"] is not None:
             b = info["limits"][info["binding"]]
             typer.echo(f"{'feasible' if info['feasible'] else 'INFEASIBLE'}: the closest limit is {info['binding']} "
@@ -397,15 +400,16 @@ def plan(
         report = {"method": "optimal", "model": planned_on, "scene": problem.name, "n": vehicle.n, **info, **feas,
                   "replay": replayed,
                   "stages": stages,
-                  "units": {"duration": "time", "accuracy": "length", "open_loop_deviation": "length",
-                            "max_path_deviation": "length", "final_position_error": "length",
-                            "final_heading_error": "rad"},
+                  "units": {k: unit(q, vehicle.units) for k, q in (
+                      ("duration", "time"), ("accuracy", "length"), ("open_loop_deviation", "length"),
+                      ("max_path_deviation", "length"), ("final_position_error", "length"),
+                      ("final_heading_error", "angle"))},
                   "out": str(out) if out else None, "plot": str(plot) if plot else None}
         if json_:
             typer.echo(json.dumps(report))
             return
         typer.echo(f"{problem.name}, n = {vehicle.n}" + (" (kinematic model)" if planned_on == "kinematic" else "")
-                   + f": {info['duration']:.4g} time units on {info['intervals']} "
+                   + f": {info['duration']:.4g} {spoken('time', vehicle.units)} on {info['intervals']} "
                    f"intervals ({info['iterations']} IPOPT iterations, {info['solve_s']:.2g} s); collocation error "
                    f"{info['accuracy']:.2g}, open loop the controls stray {info['open_loop_deviation']:.2g}"
                    + ("" if feas["feasible"] else "; INFEASIBLE (kept: --allow-infeasible)"))

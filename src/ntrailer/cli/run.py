@@ -154,13 +154,15 @@ def simulate(
 
                 write_figure(plot_trajectory(traj), tmp_plot, plot.suffix)
         info = summary(traj)
+        si = info["units"]["unit_system"] == "SI"  # an SI vehicle's text says s and J; a unit-free one's, nothing
         if json_:
             typer.echo(json.dumps({**info, "out": str(out) if out else None, "plot": str(plot) if plot else None}))
         else:
             typer.echo(
-                f"n = {info['n']}, t = {info['t_final']:g}, engine {info['engine']} (tol {info['tol']:.2g}): "
-                f"{info['steps']} steps in {info['wall_s']:.3g} s (+{info['compile_s']:.3g} s compile); "
-                f"energy {info['energy_initial']:.12g} -> {info['energy_final']:.12g}, "
+                f"n = {info['n']}, t = {info['t_final']:g}{' s' if si else ''}, engine {info['engine']} "
+                f"(tol {info['tol']:.2g}): {info['steps']} steps in {info['wall_s']:.3g} s (+{info['compile_s']:.3g} s "
+                f"compile); energy {info['energy_initial']:.12g} -> {info['energy_final']:.12g}"
+                f"{' J' if si else ''}, "
                 + (f"max relative error {info['max_rel_energy_error']:.2e}"
                    if info["max_rel_energy_balance_error"] is None else
                    f"energy balance E - E(0) - work: max relative error {info['max_rel_energy_balance_error']:.2e}")
@@ -175,10 +177,12 @@ def simulate(
 @app.command()
 def animate(
     run: Annotated[Path, typer.Argument(metavar="RUN.nc", help="A trajectory written by `ntrailer simulate --out` (NetCDF).")],
-    out: Annotated[Path, typer.Option("--out", help="Animation file: .gif, or .mp4 when ffmpeg is present.")] = Path("run.gif"),
+    out: Annotated[Path, typer.Option("--out", help="Animation file: .gif or .mp4 (H.264, through imageio-ffmpeg's own ffmpeg).")] = Path("run.gif"),
     follow: Annotated[bool, typer.Option("--follow/--fixed", help="Camera follows the convoy (default), or stays fixed on the whole run.")] = True,
     fps: Annotated[int, typer.Option("--fps", min=1, help="Frames per second.")] = 25,
     frames: Annotated[int, typer.Option("--frames", min=1, help="Number of frames, at most 1000 (samples picked evenly from the run).")] = 200,
+    size: Annotated[str, typer.Option("--size", metavar="WxH", help="Frame size in pixels.")] = "1280x720",
+    panel: Annotated[bool, typer.Option("--panel", help="A time-series panel beside the plane (speed, steering, shape angles) with a cursor.")] = False,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing file.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
 ) -> None:
@@ -188,11 +192,15 @@ def animate(
         from ..plot.animate import animate as render
 
         check_output(out, overwrite=overwrite, suffixes=(".gif", ".mp4"))
+        parts = size.lower().split("x")
+        if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+            raise NTrailerError(f"`size` = {size!r}: WIDTHxHEIGHT in pixels, e.g. 1280x720", field="size", value=size,
+                                allowed="WIDTHxHEIGHT")
         ds = load_trajectory(run)
         bar = ProgressBar(frames, enabled=show_progress(quiet), label="frames", delay=0.0)
         try:
-            render(ds, out, follow=follow, fps=fps, frames=frames, overwrite=overwrite,
-                   progress=lambda j, total: bar(j))
+            render(ds, out, follow=follow, fps=fps, frames=frames, size=tuple(int(p) for p in parts), panel=panel,
+                   overwrite=overwrite, progress=lambda j, total: bar(j))
         finally:
             bar.close()
         typer.echo(f"animation: {out}")
@@ -203,17 +211,21 @@ def animate(
 @app.command()
 def export(
     run: Annotated[Path, typer.Argument(metavar="RUN.nc", help="A trajectory written by `ntrailer simulate --out` (NetCDF).")],
-    to: Annotated[str, typer.Option("--to", help="The table's format: csv or json.")] = "csv",
-    out: Annotated[Optional[Path], typer.Option("--out", help="The table file. Default: beside the run, .csv or .json.")] = None,
+    to: Annotated[str, typer.Option("--to", help="The table's format: csv, json or parquet (parquet: pyarrow, "
+                                     "pip install \"ntrailer[parquet]\").")] = "csv",
+    out: Annotated[Optional[Path], typer.Option("--out", help="The table file. Default: beside the run, with the "
+                                                "format's suffix.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing file.")] = False,
 ) -> None:
     """Write a saved run as a table: one row per sample, a column per variable and body, each column's unit in its
-    name (CSV: a header row of `name [unit]`; JSON: columns, units and rows)."""
+    name (CSV: a header row of `name [unit]`; JSON: columns, units and rows; Parquet: `name [unit]` columns, each
+    unit also in the field's metadata)."""
     def body():
         from ..io import check_output, export_trajectory, load_trajectory
 
         target = out or run.with_suffix(f".{to}")
-        check_output(target, overwrite=overwrite, suffixes=(f".{to}",) if to in ("csv", "json") else (), field="out")
+        check_output(target, overwrite=overwrite, suffixes=(f".{to}",) if to in ("csv", "json", "parquet") else (),
+                     field="out")
         ds = load_trajectory(run)
         export_trajectory(ds, target, fmt=to, overwrite=overwrite)
         typer.echo(f"table: {target}")

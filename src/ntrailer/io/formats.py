@@ -17,10 +17,11 @@ from ..errors import NTrailerError, field_error
 from ..export import FORMATS, table
 from ..parsing import physical_memory
 from ..schema import REQUIRED, vehicle_of
+from .parquet import write_parquet
 from .atomic import temp_name, atomic_path, deferred_interrupts
 
 __all__ = ["export_trajectory", "save_trajectory", "load_trajectory", "vehicle_of", "write_netcdf", "write_figure",
-           "write_animation", "write_zarr", "discard_folder", "save_vehicle", "TRAJECTORY_VARIABLES",
+           "write_video", "write_zarr", "discard_folder", "save_vehicle", "TRAJECTORY_VARIABLES",
            "TRAJECTORY_MEMORY_FRACTION", "read_netcdf", "write_json"]
 
 # -- trajectories -----------------------------------------------------------------------------------
@@ -55,15 +56,16 @@ def save_trajectory(ds, path: str | os.PathLike[str], *, overwrite: bool = False
 
 
 def export_trajectory(ds, path: str | os.PathLike[str], *, fmt: str | None = None, overwrite: bool = False) -> Path:
-    """Write a Trajectory as a table (:func:`ntrailer.export.table`): CSV with a header row of ``column [unit]``, or
-    JSON ``{"columns", "units", "rows"}``; through a temporary file renamed on success.
+    """Write a Trajectory as a table (:func:`ntrailer.export.table`): CSV with a header row of ``column [unit]``,
+    JSON ``{"columns", "units", "rows"}``, or Parquet (columns named ``column [unit]``, each field's unit also in its
+    metadata, the file's unit system in the schema's); through a temporary file renamed on success.
 
     Parameters
     ----------
     ds : xarray.Dataset
     path : str or os.PathLike
-        ``.csv`` or ``.json``.
-    fmt : {"csv", "json"}, optional
+        ``.csv``, ``.json`` or ``.parquet``.
+    fmt : {"csv", "json", "parquet"}, optional
         Default: from the suffix.
     overwrite : bool
 
@@ -74,7 +76,7 @@ def export_trajectory(ds, path: str | os.PathLike[str], *, fmt: str | None = Non
     Raises
     ------
     NTrailerError
-        An unknown format.
+        An unknown format, or Parquet without pyarrow (``pip install "ntrailer[parquet]"``).
 
     Examples
     --------
@@ -88,17 +90,23 @@ def export_trajectory(ds, path: str | os.PathLike[str], *, fmt: str | None = Non
     path = Path(path)
     kind = fmt or path.suffix.lstrip(".").lower()
     if kind not in FORMATS:
-        raise NTrailerError(f"`to` = {kind!r}: one of {', '.join(FORMATS)} (parquet needs pyarrow, which ntrailer "
-                            "does not install)", field="to", value=kind, allowed=", ".join(FORMATS))
+        raise NTrailerError(f"`to` = {kind!r}: one of {', '.join(FORMATS)}", field="to", value=kind,
+                            allowed=", ".join(FORMATS))
     columns, units, rows = table(ds)
+    named = [f"{c} [{units[c]}]" if units[c] else c for c in columns]
+    if kind == "parquet":
+        with atomic_path(path, overwrite=overwrite) as tmp:
+            write_parquet(tmp, named, [units[c] for c in columns], rows, str(ds.attrs.get("unit_system", "unit-free")))
+        return path
     with atomic_path(path, overwrite=overwrite) as tmp:
         with open(tmp, "w", newline="", encoding="utf-8") as fh:
             if kind == "csv":
                 w = csv.writer(fh)
-                w.writerow([f"{c} [{units[c]}]" if units[c] else c for c in columns])
+                w.writerow(named)
                 w.writerows(rows.tolist())
             else:
-                json.dump({"columns": columns, "units": units, "rows": rows.tolist()}, fh)
+                json.dump({"columns": columns, "units": units, "rows": rows.tolist(),
+                           "unit_system": str(ds.attrs.get("unit_system", "unit-free"))}, fh)
     return path
 
 
@@ -157,31 +165,84 @@ def write_figure(fig, tmp: str | os.PathLike[str], suffix: str, *, close: bool =
         plt.close(fig)
 
 
-def write_animation(anim, tmp: str | os.PathLike[str], writer) -> None:
-    """Write a matplotlib animation to the (temporary) path ``tmp`` with ``writer``.
+def write_video(frames, tmp: str | os.PathLike[str], *, fps: int, size: tuple[int, int], kind: str) -> int:
+    """Write RGB frames to the (temporary) path ``tmp``: an MP4 (H.264, through the ffmpeg binary that the
+    imageio-ffmpeg wheel carries, or ``IMAGEIO_FFMPEG_EXE``) streamed frame by frame, or a looping GIF (Pillow; one
+    palette, taken from the first frame, for all, so that colours do not flicker).
 
     Parameters
     ----------
-    anim : matplotlib.animation.Animation
+    frames : iterable of numpy.ndarray
+        ``(height, width, 3)`` uint8 images.
     tmp : str or os.PathLike
         A temporary path.
-    writer : matplotlib.animation.AbstractMovieWriter
-        The writer (pillow for GIF, ffmpeg for MP4).
+    fps : int
+    size : (int, int)
+        Width and height in pixels (every frame's).
+    kind : {"mp4", "gif"}
+
+    Returns
+    -------
+    int
+        The frames written.
+
+    Raises
+    ------
+    NTrailerError
+        MP4 without an ffmpeg (imageio-ffmpeg missing and none on the system), or a frame of another size.
 
     Examples
     --------
     >>> import pathlib, tempfile
-    >>> import matplotlib.pyplot as plt
-    >>> from matplotlib.animation import FuncAnimation, PillowWriter
-    >>> fig = plt.figure()
-    >>> anim = FuncAnimation(fig, lambda i: [], frames=2)
+    >>> import numpy as np
     >>> target = pathlib.Path(tempfile.mkdtemp()) / "a.gif"
     >>> with atomic_path(target) as tmp:
-    ...     write_animation(anim, tmp, PillowWriter(fps=2))
+    ...     write_video([np.zeros((8, 8, 3), np.uint8)] * 2, tmp, fps=2, size=(8, 8), kind="gif")
+    2
     >>> target.read_bytes()[:3]
     b'GIF'
     """
-    anim.save(tmp, writer=writer)
+    import numpy as np
+
+    width, height = size
+
+    def checked(frame):
+        if frame.shape != (height, width, 3) or frame.dtype != np.uint8:
+            raise NTrailerError(f"a frame of shape {frame.shape} ({frame.dtype}); expected ({height}, {width}, 3) uint8")
+        return frame
+
+    count = 0
+    if kind == "mp4":
+        try:
+            import imageio_ffmpeg
+
+            imageio_ffmpeg.get_ffmpeg_exe()  # the wheel's binary, IMAGEIO_FFMPEG_EXE, or the system's
+        except (ImportError, RuntimeError):
+            raise NTrailerError("writing .mp4 needs ffmpeg: pip install imageio-ffmpeg (a dependency of ntrailer), "
+                                "or write a .gif") from None
+        writer = imageio_ffmpeg.write_frames(str(tmp), (width, height), fps=fps, codec="libx264", quality=7,
+                                             pix_fmt_in="rgb24", pix_fmt_out="yuv420p", macro_block_size=2,
+                                             ffmpeg_log_level="error", output_params=["-f", "mp4"])
+        writer.send(None)  # starts ffmpeg
+        try:
+            for frame in frames:
+                writer.send(np.ascontiguousarray(checked(frame)))
+                count += 1
+        finally:
+            writer.close()
+        return count
+    from PIL import Image
+
+    images, palette = [], None
+    for frame in frames:
+        im = Image.fromarray(checked(frame), "RGB")
+        if palette is None:
+            palette = im.quantize(colors=255, method=Image.Quantize.MEDIANCUT)
+        images.append(im.quantize(palette=palette, dither=Image.Dither.NONE))
+        count += 1
+    if images:
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=1000 / fps, loop=0)
+    return count
 
 
 def write_zarr(ds, store: str | os.PathLike[str], **options) -> None:

@@ -33,6 +33,7 @@ from ..parsing import moderate
 from ..registry import load
 from ..schema import inputs_of, vehicle_of
 from ..simulation import simulate, time_grid
+from ..units import netcdf_attrs, system_of
 from .closed_loop import Loop
 from .feedback import linearisation
 from .sampled import sampled_run
@@ -429,10 +430,11 @@ def _add_loop(run, loop: Loop, n: int) -> None:
     called at the run's end)."""
     rec = loop.record()
     seen, asked = (np.concatenate([a, a[-1:]]) if len(a) else a for a in (rec["seen"], rec["asked"]))
-    units = {"x": "length", "y": "length", "theta": "rad"}
+    system = system_of(run)
+    quantity = {"x": "length", "y": "length", "theta": "angle"}
     for name, col in (("x", n + 2), ("y", n + 3), ("theta", n + 4)):
         run[f"seen_{name}"] = (("time",), seen[:, col], {"long_name": f"B0's {name} as the sensors report it",
-                                                          "units": units[name]})
+                                                          **netcdf_attrs(quantity[name], system)})
     if n:
         run["seen_alpha"] = (("time", "trailer"), seen[:, 2 : 2 + n], {"long_name": "the articulation angles as the "
                                                                      "sensors report them", "units": "rad"})
@@ -440,9 +442,11 @@ def _add_loop(run, loop: Loop, n: int) -> None:
         dev = rec["deviation"]
         run["alpha_deviation"] = (("time", "trailer"), np.concatenate([dev, dev[-1:]]) if len(dev) else dev, {
             "long_name": "the estimator's standard deviation of each articulation angle", "units": "rad"})
-    run["commanded_force"] = (("time",), asked[:, 0], {"long_name": "the traction the controller asked for"})
-    run["commanded_second"] = (("time",), asked[:, 1], {"long_name": "the steering rate (or yaw torque) the "
-                                                         "controller asked for"})
+    run["commanded_force"] = (("time",), asked[:, 0], {"long_name": "the traction the controller asked for",
+                                                       **netcdf_attrs("force", system)})
+    run["commanded_second"] = (("time",), asked[:, 1], {
+        "long_name": "the steering rate (or yaw torque) the controller asked for",
+        **netcdf_attrs("angular_rate" if "wheelbase" in run.attrs else "torque", system)})
     s, (a, b) = loop.sensors, loop.actuators
     run.attrs["loop"] = json.dumps({"period": loop.period, "sensors": dataclasses.asdict(s),
                                     "traction": dataclasses.asdict(a), "steering": dataclasses.asdict(b)})
@@ -589,7 +593,7 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         return float(np.sqrt(np.min(np.sum((P[:-1] + s[:, None] * d - q) ** 2, axis=1))))
     dev = np.array([distance(q) for q in Q])
     run["path_deviation"] = (("time",), dev, {"long_name": "distance of the last axle from the plan's path",
-                                              "units": "length"})
+                                              **netcdf_attrs("length", system_of(run))})
     end = float(ds.heading.values[-1, -1])
     run.attrs.update(max_path_deviation=float(dev.max()), final_position_error=float(np.hypot(*(Q[-1] - P[-1]))),
                      final_heading_error=float(abs((run.heading.values[-1, -1] - end + math.pi) % (2 * math.pi)

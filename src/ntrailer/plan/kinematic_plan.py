@@ -82,8 +82,8 @@ def plan_trajectory(vehicle: Vehicle, times: np.ndarray, rows: np.ndarray, contr
         ds = trajectory(vehicle, times, states, attrs, steer_rate=controls[:, 1])
     else:
         ds = trajectory(vehicle, times, states, attrs)
-        ds["yaw_acceleration"] = variable("yaw_acceleration", controls[:, 1])
-    ds["acceleration"] = variable("acceleration", controls[:, 0])
+        ds["yaw_acceleration"] = variable("yaw_acceleration", controls[:, 1], vehicle.units)
+    ds["acceleration"] = variable("acceleration", controls[:, 0], vehicle.units)
     return ds
 
 

@@ -22,6 +22,7 @@ from ..bodies import footprint_corners
 from ..errors import NTrailerError, field_error
 from ..parsing import moderate
 from ..records import Record
+from ..units import unit
 from ..vehicle import MAX_N
 
 __all__ = ["Limits", "Feasibility", "JACKKNIFE_MARGIN", "check_limits", "refuse", "UNITS", "clearances",
@@ -30,9 +31,9 @@ __all__ = ["Limits", "Feasibility", "JACKKNIFE_MARGIN", "check_limits", "refuse"
 #: Radians from pi/2 that every ``|alpha_k|`` keeps by default: the jack-knife limit.
 JACKKNIFE_MARGIN = 0.2
 
-#: The units of each limit (the model is unit-free: SI inputs make them rad, rad/s, N, m/s).
-UNITS = {"jackknife": "rad", "steer": "rad", "steer_rate": "rad / time", "force": "mass length / time^2",
-         "speed": "length / time", "clearance": "length"}
+#: The quantity of each limit (a key of :data:`ntrailer.units.QUANTITIES`: its unit follows the vehicle's system).
+UNITS = {"jackknife": "angle", "steer": "angle", "steer_rate": "angular_rate", "force": "force",
+         "speed": "speed", "clearance": "length"}
 #: Between two saved samples of a plan, footprints are checked at this many instants (poses interpolated linearly):
 #: walls are kept at every instant, not only at the samples.
 CLEARANCE_REFINE = 4
@@ -224,7 +225,7 @@ def check_limits(vehicle, out: dict[str, np.ndarray], limits: Limits | None = No
         body = int(body_of(k) if body_of else 0)
         rows[name] = {"worst": float(values[j, k]), "limit": float(lim[k]), "margin": float(lim[k] - values[j, k]),
                       "time": float(t[j]), "x": float(P[j, body, 0]), "y": float(P[j, body, 1]), "body": body,
-                      "units": UNITS[name]}
+                      "units": unit(UNITS[name], vehicle.units)}
 
     if vehicle.n:
         add("jackknife", out["alpha"], 0.5 * math.pi - limits.jackknife, lambda k: k + 1)
@@ -241,7 +242,7 @@ def check_limits(vehicle, out: dict[str, np.ndarray], limits: Limits | None = No
         keep = float(out.get("clearance", limits.clearance))
         rows["clearance"] = {"worst": c["clearance"], "limit": keep, "margin": c["clearance"] - keep, "time": c["time"],
                              "x": c["x"], "y": c["y"], "body": c["body"], "obstacle": c["obstacle"],
-                             "units": UNITS["clearance"]}
+                             "units": unit(UNITS["clearance"], vehicle.units)}
     if not rows:
         return Feasibility(True, {}, None)
     binding = min(rows, key=lambda k: rows[k]["margin"] / max(abs(rows[k]["limit"]), 1e-300))

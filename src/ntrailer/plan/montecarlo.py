@@ -25,6 +25,7 @@ from ..errors import NTrailerError, field_error
 from ..parsing import integer, moderate
 from ..records import Record
 from ..sweep.runner import check_scheduler, dask_client
+from ..units import netcdf_attrs, system_of
 from .closed_loop import JOINTS, MAX_DELAY, Actuator, Sensors
 from .following import follow
 from .limits import JACKKNIFE_MARGIN
@@ -263,5 +264,9 @@ def montecarlo(ds, runs: int = 100, *, spread: Spread | None = None, seed: int =
                      failures=int((table["failed"] != "").sum()),
                      worst_path_deviation=float(np.nanmax(dev)) if np.isfinite(dev).any() else float("nan"),
                      tolerance=json.dumps(list(tol)), spread=json.dumps(asdict(spread)), seed=seed,
-                     mu=-1.0 if mu is None else float(mu))
+                     mu=-1.0 if mu is None else float(mu), unit_system=system_of(ds))
+    for name, quantity in (("final_position_error", "length"), ("max_path_deviation", "length"),
+                           ("final_heading_error", "angle"), ("max_abs_alpha", "angle")):
+        if name in out:
+            out[name].attrs.update(netcdf_attrs(quantity, system_of(ds)))
     return out

@@ -26,6 +26,7 @@ from .. import mechanics
 from ..applied import Constant, Inputs, drag_force_arrays
 from ..schema import inputs_of, trajectory, vehicle_of
 from ..simulation import time_grid
+from ..units import system_of, unit
 from ..model import model
 from ..vehicle import Vehicle
 
@@ -490,9 +491,10 @@ def summarize(ds, replayed=None) -> PlanSummary:
         feasible=bool(feas["feasible"]) if feas else None, limits=feas.get("limits"), binding=feas.get("binding"),
         steered=steered, max_abs_steer=float(np.max(np.abs(ds.steer))) if steered else None,
         max_abs_steer_rate=float(np.max(np.abs(ds.steer_rate))) if steered else None,
-        units={"path_length": "length", "duration": "time", "max_abs_force": "mass length / time^2",
-               "max_abs_torque": "mass length^2 / time^2", "max_abs_alpha": "rad", "max_deviation": "length",
-               "max_abs_steer": "rad", "max_abs_steer_rate": "rad / time", "max_abs_acceleration": "length / time^2"})
+        units={k: unit(q, system_of(ds)) for k, q in (
+            ("path_length", "length"), ("duration", "time"), ("max_abs_force", "force"), ("max_abs_torque", "torque"),
+            ("max_abs_alpha", "angle"), ("max_deviation", "length"), ("max_abs_steer", "angle"),
+            ("max_abs_steer_rate", "angular_rate"), ("max_abs_acceleration", "acceleration"))})
 
 
 def _largest(ds, name: str) -> float | None:

@@ -8,6 +8,7 @@ import json
 import numpy as np
 
 from . import common  # noqa: F401  (the headless backend)
+from ..units import axis, system_of
 
 __all__ = ["plot_montecarlo"]
 
@@ -43,13 +44,14 @@ def plot_montecarlo(mc):
     a1.scatter(x[ok], y[ok], s=10, color="C2", label="succeeded")
     a1.scatter(x[~ok], y[~ok], s=14, color="C3", marker="x", label="failed")
     a1.add_patch(plt.Rectangle((0, 0), d, h, fill=False, ls="--", color="0.3"))
-    a1.set_xlabel("the last axle's final distance from the goal (length units; m for SI vehicles)")
+    system = system_of(mc)
+    a1.set_xlabel(axis("the last axle's final distance from the goal", "length", system))
     a1.set_ylabel("its final heading error (rad)")
     a1.set_title(f"{mc.attrs['runs']} runs: {mc.attrs['success_rate']:.1%} within {d:g} and {h:g} rad", fontsize=10)
     a1.legend(fontsize=8)
     dev = mc.max_path_deviation.values
     dev = dev[np.isfinite(dev)]
     a2.hist(dev, bins=max(5, min(40, len(dev) // 3 or 1)), color="C0")
-    a2.set_xlabel("the last axle's largest distance from the plan's path (length units)")
+    a2.set_xlabel(axis("the last axle's largest distance from the plan's path", "length", system))
     a2.set_ylabel("runs")
     return fig

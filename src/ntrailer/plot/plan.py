@@ -10,8 +10,10 @@ import xarray as xr
 from . import common  # noqa: F401  (selects the headless backend)
 from ..bodies import footprint_polygons
 from ..schema import vehicle_of
+from ..units import axis, spoken, system_of
 
 __all__ = ["plot_plan", "plot_scene"]
+
 
 
 def plot_plan(ds: xr.Dataset, replayed: xr.Dataset | None = None, *, snapshots: int = 7):
@@ -80,35 +82,36 @@ def plot_plan(ds: xr.Dataset, replayed: xr.Dataset | None = None, *, snapshots: 
                 label=f"B{n}'s axle, replayed")
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
-    ax.set_xlabel("x (length units; m for SI vehicles)")
-    ax.set_ylabel("y (length units)")
+    system = system_of(ds)
+    ax.set_xlabel(axis("x", "length", system))
+    ax.set_ylabel(axis("y", "length", system))
     desc = info["path"].get("maneuver") or ("waypoints" if "waypoints" in info["path"] else "curve")
-    ax.set_title(f"n = {n}: {desc}, {info['direction']}: the last axle travels {info['length']:.4g} length units "
-                 f"in {info['duration']:.4g} time units")
+    ax.set_title(f"n = {n}: {desc}, {info['direction']}: the last axle travels {info['length']:.4g} "
+                 f"{spoken('length', system)} in {info['duration']:.4g} {spoken('time', system)}")
     ax.legend(fontsize=7, loc="best", ncol=2)
 
     a1 = fig.add_subplot(grid[2, 0])
     a1.plot(t, ds.force, lw=1.2, color="C0")
     a1.axhline(0, color="0.7", lw=0.6)
-    a1.set_ylabel("traction F\n(mass·length/time²)", fontsize=8)
+    a1.set_ylabel(axis("traction F\n", "force", system), fontsize=8)
     a1.tick_params(labelbottom=False)
     a2 = fig.add_subplot(grid[3, 0], sharex=a1)
     if "steer_rate" in ds and v.steered:
         a2.plot(t, ds.steer_rate, lw=1.2, color="C1")
-        a2.set_ylabel("steering rate\n(rad/time)", fontsize=8)
+        a2.set_ylabel(axis("steering rate\n", "angular_rate", system), fontsize=8)
     else:
         a2.plot(t, ds.torque, lw=1.2, color="C1")
-        a2.set_ylabel("yaw torque τ\n(mass·length²/time²)", fontsize=8)
+        a2.set_ylabel(axis("yaw torque τ\n", "torque", system), fontsize=8)
     a2.axhline(0, color="0.7", lw=0.6)
     if replayed is not None:
         a2.tick_params(labelbottom=False)
         a3 = fig.add_subplot(grid[4, 0], sharex=a1)
         dev = np.maximum(replayed.deviation.values, 1e-17)
         a3.semilogy(replayed.time, dev, lw=1.1, color="C3")
-        a3.set_ylabel("replayed last axle\nfrom its plan (length)", fontsize=8)
-        a3.set_xlabel("t (time units)")
+        a3.set_ylabel(axis("replayed last axle\nfrom its plan", "length", system), fontsize=8)
+        a3.set_xlabel(axis("t", "time", system))
     else:
-        a2.set_xlabel("t (time units)")
+        a2.set_xlabel(axis("t", "time", system))
     return fig
 
 
@@ -231,9 +234,10 @@ def plot_scene(ds: xr.Dataset, *, snapshots: int = 8):
     ax.plot([gx], [gy], "o", color="C3", label="goal (last axle)")
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
-    ax.set_xlabel("x (length units; m for SI vehicles)")
-    ax.set_ylabel("y")
-    ax.set_title(f"{scene['name']}: {info['duration']:.3g} time units, {len(idx)} snapshots (lighter: earlier)")
+    system = system_of(ds)
+    ax.set_xlabel(axis("x", "length", system))
+    ax.set_ylabel(axis("y", "length", system))
+    ax.set_title(f"{scene['name']}: {info['duration']:.3g} {spoken('time', system)}, {len(idx)} snapshots (lighter: earlier)")
     ax.legend(fontsize=8, loc="best")
     t = ds.time.values
     a = fig.add_subplot(grid[0, 1])
@@ -242,7 +246,7 @@ def plot_scene(ds: xr.Dataset, *, snapshots: int = 8):
     if Fmax is not None:
         a.axhline(Fmax, color="C3", ls=":", lw=1)
         a.axhline(-Fmax, color="C3", ls=":", lw=1)
-    a.set_ylabel("traction F")
+    a.set_ylabel(axis("traction F", "force", system))
     a.tick_params(labelbottom=False)
     a = fig.add_subplot(grid[1, 1])
     if "steer" in ds:
@@ -252,7 +256,7 @@ def plot_scene(ds: xr.Dataset, *, snapshots: int = 8):
         a.set_ylabel("steering δ (rad)")
     else:
         a.plot(t, ds.torque, color="C1")
-        a.set_ylabel("torque τ")
+        a.set_ylabel(axis("torque τ", "torque", system))
     a.tick_params(labelbottom=False)
     a = fig.add_subplot(grid[2, 1])
     for k in range(v.n):
@@ -263,7 +267,7 @@ def plot_scene(ds: xr.Dataset, *, snapshots: int = 8):
         a.axhline(-limit, color="C3", ls=":", lw=1)
         a.legend(fontsize=7)
     a.set_ylabel("α (rad)")
-    a.set_xlabel("time")
+    a.set_xlabel(axis("time", "time", system))
     fig.suptitle(f"optimal plan: {info['intervals']} intervals, {info['iterations']} IPOPT iterations in "
                  f"{info['solve_s']:.2g} s, collocation error {info['accuracy']:.2g}", fontsize=9)
     return fig

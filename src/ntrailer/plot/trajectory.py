@@ -7,6 +7,7 @@ import xarray as xr
 
 from . import common  # noqa: F401  (selects the headless backend)
 from ..schema import vehicle_of
+from ..units import axis, system_of
 from ..bodies import footprint_polygons
 
 __all__ = ["plot_trajectory"]
@@ -63,14 +64,15 @@ def plot_trajectory(ds: xr.Dataset, *, snapshots: int = 6):
         ax.plot(xs, ys, "-", color="k", lw=0.6, alpha=0.6)  # axle to axle, through the hitches
         ax.plot([], [], "s", color=col, ms=7, label=f"t = {t[i]:.3g}")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x (length units)")
-    ax.set_ylabel("y (length units)")
+    system = system_of(ds)
+    ax.set_xlabel(axis("x", "length", system))
+    ax.set_ylabel(axis("y", "length", system))
     ax.set_title(f"n = {n}: path of B0 and snapshots of the convoy")
     ax.legend(fontsize=8, loc="best")
 
     series = [
-        ("u", ds.u, "u (length/time)"),
-        ("steer", ds.steer, "steering δ (rad)") if v.steered else ("omega", ds.omega, "ω (rad/time)"),
+        ("u", ds.u, axis("u", "speed", system)),
+        ("steer", ds.steer, "steering δ (rad)") if v.steered else ("omega", ds.omega, axis("ω", "angular_rate", system)),
     ]
     for row, (_, da, label) in enumerate(series):
         a_ = fig.add_subplot(grid[row, 1])
@@ -91,11 +93,11 @@ def plot_trajectory(ds: xr.Dataset, *, snapshots: int = 6):
         a_.plot(t, ds.work.values, lw=1, ls="--", color="k", label="work")
         err = np.max(np.abs(E - E[0] - ds.work.values)) / max(np.max(np.abs(E)), 1e-300)
         a_.legend(fontsize=7, title=f"max |E − E(0) − work| / max E = {err:.1e}", title_fontsize=7)
-        a_.set_ylabel("energy")
+        a_.set_ylabel(axis("energy", "energy", system))
     else:
         a_.plot(t, E / E[0] - 1 if E[0] else E - E[0], lw=1, color="C3")
         a_.set_ylabel("E/E(0) − 1")
-    a_.set_xlabel("time (time units; s for SI vehicles)")
+    a_.set_xlabel(axis("time", "time", system))
     how = {"heyoka": "heyoka's Taylor method", "scipy": "scipy's DOP853", "jax": "diffrax's Dopri8 (JAX)"}.get(
         str(ds.attrs.get("engine")), str(ds.attrs.get("engine")))
     fig.suptitle(f"integrated by {how}, tolerance {float(ds.attrs['tol']):.2g} per step", fontsize=9)
