@@ -113,7 +113,7 @@ def test_without_a_path_it_returns_an_animation_a_notebook_displays(traj):
 
 def test_cli_animate(traj, tmp_path):
     save(traj, tmp_path / "run.nc")
-    res = CliRunner().invoke(app, ["animate", str(tmp_path / "run.nc"), "--out", str(tmp_path / "a.gif"), "--frames", "8"])
+    res = CliRunner().invoke(app, ["animate", str(tmp_path / "run.nc"), "--plot", str(tmp_path / "a.gif"), "--frames", "8"])
     assert res.exit_code == 0, res.output
     with Image.open(tmp_path / "a.gif") as im:
         assert im.n_frames == 8

@@ -128,17 +128,17 @@ def test_cli_circles_json_and_figure(tmp_path):
     from ntrailer.cli import app
 
     runner = CliRunner()
-    res = runner.invoke(app, ["circles", "--n", "2", "--u0", "2", "--omega0", "0.5", "--json"])
+    res = runner.invoke(app, ["circles", "--n", "2", "--u", "2", "--omega", "0.5", "--json"])
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert out["exists"] and len(out["circles"]) == 4
     assert {"cos_sign", "alpha", "radius", "eigenvalues", "stability"} <= set(out["circles"][0])
-    res = runner.invoke(app, ["circles", "--n", "3", "--u0", "0.5", "--omega0", "1", "--json"])
+    res = runner.invoke(app, ["circles", "--n", "3", "--u", "0.5", "--omega", "1", "--json"])
     out = json.loads(res.stdout)
     assert not out["exists"] and out["min_speed"] == pytest.approx(math.sqrt(3) * 1.0)
-    res = runner.invoke(app, ["circles", "--a", "0.2", "--u0", "2", "--omega0", "0.5"])
+    res = runner.invoke(app, ["circles", "--a", "0.2", "--u", "2", "--omega", "0.5"])
     assert res.exit_code == 2 and "`a` must be 0" in res.output
     fig = tmp_path / "c.png"
-    res = runner.invoke(app, ["circles", "--u0", "2", "--omega0", "1", "--figure", str(fig)])
+    res = runner.invoke(app, ["circles", "--u", "2", "--omega", "1", "--plot", str(fig)])
     assert res.exit_code == 0 and fig.read_bytes()[:4] == b"\x89PNG"
     assert res.output.splitlines()[-1] == f"figure: {fig}"  # the line every command that draws prints

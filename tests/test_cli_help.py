@@ -23,11 +23,12 @@ def test_help_describes_every_option_and_keeps_every_bracket(name):
     text = " ".join(res.output.split())
     assert cmd.help and cmd.help.strip(), f"{name} has no description"
     for p in cmd.params:
-        if p.param_type_name != "option" or p.name == "help":
+        if p.param_type_name != "option" or p.name == "help" or p.hidden:  # hidden: an old name, kept for a release
             continue
         assert p.help and p.help.strip(), f"{name} {p.opts[0]} has no help"
         if not p.is_flag and not p.required and p.default is None:
-            assert "Default:" in p.help, f"{name} {p.opts[0]}: say what happens without it ('Default: ...')"
+            assert "Default:" in p.help or p.help.endswith("Required."), \
+                f"{name} {p.opts[0]}: say what happens without it ('Default: ...', or that it is required)"
         elif not p.is_flag and not p.required:
             assert "[default:" in text.split(p.opts[0], 1)[1][:400], f"{name} {p.opts[0]}: default not shown"
     for source in [cmd.help] + [p.help for p in cmd.params if p.param_type_name == "option" and p.help]:
@@ -152,3 +153,62 @@ def test_help_at_80_columns_never_splits_a_word_at_its_hyphen(name):
     assert all(len(line.split()) <= 2 for line in wide), wide  # only an option and its choices, unbreakable
     split = [line for line in out.splitlines() if re.search(r"[A-Za-z]-$", line)]
     assert not split, split  # e.g. "--axle-" at a line's end and "drag" on the next
+
+
+# -- one vocabulary (the first ten minutes): the same flag for the same thing in every command ----------------------
+
+#: The commands that draw a picture: each names its file (or folder) --plot.
+DRAWING = ("simulate", "plan", "montecarlo", "circles", "nonholonomy", "animate", "plot-sweep", "figures")
+#: The commands that take a vehicle: each states its built-in one in one line at the top of its help.
+WITH_VEHICLE = ("simulate", "plan", "equilibria", "circles", "one-trailer")
+
+
+def _sections(text: str) -> dict[str, list[str]]:
+    """A help text's sections (``Heading:`` lines) and the flags listed under each."""
+    out, current = {}, None
+    for line in text.splitlines():
+        if re.match(r"^[A-Z][A-Za-z ]+:$", line):
+            current = out.setdefault(line[:-1], [])
+        elif current is not None and line.startswith("  -"):
+            current.append(line.split()[0])
+    return out
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_every_option_sits_in_a_named_group_and_says_its_default_once(name):
+    res = runner.invoke(app, [name, "--help"])
+    sections = _sections(res.output)
+    assert sections.get("Options") == ["--help"], f"{name}: options outside the groups: {sections.get('Options')}"
+    for p in COMMANDS[name].params:
+        if p.param_type_name == "option" and not p.hidden and p.help:
+            shown = p.show_default is not False and not p.is_flag and p.default is not None and not p.required
+            assert not (shown and "Default:" in p.help), f"{name} {p.opts[0]}: its default said twice"
+
+
+@pytest.mark.parametrize("name", DRAWING)
+def test_every_drawing_command_names_its_picture_plot(name):
+    visible = {o for p in COMMANDS[name].params if p.param_type_name == "option" and not p.hidden for o in p.opts}
+    assert "--plot" in visible and "--figure" not in visible, name
+    if name in ("animate", "plot-sweep", "figures"):  # the picture is all they write: no --out beside --plot
+        assert "--out" not in visible, name
+
+
+def test_one_name_for_each_initial_quantity_and_the_old_names_still_work_with_a_warning(tmp_path):
+    for name, cmd in COMMANDS.items():
+        visible = {o for p in cmd.params if p.param_type_name == "option" and not p.hidden for o in p.opts}
+        assert not visible & {"--u0", "--omega0", "--figure"}, name
+    new = runner.invoke(app, ["circles", "--u", "2", "--omega", "0.5", "--plot", str(tmp_path / "c.png")])
+    old = runner.invoke(app, ["circles", "--u0", "2", "--omega0", "0.5", "--figure", str(tmp_path / "o.png")])
+    assert new.exit_code == old.exit_code == 0, old.output
+    assert new.stdout == old.stdout.replace("o.png", "c.png")
+    assert old.stderr.count("warning:") == 3 and "--figure is now --plot" in old.stderr
+    both = runner.invoke(app, ["circles", "--u", "2", "--u0", "2", "--omega", "0.5"])
+    assert both.exit_code == 2 and "--u0 is the old name of --u" in both.output
+    missing = runner.invoke(app, ["one-trailer", "--energy", "1"])
+    assert missing.exit_code == 2 and "missing option --omega" in missing.output
+
+
+@pytest.mark.parametrize("name", WITH_VEHICLE)
+def test_each_command_states_its_built_in_vehicle_at_the_top_of_its_help(name):
+    paragraphs = [" ".join(p.split()) for p in COMMANDS[name].help.split("\n\n")]
+    assert paragraphs[1].startswith("Built-in vehicle:"), (name, paragraphs[1][:80])

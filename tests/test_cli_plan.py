@@ -31,7 +31,7 @@ def test_lane_change_to_file_figure_and_replay(tmp_path):
         assert float(np.max(np.abs(ds.force))) == pytest.approx(info["max_abs_force"])
         assert float(ds.axle_y[-1, -1]) == pytest.approx(3.0, abs=1e-10)
     anim = tmp_path / "plan.gif"
-    res = runner.invoke(app, ["animate", str(out), "--out", str(anim), "--frames", "5", "--quiet"])
+    res = runner.invoke(app, ["animate", str(out), "--plot", str(anim), "--frames", "5", "--quiet"])
     assert res.exit_code == 0, res.output and anim.exists()
 
 

@@ -256,7 +256,7 @@ def test_cli_sweep_and_plot(tmp_path):
     assert json.loads(res.stdout)["computed"] == len(load_sweep(f).blocks)
     res = runner.invoke(app, ["sweep", str(f), "--out", str(tmp_path / "s.zarr"), "--json", "--quiet"])
     assert json.loads(res.stdout)["computed"] == 0
-    res = runner.invoke(app, ["plot-sweep", str(tmp_path / "s.zarr"), "--out", str(tmp_path / "m.png")])
+    res = runner.invoke(app, ["plot-sweep", str(tmp_path / "s.zarr"), "--plot", str(tmp_path / "m.png")])
     assert res.exit_code == 0, res.output
     assert (tmp_path / "m.png").read_bytes()[:4] == b"\x89PNG"
     res = runner.invoke(app, ["plot-sweep", str(tmp_path / "nope.zarr")])

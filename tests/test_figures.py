@@ -66,11 +66,11 @@ def test_fig_3_7c_tends_to_the_limit_circles():
 
 @pytest.mark.slow
 def test_cli_figures_writes_every_figure(tmp_path):
-    res = CliRunner().invoke(app, ["figures", "--out", str(tmp_path), "--pdf", "--quiet"])
+    res = CliRunner().invoke(app, ["figures", "--plot", str(tmp_path), "--pdf", "--quiet"])
     assert res.exit_code == 0, res.output
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == sorted([f"{n}.png" for n in thesis.FIGURES] + [f"{n}.pdf" for n in thesis.FIGURES])
-    res = CliRunner().invoke(app, ["figures", "--out", str(tmp_path), "--quiet"])
+    res = CliRunner().invoke(app, ["figures", "--plot", str(tmp_path), "--quiet"])
     assert res.exit_code == 2 and "--overwrite" in res.output
 
 
@@ -94,10 +94,10 @@ def test_nonholonomy_figure_is_drawn_for_the_given_n_and_alpha(tmp_path):
     _, other = plot_degree_map(4, [0.3, 0.2, 0.3, 0.1], samples=16)
     assert (other["degree"] != D).any(), "alpha_3 = pi/2 must change the map for n = 4"
     out = tmp_path / "deg.png"
-    res = CliRunner().invoke(app, ["nonholonomy", "--n", "4", "--alpha", "0.3,0.2,pi/2,0.1", "--figure", str(out)])
+    res = CliRunner().invoke(app, ["nonholonomy", "--n", "4", "--alpha", "0.3,0.2,pi/2,0.1", "--plot", str(out)])
     assert res.exit_code == 0, res.output
     before = out.read_bytes()
-    res = CliRunner().invoke(app, ["nonholonomy", "--n", "4", "--alpha", "0.3,0.2,0.3,0.1", "--figure", str(out)])
+    res = CliRunner().invoke(app, ["nonholonomy", "--n", "4", "--alpha", "0.3,0.2,0.3,0.1", "--plot", str(out)])
     assert res.exit_code == 2 and "--overwrite" in res.output and out.read_bytes() == before
-    res = CliRunner().invoke(app, ["nonholonomy", "--n", "1", "--alpha", "0.3", "--figure", str(tmp_path / "x.png")])
+    res = CliRunner().invoke(app, ["nonholonomy", "--n", "1", "--alpha", "0.3", "--plot", str(tmp_path / "x.png")])
     assert res.exit_code == 2 and "n >= 2" in res.output

@@ -93,7 +93,7 @@ def test_cli_nonholonomy(tmp_path):
     res = runner.invoke(app, ["nonholonomy", "--n", "3", "--alpha", "1,2", "--json"])
     assert res.exit_code == 2 and "`alpha`" in res.output
     fig = tmp_path / "deg.png"
-    res = runner.invoke(app, ["nonholonomy", "--n", "2", "--alpha", "0,0", "--figure", str(fig)])
+    res = runner.invoke(app, ["nonholonomy", "--n", "2", "--alpha", "0,0", "--plot", str(fig)])
     assert res.exit_code == 0 and fig.read_bytes()[:4] == b"\x89PNG"
     assert res.output.splitlines()[-1] == f"figure: {fig}"  # the line every command that draws prints
 

@@ -138,21 +138,21 @@ def test_bad_input_and_warning():
 
 def test_cli_one_trailer():
     runner = CliRunner()
-    res = runner.invoke(app, ["one-trailer", "--energy", "0.6", "--omega0", "1", "--json"])
+    res = runner.invoke(app, ["one-trailer", "--energy", "0.6", "--omega", "1", "--json"])
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     for key in ("E_c", "regime", "period", "rotation_number", "delta_theta", "delta_xy", "motion", "annulus",
                 "alpha_eq", "u_eq", "limit_radius"):
         assert key in out
     assert out["regime"] == "periodic" and out["alpha_eq"] is None
-    res = runner.invoke(app, ["one-trailer", "--n", "2", "--energy", "1", "--omega0", "1"])
+    res = runner.invoke(app, ["one-trailer", "--n", "2", "--energy", "1", "--omega", "1"])
     assert res.exit_code == 2 and "No such option: --n" in res.output  # it offers only what it honours
     import tempfile
     from pathlib import Path
 
     cfg = Path(tempfile.mkdtemp()) / "two.toml"
     cfg.write_text("[vehicle]\nn = 2\nM = 1.0\nJ0 = 0.5\na = 0.0\nm = 1.0\nJ = 0.2\nell = 1.0\n")
-    res = runner.invoke(app, ["one-trailer", "--config", str(cfg), "--energy", "1", "--omega0", "1"])
+    res = runner.invoke(app, ["one-trailer", "--config", str(cfg), "--energy", "1", "--omega", "1"])
     assert res.exit_code == 2 and "`n` must be 1" in res.output
 
 

@@ -284,7 +284,7 @@ def test_figures_refuse_before_drawing_when_one_exists(tmp_path):
     d = tmp_path / "figs"
     d.mkdir()
     (d / "fig_3_5.png").write_text("mine")
-    one_error_line(cli("figures", "--out", d, "--quiet"), "fig_3_5.png", "exists")
+    one_error_line(cli("figures", "--plot", d, "--quiet"), "fig_3_5.png", "exists")
     assert os.listdir(d) == ["fig_3_5.png"] and (d / "fig_3_5.png").read_text() == "mine"
 
 
@@ -389,7 +389,7 @@ def test_animate_bad_input(tmp_path, case):
     make, needle = ANIMATE_BAD[case]
     src = make(tmp_path)
     before = sorted(os.listdir(tmp_path))
-    one_error_line(cli("animate", src, "--out", tmp_path / "a.gif", "--quiet"), needle)
+    one_error_line(cli("animate", src, "--plot", tmp_path / "a.gif", "--quiet"), needle)
     assert sorted(os.listdir(tmp_path)) == before
 
 
@@ -566,12 +566,12 @@ def test_a_store_whose_metadata_declare_a_huge_array_is_refused_before_it_is_ope
                     'stop = 0.8, num = 2 }\n[sweep]\nobservables = ["energy_error"]\n')
     store = tmp_path / "r.zarr"
     assert cli("sweep", spec, "--out", store, "--scheduler", "synchronous", "--quiet").exit_code == 0
-    assert cli("plot-sweep", store, "--out", tmp_path / "ok.png").exit_code == 0
+    assert cli("plot-sweep", store, "--plot", tmp_path / "ok.png").exit_code == 0
     meta = store / "omega" / "zarr.json"  # the index coordinate: opening the store would load it
     info = json.loads(meta.read_text())
     info["shape"] = [10**12]
     meta.write_text(json.dumps(info))
-    res = cli("plot-sweep", store, "--out", tmp_path / "big.png")
+    res = cli("plot-sweep", store, "--plot", tmp_path / "big.png")
     one_error_line(res, "declares an array `omega` of shape [1000000000000]", "the limit is")
     assert not (tmp_path / "big.png").exists()
 

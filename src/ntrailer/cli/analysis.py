@@ -10,7 +10,7 @@ import typer
 
 from ..errors import NTrailerError
 from .common import (Form, Json, ProgressBar, VehicleConfig, VehicleOptions, fmt_values, vehicle_from,
-                     app, parse_floats, run_guarded, show_progress, value_of)
+                     app, parse_floats, renamed, run_guarded, show_progress, value_of)
 
 #: the vehicle flags of each command, with its built-in vehicle's values in --help
 DEMO, CIRCLES, ONE = VehicleOptions("demo"), VehicleOptions("circles"), VehicleOptions("one-trailer")
@@ -27,13 +27,15 @@ def equilibria(
 ) -> None:
     """The 2^(n+1) equilibria on an energy level [3.28], their eigenvalues and kind (spec §6).
 
+    Built-in vehicle: simulate's, n = 3, M = 2, J0 = 0.6, a = 0.4, m = 1, J = 0.2, ell = 1 (--config and the vehicle
+    flags change it).
+
     Eigenvalues come from the closed form and from a complex-step Jacobian of the torus field
     [3.26]-[3.27], which must agree. a > 0: one stable node (forward, unfolded), one unstable node
     (reversing), the rest saddles. a < 0: both physical equilibria are saddles; the nodes are
     folded (sigma_1 = -1). a = 0: omega is conserved, lambda_0 = 0: all are non-hyperbolic, lying
     on families of circles (see `ntrailer circles`). All 2^(n+1) are listed up to n = 12; beyond,
-    use --physical-only or --stream. The built-in vehicle is simulate's: n = 3, M = 2, J0 = 0.6,
-    a = 0.4, m = 1, J = 0.2, ell = 1. A general convoy (per-body [vehicle] in --config, spec §11)
+    use --physical-only or --stream. A general convoy (per-body [vehicle] in --config, spec §11)
     has the same straight-line equilibria; its eigenvalues come from the general field's Jacobian,
     in closed form when the hitches are on the axles and the trailers' centres of mass on theirs.
     """
@@ -77,19 +79,24 @@ def equilibria(
 
 @app.command()
 def circles(
-    u0: Annotated[float, typer.Option("--u0", help="Speed of B0 (either sign).")],
-    omega0: Annotated[float, typer.Option("--omega0", help="Yaw rate (!= 0).")],
+    u: Annotated[Optional[float], typer.Option("--u", help="Speed of B0 (either sign). Required.")] = None,
+    omega: Annotated[Optional[float], typer.Option("--omega", help="Yaw rate of B0 (!= 0). Required.")] = None,
     config: VehicleConfig = None,
     n: CIRCLES.n = None, M: CIRCLES.M = None, J0: CIRCLES.J0 = None, a: CIRCLES.a = None, m: CIRCLES.m = None,
     J: CIRCLES.J = None, ell: CIRCLES.ell = None,
     physical_only: Annotated[bool, typer.Option("--physical-only", help="Only the branch with every cos(alpha_k) > 0.")] = False,
-    figure: Annotated[Optional[Path], typer.Option("--figure", help="Also draw the families of circles for n = 1, 2, 3 over u0 (.png, .pdf or .svg). Default: not drawn.")] = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="Also draw the families of circles for n = 1, 2, 3 over u (.png, .pdf or .svg). Default: not drawn.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing figure.")] = False,
     json_: Json = False,
+    u0: Annotated[Optional[float], typer.Option("--u0", hidden=True)] = None,
+    omega0: Annotated[Optional[float], typer.Option("--omega0", hidden=True)] = None,
+    figure: Annotated[Optional[Path], typer.Option("--figure", hidden=True)] = None,
 ) -> None:
     """Circular motions of the a = 0 convoy [3.31]-[3.33] and their stability (spec §7).
 
-    The built-in vehicle here is n = 3, M = 2, J0 = 0.6, a = 0, m = 1, J = 0.2, ell = 1. Stability is that of the shape angles on the level set (E, omega_0):
+    Built-in vehicle: n = 3, M = 2, J0 = 0.6, a = 0, m = 1, J = 0.2, ell = 1 (--config and the vehicle flags change it).
+
+    Stability is that of the shape angles on the level set (E, omega_0):
     exactly one branch is asymptotically stable, the one in which every trailer's axle moves
     forward along its own axis (u0 * prod_{k<=i} cos(alpha_k) > 0 for every i); all others are
     unstable; at the least speed sqrt(n) ell |omega_0| branches merge and are non-hyperbolic.
@@ -99,46 +106,52 @@ def circles(
     def body():
         from ..vehicle import built_in
 
+        speed = renamed(u, u0, "--u", "--u0", required=True)
+        rate = renamed(omega, omega0, "--omega", "--omega0", required=True)
+        picture = renamed(plot, figure, "--plot", "--figure")
         v = vehicle_from(config, n, M, J0, a, m, J, ell, defaults=built_in("circles").to_dict())
-        cs = find(v, u0, omega0, physical_only=physical_only)
-        if figure is not None:
+        cs = find(v, speed, rate, physical_only=physical_only)
+        if picture is not None:
             from ..plot import save_figure
             from ..plot.circles import plot_circle_families
             from ..io import check_output
 
-            check_output(figure, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"))
-            save_figure(plot_circle_families(v, omega0), figure, overwrite=overwrite)
+            check_output(picture, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"))
+            save_figure(plot_circle_families(v, rate), picture, overwrite=overwrite)
         if json_:
             typer.echo(json.dumps(cs.to_dict()))
             return
         if not cs.exists:
-            typer.echo(f"no circles: n ell^2 omega0^2 > u0^2 [3.31]; the least speed for omega0 = {omega0:g} "
+            typer.echo(f"no circles: n ell^2 omega^2 > u^2 [3.31]; the least speed for omega = {rate:g} "
                        f"is {cs.min_speed:.6g}")
         else:
-            typer.echo(f"n = {v.n}: B0 on a circle of radius {abs(u0 / omega0):.6g}; axle radii "
+            typer.echo(f"n = {v.n}: B0 on a circle of radius {abs(speed / rate):.6g}; axle radii "
                        f"{fmt_values(cs.circles[0].axle_radii)}; least speed {cs.min_speed:.6g}")
             for c in cs.circles:
                 sig = " ".join({1: "+", -1: "-", 0: "0"}[s] for s in c.cos_sign)
                 typer.echo(f"cos signs {sig:<{2 * v.n}}  alpha {fmt_values(c.alpha)}  {c.stability}  "
                            f"eigenvalues {fmt_values(c.eigenvalues)}")
-        if figure is not None:
-            typer.echo(f"figure: {figure}")  # as every command that draws one says
+        if picture is not None:
+            typer.echo(f"figure: {picture}")  # as every command that draws one says
 
     run_guarded(body)
 
 
 @app.command("one-trailer")
 def one_trailer_cmd(
-    energy: Annotated[float, typer.Option("--energy", help="Energy E >= J0 omega0^2 / 2.")],
-    omega0: Annotated[float, typer.Option("--omega0", help="Yaw rate (either sign, != 0).")],
+    energy: Annotated[float, typer.Option("--energy", help="Energy E >= J0 omega^2 / 2.")],
+    omega: Annotated[Optional[float], typer.Option("--omega", help="Yaw rate of B0 (either sign, != 0). Required.")] = None,
     config: VehicleConfig = None,
     M: ONE.M = None, J0: ONE.J0 = None, m: ONE.m = None, J: ONE.J = None, ell: ONE.ell = None,
     json_: Json = False,
+    omega0: Annotated[Optional[float], typer.Option("--omega0", hidden=True)] = None,
 ) -> None:
     """The one-trailer convoy with a = 0 (spec §8): regime, period, rotation, planar motion.
 
-    The built-in vehicle here is n = 1 and a = 0 (the only ones this analysis takes: no --n, --a),
-    M = 1, J0 = 0.5, m = 1, J = 0.2, ell = 1. Regimes: periodic (J0 w^2/2 <= E < E_c),
+    Built-in vehicle: n = 1, a = 0 (the only ones this analysis takes: no --n, --a), M = 1, J0 = 0.5, m = 1,
+    J = 0.2, ell = 1 (--config and the vehicle flags change it).
+
+    Regimes: periodic (J0 w^2/2 <= E < E_c),
     homoclinic (|E - E_c| <= 1e-12 E_c), asymptotic (E > E_c), with E_c = (J0 + J + M ell^2) w^2 / 2.
     """
     import warnings
@@ -147,10 +160,11 @@ def one_trailer_cmd(
     from ..vehicle import built_in
 
     def body():
+        rate = renamed(omega, omega0, "--omega", "--omega0", required=True)
         v = vehicle_from(config, None, M, J0, None, m, J, ell, defaults=built_in("one-trailer").to_dict())
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", PhysicalAssumptionWarning)
-            r = one_trailer_analysis(v, energy, omega0)
+            r = one_trailer_analysis(v, energy, rate)
         if r.warning:
             typer.echo(f"warning: {r.warning}", err=True)
         d = r.to_dict()
@@ -170,22 +184,24 @@ def one_trailer_cmd(
 
 @app.command()
 def figures(
-    out: Annotated[Path, typer.Option("--out", help="Folder for the figures (created if missing).")] = Path("figures"),
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="Folder for the figures (created if missing). Default: figures.")] = None,
     pdf: Annotated[bool, typer.Option("--pdf", help="Also write PDF.")] = False,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace existing files.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+    out: Annotated[Optional[Path], typer.Option("--out", hidden=True)] = None,
 ) -> None:
     """Write the source's figures for n = 1 (figures 3.2a-b, 3.3, 3.5, 3.6, 3.7a-c) as PNG (and PDF)."""
     from ..plot.thesis import FIGURES, all_figures
 
     def body():
+        folder = renamed(plot, out, "--plot", "--out", default=Path("figures"))
         bar = ProgressBar(len(FIGURES), enabled=show_progress(quiet), label="figures", delay=0.0)
         try:
-            all_figures(out, pdf=pdf, overwrite=overwrite, progress=bar)
+            all_figures(folder, pdf=pdf, overwrite=overwrite, progress=bar)
         finally:
             bar.close()
         for name in FIGURES:
-            typer.echo(str(out / f"{name}.png"))
+            typer.echo(f"figure: {folder / f'{name}.png'}")
 
     run_guarded(body)
 
@@ -193,14 +209,15 @@ def figures(
 @app.command("nonholonomy")
 def nonholonomy_cmd(
     n: Annotated[int, typer.Option("--n", min=0, help="Number of trailers.")],
-    alpha: Annotated[str, typer.Option("--alpha", help="Shape angles, e.g. pi/2,0.3 (pi-expressions accepted). Default: every angle 0 (the convoy in "
-        "a line, a regular configuration).")] = "",
+    alpha: Annotated[Optional[str], typer.Option("--alpha", help="Shape angles, e.g. pi/2,0.3 (pi-expressions accepted). Default: every angle 0 (the convoy in "
+        "a line, a regular configuration).")] = None,
     tol: Annotated[float, typer.Option("--tol", help="|cos alpha_k| below this counts as perpendicular.")] = 1e-9,
-    figure: Annotated[Optional[Path], typer.Option(
-        "--figure", help="Also draw the degree over the (alpha_1, alpha_2) torus for this n (>= 2), the other angles "
+    plot: Annotated[Optional[Path], typer.Option(
+        "--plot", help="Also draw the degree over the (alpha_1, alpha_2) torus for this n (>= 2), the other angles "
         "as given by --alpha, the configuration marked (.png, .pdf or .svg). Default: not drawn.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing figure.")] = False,
     json_: Json = False,
+    figure: Annotated[Optional[Path], typer.Option("--figure", hidden=True)] = None,
 ) -> None:
     """Growth vector and degree of nonholonomy of the n-trailer at shape alpha (spec §9).
 
@@ -215,22 +232,23 @@ def nonholonomy_cmd(
     def body():
         from ..vehicle import MAX_N
 
-        angles = parse_floats("alpha", alpha) if alpha.strip() else [0.0] * min(n, MAX_N + 1)  # n checked below
+        picture = renamed(plot, figure, "--plot", "--figure")
+        angles = parse_floats("alpha", alpha) if alpha and alpha.strip() else [0.0] * min(n, MAX_N + 1)  # n checked below
         r = compute(n, angles, tol=tol)
-        if figure is not None:
+        if picture is not None:
             from ..io import check_output
             from ..plot import save_figure
             from ..plot.nonholonomy import plot_degree_map
 
-            check_output(figure, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="figure")
-            save_figure(plot_degree_map(n, angles)[0], figure, overwrite=overwrite)
+            check_output(picture, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="plot")
+            save_figure(plot_degree_map(n, angles)[0], picture, overwrite=overwrite)
         if json_:
             typer.echo(json.dumps(r.to_dict()))
         else:
             typer.echo(f"n = {n}, joints {r.code or '-'}: growth vector {list(r.growth_vector)}, degree {r.degree}, "
                        f"{'singular' if r.singular else 'regular'}")
-            if figure is not None:
-                typer.echo(f"figure: {figure}")  # as every command that draws one says
+            if picture is not None:
+                typer.echo(f"figure: {picture}")  # as every command that draws one says
 
     run_guarded(body)
 

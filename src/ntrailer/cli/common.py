@@ -21,7 +21,7 @@ from ..parsing import parse_floats
 from ..interrupts import Terminated, report, seen
 
 __all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress", "vehicle_overrides", "vehicle_from",
-           "fmt_values", "choice", "value_of", "CHOICES"]
+           "fmt_values", "choice", "value_of", "renamed", "CHOICES", "PANELS"]
 
 # The names the choice options offer (--help shows them as [a|b|c], and the shell completes them): the built-ins'
 # from ntrailer.registry (one table, no numerics imported); the symbolic forms are written here (tests/test_cli_help.py
@@ -76,12 +76,48 @@ def _whole_words():
         textwrap.TextWrapper = base
 
 
+#: Every option's group in ``--help``, by its parameter's name: one table for every command, so that a flag is
+#: found under the same heading wherever it appears (tests/test_cli_help.py holds every option to a group).
+PANELS: dict[str, tuple[str, ...]] = {
+    "Vehicle": ("config", "preset", "n", "M", "J0", "a", "m", "J", "ell", "mass", "inertia", "com", "drawbar",
+                "hitch_offset", "wheelbase", "steer_max", "steer_rate_max"),
+    "Initial state": ("u", "omega", "alpha", "energy", "beta", "x", "y", "theta", "s_front", "initial_steer"),
+    "Applied inputs": ("force", "torque", "axle_drag", "axle_force", "schedule", "steer", "steer_rate"),
+    "Maneuver": ("method", "scene_name", "scene_file", "model", "search", "waypoints", "maneuver", "width", "length",
+                 "radius", "lead", "depth", "direction", "speed", "duration", "ramp"),
+    "Limits": ("margin", "max_force", "max_speed", "steer_reserve", "allow_infeasible", "mu"),
+    "Following": ("replay_", "feedback", "follower", "offset", "sensor_noise", "sensor_delay", "joints", "steer_lag",
+                  "actuator_delay", "geometry_error", "model_error", "mass_error", "tolerance", "runs"),
+    "Analysis": ("physical_only", "stream", "drag", "sigma", "n_max", "threshold", "form", "general", "latex", "var"),
+    "Run": ("t_final", "dt", "engine", "tol", "lateral_forces", "time_limit", "seed", "workers", "scheduler", "port",
+            "verbose"),
+    "Output": ("out", "plot", "to", "follow", "fps", "frames", "size", "panel", "pdf", "overwrite", "json_", "quiet"),
+}
+_PANEL_OF = {name: panel for panel, names in PANELS.items() for name in names}
+
+
 class _Command(typer.core.TyperCommand):
-    """A command whose help wraps whole words and writes a required argument bare."""
+    """A command whose help wraps whole words, writes a required argument bare and groups its options under the
+    headings of :data:`PANELS`."""
 
     def format_help(self, ctx, formatter):
         with _whole_words():
             super().format_help(ctx, formatter)
+
+    def format_options(self, ctx, formatter):
+        """Arguments first, then each group of :data:`PANELS` in its order, the help flag last."""
+        groups: dict[str, list] = {}
+        for param in self.get_params(ctx):
+            record = param.get_help_record(ctx)
+            if record is None:
+                continue
+            heading = ("Arguments" if param.param_type_name == "argument" else
+                       _PANEL_OF.get(param.name or "", "Options"))
+            groups.setdefault(heading, []).append(record)
+        for heading in ("Arguments", *PANELS, "Options"):
+            if heading in groups:
+                with formatter.section(heading):
+                    formatter.write_dl(groups[heading])
 
     def collect_usage_pieces(self, ctx):
         """The usage line as click and POSIX write it: a required argument bare (``RUN.nc``), an optional one in
@@ -133,6 +169,21 @@ def _show_version(value: bool) -> None:
 def _root(version: Annotated[bool, typer.Option("--version", is_eager=True, callback=_show_version,
                                                 help="Print the version and exit.")] = False) -> None:
     """Dynamics of an articulated n-trailer vehicle: simulate, verify and analyse."""
+
+
+def renamed(value: Any, old_value: Any, name: str, old: str, *, default: Any = None, required: bool = False) -> Any:
+    """A flag's value, given under its name or under its old one (``--figure`` for ``--plot``, ``--u0`` for ``--u``):
+    the old names stay, hidden from ``--help``, for a release, with a warning. Both at once, or a required flag under
+    neither, is an error naming the flag."""
+    if old_value is not None:
+        if value is not None:
+            raise NTrailerError(f"{old} is the old name of {name}: give one of them", field=name.lstrip("-"),
+                                value=old_value, allowed=name)
+        typer.echo(f"warning: {old} is now {name} (the old name goes in a later release)", err=True)
+        value = old_value
+    if value is None and required:
+        raise NTrailerError(f"missing option {name}", field=name.lstrip("-"), value=None, allowed=name)
+    return default if value is None else value
 
 
 def as_flags(msg: str) -> str:

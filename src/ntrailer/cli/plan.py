@@ -116,30 +116,32 @@ def plan(
         "ARTICULATION standard deviations (m or length, rad, rad; e.g. 0.05,0.01,0.005: GNSS and encoders), seeded "
         "by --seed. Default: the exact state.")] = None,
     sensor_delay: Annotated[int, typer.Option(
-        "--sensor-delay", help="With --replay --feedback path: samples between a reading and its use. Default: 0.")] = 0,
+        "--sensor-delay", help="With --replay --feedback path: samples between a reading and its use.")] = 0,
     joints: Annotated[Joints, typer.Option(
         "--joints", help="With --replay --feedback path: where the controller's joint angles come from: encoders (the "
         "ARTICULATION noise), pose (estimated from B0's pose alone) or last (from B0's pose and the last body's "
         "relative heading, a rear lidar with the ARTICULATION noise).")] = "encoders",
     steer_lag: Annotated[float, typer.Option(
         "--steer-lag", help="With --replay --feedback path: the steering actuator's first-order lag, its time "
-        "constant (s or time; 0: none). Default: 0.")] = 0.0,
+        "constant (s or time; 0: none).")] = 0.0,
     actuator_delay: Annotated[int, typer.Option(
         "--actuator-delay", help="With --replay --feedback path: samples between a command and its start, for the "
-        "traction and the steering. Default: 0.")] = 0,
+        "traction and the steering.")] = 0,
     geometry_error: Annotated[float, typer.Option(
         "--geometry-error", help="With --replay --feedback path: the simulated vehicle's centres of mass, drawbars and "
-        "hitch offsets each drawn within this share of the plan's (0.2: +-20 %), seeded by --seed. Default: 0.")] = 0.0,
-    seed: Annotated[int, typer.Option("--seed", help="With --sensor-noise or --geometry-error: the draws' seed. "
-                                      "Default: 0.")] = 0,
+        "hitch offsets each drawn within this share of the plan's (0.2: +-20 %), seeded by --seed.")] = 0.0,
+    seed: Annotated[int, typer.Option("--seed", help="With --sensor-noise or --geometry-error: the draws' seed.")] = 0,
     mu: Annotated[float, typer.Option(
         "--mu", help="With --replay: the tyre-road friction coefficient of the grip check (every axle's side force "
-        "against mu times its load; a warning where one skids). Default: 0.8 (dry asphalt).")] = 0.8,
+        "against mu times its load; a warning where one skids); 0.8 is dry asphalt.")] = 0.8,
     model_error: Annotated[float, typer.Option(
         "--model-error", help="With --replay (open loop or --feedback path): the simulated vehicle's masses and "
         "inertias this much heavier (0.2: +20 %) than the plan's.")] = 0.0,
 ) -> None:
     """Plan a maneuver and find the traction and torque (or steering) that make it: by flat outputs, or optimal.
+
+    Built-in vehicle: simulate's convoy (n = 3, M = 2, J0 = 0.6, a = 0.4, m = 1, J = 0.2, ell = 1); --preset or
+    --config's [vehicle] change it.
 
     By flat outputs (the default; on-axle convoys, spec §12): the last axle's midpoint follows the path (a built-in maneuver or --waypoints); the time law starts
     and ends at rest. The vehicle and any axle_drag / axle_force come from the --config file's [vehicle]

@@ -14,7 +14,7 @@ import typer
 from ..errors import NTrailerError
 from ..interrupts import Terminated, report
 from .common import (Config, EngineName, Json, VehicleOptions, Preset, ProgressBar, app,
-                     parse_floats, run_guarded, show_progress, value_of, vehicle_overrides)
+                     parse_floats, renamed, run_guarded, show_progress, value_of, vehicle_overrides)
 
 #: simulate's vehicle flags, with the built-in vehicle's values in --help
 DEMO = VehicleOptions("demo")
@@ -100,9 +100,12 @@ def simulate(
 ) -> None:
     """Integrate the convoy from an initial state and save / plot / summarise the run.
 
+    Built-in vehicle: n = 3, M = 2, J0 = 0.6, a = 0.4, m = 1, J = 0.2, ell = 1 (--preset, --config and the vehicle
+    flags change it).
+
     Every value is optional: a flag overrides the --config file, which overrides the built-in
-    scenario (examples/demo.toml): n = 3, M = 2, J0 = 0.6, a = 0.4, m = 1, J = 0.2, ell = 1;
-    u = 1, omega = 0.6, alpha = 0.3, -0.2, 0.3; t_final = 40. The vehicle may instead be given per body
+    scenario: that vehicle with u = 1, omega = 0.6, alpha = 0.3, -0.2, 0.3 and t_final = 40 (examples/demo.toml,
+    make demo's, runs it for 25 at a finer dt). The vehicle may instead be given per body
     (--mass, --inertia, --com, --drawbar, --hitch-offset), and forces applied (--force, --torque,
     --axle-drag, --axle-force, --schedule); then the summary reports the energy balance E - E(0) = work.
     A steered tractor (--wheelbase, or a --preset of a real vehicle) is driven by --steer or --steer-rate
@@ -177,7 +180,7 @@ def simulate(
 @app.command()
 def animate(
     run: Annotated[Path, typer.Argument(metavar="RUN.nc", help="A trajectory written by `ntrailer simulate --out` (NetCDF).")],
-    out: Annotated[Path, typer.Option("--out", help="Animation file: .gif or .mp4 (H.264, through imageio-ffmpeg's own ffmpeg).")] = Path("run.gif"),
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="Animation file: .gif or .mp4 (H.264, through imageio-ffmpeg's own ffmpeg). Default: run.gif.")] = None,
     follow: Annotated[bool, typer.Option("--follow/--fixed", help="Camera follows the convoy (default), or stays fixed on the whole run.")] = True,
     fps: Annotated[int, typer.Option("--fps", min=1, help="Frames per second.")] = 25,
     frames: Annotated[int, typer.Option("--frames", min=1, help="Number of frames, at most 1000 (samples picked evenly from the run).")] = 200,
@@ -185,13 +188,15 @@ def animate(
     panel: Annotated[bool, typer.Option("--panel", help="A time-series panel beside the plane (speed, steering, shape angles) with a cursor.")] = False,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing file.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+    out: Annotated[Optional[Path], typer.Option("--out", hidden=True)] = None,
 ) -> None:
     """Animate a saved run: every body to scale with axle and wheels, rods, B0's centre of mass, fading traces."""
     def body():
         from ..io import check_output, load_trajectory
         from ..plot.animate import animate as render
 
-        check_output(out, overwrite=overwrite, suffixes=(".gif", ".mp4"))
+        target = renamed(plot, out, "--plot", "--out", default=Path("run.gif"))
+        check_output(target, overwrite=overwrite, suffixes=(".gif", ".mp4"))
         parts = size.lower().split("x")
         if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
             raise NTrailerError(f"`size` = {size!r}: WIDTHxHEIGHT in pixels, e.g. 1280x720", field="size", value=size,
@@ -199,11 +204,11 @@ def animate(
         ds = load_trajectory(run)
         bar = ProgressBar(frames, enabled=show_progress(quiet), label="frames", delay=0.0)
         try:
-            render(ds, out, follow=follow, fps=fps, frames=frames, size=tuple(int(p) for p in parts), panel=panel,
+            render(ds, target, follow=follow, fps=fps, frames=frames, size=tuple(int(p) for p in parts), panel=panel,
                    overwrite=overwrite, progress=lambda j, total: bar(j))
         finally:
             bar.close()
-        typer.echo(f"animation: {out}")
+        typer.echo(f"animation: {target}")
 
     run_guarded(body)
 
@@ -316,9 +321,10 @@ def sweep(
 @app.command("plot-sweep")
 def plot_sweep_cmd(
     store: Annotated[Path, typer.Argument(metavar="STORE.zarr", help="A Zarr store written by `ntrailer sweep`.")],
-    out: Annotated[Optional[Path], typer.Option("--out", help="Figure file. Default: beside the store, .png.")] = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="Figure file (.png, .pdf, .svg). Default: beside the store, .png.")] = None,
     var: Annotated[Optional[str], typer.Option("--var", help="Variable to draw. Default: the first observable.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing figure.")] = False,
+    out: Annotated[Optional[Path], typer.Option("--out", hidden=True)] = None,
 ) -> None:
     """Draw a sweep's results: a map over the two swept fields (E/E_c for the rotation-number sweep)."""
     from ..plot import save_figure
@@ -326,8 +332,8 @@ def plot_sweep_cmd(
     from ..sweep import open_results
 
     def body():
+        target = renamed(plot, out, "--plot", "--out", default=store.with_suffix(".png"))
         ds = open_results(store)
-        target = out or store.with_suffix(".png")
         from ..io import check_output
 
         check_output(target, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"))
