@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test bench docs clean browser check-install
+.PHONY: demo test bench docs clean browser check-install readme-gif
 
 $(STAMP): pyproject.toml requirements.lock
 	@echo "installing ntrailer and its locked dependencies into $(VENV) (a few minutes on a fresh clone)"
@@ -53,6 +53,12 @@ docs: $(STAMP) browser
 	$(BIN)/sphinx-build -E -W --keep-going -q -b html docs out/docs  # -E: a fresh environment, no stale references
 	$(BIN)/python -m pytest -q -p no:cacheprovider tests/test_site.py  # each page kind in chromium, offline
 	@echo "documentation: out/docs/index.html"
+
+# The README's picture, made by the tour's own two commands (a plan, then its animation).
+readme-gif: $(STAMP)
+	mkdir -p out
+	$(BIN)/ntrailer plan --method optimal --preset tractor-semitrailer --scene loading-dock --out out/dock.nc --overwrite --quiet
+	$(BIN)/ntrailer animate out/dock.nc --plot docs/_static/truck-dock.gif --fixed --size 800x450 --frames 80 --fps 16 --overwrite --quiet
 
 clean:
 	rm -rf $(VENV) out .pytest_cache docs/generated docs/auto_examples

@@ -101,6 +101,20 @@ def test_a_noisy_log_gives_the_hidden_total_mass_and_axle_inertias_within_their_
         assert fit.low[k] <= fit.estimate[k] <= fit.high[k]
 
 
+def test_a_noise_free_log_is_fitted_with_the_noise_floored_and_gives_the_hidden_combinations(caravan_log):
+    """A simulated log has no noise: the residuals' estimate is floored (SIGMA_FLOOR), not divided by."""
+    from ntrailer.analysis.identification import SIGMA_FLOOR
+
+    v, truth, drag, log = caravan_log
+    clean = log[["x", "y", "theta", "alpha", "steer", "steer_rate", "force"]]
+    clean.attrs = {}
+    fit = identify(clean, v, drag=[16.0, 13.0])
+    assert fit.sigma["position"] == pytest.approx(SIGMA_FLOOR * 0.05)
+    M = sum(truth.mass)
+    est, std = fit.combinations["M"]
+    assert abs(est - M) <= max(3 * std, 1e-6 * M) and std < 1e-3 * M
+
+
 def test_a_straight_run_determines_only_the_total_mass_and_the_total_drag():
     # driven straight with the trailer straight, the convoy is one body of mass sum m_i and drag sum c_i
     v = presets.preset("car-caravan")

@@ -123,3 +123,19 @@ def test_the_command_line_plans_on_the_kinematic_model(tmp_path):
     res = runner.invoke(app, ["plan", "--method", "optimal", "--model", "kinematic", "--preset", "car-caravan",
                               "--replay"])
     assert res.exit_code == 2 and "kinematic plan" in res.output
+
+
+def test_the_scene_figure_of_a_kinematic_plan_draws_its_acceleration(bay):
+    """A kinematic plan has no traction (its control is B0's acceleration): its figure draws that instead."""
+    import matplotlib.pyplot as plt
+
+    from ntrailer.plot.plan import plot_scene
+
+    _, ds = bay
+    assert "force" not in ds
+    fig = plot_scene(ds)
+    labels = [a.get_ylabel() for a in fig.axes]
+    assert any(label.startswith("acceleration (m/s^2)") for label in labels), labels
+    line = next(a for a in fig.axes if a.get_ylabel().startswith("acceleration")).lines[0]
+    assert np.array_equal(line.get_ydata(), ds.acceleration.values)
+    plt.close(fig)

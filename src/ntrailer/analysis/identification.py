@@ -44,7 +44,7 @@ from ..plan.collocation import hermite_simpson
 from ..records import Record
 from ..vehicle import Vehicle
 
-__all__ = ["identify", "Identification", "combinations", "excitation", "SIGMA_KEYS", "MAX_SAMPLES"]
+__all__ = ["identify", "Identification", "combinations", "excitation", "SIGMA_KEYS", "SIGMA_FLOOR", "MAX_SAMPLES"]
 
 #: The measured channels' noise keys: B0's position (m), heading (rad), each joint angle (rad), the steering (rad).
 SIGMA_KEYS = ("position", "heading", "articulation", "steer")
@@ -136,6 +136,10 @@ class Identification(Record):
         rows += [f"  {k:10s} {v:12.6g} +- {s:.3g}" for k, (v, s) in self.combinations.items()]
         return "\n".join(rows)
 
+
+
+#: An estimated noise is at least this share of the default guesses (a noise-free log is fitted as one this clean).
+SIGMA_FLOOR = 1e-3
 
 def combinations(vehicle: Vehicle, theta: np.ndarray | None = None) -> tuple[dict[str, float], np.ndarray]:
     """The ``n + 2`` combinations of the inertial parameters a log determines (module docstring): ``M`` and
@@ -456,9 +460,11 @@ def identify(log: Any, vehicle: Vehicle, *, drag: Any = None, sigma: Mapping[str
                                 value=status, allowed="a log the model can fit") from None
         iterations += int(sol.stats()["iter_count"])
         resid = sol.value(X)[index.tolist(), :].T - Y
-        if sig is None:  # the noise of each channel from the residuals, then the fit again with those weights
-            used = {k: float(np.sqrt(np.mean(resid[:, [j for j, kk in enumerate(keys) if kk == k]] ** 2)))
-                    for k in set(keys)}
+        if sig is None:  # the noise of each channel from the residuals, then the fit again with those weights (a
+            # noise-free log, a simulated one, would weigh its channels without bound: floored at SIGMA_FLOOR of
+            # the guesses, 50 um and 10 urad, cleaner than any sensor)
+            used = {k: max(float(np.sqrt(np.mean(resid[:, [j for j, kk in enumerate(keys) if kk == k]] ** 2))),
+                           SIGMA_FLOOR * guess[k]) for k in set(keys)}
             opti.set_initial(sol.value_variables())
     zhat = np.atleast_1d(sol.value(Z))
 

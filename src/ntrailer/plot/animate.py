@@ -62,24 +62,26 @@ def body_outlines(ds: xr.Dataset, i: int) -> dict:
     v = vehicle_of(ds)
     ell, n = common.drawing_scale(v), v.n
     X, Y, H = ds.axle_x.values[i], ds.axle_y.values[i], ds.heading.values[i]
-    w = 0.22 * ell
     boxes, wheels, rods, coms, front_wheels = [], [], [], [], []
+    # the bodies' footprints: an optimal plan's own (its scene's), else the default the planner uses too
+    fp = (np.asarray(json.loads(ds.attrs["scene"])["footprints"]) if "scene" in ds.attrs else v.footprints)
+
+    def wheel(centre, heading, width):  # a tyre sized by its body's width (a real one: 1 m by 0.3 m on 2.5 m)
+        return _rect(*centre, heading, 0.2 * width, 0.2 * width, 0.06 * width)
+
     if v.steered:
         d = float(ds.steer.values[i])
         e0, l0 = np.array([np.cos(H[0]), np.sin(H[0])]), np.array([-np.sin(H[0]), np.cos(H[0])])
         for side in (-1, 1):
-            cx, cy = np.array([X[0], Y[0]]) + v.wheelbase * e0 + side * 1.15 * w * l0
-            front_wheels.append(_rect(cx, cy, H[0] + d, 0.12 * ell, 0.12 * ell, 0.05 * ell))
-    # the bodies' footprints: an optimal plan's own (its scene's), else the default the planner uses too
-    fp = (np.asarray(json.loads(ds.attrs["scene"])["footprints"]) if "scene" in ds.attrs else v.footprints)
+            front_wheels.append(wheel(np.array([X[0], Y[0]]) + v.wheelbase * e0 + side * 0.38 * fp[0][2] * l0,
+                                      H[0] + d, fp[0][2]))
     for k in range(n + 1):
         a = v.com[k]
         front, back, width = fp[k]
         boxes.append(_rect(X[k], Y[k], H[k], back, front, width / 2))
         e, l = np.array([np.cos(H[k]), np.sin(H[k])]), np.array([-np.sin(H[k]), np.cos(H[k])])
         for side in (-1, 1):
-            cx, cy = np.array([X[k], Y[k]]) + side * 1.15 * w * l
-            wheels.append(_rect(cx, cy, H[k], 0.12 * ell, 0.12 * ell, 0.05 * ell))
+            wheels.append(wheel(np.array([X[k], Y[k]]) + side * 0.38 * width * l, H[k], width))
         coms.append((X[k] + a * e[0], Y[k] + a * e[1]))  # [2.3]
         if k >= 1:  # drawbar from B_k's axle forward to hitch k, b_k behind B_(k-1)'s axle [2.1]
             b = v.hitch_offset[k - 1]

@@ -241,12 +241,16 @@ def plot_scene(ds: xr.Dataset, *, snapshots: int = 8):
     ax.legend(fontsize=8, loc="best")
     t = ds.time.values
     a = fig.add_subplot(grid[0, 1])
-    a.plot(t, ds.force, color="C0")
-    Fmax = scene["limits"]["max_force"]
-    if Fmax is not None:
-        a.axhline(Fmax, color="C3", ls=":", lw=1)
-        a.axhline(-Fmax, color="C3", ls=":", lw=1)
-    a.set_ylabel(axis("traction F", "force", system))
+    if "force" in ds:
+        a.plot(t, ds.force, color="C0")
+        Fmax = scene["limits"]["max_force"]
+        if Fmax is not None:
+            a.axhline(Fmax, color="C3", ls=":", lw=1)
+            a.axhline(-Fmax, color="C3", ls=":", lw=1)
+        a.set_ylabel(axis("traction F", "force", system))
+    else:  # a kinematic plan (spec §15): its control is B0's acceleration; it has no traction
+        a.plot(t, ds.acceleration, color="C0")
+        a.set_ylabel(axis("acceleration", "acceleration", system))
     a.tick_params(labelbottom=False)
     a = fig.add_subplot(grid[1, 1])
     if "steer" in ds:
@@ -254,9 +258,12 @@ def plot_scene(ds: xr.Dataset, *, snapshots: int = 8):
         for s in (v.steer_max, -v.steer_max):
             a.axhline(s, color="C3", ls=":", lw=1)
         a.set_ylabel("steering δ (rad)")
-    else:
+    elif "torque" in ds:
         a.plot(t, ds.torque, color="C1")
         a.set_ylabel(axis("torque τ", "torque", system))
+    else:  # a torque-steered B0's kinematic plan: its yaw acceleration
+        a.plot(t, ds.yaw_acceleration, color="C1")
+        a.set_ylabel(axis("yaw acceleration", "angular_acceleration", system))
     a.tick_params(labelbottom=False)
     a = fig.add_subplot(grid[2, 1])
     for k in range(v.n):
