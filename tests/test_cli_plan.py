@@ -178,3 +178,24 @@ def test_a_margin_of_zero_is_zero():
     from ntrailer.plan.optimal import scene
 
     assert scene("reverse-into-bay", presets.preset("car-caravan"), margin=0.0).limits.jackknife == 0.0
+
+
+def test_an_optimal_plan_piped_says_each_stage_as_it_goes_and_quiet_says_none(tmp_path):
+    """Piped (no terminal), every stage is one stderr line written before the result: stdout and stderr share one
+    pipe here, so their order is the order the command wrote them in."""
+    import subprocess
+    import sys
+
+    args = [sys.executable, "-m", "ntrailer.cli", "plan", "--method", "optimal", "--preset", "car-caravan",
+            "--scene", "loading-dock", "--replay", "--feedback", "path", "--out", str(tmp_path / "p.nc")]
+    res = subprocess.run(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
+    assert res.returncode == 0, res.stdout
+    lines = res.stdout.splitlines()
+    result = next(i for i, line in enumerate(lines) if line.startswith("loading-dock, n = 1:"))
+    stages = [i for i, line in enumerate(lines) if line.startswith("  ")]
+    said = [lines[i].strip() for i in stages]
+    assert any(s.startswith("optimal plan") for s in said) and any(s.startswith("mesh of ") for s in said)
+    assert any(s.startswith("replay: following the path") for s in said) and said[-1].startswith("writing ")
+    assert max(stages) < result  # every stage said before the result
+    quiet = subprocess.run(args[:-2] + ["--quiet"], capture_output=True, text=True, timeout=300)
+    assert quiet.returncode == 0 and quiet.stderr == "", quiet.stderr

@@ -101,3 +101,39 @@ def test_nonholonomy_figure_is_drawn_for_the_given_n_and_alpha(tmp_path):
     assert res.exit_code == 2 and "--overwrite" in res.output and out.read_bytes() == before
     res = CliRunner().invoke(app, ["nonholonomy", "--n", "1", "--alpha", "0.3", "--plot", str(tmp_path / "x.png")])
     assert res.exit_code == 2 and "n >= 2" in res.output
+
+
+def test_snapshots_are_spaced_by_distance_none_covering_another_labels_off_the_bodies_and_a_legend_of_bodies():
+    """A truck driven round and round: its snapshots must not pile up where the path repeats itself."""
+    import shapely
+    from matplotlib.patches import Polygon as Patch
+
+    from ntrailer import Inputs, State, simulate
+    from ntrailer.bodies import footprint_polygons
+    from ntrailer.plot.common import SNAPSHOT_OVERLAP, snapshot_indices
+    from ntrailer.presets import preset
+
+    v = preset("tractor-semitrailer")
+    run = simulate(v, State(s=3.0, alpha=[0.0]), 120.0, dt=0.2, inputs=Inputs(steer=0.3))  # about four laps
+    idx = snapshot_indices(run, v.footprints, 12)
+    assert idx[0] == 0 and idx[-1] == run.sizes["time"] - 1 and 3 <= len(idx) <= 12
+    shapes = [shapely.union_all([shapely.Polygon(p) for p in footprint_polygons(
+        v.footprints, run.axle_x.values[i], run.axle_y.values[i], run.heading.values[i])]) for i in idx]
+    for a in range(1, len(shapes) - 1):  # (the first and the last are always drawn)
+        for b in range(a):
+            assert shapes[a].intersection(shapes[b]).area <= SNAPSHOT_OVERLAP * shapes[a].area + 1e-9, (a, b)
+    from ntrailer.plot import plot_trajectory
+
+    fig = plot_trajectory(run, snapshots=12)
+    plane = fig.axes[0]
+    bodies = [shapely.Polygon(p.get_xy()) for p in plane.patches if isinstance(p, Patch)]
+    for text in plane.texts:  # every time label sits off every body
+        assert text.get_text().startswith("t = ")
+        assert not any(b.contains(shapely.Point(text.xy)) for b in bodies), text.get_text()
+    labels = plane.get_legend_handles_labels()[1]
+    assert {"B0 (the car)", "B1"} <= set(labels)
+    rods = [line for line in plane.lines if line.get_linewidth() >= 1.8]
+    assert len(rods) == len(idx) * v.n + sum(b != 0 for b in v.hitch_offset) * len(idx)  # drawbars and hitch arms
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)

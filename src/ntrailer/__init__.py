@@ -40,6 +40,8 @@ class _AfterXarray(importlib.abc.MetaPathFinder):
             return None
         sys.meta_path.remove(self)
         spec = importlib.util.find_spec(name)
+        if spec is None or spec.loader is None:  # xarray is not installed: Python's own ModuleNotFoundError follows
+            return None
         run = spec.loader.exec_module
 
         def exec_module(module):

@@ -371,18 +371,22 @@ def plan(
         if mode not in SEARCH_CHOICES:
             raise NTrailerError(f"--search {mode!r}: one of {', '.join(SEARCH_CHOICES)}", field="search", value=mode,
                                 allowed=", ".join(SEARCH_CHOICES))
-        if not quiet and mode == "on":
-            typer.echo("searching a path among the obstacles (hybrid A*), then optimising from it", err=True)
+        stage = None if quiet else (lambda line: typer.echo(f"  {line}", err=True))  # each stage as it goes
         ds = plan_scene(vehicle, problem, search_mode=mode, inputs=passive, allow_infeasible=allow_infeasible,
-                        **({} if time_limit is None else {"time_limit": time_limit}))
+                        progress=stage, **({} if time_limit is None else {"time_limit": time_limit}))
         if scene_file is not None:
             ds.attrs["limits_from_flags"] = json.dumps(overrides)  # what the command line set over the scene file
         followed = None
         if replay_:  # path following (--feedback path) or the controls open loop, from --offset, with --model-error
             from ..plan.following import follow
 
+            if stage is not None:
+                stage(f"replay: {'following the path' if feedback == 'path' else 'the controls open loop'} on the "
+                      f"inertial model ({float(ds.time[-1]):.4g} {spoken('time', vehicle.units)})")
             followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path", mu=mu,
                               follower=follower, **loop_settings())
+        if stage is not None and (out is not None or plot is not None):
+            stage("writing " + " and ".join(str(p) for p in (out, plot) if p is not None))
         with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
             if tmp_out is not None and out.suffix.lower() == ".xml":
                 from ..plan.commonroad import write_plan

@@ -52,7 +52,7 @@ import json
 import math
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -591,7 +591,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
                  accuracy: float = 1e-3, footprints: Any = None, inputs=None, dt: float | None = None,
                  max_iter: int = 3000, max_cpu_s: float = 120.0, allow_infeasible: bool = False,
                  time_limit: float = TIME_LIMIT, safety_rounds: int = SAFETY_ROUNDS,
-                 model: str | None = None):
+                 model: str | None = None, progress: Callable[[str], None] | None = None):
     """Plan ``sc`` for ``vehicle`` by direct collocation (see the module docstring).
 
     Parameters
@@ -628,6 +628,9 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
         yaw torque), or the kinematic model of spec §15 (:mod:`ntrailer.plan.kinematic_plan`: states B0's
         rear-axle speed and steering angle, controls their rates; ``max_force`` bounds the acceleration by
         ``max_force / sum(mass)``, what the traction gives the whole convoy; passive forces do not enter).
+    progress : callable, optional
+        Called with one line of text after each mesh is solved (its intervals, IPOPT's iterations and seconds, and
+        IPOPT's status where it failed): what a long wait shows (the command line prints it).
 
     Returns
     -------
@@ -700,6 +703,9 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
         sol, solves = _solve_mesh(tr, _guess(vehicle, sc, N, prev, form), max_iter, min(max_cpu_s, left),
                                   NEAR * float(np.sum(fp[:, :2])))
         total += sum(s_["seconds"] for s_ in solves)
+        if progress is not None:
+            progress(f"mesh of {N} intervals: {sum(s_['iterations'] for s_ in solves)} IPOPT iterations in "
+                     f"{sum(s_['seconds'] for s_ in solves):.2g} s" + ("" if sol["ok"] else f" ({sol['status']})"))
         if not sol["ok"] and time.perf_counter() - began >= 0.98 * limit:
             raise NTrailerError(f"no plan within time_limit = {limit:g} s (IPOPT stopped: {sol['status']}); allow "
                                 "more time, or simplify the scene", field="time_limit", value=limit)

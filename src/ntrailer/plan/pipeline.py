@@ -213,12 +213,15 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
     footprints = optimal.get("footprints")
     check_scene(vehicle, sc, vehicle.footprints if footprints is None else np.asarray(footprints, float))
     stages: list[dict] = []
+    say = optimal.get("progress") or (lambda line: None)  # one line per stage, as it starts
     kept = None  # the straight-line attempt's plan, where it was kept although infeasible
     if search_mode == "off" or sc.guess is not None:
+        say("optimal plan: " + ("from the scene's guess" if sc.guess is not None else "from the straight-line start"))
         return _optimal(vehicle, sc, intervals, optimal, stages)
     straight = None  # auto: the straight-line start's plan, feasible, where an obstacle stands in the way
     options = dict(search_options or {})
     if search_mode == "auto":
+        say("optimal plan from the straight-line start")
         t0 = time.perf_counter()
         try:
             ds = _optimal(vehicle, sc, intervals, optimal, stages)
@@ -237,6 +240,8 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
                 options.setdefault("max_expansions", AUTO_EXPANSIONS)
             else:
                 kept, stages[-1]["failed"] = ds, "infeasible (kept)"
+    say("search: hybrid A* over the scene's walls" + (" (a brief one: the straight start's plan stands)"
+                                                       if straight is not None else ""))
     try:
         found = search(vehicle, sc, footprints=footprints, **options)
     except NTrailerError as e:
@@ -249,6 +254,8 @@ def plan_scene(vehicle: Vehicle, sc, *, search_mode: str = "auto", search_option
     stages.append({"stage": "search", "seconds": found.seconds, "length": found.length, "cusps": found.cusps,
                    "expansions": found.expansions, "nodes": found.nodes, "cost": found.cost})
     guess = path_guess(vehicle, found, sc)
+    say(f"search: a path of {found.length:.4g} with {found.cusps} direction change(s) in {found.seconds:.2g} s; "
+        "optimal plan from it")
     try:
         ds = _optimal(vehicle, dataclasses.replace(sc, guess=guess),
                       max(40, 16 * (found.cusps + 1)) if intervals is None else intervals, optimal, stages)

@@ -11,6 +11,7 @@ from . import common  # noqa: F401  (selects the headless backend)
 from ..bodies import footprint_polygons
 from ..schema import vehicle_of
 from ..units import axis, spoken, system_of
+from .common import label_snapshots, rods, snapshot_indices
 
 __all__ = ["plot_plan", "plot_scene"]
 
@@ -61,19 +62,19 @@ def plot_plan(ds: xr.Dataset, replayed: xr.Dataset | None = None, *, snapshots: 
     every = np.column_stack([ds.axle_x.values.ravel(), ds.axle_y.values.ravel()])
     _road(ax, info["path"], P, every, fp)
     colors = plt.get_cmap("tab10")
-    idx = np.unique(np.linspace(0, len(t) - 1, snapshots).astype(int))
-    labelled, span = [], float(np.ptp(every[:, 0]) + np.ptp(every[:, 1])) or 1.0
+    idx = snapshot_indices(ds, fp, snapshots)  # spaced by distance, none covering another
+    labels = []  # each snapshot's time, written off every body once all are drawn
     for j, i in enumerate(idx):  # every body its own colour, later snapshots stronger
         shade = 0.25 + 0.75 * j / max(len(idx) - 1, 1)
-        for k, b in enumerate(footprint_polygons(fp, ds.axle_x.values[i], ds.axle_y.values[i], ds.heading.values[i])):
+        polygons = footprint_polygons(fp, ds.axle_x.values[i], ds.axle_y.values[i], ds.heading.values[i])
+        for k, b in enumerate(polygons):
             ax.add_patch(Patch(b, closed=True, fc=colors(k % 10), alpha=0.15 + 0.3 * shade, ec=colors(k % 10),
                                lw=1.0, zorder=2, label=("B0 (the car)" if k == 0 else f"B{k}") if j == len(idx) - 1
                                else None))
-        here = np.array([float(ds.axle_x[i, 0]), float(ds.axle_y[i, 0])])
-        if not labelled or min(np.hypot(*(here - q)) for q in labelled) > 0.07 * span:  # no labels on each other
-            labelled.append(here)
-            ax.annotate(f"t = {t[i]:.3g}", tuple(here), xytext=(0, 9), textcoords="offset points", fontsize=7,
-                        ha="center", color="0.25", zorder=4)
+        for r in rods(v, ds.axle_x.values[i], ds.axle_y.values[i], ds.heading.values[i]):
+            ax.plot(r[:, 0], r[:, 1], "-", color="k", lw=1.8, zorder=3, solid_capstyle="round")
+        labels.append((f"t = {t[i]:.3g}", polygons))
+    label_snapshots(ax, labels)
     ax.plot(P[:, 0], P[:, 1], color="k", lw=1.3, zorder=3, label=f"B{n}'s axle: the planned path")
     if n:
         ax.plot(ds.axle_x[:, 0], ds.axle_y[:, 0], color="0.45", lw=0.9, ls="--", zorder=3, label="B0's axle")
@@ -220,12 +221,19 @@ def plot_scene(ds: xr.Dataset, *, snapshots: int = 8):
         ax.add_patch(Patch(np.asarray(p), closed=True, fc="0.55", ec="0.2", lw=1, zorder=1))
     colors = plt.get_cmap("tab10")
     fp = np.asarray(scene["footprints"])
-    idx = np.unique(np.linspace(0, ds.sizes["time"] - 1, snapshots).astype(int))
+    idx = snapshot_indices(ds, fp, snapshots)  # spaced by distance, none covering another
+    labels = []  # each snapshot's time, written off every body once all are drawn
     for j, i in enumerate(idx):
         shade = 0.25 + 0.75 * j / max(len(idx) - 1, 1)
-        for k, b in enumerate(footprint_polygons(fp, ds.axle_x.values[i], ds.axle_y.values[i], ds.heading.values[i])):
+        polygons = footprint_polygons(fp, ds.axle_x.values[i], ds.axle_y.values[i], ds.heading.values[i])
+        for k, b in enumerate(polygons):
             ax.add_patch(Patch(b, closed=True, fc=colors(k % 10), alpha=0.18 + 0.3 * shade, ec=colors(k % 10), lw=1,
-                               zorder=2))
+                               zorder=2, label=("B0 (the car)" if k == 0 else f"B{k}") if j == len(idx) - 1
+                               else None))
+        for r in rods(v, ds.axle_x.values[i], ds.axle_y.values[i], ds.heading.values[i]):
+            ax.plot(r[:, 0], r[:, 1], "-", color="k", lw=1.8, zorder=3, solid_capstyle="round")
+        labels.append((f"t = {ds.time.values[i]:.3g}", polygons))
+    label_snapshots(ax, labels)
     ax.plot(ds.axle_x[:, -1], ds.axle_y[:, -1], "k-", lw=1.2, label=f"B{v.n} axle (the last)")
     ax.plot(ds.axle_x[:, 0], ds.axle_y[:, 0], color="0.4", ls="--", lw=1, label="B0 rear axle")
     gx, gy, gh = scene["goal"]

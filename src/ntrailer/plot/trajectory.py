@@ -9,6 +9,7 @@ from . import common  # noqa: F401  (selects the headless backend)
 from ..schema import vehicle_of
 from ..units import axis, system_of
 from ..bodies import footprint_polygons
+from .common import label_snapshots, rods, snapshot_indices
 
 __all__ = ["plot_trajectory"]
 
@@ -47,28 +48,33 @@ def plot_trajectory(ds: xr.Dataset, *, snapshots: int = 6):
     n = int(ds.attrs["n"])
     if n:
         ax.plot(ds.axle_x[:, -1], ds.axle_y[:, -1], color="0.6", lw=0.8, ls="--", label=f"B{n} axle midpoint")
-    cmap = plt.get_cmap("viridis")
-    idx = np.unique(np.linspace(0, len(t) - 1, snapshots).astype(int))
+    colors = plt.get_cmap("tab10")
 
     from matplotlib.patches import Polygon as Patch
 
     v = vehicle_of(ds)
     fp = v.footprints  # the bodies as the planner and the animation see them
-    for j, i in enumerate(idx):
-        col = cmap(j / max(len(idx) - 1, 1))
+    idx = snapshot_indices(ds, fp, snapshots)  # spaced by distance, none covering another
+    labels = []  # each snapshot's time, written off every body once all are drawn
+    for j, i in enumerate(idx):  # every body its own colour (the legend's), later snapshots stronger
+        shade = 0.35 + 0.65 * j / max(len(idx) - 1, 1)
         xs, ys = ds.axle_x[i].values, ds.axle_y[i].values
-        for k, body in enumerate(footprint_polygons(fp, xs, ys, ds.heading.values[i])):
-            # the tractor filled darker and edged black; the trailers lighter
-            ax.add_patch(Patch(body, closed=True, fc=col, alpha=0.75 if k == 0 else 0.4,
-                               ec="k" if k == 0 else col, lw=1.2 if k == 0 else 0.8))
-        ax.plot(xs, ys, "-", color="k", lw=0.6, alpha=0.6)  # axle to axle, through the hitches
-        ax.plot([], [], "s", color=col, ms=7, label=f"t = {t[i]:.3g}")
+        polygons = footprint_polygons(fp, xs, ys, ds.heading.values[i])
+        for k, body in enumerate(polygons):
+            ax.add_patch(Patch(body, closed=True, fc=colors(k % 10), alpha=0.2 + 0.4 * shade, ec=colors(k % 10),
+                               lw=1.2, zorder=2, label=(("B0 (the car)" if k == 0 else f"B{k}") if j == len(idx) - 1
+                                                        else None)))
+        for r in rods(v, xs, ys, ds.heading.values[i]):  # each drawbar and hitch arm, thick enough to see
+            ax.plot(r[:, 0], r[:, 1], "-", color="k", lw=2.0, zorder=3, solid_capstyle="round")
+        ax.plot(xs, ys, "o", color="k", ms=3, zorder=4)  # the axles
+        labels.append((f"t = {t[i]:.3g}", polygons))
+    label_snapshots(ax, labels)
     ax.set_aspect("equal", adjustable="datalim")
     system = system_of(ds)
     ax.set_xlabel(axis("x", "length", system))
     ax.set_ylabel(axis("y", "length", system))
     ax.set_title(f"n = {n}: path of B0 and snapshots of the convoy")
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(fontsize=8, loc="best", ncol=2)
 
     series = [
         ("u", ds.u, axis("u", "speed", system)),
