@@ -49,7 +49,8 @@ sphinx_gallery_conf = {
     "filename_pattern": r"/plot_",
     "download_all_examples": False,
     "remove_config_comments": True,
-    "matplotlib_animations": False,
+    "matplotlib_animations": (True, "jshtml"),  # an animation a script keeps is embedded as a player
+    "capture_repr": (),  # no stray reprs (Text(...), Legend ...) under the figures
     "within_subsection_order": "FileNameSortKey",
     "show_memory": False,
     "abort_on_example_error": True,

@@ -227,3 +227,27 @@ def test_the_units_page_gives_every_trajectory_variable_its_units():
     for name, (dims, meaning, quantity) in VARIABLES.items():
         row = f"| `{name}` | {' × '.join(dims)} | {meaning} | {unit(quantity)} | {unit(quantity, 'SI')} |"
         assert row in text, row
+
+
+def test_every_gallery_script_shows_or_saves_its_figures_and_the_pages_print_no_reprs(tmp_path):
+    """Run alone, a gallery script ends in ntrailer.plot.show (headless: its figures saved, each path said); the
+    built pages capture no reprs of the last expression (no stray ``Text(...)`` under a figure)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    scripts = sorted((root / "examples" / "gallery").glob("plot_*.py"))
+    assert len(scripts) >= 15
+    for script in scripts:
+        assert "show(__file__)" in script.read_text(), script.name
+    titles = " ".join(s.read_text().split('"""')[1] for s in scripts)
+    for topic in ("truck", "dock", "Driving"):  # the steered preset, planning among walls, driving by the API
+        assert topic in titles, topic
+    conf = (root / "docs" / "conf.py").read_text()
+    assert '"capture_repr": ()' in conf and '"matplotlib_animations": (True, "jshtml")' in conf
+    res = subprocess.run([sys.executable, str(scripts[0])], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=300, env={**__import__("os").environ, "MPLBACKEND": "Agg"})
+    assert res.returncode == 0, res.stderr
+    said = [line.split("figure: ")[1] for line in res.stdout.splitlines() if line.startswith("figure: ")]
+    assert said and all((tmp_path / p).exists() for p in said), res.stdout

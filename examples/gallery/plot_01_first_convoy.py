@@ -73,4 +73,10 @@ ax.set_ylabel("E / E(0) - 1")
 # the bodies and the time series together: the figure ``ntrailer simulate --plot`` writes.
 fig = plot_trajectory(traj)
 
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)
+
 # sphinx_gallery_thumbnail_number = 1

@@ -66,4 +66,10 @@ fig.axes[0].plot(*wrapped[0], "o", color="C1", ms=7, mec="k")
 fig, limit = fig_3_2b(v)
 print(f"at t = 40: omega = {limit.final_omega:.3e}, alpha_1 = {limit.final_alpha:.3e}")
 
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)
+
 # sphinx_gallery_thumbnail_number = 2

@@ -62,4 +62,10 @@ for ax, a in zip(axes, (0.0, -0.4)):
     ax.set_xlabel("equilibrium (sigma)")
 axes[0].set_ylabel("Re(eigenvalue) (1/time)")
 
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)
+
 # sphinx_gallery_thumbnail_number = 1

@@ -63,4 +63,10 @@ right.set_xlabel("x (length units)")
 right.set_ylabel("y (length units)")
 right.set_title("the last axle's path")
 
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)
+
 # sphinx_gallery_thumbnail_number = 3

@@ -76,4 +76,10 @@ for p in limits.paths:
     print(f"E = {p.E:.3f}: limit radius {p.limit_radius:.4f}, alpha -> {p.alpha_end:.6f} "
           f"(alpha^(1) = {p.alpha_limit:.6f})")
 
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)
+
 # sphinx_gallery_thumbnail_number = 4

@@ -49,4 +49,10 @@ fig, maps = plot_degree_maps(samples=48)
 for n, m in maps.items():
     print(f"n = {n}: degree from {int(m.degree.min())} to {int(m.degree.max())}")
 
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)
+
 # sphinx_gallery_thumbnail_number = 1

@@ -75,4 +75,10 @@ ax.set_xlabel("E / E_c")
 ax.set_ylabel("ω0 (rad / time unit)")
 ax.set_title(f"{len(states)} trajectories, one ensemble")
 
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)
+
 # sphinx_gallery_thumbnail_number = 2

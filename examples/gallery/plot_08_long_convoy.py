@@ -63,4 +63,10 @@ ax.set_xlabel("t (time units)")
 ax.set_ylabel("|E(t) − E(0)| / E(0)")
 print(f"max relative energy error {info.max_rel_energy_error:.1e}")
 
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)
+
 # sphinx_gallery_thumbnail_number = 1

@@ -61,4 +61,10 @@ ax.set_xlabel("n (trailers)")
 ax.set_ylabel("max |reduced − first principles|")
 ax.legend(fontsize=8)
 
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)
+
 # sphinx_gallery_thumbnail_number = 1

@@ -67,4 +67,10 @@ axes[1].plot(traj.time, (traj.energy - traj.energy[0] - traj.work) / float(abs(t
 axes[1].set_ylabel("(E - E(0) - work) / max E")
 axes[1].set_xlabel("time")
 
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)
+
 # sphinx_gallery_thumbnail_number = 2

@@ -67,4 +67,10 @@ ax.set_xlabel("time")
 ax.set_ylabel("distance from the plan (length)")
 ax.legend()
 
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)
+
 # sphinx_gallery_thumbnail_number = 1

@@ -96,3 +96,9 @@ plt.axis("off")
 # stable-baselines3 takes the single environment as it is, or with ``gymnasium.wrappers.RescaleAction(env, -1, 1)``
 # where it wants actions in [-1, 1]: ``PPO("MlpPolicy", env).learn(1_000_000)``.
 plt.show()
+
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)

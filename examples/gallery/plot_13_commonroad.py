@@ -94,3 +94,9 @@ for body in read_back.dynamic_obstacles:
     states = body.prediction.trajectory.state_list
     print(f"obstacle {body.obstacle_id}: {len(states) + 1} states, ends at {np.round(states[-1].position, 2)}")
 plt.show()
+
+# %%
+# Run on its own, the script shows its figures (or saves them, where there is no display).
+from ntrailer.plot import show  # noqa: E402
+
+show(__file__)

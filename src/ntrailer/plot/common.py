@@ -3,15 +3,17 @@
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import matplotlib
 
-matplotlib.use("Agg")
+if "matplotlib.pyplot" not in sys.modules and not os.environ.get("MPLBACKEND"):
+    matplotlib.use("Agg")  # headless unless the user chose a backend (imported pyplot first, or MPLBACKEND)
 
 from ..io import atomic_path, write_figure  # noqa: E402
 
-__all__ = ["save_figure", "write_figure", "drawing_scale", "snapshot_indices", "label_point", "label_snapshots",
+__all__ = ["save_figure", "show", "write_figure", "drawing_scale", "snapshot_indices", "label_point", "label_snapshots",
            "rods"]
 
 #: Two snapshots of the convoy may share at most this share of the later one's area (else it is left out).
@@ -44,6 +46,52 @@ def save_figure(fig, path: str | os.PathLike[str], *, overwrite: bool = False) -
     with atomic_path(path, overwrite=overwrite) as tmp:
         write_figure(fig, tmp, path.suffix)
     return path
+
+
+def show(script: str | os.PathLike[str] | None = None, *, folder: str | os.PathLike[str] = ".") -> list[Path]:
+    """Show every open figure, or, where nothing can show them (a headless, non-interactive backend), save each as
+    ``<script>_<k>.png`` in ``folder`` (default the current one) and print where: what a gallery example ends with, so that run on
+    its own it shows (or saves) its figures. Inside a documentation build (sphinx-gallery) it does nothing: the
+    build captures the figures.
+
+    Parameters
+    ----------
+    script : str or os.PathLike, optional
+        The script's path (``__file__``): names the saved files (default ``figure``).
+    folder : str or os.PathLike
+        Where saved files go.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files saved (none where the figures were shown).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import matplotlib.pyplot as plt
+    >>> plt.close("all"); _ = plt.figure()
+    >>> [p.name for p in show("demo.py", folder=tempfile.mkdtemp())]  # doctest: +ELLIPSIS
+    figure: .../demo_1.png
+    ['demo_1.png']
+    """
+    import matplotlib.pyplot as plt
+
+    if "sphinx_gallery" in sys.modules:
+        return []
+    interactive = matplotlib.get_backend().lower() not in ("agg", "pdf", "ps", "svg", "cairo", "template")
+    if interactive:
+        plt.show()
+        return []
+    stem = Path(script).stem if script else "figure"
+    saved = []
+    for number in plt.get_fignums():
+        target = Path(folder) / f"{stem}_{number}.png"
+        save_figure(plt.figure(number), target, overwrite=True)
+        saved.append(target)
+        print(f"figure: {target}")
+    plt.close("all")
+    return saved
 
 
 def drawing_scale(vehicle) -> float:
