@@ -240,7 +240,7 @@ def test_every_gallery_script_shows_or_saves_its_figures_and_the_pages_print_no_
     scripts = sorted((root / "examples" / "gallery").glob("plot_*.py"))
     assert len(scripts) >= 15
     for script in scripts:
-        assert "show(__file__)" in script.read_text(), script.name
+        assert "\nshow()\n" in script.read_text(), script.name
     titles = " ".join(s.read_text().split('"""')[1] for s in scripts)
     for topic in ("truck", "dock", "Driving"):  # the steered preset, planning among walls, driving by the API
         assert topic in titles, topic

@@ -69,7 +69,7 @@ def test_api_matches_the_python_api_and_names_bad_fields(server):
 
 
 @contextlib.contextmanager
-def chromium_page(httpd, n: int):
+def chromium_page(httpd, n: int, viewport=(1400, 850)):
     """The explorer's page in headless chromium, with ``n`` typed in (and its change event fired)."""
     if os.environ.get("NTRAILER_SKIP_BROWSER") == "1":
         pytest.skip("NTRAILER_SKIP_BROWSER=1")
@@ -80,7 +80,7 @@ def chromium_page(httpd, n: int):
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
-        page = browser.new_page(viewport={"width": 1400, "height": 850})
+        page = browser.new_page(viewport={"width": viewport[0], "height": viewport[1]})
         page.goto(httpd.url)
         page.fill("#n", str(n))
         page.dispatch_event("#n", "change")
@@ -357,6 +357,12 @@ def test_an_optimal_plan_draws_its_walls_and_follows_its_goal_when_dragged(serve
                                timeout=120000)
         first = json.loads(page.evaluate("document.body.dataset.planState"))
         assert first["obstacles"] == len(want.obstacles) > 0 and first["feasible"]
+        # the inputs' plot: the traction (N: the preset is in SI) and the steering angle each on its own axis
+        titles = page.eval_on_selector_all("#plot-energy .g-ytitle text, #plot-energy .g-y2title text",
+                                           "els => els.map(e => e.textContent)")
+        assert titles == ["F (N)", "δ (rad)"], titles
+        assert page.eval_on_selector_all("#plot-uw .legendtext", "els => els.map(e => e.textContent)") == [
+            "u (m/s)", "ω (rad/s)"]
         assert first["goal"] == pytest.approx(list(want.goal))
         assert math.hypot(first["end"][0] - want.goal[0], first["end"][1] - want.goal[1]) < 0.1
         page.wait_for_function("document.body.dataset.goalAt !== undefined")
@@ -410,3 +416,65 @@ def test_optimal_plans_are_solved_one_at_a_time_and_the_server_keeps_serving(ser
     finally:
         sessions._SOLVES.release()
     assert post(server + "/api/plan/optimal", body)[0] == 200  # the slot free again: it plans
+
+
+#: What the page's layout must hold at a laptop's size: nothing cut on the right, the mode selector in view, the
+#: run's summary on the first screen (a JS expression that returns the failures found).
+_LAYOUT = """() => {
+  const w = innerWidth, h = innerHeight, bad = [];
+  if (document.documentElement.scrollWidth > w) bad.push("the page scrolls sideways");
+  const inView = (id) => { const r = document.getElementById(id).getBoundingClientRect();
+                           return r.width > 0 && r.left >= 0 && r.right <= w + 0.5 && r.top >= 0 && r.bottom <= h + 0.5; };
+  if (!inView("modes")) bad.push("the mode selector is out of view");
+  const main = document.querySelector("main").getBoundingClientRect();
+  document.querySelectorAll("#playback select, #playback button").forEach((e) => {
+    const r = e.getBoundingClientRect();
+    if (r.width > 0 && (r.right > main.right + 0.5 || r.width < 40) || (r.width > 0 && e.tagName === "SELECT" && r.width < 70)) bad.push("cut: " + e.id);
+  });
+  const form = document.getElementById("form").getBoundingClientRect();
+  document.querySelectorAll("#form input, #form select, #form button").forEach((e) => {
+    const r = e.getBoundingClientRect();
+    if (r.width > 0 && r.right > form.right + 0.5) bad.push("cut: " + (e.id || e.name || e.tagName));
+  });
+  return bad;
+}"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("width,height", [(1024, 700), (1280, 720)])
+def test_the_page_fits_a_laptop_a_hint_first_the_mode_selector_always_in_view(server, httpd, width, height):
+    with chromium_page(httpd, 2, viewport=(width, height)) as page:
+        assert page.is_visible("#hint") and "Run" in page.text_content("#hint")  # the empty canvas says what to do
+        assert page.evaluate(_LAYOUT) == []
+        page.click("#run")
+        page.wait_for_function("Number(document.getElementById('frame').textContent) > 5", timeout=30000)
+        assert not page.is_visible("#hint")
+        page.evaluate("document.getElementById('form').scrollTop = 10000")  # the form scrolled to its end
+        assert page.evaluate(_LAYOUT) == [], "after a run, with the form scrolled"
+        top = page.evaluate("document.getElementById('energy-initial').getBoundingClientRect().bottom")
+        assert 0 < top <= height, "the run's summary is below the fold"
+        page.screenshot(path=str(ARTIFACTS / f"explorer-{width}x{height}.png"))
+        for mode in ("drive", "plan"):  # every mode's form fits too
+            page.check(f"#mode-{mode}")
+            assert page.evaluate(_LAYOUT) == [], mode
+            page.screenshot(path=str(ARTIFACTS / f"explorer-{mode}-{width}x{height}.png"))
+
+
+@pytest.mark.slow
+def test_only_the_fields_that_apply_show_and_the_theory_only_where_energy_is_conserved(server, httpd):
+    with chromium_page(httpd, 1) as page:
+        assert page.is_visible("#torque") and not page.is_visible("#steer") and page.is_visible("#omega")
+        page.fill("#wheelbase", "2.0")
+        page.dispatch_event("#wheelbase", "input")
+        assert not page.is_visible("#torque") and page.is_visible("#steer") and not page.is_visible("#omega")
+        page.fill("#steer", "0.2")
+        page.fill("#force", "0.1")
+        page.click("#run")
+        page.wait_for_function("document.getElementById('status').textContent.startsWith('done')", timeout=30000)
+        assert not page.is_visible("#theory") and page.is_visible("#theory-off")
+        page.fill("#wheelbase", "")
+        page.dispatch_event("#wheelbase", "input")
+        page.fill("#force", "")
+        page.click("#run")
+        page.wait_for_function("document.getElementById('equilibria').textContent.includes('node')", timeout=30000)
+        assert page.is_visible("#theory") and not page.is_visible("#theory-off")

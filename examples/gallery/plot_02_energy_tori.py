@@ -70,6 +70,6 @@ print(f"at t = 40: omega = {limit.final_omega:.3e}, alpha_1 = {limit.final_alpha
 # Run on its own, the script shows its figures (or saves them, where there is no display).
 from ntrailer.plot import show  # noqa: E402
 
-show(__file__)
+show()
 
 # sphinx_gallery_thumbnail_number = 2

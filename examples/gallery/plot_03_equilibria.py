@@ -66,6 +66,6 @@ axes[0].set_ylabel("Re(eigenvalue) (1/time)")
 # Run on its own, the script shows its figures (or saves them, where there is no display).
 from ntrailer.plot import show  # noqa: E402
 
-show(__file__)
+show()
 
 # sphinx_gallery_thumbnail_number = 1

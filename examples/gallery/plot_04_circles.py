@@ -67,6 +67,6 @@ right.set_title("the last axle's path")
 # Run on its own, the script shows its figures (or saves them, where there is no display).
 from ntrailer.plot import show  # noqa: E402
 
-show(__file__)
+show()
 
 # sphinx_gallery_thumbnail_number = 3

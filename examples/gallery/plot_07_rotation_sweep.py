@@ -79,6 +79,6 @@ ax.set_title(f"{len(states)} trajectories, one ensemble")
 # Run on its own, the script shows its figures (or saves them, where there is no display).
 from ntrailer.plot import show  # noqa: E402
 
-show(__file__)
+show()
 
 # sphinx_gallery_thumbnail_number = 2

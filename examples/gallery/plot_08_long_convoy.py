@@ -67,6 +67,6 @@ print(f"max relative energy error {info.max_rel_energy_error:.1e}")
 # Run on its own, the script shows its figures (or saves them, where there is no display).
 from ntrailer.plot import show  # noqa: E402
 
-show(__file__)
+show()
 
 # sphinx_gallery_thumbnail_number = 1

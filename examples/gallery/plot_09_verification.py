@@ -65,6 +65,6 @@ ax.legend(fontsize=8)
 # Run on its own, the script shows its figures (or saves them, where there is no display).
 from ntrailer.plot import show  # noqa: E402
 
-show(__file__)
+show()
 
 # sphinx_gallery_thumbnail_number = 1

@@ -99,4 +99,4 @@ plt.show()
 # Run on its own, the script shows its figures (or saves them, where there is no display).
 from ntrailer.plot import show  # noqa: E402
 
-show(__file__)
+show()

@@ -40,4 +40,4 @@ print(f"after {drive.time:g} s: {float(run.u[-1]):.2f} m/s, steering {float(run.
 # path), beside its speed, steering, articulation and energy balance.
 fig = run.ntrailer.plot()
 
-show(__file__)
+show()

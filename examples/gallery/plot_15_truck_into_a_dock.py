@@ -50,4 +50,4 @@ from ntrailer.plot.animate import animate  # noqa: E402
 
 anim = animate(plan, follow=False, frames=40, size=(640, 360))
 
-show(__file__)
+show()

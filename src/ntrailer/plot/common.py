@@ -57,7 +57,7 @@ def show(script: str | os.PathLike[str] | None = None, *, folder: str | os.PathL
     Parameters
     ----------
     script : str or os.PathLike, optional
-        The script's path (``__file__``): names the saved files (default ``figure``).
+        Names the saved files (default: the script being run, ``sys.argv[0]``, else ``figure``).
     folder : str or os.PathLike
         Where saved files go.
 
@@ -83,6 +83,7 @@ def show(script: str | os.PathLike[str] | None = None, *, folder: str | os.PathL
     if interactive:
         plt.show()
         return []
+    script = script or (sys.argv[0] if sys.argv and sys.argv[0] not in ("", "-c") else None)
     stem = Path(script).stem if script else "figure"
     saved = []
     for number in plt.get_fignums():
@@ -120,7 +121,7 @@ def drawing_scale(vehicle) -> float:
 
 def snapshot_indices(ds, footprints, count: int) -> list[int]:
     """Which samples of a run to draw the convoy at: spaced by the distance B0 travels (not by time), and only where
-    the convoy does not cover an earlier snapshot (more than :data:`SNAPSHOT_OVERLAP` of its area): a convoy that
+    the convoy does not cover an earlier snapshot (more than ``SNAPSHOT_OVERLAP`` of its area): a convoy that
     circles, or stops and turns on the spot, is drawn once where it stays. The first and the last sample are
     always drawn (an earlier one that the last covers is left out instead).
 

@@ -40,7 +40,8 @@ function payload() {
       vehicle[f] = Array.from({ length: n + 1 - from }, (_, i) => cell(f, i + from)); });
   } else VEHICLE.forEach((k) => { const v = num(k); if (v !== null) vehicle[k] = v; });
   ["wheelbase", "steer_max"].forEach((k) => { const v = num(k); if (v !== null) vehicle[k] = v; });  // a steered B0
-  const inputs = {}; ["force", "torque", "steer"].forEach((k) => { const v = num(k); if (v !== null) inputs[k] = v; });
+  const applies = (id) => !$(id).closest(".na");  // a field hidden as not applying is not sent
+  const inputs = {}; ["force", "torque", "steer"].forEach((k) => { const v = num(k); if (v !== null && applies(k)) inputs[k] = v; });
   const drag = $("axle_drag").value.trim();
   if (drag !== "") inputs.axle_drag = drag.includes(",") ? drag.split(",").map((x) => Number(x.trim())) : num("axle_drag");
   const initial = { alpha: $("alpha").value };
@@ -98,6 +99,9 @@ async function start(ev) {
 
 async function extras(p) {
   $("equilibria").textContent = ""; $("circles").textContent = "";
+  const coasting = !run.forced && !run.steer;  // the theory's equilibria and circles hold where energy is conserved
+  $("theory").classList.toggle("na", !coasting); $("theory-off").hidden = coasting;
+  if (!coasting) return;
   if ($("show-eq").checked) {
     const r = await post("/api/equilibria", { vehicle: run.vehicle, energy: run.summary.energy_initial });
     $("equilibria").innerHTML = r.ok ? table(["σ", "u", "kind"], r.body.equilibria.map((e) =>
@@ -253,10 +257,21 @@ function layout(ytitle, xtitle = "time") {
            yaxis: { title: { text: ytitle, standoff: 2 }, exponentformat: "e" },
            legend: { orientation: "h", x: 0, y: 1.02, yanchor: "bottom", font: { size: 10 } }, showlegend: true };
 }
-function plotSeries(id, series, ytitle, t = run.time) {
+function plotSeries(id, series, ytitle, t = run.time, y2title = null) {  // y2title: series with axis 2 on the right
+  const lay = layout(ytitle);
+  if (y2title) {
+    lay.yaxis2 = { title: { text: y2title, standoff: 2 }, overlaying: "y", side: "right", exponentformat: "e",
+                   zeroline: false };
+    lay.margin.r = 52;
+  }
   Plotly.react(id, series.map((s) => ({ x: t.slice(), y: s.values, name: s.label, mode: "lines", type: "scatter",
-                                        line: { color: s.color, width: 1.4 } })), layout(ytitle), PLOT_CONFIG);
+                                        yaxis: s.axis === 2 ? "y2" : "y", line: { color: s.color, width: 1.4 } })),
+               lay, PLOT_CONFIG);
 }
+// units that follow the vehicle (ntrailer.units): an SI vehicle's (every preset's) say m/s, N; a unit-free one's words
+const UNITS = { speed: ["length/time", "m/s"], rate: ["rad/time", "rad/s"], force: ["force", "N"], torque: ["torque", "N m"],
+                time: ["time", "s"] };
+function unit(q) { return UNITS[q][run && run.vehicle && run.vehicle.units === "SI" ? 1 : 0]; }
 function clearPlots() { PLOTS.forEach((id) => Plotly.purge(id)); }
 let cursorShown = 0;
 function cursor(force) {  // the time cursor on every plot (at most ten times a second while playing)
@@ -272,12 +287,13 @@ function drawPlots() {  // a run's or a plan's series, once per run
   const k = run.alpha[0].length;
   plotSeries("plot-alpha", Array.from({ length: k }, (_, j) => ({ values: run.alpha.map((a) => a[j]),
                                                                color: COLORS5[j % 5], label: `α${j + 1}` })), "α (rad)");
-  plotSeries("plot-uw", [{ values: run.u, color: "#1f77b4", label: "u (length/time)" },
-                         { values: run.omega, color: "#d62728", label: "ω (rad/time)" }], "u, ω");
-  if (run.force) plotSeries("plot-energy", [{ values: run.force, color: "#1f77b4", label: "F (force)" },
-                                            run.steer ? { values: run.steer, color: "#ff7f0e", label: "δ (rad)" }
-                                                      : { values: run.torque, color: "#ff7f0e", label: "τ (torque)" }],
-                            "inputs");
+  plotSeries("plot-uw", [{ values: run.u, color: "#1f77b4", label: `u (${unit("speed")})` },
+                         { values: run.omega, color: "#d62728", label: `ω (${unit("rate")})` }], "u, ω");
+  if (run.force) plotSeries("plot-energy", [{ values: run.force, color: "#1f77b4", label: `F (${unit("force")})` },
+                                            run.steer ? { values: run.steer, color: "#ff7f0e", label: "δ (rad)", axis: 2 }
+                                                      : { values: run.torque, color: "#ff7f0e", label: `τ (${unit("torque")})`,
+                                                          axis: 2 }],
+                            `F (${unit("force")})`, run.time, run.steer ? "δ (rad)" : `τ (${unit("torque")})`);
   else plotSeries("plot-energy", [{ values: run.energy_error, color: "#d62728",
                                     label: run.forced ? "(E − E(0) − work) / max E" : "E/E(0) − 1" }], "energy error");
   cursor(true);
@@ -286,6 +302,7 @@ function drawPlots() {  // a run's or a plan's series, once per run
 // -- playback: play / pause, a time slider, a speed (the whole run in 10 s, or a multiple of real time) --
 const play = { on: false, simT: 0, last: 0 };
 function playbackStart() {  // a new run or plan: from its start, playing
+  $("hint").hidden = true;
   drawPlots();
   frame = 0; play.simT = run.time[0]; play.on = true; play.last = performance.now();
   const sl = $("scrub"); sl.max = run.time.length - 1; sl.value = 0;
@@ -412,7 +429,9 @@ async function startDrive() {
   plotSeries("plot-uw", [{ values: [], color: "#1f77b4", label: "u (length/time)" },
                          { values: [], color: "#d62728", label: "ω (rad/time)" }], "u, ω", []);
   plotSeries("plot-energy", [{ values: [], color: "#1f77b4", label: "F (force)" },
-                             { values: [], color: "#ff7f0e", label: drive.steered ? "δ (rad)" : "τ (torque)" }], "inputs", []);
+                             { values: [], color: "#ff7f0e", label: drive.steered ? "δ (rad)" : "τ (torque)", axis: 2 }],
+             "F (force)", [], drive.steered ? "δ (rad)" : "τ (torque)");
+  $("hint").hidden = true;
   drive.live = []; drive.plotted = 0;
   pump(drive); requestAnimationFrame((now) => driveTick(drive, now));
 }
@@ -552,3 +571,12 @@ $("plane").addEventListener("pointerup", () => {
   plane.dragging = false;
   if (plane.goal) startOptimal(plane.goal);
 });
+
+// -- the fields that apply: a torque (and an initial yaw rate) for a torque-steered B0, a steering angle with a wheelbase
+function applicable() {
+  const steered = $("wheelbase").value.trim() !== "";
+  document.querySelectorAll(".torque-only").forEach((e) => e.classList.toggle("na", steered));
+  document.querySelectorAll(".steer-only").forEach((e) => e.classList.toggle("na", !steered));
+}
+$("wheelbase").addEventListener("input", applicable);
+applicable();
