@@ -119,3 +119,18 @@ def test_cli_animate(traj, tmp_path):
         assert im.n_frames == 8
     res = CliRunner().invoke(app, ["animate", str(tmp_path / "missing.nc")])
     assert res.exit_code == 2 and "does not exist" in res.output
+
+
+def test_piped_the_frames_stage_is_one_line_as_it_starts_and_one_as_it_ends(traj, tmp_path):
+    import subprocess
+    import sys
+
+    save(traj, tmp_path / "run.nc")
+    args = [sys.executable, "-m", "ntrailer.cli", "animate", str(tmp_path / "run.nc"), "--plot", str(tmp_path / "a.gif"),
+            "--frames", "4", "--size", "160x120"]
+    res = subprocess.run(args, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert res.stderr.splitlines()[0] == "frames (4 in all) ..." and res.stderr.splitlines()[1].startswith(
+        "frames: done in ")
+    quiet = subprocess.run(args + ["--overwrite", "--quiet"], capture_output=True, text=True, timeout=300)
+    assert quiet.returncode == 0 and quiet.stderr == ""

@@ -230,17 +230,27 @@ def run_guarded(fn: Callable[[], Any]) -> Any:
 
 
 class ProgressBar:
-    """A rich progress bar (over simulated time, frames or chunks), shown only on a terminal, after a moment."""
+    """Progress over simulated time, frames or chunks: on a terminal a rich bar, after a moment; piped (standard
+    error not a terminal), one line when the stage has run a moment and one when it ends, so that a log shows what
+    a long wait was; ``--quiet``, nothing (``enabled`` is :func:`show_progress`'s answer)."""
 
-    def __init__(self, total: float, *, enabled: bool, label: str = "integrating", delay: float = 0.5,
+    def __init__(self, total: float, *, enabled: bool | str, label: str = "integrating", delay: float = 0.5,
                  console=None):
         """``console``: where to draw (a ``rich.console.Console``; default standard error)."""
-        self.total, self.enabled, self.label, self.delay, self.console = total, enabled, label, delay, console
+        self.total, self.label, self.delay, self.console = total, label, delay, console
+        self.lines = enabled == "lines"
+        self.enabled = bool(enabled) and not self.lines
         self._start = time.perf_counter()
         self._progress = None
         self._task = None
+        self._said = False
 
     def __call__(self, t: float) -> None:
+        if self.lines:
+            if not self._said and time.perf_counter() - self._start >= self.delay:
+                self._said = True
+                typer.echo(f"{self.label} ({self.total:.4g} in all) ...", err=True)
+            return
         if not self.enabled:
             return
         if self._progress is None:
@@ -258,12 +268,18 @@ class ProgressBar:
         self._progress.update(self._task, completed=t)
 
     def close(self) -> None:
+        if self._said:
+            typer.echo(f"{self.label}: done in {time.perf_counter() - self._start:.3g} s", err=True)
         if self._progress is not None:
             self._progress.stop()
 
 
-def show_progress(quiet: bool) -> bool:
-    return not quiet and sys.stderr.isatty()
+def show_progress(quiet: bool) -> bool | str:
+    """How to show progress: a bar on a terminal (True), lines when standard error is piped (``"lines"``), or
+    nothing with ``--quiet`` (False)."""
+    if quiet:
+        return False
+    return True if sys.stderr.isatty() else "lines"
 
 
 # -- shared options -------------------------------------------------------------------------------
