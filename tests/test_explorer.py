@@ -363,6 +363,11 @@ def test_an_optimal_plan_draws_its_walls_and_follows_its_goal_when_dragged(serve
         assert titles == ["F (N)", "δ (rad)"], titles
         assert page.eval_on_selector_all("#plot-uw .legendtext", "els => els.map(e => e.textContent)") == [
             "u (m/s)", "ω (rad/s)"]
+        car = presets.preset("car-caravan")  # the form follows the preset the plan used
+        assert page.input_value("#n") == "1" and float(page.input_value("#wheelbase")) == car.wheelbase
+        assert page.is_checked("#per-body") and float(page.input_value("#mass_1")) == car.mass[1]
+        applies = "(id) => document.getElementById(id).closest('.na') === null"  # (plan mode hides both anyway)
+        assert not page.evaluate(f"({applies})('torque')") and page.evaluate(f"({applies})('steer')")
         assert first["goal"] == pytest.approx(list(want.goal))
         assert math.hypot(first["end"][0] - want.goal[0], first["end"][1] - want.goal[1]) < 0.1
         page.wait_for_function("document.body.dataset.goalAt !== undefined")
@@ -466,7 +471,8 @@ def test_only_the_fields_that_apply_show_and_the_theory_only_where_energy_is_con
         assert page.is_visible("#torque") and not page.is_visible("#steer") and page.is_visible("#omega")
         page.fill("#wheelbase", "2.0")
         page.dispatch_event("#wheelbase", "input")
-        assert not page.is_visible("#torque") and page.is_visible("#steer") and not page.is_visible("#omega")
+        applies = "(id) => document.getElementById(id).closest('.na') === null"  # (plan mode hides both anyway)
+        assert not page.evaluate(f"({applies})('torque')") and page.evaluate(f"({applies})('steer')") and not page.is_visible("#omega")
         page.fill("#steer", "0.2")
         page.fill("#force", "0.1")
         page.click("#run")

@@ -11,6 +11,7 @@ import matplotlib
 if "matplotlib.pyplot" not in sys.modules and not os.environ.get("MPLBACKEND"):
     matplotlib.use("Agg")  # headless unless the user chose a backend (imported pyplot first, or MPLBACKEND)
 
+from ..bodies import footprint_polygons  # noqa: E402
 from ..io import atomic_path, write_figure  # noqa: E402
 
 __all__ = ["save_figure", "show", "write_figure", "drawing_scale", "snapshot_indices", "label_point", "label_snapshots",
@@ -150,8 +151,6 @@ def snapshot_indices(ds, footprints, count: int) -> list[int]:
     """
     import numpy as np
     import shapely
-
-    from ..bodies import footprint_polygons
 
     X, Y, H = ds.axle_x.values, ds.axle_y.values, ds.heading.values
     T = X.shape[0]

@@ -533,6 +533,7 @@ async function startOptimal(goal) {
   plane.goal = null;
   if (!r.ok) { showError(r.body); if (run) drawPlane(); return; }
   run = r.body;
+  if (preset) showVehicle(run.bodies);  // the form follows the preset the plan used
   $("camera").value = "fit"; plane.zoom = 1;  // the scene is the point: walls, goal and the whole path
   const s = run.summary;
   $("energy-title").textContent = `F(t) (blue) and ${run.steer ? "the steering angle δ" : "the torque τ"} (orange): ` +
@@ -580,3 +581,15 @@ function applicable() {
 }
 $("wheelbase").addEventListener("input", applicable);
 applicable();
+
+function showVehicle(B) {  // write a vehicle (its per-body lists and steering) into the form: what is planned is shown
+  $("n").value = String(B.mass.length - 1);
+  $("n").dispatchEvent(new Event("change"));
+  if (!$("per-body").checked) { $("per-body").checked = true; $("per-body").dispatchEvent(new Event("change")); }
+  bodyTable();
+  BODY.forEach((f) => B[f].forEach((v, i) => {
+    const box = $(`${f}_${i + ((f === "drawbar" || f === "hitch_offset") ? 1 : 0)}`); if (box) box.value = String(v); }));
+  $("wheelbase").value = B.wheelbase === undefined ? "" : String(B.wheelbase);
+  $("steer_max").value = B.steer_max === undefined ? "" : String(B.steer_max);
+  applicable();
+}
