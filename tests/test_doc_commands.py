@@ -1,7 +1,8 @@
 """Every command and Python block in the README and the docs runs (a doctest-like runner over the fenced blocks).
 
-Each document's commands run in order, section by section (``##``), each section in its own scratch folder (a later
-command may read what an earlier one of its section wrote),
+Each document's commands run in order, in independent groups (:func:`units`: a ``##`` section's blocks that name a
+file in common, and its Python blocks), each group in its own scratch folder (a later command may read what an
+earlier one of its group wrote),
 in this process (compiled integrators and solved plans are shared, as a user's shell session would not, but the
 commands are the same), with ``examples/`` linked in. A bracketed part of a command (``[--json]``) is optional: it is
 dropped. ``ntrailer explore`` serves until it is stopped: its ``--help`` runs here, and tests/test_explorer.py starts
@@ -42,22 +43,44 @@ def _blocks(text: str, rst: bool) -> list[tuple[str, str]]:
     return out
 
 
-def sections(path: str) -> list[str]:
-    """A Markdown document's ``##`` sections (each runs as its own test, in its own folder: a section reads only
-    what its own commands wrote), or the whole document."""
-    text = (ROOT / path).read_text()
-    if path.endswith(".rst"):
-        return [text]
-    parts = re.split(r"^(?=## )", text, flags=re.M)
-    return [p for p in parts if p.strip()]
+#: A file a command writes or reads (what ties one block of commands to another); ``examples/`` files are inputs only.
+FILE = re.compile(r"(?<![\w/])(?!examples/)[\w.-]+\.(?:nc|png|gif|mp4|csv|json|zarr|xml|parquet|pdf|svg)\b")
 
 
-def commands(path: str, text: str | None = None) -> list[tuple[str, object]]:
-    """The document's (or one section's) steps in order: ``("ntrailer", argv)`` for each command, ``("python",
-    source)`` for each Python block."""
+def units(path: str, text: str | None = None) -> list[list[tuple[str, str]]]:
+    """The document's blocks in independent groups, each run as its own test in its own folder: a Markdown
+    document's ``##`` sections, and within one, the blocks that name a file in common (a plan written, then
+    animated) stay together, as do its Python blocks (a later one may use an earlier one's names)."""
     text = (ROOT / path).read_text() if text is None else text
+    rst = path.endswith(".rst")
+    out = []
+    for section in ([text] if rst else [p for p in re.split(r"^(?=## )", text, flags=re.M) if p.strip()]):
+        blocks = [b for b in _blocks(section, rst) if b[0] == "python" or b[0] in SHELL]
+        group = list(range(len(blocks)))  # union-find over the blocks
+
+        def root(i):
+            while group[i] != i:
+                i = group[i]
+            return i
+        seen: dict[str, int] = {}
+        for i, (lang, body) in enumerate(blocks):
+            for key in ({"<python>"} if lang == "python" else set()) | set(FILE.findall(body)):
+                if key in seen:
+                    group[root(i)] = root(seen[key])
+                else:
+                    seen[key] = i
+        for r in sorted({root(i) for i in range(len(blocks))}):
+            out.append([b for i, b in enumerate(blocks) if root(i) == r])
+    return out
+
+
+def commands(path: str, blocks: list[tuple[str, str]] | None = None) -> list[tuple[str, object]]:
+    """The steps of a document (or of some of its blocks) in order: ``("ntrailer", argv)`` for each command,
+    ``("python", source)`` for each Python block."""
+    if blocks is None:
+        blocks = _blocks((ROOT / path).read_text(), path.endswith(".rst"))
     steps = []
-    for lang, body in _blocks(text, path.endswith(".rst")):
+    for lang, body in blocks:
         if lang == "python":
             steps.append(("python", body))
             continue
@@ -85,15 +108,23 @@ def test_the_runner_finds_the_tour_and_reads_both_markups():
     assert any(kind == "ntrailer" for kind, _ in rst) and any(kind == "python" for kind, _ in rst)
 
 
-PARTS = [(d, k) for d in DOCUMENTS for k, text in enumerate(sections(d)) if commands(d, text)]
+PARTS = [(d, k) for d in DOCUMENTS for k, blocks in enumerate(units(d)) if commands(d, blocks)]
 
 
-@pytest.mark.parametrize("document,section", PARTS, ids=[f"{d}#{k}" for d, k in PARTS])
-def test_every_command_of_the_document_runs(document, section, tmp_path, monkeypatch):
+def test_blocks_that_share_a_file_run_together_and_the_others_apart():
+    blocks = [("console", "ntrailer plan --out p.nc\n"), ("console", "ntrailer animate p.nc --plot p.gif\n"),
+              ("console", "ntrailer simulate --config examples/demo.toml --out q.nc\n"), ("python", "x = 1\n"),
+              ("python", "print(x)\n")]
+    text = "## one\n" + "\n".join(f"```{lang}\n{body}```\n" for lang, body in blocks)
+    assert [len(g) for g in units("probe.md", text)] == [2, 1, 2]
+
+
+@pytest.mark.parametrize("document,part", PARTS, ids=[f"{d}#{k}" for d, k in PARTS])
+def test_every_command_of_the_document_runs(document, part, tmp_path, monkeypatch):
     (tmp_path / "examples").symlink_to(ROOT / "examples")
     monkeypatch.chdir(tmp_path)
     runner = CliRunner(env={"COLUMNS": "120", "NO_COLOR": "1"})
-    for kind, step in commands(document, sections(document)[section]):
+    for kind, step in commands(document, units(document)[part]):
         if kind == "python":
             exec(compile(step, f"<{document}>", "exec"), {"__name__": "__doc_block__"})
             continue
