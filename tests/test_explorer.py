@@ -60,6 +60,10 @@ def test_api_matches_the_python_api_and_names_bad_fields(server):
     assert len(out["time"]) == out["samples_total"] == 1001 and len(out["axle_x"][0]) == 3  # every sample
     code, out = post(server + "/api/simulate", {"vehicle": {"n": 2, "ell": -1}, "initial": {"alpha": "0.1,0.2"}})
     assert code == 400 and out["field"] == "ell" and "`ell` must be > 0" in out["error"]
+    code, out = post(server + "/api/simulate", {"vehicle": {"n": 2, "M": 0, "ell": -1},
+                                                "initial": {"u": "x", "alpha": "0.1,0.2"}, "run": {"t_final": -3}})
+    assert code == 400 and out["field"] == "M" and [e["field"] for e in out["errors"]] == ["M", "ell", "u", "t_final"]
+    assert all(e["error"] for e in out["errors"])
     code, out = post(server + "/api/simulate", {"vehicle": {"wheels": 4}})
     assert code == 400 and "unknown key" in out["error"]
     code, out = post(server + "/api/equilibria", {"vehicle": {"n": 1}, "energy": 1.0})
@@ -484,3 +488,18 @@ def test_only_the_fields_that_apply_show_and_the_theory_only_where_energy_is_con
         page.click("#run")
         page.wait_for_function("document.getElementById('equilibria').textContent.includes('node')", timeout=30000)
         assert page.is_visible("#theory") and not page.is_visible("#theory-off")
+
+
+@pytest.mark.slow
+def test_every_bad_field_is_flagged_at_once(server, httpd):
+    with chromium_page(httpd, 2) as page:
+        page.fill("#M", "-1")
+        page.fill("#ell", "0")
+        page.fill("#t_final", "soon")
+        page.click("#run")
+        page.wait_for_function("document.querySelectorAll('input.bad').length >= 3", timeout=10000)
+        bad = page.eval_on_selector_all("input.bad", "els => els.map(e => e.id)")
+        assert set(bad) == {"M", "ell", "t_final"}, bad
+        for field, needle in (("M", "M must be > 0"), ("ell", "ell must be > 0"), ("t_final", "t_final")):
+            assert needle in page.text_content(f".err[data-for={field}]"), field
+        assert page.text_content("#status") == "3 errors"

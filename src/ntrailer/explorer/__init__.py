@@ -46,7 +46,7 @@ from typing import Any, Callable
 from urllib.parse import urlsplit
 
 from ..errors import NTrailerError
-from .api import (LIMITS, MAX_FRAMES, Busy, Cancelled, field_of, circles_payload, equilibria_payload, limits_text,
+from .api import (LIMITS, MAX_FRAMES, Busy, Cancelled, every_error, field_of, circles_payload, equilibria_payload, limits_text,
                   simulate_payload, vehicle_payload)
 from .sessions import DriveSessions, optimal_payload, plan_payload
 
@@ -263,7 +263,10 @@ class Handler(BaseHTTPRequestHandler):
             else:
                 self._json(200, fn(payload))
         except NTrailerError as exc:
-            self._json(400, {"error": str(exc), "field": field_of(exc)})
+            answer = {"error": str(exc), "field": field_of(exc)}
+            if fn is simulate_payload:  # the page's form: every bad field at once
+                answer["errors"] = every_error(payload, exc)
+            self._json(400, answer)
         except Cancelled as exc:
             if not self._client_gone():
                 self._json(409, {"error": str(exc), "field": None})

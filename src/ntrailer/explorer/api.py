@@ -86,6 +86,61 @@ def _scenario(payload: dict[str, Any]):
     return build_scenario(tables)
 
 
+#: The most bad fields a request's answer names at once (each found by validating again without the ones before).
+MAX_ERRORS = 8
+
+
+def every_error(payload: Any, first: NTrailerError) -> list[dict[str, Any]]:
+    """Every bad field of a simulation request, ``[{"error", "field"}, ...]``, the first error first: each further one
+    is found by validating the request again with the fields already found bad left out (their defaults take their
+    place), while the bad field is a plain value of one table; an error in a list's entry (``mass[1]``) ends the
+    search, since leaving the list out would change the vehicle's form and bring errors the page did not make.
+
+    Parameters
+    ----------
+    payload : dict
+        The request.
+    first : NTrailerError
+        Its first error.
+
+    Returns
+    -------
+    list of dict
+
+    Examples
+    --------
+    >>> bad = {"vehicle": {"n": 1, "M": -1.0, "ell": 0.0}, "initial": {"u": "fast", "omega": 0.5, "alpha": [0.1]},
+    ...        "run": {"t_final": 5.0}, "inputs": {}}
+    >>> try:
+    ...     _scenario(bad)
+    ... except NTrailerError as e:
+    ...     [x["field"] for x in every_error(bad, e)]
+    ['M', 'ell', 'u']
+    """
+    import copy
+
+    found = [{"error": str(first), "field": field_of(first)}]
+    trial, exc = copy.deepcopy(payload), first
+    for _ in range(MAX_ERRORS - 1):
+        key = field_of(exc)
+        table = next((t for t in ("vehicle", "initial", "run", "inputs") if isinstance(trial.get(t), dict)
+                      and key in trial[t] and not isinstance(trial[t][key], (list, dict))), None)
+        if table is None or (exc.field and "[" in exc.field):
+            break
+        del trial[table][key]
+        try:
+            check_limits(_scenario(trial))
+            break
+        except NTrailerError as again:
+            if field_of(again) in {f["field"] for f in found}:
+                break
+            found.append({"error": str(again), "field": field_of(again)})
+            exc = again
+        except Exception:  # noqa: BLE001  (anything else: the errors found so far are the answer)
+            break
+    return found
+
+
 def limits_text() -> str:
     """:data:`LIMITS` in words, as the page and ``ntrailer explore --help`` state them."""
     return (f"n <= {LIMITS['n']} trailers (plans: n <= {LIMITS['plan_n']}), at most {LIMITS['samples']:,} saved "

@@ -57,12 +57,14 @@ function clearErrors() {
   $("form-error").textContent = "";
 }
 
-function showError(res) {
-  const text = String(res.error).replaceAll("`", "");  // the library's message, without its code marks
-  const slot = res.field && document.querySelector(`.err[data-for="${res.field}"]`);
-  if (slot) { slot.textContent = text; if ($(res.field)) $(res.field).classList.add("bad"); }
-  else $("form-error").textContent = text;
-  $("status").textContent = "error";
+function showError(res) {  // every bad field the server found, each next to its field
+  (res.errors || [res]).forEach((e) => {
+    const text = String(e.error).replaceAll("`", "");  // the library's message, without its code marks
+    const slot = e.field && document.querySelector(`.err[data-for="${e.field}"]`);
+    if (slot) { slot.textContent = text; if ($(e.field)) $(e.field).classList.add("bad"); }
+    else $("form-error").textContent = text;
+  });
+  $("status").textContent = (res.errors && res.errors.length > 1) ? `${res.errors.length} errors` : "error";
 }
 
 // The per-launch token from the address `ntrailer explore` printed; the server refuses the API without it.
