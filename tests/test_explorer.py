@@ -226,6 +226,14 @@ def test_drive_and_plan_api_are_the_python_api(server):
         assert g["u"] == want.u.values.tolist() and g["alpha"] == want.alpha.values.tolist()
     code, out = post(server + "/api/drive/step", {"force": "fast"}, "p1")
     assert code == 400 and out["field"] == "force"
+    # a page that cannot keep real time asks for longer chunks: the same drive, a longer step, the same samples
+    code, out = post(server + "/api/drive/step", {"force": 1.0, "duration": 0.4}, "p1")
+    want = d.step(1.0, 0.0, 0.4)
+    assert code == 200 and out["time"] == want.time.values.tolist() and out["u"] == want.u.values.tolist()
+    assert out["time"][-1] - out["time"][0] == pytest.approx(0.4) and len(out["time"]) == 6
+    for bad in (5.0, 0.0, "long"):
+        code, out = post(server + "/api/drive/step", {"force": 1.0, "duration": bad}, "p1")
+        assert code == 400 and out["field"] == "duration", bad
     code, out = post(server + "/api/plan", {"vehicle": {"n": 2}, "maneuver": "u-turn", "radius": 5, "speed": 1.5})
     assert code == 200 and len(out["time"]) == out["samples_total"]
     want = plan(Vehicle.from_dict({**DEFAULTS["vehicle"], "n": 2}), maneuver("u-turn", radius=5), speed=1.5)
@@ -283,7 +291,7 @@ def test_explorer_drive_and_plan_modes_in_chromium(server, httpd):
         again = Drive(Vehicle.from_dict({**DEFAULTS["vehicle"], "n": 2}), axle_drag=0.1)
         frames = {}
         for h in history:
-            tr = again.step(h["force"], h["torque"])
+            tr = again.step(h["force"], h["torque"], h["duration"])  # the page sizes its chunks
             frames.update({round(float(t), 9): tr.isel(time=i) for i, t in enumerate(tr.time.values)})
         for s in (s1, s2, s3):
             f = frames[round(s["t"], 9)]

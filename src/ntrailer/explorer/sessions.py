@@ -34,6 +34,9 @@ __all__ = ["DriveSessions", "plan_payload"]
 
 #: drive chunks: simulated time per request and frames in it (50 per unit of simulated time)
 CHUNK, FRAMES = 0.1, 5
+#: The chunk lengths a page may ask one drive step for (time units): it lengthens its chunks (fewer requests, fewer
+#: frames a second) when the server cannot keep real time, and shortens them again when it can.
+CHUNK_RANGE = (0.05, 1.0)
 
 
 def _tables(payload: Any, allowed: tuple[str, ...]) -> dict[str, Any]:
@@ -81,14 +84,18 @@ class DriveSessions:
                 "frame": frame}
 
     def step(self, client: str, payload: Any) -> dict[str, Any]:
-        p = _tables(payload, ("force", "torque", "steer_rate"))
+        p = _tables(payload, ("force", "torque", "steer_rate", "duration"))
         drive, lock = self.get(client)
         if drive is None:
             raise NTrailerError("no drive for this page: start one first (/api/drive/start)", field="drive")
         F, T = real("force", p.get("force", 0.0)), real("torque", p.get("torque", 0.0))
         r = None if p.get("steer_rate") is None else real("steer_rate", p["steer_rate"])
+        dt = None if p.get("duration") is None else real("duration", p["duration"])
+        if dt is not None and not CHUNK_RANGE[0] <= dt <= CHUNK_RANGE[1]:  # the page lengthens its chunks to keep up
+            raise NTrailerError(f"`duration` = {dt!r}: a chunk of {CHUNK_RANGE[0]:g} to {CHUNK_RANGE[1]:g} time units",
+                                field="duration", value=dt, allowed=f"{CHUNK_RANGE[0]:g} to {CHUNK_RANGE[1]:g}")
         with lock:
-            traj = drive.step(F, T, steer_rate=r)
+            traj = drive.step(F, T, dt, steer_rate=r)
         return frames(traj)
 
 

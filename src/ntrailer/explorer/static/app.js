@@ -438,12 +438,21 @@ async function startDrive() {
   pump(drive); requestAnimationFrame((now) => driveTick(drive, now));
 }
 
-async function pump(d) {  // keep about 0.2 time units of frames ahead of the display
+async function pump(d) {  // keep about two chunks of frames ahead of the display, the chunk sized to keep real time
+  d.chunk = d.chunk || 0.1;
   while (d.running) {
-    if (d.queue.length > 10) { await new Promise((ok) => requestAnimationFrame(ok)); continue; }
-    const inp = inputsNow(d), r = await post("/api/drive/step", inp);
+    const ahead = d.queue.length ? d.queue[d.queue.length - 1].t - d.clock : 0;
+    if (ahead > Math.max(0.2, 2 * d.chunk)) { await new Promise((ok) => requestAnimationFrame(ok)); continue; }
+    const inp = { ...inputsNow(d), duration: d.chunk }, sent = performance.now();
+    const r = await post("/api/drive/step", inp);
     if (!d.running) return;
     if (!r.ok) { showError(r.body); d.running = false; return; }
+    // a chunk that took longer than 80 % of its simulated time cannot keep real time: the next is longer (fewer
+    // requests, fewer frames a second); one that took under 30 % lets the next be shorter (smoother)
+    const took = (performance.now() - sent) / 1000;
+    if (took > 0.8 * d.chunk) d.chunk = Math.min(1.0, d.chunk * 1.5);
+    else if (took < 0.3 * d.chunk) d.chunk = Math.max(0.1, d.chunk / 1.25);
+    document.body.dataset.driveChunk = String(d.chunk);
     const f = r.body;
     for (let i = 1; i < f.time.length; i++)
       d.queue.push({ t: f.time[i], u: f.u[i], omega: f.omega[i], alpha: f.alpha[i], X: f.axle_x[i], Y: f.axle_y[i],
@@ -490,7 +499,7 @@ function drawDrive(d) {  // the camera follows B0
   drawConvoy(g, d.B, s.X, s.Y, s.H, px, py, ell, s.D);
   const [t0, sim0] = d.pace[0] || [0, 0], span = (performance.now() - t0) / 1000;
   const rtf = span > 0.5 ? (s.t - sim0) / span : null;  // simulated time per real second, over the last 3 s
-  $("drive-rtf").textContent = rtf === null ? "–" : rtf.toFixed(2);
+  $("drive-rtf").textContent = (rtf === null ? "–" : rtf.toFixed(2)) + `  (chunks of ${(d.chunk || 0.1).toFixed(2)})`;
   const warn = Number($("drive-warn").value) || Infinity, worst = Math.max(0, ...s.alpha.map(Math.abs));
   $("drive-time").textContent = s.t.toFixed(2); $("drive-u").textContent = s.u.toFixed(4);
   $("drive-omega").textContent = s.omega.toFixed(4);
