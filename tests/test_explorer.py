@@ -475,6 +475,8 @@ def test_the_page_fits_a_laptop_a_hint_first_the_mode_selector_always_in_view(se
             page.check(f"#mode-{mode}")
             assert page.evaluate(_LAYOUT) == [], mode
             page.screenshot(path=str(ARTIFACTS / f"explorer-{mode}-{width}x{height}.png"))
+        page.check("#per-body")  # the per-body table fits its column too
+        assert page.evaluate(_LAYOUT) == [], "per body"
 
 
 @pytest.mark.slow

@@ -197,7 +197,7 @@ function grid(g, c, px, py) {  // grid lines at a round spacing, and the scale t
   const bx = 14 * devicePixelRatio, by = c.height - 70 * devicePixelRatio;  // a scale bar one grid step long
   g.strokeStyle = "#222"; g.lineWidth = 3; g.beginPath(); g.moveTo(bx, by); g.lineTo(bx + px(step) - px(0), by); g.stroke();
   g.lineWidth = 1;
-  $("scale").textContent = `grid ${Number(step.toPrecision(3))} (length)`;
+  $("scale").textContent = `grid ${Number(step.toPrecision(3))} (${unit("length")})`;
   document.body.dataset.gridStep = String(step);
 }
 
@@ -271,7 +271,7 @@ function plotSeries(id, series, ytitle, t = run.time, y2title = null) {  // y2ti
                lay, PLOT_CONFIG);
 }
 // units that follow the vehicle (ntrailer.units): an SI vehicle's (every preset's) say m/s, N; a unit-free one's words
-const UNITS = { speed: ["length/time", "m/s"], rate: ["rad/time", "rad/s"], force: ["force", "N"], torque: ["torque", "N m"],
+const UNITS = { length: ["length", "m"], speed: ["length/time", "m/s"], rate: ["rad/time", "rad/s"], force: ["force", "N"], torque: ["torque", "N m"],
                 time: ["time", "s"] };
 function unit(q) { return UNITS[q][run && run.vehicle && run.vehicle.units === "SI" ? 1 : 0]; }
 function clearPlots() { PLOTS.forEach((id) => Plotly.purge(id)); }
