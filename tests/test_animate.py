@@ -121,7 +121,7 @@ def test_cli_animate(traj, tmp_path):
     assert res.exit_code == 2 and "does not exist" in res.output
 
 
-def test_piped_the_frames_stage_is_one_line_as_it_starts_and_one_as_it_ends(traj, tmp_path):
+def test_piped_the_frames_stage_is_one_line_when_it_ends_and_quiet_none(traj, tmp_path):
     import subprocess
     import sys
 
@@ -130,7 +130,7 @@ def test_piped_the_frames_stage_is_one_line_as_it_starts_and_one_as_it_ends(traj
             "--frames", "4", "--size", "160x120"]
     res = subprocess.run(args, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
-    assert res.stderr.splitlines()[0] == "frames (4 in all) ..." and res.stderr.splitlines()[1].startswith(
-        "frames: done in ")
+    assert len(res.stderr.splitlines()) == 1 and res.stderr.startswith("frames: 4 in ") and res.stderr.rstrip(
+        ).endswith(" s")
     quiet = subprocess.run(args + ["--overwrite", "--quiet"], capture_output=True, text=True, timeout=300)
     assert quiet.returncode == 0 and quiet.stderr == ""

@@ -183,3 +183,26 @@ def test_energy_with_yaw_rate(tmp_path):
     assert res.exit_code == 0, res.output
     info = json.loads(res.stdout)
     assert abs(info["energy_initial"] - 1.5) < 1e-13
+
+
+def test_piped_progress_says_a_stage_that_ended_well_and_nothing_for_one_that_failed(capsys):
+    """A failing command's stderr stays its one ``error:`` line; a stage that ended well is one line."""
+    from ntrailer.cli.common import ProgressBar
+
+    bar = ProgressBar(40.0, enabled="lines", delay=0.0)
+    bar(20.0)
+    bar(40.0)
+    bar.close()
+    assert capsys.readouterr().err.startswith("integrating: 40 in ")
+    bar = ProgressBar(40.0, enabled="lines", delay=0.0)
+    with pytest.raises(RuntimeError):
+        try:
+            bar(20.0)
+            raise RuntimeError("the run failed")
+        finally:
+            bar.close()
+    assert capsys.readouterr().err == ""
+    bar = ProgressBar(40.0, enabled=False, delay=0.0)  # --quiet
+    bar(40.0)
+    bar.close()
+    assert capsys.readouterr().err == ""

@@ -65,7 +65,7 @@ def test_huge_traction_or_speeds_are_refused_before_any_work():
 def test_the_cli_shows_an_extreme_run_as_one_line_exit_2_and_writes_nothing(engine, flags, tmp_path):
     if engine == "scipy" and flags[0] == "--u":
         pytest.skip("scipy spends its whole step budget on u = 1e20 (half a minute): the budget test covers it")
-    res = capped_child([*CLI, "simulate", *flags, "--engine", engine, "--out", "run.nc"], tmp_path)
+    res = capped_child([*CLI, "simulate", *flags, "--engine", engine, "--out", "run.nc", "--quiet"], tmp_path)
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     if res.returncode == 0:  # a run that is extreme but finite (u = 1e20) may succeed: then its file is whole
         assert (tmp_path / "run.nc").is_file() and not lines, res.stderr

@@ -231,8 +231,9 @@ def run_guarded(fn: Callable[[], Any]) -> Any:
 
 class ProgressBar:
     """Progress over simulated time, frames or chunks: on a terminal a rich bar, after a moment; piped (standard
-    error not a terminal), one line when the stage has run a moment and one when it ends, so that a log shows what
-    a long wait was; ``--quiet``, nothing (``enabled`` is :func:`show_progress`'s answer)."""
+    error not a terminal), one line when a stage that took its moment ends well (``integrating: 40 in 3.1 s``), so
+    that a log shows what a long wait was, while a run that fails says only its one ``error:`` line; ``--quiet``,
+    nothing (``enabled`` is :func:`show_progress`'s answer)."""
 
     def __init__(self, total: float, *, enabled: bool | str, label: str = "integrating", delay: float = 0.5,
                  console=None):
@@ -247,9 +248,7 @@ class ProgressBar:
 
     def __call__(self, t: float) -> None:
         if self.lines:
-            if not self._said and time.perf_counter() - self._start >= self.delay:
-                self._said = True
-                typer.echo(f"{self.label} ({self.total:.4g} in all) ...", err=True)
+            self._said = True  # the stage ran: said at its end (close), where it ends well
             return
         if not self.enabled:
             return
@@ -268,8 +267,9 @@ class ProgressBar:
         self._progress.update(self._task, completed=t)
 
     def close(self) -> None:
-        if self._said:
-            typer.echo(f"{self.label}: done in {time.perf_counter() - self._start:.3g} s", err=True)
+        took = time.perf_counter() - self._start
+        if self._said and took >= self.delay and sys.exc_info()[0] is None:  # (called from a finally: no error)
+            typer.echo(f"{self.label}: {self.total:.4g} in {took:.3g} s", err=True)
         if self._progress is not None:
             self._progress.stop()
 
