@@ -462,6 +462,8 @@ _LAYOUT = """() => {
 def test_the_page_fits_a_laptop_a_hint_first_the_mode_selector_always_in_view(server, httpd, width, height):
     with chromium_page(httpd, 2, viewport=(width, height)) as page:
         assert page.is_visible("#hint") and "Run" in page.text_content("#hint")  # the empty canvas says what to do
+        page.wait_for_function("document.body.dataset.atRest === '3'", timeout=30000)  # and shows the convoy at rest
+        page.screenshot(path=str(ARTIFACTS / f"explorer-at-rest-{width}x{height}.png"))
         assert page.evaluate(_LAYOUT) == []
         page.click("#run")
         page.wait_for_function("Number(document.getElementById('frame').textContent) > 5", timeout=30000)

@@ -17,6 +17,7 @@ BASES = {
                       "initial": {"u": 1.0, "omega": 0.3, "alpha": [0.1, 0.2], "x": 0.0, "y": 0.0, "theta": 0.0},
                       "run": {"t_final": 0.5, "dt": 0.05, "tol": 1e-10},
                       "inputs": {"force": 0.1, "torque": 0.0, "axle_drag": 0.01, "axle_force": 0.0}},
+    "/api/vehicle": {"vehicle": {"n": 2, "M": 1.0, "J0": 0.5, "a": 0.3, "m": 1.0, "J": 0.2, "ell": 1.0}},
     "/api/equilibria": {"vehicle": {"n": 2}, "energy": 1.0},
     "/api/circles": {"vehicle": {"n": 2, "a": 0.0}, "u0": 1.0, "omega0": 0.3},
     "/api/plan": {"vehicle": {"n": 1, "a": 0.0}, "maneuver": "lane-change", "width": 3.0, "length": 30.0,

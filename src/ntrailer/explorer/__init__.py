@@ -46,7 +46,7 @@ from typing import Any, Callable
 from urllib.parse import urlsplit
 
 from ..errors import NTrailerError
-from .api import (LIMITS, MAX_FRAMES, Busy, Cancelled, every_error, field_of, circles_payload, equilibria_payload, limits_text,
+from .api import (LIMITS, MAX_FRAMES, Busy, Cancelled, every_error, field_of, vehicle_bodies_payload, circles_payload, equilibria_payload, limits_text,
                   simulate_payload, vehicle_payload)
 from .sessions import DriveSessions, optimal_payload, plan_payload
 
@@ -65,7 +65,8 @@ def _plan(payload: dict[str, Any]) -> dict[str, Any]:
     return plan_payload(payload)
 
 
-ROUTES = {"/api/simulate": simulate_payload, "/api/equilibria": equilibria_payload, "/api/circles": circles_payload,
+ROUTES = {"/api/simulate": simulate_payload, "/api/vehicle": vehicle_bodies_payload,
+          "/api/equilibria": equilibria_payload, "/api/circles": circles_payload,
           "/api/plan": _plan, "/api/plan/optimal": optimal_payload}
 #: routes answered by the page's own drive (``ExplorerServer.drives``), by method name
 DRIVE_ROUTES = {"/api/drive/start": "start", "/api/drive/step": "step"}

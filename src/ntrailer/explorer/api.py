@@ -217,6 +217,14 @@ def _number(payload: dict[str, Any], key: str) -> float:
     return real(key, payload.get(key))
 
 
+def vehicle_bodies_payload(payload: dict[str, Any]) -> dict[str, Any]:
+    """The form's vehicle, validated, and what the page draws it from (:func:`bodies`): the page draws the convoy at
+    rest before anything is run."""
+    check_keys("the request", payload, ("vehicle",))
+    v = vehicle_payload(payload)
+    return {"vehicle": v.to_dict(), "bodies": bodies(v)}
+
+
 def equilibria_payload(payload: dict[str, Any]) -> dict[str, Any]:
     check_keys("the request", payload, ("vehicle", "energy"))
     v = vehicle_payload(payload)

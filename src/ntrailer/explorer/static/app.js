@@ -604,3 +604,20 @@ function showVehicle(B) {  // write a vehicle (its per-body lists and steering) 
   $("steer_max").value = B.steer_max === undefined ? "" : String(B.steer_max);
   applicable();
 }
+
+// -- before anything runs: the form's convoy drawn at rest (straight, B0's axle at the origin) under the hint
+async function drawAtRest() {
+  const r = await post("/api/vehicle", { vehicle: payload().vehicle });
+  if (!r.ok || run || drive) return;  // a bad form says so when run; a run that began first wins
+  const B = r.body.bodies, X = [0];
+  for (let k = 1; k < B.mass.length; k++) X.push(X[k - 1] - B.hitch_offset[k - 1] - B.drawbar[k - 1]);
+  const Y = X.map(() => 0), H = X.map(() => 0);
+  const c = $("plane"), g = fit(c), ell = meanDrawbar(B), span = convoyLength(B);
+  const [px, py] = view(c, X[X.length - 1] - span / 2, span / 2, -span / 2, span / 2);
+  g.clearRect(0, 0, c.width, c.height);
+  grid(g, c, px, py);
+  drawConvoy(g, B, X, Y, H, px, py, ell, 0);
+  document.body.dataset.atRest = String(X.length);
+}
+drawAtRest();
+["n", "wheelbase", "ell"].forEach((id) => $(id).addEventListener("change", () => { if (!run && !drive) drawAtRest(); }));
