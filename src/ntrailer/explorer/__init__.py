@@ -7,7 +7,8 @@
   same tables as a scenario file (``alpha`` may be text such as ``"0.1, pi/4"``; the vehicle in the
   source's form or per body; ``inputs`` without ``schedule``, which would name a file on this
   machine); returns the run's summary and its samples (at most :data:`MAX_FRAMES` of them, picked
-  evenly);
+  evenly); a bad request's answer also lists every bad field (``"errors"``);
+* ``POST /api/vehicle`` — ``{"vehicle": {...}}``: the vehicle validated and its bodies (the page draws it at rest);
 * ``POST /api/equilibria`` — ``{"vehicle": {...}, "energy": E}``;
 * ``POST /api/circles`` — ``{"vehicle": {...}, "u0": U, "omega0": W}``;
 * ``POST /api/drive/start``, ``/api/drive/step``, ``/api/plan``, ``/api/plan/optimal`` — the drive and plan modes
