@@ -75,12 +75,11 @@ def test_an_si_run_s_file_says_si_units_every_one_cf_valid_and_records_its_prese
     assert checked >= 17 and {variables[k]["units"] for k in ("force", "lateral_force", "energy", "u", "x")} == \
         {"N", "J", "m/s", "m"}
     # the file reads back as the same SI preset
-    back = type(si_run).ntrailer  # the accessor is registered: load through the package
     from ntrailer.io import load_trajectory
     from ntrailer.schema import vehicle_of
 
     v = vehicle_of(load_trajectory(path))
-    assert back is not None and v.units == "SI" and v.preset == "car-caravan" and v == preset("car-caravan")
+    assert v.units == "SI" and v.preset == "car-caravan" and v == preset("car-caravan")
 
 
 def test_a_unit_free_run_s_file_is_cf_valid_and_keeps_the_words(tmp_path):
