@@ -32,7 +32,12 @@ def _rect(cx, cy, heading, back, front, half_width):
     return np.array(pts + pts[:1])
 
 
-def body_outlines(ds: xr.Dataset, i: int) -> dict:
+def _footprints(ds, vehicle) -> np.ndarray:
+    """The bodies' footprints a run is drawn with: an optimal plan's own (its scene's), else the vehicle's."""
+    return np.asarray(json.loads(ds.attrs["scene"])["footprints"]) if "scene" in ds.attrs else vehicle.footprints
+
+
+def body_outlines(ds: xr.Dataset, i: int, *, vehicle=None, footprints=None) -> dict:
     """What an animation frame draws at sample ``i``, placed by the hitch geometry [2.1] and [2.3].
 
     Parameters
@@ -41,6 +46,9 @@ def body_outlines(ds: xr.Dataset, i: int) -> dict:
         A Trajectory.
     i : int
         The sample.
+    vehicle, footprints : optional
+        The run's vehicle and its bodies' footprints, where the caller has them already (an animation reads them
+        once, not at every frame); default read from ``ds``.
 
     Returns
     -------
@@ -59,12 +67,11 @@ def body_outlines(ds: xr.Dataset, i: int) -> dict:
     >>> len(out["boxes"]), len(out["wheels"]), [r.tolist() for r in out["rods"]]
     (2, 4, [[[-1.2, 0.0], [-0.2, 0.0]], [[-0.2, 0.0], [0.0, 0.0]]])
     """
-    v = vehicle_of(ds)
+    v = vehicle_of(ds) if vehicle is None else vehicle
     ell, n = common.drawing_scale(v), v.n
     X, Y, H = ds.axle_x.values[i], ds.axle_y.values[i], ds.heading.values[i]
-    boxes, wheels, rods, coms, front_wheels = [], [], [], [], []
-    # the bodies' footprints: an optimal plan's own (its scene's), else the default the planner uses too
-    fp = (np.asarray(json.loads(ds.attrs["scene"])["footprints"]) if "scene" in ds.attrs else v.footprints)
+    boxes, wheels, coms, front_wheels = [], [], [], []
+    fp = footprints if footprints is not None else _footprints(ds, v)
 
     def wheel(centre, heading, width):  # a tyre sized by its body's width (a real one: 1 m by 0.3 m on 2.5 m)
         return _rect(*centre, heading, 0.2 * width, 0.2 * width, 0.06 * width)
@@ -83,12 +90,7 @@ def body_outlines(ds: xr.Dataset, i: int) -> dict:
         for side in (-1, 1):
             wheels.append(wheel(np.array([X[k], Y[k]]) + side * 0.38 * width * l, H[k], width))
         coms.append((X[k] + a * e[0], Y[k] + a * e[1]))  # [2.3]
-        if k >= 1:  # drawbar from B_k's axle forward to hitch k, b_k behind B_(k-1)'s axle [2.1]
-            b = v.hitch_offset[k - 1]
-            hx, hy = X[k - 1] - b * np.cos(H[k - 1]), Y[k - 1] - b * np.sin(H[k - 1])
-            rods.append(np.array([[X[k], Y[k]], [hx, hy]]))
-            if b != 0:
-                rods.append(np.array([[hx, hy], [X[k - 1], Y[k - 1]]]))
+    rods = common.rods(v, X, Y, H)  # each drawbar to its hitch, and a hitch arm where it is off the axle [2.1]
     return {"boxes": boxes, "wheels": wheels, "rods": rods, "com": coms[0], "coms": coms, "front_wheels": front_wheels}
 
 
@@ -113,6 +115,7 @@ class _Frames:
         T = ds.sizes["time"]
         self.idx = np.unique(np.linspace(0, T - 1, min(frames, T)).astype(int))
         self.vehicle = v = vehicle_of(ds)
+        self.footprints = _footprints(ds, v)  # read once: every frame draws with them
         self.system = system_of(ds)
         ell, n = common.drawing_scale(v), v.n
         self.AX, self.AY, self.t = ds.axle_x.values, ds.axle_y.values, ds.time.values
@@ -213,7 +216,7 @@ class _Frames:
     def _update(self, j: int) -> None:
         """Move the animated artists to frame ``j``."""
         i = int(self.idx[j])
-        o = body_outlines(self.ds, i)
+        o = body_outlines(self.ds, i, vehicle=self.vehicle, footprints=self.footprints)
         self.boxes.set_verts(o["boxes"])
         self.wheels.set_verts(o["wheels"] + o["front_wheels"])
         self.rods.set_segments(o["rods"])
