@@ -212,3 +212,47 @@ def test_one_name_for_each_initial_quantity_and_the_old_names_still_work_with_a_
 def test_each_command_states_its_built_in_vehicle_at_the_top_of_its_help(name):
     paragraphs = [" ".join(p.split()) for p in COMMANDS[name].help.split("\n\n")]
     assert paragraphs[1].startswith("Built-in vehicle:"), (name, paragraphs[1][:80])
+
+
+NUMERIC = re.compile(r"<(float|int|int range)>|WxH")
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_every_numerical_option_shows_its_unit_in_one_style(name):
+    """Every option that takes a number (or a comma-separated list of them) is in cli.common.OPTION_UNITS, and one
+    that measures something shows ``[unit: ...]`` after its help: SI's unit and the unit-free words."""
+    from ntrailer.cli.common import OPTION_UNITS, unit_text
+
+    cmd = COMMANDS[name]
+    entries, current = {}, None  # each option's whole entry in --help, from its line to the next option's
+    for line in runner.invoke(app, [name, "--help"]).output.splitlines():
+        start = re.match(r"^  (--[\w-]+)", line)
+        if start or not line.startswith("   "):
+            current = start.group(1) if start else None
+        if current:
+            entries[current] = entries.get(current, "") + " " + line.strip()
+    ctx = typer.Context(cmd, info_name=name)
+    for p in cmd.params:
+        if p.param_type_name != "option" or p.hidden or p.is_flag or p.name == "help":
+            continue
+        metavar = p.get_help_record(ctx)[0]
+        listed = "comma-separated" in (p.help or "") or re.match(r"[A-Z0-9_]+(,|\[,)[A-Z]", p.help or "")
+        if NUMERIC.search(metavar) or listed:
+            assert p.name in OPTION_UNITS, f"{name} {p.opts[0]}: say what it measures in cli.common.OPTION_UNITS"
+        shown = unit_text(p.name)
+        after = entries[p.opts[0]]
+        if shown:
+            assert f"[unit: {shown}]" in after, f"{name} {p.opts[0]}: its unit is not shown"
+        else:
+            assert "[unit:" not in after, f"{name} {p.opts[0]}: a unit shown for a number without one"
+
+
+def test_the_units_shown_are_the_si_units_and_the_unit_free_words():
+    from ntrailer.cli.common import unit_text
+
+    assert unit_text("width") == "m (SI) or length"
+    assert unit_text("margin") == "rad"
+    assert unit_text("max_force") == "N (SI) or mass length / time^2"
+    assert unit_text("sensor_noise") == "m (SI) or length, rad, rad"
+    assert unit_text("time_limit") == "s of wall-clock time"
+    assert unit_text("seed") is None and unit_text("out") is None

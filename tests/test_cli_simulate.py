@@ -178,6 +178,31 @@ def test_progress_bar_renders():
     assert quiet_screen.getvalue() == ""
 
 
+def test_stages_keep_their_lines_under_a_spinner_on_a_terminal_and_are_lines_when_piped(capsys):
+    """A terminal sees each stage's line kept and a spinner naming the command with its elapsed time (cleared at the
+    end); piped, the lines alone on stderr; --quiet, nothing."""
+    import io
+
+    from rich.console import Console
+
+    from ntrailer.cli.common import Stages
+
+    screen = io.StringIO()
+    with Stages("planning", enabled=True, console=Console(file=screen, force_terminal=True, width=100)) as say:
+        say("straight start: objective 12.3")
+        say("mesh of 40 intervals: 34 IPOPT iterations in 0.78 s")
+    shown = screen.getvalue()
+    assert "planning" in shown and "0:00:0" in shown  # the spinner's label and its clock
+    assert shown.index("straight start") < shown.index("mesh of 40")
+    assert capsys.readouterr().err == ""
+    with Stages("planning", enabled="lines") as say:
+        say("straight start: objective 12.3")
+    assert capsys.readouterr().err == "  straight start: objective 12.3\n"
+    with Stages("planning", enabled=False) as say:
+        say("straight start")
+    assert capsys.readouterr().err == ""
+
+
 def test_energy_with_yaw_rate(tmp_path):
     res = run("--n", 1, "--a", 0, "--energy", 1.5, "--omega", 0.8, "--alpha", "0.2", "--t-final", 1, "--json")
     assert res.exit_code == 0, res.output

@@ -20,7 +20,7 @@ from ..errors import NTrailerError
 from ..parsing import parse_floats
 from ..interrupts import Terminated, report, seen
 
-__all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "show_progress", "vehicle_overrides", "vehicle_from",
+__all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "Stages", "show_progress", "vehicle_overrides", "vehicle_from",
            "fmt_values", "choice", "value_of", "renamed", "CHOICES", "PANELS"]
 
 # The names the choice options offer (--help shows them as [a|b|c], and the shell completes them): the built-ins'
@@ -95,6 +95,48 @@ PANELS: dict[str, tuple[str, ...]] = {
 }
 _PANEL_OF = {name: panel for panel, names in PANELS.items() for name in names}
 
+#: What each numerical option measures: a quantity of :data:`ntrailer.units.QUANTITIES` (a comma-separated list's
+#: entries in order, the last repeated), ``"wall"`` (seconds of the computer's clock, whatever the vehicle's
+#: units) or ``"number"`` (a count, a share, a ratio, a tolerance: no unit). Every option's help shows its unit the
+#: same way, ``[unit: m (SI) or length]`` (:class:`_Command`); tests/test_cli_help.py holds every numerical option
+#: of every command to this table.
+OPTION_UNITS: dict[str, tuple[str, ...]] = {
+    **{k: ("mass",) for k in ("M", "m", "mass")},
+    **{k: ("inertia",) for k in ("J0", "J", "inertia")},
+    **{k: ("length",) for k in ("a", "ell", "com", "drawbar", "hitch_offset", "wheelbase", "x", "y", "width",
+                                "length", "radius", "lead", "depth", "offset")},
+    **{k: ("angle",) for k in ("alpha", "beta", "theta", "initial_steer", "steer", "steer_max", "margin")},
+    **{k: ("angular_rate",) for k in ("omega", "steer_rate", "steer_rate_max")},
+    **{k: ("speed",) for k in ("u", "s_front", "speed", "max_speed")},
+    **{k: ("time",) for k in ("t_final", "dt", "duration", "steer_lag")},
+    **{k: ("force",) for k in ("force", "max_force", "axle_force")},
+    **{k: ("damping",) for k in ("axle_drag", "drag")},
+    "torque": ("torque",), "energy": ("energy",),
+    "sensor_noise": ("length", "angle", "angle"), "sigma": ("length", "angle", "angle", "angle"),
+    "tolerance": ("length", "angle"), "time_limit": ("wall",),
+    **{k: ("number",) for k in ("n", "n_max", "runs", "seed", "workers", "port", "frames", "fps", "size",
+                                "sensor_delay", "actuator_delay", "mu", "ramp", "steer_reserve", "mass_error",
+                                "model_error", "geometry_error", "tol", "threshold")},
+}
+
+
+def unit_text(name: str) -> str | None:
+    """The unit an option's help shows (:data:`OPTION_UNITS`): ``"m (SI) or length"``, ``"rad"``, ``"m (SI) or
+    length, rad, rad"``; None for a number without a unit or an option that is not numerical."""
+    from ..units import QUANTITIES
+
+    kinds = OPTION_UNITS.get(name)
+    if not kinds or kinds == ("number",):
+        return None
+    parts = []
+    for q in kinds:
+        if q == "wall":
+            parts.append("s of wall-clock time")
+            continue
+        words, si = QUANTITIES[q]
+        parts.append(si if words == si else f"{si} (SI) or {words}")
+    return ", ".join(dict.fromkeys(parts)) if len(set(parts)) == 1 else ", ".join(parts)
+
 
 class _Command(typer.core.TyperCommand):
     """A command whose help wraps whole words, writes a required argument bare and groups its options under the
@@ -111,6 +153,9 @@ class _Command(typer.core.TyperCommand):
             record = param.get_help_record(ctx)
             if record is None:
                 continue
+            shown = unit_text(param.name or "") if param.param_type_name == "option" else None
+            if shown:  # every unit in one place and one style, after the help and its default
+                record = (record[0], f"{record[1]}  [unit: {shown}]")
             heading = ("Arguments" if param.param_type_name == "argument" else
                        _PANEL_OF.get(param.name or "", "Options"))
             groups.setdefault(heading, []).append(record)
@@ -272,6 +317,41 @@ class ProgressBar:
             typer.echo(f"{self.label}: {self.total:.4g} in {took:.3g} s", err=True)
         if self._progress is not None:
             self._progress.stop()
+
+
+class Stages:
+    """A long command's stages (planning's straight start, the search, each mesh, the replay, the writing), said
+    as they come: on a terminal each stage's line is kept and a spinner under it names what the command is doing
+    and for how long (the solver's waits between two lines are the longest), cleared at the end; piped, the lines
+    alone on standard error; ``--quiet``, nothing (``enabled`` is :func:`show_progress`'s answer). Use as a context
+    manager and call it with each line."""
+
+    def __init__(self, label: str, *, enabled: bool | str, console=None):
+        """``console``: where to draw (a ``rich.console.Console``; default standard error)."""
+        self.label, self.enabled, self.console = label, enabled, console
+        self._live = None
+
+    def __enter__(self) -> "Stages":
+        if self.enabled is True:
+            from rich.console import Console
+            from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+            self.console = self.console or Console(stderr=True)  # stdout stays clean for --json
+            self._live = Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                                  transient=True, console=self.console)
+            self._live.start()
+            self._task = self._live.add_task(self.label, total=None)
+        return self
+
+    def __call__(self, line: str) -> None:
+        if self._live is not None:
+            self._live.console.print(f"  {line}", highlight=False, markup=False)
+        elif self.enabled:
+            typer.echo(f"  {line}", err=True)
+
+    def __exit__(self, *exc) -> None:
+        if self._live is not None:
+            self._live.stop()
 
 
 def show_progress(quiet: bool) -> bool | str:

@@ -20,15 +20,15 @@ def montecarlo(
                                               "(flat or optimal, on the inertial model).")],
     runs: Annotated[int, typer.Option("--runs", help="How many seeded runs.")] = 100,
     sensor_noise: Annotated[Optional[str], typer.Option(
-        "--sensor-noise", help="POSITION,HEADING,ARTICULATION standard deviations of the sensors (m or length, rad, "
-        "rad; e.g. 0.05,0.01,0.005: GNSS and encoders). Default: the exact state.")] = None,
+        "--sensor-noise", help="POSITION,HEADING,ARTICULATION standard deviations of the sensors (e.g. "
+        "0.05,0.01,0.005: GNSS and encoders). Default: the exact state.")] = None,
     sensor_delay: Annotated[int, typer.Option("--sensor-delay", help="Samples between a reading and its use.")] = 0,
     joints: Annotated[Joints, typer.Option("--joints", help="Where the controller's joint angles come from: encoders "
                                         "(the ARTICULATION noise), pose (estimated from B0's pose alone) or last "
                                         "(from B0's pose and the last body's relative heading, a rear lidar with "
                                         "the ARTICULATION noise).")] = "encoders",
     steer_lag: Annotated[float, typer.Option("--steer-lag", help="The steering actuator's first-order lag, its "
-                                             "time constant (s or time; 0: none).")] = 0.0,
+                                             "time constant (0: none).")] = 0.0,
     actuator_delay: Annotated[int, typer.Option("--actuator-delay", help="Samples between a command and its start, "
                                                 "for the traction and the steering.")] = 0,
     mass_error: Annotated[float, typer.Option("--mass-error", help="Each run's masses and inertias off by a share "
@@ -36,7 +36,7 @@ def montecarlo(
     geometry_error: Annotated[float, typer.Option("--geometry-error", help="Each run's centres of mass, drawbars and "
                                                   "hitch offsets each drawn within +- this share.")] = 0.0,
     offset: Annotated[float, typer.Option("--offset", help="The start moved sideways by a normal draw of this "
-                                          "standard deviation (m or length).")] = 0.0,
+                                          "standard deviation.")] = 0.0,
     seed: Annotated[int, typer.Option("--seed", help="Run i's seed is SEED + i.")] = 0,
     mu: Annotated[float, typer.Option("--mu", help="The tyre-road friction coefficient of the grip check (a run "
                                       "that skids fails).")] = 0.8,
@@ -122,11 +122,11 @@ def identify(
         "centres of mass start the fit. Default: --config's [vehicle].")] = None,
     config: VehicleConfig = None,
     drag: Annotated[Optional[str], typer.Option(
-        "--drag", help="C0,C1,...: the axles' nominal drag coefficients (N s/m or force/speed), one per axle. "
+        "--drag", help="C0,C1,...: the axles' nominal drag coefficients, one per axle. "
         "Default: 0 each.")] = None,
     sigma: Annotated[Optional[str], typer.Option(
-        "--sigma", help="POSITION,HEADING,ARTICULATION[,STEER]: the sensors' standard deviations (m, rad, rad, "
-        "rad). Default: estimated from the fit's residuals.")] = None,
+        "--sigma", help="POSITION,HEADING,ARTICULATION[,STEER]: the sensors' standard deviations. "
+        "Default: estimated from the fit's residuals.")] = None,
     time_limit: Annotated[float, typer.Option("--time-limit", help="Seconds the fit may take.")] = 300.0,
     out: Annotated[Optional[Path], typer.Option("--out", help="The fit as JSON (.json). Default: none.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output file.")] = False,

@@ -12,8 +12,8 @@ import typer
 
 from ..errors import NTrailerError
 from ..units import spoken, unit
-from .common import (Direction, Feedback, Follower, Joints, Json, Maneuver, Method, PlanConfig, Preset, ProgressBar, Scene, app,
-                     run_guarded, show_progress, value_of)
+from .common import (Direction, Feedback, Follower, Joints, Json, Maneuver, Method, PlanConfig, Preset, ProgressBar,
+                     Scene, Stages, app, run_guarded, show_progress, value_of)
 
 
 @app.command()
@@ -44,7 +44,7 @@ def plan(
         "--ramp", help="Fraction of the duration spent speeding up from rest, and again slowing to rest "
         "(0 to 0.5). Default: 0.25.")] = None,
     margin: Annotated[Optional[float], typer.Option(
-        "--margin", help="The jack-knife limit: refuse the plan where some |alpha_k| comes within this many radians "
+        "--margin", help="The jack-knife limit: refuse the plan where some |alpha_k| comes within this much "
         "of pi/2. Default: 0.2.")] = None,
     max_force: Annotated[Optional[float], typer.Option(
         "--max-force", help="Refuse the plan where the traction |F| exceeds this. Default: no limit.")] = None,
@@ -113,7 +113,7 @@ def plan(
         "Default: 0 (a scene file's [limits] steer_reserve).")] = None,
     sensor_noise: Annotated[Optional[str], typer.Option(
         "--sensor-noise", help="With --replay --feedback path: what the controller reads, as POSITION,HEADING,"
-        "ARTICULATION standard deviations (m or length, rad, rad; e.g. 0.05,0.01,0.005: GNSS and encoders), seeded "
+        "ARTICULATION standard deviations (e.g. 0.05,0.01,0.005: GNSS and encoders), seeded "
         "by --seed. Default: the exact state.")] = None,
     sensor_delay: Annotated[int, typer.Option(
         "--sensor-delay", help="With --replay --feedback path: samples between a reading and its use.")] = 0,
@@ -377,34 +377,35 @@ def plan(
         if mode not in SEARCH_CHOICES:
             raise NTrailerError(f"--search {mode!r}: one of {', '.join(SEARCH_CHOICES)}", field="search", value=mode,
                                 allowed=", ".join(SEARCH_CHOICES))
-        stage = None if quiet else (lambda line: typer.echo(f"  {line}", err=True))  # each stage as it goes
-        ds = plan_scene(vehicle, problem, search_mode=mode, inputs=passive, allow_infeasible=allow_infeasible,
-                        progress=stage, **({} if time_limit is None else {"time_limit": time_limit}))
-        if scene_file is not None:
-            ds.attrs["limits_from_flags"] = json.dumps(overrides)  # what the command line set over the scene file
-        followed = None
-        if replay_:  # path following (--feedback path) or the controls open loop, from --offset, with --model-error
-            from ..plan.following import follow
+        with Stages("planning", enabled=show_progress(quiet)) as said:  # each stage as it goes
+            stage = None if quiet else said
+            ds = plan_scene(vehicle, problem, search_mode=mode, inputs=passive, allow_infeasible=allow_infeasible,
+                            progress=stage, **({} if time_limit is None else {"time_limit": time_limit}))
+            if scene_file is not None:
+                ds.attrs["limits_from_flags"] = json.dumps(overrides)  # what the command line set over the file
+            followed = None
+            if replay_:  # path following (--feedback path) or the controls open loop, from --offset, with --model-error
+                from ..plan.following import follow
 
-            if stage is not None:
-                stage(f"replay: {'following the path' if feedback == 'path' else 'the controls open loop'} on the "
-                      f"inertial model ({float(ds.time[-1]):.4g} {spoken('time', vehicle.units)})")
-            followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path", mu=mu,
-                              follower=follower, **loop_settings())
-        if stage is not None and (out is not None or plot is not None):
-            stage("writing " + " and ".join(str(p) for p in (out, plot) if p is not None))
-        with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
-            if tmp_out is not None and out.suffix.lower() == ".xml":
-                from ..plan.commonroad import write_plan
+                if stage is not None:
+                    stage(f"replay: {'following the path' if feedback == 'path' else 'the controls open loop'} on the "
+                          f"inertial model ({float(ds.time[-1]):.4g} {spoken('time', vehicle.units)})")
+                followed = follow(ds, offset=offset, model_error=model_error, feedback=feedback == "path", mu=mu,
+                                  follower=follower, **loop_settings())
+            if stage is not None and (out is not None or plot is not None):
+                stage("writing " + " and ".join(str(p) for p in (out, plot) if p is not None))
+            with atomic_outputs([out, plot], overwrite=overwrite, field=["out", "plot"]) as (tmp_out, tmp_plot):
+                if tmp_out is not None and out.suffix.lower() == ".xml":
+                    from ..plan.commonroad import write_plan
 
-                write_plan(ds, tmp_out, scenario=scene_file if commonroad else None, overwrite=True)
-            elif tmp_out is not None:
-                write_netcdf(ds, tmp_out)
-            if tmp_plot is not None:
-                from ..plot.common import write_figure
-                from ..plot.plan import plot_scene
+                    write_plan(ds, tmp_out, scenario=scene_file if commonroad else None, overwrite=True)
+                elif tmp_out is not None:
+                    write_netcdf(ds, tmp_out)
+                if tmp_plot is not None:
+                    from ..plot.common import write_figure
+                    from ..plot.plan import plot_scene
 
-                write_figure(plot_scene(ds), tmp_plot, plot.suffix)
+                    write_figure(plot_scene(ds), tmp_plot, plot.suffix)
         info = json.loads(ds.attrs["optimal"])
         feas = json.loads(ds.attrs["feasibility"])
         replayed = followed_report(followed)

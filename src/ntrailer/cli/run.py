@@ -36,7 +36,7 @@ def simulate(
         "--beta", help="Torus angle beta [3.25], with --energy. Default: 0.")] = None,
     x: Annotated[Optional[float], typer.Option("--x", help="Initial x of B0's axle midpoint. Default: 0.")] = None,
     y: Annotated[Optional[float], typer.Option("--y", help="Initial y of B0's axle midpoint. Default: 0.")] = None,
-    theta: Annotated[Optional[float], typer.Option("--theta", help="Initial heading of B0 (rad). Default: 0.")] = None,
+    theta: Annotated[Optional[float], typer.Option("--theta", help="Initial heading of B0. Default: 0.")] = None,
     t_final: Annotated[Optional[float], typer.Option("--t-final", help="Length of the run (> 0). Default: 40.")] = None,
     dt: Annotated[Optional[float], typer.Option(
         "--dt", help="Time between saved samples; the integrator's own steps are adaptive. Default: t_final / 1000.")] = None,
@@ -84,18 +84,18 @@ def simulate(
         "--wheelbase", help="A steered front axle this far ahead of B0's rear axle (spec §13): B0 is a car-like "
         "tractor, turned by --steer or --steer-rate instead of --torque. Default: none (torque-steered).")] = None,
     steer_max: Annotated[Optional[float], typer.Option(
-        "--steer-max", help="With --wheelbase: the steering lock in rad, below pi/2. Default: 0.73.")] = None,
+        "--steer-max", help="With --wheelbase: the steering lock, below pi/2. Default: 0.73.")] = None,
     steer_rate_max: Annotated[Optional[float], typer.Option(
-        "--steer-rate-max", help="With --wheelbase: the steering rate limit in rad per time unit. Default: 0.8.")] = None,
+        "--steer-rate-max", help="With --wheelbase: the steering rate limit. Default: 0.8.")] = None,
     steer: Annotated[Optional[float], typer.Option(
-        "--steer", help="A steered tractor's steering angle in rad, held. Default: the initial angle.")] = None,
+        "--steer", help="A steered tractor's steering angle, held. Default: the initial angle.")] = None,
     steer_rate: Annotated[Optional[float], typer.Option(
-        "--steer-rate", help="A steered tractor's steering rate in rad per time unit, from --initial-steer. "
+        "--steer-rate", help="A steered tractor's steering rate, from --initial-steer. "
         "Default: 0.")] = None,
     s_front: Annotated[Optional[float], typer.Option(
         "--s", help="A steered tractor's initial front-wheel speed, instead of --u. Default: u = 1.")] = None,
     initial_steer: Annotated[Optional[float], typer.Option(
-        "--initial-steer", help="A steered tractor's initial steering angle in rad, with --steer-rate. "
+        "--initial-steer", help="A steered tractor's initial steering angle, with --steer-rate. "
         "Default: 0.")] = None,
 ) -> None:
     """Integrate the convoy from an initial state and save / plot / summarise the run.
