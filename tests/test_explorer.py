@@ -313,6 +313,34 @@ def test_explorer_drive_and_plan_modes_in_chromium(server, httpd):
 
 
 @pytest.mark.slow
+def test_drive_mode_asks_for_longer_chunks_when_the_server_cannot_keep_real_time(httpd):
+    """A server slower than the chunks it is asked for (every answer held back 0.4 s, as a loaded machine would):
+    the page asks for longer chunks (fewer requests, so real time holds) up to its bound, says so beside the
+    real-time factor, and the simulated time keeps advancing."""
+    import time
+
+    def slow(route):
+        response = route.fetch()
+        time.sleep(0.4)  # the slow server itself (what is asserted waits for the page's own observable state)
+        route.fulfill(response=response)
+
+    with chromium_page(httpd, 1) as page:
+        page.check("#mode-drive")
+        page.click("#drive-start")
+        page.wait_for_function("document.body.dataset.driveState !== undefined", timeout=30000)
+        first = float(page.evaluate("document.body.dataset.driveChunk || '0.1'"))
+        page.route("**/api/drive/step", slow)
+        page.wait_for_function("Number(document.body.dataset.driveChunk) >= 0.5", timeout=60000)
+        chunk = float(page.evaluate("document.body.dataset.driveChunk"))
+        assert first < 0.2 and 0.5 <= chunk <= 1.0  # sessions.CHUNK_RANGE bounds it
+        page.wait_for_function("Number((document.getElementById('drive-rtf').textContent.match(/chunks of ([0-9.]+)/)"
+                               " || [0, 0])[1]) >= 0.5", timeout=30000)  # said beside the real-time factor
+        t = _shown(page)["t"]
+        page.wait_for_function(f"JSON.parse(document.body.dataset.driveState).t > {t + 1.0}", timeout=60000)
+        page.unroute("**/api/drive/step")
+
+
+@pytest.mark.slow
 def test_driving_a_steered_tractor_turns_the_wheels_to_the_lock_and_on_its_circle(server, httpd):
     # a car-like B0 (spec §13): holding ◀ turns the front wheels at the rate limit up to the lock and no further,
     # and then B0's rear axle drives on a circle of radius L / tan(steer_max) (the kinematic car)
