@@ -37,6 +37,29 @@ def test_a_single_body_moves_in_the_bang_bang_time():
     assert float(ds.x[-1]) == pytest.approx(d, abs=1e-6) and abs(float(ds.u[-1])) < 1e-6
 
 
+def test_a_progress_with_a_tick_hears_every_ipopt_iteration_and_a_line_per_mesh():
+    """What a terminal's spinner shows while IPOPT works (cli.common.Stages.tick): one tick per iteration, numbered
+    from 0, and after each mesh its line with the same count."""
+    class Heard:
+        def __init__(self):
+            self.lines, self.ticks = [], []
+
+        def __call__(self, line):
+            self.lines.append(line)
+
+        def tick(self, text):
+            self.ticks.append(text)
+
+    heard = Heard()
+    sc = Scene(start=State(u=0.0, omega=0.0), goal=(6.0, 0.0, 0.0), limits=Limits(max_force=1.5), effort_weight=0.0)
+    optimal_plan(SLED, sc, intervals=40, progress=heard)
+    meshes = [line for line in heard.lines if line.startswith("mesh of ")]
+    assert meshes and heard.ticks
+    counted = sum(int(line.split(": ")[1].split(" IPOPT")[0]) for line in meshes)
+    assert len(heard.ticks) >= counted  # IPOPT calls back at iteration 0 too
+    assert heard.ticks[0].endswith("IPOPT iteration 0") and heard.ticks[0].startswith("mesh of ")
+
+
 def _controls(ds):
     c = json.loads(ds.attrs["controls"])
     return np.array(c["U"]), float(c["T"])

@@ -322,7 +322,7 @@ class ProgressBar:
 class Stages:
     """A long command's stages (planning's straight start, the search, each mesh, the replay, the writing), said
     as they come: on a terminal each stage's line is kept and a spinner under it names what the command is doing
-    and for how long (the solver's waits between two lines are the longest), cleared at the end; piped, the lines
+    (:meth:`tick`: the mesh and IPOPT's iteration) and for how long, cleared at the end; piped, the lines
     alone on standard error; ``--quiet``, nothing (``enabled`` is :func:`show_progress`'s answer). Use as a context
     manager and call it with each line."""
 
@@ -346,8 +346,14 @@ class Stages:
     def __call__(self, line: str) -> None:
         if self._live is not None:
             self._live.console.print(f"  {line}", highlight=False, markup=False)
+            self._live.update(self._task, description=self.label)  # (a tick's text was the stage before)
         elif self.enabled:
             typer.echo(f"  {line}", err=True)
+
+    def tick(self, text: str) -> None:
+        """What the spinner says now (IPOPT's iteration); piped or quiet, nothing."""
+        if self._live is not None:
+            self._live.update(self._task, description=f"{self.label}: {text}")
 
     def __exit__(self, *exc) -> None:
         if self._live is not None:

@@ -394,6 +394,9 @@ class _Transcription:
                 "warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
                 "warm_start_slack_bound_frac", "warm_start_mult_bound_push")}}
         opti.solver("ipopt", {"print_time": False, "expand": True}, options)
+        tick = getattr(self, "tick", None)
+        if tick is not None:
+            opti.callback(lambda i: tick(f"mesh of {N} intervals, IPOPT iteration {i}"))
         t0 = time.perf_counter()
         try:
             sol = opti.solve()
@@ -630,7 +633,8 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
         ``max_force / sum(mass)``, what the traction gives the whole convoy; passive forces do not enter).
     progress : callable, optional
         Called with one line of text after each mesh is solved (its intervals, IPOPT's iterations and seconds, and
-        IPOPT's status where it failed): what a long wait shows (the command line prints it).
+        IPOPT's status where it failed): what a long wait shows (the command line prints it). Where it has a
+        ``tick`` method, that is called with a short text at each IPOPT iteration (a terminal's spinner shows it).
 
     Returns
     -------
@@ -700,6 +704,7 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
             raise NTrailerError(f"no plan within time_limit = {limit:g} s (it was refining a mesh of {N} intervals); "
                                 "allow more time, or simplify the scene", field="time_limit", value=limit)
         tr = _Transcription(vehicle, sc, N, fp, drag, axle, pad, tight, form)
+        tr.tick = getattr(progress, "tick", None)  # a terminal's spinner: IPOPT's iteration as it goes
         sol, solves = _solve_mesh(tr, _guess(vehicle, sc, N, prev, form), max_iter, min(max_cpu_s, left),
                                   NEAR * float(np.sum(fp[:, :2])))
         total += sum(s_["seconds"] for s_ in solves)
