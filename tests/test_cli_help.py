@@ -220,7 +220,8 @@ NUMERIC = re.compile(r"<(float|int|int range)>|WxH")
 @pytest.mark.parametrize("name", sorted(COMMANDS))
 def test_every_numerical_option_shows_its_unit_in_one_style(name):
     """Every option that takes a number (or a comma-separated list of them) is in cli.common.OPTION_UNITS, and one
-    that measures something shows ``[unit: ...]`` after its help: SI's unit and the unit-free words."""
+    that measures something shows ``[unit: ...]`` after its help: SI's unit and the unit-free words; every default
+    is shown one way, ``[default: ...]``, a value or words."""
     from ntrailer.cli.common import OPTION_UNITS, unit_text
 
     cmd = COMMANDS[name]
@@ -241,6 +242,7 @@ def test_every_numerical_option_shows_its_unit_in_one_style(name):
             assert p.name in OPTION_UNITS, f"{name} {p.opts[0]}: say what it measures in cli.common.OPTION_UNITS"
         shown = unit_text(p.name)
         after = entries[p.opts[0]]
+        assert "Default:" not in after, f"{name} {p.opts[0]}: its default in words, not as [default: ...]"
         if shown:
             assert f"[unit: {shown}]" in after, f"{name} {p.opts[0]}: its unit is not shown"
         else:

@@ -120,6 +120,9 @@ OPTION_UNITS: dict[str, tuple[str, ...]] = {
 }
 
 
+_DEFAULT_PROSE = re.compile(r"\s*Default: (.*?)\.?\s*$", re.S)
+
+
 def unit_text(name: str) -> str | None:
     """The unit an option's help shows (:data:`OPTION_UNITS`): ``"m (SI) or length"``, ``"rad"``, ``"m (SI) or
     length, rad, rad"``; None for a number without a unit or an option that is not numerical."""
@@ -153,6 +156,8 @@ class _Command(typer.core.TyperCommand):
             record = param.get_help_record(ctx)
             if record is None:
                 continue
+            if "[default:" not in record[1]:  # a default said in words ends the help: shown as Typer shows a value
+                record = (record[0], _DEFAULT_PROSE.sub(r"  [default: \1]", record[1]))
             shown = unit_text(param.name or "") if param.param_type_name == "option" else None
             if shown:  # every unit in one place and one style, after the help and its default
                 record = (record[0], f"{record[1]}  [unit: {shown}]")
