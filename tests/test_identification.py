@@ -192,6 +192,7 @@ def test_the_command_line_fits_a_log_and_refuses_a_bad_one_writing_nothing(carav
     r = _cli("identify", "log.nc", "--preset", "car-caravan", "--drag", "16,13", "--sigma", "0.05,0.01,0.005,0.002",
              "--out", "fit.json", "--json", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
+    assert r.stderr.startswith("  round 1 of 1: ") and "IPOPT iterations in" in r.stderr  # piped: its one round
     printed, written = json.loads(r.stdout), json.loads((tmp_path / "fit.json").read_text())
     assert written["combinations"] == printed["combinations"]
     M = written["combinations"]["M"]

@@ -341,7 +341,8 @@ def _sigma(sigma: Mapping[str, float] | None, keys: list[str]) -> dict[str, floa
 
 
 def identify(log: Any, vehicle: Vehicle, *, drag: Any = None, sigma: Mapping[str, float] | None = None,
-             prior: float = 0.5, share: float = 0.1, max_iter: int = 200, time_limit: float = 300.0) -> Identification:
+             prior: float = 0.5, share: float = 0.1, max_iter: int = 200, time_limit: float = 300.0,
+             progress: Any = None) -> Identification:
     """Fit the convoy's masses, inertias, centres of mass and axle drag to a logged run (module docstring).
 
     The commands are taken as linear between the log's samples (as :func:`ntrailer.simulate` records a schedule);
@@ -369,6 +370,9 @@ def identify(log: Any, vehicle: Vehicle, *, drag: Any = None, sigma: Mapping[str
         scale.
     max_iter, time_limit : int, float
         IPOPT's iteration bound and wall-clock bound (s); reaching either is an error that names it.
+    progress : callable, optional
+        Called with one line after each round of the fit (its IPOPT iterations and seconds); where it has a
+        ``tick`` method, that is called at each IPOPT iteration (what a terminal's spinner shows).
 
     Returns
     -------
@@ -446,8 +450,13 @@ def identify(log: Any, vehicle: Vehicle, *, drag: Any = None, sigma: Mapping[str
     guess = {"position": 0.05, "heading": 0.01, "articulation": 0.005, "steer": 0.005}
     used = dict(sig) if sig is not None else {k: guess[k] for k in set(keys)}
     iterations = 0
-    for round_ in range(1 if sig is not None else 2):
+    rounds = 1 if sig is not None else 2
+    tick = getattr(progress, "tick", None)
+    for round_ in range(rounds):
         opti.set_value(weights, [1.0 / used[k] for k in keys])
+        if tick is not None:
+            opti.callback(lambda i, r=round_: tick(f"round {r + 1} of {rounds}, IPOPT iteration {i}"))
+        began = _time.perf_counter()
         try:
             sol = opti.solve()
         except RuntimeError as exc:
@@ -459,6 +468,10 @@ def identify(log: Any, vehicle: Vehicle, *, drag: Any = None, sigma: Mapping[str
                                 field="max_iter" if bound and "iter" in bound else "time_limit" if bound else "log",
                                 value=status, allowed="a log the model can fit") from None
         iterations += int(sol.stats()["iter_count"])
+        if progress is not None:
+            progress(f"round {round_ + 1} of {rounds}" + (" (the noise then estimated from its residuals)" if
+                     sig is None and round_ == 0 else "") + f": {int(sol.stats()['iter_count'])} IPOPT iterations in "
+                     f"{_time.perf_counter() - began:.2g} s")
         resid = sol.value(X)[index.tolist(), :].T - Y
         if sig is None:  # the noise of each channel from the residuals, then the fit again with those weights (a
             # noise-free log, a simulated one, would weigh its channels without bound: floored at SIGMA_FLOOR of

@@ -11,7 +11,8 @@ import typer
 
 from ..errors import NTrailerError
 from ..units import unit
-from .common import Joints, Preset, ProgressBar, VehicleConfig, app, parse_floats, run_guarded, show_progress, value_of
+from .common import (Joints, Preset, ProgressBar, Stages, VehicleConfig, app, parse_floats, run_guarded, show_progress,
+                     value_of)
 
 
 @app.command()
@@ -131,6 +132,7 @@ def identify(
     out: Annotated[Optional[Path], typer.Option("--out", help="The fit as JSON (.json). Default: none.")] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace an existing output file.")] = False,
     json_: Annotated[bool, typer.Option("--json", help="Print the fit as JSON.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress (each round of the fit on stderr).")] = False,
 ) -> None:
     """Fit the convoy's masses, inertias, centres of mass and axle drag to a logged run (the exact model, multiple
     shooting with CasADi and IPOPT), with 95 % intervals; say which parameters the log does not determine (the
@@ -166,7 +168,8 @@ def identify(
             s.pop("steer")
         if s is not None and vehicle.n == 0:
             s.pop("articulation")
-        fit = fit_log(log, vehicle, drag=c, sigma=s, time_limit=time_limit)
+        with Stages("fitting", enabled=show_progress(quiet)) as said:
+            fit = fit_log(log, vehicle, drag=c, sigma=s, time_limit=time_limit, progress=None if quiet else said)
         result = fit.to_json() | {"out": str(out) if out else None}
         with atomic_outputs([out], overwrite=overwrite, field=["out"]) as (tmp,):
             if tmp is not None:

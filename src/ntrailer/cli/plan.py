@@ -229,12 +229,12 @@ def plan(
         check_output(plot, overwrite=overwrite, suffixes=(".png", ".pdf", ".svg"), field="plot")
         if out is not None and plot is not None and out.resolve() == plot.resolve():
             raise NTrailerError("`out` and `plot` name the same file", field="plot", value=str(plot))
-        if not quiet:  # the flat plan's stages: the path's time law, then inverse dynamics (JAX compiles at first)
-            typer.echo(f"  planning n = {vehicle.n} by flat outputs (spec §12): the time law along the path, then "
-                       "the inputs by inverse dynamics (a first run compiles for seconds)", err=True)
-        ds = make_plan(vehicle, path, direction=direction, speed=speed, duration=duration,
-                       ramp=0.25 if ramp is None else ramp, dt=dt, inputs=inputs, margin=margin,
-                       max_force=max_force, max_speed=max_speed, allow_infeasible=allow_infeasible)
+        with Stages("planning", enabled=show_progress(quiet)) as said:  # the time law, then inverse dynamics
+            said(f"planning n = {vehicle.n} by flat outputs (spec §12): the time law along the path, then the inputs "
+                 "by inverse dynamics (a first run compiles for seconds)")
+            ds = make_plan(vehicle, path, direction=direction, speed=speed, duration=duration,
+                           ramp=0.25 if ramp is None else ramp, dt=dt, inputs=inputs, margin=margin,
+                           max_force=max_force, max_speed=max_speed, allow_infeasible=allow_infeasible)
         run = followed = None
         check_replay()
         if mu != 0.8 and not (feedback == "path" or model_error):
