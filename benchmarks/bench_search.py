@@ -1,14 +1,16 @@
 """The search before the optimisation (spec §15): hybrid A*'s time, and the pipeline's stages on a blocked scene.
 
-(a) the search alone on the built-in scenes for the car and caravan and the tractor-semitrailer (n = 1): seconds,
-    expansions, path length and direction changes, or the bound that ended it (``time_limit`` 20 s here);
+(a) the search alone on the built-in scenes for the car and caravan, the tractor-semitrailer (n = 1) and the general
+    two-trailer (``--two``: n = 2): seconds, expansions, path length, direction changes and how the path ends (a
+    Reeds-Shepp tail, the approach down the goal's line, a primitive), or the bound that ended it (``time_limit``
+    20 s here), and with ``--no-approach`` the same without the approach;
 (b) the yard (a building between start and bay), car and caravan: the straight-line start (``search="off"``,
     refused or kept as infeasible) against the searched pipeline (``search="on"``): each stage's seconds and the
     plans' durations and objectives, and the ratio of the two wall times;
 (c) the car alone in the open: the search (one analytic expansion) against OMPL's Reeds-Shepp distance, the peer
     in the same process, per call (Linux only: OMPL's wheels).
 
-    python benchmarks/bench_search.py [--json]
+    python benchmarks/bench_search.py [--two] [--no-approach] [--json]
 """
 
 from __future__ import annotations
@@ -27,15 +29,18 @@ from ntrailer.plan.search import search
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--two", action="store_true", help="also the general two-trailer (n = 2)")
+    ap.add_argument("--no-approach", action="store_true", help="the search without the approach down the line")
     args = ap.parse_args()
     out: dict = {"a": {}, "b": {}, "c": {}}
-    for name in ("car-caravan", "tractor-semitrailer"):
+    for name in ("car-caravan", "tractor-semitrailer") + (("general-2trailer",) if args.two else ()):
         v = presets.preset(name)
         for s in SCENES:
             t0 = time.perf_counter()
             try:
-                p = search(v, scene(s, v), time_limit=20.0)
-                out["a"][f"{name} {s}"] = {k: p.summary()[k] for k in ("seconds", "expansions", "length", "cusps")}
+                p = search(v, scene(s, v), time_limit=20.0, approach=not args.no_approach)
+                out["a"][f"{name} {s}"] = {k: p.summary()[k] for k in ("seconds", "expansions", "length", "cusps",
+                                                                         "ending")}
             except NTrailerError as e:
                 out["a"][f"{name} {s}"] = {"seconds": time.perf_counter() - t0, "failed": e.field}
     car = presets.preset("car-caravan")
@@ -78,7 +83,7 @@ def main() -> None:
             print(f"    {k:38s} no path within its {r['failed']} ({r['seconds']:.1f} s)")
         else:
             print(f"    {k:38s} {r['seconds']:6.2f} s  {r['expansions']:6d} expansions  {r['length']:6.1f} long  "
-                  f"{r['cusps']} direction change(s)")
+                  f"{r['cusps']} direction change(s), ends by {r['ending']}")
     print("(b) the yard, car and caravan")
     for mode in ("off", "on"):
         r = out["b"][mode]

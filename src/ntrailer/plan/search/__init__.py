@@ -1,8 +1,9 @@
 """Search a path among obstacles before optimising it (spec §15): hybrid A* over the kinematic model's primitives.
 
 What each module owns: ``world`` (the obstacles, swept-footprint checks, the grid heuristic), ``primitives`` (B0's
-arcs and the trailers' response along them) and ``hybrid_astar`` (the search, its heuristic and analytic
-expansion). :mod:`ntrailer.plan.pipeline` hands its path to the optimal planner as a warm start.
+arcs and the trailers' response along them), ``approach`` (the last axle backed or pulled down its goal's line by
+feedback: how a path with trailers lands on its goal) and ``hybrid_astar`` (the search, its heuristic and analytic
+expansions). :mod:`ntrailer.plan.pipeline` hands its path to the optimal planner as a warm start.
 
 Examples
 --------

@@ -19,6 +19,12 @@ ends with the shape within ``shape_tolerance`` of the goal's, the search ends wi
 ends on the goal exactly; with trailers, the goal is reached within the tolerances (``goal_tolerance``), and the
 optimiser (:mod:`ntrailer.plan.pipeline`) closes the rest.
 
+**Approach.** With trailers, a node whose last axle stands near the line through its goal, nearly along it, on a
+side from which the scene's direction may reach the goal (every popped node, and the nearest such child of each
+expansion), also tries the last axle's approach down that line (:mod:`ntrailer.plan.search.approach`: B0 steered
+by a linear-quadratic feedback, integrated exactly); where it ends at the goal free of every wall, the search ends
+with it. It is what lands a reversed trailer in a bay or at a dock, which the cells are too coarse to do.
+
 **Bounds.** ``max_expansions`` and ``time_limit``; the error says which ended a search, or that every reachable cell
 was closed (no path at this resolution)."""
 
@@ -37,12 +43,15 @@ from ...parsing import integer, moderate
 from ...records import Record
 from ...vehicle import Vehicle
 from .primitives import Expander, body_poses, primitives, turning_radius
+from .approach import line_curvature, line_lane
 from .world import World
 
-__all__ = ["SearchPath", "search", "goal_pose_of_b0", "MAX_EXPANSIONS", "TIME_LIMIT"]
+__all__ = ["SearchPath", "search", "goal_pose_of_b0", "MAX_EXPANSIONS", "TIME_LIMIT", "APPROACH_HEADING"]
 
 #: The search's default bounds: expansions, and seconds.
 MAX_EXPANSIONS, TIME_LIMIT = 100_000, 60.0
+#: How far (rad) the last body's heading may be from its goal's for the approach down the goal's line to be tried.
+APPROACH_HEADING = 1.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,9 +76,14 @@ class SearchPath(Record):
         Nodes expanded, nodes created.
     seconds : float
     analytic : bool
-        Whether the path ends with a Reeds-Shepp expansion.
+        Whether the path ends with an analytic tail (a Reeds-Shepp expansion or the approach down the goal's line).
     radius : float
         The turning radius the search used.
+    ending : {"primitive", "reeds-shepp", "approach"}
+        How the path ends: a primitive that lands within the goal's tolerances, B0's Reeds-Shepp path, or the last
+        axle's approach down the goal's line (:mod:`ntrailer.plan.search.approach`).
+    tail_from : int
+        The sample where that tail starts (the last sample for ``"primitive"``).
 
     Examples
     --------
@@ -93,11 +107,13 @@ class SearchPath(Record):
     seconds: float
     analytic: bool
     radius: float
+    ending: str = "primitive"
+    tail_from: int = -1
 
     def summary(self) -> dict:
         """The scalars (what a report prints)."""
         return {k: getattr(self, k) for k in ("length", "cusps", "cost", "expansions", "nodes", "seconds", "analytic",
-                                              "radius")}
+                                              "radius", "ending")}
 
 
 def goal_pose_of_b0(vehicle: Vehicle, goal, goal_alpha=None) -> tuple[float, float, float]:
@@ -136,7 +152,7 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
            reverse_cost: float = 1.0, switch_cost: float | None = None, articulation_weight: float = 0.0,
            goal_tolerance: tuple[float, float] = (0.5, 0.1), shape_tolerance: float = 0.1,
            expand_every: int = 10, greed: float = 1.5, max_expansions: int = MAX_EXPANSIONS,
-           time_limit: float = TIME_LIMIT) -> SearchPath:
+           time_limit: float = TIME_LIMIT, approach: bool = True) -> SearchPath:
     """Search a path for ``sc`` (a :class:`~ntrailer.plan.scenes.Scene`) by hybrid A* (see the module docstring).
 
     Parameters
@@ -172,6 +188,9 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
     max_expansions : int
     time_limit : float
         Seconds.
+    approach : bool
+        With trailers, end by the last axle's approach down the goal's line where a node stands near it
+        (:mod:`ntrailer.plan.search.approach`); False: by primitives and Reeds-Shepp tails alone.
 
     Returns
     -------
@@ -222,7 +241,7 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
     c0 = float(min(fp[0, 0], fp[0, 1], fp[0, 2] / 2))
     world.grid_distance(gb[:2], c0)
     prims = primitives(R, step, min(res / 2, step / 2), curvatures=curvatures, direction=sc.direction)
-    ex = Expander(vehicle, prims, world, alpha_max)
+    ex = Expander(vehicle, prims, world, alpha_max, 1.0 / turning_radius(vehicle, 1.0, sc.limits.steer_reserve))
     spacing = prims.sigma[1] - prims.sigma[0]
 
     def h(Z):
@@ -279,7 +298,50 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
                 dd += [d] * m
                 kk += [k] * m
                 ds += [L / m] * m
-        return Z[1:], np.array(dd), np.array(kk), np.array(ds)
+        return Z[1:], np.array(dd), np.array(kk), np.array(ds), "reeds-shepp"
+
+    lanes = {}
+    if n and approach:
+        lanes = {d: line_lane(vehicle, sc.goal, d) for d in (-1.0, 1.0)
+                 if sc.direction in (None, "forward" if d > 0 else "reverse")}
+
+    def line_frame(Z):
+        """The last axle at states ``Z`` (..., n + 3) in the goal's frame: along the goal's heading, its offset to
+        the left, its heading's error."""
+        ax, ay, hd = body_poses(vehicle, Z)
+        c, s_ = math.cos(sc.goal[2]), math.sin(sc.goal[2])
+        dx, dy = ax[..., -1] - sc.goal[0], ay[..., -1] - sc.goal[1]
+        return c * dx + s_ * dy, c * dy - s_ * dx, _wrap(hd[..., -1] - sc.goal[2])
+
+    def on_line(Z):
+        """Whether the last axle at each state ``Z`` stands nearly along the goal's line (within ``R`` of it,
+        heading within ``APPROACH_HEADING``), on a side from which the scene's direction may back or pull it to the
+        goal."""
+        along, off, err = line_frame(Z)
+        side = np.zeros(np.shape(along), bool)
+        for d in lanes:
+            side |= d * along < 0
+        return side & (np.abs(err) <= APPROACH_HEADING) & (np.abs(off) <= R)
+
+    def line_tail(z):
+        """The last axle down the goal's line, B0 steered by the line feedback (:mod:`.approach`), from ``z`` where
+        it stands on the line (:func:`on_line`): the samples where they end at the goal free of every wall, else
+        None."""
+        if not on_line(z[None])[0]:
+            return None
+        along, off, _ = (float(v[0]) for v in line_frame(z[None]))
+        d = -1.0 if along > 0 else 1.0
+        gain, line = lanes[d]
+        Z, sig = ex.steer(z, d, 1.2 * (abs(along) + abs(off)) + goal_tolerance[0], spacing, gain, line)
+        at = np.flatnonzero(d * line_frame(Z)[0] >= 0)  # the first sample at or past the goal
+        if not len(at):
+            return None
+        Z = Z[: at[0] + 1]
+        if not near_goal(Z[-1:])[0] or not ex.valid(Z[None])[0]:
+            return None
+        kappa = line_curvature(vehicle, Z, gain, line, ex.kappa_max)
+        m = len(Z) - 1
+        return Z[1:], np.full(m, d), kappa[1:], np.diff(sig[: m + 1]), "approach"
 
     found = None
     while heap:
@@ -300,6 +362,8 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
         every = 1 if hz < R else max(1, int(expand_every * min(1.0, hz / (4 * R + reach))))  # more often nearer
         if expansions == 1 or expansions % every == 0:
             tail = rs_tail(z)
+            if tail is None and lanes:
+                tail = line_tail(z)
             if tail is not None:
                 found, analytic_tail = i, tail
                 break
@@ -309,6 +373,15 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
         ends = Z[:, -1]
         hs = h(ends)
         close = near_goal(ends)
+        tail_at = None
+        if lanes and not close[ok].any():  # the children that stand on the goal's line: the nearest tries it
+            cand = np.flatnonzero(ok & on_line(ends))
+            if len(cand):
+                j = int(cand[np.argmin(hs[cand])])
+                analytic_tail = line_tail(ends[j])
+                if analytic_tail is not None:
+                    tail_at, close = j, np.zeros_like(close)
+                    close[j] = True
         for j in np.flatnonzero(ok):
             d, k = prims.direction[j], prims.kappa[j]
             c = prims.step * (1.0 if d > 0 else reverse_cost)
@@ -318,7 +391,7 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
                 c += articulation_weight * float(np.mean(np.sum(Z[j, :, 3:] ** 2, axis=-1))) * prims.step
             g = costs[i] + c
             kj = key(ends[j])
-            if g >= best.get(kj, math.inf):
+            if g >= best.get(kj, math.inf) and j != tail_at:
                 continue
             best[kj] = g
             states.append(ends[j])
@@ -348,7 +421,7 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
     d_all = [np.array([dirs[chain[0]] if chain else 0.0])] + [np.full(m, dirs[i]) for i in chain]
     k_all = [np.array([kappas[chain[0]] if chain else 0.0])] + [np.full(m, kappas[i]) for i in chain]
     s_all = [np.zeros(1)] + [np.full(m, prims.step / m) for _ in chain]  # B0's arc length per sample, exactly
-    tail_length = 0.0
+    tail_length, tail_from = 0.0, sum(len(z) for z in pieces_z) - 1
     if analytic_tail is not None:
         pieces_z.append(analytic_tail[0])
         d_all.append(analytic_tail[1])
@@ -363,4 +436,5 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
     cost = costs[found] + tail_length
     return SearchPath(states=Zp, sigma=sigma, direction=dp, kappa=kp, length=float(sigma[-1]), cusps=cusps, cost=cost,
                       expansions=expansions, nodes=len(states), seconds=time.perf_counter() - began,
-                      analytic=analytic_tail is not None, radius=R)
+                      analytic=analytic_tail is not None, radius=R,
+                      ending=analytic_tail[4] if analytic_tail is not None else "primitive", tail_from=tail_from)

@@ -149,6 +149,8 @@ class Expander:
     world : World
     alpha_max : float
         The jack-knife limit ``pi/2 - margin`` (rad).
+    kappa_max : float, optional
+        B0's tightest curvature (its lock), which a run steered by feedback (:meth:`steer`) is held within.
 
     Examples
     --------
@@ -161,8 +163,10 @@ class Expander:
     ((10, 3, 4), True)
     """
 
-    def __init__(self, vehicle: Vehicle, prims: Primitives, world, alpha_max: float) -> None:
+    def __init__(self, vehicle: Vehicle, prims: Primitives, world, alpha_max: float,
+                 kappa_max: float = math.inf) -> None:
         self.vehicle, self.prims, self.world, self.alpha_max = vehicle, prims, world, float(alpha_max)
+        self.kappa_max = float(kappa_max)
         self.arcs = arc_batch(vehicle, len(prims.kappa))
         self.single = None
 
@@ -184,6 +188,19 @@ class Expander:
         Z = self.arcs.run(np.repeat(np.asarray(z, float)[None], P, 0), self.prims.direction, self.prims.kappa,
                           self.prims.sigma)
         return Z, self.valid(Z)
+
+    def steer(self, z: np.ndarray, direction: float, length: float, spacing: float, gain: np.ndarray,
+              line: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """B0 ``length`` along its path from ``z`` steered by the feedback ``(gain, line)``
+        (:func:`ntrailer.plan.search.approach.line_lane`), its curvature held within the lock: the samples,
+        shape (S, n + 3), and B0's arc length at each."""
+        if self.single is None:
+            self.single = arc_batch(self.vehicle, 1)
+        sigma = np.linspace(0.0, length, max(2, int(math.ceil(length / spacing))) + 1)
+        Z = self.single.run(np.asarray(z, float)[None], np.array([direction]), np.zeros(1), sigma,
+                            np.asarray(gain, float)[None], np.zeros((1, self.vehicle.n)),
+                            np.asarray(line, float)[None], self.kappa_max)[0]
+        return Z, sigma
 
     def follow(self, z: np.ndarray, pieces, spacing: float) -> np.ndarray:
         """B0 along ``pieces`` ``(direction, kappa, length)`` from ``z`` (a Reeds-Shepp path): the samples, shape
