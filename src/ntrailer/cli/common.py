@@ -20,8 +20,9 @@ from ..errors import NTrailerError
 from ..parsing import parse_floats
 from ..interrupts import Terminated, report, seen
 
-__all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "Stages", "show_progress", "vehicle_overrides", "vehicle_from",
-           "fmt_values", "choice", "value_of", "renamed", "CHOICES", "PANELS"]
+__all__ = ["app", "parse_floats", "run_guarded", "ProgressBar", "Stages", "show_progress", "vehicle_overrides",
+           "vehicle_from", "fmt_values", "choice", "value_of", "renamed", "unit_text", "CHOICES", "PANELS",
+           "OPTION_UNITS"]
 
 # The names the choice options offer (--help shows them as [a|b|c], and the shell completes them): the built-ins'
 # from ntrailer.registry (one table, no numerics imported); the symbolic forms are written here (tests/test_cli_help.py
@@ -138,7 +139,7 @@ def unit_text(name: str) -> str | None:
             continue
         words, si = QUANTITIES[q]
         parts.append(si if words == si else f"{si} (SI) or {words}")
-    return ", ".join(dict.fromkeys(parts)) if len(set(parts)) == 1 else ", ".join(parts)
+    return ", ".join(parts)
 
 
 class _Command(typer.core.TyperCommand):

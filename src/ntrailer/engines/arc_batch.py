@@ -7,11 +7,10 @@ autonomous in the shape, and one compiled batch integrator runs every primitive 
 the state ``(x, y, theta_0, alpha_1..alpha_n)``, the lane's parameters ``(d, kappa)``, the geometry
 (``b_k``, ``1 / l_k``) as further parameters, so that one compile serves every convoy with ``n`` trailers.
 
-A lane may also steer by the shape: B0's curvature ``kappa - sum_k K_k (alpha_k - alpha*_k)`` with the lane's gains
-``K`` and target shape ``alpha*`` (zero gains: a plain arc), less ``K_y e_y + K_theta sin(e_theta)``, the last
-axle's offset from a line and its heading's error. That is how a search reverses trailers, whose shape is unstable
-in reverse on any fixed arc, and backs the last one down a line into its goal
-(:mod:`ntrailer.plan.search.stabilised`).
+A lane may also be steered by feedback: B0's curvature ``kappa - sum_k K_k alpha_k - K_y e_y - K_theta
+sin(e_theta)``, with ``e_y`` the last axle's offset from a line and ``e_theta`` its heading's error (zero gains: a
+plain arc), held within B0's lock as ``lock tanh(kappa / lock)``. That is how a search backs (or pulls) the last
+body down its goal's line, where no fixed arc would hold a reversing trailer (:mod:`ntrailer.plan.search.approach`).
 Integrators are compiled once per (``n``, batch size, tolerance) and process, then copied."""
 
 from __future__ import annotations
@@ -29,10 +28,10 @@ __all__ = ["ArcBatch", "arc_batch"]
 def _system(n: int) -> list:
     """``d z / d sigma`` of the kinematic model in B0's arc length (spec §15's recursion, written with heyoka's
     expressions): ``par[0] = d``, ``par[1] = kappa``, ``par[2 + k] = b_(k+1)``, ``par[2 + n + k] = 1 / l_(k+1)``,
-    ``par[2 + 2n + k] = K_(k+1)`` and ``par[2 + 3n + k] = alpha*_(k+1)`` (the shape feedback), and
-    ``par[2 + 4n ...]`` = ``(K_y, K_theta, x_g, y_g, theta_g)``: the last axle's feedback to the line through
-    ``(x_g, y_g)`` at heading ``theta_g`` (its offset from the line and the sine of its heading's error), then
-    ``par[7 + 4n]``, B0's lock (a curvature), and ``par[8 + 4n]``, 1 where the curvature is held within it."""
+    ``par[2 + 2n + k] = K_(k+1)`` (the shape's feedback), ``par[2 + 3n ...] = (K_y, K_theta, x_g, y_g, theta_g)``
+    (the last axle's feedback to the line through ``(x_g, y_g)`` at heading ``theta_g``: its offset from the line
+    and the sine of its heading's error), then ``par[7 + 3n]``, B0's lock (a curvature), and ``par[8 + 3n]``, 1
+    where the curvature is held within it."""
     import heyoka as hy
 
     names = ["x", "y", "theta", *[f"alpha_{k}" for k in range(1, n + 1)]]
@@ -40,16 +39,16 @@ def _system(n: int) -> list:
     vs = list(vs) if isinstance(vs, (list, tuple)) else [vs]
     d, kappa = hy.par[0], hy.par[1]
     for k in range(n):
-        kappa = kappa - hy.par[2 + 2 * n + k] * (vs[3 + k] - hy.par[2 + 3 * n + k])
+        kappa = kappa - hy.par[2 + 2 * n + k] * vs[3 + k]
     # the last axle (spec §11: p_k = p_(k-1) - b_k e_(k-1) - l_k e_k) and its offset from the line
     xl, yl, th = vs[0], vs[1], vs[2]
     for k in range(n):
         b, ell, nxt = hy.par[2 + k], 1.0 / hy.par[2 + n + k], th - vs[3 + k]
         xl, yl, th = xl - b * hy.cos(th) - ell * hy.cos(nxt), yl - b * hy.sin(th) - ell * hy.sin(nxt), nxt
-    ky, kt, xg, yg, tg = (hy.par[2 + 4 * n + i] for i in range(5))
+    ky, kt, xg, yg, tg = (hy.par[2 + 3 * n + i] for i in range(5))
     kappa = kappa - ky * (hy.cos(tg) * (yl - yg) - hy.sin(tg) * (xl - xg)) - kt * hy.sin(th - tg)
-    top = hy.par[7 + 4 * n]  # a lane steered by feedback: B0's curvature held within its lock, smoothly
-    kappa = kappa + hy.par[8 + 4 * n] * (top * hy.tanh(kappa / top) - kappa)
+    top = hy.par[7 + 3 * n]  # a lane steered by feedback: B0's curvature held within its lock, smoothly
+    kappa = kappa + hy.par[8 + 3 * n] * (top * hy.tanh(kappa / top) - kappa)
     u, w = d, d * kappa  # B0's speed and yaw rate per unit of its arc length
     rhs = [u * hy.cos(vs[2]), u * hy.sin(vs[2]), w]
     for k in range(n):
@@ -65,7 +64,7 @@ def _system(n: int) -> list:
 def _compiled(n: int, batch: int, tol: float):
     import heyoka as hy
 
-    return hy.taylor_adaptive_batch(_system(n), np.zeros((n + 3, batch)), pars=np.ones((9 + 4 * n, batch)),
+    return hy.taylor_adaptive_batch(_system(n), np.zeros((n + 3, batch)), pars=np.ones((9 + 3 * n, batch)),
                                     tol=tol, compact_mode=n > 4)
 
 
@@ -100,8 +99,8 @@ class ArcBatch:
         self.ta.pars[2 : 2 + 2 * n, :] = geometry[:, None]
 
     def run(self, z0: np.ndarray, direction: np.ndarray, kappa: np.ndarray, sigma: np.ndarray,
-            gain: np.ndarray | None = None, target: np.ndarray | None = None,
-            line: np.ndarray | None = None, lock: float | None = None) -> np.ndarray:
+            gain: np.ndarray | None = None, line: np.ndarray | None = None,
+            lock: float | None = None) -> np.ndarray:
         """Every lane's state at B0's arc lengths ``sigma`` (from 0, increasing).
 
         Parameters
@@ -112,8 +111,8 @@ class ArcBatch:
             Each lane's direction (``+1`` forward, ``-1`` reverse) and B0's curvature.
         sigma : array, shape (samples,)
             B0's arc lengths.
-        gain, target : array, shape (batch, n), optional
-            Each lane's shape feedback ``K`` (length) and target shape ``alpha*`` (rad); default none.
+        gain : array, shape (batch, n), optional
+            Each lane's shape feedback ``K`` (1 / length per rad); default none.
         line : array, shape (batch, 5), optional
             Each lane's feedback to a line ``(K_y, K_theta, x_g, y_g, theta_g)``; default none.
         lock : float, optional
@@ -131,10 +130,9 @@ class ArcBatch:
         ta.pars[1, :] = kappa
         n = self.n
         ta.pars[2 + 2 * n : 2 + 3 * n, :] = 0.0 if gain is None else np.asarray(gain, float).T
-        ta.pars[2 + 3 * n : 2 + 4 * n, :] = 0.0 if target is None else np.asarray(target, float).T
-        ta.pars[2 + 4 * n : 7 + 4 * n, :] = 0.0 if line is None else np.asarray(line, float).T
-        ta.pars[7 + 4 * n, :] = 1.0 if lock is None else float(lock)
-        ta.pars[8 + 4 * n, :] = 0.0 if lock is None else 1.0
+        ta.pars[2 + 3 * n : 7 + 3 * n, :] = 0.0 if line is None else np.asarray(line, float).T
+        ta.pars[7 + 3 * n, :] = 1.0 if lock is None else float(lock)
+        ta.pars[8 + 3 * n, :] = 0.0 if lock is None else 1.0
         grid = np.repeat(np.asarray(sigma, float)[:, None], self.batch, axis=1)
         out = ta.propagate_grid(grid)[-1]  # (samples, n + 3, batch)
         return np.transpose(out, (2, 0, 1))

@@ -198,8 +198,8 @@ class Expander:
             self.single = arc_batch(self.vehicle, 1)
         sigma = np.linspace(0.0, length, max(2, int(math.ceil(length / spacing))) + 1)
         Z = self.single.run(np.asarray(z, float)[None], np.array([direction]), np.zeros(1), sigma,
-                            np.asarray(gain, float)[None], np.zeros((1, self.vehicle.n)),
-                            np.asarray(line, float)[None], self.kappa_max)[0]
+                            np.asarray(gain, float)[None], np.asarray(line, float)[None],
+                            self.kappa_max if math.isfinite(self.kappa_max) else None)[0]
         return Z, sigma
 
     def follow(self, z: np.ndarray, pieces, spacing: float) -> np.ndarray:
