@@ -260,6 +260,7 @@ def verify(
     t_final: Annotated[float, typer.Option("--t-final", help="Length of each run.")] = 10.0,
     threshold: Annotated[float, typer.Option("--threshold", help="Largest discrepancy allowed.")] = 1e-8,
     json_: Json = False,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
 ) -> None:
     """Reduced model [3.1] against first-principles Lagrange–d'Alembert dynamics in maximal coordinates.
 
@@ -268,10 +269,15 @@ def verify(
     kind of applied force, each from a random state; prints the largest discrepancy of u, omega,
     alpha, x, y, theta, and exits 1 when any exceeds the threshold.
     """
-    from ..verify import verify_suite
+    from ..verify import CASES, verify_suite
 
     def body():
-        report = verify_suite(n_max, seed=seed, t_final=t_final, threshold=threshold)
+        bar = ProgressBar(float((n_max + 1) * len(CASES)), enabled=show_progress(quiet), label="checks")
+        try:
+            report = verify_suite(n_max, seed=seed, t_final=t_final, threshold=threshold,
+                                  progress=lambda done, total: bar(float(done)))
+        finally:
+            bar.close()
         rows, ok = report.rows, report.ok
         if json_:
             typer.echo(json.dumps(report.to_dict()))
