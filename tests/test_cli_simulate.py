@@ -178,6 +178,29 @@ def test_progress_bar_renders():
     assert quiet_screen.getvalue() == ""
 
 
+def test_a_bar_appears_on_a_terminal_before_any_progress_has_come():
+    """A first run's compile reports nothing for a while: the bar (its spinner and clock) is drawn all the same once
+    its moment has passed, and goes when closed."""
+    import io
+    import threading
+
+    from rich.console import Console
+
+    from ntrailer.cli.common import ProgressBar
+
+    screen = io.StringIO()
+    bar = ProgressBar(40.0, enabled=True, delay=0.0, console=Console(file=screen, force_terminal=True, width=100))
+    shown = threading.Event()
+    for _ in range(1000):  # wait for the drawing itself (an observable event), bounded
+        if "integrating" in screen.getvalue():
+            shown.set()
+            break
+        shown.wait(0.01)
+    bar.close()
+    assert shown.is_set() and "0 / 40" in screen.getvalue()
+    bar.close()  # closing twice is harmless
+
+
 def test_stages_keep_their_lines_under_a_spinner_on_a_terminal_and_are_lines_when_piped(capsys):
     """A terminal sees each stage's line kept and a spinner naming the command with its elapsed time (cleared at the
     end); piped, the lines alone on stderr; --quiet, nothing."""

@@ -281,14 +281,18 @@ def run_guarded(fn: Callable[[], Any]) -> Any:
 
 
 class ProgressBar:
-    """Progress over simulated time, frames or chunks: on a terminal a rich bar, after a moment; piped (standard
-    error not a terminal), one line when a stage that took its moment ends well (``integrating: 40 in 3.1 s``), so
-    that a log shows what a long wait was, while a run that fails says only its one ``error:`` line; ``--quiet``,
-    nothing (``enabled`` is :func:`show_progress`'s answer)."""
+    """Progress over simulated time, frames or chunks: on a terminal a rich bar with a spinner, after a moment,
+    whether or not the work has reported yet (a first run's compile, a solver's start: the spinner and the clock
+    move while nothing else can); piped (standard error not a terminal), one line when a stage that took its moment
+    ends well (``integrating: 40 in 3.1 s``), so that a log shows what a long wait was, while a run that fails says
+    only its one ``error:`` line; ``--quiet``, nothing (``enabled`` is :func:`show_progress`'s answer). Close it in a
+    ``finally``."""
 
     def __init__(self, total: float, *, enabled: bool | str, label: str = "integrating", delay: float = 0.5,
                  console=None):
         """``console``: where to draw (a ``rich.console.Console``; default standard error)."""
+        import threading
+
         self.total, self.label, self.delay, self.console = total, label, delay, console
         self.lines = enabled == "lines"
         self.enabled = bool(enabled) and not self.lines
@@ -296,6 +300,27 @@ class ProgressBar:
         self._progress = None
         self._task = None
         self._said = False
+        self._closed = False
+        self._lock = threading.Lock()
+        self._timer = None
+        if self.enabled:  # the bar appears after its moment even if no progress has come by then
+            self._timer = threading.Timer(max(self.delay, 0.0), self._show)
+            self._timer.daemon = True
+            self._timer.start()
+
+    def _show(self) -> None:
+        with self._lock:
+            if self._progress is not None or self._closed:
+                return
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+            self._progress = Progress(SpinnerColumn(), TextColumn(self.label), BarColumn(),
+                                      TextColumn("{task.completed:.4g} / {task.total:.4g}"),
+                                      TimeElapsedColumn(), transient=True,
+                                      console=self.console or Console(stderr=True))  # stdout stays clean for --json
+            self._progress.start()
+            self._task = self._progress.add_task(self.label, total=self.total)
 
     def __call__(self, t: float) -> None:
         if self.lines:
@@ -306,23 +331,21 @@ class ProgressBar:
         if self._progress is None:
             if time.perf_counter() - self._start < self.delay:
                 return
-            from rich.console import Console
-            from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
-            self._progress = Progress(TextColumn(self.label), BarColumn(),
-                                      TextColumn("{task.completed:.4g} / {task.total:.4g}"),
-                                      TimeRemainingColumn(), transient=True,
-                                      console=self.console or Console(stderr=True))  # stdout stays clean for --json
-            self._progress.start()
-            self._task = self._progress.add_task(self.label, total=self.total)
-        self._progress.update(self._task, completed=t)
+            self._show()
+        with self._lock:
+            if self._progress is not None and not self._closed:
+                self._progress.update(self._task, completed=t)
 
     def close(self) -> None:
         took = time.perf_counter() - self._start
         if self._said and took >= self.delay and sys.exc_info()[0] is None:  # (called from a finally: no error)
             typer.echo(f"{self.label}: {self.total:.4g} in {took:.3g} s", err=True)
-        if self._progress is not None:
-            self._progress.stop()
+        if self._timer is not None:
+            self._timer.cancel()
+        with self._lock:
+            self._closed = True
+            if self._progress is not None:
+                self._progress.stop()
 
 
 class Stages:
