@@ -11,13 +11,18 @@ wall (:func:`ntrailer.plan.search.hybrid_astar.search`)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ...bodies import speed_chain
 from ...vehicle import Vehicle
 from .primitives import body_poses
 
-__all__ = ["line_gain", "line_lane", "line_curvature"]
+__all__ = ["Approach", "line_gain", "line_lane", "line_curvature", "APPROACH_HEADING"]
+
+#: How far (rad) the last body's heading may be from its goal's for the approach down the goal's line to be tried.
+APPROACH_HEADING = 1.0
 
 
 def line_gain(vehicle: Vehicle, direction: float = -1.0, weight: float | None = None,
@@ -127,3 +132,90 @@ def line_curvature(vehicle: Vehicle, Z: np.ndarray, gain: np.ndarray, line: np.n
     ey = np.cos(tg) * (ay[..., -1] - yg) - np.sin(tg) * (ax[..., -1] - xg)
     kappa = -(Z[..., 3:] @ np.asarray(gain)) - ky * ey - kt * np.sin(h[..., -1] - tg)
     return kappa if lock is None else lock * np.tanh(kappa / lock)
+
+
+def _wrap(a):
+    return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
+
+
+class Approach:
+    """The search's approach to ``sc``'s goal (see the module docstring): which states stand on the goal's line,
+    and the tail from one of them.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        With trailers.
+    sc : Scene
+        Its goal and direction.
+    expander : Expander
+        The search's (its integrator, its lock, its checks of the shape, the region and the walls).
+    radius : float
+        B0's turning radius: the farthest the last axle may stand off the line.
+    spacing : float
+        B0's arc length between samples.
+    slack : float
+        How far past the goal's projection the run may go (the goal's tolerance in length).
+    near_goal : callable
+        ``near_goal(Z)``: whether states ``Z`` (..., n + 3) are within the goal's tolerances.
+
+    Examples
+    --------
+    >>> from ntrailer import convoy
+    >>> from ntrailer.plan.scenes import Scene
+    >>> from ntrailer.plan.search.primitives import Expander, primitives
+    >>> from ntrailer.plan.search.world import World
+    >>> from ntrailer import State
+    >>> v = convoy(1)
+    >>> sc = Scene(start=State(u=0.0, omega=0.0, alpha=[0.0]), goal=(-10.0, 0.0, 0.0))
+    >>> ex = Expander(v, primitives(2.0, 0.5, 0.25), World([], v.footprints, (-20, -9, 9, 9), 0.25), 1.3, 0.5)
+    >>> down = Approach(v, sc, ex, 2.0, 0.25, 0.5, lambda Z: np.ones(np.shape(Z)[:-1], bool))
+    >>> bool(down.stands(np.zeros((1, 4)))[0]), down.tail(np.zeros(4))[4]   # straight back onto the goal
+    (True, 'approach')
+    """
+
+    def __init__(self, vehicle: Vehicle, sc, expander, radius: float, spacing: float, slack: float,
+                 near_goal) -> None:
+        self.vehicle, self.sc, self.ex, self.radius = vehicle, sc, expander, float(radius)
+        self.spacing, self.slack, self.near_goal = float(spacing), float(slack), near_goal
+        self.lanes = {d: line_lane(vehicle, sc.goal, d) for d in (-1.0, 1.0)
+                      if sc.direction in (None, "forward" if d > 0 else "reverse")}
+
+    def frame(self, Z: np.ndarray):
+        """The last axle at states ``Z`` (..., n + 3) in the goal's frame: along the goal's heading, its offset to
+        the left, its heading's error."""
+        ax, ay, hd = body_poses(self.vehicle, Z)
+        gx, gy, gh = self.sc.goal
+        c, s = math.cos(gh), math.sin(gh)
+        dx, dy = ax[..., -1] - gx, ay[..., -1] - gy
+        return c * dx + s * dy, c * dy - s * dx, _wrap(hd[..., -1] - gh)
+
+    def stands(self, Z: np.ndarray) -> np.ndarray:
+        """Whether the last axle at each state ``Z`` stands nearly along the goal's line (within the turning radius
+        of it, heading within :data:`APPROACH_HEADING`), on a side from which the scene's direction may back or pull
+        it to the goal."""
+        along, off, err = self.frame(Z)
+        side = np.zeros(np.shape(along), bool)
+        for d in self.lanes:
+            side |= d * along < 0
+        return side & (np.abs(err) <= APPROACH_HEADING) & (np.abs(off) <= self.radius)
+
+    def tail(self, z: np.ndarray):
+        """The last axle down the goal's line from ``z``, where it stands on it (:meth:`stands`): the samples after
+        ``z``, B0's direction, curvature and arc length to each, and ``"approach"``, where they end within the goal's
+        tolerances free of every wall; else None."""
+        if not self.stands(z[None])[0]:
+            return None
+        along, off, _ = (float(v[0]) for v in self.frame(z[None]))
+        d = -1.0 if along > 0 else 1.0
+        gain, line = self.lanes[d]
+        Z, sig = self.ex.steer(z, d, 1.2 * (abs(along) + abs(off)) + self.slack, self.spacing, gain, line)
+        at = np.flatnonzero(d * self.frame(Z)[0] >= 0)  # the first sample at or past the goal
+        if not len(at):
+            return None
+        Z = Z[: at[0] + 1]
+        if not self.near_goal(Z[-1:])[0] or not self.ex.valid(Z[None])[0]:
+            return None
+        kappa = line_curvature(self.vehicle, Z, gain, line, self.ex.kappa_max)
+        m = len(Z) - 1
+        return Z[1:], np.full(m, d), kappa[1:], np.diff(sig[: m + 1]), "approach"

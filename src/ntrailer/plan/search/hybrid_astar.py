@@ -43,15 +43,13 @@ from ...parsing import integer, moderate
 from ...records import Record
 from ...vehicle import Vehicle
 from .primitives import Expander, body_poses, primitives, turning_radius
-from .approach import line_curvature, line_lane
+from .approach import Approach
 from .world import World
 
-__all__ = ["SearchPath", "search", "goal_pose_of_b0", "MAX_EXPANSIONS", "TIME_LIMIT", "APPROACH_HEADING"]
+__all__ = ["SearchPath", "search", "goal_pose_of_b0", "MAX_EXPANSIONS", "TIME_LIMIT"]
 
 #: The search's default bounds: expansions, and seconds.
 MAX_EXPANSIONS, TIME_LIMIT = 100_000, 60.0
-#: How far (rad) the last body's heading may be from its goal's for the approach down the goal's line to be tried.
-APPROACH_HEADING = 1.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -300,48 +298,7 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
                 ds += [L / m] * m
         return Z[1:], np.array(dd), np.array(kk), np.array(ds), "reeds-shepp"
 
-    lanes = {}
-    if n and approach:
-        lanes = {d: line_lane(vehicle, sc.goal, d) for d in (-1.0, 1.0)
-                 if sc.direction in (None, "forward" if d > 0 else "reverse")}
-
-    def line_frame(Z):
-        """The last axle at states ``Z`` (..., n + 3) in the goal's frame: along the goal's heading, its offset to
-        the left, its heading's error."""
-        ax, ay, hd = body_poses(vehicle, Z)
-        c, s_ = math.cos(sc.goal[2]), math.sin(sc.goal[2])
-        dx, dy = ax[..., -1] - sc.goal[0], ay[..., -1] - sc.goal[1]
-        return c * dx + s_ * dy, c * dy - s_ * dx, _wrap(hd[..., -1] - sc.goal[2])
-
-    def on_line(Z):
-        """Whether the last axle at each state ``Z`` stands nearly along the goal's line (within ``R`` of it,
-        heading within ``APPROACH_HEADING``), on a side from which the scene's direction may back or pull it to the
-        goal."""
-        along, off, err = line_frame(Z)
-        side = np.zeros(np.shape(along), bool)
-        for d in lanes:
-            side |= d * along < 0
-        return side & (np.abs(err) <= APPROACH_HEADING) & (np.abs(off) <= R)
-
-    def line_tail(z):
-        """The last axle down the goal's line, B0 steered by the line feedback (:mod:`.approach`), from ``z`` where
-        it stands on the line (:func:`on_line`): the samples where they end at the goal free of every wall, else
-        None."""
-        if not on_line(z[None])[0]:
-            return None
-        along, off, _ = (float(v[0]) for v in line_frame(z[None]))
-        d = -1.0 if along > 0 else 1.0
-        gain, line = lanes[d]
-        Z, sig = ex.steer(z, d, 1.2 * (abs(along) + abs(off)) + goal_tolerance[0], spacing, gain, line)
-        at = np.flatnonzero(d * line_frame(Z)[0] >= 0)  # the first sample at or past the goal
-        if not len(at):
-            return None
-        Z = Z[: at[0] + 1]
-        if not near_goal(Z[-1:])[0] or not ex.valid(Z[None])[0]:
-            return None
-        kappa = line_curvature(vehicle, Z, gain, line, ex.kappa_max)
-        m = len(Z) - 1
-        return Z[1:], np.full(m, d), kappa[1:], np.diff(sig[: m + 1]), "approach"
+    down = Approach(vehicle, sc, ex, R, spacing, goal_tolerance[0], near_goal) if n and approach else None
 
     found = None
     while heap:
@@ -362,8 +319,8 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
         every = 1 if hz < R else max(1, int(expand_every * min(1.0, hz / (4 * R + reach))))  # more often nearer
         if expansions == 1 or expansions % every == 0:
             tail = rs_tail(z)
-            if tail is None and lanes:
-                tail = line_tail(z)
+            if tail is None and down is not None:
+                tail = down.tail(z)
             if tail is not None:
                 found, analytic_tail = i, tail
                 break
@@ -374,11 +331,11 @@ def search(vehicle: Vehicle, sc, *, footprints=None, resolution: float | None = 
         hs = h(ends)
         close = near_goal(ends)
         tail_at = None
-        if lanes and not close[ok].any():  # the children that stand on the goal's line: the nearest tries it
-            cand = np.flatnonzero(ok & on_line(ends))
+        if down is not None and not close[ok].any():  # the children on the goal's line: the nearest tries it
+            cand = np.flatnonzero(ok & down.stands(ends))
             if len(cand):
                 j = int(cand[np.argmin(hs[cand])])
-                analytic_tail = line_tail(ends[j])
+                analytic_tail = down.tail(ends[j])
                 if analytic_tail is not None:
                     tail_at, close = j, np.zeros_like(close)
                     close[j] = True
