@@ -73,8 +73,9 @@ def test_api_matches_the_python_api_and_names_bad_fields(server):
 
 
 @contextlib.contextmanager
-def chromium_page(httpd, n: int, viewport=(1400, 850)):
-    """The explorer's page in headless chromium, with ``n`` typed in (and its change event fired)."""
+def chromium_page(httpd, n: int, viewport=(1400, 850), clock: bool = False):
+    """The explorer's page in headless chromium, with ``n`` typed in (and its change event fired); ``clock``:
+    Playwright's clock installed first (time still flows; a test may jump it)."""
     if os.environ.get("NTRAILER_SKIP_BROWSER") == "1":
         pytest.skip("NTRAILER_SKIP_BROWSER=1")
     if not os.path.exists(CHROMIUM):
@@ -85,6 +86,8 @@ def chromium_page(httpd, n: int, viewport=(1400, 850)):
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
         page = browser.new_page(viewport={"width": viewport[0], "height": viewport[1]})
+        if clock:
+            page.clock.install()
         page.goto(httpd.url)
         page.fill("#n", str(n))
         page.dispatch_event("#n", "change")
@@ -314,17 +317,17 @@ def test_explorer_drive_and_plan_modes_in_chromium(server, httpd):
 
 @pytest.mark.slow
 def test_drive_mode_asks_for_longer_chunks_when_the_server_cannot_keep_real_time(httpd):
-    """A server slower than the chunks it is asked for (every answer held back 0.4 s, as a loaded machine would):
-    the page asks for longer chunks (fewer requests, so real time holds) up to its bound, says so beside the
-    real-time factor, and the simulated time keeps advancing."""
-    import time
+    """A server slower than the chunks it is asked for (every answer 0.4 s late on the page's clock, as a loaded
+    machine would be): the page asks for longer chunks (fewer requests, so real time holds) up to its bound, says
+    so beside the real-time factor, and the simulated time keeps advancing. The lateness is the page's own clock
+    jumped (Playwright's clock) while the answer is held, so no wall time is waited and load cannot change it."""
 
     def slow(route):
         response = route.fetch()
-        time.sleep(0.4)  # the slow server itself (what is asserted waits for the page's own observable state)
+        page.clock.fast_forward(400)  # the page sees the answer 0.4 s after its request
         route.fulfill(response=response)
 
-    with chromium_page(httpd, 1) as page:
+    with chromium_page(httpd, 1, clock=True) as page:
         page.check("#mode-drive")
         page.click("#drive-start")
         page.wait_for_function("document.body.dataset.driveState !== undefined", timeout=30000)
@@ -336,7 +339,7 @@ def test_drive_mode_asks_for_longer_chunks_when_the_server_cannot_keep_real_time
                                " || [0, 0])[1]) >= 0.5", timeout=30000)  # said beside the real-time factor
         t = _shown(page)["t"]
         page.wait_for_function(f"JSON.parse(document.body.dataset.driveState).t > {t + 1.0}", timeout=60000)
-        page.unroute("**/api/drive/step")
+        page.unroute_all(behavior="wait")  # the answer in flight handled before the page closes
 
 
 @pytest.mark.slow
