@@ -61,8 +61,8 @@ def test_the_feedback_lane_down_a_line_matches_a_kinematic_run_steered_by_the_sa
     b0 = goal_pose_of_b0(v, (0.5, -direction * 45.0, math.pi / 2 + 0.05), [0.05, -0.05])
     z0 = np.array([*b0, 0.05, -0.05])
     sigma = np.linspace(0.0, 40.0, 41)
-    Z = ArcBatch(v, 1, tol=1e-12).run(z0[None], np.array([direction]), np.zeros(1), sigma, gain[None], line[None],
-                                      lock)[0]
+    Z = ArcBatch(v, 1, tol=1e-12, feedback=True).run(z0[None], np.array([direction]), np.zeros(1), sigma,
+                                                     gain[None], line[None], lock)[0]
 
     def steer(t, z):
         return math.atan(v.wheelbase * float(line_curvature(v, np.asarray(z, float), gain, line, lock)))

@@ -7,11 +7,12 @@ autonomous in the shape, and one compiled batch integrator runs every primitive 
 the state ``(x, y, theta_0, alpha_1..alpha_n)``, the lane's parameters ``(d, kappa)``, the geometry
 (``b_k``, ``1 / l_k``) as further parameters, so that one compile serves every convoy with ``n`` trailers.
 
-A lane may also be steered by feedback: B0's curvature ``kappa - sum_k K_k alpha_k - K_y e_y - K_theta
-sin(e_theta)``, with ``e_y`` the last axle's offset from a line and ``e_theta`` its heading's error (zero gains: a
-plain arc), held within B0's lock as ``lock tanh(kappa / lock)``. That is how a search backs (or pulls) the last
-body down its goal's line, where no fixed arc would hold a reversing trailer (:mod:`ntrailer.plan.search.approach`).
-Integrators are compiled once per (``n``, batch size, tolerance) and process, then copied."""
+An integrator compiled with ``feedback`` steers its lanes instead: B0's curvature ``kappa - sum_k K_k alpha_k - K_y
+e_y - K_theta sin(e_theta)``, with ``e_y`` the last axle's offset from a line and ``e_theta`` its heading's error,
+held within B0's lock as ``lock tanh(kappa / lock)``. That is how a search backs (or pulls) the last body down its
+goal's line, where no fixed arc would hold a reversing trailer (:mod:`ntrailer.plan.search.approach`); the plain
+arcs of every expansion do not pay for it. Integrators are compiled once per (``n``, batch size, tolerance, kind)
+and process, then copied."""
 
 from __future__ import annotations
 
@@ -25,30 +26,31 @@ from ..vehicle import Vehicle
 __all__ = ["ArcBatch", "arc_batch"]
 
 
-def _system(n: int) -> list:
+def _system(n: int, feedback: bool = False) -> list:
     """``d z / d sigma`` of the kinematic model in B0's arc length (spec §15's recursion, written with heyoka's
-    expressions): ``par[0] = d``, ``par[1] = kappa``, ``par[2 + k] = b_(k+1)``, ``par[2 + n + k] = 1 / l_(k+1)``,
-    ``par[2 + 2n + k] = K_(k+1)`` (the shape's feedback), ``par[2 + 3n ...] = (K_y, K_theta, x_g, y_g, theta_g)``
-    (the last axle's feedback to the line through ``(x_g, y_g)`` at heading ``theta_g``: its offset from the line
-    and the sine of its heading's error), then ``par[7 + 3n]``, B0's lock (a curvature), and ``par[8 + 3n]``, 1
-    where the curvature is held within it."""
+    expressions): ``par[0] = d``, ``par[1] = kappa``, ``par[2 + k] = b_(k+1)``, ``par[2 + n + k] = 1 / l_(k+1)``;
+    with ``feedback``, also ``par[2 + 2n + k] = K_(k+1)`` (the shape's feedback), ``par[2 + 3n ...] = (K_y, K_theta,
+    x_g, y_g, theta_g)`` (the last axle's feedback to the line through ``(x_g, y_g)`` at heading ``theta_g``: its
+    offset from the line and the sine of its heading's error) and ``par[7 + 3n]``, B0's lock (a curvature) that the
+    curvature is held within."""
     import heyoka as hy
 
     names = ["x", "y", "theta", *[f"alpha_{k}" for k in range(1, n + 1)]]
     vs = hy.make_vars(*names)
     vs = list(vs) if isinstance(vs, (list, tuple)) else [vs]
     d, kappa = hy.par[0], hy.par[1]
-    for k in range(n):
-        kappa = kappa - hy.par[2 + 2 * n + k] * vs[3 + k]
-    # the last axle (spec §11: p_k = p_(k-1) - b_k e_(k-1) - l_k e_k) and its offset from the line
-    xl, yl, th = vs[0], vs[1], vs[2]
-    for k in range(n):
-        b, ell, nxt = hy.par[2 + k], 1.0 / hy.par[2 + n + k], th - vs[3 + k]
-        xl, yl, th = xl - b * hy.cos(th) - ell * hy.cos(nxt), yl - b * hy.sin(th) - ell * hy.sin(nxt), nxt
-    ky, kt, xg, yg, tg = (hy.par[2 + 3 * n + i] for i in range(5))
-    kappa = kappa - ky * (hy.cos(tg) * (yl - yg) - hy.sin(tg) * (xl - xg)) - kt * hy.sin(th - tg)
-    top = hy.par[7 + 3 * n]  # a lane steered by feedback: B0's curvature held within its lock, smoothly
-    kappa = kappa + hy.par[8 + 3 * n] * (top * hy.tanh(kappa / top) - kappa)
+    if feedback:
+        for k in range(n):
+            kappa = kappa - hy.par[2 + 2 * n + k] * vs[3 + k]
+        # the last axle (spec §11: p_k = p_(k-1) - b_k e_(k-1) - l_k e_k) and its offset from the line
+        xl, yl, th = vs[0], vs[1], vs[2]
+        for k in range(n):
+            b, ell, nxt = hy.par[2 + k], 1.0 / hy.par[2 + n + k], th - vs[3 + k]
+            xl, yl, th = xl - b * hy.cos(th) - ell * hy.cos(nxt), yl - b * hy.sin(th) - ell * hy.sin(nxt), nxt
+        ky, kt, xg, yg, tg = (hy.par[2 + 3 * n + i] for i in range(5))
+        kappa = kappa - ky * (hy.cos(tg) * (yl - yg) - hy.sin(tg) * (xl - xg)) - kt * hy.sin(th - tg)
+        top = hy.par[7 + 3 * n]  # B0's curvature held within its lock, smoothly
+        kappa = top * hy.tanh(kappa / top)
     u, w = d, d * kappa  # B0's speed and yaw rate per unit of its arc length
     rhs = [u * hy.cos(vs[2]), u * hy.sin(vs[2]), w]
     for k in range(n):
@@ -61,10 +63,11 @@ def _system(n: int) -> list:
 
 
 @functools.lru_cache(maxsize=16)
-def _compiled(n: int, batch: int, tol: float):
+def _compiled(n: int, batch: int, tol: float, feedback: bool = False):
     import heyoka as hy
 
-    return hy.taylor_adaptive_batch(_system(n), np.zeros((n + 3, batch)), pars=np.ones((9 + 3 * n, batch)),
+    pars = 2 + 2 * n + (n + 6 if feedback else 0)
+    return hy.taylor_adaptive_batch(_system(n, feedback), np.zeros((n + 3, batch)), pars=np.ones((pars, batch)),
                                     tol=tol, compact_mode=n > 4)
 
 
@@ -79,6 +82,9 @@ class ArcBatch:
         Lanes: the arcs integrated together.
     tol : float
         heyoka's tolerance.
+    feedback : bool
+        Lanes steered by feedback (see the module docstring): :meth:`run` then takes ``gain``, ``line`` and
+        ``lock``, and ``kappa`` is the feedback's offset.
 
     Examples
     --------
@@ -91,10 +97,10 @@ class ArcBatch:
     [2.0, 2.0, 1.570796327]
     """
 
-    def __init__(self, vehicle: Vehicle, batch: int, tol: float = 1e-9) -> None:
+    def __init__(self, vehicle: Vehicle, batch: int, tol: float = 1e-9, feedback: bool = False) -> None:
         n = vehicle.n
-        self.n, self.batch = n, int(batch)
-        self.ta = copy.deepcopy(_compiled(n, self.batch, float(tol)))
+        self.n, self.batch, self.feedback = n, int(batch), bool(feedback)
+        self.ta = copy.deepcopy(_compiled(n, self.batch, float(tol), self.feedback))
         geometry = np.concatenate([np.asarray(vehicle.hitch_offset, float), 1.0 / np.asarray(vehicle.drawbar, float)])
         self.ta.pars[2 : 2 + 2 * n, :] = geometry[:, None]
 
@@ -111,13 +117,13 @@ class ArcBatch:
             Each lane's direction (``+1`` forward, ``-1`` reverse) and B0's curvature.
         sigma : array, shape (samples,)
             B0's arc lengths.
-        gain : array, shape (batch, n), optional
-            Each lane's shape feedback ``K`` (1 / length per rad); default none.
-        line : array, shape (batch, 5), optional
-            Each lane's feedback to a line ``(K_y, K_theta, x_g, y_g, theta_g)``; default none.
-        lock : float, optional
-            B0's tightest curvature: the feedback's curvature ``kappa`` is held within it as
-            ``lock tanh(kappa / lock)`` (the same to first order); default: not held.
+        gain : array, shape (batch, n)
+            With ``feedback``: each lane's shape feedback ``K`` (1 / length per rad).
+        line : array, shape (batch, 5)
+            With ``feedback``: each lane's feedback to a line ``(K_y, K_theta, x_g, y_g, theta_g)``.
+        lock : float
+            With ``feedback``: B0's tightest curvature, which the feedback's curvature is held within as
+            ``lock tanh(kappa / lock)`` (the same to first order).
 
         Returns
         -------
@@ -129,23 +135,27 @@ class ArcBatch:
         ta.pars[0, :] = direction
         ta.pars[1, :] = kappa
         n = self.n
-        ta.pars[2 + 2 * n : 2 + 3 * n, :] = 0.0 if gain is None else np.asarray(gain, float).T
-        ta.pars[2 + 3 * n : 7 + 3 * n, :] = 0.0 if line is None else np.asarray(line, float).T
-        ta.pars[7 + 3 * n, :] = 1.0 if lock is None else float(lock)
-        ta.pars[8 + 3 * n, :] = 0.0 if lock is None else 1.0
+        if self.feedback != (gain is not None and line is not None and lock is not None):
+            raise ValueError("gain, line and lock go with an integrator compiled with feedback, and only with one")
+        if self.feedback:
+            ta.pars[2 + 2 * n : 2 + 3 * n, :] = np.asarray(gain, float).T
+            ta.pars[2 + 3 * n : 7 + 3 * n, :] = np.asarray(line, float).T
+            ta.pars[7 + 3 * n, :] = float(lock)
         grid = np.repeat(np.asarray(sigma, float)[:, None], self.batch, axis=1)
         out = ta.propagate_grid(grid)[-1]  # (samples, n + 3, batch)
         return np.transpose(out, (2, 0, 1))
 
 
-def arc_batch(vehicle: Vehicle, batch: int, tol: float = 1e-9) -> ArcBatch:
-    """An :class:`ArcBatch` for ``vehicle`` (its integrator compiled once per process for ``n`` and ``batch``).
+def arc_batch(vehicle: Vehicle, batch: int, tol: float = 1e-9, feedback: bool = False) -> ArcBatch:
+    """An :class:`ArcBatch` for ``vehicle`` (its integrator compiled once per process for ``n``, ``batch`` and its
+    kind).
 
     Parameters
     ----------
     vehicle : Vehicle
     batch : int
     tol : float
+    feedback : bool
 
     Returns
     -------
@@ -157,4 +167,4 @@ def arc_batch(vehicle: Vehicle, batch: int, tol: float = 1e-9) -> ArcBatch:
     >>> arc_batch(convoy(2), 4).batch
     4
     """
-    return ArcBatch(vehicle, batch, tol)
+    return ArcBatch(vehicle, batch, tol, feedback)

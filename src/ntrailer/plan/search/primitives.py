@@ -168,7 +168,7 @@ class Expander:
         self.vehicle, self.prims, self.world, self.alpha_max = vehicle, prims, world, float(alpha_max)
         self.kappa_max = float(kappa_max)
         self.arcs = arc_batch(vehicle, len(prims.kappa))
-        self.single = None
+        self.single = self.steered = None
 
     def valid(self, Z: np.ndarray) -> np.ndarray:
         """Whether each run of samples ``Z`` (groups, samples, n + 3) keeps the shape, the region and the walls."""
@@ -194,12 +194,13 @@ class Expander:
         """B0 ``length`` along its path from ``z`` steered by the feedback ``(gain, line)``
         (:func:`ntrailer.plan.search.approach.line_lane`), its curvature held within the lock: the samples,
         shape (S, n + 3), and B0's arc length at each."""
-        if self.single is None:
-            self.single = arc_batch(self.vehicle, 1)
+        if not math.isfinite(self.kappa_max):
+            raise ValueError("a run steered by feedback needs B0's lock (kappa_max)")
+        if self.steered is None:
+            self.steered = arc_batch(self.vehicle, 1, feedback=True)
         sigma = np.linspace(0.0, length, max(2, int(math.ceil(length / spacing))) + 1)
-        Z = self.single.run(np.asarray(z, float)[None], np.array([direction]), np.zeros(1), sigma,
-                            np.asarray(gain, float)[None], np.asarray(line, float)[None],
-                            self.kappa_max if math.isfinite(self.kappa_max) else None)[0]
+        Z = self.steered.run(np.asarray(z, float)[None], np.array([direction]), np.zeros(1), sigma,
+                             np.asarray(gain, float)[None], np.asarray(line, float)[None], self.kappa_max)[0]
         return Z, sigma
 
     def follow(self, z: np.ndarray, pieces, spacing: float) -> np.ndarray:
