@@ -50,6 +50,16 @@ def post(url, obj, client=None):
         return e.code, json.loads(e.read())
 
 
+def test_the_vehicle_endpoint_gives_the_convoy_at_rest(server):
+    # straight along +x, B0's axle at the origin: each axle a hitch offset and a drawbar behind the one before
+    code, out = post(server + "/api/vehicle", {"vehicle": {"mass": [2.0, 1.0, 1.0], "inertia": [1.0, 0.5, 0.5],
+                                                           "drawbar": [2.0, 3.0], "hitch_offset": [0.5, -0.25]}})
+    assert code == 200
+    assert out["rest"]["axle_x"] == pytest.approx([0.0, -2.5, -5.25], abs=1e-15)
+    assert out["rest"]["axle_y"] == [0.0] * 3 and out["rest"]["heading"] == [0.0] * 3
+    assert out["bodies"]["drawbar"] == [2.0, 3.0]
+
+
 def test_api_matches_the_python_api_and_names_bad_fields(server):
     code, out = post(server + "/api/simulate", {"vehicle": {"n": 2}, "initial": {"u": 1.0, "omega": 0.3, "alpha": "0.1, pi/4"},
                                                 "run": {"t_final": 5}})

@@ -328,7 +328,7 @@ class ProgressBar:
             return
         if not self.enabled:
             return
-        if self._progress is None:
+        if self._progress is None:  # the timer draws the bar after its moment; a report that comes first, too
             if time.perf_counter() - self._start < self.delay:
                 return
             self._show()

@@ -47,8 +47,8 @@ from typing import Any, Callable
 from urllib.parse import urlsplit
 
 from ..errors import NTrailerError
-from .api import (LIMITS, MAX_FRAMES, Busy, Cancelled, every_error, field_of, vehicle_bodies_payload, circles_payload, equilibria_payload, limits_text,
-                  simulate_payload, vehicle_payload)
+from .api import (LIMITS, MAX_FRAMES, Busy, Cancelled, circles_payload, equilibria_payload, every_error, field_of,
+                  limits_text, simulate_payload, vehicle_bodies_payload, vehicle_payload)
 from .sessions import DriveSessions, optimal_payload, plan_payload
 
 __all__ = ["serve", "simulate_payload", "vehicle_payload", "MAX_FRAMES", "LIMITS", "Cancelled"]

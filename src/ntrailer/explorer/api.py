@@ -15,6 +15,7 @@ import numpy as np
 
 from ..analysis.circles import circles
 from ..analysis.equilibria import equilibria
+from ..bodies import axles
 from ..errors import NTrailerError
 from ..parsing import check_keys, parse_floats, real
 from ..scenario import VEHICLE_KEYS, build_scenario, build_vehicle, scenario_tables
@@ -129,7 +130,7 @@ def every_error(payload: Any, first: NTrailerError) -> list[dict[str, Any]]:
             break
         del trial[table][key]
         try:
-            check_limits(_scenario(trial))
+            checked_scenario(trial)
             break
         except NTrailerError as again:
             if field_of(again) in {f["field"] for f in found}:
@@ -160,6 +161,14 @@ def check_limits(s) -> None:
                             value=s.dt, allowed=f"samples <= {LIMITS['samples']}")
 
 
+def checked_scenario(payload: dict[str, Any]):
+    """A simulation request's scenario, validated and within :data:`LIMITS` (what :func:`simulate_payload` runs and
+    :func:`every_error` validates again)."""
+    s = _scenario(payload)
+    check_limits(s)
+    return s
+
+
 def simulate_payload(payload: dict[str, Any], *, cancelled: Callable[[], bool] | None = None,
                      started: Callable[[], None] | None = None) -> dict[str, Any]:
     """Run a simulation for the page: summary plus evenly picked samples (the public API only).
@@ -168,8 +177,7 @@ def simulate_payload(payload: dict[str, Any], *, cancelled: Callable[[], bool] |
     run passes ``LIMITS["wall_s"]``, the run stops with :class:`Cancelled`. ``started`` is called at
     each of those polls (the run is integrating).
     """
-    s = _scenario(payload)
-    check_limits(s)
+    s = checked_scenario(payload)
     deadline = time.monotonic() + LIMITS["wall_s"]
 
     def progress(t: float) -> None:
@@ -218,11 +226,15 @@ def _number(payload: dict[str, Any], key: str) -> float:
 
 
 def vehicle_bodies_payload(payload: dict[str, Any]) -> dict[str, Any]:
-    """The form's vehicle, validated, and what the page draws it from (:func:`bodies`): the page draws the convoy at
-    rest before anything is run."""
+    """The form's vehicle, validated, what the page draws it from (:func:`bodies`) and its axles and headings at
+    rest, straight, B0's axle at the origin (:func:`ntrailer.bodies.axles`): the page draws the convoy before
+    anything is run."""
     check_keys("the request", payload, ("vehicle",))
     v = vehicle_payload(payload)
-    return {"vehicle": v.to_dict(), "bodies": bodies(v)}
+    heading = np.zeros(v.n + 1)
+    ax, ay = axles(0.0, 0.0, heading, np.asarray(v.drawbar, float), hitch_offset=np.asarray(v.hitch_offset, float))
+    return {"vehicle": v.to_dict(), "bodies": bodies(v),
+            "rest": {"axle_x": ax.tolist(), "axle_y": ay.tolist(), "heading": heading.tolist()}}
 
 
 def equilibria_payload(payload: dict[str, Any]) -> dict[str, Any]:

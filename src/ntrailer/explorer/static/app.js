@@ -609,9 +609,7 @@ function showVehicle(B) {  // write a vehicle (its per-body lists and steering) 
 async function drawAtRest() {
   const r = await post("/api/vehicle", { vehicle: payload().vehicle });
   if (!r.ok || run || drive) return;  // a bad form says so when run; a run that began first wins
-  const B = r.body.bodies, X = [0];
-  for (let k = 1; k < B.mass.length; k++) X.push(X[k - 1] - B.hitch_offset[k - 1] - B.drawbar[k - 1]);
-  const Y = X.map(() => 0), H = X.map(() => 0);
+  const B = r.body.bodies, { axle_x: X, axle_y: Y, heading: H } = r.body.rest;  // the server's geometry
   const c = $("plane"), g = fit(c), ell = meanDrawbar(B), span = convoyLength(B);
   const [px, py] = view(c, X[X.length - 1] - span / 2, span / 2, -span / 2, span / 2);
   g.clearRect(0, 0, c.width, c.height);
