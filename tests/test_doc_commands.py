@@ -124,9 +124,10 @@ def test_every_command_of_the_document_runs(document, part, tmp_path, monkeypatc
     (tmp_path / "examples").symlink_to(ROOT / "examples")
     monkeypatch.chdir(tmp_path)
     runner = CliRunner(env={"COLUMNS": "120", "NO_COLOR": "1"})
+    names = {"__name__": "__doc_block__"}  # a group's Python blocks share their names, as a reader's session does
     for kind, step in commands(document, units(document)[part]):
         if kind == "python":
-            exec(compile(step, f"<{document}>", "exec"), {"__name__": "__doc_block__"})
+            exec(compile(step, f"<{document}>", "exec"), names)
             continue
         res = runner.invoke(app, step)
         assert res.exit_code == 0, f"{document}: ntrailer {' '.join(step)}\n{res.output[-3000:]}"
