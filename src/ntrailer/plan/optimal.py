@@ -198,9 +198,10 @@ class _Transcription:
     """The nonlinear program of one scene on one mesh (see the module docstring)."""
 
     def __init__(self, vehicle: Vehicle, sc: Scene, N: int, footprints: np.ndarray, drag=None, axle_force=None,
-                 pad=None, tight=None, form=None):
+                 pad=None, tight=None, form=None, tick=None):
         import casadi as ca
 
+        self.tick = tick  # called at every IPOPT iteration with a short text (a terminal's spinner), if given
         #: the safety rounds' tightening: room added to every disc's radius per obstacle, and each state limit's
         #: factor (``jackknife``, ``steer``, ``speed``), where the plan broke one between its nodes
         self.pad = np.zeros(len(sc.obstacles)) if pad is None else np.asarray(pad, float)
@@ -394,9 +395,8 @@ class _Transcription:
                 "warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
                 "warm_start_slack_bound_frac", "warm_start_mult_bound_push")}}
         opti.solver("ipopt", {"print_time": False, "expand": True}, options)
-        tick = getattr(self, "tick", None)
-        if tick is not None:
-            opti.callback(lambda i: tick(f"mesh of {N} intervals, IPOPT iteration {i}"))
+        if self.tick is not None:
+            opti.callback(lambda i: self.tick(f"mesh of {N} intervals, IPOPT iteration {i}"))
         t0 = time.perf_counter()
         try:
             sol = opti.solve()
@@ -703,8 +703,8 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
         if left <= 0:
             raise NTrailerError(f"no plan within time_limit = {limit:g} s (it was refining a mesh of {N} intervals); "
                                 "allow more time, or simplify the scene", field="time_limit", value=limit)
-        tr = _Transcription(vehicle, sc, N, fp, drag, axle, pad, tight, form)
-        tr.tick = getattr(progress, "tick", None)  # a terminal's spinner: IPOPT's iteration as it goes
+        tr = _Transcription(vehicle, sc, N, fp, drag, axle, pad, tight, form,
+                            tick=getattr(progress, "tick", None))  # a terminal's spinner: IPOPT's iteration
         sol, solves = _solve_mesh(tr, _guess(vehicle, sc, N, prev, form), max_iter, min(max_cpu_s, left),
                                   NEAR * float(np.sum(fp[:, :2])))
         total += sum(s_["seconds"] for s_ in solves)
