@@ -16,9 +16,16 @@ that cover the truth, and the median fit time), ``joints`` (the same plan follow
 alone, no model error, with the joint angles from encoders, estimated from B0's pose and the last body's relative
 heading (0.005 rad), or from B0's pose alone: ``Sensors.joints``), ``nmpc_cpu_ms_per_s`` and ``nmpc`` (the
 same closed-loop run with ``follower="nmpc"``: its solve times, and both followers' deviation and final error,
-exact and noisy).
+exact and noisy), ``rate_lqr_loop_cpu_ms_per_s`` (one run of the loop below), and ``closed_loop``: the Monte-Carlo
+of the issue's loop (``TRUCK_LOOP``: 20 Hz, GNSS 5 cm / 0.01 rad, encoders 0.005 rad, two samples (100 ms) of delay
+each way, a 0.2 s steering servo at the truck's rate limit, +-20 % mass and inertia) per case of ``CASES``: the rate
+LQR on the filter's readings carried forward through the delays with +-10 % geometry (``goal``; with the antenna on
+the semitrailer: ``goal_antenna_last``), the same without the geometry's error, and with one piece taken away at a
+time (the LQR of the angle, no prediction, the raw readings, the joints estimated from the pose and the
+semitrailer's relative heading).
 
     python benchmarks/bench_control.py [--runs 20] [--workers 2] [--logs 10] [--json]
+    python benchmarks/bench_control.py --case no_geometry_error --case-runs no_geometry_error=1000 --json
 """
 
 from __future__ import annotations
@@ -34,7 +41,7 @@ from ntrailer.analysis.identification import combinations, excitation, identify
 from ntrailer.applied import Inputs
 from ntrailer.plan.closed_loop import Actuator, Sensors
 from ntrailer.plan.following import follow
-from ntrailer.plan.montecarlo import Spread, montecarlo
+from ntrailer.plan.montecarlo import Spread, montecarlo, run_one
 from ntrailer.plan.optimal import optimal_plan, scene
 
 
@@ -67,23 +74,73 @@ def identification(logs: int) -> dict:
             "median_fit_s": float(np.median(seconds))}
 
 
+#: The closed loop the issue states: 20 Hz, GNSS 5 cm / 0.01 rad, encoders 0.005 rad, 100 ms (two samples) of delay
+#: each way, a steering servo of 0.2 s, +-20 % mass and inertia.
+TRUCK_LOOP = dict(position=0.05, heading=0.01, articulation=0.005, sensor_delay=2, actuator_delay=2, steer_lag=0.2,
+                  servo=True, mass_error=0.2, period=0.05)
+#: The controller that holds it: the rate-weighted LQR on the filter's readings carried forward through the delays.
+BEST = dict(follower="rate-lqr", predict=True, filtered=True)
+CASES = {"goal": TRUCK_LOOP | BEST | {"geometry_error": 0.1},
+         "goal_antenna_last": TRUCK_LOOP | BEST | {"geometry_error": 0.1, "antenna": "last"},
+         "no_geometry_error": TRUCK_LOOP | BEST,
+         "no_geometry_error_joints_last": TRUCK_LOOP | BEST | {"joints": "last"},
+         "no_geometry_error_lqr": TRUCK_LOOP | {"follower": "lqr", "filtered": True, "predict": True},
+         "no_geometry_error_no_prediction": TRUCK_LOOP | {"follower": "rate-lqr", "filtered": True},
+         "no_geometry_error_raw_readings": TRUCK_LOOP | {"follower": "rate-lqr", "predict": True}}
+
+
+def closed_loop(plan, args) -> dict:
+    """Each case of :data:`CASES` (or those asked for) over its runs: success, jack-knives, the final errors."""
+    out = {}
+    for name, kw in CASES.items():
+        if args.cases and name not in args.cases:
+            continue
+        t0 = time.perf_counter()
+        m = montecarlo(plan, args.loop_runs.get(name, args.runs), spread=Spread(**kw), workers=args.workers)
+        err = m.final_position_error.values
+        out[name] = {k: m.attrs[k] for k in ("runs", "success_rate", "jackknives", "skids", "failures",
+                                             "worst_path_deviation")} | {
+            "median_final_position_error": float(np.nanmedian(err)),
+            "p99_final_position_error": float(np.nanpercentile(err, 99)),
+            "seconds": time.perf_counter() - t0, "spread": kw}
+        if not args.json:
+            o = out[name]
+            print(f"closed loop {name}: {o['runs']} runs, success {o['success_rate']:.1%}, {o['jackknives']} "
+                  f"jack-knives, final error median {o['median_final_position_error']:.3f}, 99th percentile "
+                  f"{o['p99_final_position_error']:.3f} ({o['seconds']:.0f} s)", flush=True)
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=20)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--logs", type=int, default=10)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--case", dest="cases", action="append", default=[],
+                    help="Run only these closed-loop cases (repeat; default all) and skip the rest of the bench.")
+    ap.add_argument("--case-runs", action="append", default=[], metavar="NAME=RUNS",
+                    help="Runs of one closed-loop case (default --runs).")
     args = ap.parse_args()
+    args.loop_runs = {k: int(v) for k, v in (x.split("=", 1) for x in args.case_runs)}
     truck = presets.preset("truck-dolly-semitrailer")
     t0 = time.perf_counter()
     plan = optimal_plan(truck, scene("reverse-into-bay", truck, steer_reserve=0.2, max_speed=1.5))
     plan_s = time.perf_counter() - t0
+    if args.cases:
+        loop = closed_loop(plan, args)
+        if args.json:
+            print(json.dumps({"plan_s": plan_s, "closed_loop": loop}))
+        return
     spread = Spread(position=0.05, heading=0.01, articulation=0.005, sensor_delay=1, steer_lag=0.1,
                     actuator_delay=1, mass_error=0.2, geometry_error=0.1, offset=0.1)
     c0 = time.process_time()
     one = follow(plan, sensors=Sensors(position=0.05, heading=0.01, articulation=0.005, delay=1, seed=0),
                  steering=Actuator(tau=0.1, delay=1), traction=Actuator(delay=1))
     cpu = time.process_time() - c0
+    c0 = time.process_time()
+    run_one(plan, Spread(**CASES["no_geometry_error"]), 0)  # follow() runs 1.25 times the plan's duration
+    best_cpu = (time.process_time() - c0) / (1.25 * float(plan.time[-1]))
     c0 = time.process_time()
     nmpc = follow(plan, follower="nmpc", sensors=Sensors(position=0.05, heading=0.01, articulation=0.005, delay=1,
                                                          seed=0), steering=Actuator(tau=0.1, delay=1),
@@ -97,13 +154,15 @@ def main() -> None:
     out = {"plan_s": plan_s, "plan_duration_s": float(plan.time[-1]),
            "monte_carlo": {k: a[k] for k in ("runs", "success_rate", "jackknives", "skids", "failures",
                                             "worst_path_deviation")} | {"seconds": mc_s, "workers": args.workers},
-           "lqr_cpu_ms_per_s": 1e3 * cpu / float(one.time[-1]), "nmpc_cpu_ms_per_s": 1e3 * nmpc_cpu / float(nmpc.time[-1]),
+           "lqr_cpu_ms_per_s": 1e3 * cpu / float(one.time[-1]), "rate_lqr_loop_cpu_ms_per_s": 1e3 * best_cpu,
+           "nmpc_cpu_ms_per_s": 1e3 * nmpc_cpu / float(nmpc.time[-1]),
            "nmpc": json.loads(nmpc.attrs["nmpc"]) | {
                "noisy": {k: float(nmpc.attrs[k]) for k in ("max_path_deviation", "final_position_error")},
                "lqr_noisy": {k: float(one.attrs[k]) for k in ("max_path_deviation", "final_position_error")},
                "exact": {f: {k: float(r.attrs[k]) for k in ("max_path_deviation", "final_position_error")}
                          for f, r in exact.items()}},
            "joints": {}, "identification": identification(args.logs)}
+    out["closed_loop"] = closed_loop(plan, args)
     for source in ("encoders", "last", "pose"):  # the joint angles read, or estimated: sensors and actuators only
         t0 = time.perf_counter()
         mj = montecarlo(plan, args.runs, spread=Spread(position=0.05, heading=0.01, articulation=0.005,
@@ -119,7 +178,8 @@ def main() -> None:
     print(f"monte carlo: {m['runs']} runs in {mc_s:.1f} s on {args.workers} workers: success {m['success_rate']:.1%}, "
           f"{m['jackknives']} jack-knives, {m['skids']} skids, {m['failures']} failed, worst deviation "
           f"{m['worst_path_deviation']:.3g} m")
-    print(f"LQR closed loop: {out['lqr_cpu_ms_per_s']:.0f} ms of CPU per simulated second (plant included)")
+    print(f"LQR closed loop: {out['lqr_cpu_ms_per_s']:.0f} ms of CPU per simulated second (plant included); the "
+          f"rate LQR's at 20 Hz with the filter and the prediction: {out['rate_lqr_loop_cpu_ms_per_s']:.0f} ms")
     for source, j in out["joints"].items():
         print(f"joints from {source}, sensors and actuators only: {j['runs']} runs, success {j['success_rate']:.1%}, "
               f"{j['jackknives']} jack-knives, worst deviation {j['worst_path_deviation']:.3g} m")

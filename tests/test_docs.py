@@ -47,7 +47,7 @@ COMPLETE = ["ntrailer", "ntrailer.mechanics", "ntrailer.bodies", "ntrailer.drive
             "ntrailer.registry", "ntrailer.plan.kinematic_plan",
             "ntrailer.io.atomic", "ntrailer.io.formats", "ntrailer.io.parquet", "ntrailer.plan.montecarlo",
             "ntrailer.plot.montecarlo", "ntrailer.analysis.identification", "ntrailer.plan.estimation",
-            "ntrailer.plan.predictive", "ntrailer.plan.collocation", "ntrailer.units"]
+            "ntrailer.plan.predictive", "ntrailer.plan.rate_lqr", "ntrailer.plan.collocation", "ntrailer.units"]
 
 #: the front-ends: they parse, call the library and format; documented by their --help and the guide
 FRONT_ENDS = ("ntrailer.cli", "ntrailer.explorer", "ntrailer.interrupts")  # explorer.api and explorer.drive with it

@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["headings", "axles", "chain", "speed_chain", "centres_of_mass", "footprint_corners", "footprint_polygons"]
+__all__ = ["headings", "axles", "chain", "tractor_pose", "speed_chain", "centres_of_mass", "footprint_corners",
+           "footprint_polygons"]
 
 
 def headings(theta: Any, alpha: Any, xp: Any = np) -> Any:
@@ -120,6 +121,37 @@ def chain(x: Any, y: Any, theta: Any, alpha: Any, drawbar: Any, hitch_offset: An
         X.append(X[-1] - b * lib.cos(H[-2]) - ell * lib.cos(H[-1]))
         Y.append(Y[-1] - b * lib.sin(H[-2]) - ell * lib.sin(H[-1]))
     return X, Y, H
+
+
+def tractor_pose(x_n: float, y_n: float, theta_n: float, alpha: Any, drawbar: Any, hitch_offset: Any
+                 ) -> tuple[float, float, float]:
+    """B0's axle midpoint and heading from the last body's and the shape: :func:`chain` run backwards
+    (``theta = theta_n + sum alpha_k``; B0's axle where the hitch recursion from it puts the last axle, moved onto
+    ``(x_n, y_n)``), as a controller needs it whose position sensor rides on the last body.
+
+    Parameters
+    ----------
+    x_n, y_n, theta_n : float
+        The last axle's midpoint and the last body's heading.
+    alpha : sequence of float, length n
+        Shape angles [2.9].
+    drawbar, hitch_offset : sequence of float, length n
+        ``l_1..l_n`` and ``b_1..b_n``.
+
+    Returns
+    -------
+    x, y, theta : float
+
+    Examples
+    --------
+    >>> import math
+    >>> xs, ys, hs = chain(1.0, 2.0, 0.3, [0.2, -0.4], [2.0, 3.0], [0.5, 0.0], math)
+    >>> [round(v, 12) for v in tractor_pose(xs[-1], ys[-1], hs[-1], [0.2, -0.4], [2.0, 3.0], [0.5, 0.0])]
+    [1.0, 2.0, 0.3]
+    """
+    theta = float(theta_n) + float(np.sum(alpha))
+    X, Y, _ = chain(0.0, 0.0, theta, [float(a) for a in alpha], drawbar, hitch_offset, np)
+    return float(x_n) - float(X[-1]), float(y_n) - float(Y[-1]), theta
 
 
 def speed_chain(u: Any, omega: Any, alpha: Any, drawbar: Any, hitch_offset: Any, lib: Any = np

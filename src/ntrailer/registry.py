@@ -39,6 +39,7 @@ ENTRIES: dict[str, dict[str, str]] = {
     "follower": {  # a steered tractor's path followers (a torque-steered B0 has the whole field's LQR)
         "lqr": "ntrailer.plan.following:LateralFollower",
         "nmpc": "ntrailer.plan.predictive:PredictiveFollower",
+        "rate-lqr": "ntrailer.plan.rate_lqr:RateFollower",
     },
     "preset": {
         "tractor-semitrailer": "ntrailer.presets:tractor_semitrailer",

@@ -67,6 +67,9 @@ class ShapeEstimator:
         readings.
     last : float, optional
         The standard deviation (rad) of a reading of the last body's heading relative to B0; none: not measured.
+    encoders : float, optional
+        The standard deviation (rad) of every joint angle's reading (encoders at the hitches); none: not measured.
+        Measured, the filter smooths the readings of the pose and the shape alike.
     shape : array_like, optional
         The first guess of ``alpha_1..alpha_n`` (rad; default straight).
     spread : float
@@ -98,7 +101,7 @@ class ShapeEstimator:
     """
 
     def __init__(self, vehicle: Vehicle, period: float, *, position: float, heading: float,
-                 last: float | None = None, shape: Any = None, spread: float = 0.2,
+                 last: float | None = None, encoders: float | None = None, shape: Any = None, spread: float = 0.2,
                  process: tuple[float, float] = (0.01, 0.01), substeps: int = 4) -> None:
         from filterpy.kalman import ExtendedKalmanFilter
 
@@ -111,6 +114,9 @@ class ShapeEstimator:
         sigma = [max(_deviation(f"estimator.{k}", x), FLOOR) for k, x in (("position", position),
                                                                         ("heading", heading))]
         self.last = None if last is None else max(_deviation("estimator.last", last), FLOOR)
+        self.encoders = None if encoders is None else max(_deviation("estimator.encoders", encoders), FLOOR)
+        if self.last is not None and self.encoders is not None:
+            raise field_error("estimator.last", last, "none where the encoders read every joint angle")
         guess = np.zeros(n) if shape is None else np.asarray(shape, dtype=float).reshape(-1)
         if guess.shape != (n,) or not np.all(np.isfinite(guess)):
             raise field_error("estimator.shape", shape, f"{n} finite angles (rad)")
@@ -120,15 +126,22 @@ class ShapeEstimator:
             raise field_error("estimator.process", process, "two intensities (q_pos, q_ang)")
         self.substeps = integer("estimator.substeps", substeps, 1)
         self.step_function = self.build()
-        self.H = np.zeros((3 + (self.last is not None), n + 3))
-        self.H[:3, :3] = np.eye(3)
-        if self.last is not None:
-            self.H[3, 3:] = 1.0
+        if self.encoders is not None:  # every coordinate read
+            self.H = np.eye(n + 3)
+            extra = [self.encoders ** 2] * n
+        else:
+            self.H = np.zeros((3 + (self.last is not None), n + 3))
+            self.H[:3, :3] = np.eye(3)
+            if self.last is not None:
+                self.H[3, 3:] = 1.0
+            extra = [self.last ** 2] if self.last else []
         self.ekf = ExtendedKalmanFilter(dim_x=n + 3, dim_z=self.H.shape[0])
-        self.ekf.R = np.diag([sigma[0] ** 2, sigma[0] ** 2, sigma[1] ** 2] + ([self.last ** 2] if self.last else []))
+        self.ekf.R = np.diag([sigma[0] ** 2, sigma[0] ** 2, sigma[1] ** 2] + extra)
         self.ekf.Q = np.diag([q[0] ** 2] * 2 + [q[1] ** 2] * (n + 1)) * self.period
         self.previous: tuple[float, float] | None = None
         self.angles = [2] + ([3] if self.last is not None else [])  # the readings compared modulo 2 pi
+        if self.encoders is not None:
+            self.angles = [2] + list(range(3, n + 3))
 
     def build(self):
         """The kinematic model's state one period on and its Jacobian, ``(z, (u0, w0, u1, w1)) -> (z1, dz1/dz)``:
@@ -163,16 +176,18 @@ class ShapeEstimator:
         r[self.angles] = (r[self.angles] + math.pi) % (2 * math.pi) - math.pi
         return r
 
-    def step(self, pose: Any, u: float, omega: float, last: float | None = None) -> np.ndarray:
+    def step(self, pose: Any, u: float, omega: float, last: Any = None) -> np.ndarray:
         """One sample: B0's pose reading ``(x, y, theta_0)``, its rear-axle speed and yaw rate now, and the last
-        body's relative heading where it is measured. Returns the shape's estimate ``alpha_1..alpha_n`` (rad).
+        body's relative heading (or every joint angle) where it is measured. Returns the shape's estimate
+        ``alpha_1..alpha_n`` (rad).
 
         Parameters
         ----------
         pose : array_like, shape (3,)
         u, omega : float
-        last : float, optional
-            Required when the estimator was built with ``last``.
+        last : float or array_like, optional
+            Required when the estimator was built with ``last`` (the relative heading) or ``encoders`` (the ``n``
+            joint angles' readings).
 
         Returns
         -------
@@ -184,12 +199,15 @@ class ShapeEstimator:
             ``last`` missing where it is measured, or given where it is not.
         """
         pose = np.asarray(pose, dtype=float).reshape(3)
-        if (last is None) != (self.last is None):
+        if (last is not None) != (self.last is not None or self.encoders is not None):
             raise field_error("last", last, "a reading (rad) exactly when the estimator measures it")
-        reading = np.concatenate([pose, [] if last is None else [float(last)]])
+        extra = [] if last is None else np.asarray(last, dtype=float).reshape(-1)
+        if self.encoders is not None and len(extra) != self.vehicle.n:
+            raise field_error("last", last, f"{self.vehicle.n} joint angles' readings (rad)")
+        reading = np.concatenate([pose, extra])
         now = (float(u), float(omega))
-        if self.previous is None:  # the first sample: the pose as read, the shape as guessed
-            self.ekf.x = np.concatenate([pose, self.guess]).reshape(-1, 1)
+        if self.previous is None:  # the first sample: the pose as read, the shape as guessed (or read)
+            self.ekf.x = np.concatenate([pose, self.guess if self.encoders is None else extra]).reshape(-1, 1)
             self.ekf.P = np.diag(np.concatenate([np.diag(self.ekf.R)[:3], np.full(self.vehicle.n, self.spread ** 2)]))
         else:
             self.predict(self.previous, now)
@@ -202,6 +220,11 @@ class ShapeEstimator:
     def shape(self) -> np.ndarray:
         """The shape's estimate ``alpha_1..alpha_n`` (rad)."""
         return self.ekf.x.reshape(-1)[3:].copy()
+
+    @property
+    def pose(self) -> np.ndarray:
+        """B0's pose's estimate ``(x, y, theta_0)``."""
+        return self.ekf.x.reshape(-1)[:3].copy()
 
     @property
     def deviation(self) -> np.ndarray:

@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from .. import mechanics
-from ..bodies import axles, headings
+from ..bodies import axles, headings, tractor_pose
 from ..applied import Inputs, Schedule
 from ..analysis.grip import MU_DRY_ASPHALT, grip, skid_speed_factor
 from ..errors import field_error
@@ -312,36 +312,35 @@ class LateralFollower(PathFollower):
     def __init__(self, ds, vehicle=None, *, knots: int = 96, q_lateral: float = 0.3, q_heading: float = 3.0,
                  q_shape: float = 3.0, r_steer: float = 1.0, k_servo: float = 5.0, k_speed: float = 1.0,
                  creep: float = 0.1, k_end: float = 1.0, min_speed: float = 0.2, lead: float = 0.03) -> None:
-        import control
-
         super().__init__(ds, vehicle, knots=3, min_speed=min_speed, lead=lead)  # the segments, nearest point, limits
         v, n = self.vehicle, self.vehicle.n
         if self.model.form != "steered":
             raise field_error("vehicle", v, "a steered tractor (a wheelbase): LateralFollower steers its front axle")
         self.p = mechanics.parameters(v)
         self.k_servo, self.k_speed, self.mass = float(k_servo), float(k_speed), float(sum(v.mass))
-        ell = float(np.mean(v.drawbar)) if n else v.wheelbase
-        Q = np.diag([q_shape] * n + [q_lateral / (ell * ell), q_heading])
-        R = np.array([[r_steer]])
-
-        def gain(j):  # LQR of the path-coordinate error dynamics at the plan's sample j
-            A, B = self.jacobians(j)
-            return control.lqr(A, B, Q, R)[0][0]
-        self.knots, self.gains = scheduled_gains(gain, knots, np.abs(self.Y[:, 0]), np.sign(self.Y[:, 0]), min_speed)
+        self.ell = float(np.mean(v.drawbar)) if n else v.wheelbase
+        self.Q = np.diag([q_shape] * n + [q_lateral / (self.ell * self.ell), q_heading])
+        self.R = np.array([[r_steer]])
+        self.knots, self.gains = scheduled_gains(self.gain, knots, np.abs(self.Y[:, 0]), np.sign(self.Y[:, 0]),
+                                                 min_speed)
         self.arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(self.P, axis=0).T))])  # the last axle's travel
         self.creep = creep * self.top_speed
         self.k_end = float(k_end)
+
+    def gain(self, j: int) -> np.ndarray:
+        """The LQR gain of the path-coordinate error dynamics at the plan's sample ``j`` (weights ``Q``, ``R``)."""
+        import control
+
+        A, B = self.jacobians(j)
+        return control.lqr(A, B, self.Q, self.R)[0][0]
 
     # -- the geometry (ntrailer.bodies): a state from the last axle's pose and the shape --
     def state_at(self, p_n: np.ndarray, theta_n: float, alpha: np.ndarray) -> np.ndarray:
         """``(alpha, x, y, theta)`` of the convoy whose last axle is at ``p_n`` with heading ``theta_n``: B0's axle
         lies where the hitch recursion from B0's own axle puts the last one, moved onto ``p_n``."""
         v = self.vehicle
-        theta = theta_n + float(np.sum(alpha))
-        ax, ay = axles(0.0, 0.0, headings(theta, np.asarray(alpha, dtype=float)), np.asarray(v.drawbar),
-                       hitch_offset=np.asarray(v.hitch_offset))
-        p = np.asarray(p_n, dtype=float) - np.array([ax[-1], ay[-1]])
-        return np.concatenate([alpha, p, [theta]])
+        pose = tractor_pose(p_n[0], p_n[1], theta_n, alpha, v.drawbar, v.hitch_offset)
+        return np.concatenate([alpha, pose])
 
     def kinematics(self, q: np.ndarray, delta: float, way: float) -> np.ndarray:
         """``d(alpha, x, y, theta)/dsigma`` per unit of the front wheels' travel in direction ``way`` (spec §13)."""
@@ -386,7 +385,17 @@ class LateralFollower(PathFollower):
 
     def steer(self, y: np.ndarray, where: float, ref: np.ndarray, w: np.ndarray) -> float:
         """The steering rate at state ``y``, the plan's nearest point ``where`` (its state ``ref``, inputs ``w``):
-        the plan's rate and a servo to the LQR's angle ``ref_delta - K e`` (within the lock)."""
+        the plan's rate and a servo to the LQR's angle ``ref_delta - K e`` (within the lock), that is ``k_servo``
+        times the way left to :meth:`lqr_angle`."""
+        return self.k_servo * (self.lqr_angle(y, where, ref, w) - float(y[1]))
+
+    def aim(self, y: np.ndarray, where: float, ref: np.ndarray, w: np.ndarray) -> float:
+        """The steering angle to ask a steering servo for (:meth:`command`): :meth:`lqr_angle`."""
+        return self.lqr_angle(y, where, ref, w)
+
+    def lqr_angle(self, y: np.ndarray, where: float, ref: np.ndarray, w: np.ndarray) -> float:
+        """The angle the LQR servos towards: ``ref_delta - K e`` within the lock, plus the plan's rate times the
+        servo's time ``1 / k_servo`` (so that a servo of that time follows the plan's turning without lagging)."""
         n = self.vehicle.n
         p, th = self.last_axle(y)
         kj = np.interp(where, self.knots, np.arange(len(self.knots)))
@@ -398,19 +407,43 @@ class LateralFollower(PathFollower):
                                                               (th - th_ref + math.pi) % (2 * math.pi) - math.pi]])
         lock = (1 - 1e-3) * self.vehicle.steer_max
         target = float(np.clip(ref[1] - K @ e, -lock, lock))
-        return float(w[1] + self.k_servo * (target - y[1]))
+        return target + float(w[1]) / self.k_servo
 
     def __call__(self, t: float, y: np.ndarray) -> np.ndarray:
+        return self.inputs(y, angle=False)
+
+    def command(self, t: float, y: np.ndarray) -> np.ndarray:
+        """The traction and the steering **angle** to ask a steering servo for
+        (:class:`ntrailer.plan.closed_loop.Steering`), in place of the rate: the angle this law's own servo turns
+        towards (:meth:`aim`), within the lock. The servo's loop then closes on the wheels, not on the readings.
+
+        Examples
+        --------
+        >>> from ntrailer import Vehicle
+        >>> from ntrailer.plan import Waypoints, plan
+        >>> car = Vehicle(mass=[1.0], inertia=[0.5], wheelbase=1.0)
+        >>> p = plan(car, Waypoints([[0.0, 0.0], [6.0, 0.0]]), speed=1.0, dt=0.1)
+        >>> Y, W = plan_states(p)
+        >>> bool(np.allclose(LateralFollower(p, knots=8).command(3.0, Y[30]), [W[30, 0], Y[30, 1]], atol=1e-9))
+        True
+        """
+        return self.inputs(y, angle=True)
+
+    def inputs(self, y: np.ndarray, angle: bool) -> np.ndarray:
+        """The traction and the steering rate (``angle``: the steering angle) at the state ``y``."""
         v, n = self.vehicle, self.vehicle.n
         y = np.asarray(y, dtype=float)[: n + 5]
         p, th = self.last_axle(y)
         where = self.nearest(p, y[0])
         ref, w, _ = self.reference(where)
         lock = (1 - 1e-3) * v.steer_max
-        rate = float(np.clip(self.steer(y, where, ref, w), -self.max_w2, self.max_w2))
-        room = lock - abs(y[1])
-        if rate * y[1] > 0 and room < 0.05:  # ease off before the lock: reach it, never pass it
-            rate *= max(room, 0.0) / 0.05
+        if angle:
+            second = float(np.clip(self.aim(y, where, ref, w), -lock, lock))
+        else:
+            second = float(np.clip(self.steer(y, where, ref, w), -self.max_w2, self.max_w2))
+            room = lock - abs(y[1])
+            if second * y[1] > 0 and room < 0.05:  # ease off before the lock: reach it, never pass it
+                second *= max(room, 0.0) / 0.05
         lo, hi = self.segments[self.segment], self.segments[min(self.segment + 1, len(self.segments) - 1)]
         way = 1.0 if self.Y[(lo + hi) // 2, 0] >= 0 else -1.0  # the segment's direction
         left = float(self.arc[hi] - np.interp(where, np.arange(len(self.arc)), self.arc))
@@ -422,7 +455,7 @@ class LateralFollower(PathFollower):
         # last braking would push a stopped convoy on), and the speed loop
         share = float(np.clip(y[0] * ref[0] / max(ref[0] ** 2, (0.05 * self.top_speed) ** 2), 0.0, 1.0))  # continuous
         force = share * w[0] + self.k_speed * self.mass * (want - y[0])
-        return np.array([float(np.clip(force, -self.max_force, self.max_force)), rate])
+        return np.array([float(np.clip(force, -self.max_force, self.max_force)), second])
 
 
 def _add_loop(run, loop: Loop, n: int) -> None:
@@ -444,12 +477,17 @@ def _add_loop(run, loop: Loop, n: int) -> None:
             "long_name": "the estimator's standard deviation of each articulation angle", "units": "rad"})
     run["commanded_force"] = (("time",), asked[:, 0], {"long_name": "the traction the controller asked for",
                                                        **netcdf_attrs("force", system)})
-    run["commanded_second"] = (("time",), asked[:, 1], {
-        "long_name": "the steering rate (or yaw torque) the controller asked for",
-        **netcdf_attrs("angular_rate" if "wheelbase" in run.attrs else "torque", system)})
+    if loop.servo:  # a steering servo: the controller asks for an angle
+        run["commanded_steer"] = (("time",), asked[:, 1], {"long_name": "the steering angle the controller asked "
+                                                           "the servo for", "units": "rad"})
+    else:
+        run["commanded_second"] = (("time",), asked[:, 1], {
+            "long_name": "the steering rate (or yaw torque) the controller asked for",
+            **netcdf_attrs("angular_rate" if "wheelbase" in run.attrs else "torque", system)})
     s, (a, b) = loop.sensors, loop.actuators
     run.attrs["loop"] = json.dumps({"period": loop.period, "sensors": dataclasses.asdict(s),
-                                    "traction": dataclasses.asdict(a), "steering": dataclasses.asdict(b)})
+                                    "traction": dataclasses.asdict(a), "steering": dataclasses.asdict(b),
+                                    "servo": loop.servo})
 
 
 #: The path follower of each dynamic form: a steered tractor's lateral part in path coordinates, a torque-steered
@@ -460,7 +498,7 @@ FOLLOWERS = {"steered": LateralFollower, "torque-steered": PathFollower}
 def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float | None = None,
            dt: float | None = None, feedback: bool = True, knots: int = 96, sensors=None, traction=None,
            steering=None, geometry_error: float = 0.0, seed: int = 0, mu: float | None = MU_DRY_ASPHALT,
-           follower: str = "lqr", horizon: float | None = None):
+           follower: str = "lqr", horizon: float | None = None, predict: bool = False):
     """Replay a plan with path following: from ``offset`` to the left of its start, the simulated vehicle's masses
     and inertias ``1 + model_error`` times the plan's (the controller knows the plan's).
 
@@ -482,17 +520,24 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         Path following (default); False replays the plan's inputs open loop for comparison.
     knots : int
         As for :class:`PathFollower`.
-    follower : {'lqr', 'nmpc'}
+    follower : {'lqr', 'nmpc', 'rate-lqr'}
         The path follower: the LQR of the plan's linearisation (default), or (a steered tractor) the NMPC on the
         kinematic model, :class:`ntrailer.plan.predictive.PredictiveFollower` (its solve times in
-        ``attrs["nmpc"]``).
+        ``attrs["nmpc"]``), or the LQR with the steering angle as a state and its rate as the input,
+        :class:`ntrailer.plan.rate_lqr.RateFollower`.
     horizon : float, optional
         The NMPC's horizon (length of B0's travel; default the convoy's length).
     sensors : ntrailer.plan.closed_loop.Sensors, optional
         What the controller reads: noise and delay (default: the exact state, at once).
-    traction, steering : ntrailer.plan.closed_loop.Actuator, optional
-        The traction's and the steering rate's (a torque-steered B0: the yaw torque's) delay, lag and limit
-        (default: delivered at once, as commanded).
+    traction : ntrailer.plan.closed_loop.Actuator, optional
+        The traction's delay, lag and limit (default: delivered at once, as commanded).
+    steering : ntrailer.plan.closed_loop.Actuator or ntrailer.plan.closed_loop.Steering, optional
+        The steering rate's (a torque-steered B0: the yaw torque's) delay, lag and limit, or a steered tractor's
+        steering servo, which the follower asks for an angle (default: the rate delivered at once, as commanded).
+    predict : bool
+        The controller carries each reading forward through the sensors' and the servo's delays by the kinematic
+        model and the commands in flight (a Smith predictor, :meth:`ntrailer.plan.closed_loop.Loop.ahead`);
+        needs a steering servo.
     geometry_error : float
         The simulated vehicle's centres of mass, drawbars and hitch offsets each drawn uniformly within this share
         of the plan's (0.2: +-20 %; a zero stays zero), seeded by ``seed``; the controller knows the plan's.
@@ -519,7 +564,7 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     ------
     NTrailerError
         A non-finite offset, a model error at or below -1, a geometry error outside [0, 1), sensors or actuators
-        without feedback.
+        without feedback, ``predict`` without a steering servo.
 
     Examples
     --------
@@ -561,13 +606,18 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     loop = None
     if feedback:  # a steered tractor: the lateral part in path coordinates; a torque-steered B0: both inputs by LQR
         kind = load("follower", follower)  # (the registry: the NMPC's module builds on this one)
-        if follower == "nmpc":  # (a steered tractor's: it refuses any other)
+        if follower == "nmpc":  # (a steered tractor's, as the rate LQR's: they refuse any other)
             law = predictive = kind(ds, v, knots=knots, horizon=horizon)
-        else:
+        elif follower == "lqr":
             law, predictive = FOLLOWERS[form.form](ds, v, knots=knots), None
+        else:
+            law, predictive = kind(ds, v, knots=knots), None
+        if predict and steering is None:
+            raise field_error("predict", predict, "False without a steering servo (steering=Steering(...)): the "
+                              "prediction turns the wheels as the servo does")
         if sensors is not None or traction is not None or steering is not None:
             loop = law = Loop(law, n, dt, sensors=sensors, traction=traction, second=steering, lock=form.lock(),
-                              vehicle=v)
+                              vehicle=v, plant=true, predict=predict)
         run = sampled_run(true, start, law, times, passive=passive, tol=1e-10, name="path follower",
                           lateral_forces=mu is not None)
         if loop is not None:

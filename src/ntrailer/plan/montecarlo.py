@@ -24,9 +24,10 @@ import numpy as np
 from ..errors import NTrailerError, field_error
 from ..parsing import integer, moderate
 from ..records import Record
+from ..registry import names
 from ..sweep.runner import check_scheduler, dask_client
 from ..units import netcdf_attrs, system_of
-from .closed_loop import JOINTS, MAX_DELAY, Actuator, Sensors
+from .closed_loop import ANTENNAS, JOINTS, MAX_DELAY, Actuator, Sensors, Steering
 from .following import follow
 from .limits import JACKKNIFE_MARGIN
 
@@ -64,11 +65,26 @@ class Spread(Record):
         Where the controller's joint angles come from (:class:`~ntrailer.plan.closed_loop.Sensors`): encoders
         with the noise ``articulation`` (default), or the estimator from B0's pose, or from B0's pose and the last
         body's relative heading.
+    servo : bool
+        A steered tractor's steering is a servo that the follower asks for an angle
+        (:class:`~ntrailer.plan.closed_loop.Steering`; ``steer_lag`` its time constant, its rate the vehicle's
+        ``steer_rate_max``), rather than an actuator of the commanded rate (default).
+    antenna, filtered : str, bool
+        Where the position sensor rides, and whether the controller reads the filter's estimate
+        (:class:`~ntrailer.plan.closed_loop.Sensors`).
+    predict : bool
+        The controller carries each reading forward through the delays (:meth:`~ntrailer.plan.closed_loop.Loop.ahead`;
+        needs ``servo``).
+    period : float, optional
+        The controller's sample period (time; default the plan's sample spacing).
+    follower : str
+        The path follower (:func:`~ntrailer.plan.following.follow`'s ``follower``; default ``'lqr'``).
 
     Raises
     ------
     NTrailerError
-        A negative deviation, lag or delay, a share outside [0, 1), an unknown ``joints``.
+        A negative deviation, lag or delay, a share outside [0, 1), an unknown ``joints``, ``antenna`` or
+        ``follower``, a period that is not positive, ``predict`` without ``servo``.
 
     Examples
     --------
@@ -86,10 +102,30 @@ class Spread(Record):
     geometry_error: float = 0.0
     offset: float = 0.0
     joints: str = "encoders"
+    servo: bool = False
+    antenna: str = "tractor"
+    filtered: bool = False
+    predict: bool = False
+    period: float | None = None
+    follower: str = "lqr"
 
     def __post_init__(self) -> None:
         if self.joints not in JOINTS:
             raise field_error("spread.joints", self.joints, ", ".join(JOINTS))
+        if self.antenna not in ANTENNAS:
+            raise field_error("spread.antenna", self.antenna, ", ".join(ANTENNAS))
+        if self.follower not in names("follower"):
+            raise field_error("spread.follower", self.follower, ", ".join(names("follower")))
+        for name in ("servo", "filtered", "predict"):
+            if not isinstance(getattr(self, name), bool):
+                raise field_error(f"spread.{name}", getattr(self, name), "true or false")
+        if self.predict and not self.servo:
+            raise field_error("spread.predict", self.predict, "false without servo (the prediction turns the "
+                              "wheels as the servo does)")
+        if self.period is not None:
+            object.__setattr__(self, "period", moderate("spread.period", self.period))
+            if not self.period > 0:
+                raise field_error("spread.period", self.period, "> 0 (time), or none: the plan's sample spacing")
         for name in ("position", "heading", "articulation", "steer_lag", "offset"):
             v = moderate(name, getattr(self, name), lower=False)
             if not v >= 0:
@@ -146,17 +182,22 @@ def run_one(ds, spread: Spread, seed: int, mu: float | None = 0.8) -> dict[str, 
     share = rng.uniform(-spread.mass_error, spread.mass_error) if spread.mass_error else 0.0
     offset = float(rng.normal(0.0, spread.offset)) if spread.offset else 0.0
     noisy = (spread.position or spread.heading or spread.articulation or spread.sensor_delay
-             or spread.joints != "encoders")
+             or spread.joints != "encoders" or spread.antenna != "tractor" or spread.filtered)
     sensors = (Sensors(position=spread.position, heading=spread.heading, articulation=spread.articulation,
-                       delay=spread.sensor_delay, seed=seed, joints=spread.joints) if noisy else None)
-    steering = Actuator(tau=spread.steer_lag, delay=spread.actuator_delay) if (
-        spread.steer_lag or spread.actuator_delay) else None
+                       delay=spread.sensor_delay, seed=seed, joints=spread.joints, antenna=spread.antenna,
+                       filtered=spread.filtered) if noisy else None)
+    if spread.servo:
+        steering = Steering(tau=spread.steer_lag, delay=spread.actuator_delay)
+    else:
+        steering = Actuator(tau=spread.steer_lag, delay=spread.actuator_delay) if (
+            spread.steer_lag or spread.actuator_delay) else None
     traction = Actuator(delay=spread.actuator_delay) if spread.actuator_delay else None
     out: dict[str, Any] = {"seed": int(seed), "mass_error": float(share), "offset": offset, "failed": ""}
     nan = float("nan")
     try:
         run = follow(ds, offset=offset, model_error=float(share), sensors=sensors, steering=steering,
-                     traction=traction, geometry_error=spread.geometry_error, seed=int(seed), mu=mu)
+                     traction=traction, geometry_error=spread.geometry_error, seed=int(seed), mu=mu,
+                     dt=spread.period, follower=spread.follower, predict=spread.predict)
     except NTrailerError as e:  # a run that blew up or broke a limit of the simulation (the lock): a failure
         return out | {"final_position_error": nan, "final_heading_error": nan, "max_path_deviation": nan,
                       "max_abs_alpha": nan, "jackknife": False, "skid": False, "max_utilisation": nan,

@@ -195,6 +195,11 @@ class PredictiveFollower(LateralFollower):
         self.guess = (x, np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel())
         return float(x[nz * (N + 1)]) * crawl
 
+    def aim(self, y: np.ndarray, where: float, ref: np.ndarray, w: np.ndarray) -> float:
+        """The steering angle to ask a servo for: where the NMPC's first move carries the angle in the servo's time
+        ``1 / k_servo``."""
+        return float(y[1]) + self.steer(y, where, ref, w) / self.k_servo
+
     def timing(self) -> dict:
         """The solves' median and worst wall time (s), their count and the fallbacks.
 
