@@ -101,13 +101,15 @@ def test_the_choices_the_command_line_offers_are_the_librarys():
     assert set(CHOICES["engine"]) == {"auto", *ENGINES}
     from ntrailer import registry
 
-    from ntrailer.plan.closed_loop import JOINTS
+    from ntrailer.plan.closed_loop import ANTENNAS, JOINTS
     from ntrailer.plan.following import LateralFollower
     from ntrailer.plan.predictive import PredictiveFollower
+    from ntrailer.plan.rate_lqr import RateFollower
 
-    assert CHOICES["joints"] == JOINTS
+    assert CHOICES["joints"] == JOINTS and CHOICES["antenna"] == ANTENNAS
     tables = {"maneuver": {k: f for k, (f, _) in MANEUVERS.items()}, "scene": SCENES, "preset": presets.PRESETS,
-              "engine": ENGINES, "follower": {"lqr": LateralFollower, "nmpc": PredictiveFollower}}
+              "engine": ENGINES, "follower": {"lqr": LateralFollower, "nmpc": PredictiveFollower,
+                                              "rate-lqr": RateFollower}}
     assert set(tables) == set(registry.ENTRIES)
     for kind, table in tables.items():
         assert set(registry.names(kind)) == set(table), kind

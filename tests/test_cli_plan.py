@@ -101,6 +101,12 @@ def test_feedback_by_the_path_or_by_the_clock_replays_a_reversing_plan(tmp_path)
     ({}, ["--joints", "last"], "shape the closed loop of a replay by path following"),
     ({}, ["--replay", "--feedback", "path", "--joints", "lidar"], "'lidar' is not one of"),
     ({}, ["--geometry-error", "0.2"], "shape the closed loop of a replay by path following"),
+    ({}, ["--predict"], "shape the closed loop of a replay by path following"),
+    ({}, ["--control-period", "0.05"], "shape the closed loop of a replay by path following"),
+    ({}, ["--replay", "--feedback", "path", "--predict"], "--predict turns the wheels as the steering servo does"),
+    ({}, ["--replay", "--feedback", "path", "--control-period", "0"], "--control-period 0.0"),
+    ({}, ["--replay", "--feedback", "path", "--antenna", "roof"], "'roof' is not one of"),
+    ({}, ["--replay", "--feedback", "path", "--steering", "servo"], "a steering servo turns a steered tractor's"),
     ({}, ["--replay", "--feedback", "path", "--geometry-error", "1.5"], "`geometry_error`"),
     ({}, ["--method", "optimal", "--preset", "car-caravan", "--search", "maybe"], "--search 'maybe': one of auto, on, off"),
 ])

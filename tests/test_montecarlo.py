@@ -43,6 +43,22 @@ def test_each_run_is_the_plan_followed_with_its_seeds_draws(bend):
     assert mc.final_position_error.values[0] != mc.final_position_error.values[1]  # two seeds, two runs
 
 
+def test_a_run_of_a_real_trucks_loop_is_follow_with_that_loop(bend):
+    # the servo, the antenna, the filter, the prediction, the controller's period and the follower reach follow()
+    from ntrailer.plan.closed_loop import Actuator, Steering
+
+    spread = Spread(position=0.02, heading=0.01, articulation=0.005, sensor_delay=2, actuator_delay=2, steer_lag=0.2,
+                    servo=True, antenna="last", filtered=True, predict=True, period=0.05, follower="rate-lqr")
+    mc = montecarlo(bend, 1, spread=spread, seed=4, scheduler="synchronous")
+    alone = follow(bend, seed=4, dt=0.05, follower="rate-lqr", predict=True,
+                   sensors=Sensors(position=0.02, heading=0.01, articulation=0.005, delay=2, seed=4, antenna="last",
+                                   filtered=True),
+                   steering=Steering(tau=0.2, delay=2), traction=Actuator(delay=2))
+    assert mc.final_position_error.values[0] == alone.attrs["final_position_error"]
+    assert json.loads(alone.attrs["loop"])["period"] == 0.05 and mc.success.values[0]
+    assert json.loads(mc.attrs["spread"])["follower"] == "rate-lqr"
+
+
 def test_the_success_criterion_is_the_tolerance(bend):
     strict = montecarlo(bend, 1, tolerance=(1e-9, 1e-9), scheduler="synchronous")
     loose = montecarlo(bend, 1, tolerance=(10.0, 3.0), scheduler="synchronous")
@@ -69,7 +85,10 @@ def test_bad_input_is_named(bend, kw, field):
 
 @pytest.mark.parametrize("kw, field", [({"position": -0.1}, "position"), ({"mass_error": 1.0}, "mass_error"),
                                        ({"sensor_delay": -1}, "sensor_delay"), ({"steer_lag": float("nan")},
-                                                                                "steer_lag")])
+                                                                                "steer_lag"),
+                                       ({"predict": True}, "spread.predict"), ({"antenna": "roof"}, "spread.antenna"),
+                                       ({"period": 0.0}, "spread.period"), ({"follower": "pid"}, "spread.follower"),
+                                       ({"servo": "yes"}, "spread.servo")])
 def test_a_bad_spread_is_named(kw, field):
     with pytest.raises(NTrailerError) as e:
         Spread(**kw)
@@ -91,9 +110,17 @@ def test_the_command_line_runs_a_saved_plan_and_writes_its_table_and_figure(tmp_
     assert (tmp_path / "mc.nc").exists() and (tmp_path / "mc.png").stat().st_size > 0
     res = runner.invoke(app, [*args, "--overwrite"])
     assert res.exit_code == 0 and "2 runs:" in res.output and "figure:" in res.output
+    res = runner.invoke(app, ["montecarlo", str(tmp_path / "p.nc"), "--runs", "1", "--scheduler", "synchronous",
+                              "--steering", "servo", "--steer-lag", "0.1", "--predict", "--filter", "--antenna", "last",
+                              "--control-period", "0.05", "--follower", "rate-lqr", "--json"])
+    assert res.exit_code == 0, res.output
+    sp = json.loads(res.stdout)["spread"]
+    assert (sp["servo"], sp["predict"], sp["filtered"], sp["antenna"], sp["period"], sp["follower"]) == (
+        True, True, True, "last", 0.05, "rate-lqr")
     for bad, needle in ((["--runs", "0"], "`runs`"), (["--sensor-noise", "0.1"], "three standard deviations"),
                         (["--tolerance", "0.1"], "DISTANCE,HEADING"), (["--mu", "0"], "--mu"),
-                        (["--joints", "gps"], "'gps' is not one of")):
+                        (["--joints", "gps"], "'gps' is not one of"), (["--predict"], "spread.predict"),
+                        (["--control-period", "-1"], "spread.period")):
         res = runner.invoke(app, ["montecarlo", str(tmp_path / "p.nc"), "--scheduler", "synchronous", *bad,
                                   "--out", str(tmp_path / "no.nc")])
         assert res.exit_code == 2 and needle in res.output and "Traceback" not in res.output, res.output

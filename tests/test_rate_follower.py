@@ -3,6 +3,7 @@ the input; on the plan it applies the plan's inputs, it brings a convoy back fro
 it backs the truck with dolly and semitrailer into its bay through the closed loop of a real truck (noise, delays, a
 lagging servo, a plant 17 % lighter than the controller's model)."""
 
+import json
 import math
 
 import numpy as np
@@ -74,3 +75,23 @@ def test_the_truck_backs_into_its_bay_through_a_real_trucks_loop():
     assert run.attrs["final_position_error"] < 0.15 and run.attrs["final_heading_error"] < 0.1
     assert float(np.max(np.abs(run.alpha))) < float(np.max(np.abs(ds.alpha))) + 0.1
     assert "commanded_steer" in run and float(np.max(np.abs(run.steer))) <= truck.steer_max
+
+
+def test_the_command_line_drives_the_loop_it_is_told(tmp_path):
+    # every flag of the loop applies and is named in the replay's record
+    from typer.testing import CliRunner
+
+    from ntrailer.cli import app
+
+    res = CliRunner().invoke(app, [
+        "plan", "--method", "optimal", "--preset", "car-caravan", "--scene", "loading-dock", "--replay", "--feedback",
+        "path", "--sensor-noise", "0.05,0.01,0.005", "--sensor-delay", "2", "--actuator-delay", "2", "--steering",
+        "servo", "--steer-lag", "0.2", "--antenna", "last", "--filter", "--predict", "--control-period", "0.05",
+        "--follower", "rate-lqr", "--json", "--quiet"])
+    assert res.exit_code == 0, res.output
+    rep = json.loads(res.stdout)["replay"]
+    loop = rep["loop"]
+    assert loop["servo"] is True and loop["predict"] is True and loop["period"] == 0.05
+    assert loop["sensors"]["antenna"] == "last" and loop["sensors"]["filtered"] is True
+    assert loop["steering"] == {"tau": 0.2, "delay": 2, "rate": None} and loop["sensors"]["delay"] == 2
+    assert rep["final_position_error"] < 0.15

@@ -38,6 +38,8 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "feedback": ("path", "time"),
     "follower": registry.names("follower"),
     "joints": ("encoders", "pose", "last"),
+    "steering": ("rate", "servo"),
+    "antenna": ("tractor", "last"),
 }
 
 
@@ -51,9 +53,9 @@ def value_of(option: Any) -> Any:
     return getattr(option, "value", option)
 
 
-Maneuver, Scene, Preset, EngineName, Form, Direction, Method, Feedback, Follower, Joints = (
+Maneuver, Scene, Preset, EngineName, Form, Direction, Method, Feedback, Follower, Joints, SteeringMode, Antenna = (
     choice(k) for k in ("maneuver", "scene", "preset", "engine", "form", "direction", "method", "feedback",
-                        "follower", "joints"))
+                        "follower", "joints", "steering", "antenna"))
 
 @contextlib.contextmanager
 def _whole_words():
@@ -87,8 +89,9 @@ PANELS: dict[str, tuple[str, ...]] = {
     "Maneuver": ("method", "scene_name", "scene_file", "model", "search", "waypoints", "maneuver", "width", "length",
                  "radius", "lead", "depth", "direction", "speed", "duration", "ramp"),
     "Limits": ("margin", "max_force", "max_speed", "steer_reserve", "allow_infeasible", "mu"),
-    "Following": ("replay_", "feedback", "follower", "offset", "sensor_noise", "sensor_delay", "joints", "steer_lag",
-                  "actuator_delay", "geometry_error", "model_error", "mass_error", "tolerance", "runs"),
+    "Following": ("replay_", "feedback", "follower", "offset", "sensor_noise", "sensor_delay", "joints", "antenna",
+                  "filter_", "steering", "steer_lag", "actuator_delay", "predict", "control_period", "geometry_error",
+                  "model_error", "mass_error", "tolerance", "runs"),
     "Analysis": ("physical_only", "stream", "drag", "sigma", "n_max", "threshold", "form", "general", "latex", "var"),
     "Run": ("t_final", "dt", "engine", "tol", "lateral_forces", "time_limit", "seed", "workers", "scheduler", "port",
             "verbose"),
@@ -109,7 +112,7 @@ OPTION_UNITS: dict[str, tuple[str, ...]] = {
     **{k: ("angle",) for k in ("alpha", "beta", "theta", "initial_steer", "steer", "steer_max", "margin")},
     **{k: ("angular_rate",) for k in ("omega", "steer_rate", "steer_rate_max")},
     **{k: ("speed",) for k in ("u", "s_front", "speed", "max_speed")},
-    **{k: ("time",) for k in ("t_final", "dt", "duration", "steer_lag")},
+    **{k: ("time",) for k in ("t_final", "dt", "duration", "steer_lag", "control_period")},
     **{k: ("force",) for k in ("force", "max_force", "axle_force")},
     **{k: ("damping",) for k in ("axle_drag", "drag")},
     "torque": ("torque",), "energy": ("energy",),

@@ -11,8 +11,8 @@ import typer
 
 from ..errors import NTrailerError
 from ..units import unit
-from .common import (Joints, Preset, ProgressBar, Stages, VehicleConfig, app, parse_floats, run_guarded, show_progress,
-                     value_of)
+from .common import (Antenna, Follower, Joints, Preset, ProgressBar, Stages, SteeringMode, VehicleConfig, app,
+                     parse_floats, run_guarded, show_progress, value_of)
 
 
 @app.command()
@@ -32,6 +32,25 @@ def montecarlo(
                                              "time constant (0: none).")] = 0.0,
     actuator_delay: Annotated[int, typer.Option("--actuator-delay", help="Samples between a command and its start, "
                                                 "for the traction and the steering.")] = 0,
+    steering: Annotated[SteeringMode, typer.Option(
+        "--steering", help="What a steered tractor's steering takes from the follower: rate (a steering rate, "
+        "through --steer-lag's first-order lag of the rate) or servo (an angle: a servo turns the wheels towards it "
+        "as a first-order lag of time constant --steer-lag, within the rate limit and the lock).")] = "rate",
+    antenna: Annotated[Antenna, typer.Option(
+        "--antenna", help="Where the position sensor rides: tractor (B0's pose) or last (the last axle's position "
+        "and the last body's heading; B0's pose through the controller's geometry).")] = "tractor",
+    filter_: Annotated[bool, typer.Option(
+        "--filter", help="The controller reads the extended Kalman filter's estimate of the pose and the joint "
+        "angles, not the readings.")] = False,
+    predict: Annotated[bool, typer.Option(
+        "--predict", help="With --steering servo: the controller carries each reading forward through the delays "
+        "(a Smith predictor on the kinematic model).")] = False,
+    control_period: Annotated[Optional[float], typer.Option(
+        "--control-period", help="The controller's sample period (0.05: 20 Hz). Default: the plan's sample "
+        "spacing.")] = None,
+    follower: Annotated[Follower, typer.Option(
+        "--follower", help="The path follower: lqr (the LQR of the angle), nmpc, or rate-lqr (the LQR with the "
+        "steering angle as a state and its rate as the input).")] = "lqr",
     mass_error: Annotated[float, typer.Option("--mass-error", help="Each run's masses and inertias off by a share "
                                               "drawn within +- this (0.2: +-20 %).")] = 0.0,
     geometry_error: Annotated[float, typer.Option("--geometry-error", help="Each run's centres of mass, drawbars and "
@@ -72,7 +91,9 @@ def montecarlo(
                                 allowed="two numbers")
         spread = Spread(position=sigma[0], heading=sigma[1], articulation=sigma[2], sensor_delay=sensor_delay,
                         steer_lag=steer_lag, actuator_delay=actuator_delay, mass_error=mass_error,
-                        geometry_error=geometry_error, offset=offset, joints=value_of(joints))
+                        geometry_error=geometry_error, offset=offset, joints=value_of(joints),
+                        servo=value_of(steering) == "servo", antenna=value_of(antenna), filtered=filter_,
+                        predict=predict, period=control_period, follower=value_of(follower))
         if not mu > 0:
             raise NTrailerError(f"--mu {mu!r}: the friction coefficient must be > 0", field="mu", value=mu,
                                 allowed="> 0")

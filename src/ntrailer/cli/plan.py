@@ -12,8 +12,8 @@ import typer
 
 from ..errors import NTrailerError
 from ..units import spoken, unit
-from .common import (Direction, Feedback, Follower, Joints, Json, Maneuver, Method, PlanConfig, Preset, ProgressBar,
-                     Scene, Stages, app, run_guarded, show_progress, value_of)
+from .common import (Antenna, Direction, Feedback, Follower, Joints, Json, Maneuver, Method, PlanConfig, Preset,
+                     ProgressBar, Scene, Stages, SteeringMode, app, run_guarded, show_progress, value_of)
 
 
 @app.command()
@@ -71,9 +71,10 @@ def plan(
         "plan's progress, not its clock) or time (LQR gains on the linearised field at the plan's time, "
         "python-control; flat plans). Default: open loop (the plan's inputs as they are).")] = None,
     follower: Annotated[Follower, typer.Option(
-        "--follower", help="With --replay --feedback path and a steered tractor: lqr (gains along the path) or nmpc "
+        "--follower", help="With --replay --feedback path and a steered tractor: lqr (gains along the path), nmpc "
         "(model-predictive control on the kinematic model, CasADi and IPOPT, the steering's lock and rate as "
-        "constraints; its solve times are printed).")] = "lqr",
+        "constraints; its solve times are printed) or rate-lqr (gains with the steering angle as a state and its "
+        "rate as the input: commands a rate-limited steering can follow).")] = "lqr",
     offset: Annotated[float, typer.Option(
         "--offset", help="With --replay: start the replay this far to the left of the plan (the whole convoy moved "
         "sideways).")] = 0.0,
@@ -127,6 +128,24 @@ def plan(
     actuator_delay: Annotated[int, typer.Option(
         "--actuator-delay", help="With --replay --feedback path: samples between a command and its start, for the "
         "traction and the steering.")] = 0,
+    steering: Annotated[SteeringMode, typer.Option(
+        "--steering", help="With --replay --feedback path and a steered tractor: what the steering takes from the "
+        "follower: rate (a steering rate, through --steer-lag's first-order lag of the rate) or servo (an angle: a "
+        "servo turns the wheels towards it as a first-order lag of time constant --steer-lag, within the rate limit "
+        "and the lock, as a truck's power steering does).")] = "rate",
+    antenna: Annotated[Antenna, typer.Option(
+        "--antenna", help="With --replay --feedback path: where the position sensor rides: tractor (B0's pose) or "
+        "last (the last axle's position and the last body's heading; B0's pose through the controller's "
+        "geometry).")] = "tractor",
+    filter_: Annotated[bool, typer.Option(
+        "--filter", help="With --replay --feedback path: the controller reads the extended Kalman filter's estimate "
+        "of the pose and the joint angles (the kinematic model fed by every reading), not the readings.")] = False,
+    predict: Annotated[bool, typer.Option(
+        "--predict", help="With --replay --feedback path --steering servo: the controller carries each reading "
+        "forward through the sensor and actuator delays (a Smith predictor on the kinematic model).")] = False,
+    control_period: Annotated[Optional[float], typer.Option(
+        "--control-period", help="With --replay --feedback path: the controller's sample period (0.05: 20 Hz). "
+        "Default: the plan's sample spacing.")] = None,
     geometry_error: Annotated[float, typer.Option(
         "--geometry-error", help="With --replay --feedback path: the simulated vehicle's centres of mass, drawbars and "
         "hitch offsets each drawn within this share of the plan's (0.2: +-20 %), seeded by --seed.")] = 0.0,
@@ -163,11 +182,13 @@ def plan(
     from ..plan import replay, summarize
     from ..plan.maneuvers import path_from
 
-    maneuver, direction, feedback, method, scene_name, preset, follower, joints = (
-        value_of(x) for x in (maneuver, direction, feedback, method, scene_name, preset, follower, joints))
+    maneuver, direction, feedback, method, scene_name, preset, follower, joints, steering, antenna = (
+        value_of(x) for x in (maneuver, direction, feedback, method, scene_name, preset, follower, joints, steering,
+                              antenna))
 
     looped = (sensor_noise is not None or sensor_delay or steer_lag or actuator_delay or geometry_error
-              or joints != "encoders")
+              or joints != "encoders" or steering != "rate" or antenna != "tractor" or filter_ or predict
+              or control_period is not None)
 
     def check_replay():
         if not (math.isfinite(mu) and mu > 0):
@@ -183,9 +204,9 @@ def plan(
             raise NTrailerError(f"--follower {follower}: the path follower of a replay: add --replay --feedback path",
                                 field="follower", value=follower, allowed="--replay --feedback path")
         if looped and not (replay_ and feedback == "path"):
-            raise NTrailerError("--sensor-noise, --sensor-delay, --joints, --steer-lag, --actuator-delay and "
-                                "--geometry-error shape the closed loop of a replay by path following: add --replay "
-                                "--feedback path",
+            raise NTrailerError("--sensor-noise, --sensor-delay, --joints, --antenna, --filter, --steering, "
+                                "--steer-lag, --actuator-delay, --predict, --control-period and --geometry-error "
+                                "shape the closed loop of a replay by path following: add --replay --feedback path",
                                 field="sensor_noise",
                                 value=sensor_noise, allowed="--replay --feedback path")
 
@@ -194,16 +215,23 @@ def plan(
         if not looped:
             return {}
         from ..parsing import parse_floats
-        from ..plan.closed_loop import Actuator, Sensors
+        from ..plan.closed_loop import Actuator, Sensors, Steering
 
         sigma = parse_floats("sensor_noise", sensor_noise) if sensor_noise is not None else [0.0, 0.0, 0.0]
         if len(sigma) != 3:
             raise NTrailerError(f"--sensor-noise {sensor_noise!r}: three standard deviations, POSITION,HEADING,"
                                 "ARTICULATION", field="sensor_noise", value=sensor_noise, allowed="three numbers")
+        if predict and steering != "servo":
+            raise NTrailerError("--predict turns the wheels as the steering servo does: add --steering servo",
+                                field="predict", value=True, allowed="with --steering servo")
+        if control_period is not None and not (math.isfinite(control_period) and control_period > 0):
+            raise NTrailerError(f"--control-period {control_period!r}: the controller's period must be > 0",
+                                field="control_period", value=control_period, allowed="> 0 (time)")
+        kind = Steering if steering == "servo" else Actuator
         return {"sensors": Sensors(position=sigma[0], heading=sigma[1], articulation=sigma[2], delay=sensor_delay,
-                                   seed=seed, joints=joints),
-                "steering": Actuator(tau=steer_lag, delay=actuator_delay), "traction": Actuator(delay=actuator_delay),
-                "geometry_error": geometry_error, "seed": seed}
+                                   seed=seed, joints=joints, antenna=antenna, filtered=filter_),
+                "steering": kind(tau=steer_lag, delay=actuator_delay), "traction": Actuator(delay=actuator_delay),
+                "geometry_error": geometry_error, "seed": seed, "predict": predict, "dt": control_period}
 
     def body():
         if method not in ("flat", "optimal"):
@@ -475,7 +503,13 @@ def followed_line(followed) -> str:
         how += (f", sensors sigma {se['position']:g}/{se['heading']:g}/{se['articulation']:g} delay {se['delay']}, "
                 + (f"joints estimated from {'the pose' if se['joints'] == 'pose' else 'the pose and the last body'}, "
                    if se.get("joints", "encoders") != "encoders" else "")
-                + f"steering lag {st['tau']:g} delay {st['delay']}")
+                + ("antenna on the last body, " if se.get("antenna") == "last" else "")
+                + ("filtered, " if se.get("filtered") else "")
+                + f"steering {'servo' if lp.get('servo') else 'lag'} {st['tau']:g} delay {st['delay']}"
+                + (", readings carried through the delays" if lp.get("predict") else "")
+                + f", controller every {lp['period']:g}")
+    if a.get("follower") not in (None, "lqr", "none"):
+        how += f", follower {a['follower']}"
     if "nmpc" in a:
         t = json.loads(a["nmpc"])
         how += (f", NMPC over {t['horizon']:g} of travel in {t['steps']} steps: {t['solves']} solves, median "

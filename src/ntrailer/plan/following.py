@@ -487,7 +487,7 @@ def _add_loop(run, loop: Loop, n: int) -> None:
     s, (a, b) = loop.sensors, loop.actuators
     run.attrs["loop"] = json.dumps({"period": loop.period, "sensors": dataclasses.asdict(s),
                                     "traction": dataclasses.asdict(a), "steering": dataclasses.asdict(b),
-                                    "servo": loop.servo})
+                                    "servo": loop.servo, "predict": loop.predict})
 
 
 #: The path follower of each dynamic form: a steered tractor's lateral part in path coordinates, a torque-steered
