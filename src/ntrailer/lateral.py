@@ -26,7 +26,7 @@ from . import mechanics
 from .vehicle import Vehicle
 from .applied import COASTING, drag_force_arrays
 
-__all__ = ["lateral_forces"]
+__all__ = ["lateral_forces", "newton_euler"]
 
 
 def lateral_forces(vehicle: Vehicle, states: np.ndarray, *, inputs=None, times=None, steer=None,
@@ -101,26 +101,71 @@ def lateral_forces(vehicle: Vehicle, states: np.ndarray, *, inputs=None, times=N
     us, ws = mechanics.body_speeds(u + 1j * h * rate[..., 0], w + 1j * h * rate[..., 1],
                                    al + 1j * h[..., None] * rate[..., 2 : 2 + n], p)
     U, W, Ud, Wd = us.real, ws.real, us.imag / h[..., None], ws.imag / h[..., None]
-    m, J, a = (np.asarray(x) for x in (vehicle.mass, vehicle.inertia, vehicle.com))
-    acc_e, acc_l = Ud - a * W**2, U * W + a * Wd
     g = f - c * U
-    out = np.zeros(states.shape[:-1] + (n + 1,))
-    He = Hl = np.zeros(states.shape[:-1])  # H_(i+1) in body i's frame
+    cols = lambda A: [A[..., i] for i in range(n + 1)]  # noqa: E731
+    rear, front = newton_euler(vehicle, cols(U), cols(W), cols(Ud), cols(Wd), [al[..., k] for k in range(n)],
+                               cols(g), np, force=F, steer=(cd, sd) if vehicle.steered else None)
+    out = np.stack([np.broadcast_to(r, states.shape[:-1]) for r in rear], axis=-1)
+    return out if not vehicle.steered else (out, front)
+
+
+def newton_euler(vehicle: Vehicle, U, W, Ud, Wd, alpha, g, lib=np, *, force=None, steer=None) -> tuple[list, object]:
+    """Every axle's side force from every body's speeds and their rates (the module docstring's recursion), for
+    arrays or scalar expressions (CasADi: ``lib`` gives ``cos`` and ``sin``).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    U, W, Ud, Wd : sequence, length n + 1
+        Every body's axle speed and yaw rate (:func:`ntrailer.mechanics.body_speeds`) and their time derivatives.
+    alpha : sequence, length n
+        The shape angles.
+    g : sequence, length n + 1
+        The applied force along each body's heading at its axle (``f_i - c_i u_i``; B0's without the traction).
+    lib : module
+        The namespace of ``cos`` and ``sin``.
+    force : optional
+        The traction (a steered tractor's front axle needs it).
+    steer : (cos delta, sin delta), optional
+        A steered tractor's: then B0's rear and front side forces split by its two equations.
+
+    Returns
+    -------
+    rear : list, length n + 1
+        Every axle's side force, positive towards the left of its heading.
+    front : object or None
+        A steered tractor's front axle's, positive towards the left of the front wheels.
+
+    Examples
+    --------
+    A sleigh with its centre of mass on the axle turning steadily at u = 1, omega = 0.5: m u omega.
+
+    >>> from ntrailer import chaplygin_sleigh
+    >>> newton_euler(chaplygin_sleigh(M=2.0, J0=0.5, a=0.0), [1.0], [0.5], [0.0], [0.0], [], [0.0])[0]
+    [1.0]
+    """
+    n = vehicle.n
+    m, J, a = vehicle.mass, vehicle.inertia, vehicle.com
+    acc_e = [Ud[i] - a[i] * W[i] ** 2 for i in range(n + 1)]
+    acc_l = [U[i] * W[i] + a[i] * Wd[i] for i in range(n + 1)]
+    out: list = [None] * (n + 1)
+    He = Hl = 0.0  # H_(i+1) in body i's frame
     for i in range(n, 0, -1):
         b_next = vehicle.hitch_offset[i] if i < n else 0.0
         ell = vehicle.drawbar[i - 1]
-        hl = (J[i] * Wd[..., i] + a[i] * m[i] * acc_l[..., i] - b_next * Hl) / ell
-        he = m[i] * acc_e[..., i] - g[..., i] + He
-        out[..., i] = m[i] * acc_l[..., i] - hl + Hl
+        hl = (J[i] * Wd[i] + a[i] * m[i] * acc_l[i] - b_next * Hl) / ell
+        he = m[i] * acc_e[i] - g[i] + He
+        out[i] = m[i] * acc_l[i] - hl + Hl
         # H_i seen from body i-1's frame: e_i = cos(alpha_i) e_(i-1) - sin(alpha_i) l_(i-1)
-        ca, sa = np.cos(al[..., i - 1]), np.sin(al[..., i - 1])
+        ca, sa = lib.cos(alpha[i - 1]), lib.sin(alpha[i - 1])
         He, Hl = he * ca + hl * sa, -he * sa + hl * ca
-    if not vehicle.steered:
-        out[..., 0] = m[0] * acc_l[..., 0] + Hl
-        return out
+    if steer is None:
+        out[0] = m[0] * acc_l[0] + Hl
+        return out, None
+    cd, sd = steer
     b1 = vehicle.hitch_offset[0] if n else 0.0
-    Fc = (J[0] * Wd[..., 0] + a[0] * m[0] * acc_l[..., 0] - b1 * Hl) / L  # F_f cos(delta)
-    Fs = (g[..., 0] + F) - He - m[0] * acc_e[..., 0]  # F_f sin(delta): traction acts along e_0
+    Fc = (J[0] * Wd[0] + a[0] * m[0] * acc_l[0] - b1 * Hl) / vehicle.wheelbase  # F_f cos(delta)
+    Fs = (g[0] + force) - He - m[0] * acc_e[0]  # F_f sin(delta): traction acts along e_0
     front = Fc * cd + Fs * sd
-    out[..., 0] = m[0] * acc_l[..., 0] + Hl - front * cd
+    out[0] = m[0] * acc_l[0] + Hl - front * cd
     return out, front

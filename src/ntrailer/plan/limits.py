@@ -33,7 +33,7 @@ JACKKNIFE_MARGIN = 0.2
 
 #: The quantity of each limit (a key of :data:`ntrailer.units.QUANTITIES`: its unit follows the vehicle's system).
 UNITS = {"jackknife": "angle", "steer": "angle", "steer_rate": "angular_rate", "force": "force",
-         "speed": "speed", "clearance": "length"}
+         "speed": "speed", "clearance": "length", "grip": "dimensionless"}
 #: Between two saved samples of a plan, footprints are checked at this many instants (poses interpolated linearly):
 #: walls are kept at every instant, not only at the samples.
 CLEARANCE_REFINE = 4
@@ -58,6 +58,10 @@ class Limits:
         literature plans within about 80 % of the lock.
     clearance : float
         The least distance an optimal plan keeps every footprint from every obstacle (length; default 0).
+    friction : float, optional
+        The tyre-road friction coefficient ``mu`` within which every axle's side force stays: ``|F_i| <= mu`` times
+        the axle's static load (:func:`ntrailer.analysis.grip.axle_loads`; a steered tractor's front axle too), at
+        the optimal plan's nodes and, by the fine check, between them (default: no bound; 0.8 is dry asphalt).
 
     A steered tractor's steering lock and rate limit are the vehicle's own (``steer_max``,
     ``steer_rate_max``).
@@ -78,8 +82,14 @@ class Limits:
     max_speed: Any = None
     steer_reserve: float = 0.0
     clearance: float = 0.0
+    friction: float | None = None
 
     def __post_init__(self) -> None:
+        if self.friction is not None:
+            mu = moderate("friction", self.friction)
+            if not mu > 0:
+                raise field_error("friction", mu, "> 0 (the tyre-road friction coefficient; 0.8 is dry asphalt)")
+            object.__setattr__(self, "friction", mu)
         r = moderate("steer_reserve", self.steer_reserve, lower=False)
         if not 0 <= r < 1:
             raise field_error("steer_reserve", r, "in [0, 1) (the fraction of the lock and rate a plan leaves unused)")
@@ -147,7 +157,7 @@ class Feasibility(Record):
     ----------
     feasible : bool
     limits : dict
-        Per limit (``jackknife``, ``steer``, ``steer_rate``, ``force``, ``speed``): ``worst`` (the largest
+        Per limit (``jackknife``, ``steer``, ``steer_rate``, ``force``, ``speed``, ``grip``): ``worst`` (the largest
         magnitude), ``limit``, ``margin`` (limit - worst; < 0 where broken), ``time``, ``x``, ``y`` and
         ``body`` where the worst is reached, and ``units``.
     binding : str or None
@@ -174,6 +184,8 @@ class Feasibility(Record):
                               f"{b['limit']:.4g}",
                 "force": f"the traction |F| = {b['worst']:.4g} beyond max_force = {b['limit']:.4g}",
                 "speed": f"axle {b['body']}'s speed |u| = {b['worst']:.4g} beyond max_speed = {b['limit']:.4g}",
+                "grip": f"axle {b['body']}'s side force at {b['worst']:.4g} times mu = {b.get('mu', 0):g} times its load "
+                        f"(it skids beyond 1)",
                 "clearance": (f"B{b['body']}'s footprint overlaps obstacle {b.get('obstacle')} by {-b['worst']:.4g}"
                               if b["worst"] < 0 else f"B{b['body']}'s footprint comes {b['worst']:.4g} from obstacle "
                               f"{b.get('obstacle')}, within the clearance {b['limit']:.4g}"),
@@ -193,7 +205,8 @@ def check_limits(vehicle, out: dict[str, np.ndarray], limits: Limits | None = No
     vehicle : Vehicle
     out : dict
         ``time``, ``alpha`` (T, n), ``points`` (T, n + 1, 2), ``force``, and for a steered tractor ``steer``
-        and ``steer_rate``; ``axle_speed`` (T, n + 1) for a speed limit; ``obstacles``, ``footprints`` and
+        and ``steer_rate``; ``axle_speed`` (T, n + 1) for a speed limit; ``utilisation`` (T, axles: every axle's
+        side force over ``friction`` times its load, :func:`ntrailer.analysis.grip.grip`) for the grip; ``obstacles``, ``footprints`` and
         ``headings`` (T, n + 1) for the walls (:func:`clearances`, at least ``clearance`` from each, default 0;
         ``fine``: a dict of ``time``, ``points`` and ``headings`` of a finer run to check them on instead).
     limits : Limits, optional
@@ -236,6 +249,9 @@ def check_limits(vehicle, out: dict[str, np.ndarray], limits: Limits | None = No
         add("force", out["force"], limits.max_force)
     if limits.max_speed is not None:
         add("speed", out["axle_speed"], limits.speed_limits(vehicle.n), lambda k: k)
+    if limits.friction is not None and out.get("utilisation") is not None:  # each axle's side force over mu load
+        add("grip", out["utilisation"], 1.0, lambda k: k if k <= vehicle.n else 0)  # (the front axle: B0's)
+        rows["grip"]["mu"] = limits.friction
     if out.get("obstacles") is not None and len(out["obstacles"]):
         fine = out.get("fine", out)  # a finer run's time, points and headings, where the caller has one
         c = clearances(out["footprints"], fine["time"], fine["points"], fine["headings"], out["obstacles"])

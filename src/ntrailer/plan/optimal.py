@@ -57,10 +57,12 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import mechanics
+from ..analysis.grip import axle_loads, grip
 from ..applied import Inputs, Schedule, drag_force_arrays
 from ..bodies import chain, footprint_polygons, speed_chain  # noqa: F401  (footprint_polygons: its old home)
 from ..engines import choose
 from ..errors import NTrailerError, field_error
+from ..lateral import newton_euler
 from ..model import model as form_of
 from ..parsing import integer, moderate
 from ..records import Record
@@ -205,7 +207,7 @@ class _Transcription:
         #: the safety rounds' tightening: room added to every disc's radius per obstacle, and each state limit's
         #: factor (``jackknife``, ``steer``, ``speed``), where the plan broke one between its nodes
         self.pad = np.zeros(len(sc.obstacles)) if pad is None else np.asarray(pad, float)
-        self.tight = {"jackknife": 1.0, "steer": 1.0, "speed": 1.0, **(tight or {})}
+        self.tight = {"jackknife": 1.0, "steer": 1.0, "speed": 1.0, "grip": 1.0, **(tight or {})}
 
         self.ca, self.v, self.sc, self.N = ca, vehicle, sc, N
         n = vehicle.n
@@ -224,6 +226,34 @@ class _Transcription:
         self.poses = ca.Function("poses", [z], [ca.vertcat(*X), ca.vertcat(*Y), ca.vertcat(*H), u0, w0])
         self.speeds = ca.Function("speeds", [z], [ca.vertcat(*Us)])
         self.footprints, self.discs = footprints, _discs(footprints)
+        self.grip = None if sc.limits.friction is None else self.grip_function(z, w, rhs, drag, axle_force)
+
+    def grip_function(self, z, w, rhs, drag, axle_force):
+        """Every loaded axle's side force over ``friction`` times its static load, ``(z, w) ->`` a column: the
+        Newton-Euler recursion (:func:`ntrailer.lateral.newton_euler`) on every body's speeds and their rates along
+        the field (CasADi's directional derivative), the loads :func:`ntrailer.analysis.grip.axle_loads`."""
+        ca, v, n = self.ca, self.v, self.v.n
+        if self.model.form == "kinematic":
+            raise field_error("limits.friction", self.sc.limits.friction, "none on the kinematic model (it has no "
+                              "forces: plan with model = inertial)")
+        u0, w0 = self.model.b0_speeds(z[0], z[1], ca)
+        shape = [z[2 + i] for i in range(n)]
+        Us, Ws = speed_chain(u0, w0, shape, list(v.drawbar), list(v.hitch_offset), ca)
+        speeds = ca.vertcat(*Us, *Ws)
+        zdot = ca.vertcat(*[r if not isinstance(r, (int, float)) else ca.SX(r) for r in rhs])
+        rates = ca.jtimes(speeds, z, zdot)
+        Ud, Wd = [rates[i] for i in range(n + 1)], [rates[n + 1 + i] for i in range(n + 1)]
+        c = [0.0] * (n + 1) if drag is None else [float(x) for x in drag]
+        f = [0.0] * (n + 1) if axle_force is None else [float(x) for x in axle_force]
+        g = [f[i] - c[i] * Us[i] for i in range(n + 1)]
+        steer = (ca.cos(z[1]), ca.sin(z[1])) if v.steered else None
+        rear, front = newton_euler(v, Us, Ws, Ud, Wd, shape, g, ca, force=w[0], steer=steer)
+        loads, front_load = axle_loads(v)
+        mu = self.sc.limits.friction
+        out = [rear[i] / (mu * loads[i]) for i in range(n + 1) if loads[i] > 0]
+        if front is not None and front_load is not None and front_load > 0:
+            out.append(front / (mu * front_load))
+        return ca.Function("grip", [z, w], [ca.vertcat(*out)])
 
     def centres(self, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Every disc's centre at every node of ``Z``: two arrays (discs, nodes)."""
@@ -314,6 +344,11 @@ class _Transcription:
             amax = (1 - STATE_SLACK) * (0.5 * math.pi - lim.jackknife) * self.tight["jackknife"]
             for S, tag, tau in ((Z, "nodes", nodes), (Zc, "mids", mids)):
                 con(f"jackknife_{tag}", opti.bounded(-amax, S[2 : 2 + n, :], amax), tau, bounded=S[2 : 2 + n, :])
+        if self.grip is not None:  # every axle within its grip: |side force| <= friction x load (spec §11's forces)
+            top = (1 - STATE_SLACK) * self.tight["grip"]
+            for S, W_, tag, tau in ((Z, U, "nodes", nodes), (Zc, Uc, "mids", mids)):
+                G = self.grip.map(S.shape[1])(S, W_)
+                con(f"grip_{tag}", opti.bounded(-top, G, top), tau, bounded=G)
         uc = self.poses.map(N)(Zc)[3]  # B0's speed at the midpoints too: the motion between nodes
         if lim.max_speed is not None:  # every axle's speed (one limit, or one per body), at nodes and midpoints
             vmax = (1 - STATE_SLACK) * lim.speed_limits(n) * self.tight["speed"]
@@ -548,7 +583,8 @@ def _stitch(vehicle: Vehicle, sol: dict, tr, m: int, passive=None):
     force, other = _controls(sol)
     inputs = Inputs(force=force, **{second: other}, **extra)
     ds = trajectory(vehicle, np.concatenate(times), np.concatenate(rows), attrs={
-        "engine": "optimal", "tol": 0.0, "steps": 0, "compile_s": 0.0, "wall_s": 0.0}, inputs=inputs)
+        "engine": "optimal", "tol": 0.0, "steps": 0, "compile_s": 0.0, "wall_s": 0.0}, inputs=inputs,
+        lateral_forces=tr.sc.limits.friction is not None)  # (the grip's fine check needs the side forces)
     return ds, local
 
 
@@ -778,7 +814,8 @@ def optimal_plan(vehicle: Vehicle, sc: Scene, *, intervals: int = 40, max_interv
                                                "margin": sc.limits.jackknife, "max_force": sc.limits.max_force,
                                                "max_speed": sc.limits.max_speed, "max_torque": sc.max_torque,
                                                "steer_reserve": sc.limits.steer_reserve,
-                                               "clearance": sc.limits.clearance},
+                                               "clearance": sc.limits.clearance,
+                                               "friction": sc.limits.friction},
                                            "goal_alpha": sc.goal_alpha if sc.goal_alpha == "free" else
                                            sc.target_alpha(vehicle.n).tolist()})})
     return run
@@ -795,6 +832,10 @@ def _check(vehicle: Vehicle, run, sc: Scene, fp: np.ndarray, fine: dict | None =
     if fine is not None:
         out["fine"] = fine
     out.update({k: run[k].values for k in ("steer", "steer_rate") if k in run})  # where B0 has a steering angle
+    if sc.limits.friction is not None and "lateral_force" in run:  # every axle's share of its grip
+        g = grip(run, sc.limits.friction)
+        use = g.utilisation.values
+        out["utilisation"] = use if "front_utilisation" not in g else np.column_stack([use, g.front_utilisation])
     return check_limits(vehicle, out, sc.limits)
 
 

@@ -442,12 +442,13 @@ def yard_scene(vehicle: Vehicle, footprints: Any = None, **limits: Any) -> Scene
 
 
 def _limits(vehicle: Vehicle, given: dict) -> dict:
-    unknown = set(given) - {"margin", "max_force", "max_speed", "steer_reserve"}
+    unknown = set(given) - {"margin", "max_force", "max_speed", "steer_reserve", "friction"}
     if unknown:
-        raise field_error(sorted(unknown)[0], given[sorted(unknown)[0]], "margin, max_force, max_speed or steer_reserve")
+        raise field_error(sorted(unknown)[0], given[sorted(unknown)[0]],
+                          "margin, max_force, max_speed, steer_reserve or friction")
     margin = given.get("margin")
     out = {"jackknife": JACKKNIFE_MARGIN if margin is None else margin}  # an explicit 0 stays 0
-    for k in ("max_force", "max_speed", "steer_reserve"):
+    for k in ("max_force", "max_speed", "steer_reserve", "friction"):
         if given.get(k) is not None:
             out[k] = given[k]
     return out
@@ -465,7 +466,7 @@ def scene(name: str, vehicle: Vehicle, **kwargs: Any) -> Scene:
     name : str
     vehicle : Vehicle
     **kwargs
-        ``footprints`` and the limits (``margin``, ``max_force``, ``max_speed``, ``steer_reserve``).
+        ``footprints`` and the limits (``margin``, ``max_force``, ``max_speed``, ``steer_reserve``, ``friction``).
 
     Returns
     -------
@@ -489,7 +490,7 @@ def scene(name: str, vehicle: Vehicle, **kwargs: Any) -> Scene:
 
 #: A scene file's tables and keys (``ntrailer plan --method optimal --scene-file``).
 SCENE_KEYS = {"start": ("x", "y", "theta", "alpha", "s", "u", "steer"), "goal": ("x", "y", "heading", "alpha"),
-              "limits": ("margin", "max_force", "max_speed", "max_torque", "steer_reserve", "clearance"),
+              "limits": ("margin", "max_force", "max_speed", "max_torque", "steer_reserve", "clearance", "friction"),
               "objective": ("time_weight", "effort_weight", "smoothness", "articulation_weight", "duration",
                             "direction", "model"),
               "obstacles": None, "name": None}
@@ -553,7 +554,7 @@ def load_scene(path: Any, vehicle: Vehicle) -> Scene:
     lim = tables["limits"]
     limits = Limits(jackknife=lim.get("margin", JACKKNIFE_MARGIN), max_force=lim.get("max_force"),
                     max_speed=lim.get("max_speed"), steer_reserve=lim.get("steer_reserve", 0.0),
-                    clearance=lim.get("clearance", 0.0))
+                    clearance=lim.get("clearance", 0.0), friction=lim.get("friction"))
     g = tables["goal"]
     return Scene(start=start, goal=(g["x"], g["y"], g["heading"]), goal_alpha=g.get("alpha"),
                  obstacles=tuple(obstacles), limits=limits, max_torque=lim.get("max_torque"),
