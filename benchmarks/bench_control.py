@@ -16,7 +16,8 @@ that cover the truth, and the median fit time), ``joints`` (the same plan follow
 alone, no model error, with the joint angles from encoders, estimated from B0's pose and the last body's relative
 heading (0.005 rad), or from B0's pose alone: ``Sensors.joints``), ``nmpc_cpu_ms_per_s`` and ``nmpc`` (the
 same closed-loop run with ``follower="nmpc"``: its solve times, and both followers' deviation and final error,
-exact and noisy), ``rate_lqr_loop_cpu_ms_per_s`` (one run of the loop below), and ``closed_loop``: the Monte-Carlo
+exact and noisy), ``rate_lqr_loop_cpu_ms_per_s`` and ``nmpc_loop_cpu_ms_per_s`` (one run of the loop below with
+either follower), and ``closed_loop``: the Monte-Carlo
 of the issue's loop (``TRUCK_LOOP``: 20 Hz, GNSS 5 cm / 0.01 rad, encoders 0.005 rad, two samples (100 ms) of delay
 each way, a 0.2 s steering servo at the truck's rate limit, +-20 % mass and inertia) per case of ``CASES``: the rate
 LQR on the filter's readings carried forward through the delays with +-10 % geometry (``goal``; with the antenna on
@@ -85,6 +86,7 @@ CASES = {"goal": TRUCK_LOOP | BEST | {"geometry_error": 0.1},
          "no_geometry_error": TRUCK_LOOP | BEST,
          "no_geometry_error_joints_last": TRUCK_LOOP | BEST | {"joints": "last"},
          "no_geometry_error_lqr": TRUCK_LOOP | {"follower": "lqr", "filtered": True, "predict": True},
+         "no_geometry_error_nmpc": TRUCK_LOOP | {"follower": "nmpc", "filtered": True, "predict": True},
          "no_geometry_error_no_prediction": TRUCK_LOOP | {"follower": "rate-lqr", "filtered": True},
          "no_geometry_error_raw_readings": TRUCK_LOOP | {"follower": "rate-lqr", "predict": True}}
 
@@ -142,6 +144,9 @@ def main() -> None:
     run_one(plan, Spread(**CASES["no_geometry_error"]), 0)  # follow() runs 1.25 times the plan's duration
     best_cpu = (time.process_time() - c0) / (1.25 * float(plan.time[-1]))
     c0 = time.process_time()
+    nmpc_row = run_one(plan, Spread(**CASES["no_geometry_error_nmpc"]), 0)
+    nmpc_loop_cpu = (time.process_time() - c0) / (1.25 * float(plan.time[-1]))
+    c0 = time.process_time()
     nmpc = follow(plan, follower="nmpc", sensors=Sensors(position=0.05, heading=0.01, articulation=0.005, delay=1,
                                                          seed=0), steering=Actuator(tau=0.1, delay=1),
                   traction=Actuator(delay=1))
@@ -155,6 +160,8 @@ def main() -> None:
            "monte_carlo": {k: a[k] for k in ("runs", "success_rate", "jackknives", "skids", "failures",
                                             "worst_path_deviation")} | {"seconds": mc_s, "workers": args.workers},
            "lqr_cpu_ms_per_s": 1e3 * cpu / float(one.time[-1]), "rate_lqr_loop_cpu_ms_per_s": 1e3 * best_cpu,
+           "nmpc_loop_cpu_ms_per_s": 1e3 * nmpc_loop_cpu, "nmpc_loop_final_position_error":
+               nmpc_row["final_position_error"],
            "nmpc_cpu_ms_per_s": 1e3 * nmpc_cpu / float(nmpc.time[-1]),
            "nmpc": json.loads(nmpc.attrs["nmpc"]) | {
                "noisy": {k: float(nmpc.attrs[k]) for k in ("max_path_deviation", "final_position_error")},
@@ -179,7 +186,8 @@ def main() -> None:
           f"{m['jackknives']} jack-knives, {m['skids']} skids, {m['failures']} failed, worst deviation "
           f"{m['worst_path_deviation']:.3g} m")
     print(f"LQR closed loop: {out['lqr_cpu_ms_per_s']:.0f} ms of CPU per simulated second (plant included); the "
-          f"rate LQR's at 20 Hz with the filter and the prediction: {out['rate_lqr_loop_cpu_ms_per_s']:.0f} ms")
+          f"rate LQR's at 20 Hz with the filter and the prediction: {out['rate_lqr_loop_cpu_ms_per_s']:.0f} ms, the "
+          f"NMPC's {out['nmpc_loop_cpu_ms_per_s']:.0f} ms")
     for source, j in out["joints"].items():
         print(f"joints from {source}, sensors and actuators only: {j['runs']} runs, success {j['success_rate']:.1%}, "
               f"{j['jackknives']} jack-knives, worst deviation {j['worst_path_deviation']:.3g} m")

@@ -58,18 +58,25 @@ def test_bad_weights_are_named(bend):
     assert e.value.field == "vehicle"
 
 
-@pytest.mark.slow
-def test_the_truck_backs_into_its_bay_through_a_real_trucks_loop():
-    # the issue's loop: 20 Hz, GNSS 5 cm / 0.01 rad, encoders 0.005 rad, 100 ms of delay each way, a 0.2 s
-    # steering servo, the plant 16.6 % lighter than the model (seed 3's draw in the Monte-Carlo); the rate LQR on
-    # the filter's readings carried forward through the delays ends within the docking criterion (15 cm, 0.1 rad)
-    # and never folds the convoy beyond the plan's own articulation by more than 0.1 rad
+@pytest.fixture(scope="module")
+def truck_bay():
     from ntrailer import presets
     from ntrailer.plan.optimal import optimal_plan, scene
 
     truck = presets.preset("truck-dolly-semitrailer")
-    ds = optimal_plan(truck, scene("reverse-into-bay", truck, steer_reserve=0.2, max_speed=1.5))
-    run = follow(ds, model_error=-0.166, dt=0.05, follower="rate-lqr", predict=True,
+    return truck, optimal_plan(truck, scene("reverse-into-bay", truck, steer_reserve=0.2, max_speed=1.5))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("follower", ["rate-lqr", "nmpc"])
+def test_the_truck_backs_into_its_bay_through_a_real_trucks_loop(truck_bay, follower):
+    # the issue's loop: 20 Hz, GNSS 5 cm / 0.01 rad, encoders 0.005 rad, 100 ms of delay each way, a 0.2 s
+    # steering servo, the plant 16.6 % lighter than the model (seed 3's draw in the Monte-Carlo); the rate LQR (and
+    # the NMPC, both asking the servo for the angle their rates integrate to) on the filter's readings carried
+    # forward through the delays ends within the docking criterion (15 cm, 0.1 rad) and never folds the convoy
+    # beyond the plan's own articulation by more than 0.1 rad
+    truck, ds = truck_bay
+    run = follow(ds, model_error=-0.166, dt=0.05, follower=follower, predict=True,
                  sensors=Sensors(position=0.05, heading=0.01, articulation=0.005, delay=2, filtered=True, seed=3),
                  steering=Steering(tau=0.2, delay=2), traction=Actuator(delay=2))
     assert run.attrs["final_position_error"] < 0.15 and run.attrs["final_heading_error"] < 0.1

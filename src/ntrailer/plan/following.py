@@ -326,6 +326,9 @@ class LateralFollower(PathFollower):
         self.arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(self.P, axis=0).T))])  # the last axle's travel
         self.creep = creep * self.top_speed
         self.k_end = float(k_end)
+        self.clock: float | None = None  # the last command's time, and the time since the one before (a servo's)
+        self.step = 0.0
+        self.commanded: float | None = None  # the angle asked of a servo, integrated from a rate law's rates
 
     def gain(self, j: int) -> np.ndarray:
         """The LQR gain of the path-coordinate error dynamics at the plan's sample ``j`` (weights ``Q``, ``R``)."""
@@ -427,7 +430,21 @@ class LateralFollower(PathFollower):
         >>> bool(np.allclose(LateralFollower(p, knots=8).command(3.0, Y[30]), [W[30, 0], Y[30, 1]], atol=1e-9))
         True
         """
+        self.step = 0.0 if self.clock is None else max(float(t) - self.clock, 0.0)
+        self.clock = float(t)
         return self.inputs(y, angle=True)
+
+    def integrated(self, y: np.ndarray, rate) -> float:
+        """The angle a law of the steering **rate** asks a servo for: its commanded angle (from the state's at the
+        first command) moved on by the rate ``rate(delta)`` over the time since the last command, within the lock,
+        led by the servo's time ``1 / k_servo``. The rate is taken at the commanded angle, not the read one: the
+        servo's lag and the readings' delay stay out of the law's loop."""
+        lock = (1 - 1e-3) * self.vehicle.steer_max
+        if self.commanded is None:
+            self.commanded = float(y[1])
+        r = float(rate(self.commanded))
+        self.commanded = float(np.clip(self.commanded + r * self.step, -lock, lock))
+        return self.commanded + r / self.k_servo
 
     def inputs(self, y: np.ndarray, angle: bool) -> np.ndarray:
         """The traction and the steering rate (``angle``: the steering angle) at the state ``y``."""

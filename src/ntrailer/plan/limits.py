@@ -206,8 +206,8 @@ def check_limits(vehicle, out: dict[str, np.ndarray], limits: Limits | None = No
     out : dict
         ``time``, ``alpha`` (T, n), ``points`` (T, n + 1, 2), ``force``, and for a steered tractor ``steer``
         and ``steer_rate``; ``axle_speed`` (T, n + 1) for a speed limit; ``utilisation`` (T, axles: every axle's
-        side force over ``friction`` times its load, :func:`ntrailer.analysis.grip.grip`) for the grip; ``obstacles``, ``footprints`` and
-        ``headings`` (T, n + 1) for the walls (:func:`clearances`, at least ``clearance`` from each, default 0;
+        side force over ``friction`` times its load, :func:`ntrailer.analysis.grip.grip`) for the grip;
+        ``obstacles``, ``footprints`` and ``headings`` (T, n + 1) for the walls (:func:`clearances`, at least ``clearance`` from each, default 0;
         ``fine``: a dict of ``time``, ``points`` and ``headings`` of a finer run to check them on instead).
     limits : Limits, optional
         Default :class:`Limits` ().

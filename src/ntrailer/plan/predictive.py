@@ -196,9 +196,13 @@ class PredictiveFollower(LateralFollower):
         return float(x[nz * (N + 1)]) * crawl
 
     def aim(self, y: np.ndarray, where: float, ref: np.ndarray, w: np.ndarray) -> float:
-        """The steering angle to ask a servo for: where the NMPC's first move carries the angle in the servo's time
-        ``1 / k_servo``."""
-        return float(y[1]) + self.steer(y, where, ref, w) / self.k_servo
+        """The steering angle to ask a servo for: the NMPC solved from the commanded angle, its first moves
+        integrated (:meth:`~ntrailer.plan.following.LateralFollower.integrated`)."""
+        def rate(delta):
+            z = np.array(y, dtype=float)
+            z[1] = delta
+            return self.steer(z, where, ref, w)
+        return self.integrated(y, rate)
 
     def timing(self) -> dict:
         """The solves' median and worst wall time (s), their count and the fallbacks.

@@ -75,8 +75,6 @@ class RateFollower(LateralFollower):
             if not moderate(name, value) > 0:
                 raise field_error(name, value, "> 0 (a weight)")
         self.q_delta, self.r_rate = float(q_delta), float(r_rate)
-        self.commanded: float | None = None  # the angle asked of a servo, integrated from the rates
-        self.clock: float | None = None
         super().__init__(ds, vehicle, **lateral)
 
     def gain(self, j: int) -> np.ndarray:
@@ -113,19 +111,7 @@ class RateFollower(LateralFollower):
         """The steering rate, the angle read from the state."""
         return self.rate(y, where, ref, w, float(y[1]))
 
-    def command(self, t: float, y: np.ndarray) -> np.ndarray:
-        """As :meth:`~ntrailer.plan.following.LateralFollower.command`, the angle integrated from this follower's
-        rates since its last command (its own clock)."""
-        self.step = 0.0 if self.clock is None else max(float(t) - self.clock, 0.0)
-        self.clock = float(t)
-        return super().command(t, y)
-
     def aim(self, y: np.ndarray, where: float, ref: np.ndarray, w: np.ndarray) -> float:
-        """The angle asked of a servo: the commanded angle moved on by the rate over the period since the last
-        command, within the lock, led by the servo's time ``1 / k_servo``."""
-        lock = (1 - 1e-3) * self.vehicle.steer_max
-        if self.commanded is None:
-            self.commanded = float(y[1])
-        r = self.rate(y, where, ref, w, self.commanded)
-        self.commanded = float(np.clip(self.commanded + r * self.step, -lock, lock))
-        return self.commanded + r / self.k_servo
+        """The angle asked of a servo: the rates integrated from the commanded angle
+        (:meth:`~ntrailer.plan.following.LateralFollower.integrated`)."""
+        return self.integrated(y, lambda delta: self.rate(y, where, ref, w, delta))
