@@ -46,8 +46,8 @@ def montecarlo(
         "--predict", help="With --steering servo: the controller carries each reading forward through the delays "
         "(a Smith predictor on the kinematic model).")] = False,
     control_period: Annotated[Optional[float], typer.Option(
-        "--control-period", help="The controller's sample period (0.05: 20 Hz). Default: the plan's sample "
-        "spacing.")] = None,
+        "--control-period", help="The controller's sample period (0.05: 20 Hz). Default: 20 Hz for an SI vehicle "
+        "(a preset's), else the plan's sample spacing.")] = None,
     follower: Annotated[Follower, typer.Option(
         "--follower", help="The path follower: lqr (the LQR of the angle), nmpc, or rate-lqr (the LQR with the "
         "steering angle as a state and its rate as the input).")] = "lqr",

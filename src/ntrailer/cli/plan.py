@@ -145,7 +145,7 @@ def plan(
         "forward through the sensor and actuator delays (a Smith predictor on the kinematic model).")] = False,
     control_period: Annotated[Optional[float], typer.Option(
         "--control-period", help="With --replay --feedback path: the controller's sample period (0.05: 20 Hz). "
-        "Default: the plan's sample spacing.")] = None,
+        "Default: 20 Hz for an SI vehicle (a preset's), else the plan's sample spacing.")] = None,
     geometry_error: Annotated[float, typer.Option(
         "--geometry-error", help="With --replay --feedback path: the simulated vehicle's centres of mass, drawbars and "
         "hitch offsets each drawn within this share of the plan's (0.2: +-20 %), seeded by --seed.")] = 0.0,

@@ -38,7 +38,7 @@ from .closed_loop import Loop
 from .feedback import linearisation
 from .sampled import sampled_run
 
-__all__ = ["PathFollower", "LateralFollower", "follow", "plan_states"]
+__all__ = ["PathFollower", "LateralFollower", "follow", "plan_states", "CONTROL_PERIOD"]
 
 
 def plan_states(ds) -> tuple[np.ndarray, np.ndarray]:
@@ -507,6 +507,9 @@ def _add_loop(run, loop: Loop, n: int) -> None:
                                     "servo": loop.servo, "predict": loop.predict})
 
 
+#: A real truck's controller period (s): 20 Hz, the default of a closed loop through sensors or actuators.
+CONTROL_PERIOD = 0.05
+
 #: The path follower of each dynamic form: a steered tractor's lateral part in path coordinates, a torque-steered
 #: B0's both inputs by LQR.
 FOLLOWERS = {"steered": LateralFollower, "torque-steered": PathFollower}
@@ -530,9 +533,10 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     duration : float, optional
         How long to run (default: the plan's duration times 1.25, room to finish when behind).
     dt : float, optional
-        Sample spacing (default: the plan's), and the controller's period: it reads the state at each sample and
-        holds its traction and steering (or torque) until the next, as a digital controller does
-        (:func:`ntrailer.plan.sampled.sampled_run`).
+        Sample spacing, and the controller's period: it reads the state at each sample and holds its traction and
+        steering (or torque) until the next, as a digital controller does (:func:`ntrailer.plan.sampled.sampled_run`).
+        Default: through sensors or actuators, an SI vehicle's controller runs at 20 Hz (:data:`CONTROL_PERIOD`);
+        otherwise the plan's sample spacing.
     feedback : bool
         Path following (default); False replays the plan's inputs open loop for comparison.
     knots : int
@@ -610,7 +614,9 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         true = true.replace(**drawn)
     T = float(ds.time.values[-1])
     duration = 1.25 * T if duration is None else moderate("duration", duration)
-    dt = float(ds.time.values[1] - ds.time.values[0]) if dt is None else dt
+    looped = sensors is not None or traction is not None or steering is not None
+    if dt is None:  # a real truck's controller runs at its own rate (20 Hz); an exact replay at the plan's samples
+        dt = CONTROL_PERIOD if looped and system_of(ds) == "SI" else float(ds.time.values[1] - ds.time.values[0])
     inp = inputs_of(ds)
     form = model(v)
     second = form.inputs[1]
@@ -632,7 +638,7 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         if predict and steering is None:
             raise field_error("predict", predict, "False without a steering servo (steering=Steering(...)): the "
                               "prediction turns the wheels as the servo does")
-        if sensors is not None or traction is not None or steering is not None:
+        if looped:
             loop = law = Loop(law, n, dt, sensors=sensors, traction=traction, second=steering, lock=form.lock(),
                               vehicle=v, plant=true, predict=predict)
         run = sampled_run(true, start, law, times, passive=passive, tol=1e-10, name="path follower",
@@ -642,7 +648,7 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         if predictive is not None:
             run.attrs["nmpc"] = json.dumps(predictive.timing() | {"horizon": predictive.horizon,
                                                                   "steps": predictive.steps})
-    elif sensors is not None or traction is not None or steering is not None:
+    elif looped:
         raise field_error("sensors", sensors, "none without feedback (the open-loop replay reads no sensor)")
     else:  # the plan's inputs as the schedules they are (linear between samples), ramped to none after its end
         t = np.append(ds.time.values, ds.time.values[-1] + dt)

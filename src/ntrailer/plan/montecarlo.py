@@ -76,7 +76,8 @@ class Spread(Record):
         The controller carries each reading forward through the delays (:meth:`~ntrailer.plan.closed_loop.Loop.ahead`;
         needs ``servo``).
     period : float, optional
-        The controller's sample period (time; default the plan's sample spacing).
+        The controller's sample period (time; default :func:`~ntrailer.plan.following.follow`'s: 20 Hz for an SI
+        vehicle, else the plan's sample spacing).
     follower : str
         The path follower (:func:`~ntrailer.plan.following.follow`'s ``follower``; default ``'lqr'``).
 
