@@ -17,7 +17,7 @@ alone, no model error, with the joint angles from encoders, estimated from B0's 
 heading (0.005 rad), or from B0's pose alone: ``Sensors.joints``), ``nmpc_cpu_ms_per_s`` and ``nmpc`` (the
 same closed-loop run with ``follower="nmpc"``: its solve times, and both followers' deviation and final error,
 exact and noisy), ``rate_lqr_loop_cpu_ms_per_s`` and ``nmpc_loop_cpu_ms_per_s`` (one run of the loop below with
-either follower), and ``closed_loop``: the Monte-Carlo
+either follower; ``nmpc_loop``: the NMPC's solve times by IPOPT and by FATROP), and ``closed_loop``: the Monte-Carlo
 of the issue's loop (``TRUCK_LOOP``: 20 Hz, GNSS 5 cm / 0.01 rad, encoders 0.005 rad, two samples (100 ms) of delay
 each way, a 0.2 s steering servo at the truck's rate limit, +-20 % mass and inertia) per case of ``CASES``: the rate
 LQR on the filter's readings carried forward through the delays with +-10 % geometry (``goal``; with the antenna on
@@ -40,7 +40,7 @@ import numpy as np
 from ntrailer import State, presets, simulate
 from ntrailer.analysis.identification import combinations, excitation, identify
 from ntrailer.applied import Inputs
-from ntrailer.plan.closed_loop import Actuator, Sensors
+from ntrailer.plan.closed_loop import Actuator, Sensors, Steering
 from ntrailer.plan.following import follow
 from ntrailer.plan.montecarlo import Spread, montecarlo, run_one
 from ntrailer.plan.optimal import optimal_plan, scene
@@ -143,9 +143,17 @@ def main() -> None:
     c0 = time.process_time()
     run_one(plan, Spread(**CASES["no_geometry_error"]), 0)  # follow() runs 1.25 times the plan's duration
     best_cpu = (time.process_time() - c0) / (1.25 * float(plan.time[-1]))
-    c0 = time.process_time()
-    nmpc_row = run_one(plan, Spread(**CASES["no_geometry_error_nmpc"]), 0)
-    nmpc_loop_cpu = (time.process_time() - c0) / (1.25 * float(plan.time[-1]))
+    nmpc_loop = {}
+    for solver in ("ipopt", "fatrop"):  # the NMPC in the issue's loop, by either NLP solver
+        kw = CASES["no_geometry_error_nmpc"]
+        c0 = time.process_time()
+        r = follow(plan, dt=kw["period"], follower="nmpc", solver=solver, predict=True, model_error=0.0,
+                   sensors=Sensors(position=0.05, heading=0.01, articulation=0.005, delay=2, filtered=True, seed=0),
+                   steering=Steering(tau=0.2, delay=2), traction=Actuator(delay=2))
+        nmpc_loop[solver] = json.loads(r.attrs["nmpc"]) | {
+            "cpu_ms_per_s": 1e3 * (time.process_time() - c0) / float(r.time[-1]),
+            "final_position_error": float(r.attrs["final_position_error"]),
+            "max_path_deviation": float(r.attrs["max_path_deviation"])}
     c0 = time.process_time()
     nmpc = follow(plan, follower="nmpc", sensors=Sensors(position=0.05, heading=0.01, articulation=0.005, delay=1,
                                                          seed=0), steering=Actuator(tau=0.1, delay=1),
@@ -160,8 +168,7 @@ def main() -> None:
            "monte_carlo": {k: a[k] for k in ("runs", "success_rate", "jackknives", "skids", "failures",
                                             "worst_path_deviation")} | {"seconds": mc_s, "workers": args.workers},
            "lqr_cpu_ms_per_s": 1e3 * cpu / float(one.time[-1]), "rate_lqr_loop_cpu_ms_per_s": 1e3 * best_cpu,
-           "nmpc_loop_cpu_ms_per_s": 1e3 * nmpc_loop_cpu, "nmpc_loop_final_position_error":
-               nmpc_row["final_position_error"],
+           "nmpc_loop_cpu_ms_per_s": nmpc_loop["ipopt"]["cpu_ms_per_s"], "nmpc_loop": nmpc_loop,
            "nmpc_cpu_ms_per_s": 1e3 * nmpc_cpu / float(nmpc.time[-1]),
            "nmpc": json.loads(nmpc.attrs["nmpc"]) | {
                "noisy": {k: float(nmpc.attrs[k]) for k in ("max_path_deviation", "final_position_error")},
@@ -188,6 +195,10 @@ def main() -> None:
     print(f"LQR closed loop: {out['lqr_cpu_ms_per_s']:.0f} ms of CPU per simulated second (plant included); the "
           f"rate LQR's at 20 Hz with the filter and the prediction: {out['rate_lqr_loop_cpu_ms_per_s']:.0f} ms, the "
           f"NMPC's {out['nmpc_loop_cpu_ms_per_s']:.0f} ms")
+    for solver, r in out["nmpc_loop"].items():
+        print(f"NMPC in the loop by {solver}: solves median {1e3 * r['median_s']:.1f} ms, worst {1e3 * r['worst_s']:.1f}"
+              f" ms, {r['fallbacks']} fallbacks, {r['cpu_ms_per_s']:.0f} ms of CPU per simulated second; strays "
+              f"{r['max_path_deviation']:.3g} m, ends {r['final_position_error']:.3g} m")
     for source, j in out["joints"].items():
         print(f"joints from {source}, sensors and actuators only: {j['runs']} runs, success {j['success_rate']:.1%}, "
               f"{j['jackknives']} jack-knives, worst deviation {j['worst_path_deviation']:.3g} m")

@@ -88,7 +88,7 @@ def test_bad_input_is_named(bend, kw, field):
                                                                                 "steer_lag"),
                                        ({"predict": True}, "spread.predict"), ({"antenna": "roof"}, "spread.antenna"),
                                        ({"period": 0.0}, "spread.period"), ({"follower": "pid"}, "spread.follower"),
-                                       ({"servo": "yes"}, "spread.servo")])
+                                       ({"servo": "yes"}, "spread.servo"), ({"solver": "snopt"}, "spread.solver")])
 def test_a_bad_spread_is_named(kw, field):
     with pytest.raises(NTrailerError) as e:
         Spread(**kw)

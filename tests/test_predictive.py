@@ -35,11 +35,12 @@ def test_on_the_plan_it_steers_as_the_plan_does(plans):
         assert k(float(p.time[j]), Y[j])[1] == pytest.approx(W[j, 1], abs=0.05 * scale)
 
 
-@pytest.mark.parametrize("way", ["forward", "reverse"])
-def test_from_an_offset_it_returns_to_the_plan_within_the_steerings_limits(plans, way):
+@pytest.mark.parametrize("way, solver", [("forward", "ipopt"), ("reverse", "ipopt"), ("reverse", "fatrop")])
+def test_from_an_offset_it_returns_to_the_plan_within_the_steerings_limits(plans, way, solver):
+    # (FATROP solves the same stage-by-stage program by its Riccati recursion: the same requirements hold)
     p = plans[way]
     lqr = follow(p, offset=0.2)
-    nmpc = follow(p, offset=0.2, follower="nmpc")
+    nmpc = follow(p, offset=0.2, follower="nmpc", solver=solver)
     t = json.loads(nmpc.attrs["nmpc"])
     assert 0.5 * nmpc.sizes["time"] < t["solves"] <= nmpc.sizes["time"] - 1 and t["fallbacks"] == 0 and t["worst_s"] >= t["median_s"] > 0
     assert nmpc.attrs["follower"] == "nmpc" and lqr.attrs["follower"] == "lqr"
@@ -50,7 +51,7 @@ def test_from_an_offset_it_returns_to_the_plan_within_the_steerings_limits(plans
 
 
 @pytest.mark.parametrize("kw, field", [({"horizon": -1.0}, "horizon"), ({"steps": 1}, "steps"),
-                                       ({"r_steer": 0.0}, "r_steer")])
+                                       ({"r_steer": 0.0}, "r_steer"), ({"solver": "snopt"}, "solver")])
 def test_bad_settings_are_named(plans, kw, field):
     with pytest.raises(NTrailerError) as e:
         PredictiveFollower(plans["forward"], knots=4, **kw)

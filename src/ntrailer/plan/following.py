@@ -518,7 +518,7 @@ FOLLOWERS = {"steered": LateralFollower, "torque-steered": PathFollower}
 def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float | None = None,
            dt: float | None = None, feedback: bool = True, knots: int = 96, sensors=None, traction=None,
            steering=None, geometry_error: float = 0.0, seed: int = 0, mu: float | None = MU_DRY_ASPHALT,
-           follower: str = "lqr", horizon: float | None = None, predict: bool = False):
+           follower: str = "lqr", horizon: float | None = None, predict: bool = False, solver: str = "ipopt"):
     """Replay a plan with path following: from ``offset`` to the left of its start, the simulated vehicle's masses
     and inertias ``1 + model_error`` times the plan's (the controller knows the plan's).
 
@@ -548,6 +548,8 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
         :class:`ntrailer.plan.rate_lqr.RateFollower`.
     horizon : float, optional
         The NMPC's horizon (length of B0's travel; default the convoy's length).
+    solver : {'ipopt', 'fatrop'}
+        The NMPC's NLP solver (:class:`ntrailer.plan.predictive.PredictiveFollower`).
     sensors : ntrailer.plan.closed_loop.Sensors, optional
         What the controller reads: noise and delay (default: the exact state, at once).
     traction : ntrailer.plan.closed_loop.Actuator, optional
@@ -630,7 +632,7 @@ def follow(ds, *, offset: float = 0.0, model_error: float = 0.0, duration: float
     if feedback:  # a steered tractor: the lateral part in path coordinates; a torque-steered B0: both inputs by LQR
         kind = load("follower", follower)  # (the registry: the NMPC's module builds on this one)
         if follower == "nmpc":  # (a steered tractor's, as the rate LQR's: they refuse any other)
-            law = predictive = kind(ds, v, knots=knots, horizon=horizon)
+            law = predictive = kind(ds, v, knots=knots, horizon=horizon, solver=solver)
         elif follower == "lqr":
             law, predictive = FOLLOWERS[form.form](ds, v, knots=knots), None
         else:

@@ -30,6 +30,7 @@ from ..units import netcdf_attrs, system_of
 from .closed_loop import ANTENNAS, JOINTS, MAX_DELAY, Actuator, Sensors, Steering
 from .following import follow
 from .limits import JACKKNIFE_MARGIN
+from .predictive import SOLVERS
 
 __all__ = ["Spread", "montecarlo", "run_one", "SUCCESS", "MAX_RUNS"]
 
@@ -80,12 +81,14 @@ class Spread(Record):
         vehicle, else the plan's sample spacing).
     follower : str
         The path follower (:func:`~ntrailer.plan.following.follow`'s ``follower``; default ``'lqr'``).
+    solver : {'ipopt', 'fatrop'}
+        The NMPC's NLP solver (``follower='nmpc'``).
 
     Raises
     ------
     NTrailerError
         A negative deviation, lag or delay, a share outside [0, 1), an unknown ``joints``, ``antenna`` or
-        ``follower``, a period that is not positive, ``predict`` without ``servo``.
+        ``follower`` or ``solver``, a period that is not positive, ``predict`` without ``servo``.
 
     Examples
     --------
@@ -109,8 +112,11 @@ class Spread(Record):
     predict: bool = False
     period: float | None = None
     follower: str = "lqr"
+    solver: str = "ipopt"
 
     def __post_init__(self) -> None:
+        if self.solver not in SOLVERS:
+            raise field_error("spread.solver", self.solver, ", ".join(SOLVERS))
         if self.joints not in JOINTS:
             raise field_error("spread.joints", self.joints, ", ".join(JOINTS))
         if self.antenna not in ANTENNAS:
@@ -198,7 +204,7 @@ def run_one(ds, spread: Spread, seed: int, mu: float | None = 0.8) -> dict[str, 
     try:
         run = follow(ds, offset=offset, model_error=float(share), sensors=sensors, steering=steering,
                      traction=traction, geometry_error=spread.geometry_error, seed=int(seed), mu=mu,
-                     dt=spread.period, follower=spread.follower, predict=spread.predict)
+                     dt=spread.period, follower=spread.follower, predict=spread.predict, solver=spread.solver)
     except NTrailerError as e:  # a run that blew up or broke a limit of the simulation (the lock): a failure
         return out | {"final_position_error": nan, "final_heading_error": nan, "max_path_deviation": nan,
                       "max_abs_alpha": nan, "jackknife": False, "skid": False, "max_utilisation": nan,

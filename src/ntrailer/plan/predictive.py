@@ -17,8 +17,9 @@ speed loop, and replaces its LQR steering by the first move of an optimal contro
   apart from the plan's: on the plan, the plan's own steering is the optimum;
 * the constraints: the steering within its lock, its change per metre within ``steer_rate_max / |u|`` (the rate
   at the speed the truck goes now);
-* one classical Runge–Kutta step per interval (CasADi's fixed-step integrator; multiple shooting), the NLP built once (CasADi, ``expand``) and
-  solved by IPOPT, warm-started from the last solution and its multipliers.
+* one classical Runge–Kutta step per interval (CasADi's fixed-step integrator; multiple shooting), the NLP built
+  once (CasADi, ``expand``, its variables and constraints stage by stage) and solved by IPOPT or FATROP,
+  warm-started from the last solution and its multipliers.
 
 The steering rate applied is the first interval's ``v`` times B0's speed. Every solve's wall time is kept
 (``solve_times``, :meth:`PredictiveFollower.timing`); a solve that fails falls back to the LQR's rate for that
@@ -39,7 +40,10 @@ from ..kinematic import chain_rates, yaw_rate
 from ..parsing import integer, moderate
 from .following import LateralFollower
 
-__all__ = ["PredictiveFollower"]
+__all__ = ["PredictiveFollower", "SOLVERS"]
+
+#: The NLP solvers the NMPC may use.
+SOLVERS = ("ipopt", "fatrop")
 
 
 class PredictiveFollower(LateralFollower):
@@ -60,7 +64,10 @@ class PredictiveFollower(LateralFollower):
         The cost's weights: the last axle's lateral offset (per mean drawbar squared), its heading, each joint
         angle, the steering's change per mean drawbar apart from the plan's.
     max_iter : int
-        IPOPT's iterations per solve (default 50).
+        The solver's iterations per solve (default 50).
+    solver : {'ipopt', 'fatrop'}
+        The NLP solver (CasADi's plugins): IPOPT (default), or FATROP, which exploits the stages of the
+        multiple shooting (its structure detected from the stage-by-stage layout of variables and constraints).
     **lateral
         :class:`~ntrailer.plan.following.LateralFollower`'s keywords (the speed loop's, the gains' knots of the
         fallback).
@@ -87,7 +94,10 @@ class PredictiveFollower(LateralFollower):
 
     def __init__(self, ds, vehicle=None, *, horizon: float | None = None, steps: int = 20,
                  q_position: float = 100.0, q_heading: float = 3.0, q_shape: float = 3.0, r_steer: float = 0.1,
-                 max_iter: int = 50, **lateral) -> None:
+                 max_iter: int = 50, solver: str = "ipopt", **lateral) -> None:
+        if solver not in SOLVERS:
+            raise field_error("solver", solver, ", ".join(SOLVERS))
+        self.solver_name = solver
         super().__init__(ds, vehicle, **lateral)
         v, n = self.vehicle, self.vehicle.n
         length = v.wheelbase + float(np.sum(v.drawbar) + np.sum(np.abs(v.hitch_offset)))
@@ -127,10 +137,13 @@ class PredictiveFollower(LateralFollower):
         z0, dsig, w = ca.SX.sym("z0", nz), ca.SX.sym("dsig", N), ca.SX.sym("way")
         R = ca.SX.sym("R", n + 4, N)  # per node: the last axle's (x, y, heading), the shape, the steering
         Cr = ca.SX.sym("Cr", N)  # the plan's steering change per unit of travel
-        g = [Z[:, 0] - z0]
+        # stage by stage (FATROP's structure): each interval's continuity (the gap) before the start's condition
+        g = []
         J = 0
         for k in range(N):
             g.append(Z[:, k + 1] - step(Z[:, k], C[k], dsig[k], w))
+            if k == 0:
+                g.append(Z[:, 0] - z0)
             e = last(Z[:, k + 1])
             scale = 5.0 if k == N - 1 else 1.0
             lateral = -(e[0] - R[0, k]) * ca.sin(R[2, k]) + (e[1] - R[1, k]) * ca.cos(R[2, k])
@@ -138,12 +151,28 @@ class PredictiveFollower(LateralFollower):
                           + weights["q_heading"] * 2 * (1 - ca.cos(e[2] - R[2, k]))
                           + weights["q_shape"] * ca.sumsqr(Z[3 : 3 + n, k + 1] - R[3 : 3 + n, k]))
             J += weights["r_steer"] * ((C[k] - Cr[k]) * self.ell) ** 2 * dsig[k] / max(self.horizon / N, 1e-300)
-        nlp = {"x": ca.vertcat(ca.vec(Z), C), "p": ca.vertcat(z0, dsig, w, ca.vec(R), Cr), "f": J,
-               "g": ca.vertcat(*g)}
-        opts = {"expand": True, "print_time": False,
-                "ipopt": {"print_level": 0, "sb": "yes", "max_iter": max_iter, "tol": 1e-6,
-                          "warm_start_init_point": "yes", "mu_init": 1e-3}}
-        return ca.nlpsol("nmpc", "ipopt", nlp, opts), nz
+        x = ca.vertcat(*[ca.vertcat(Z[:, k], C[k]) for k in range(N)], Z[:, N])  # (z_0, c_0, z_1, ..., z_N)
+        gs = ca.vertcat(*g)
+        nlp = {"x": x, "p": ca.vertcat(z0, dsig, w, ca.vec(R), Cr), "f": J, "g": gs}
+        if self.solver_name == "fatrop":
+            opts = {"expand": True, "print_time": False, "structure_detection": "auto",
+                    "equality": [True] * gs.numel(), "fatrop": {"print_level": 0, "max_iter": max_iter, "tol": 1e-6}}
+        else:
+            opts = {"expand": True, "print_time": False,
+                    "ipopt": {"print_level": 0, "sb": "yes", "max_iter": max_iter, "tol": 1e-6,
+                              "warm_start_init_point": "yes", "mu_init": 1e-3}}
+        return ca.nlpsol("nmpc", self.solver_name, nlp, opts), nz
+
+    def pack(self, Z: np.ndarray, C: np.ndarray) -> np.ndarray:
+        """The decision vector ``(z_0, c_0, z_1, c_1, ..., z_N)`` of nodes ``Z`` (N + 1, nz) and controls ``C``."""
+        N = self.steps
+        return np.concatenate([np.column_stack([Z[:N], C]).ravel(), Z[N]])
+
+    def unpack(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`pack` undone: the nodes (N + 1, nz) and the controls (N,)."""
+        N, nz = self.steps, self.nz
+        body = np.asarray(x[: N * (nz + 1)]).reshape(N, nz + 1)
+        return np.vstack([body[:, :nz], np.asarray(x[N * (nz + 1) :])[None, :]]), body[:, nz].copy()
 
     def steer(self, y: np.ndarray, where: float, ref: np.ndarray, w: np.ndarray) -> float:
         """The steering rate: the NMPC's first move times B0's speed (the LQR's where a solve fails)."""
@@ -173,16 +202,18 @@ class PredictiveFollower(LateralFollower):
         crawl = max(speed, self.creep)
         lock = (1 - 1e-3) * v.steer_max
         vmax = self.max_w2 / crawl
-        lbx = np.concatenate([np.tile(np.r_[[-np.inf] * (nz - 1), -lock], N + 1), np.full(N, -vmax)])
-        ubx = -lbx
-        lbx[nz - 1], ubx[nz - 1] = min(z0[-1], -lock), max(z0[-1], lock)  # the state now, even at the lock
+        lo = np.tile(np.r_[[-np.inf] * (nz - 1), -lock], (N + 1, 1))
+        lo[0, -1] = min(z0[-1], -lock)  # the state now, even at the lock
+        hi = -lo
+        hi[0, -1] = max(z0[-1], lock)
+        lbx, ubx = self.pack(lo, np.full(N, -vmax)), self.pack(hi, np.full(N, vmax))
         if self.guess is None:
-            x0 = np.concatenate([np.tile(z0, N + 1), np.zeros(N)])
+            x0 = self.pack(np.tile(z0, (N + 1, 1)), np.zeros(N))
             lam_x, lam_g = np.zeros(x0.size), np.zeros(nz * (N + 1))
         else:  # the last solution, moved on by one interval
             x0, lam_x, lam_g = self.guess
-            Zp = x0[: nz * (N + 1)].reshape(N + 1, nz)
-            x0 = np.concatenate([np.vstack([z0, Zp[2:], Zp[-1:]]).ravel(), np.r_[x0[nz * (N + 1) + 1 :], 0.0]])
+            Zp, Cp = self.unpack(x0)
+            x0 = self.pack(np.vstack([z0, Zp[2:], Zp[-1:]]), np.r_[Cp[1:], 0.0])
         tic = time.perf_counter()
         sol = self.solver(x0=x0, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0, lam_x0=lam_x, lam_g0=lam_g,
                           p=np.concatenate([z0, dsig, [way], refs.ravel(order="F"), c_ref]))
@@ -193,7 +224,7 @@ class PredictiveFollower(LateralFollower):
             return super().steer(y, where, ref, w)
         x = np.asarray(sol["x"]).ravel()
         self.guess = (x, np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel())
-        return float(x[nz * (N + 1)]) * crawl
+        return float(x[nz]) * crawl  # the first interval's control, (z_0, c_0, ...)
 
     def aim(self, y: np.ndarray, where: float, ref: np.ndarray, w: np.ndarray) -> float:
         """The steering angle to ask a servo for: the NMPC solved from the commanded angle, its first moves
