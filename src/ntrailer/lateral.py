@@ -82,10 +82,12 @@ def lateral_forces(vehicle: Vehicle, states: np.ndarray, *, inputs=None, times=N
                  np.broadcast_to(s(flat_t), flat_t.shape).astype(float)).reshape(states.shape[:-1])
                 for s in (inputs.force, inputs.torque))
     c, f = drag_force_arrays(inputs, n)
+    turned = None  # a steered tractor's (cos delta, sin delta)
     if vehicle.steered:  # (u, omega) -> (s, delta), the steered field, and back: udot, omegadot
         L, d = vehicle.wheelbase, np.asarray(steer, dtype=float)
         dd = np.zeros_like(d) if steer_rate is None else np.asarray(steer_rate, dtype=float)
         cd, sd = np.cos(d), np.sin(d)
+        turned = (cd, sd)
         sf = states[..., 0] * cd + states[..., 1] * L * sd  # s = u cos + L omega sin (u = s cos, L omega = s sin)
         ys = np.concatenate([sf[..., None], d[..., None], states[..., 2:]], axis=-1)
         rate = mechanics.vector_field(ys, p, force=F, drag=c, axle_force=f, wheelbase=L, steer_rate=dd)
@@ -104,9 +106,9 @@ def lateral_forces(vehicle: Vehicle, states: np.ndarray, *, inputs=None, times=N
     g = f - c * U
     cols = lambda A: [A[..., i] for i in range(n + 1)]  # noqa: E731
     rear, front = newton_euler(vehicle, cols(U), cols(W), cols(Ud), cols(Wd), [al[..., k] for k in range(n)],
-                               cols(g), np, force=F, steer=(cd, sd) if vehicle.steered else None)
+                               cols(g), np, force=F, steer=turned)
     out = np.stack([np.broadcast_to(r, states.shape[:-1]) for r in rear], axis=-1)
-    return out if not vehicle.steered else (out, front)
+    return out if front is None else (out, front)
 
 
 def newton_euler(vehicle: Vehicle, U, W, Ud, Wd, alpha, g, lib=np, *, force=None, steer=None) -> tuple[list, object]:

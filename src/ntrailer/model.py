@@ -124,6 +124,10 @@ class Model:
         """B0's rear-axle speed and yaw rate ``(u, omega)`` from the two states ahead of the shape."""
         return first, second
 
+    def steering(self, z: Any, lib: Any = np) -> tuple[Any, Any] | None:
+        """``(cos delta, sin delta)`` of a planning state ``z`` where B0 has a steering angle (None: it has none)."""
+        return None
+
     def field_keywords(self, second: Any) -> dict[str, Any]:
         """The keywords :func:`ntrailer.mechanics.field_expressions` takes for the second input's value."""
         return {"torque": second}
@@ -215,6 +219,9 @@ class Steered(Model):
 
     def b0_speeds(self, first: Any, second: Any, xp: Any = np) -> tuple[Any, Any]:
         return mechanics.steered_speeds(first, second, self.vehicle.wheelbase, xp)
+
+    def steering(self, z: Any, lib: Any = np) -> tuple[Any, Any] | None:
+        return lib.cos(z[1]), lib.sin(z[1])
 
     def field_keywords(self, second: Any) -> dict[str, Any]:
         return {"steer_rate": second, "wheelbase": self.vehicle.wheelbase}

@@ -246,8 +246,7 @@ class _Transcription:
         c = [0.0] * (n + 1) if drag is None else [float(x) for x in drag]
         f = [0.0] * (n + 1) if axle_force is None else [float(x) for x in axle_force]
         g = [f[i] - c[i] * Us[i] for i in range(n + 1)]
-        steer = (ca.cos(z[1]), ca.sin(z[1])) if v.steered else None
-        rear, front = newton_euler(v, Us, Ws, Ud, Wd, shape, g, ca, force=w[0], steer=steer)
+        rear, front = newton_euler(v, Us, Ws, Ud, Wd, shape, g, ca, force=w[0], steer=self.model.steering(z, ca))
         loads, front_load = axle_loads(v)
         mu = self.sc.limits.friction
         out = [rear[i] / (mu * loads[i]) for i in range(n + 1) if loads[i] > 0]
