@@ -438,6 +438,35 @@ def test_an_optimal_plan_draws_its_walls_and_follows_its_goal_when_dragged(serve
         page.screenshot(path=str(ARTIFACTS / "explorer-optimal-plan.png"))
 
 
+def test_an_optimal_plan_is_driven_through_a_trucks_loop_when_asked(server, httpd):
+    """Plan mode's closed loop: the plan followed at 20 Hz through noisy, late sensors and a lagging steering servo;
+    the page plays the driven convoy and says how far it strayed (the server's follow(), its figures); a loop
+    setting out of its range is a 400 naming it."""
+    with chromium_page(httpd, 1) as page:
+        page.check("#mode-plan")
+        page.select_option("#opt-vehicle", "car-caravan")
+        page.select_option("#scene", "loading-dock")
+        page.check("#opt-loop")
+        assert page.is_visible("#loop-delay")
+        page.fill("#loop-delay", "2")
+        page.click("#optimal-run")
+        page.wait_for_function("document.getElementById('status').textContent.startsWith('optimal plan:')",
+                               timeout=120000)
+        state = json.loads(page.evaluate("document.body.dataset.planState"))
+        assert state["followed"] is not None and state["followed"]["final_position_error"] < 0.15
+        assert "driven through the loop (rate-lqr)" in page.text_content("#status")
+        # the convoy played is the driven one: its last axle ends where the run's summary says, off the plan's end
+        end = state["end"]
+        assert math.hypot(end[0] - state["goal"][0], end[1] - state["goal"][1]) == pytest.approx(
+            state["followed"]["final_position_error"], abs=1e-6)
+        page.screenshot(path=str(ARTIFACTS / "explorer-optimal-loop.png"))
+    for loop, field in (({"delay": -1}, "delay"), ({"position": 5.0}, "position"), ({"steer_lag": "slow"}, "steer_lag"),
+                        ({"gps": 1}, "gps")):  # (the page's names: the error's text says loop.delay)
+        code, out = post(server + "/api/plan/optimal", {"vehicle": {"preset": "car-caravan"}, "scene": "loading-dock",
+                                                        "loop": loop})
+        assert code == 400 and out["field"] == field and "loop" in out["error"], (loop, out)
+
+
 @pytest.mark.parametrize("vehicle,field", [
     ({"mass": [[], 1.0], "inertia": [1.0, 1.0], "com": [0.1, 0.0], "drawbar": [1.0], "hitch_offset": [0.0],
       "wheelbase": 2.0}, "mass"),

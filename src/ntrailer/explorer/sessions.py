@@ -24,8 +24,10 @@ from ..applied import Inputs
 from ..bodies import axles, headings
 from ..drive import Drive
 from ..errors import NTrailerError
-from ..parsing import check_keys, moderate, real
+from ..parsing import check_keys, integer, moderate, real
 from ..plan import plan, summarize
+from ..plan.closed_loop import Actuator, Sensors, Steering
+from ..plan.following import follow
 from ..plan.maneuvers import path_from
 from ..plan.optimal import SCENES, optimal_plan, scene
 from .api import LIMITS, Busy, bodies, frame_count, frames, vehicle_payload
@@ -118,17 +120,52 @@ def plan_payload(payload: Any) -> dict[str, Any]:
 
 
 OPTIMAL_INTERVALS = 40  # the explorer solves one mesh, within its time limit (the CLI refines further)
+#: The longest plan (time) the explorer drives through a loop: a closed-loop second costs tens of milliseconds.
+LOOP_MAX_DURATION = 120.0
 #: Optimal plans solved at once: each holds IPOPT's and CasADi's memory, which does not survive a failed
 #: allocation (twenty at once took the server down); one more is answered 503 at once.
 MAX_SOLVES = 1
 _SOLVES = threading.BoundedSemaphore(MAX_SOLVES)
 
 
+#: A closed loop's settings the page may give (``loop``), each with its bound: GNSS-like noise (length, rad), the
+#: joint encoders' noise (rad), the delay each way (samples of the controller's period), the steering's lag (time).
+LOOP_KEYS = {"position": 1.0, "heading": 0.2, "articulation": 0.2, "delay": 20, "steer_lag": 2.0, "seed": 10**6}
+
+
+def loop_settings(loop: Any, vehicle) -> dict[str, Any]:
+    """:func:`ntrailer.plan.following.follow`'s keywords for the page's ``loop``: the plan driven as a truck is,
+    through its sensors (noise, ``delay`` samples late, smoothed by the filter) and its actuators (``delay`` samples
+    late; a steered tractor's steering a servo of lag ``steer_lag``, the rate LQR carrying each reading through the
+    delays; a torque-steered B0's torque lagged), the controller at 20 Hz for an SI vehicle."""
+    loop = check_keys("loop", loop, tuple(LOOP_KEYS))
+    got = {}
+    for key, top in LOOP_KEYS.items():
+        value = loop.get(key, 0)
+        if key in ("delay", "seed"):
+            value = integer(f"loop.{key}", value, 0)
+        else:
+            value = moderate(f"loop.{key}", value, lower=False)
+        if not 0 <= value <= top:
+            raise NTrailerError(f"`loop.{key}` = {value!r}: 0 to {top:g}", field=f"loop.{key}", value=value,
+                                allowed=f"0 to {top:g}")
+        got[key] = value
+    sensors = Sensors(position=got["position"], heading=got["heading"], articulation=got["articulation"],
+                      delay=got["delay"], seed=got["seed"], filtered=True)
+    if vehicle.steered:
+        return {"sensors": sensors, "steering": Steering(tau=got["steer_lag"], delay=got["delay"]),
+                "traction": Actuator(delay=got["delay"]), "follower": "rate-lqr", "predict": True}
+    return {"sensors": sensors, "steering": Actuator(tau=got["steer_lag"], delay=got["delay"]),
+            "traction": Actuator(delay=got["delay"])}
+
+
 def optimal_payload(payload: Any) -> dict[str, Any]:
     """An optimal plan for the page (:func:`ntrailer.plan.optimal.optimal_plan`): a built-in ``scene`` sized from
     the vehicle, its ``goal`` (the last axle's ``[x, y, heading]``) moved where the page dragged it, solved on one
-    mesh within the explorer's time limit; the obstacles, the goal and every body's footprint come back with it."""
-    p = _tables(payload, ("vehicle", "inputs", "scene", "goal"))
+    mesh within the explorer's time limit; the obstacles, the goal and every body's footprint come back with it.
+    With ``loop`` (:func:`loop_settings`) the plan is also driven through a truck's sensors and actuators, and the
+    run comes back as ``followed``: its frames and how far it strayed."""
+    p = _tables(payload, ("vehicle", "inputs", "scene", "goal", "loop"))
     vehicle, passive = _vehicle_and_passive(p)
     if vehicle.n > LIMITS["plan_n"]:
         raise NTrailerError(f"`n` = {vehicle.n} is more than the explorer's limit of {LIMITS['plan_n']} trailers for "
@@ -145,19 +182,35 @@ def optimal_payload(payload: Any) -> dict[str, Any]:
             raise NTrailerError("`goal` must be [x, y, heading]: the last axle's position and heading (rad)",
                                 field="goal", value=str(goal)[:80], allowed="[x, y, heading]")
         sc = dataclasses.replace(sc, goal=tuple(moderate(f"goal[{i}]", g, lower=False) for i, g in enumerate(goal)))
+    looped = None if p.get("loop") is None else loop_settings(p["loop"], vehicle)
     if not _SOLVES.acquire(blocking=False):
         raise Busy(f"an optimal plan is being solved ({MAX_SOLVES} at a time): try again when it is done")
     try:
         ds = optimal_plan(vehicle, sc, inputs=Inputs(**passive) if passive else None, max_intervals=OPTIMAL_INTERVALS,
                           max_cpu_s=LIMITS["wall_s"], time_limit=LIMITS["wall_s"])
+        followed = None
+        if looped is not None and float(ds.time[-1]) <= LOOP_MAX_DURATION:
+            followed = follow(ds, **looped)
+        elif looped is not None:
+            raise NTrailerError(f"the plan lasts {float(ds.time[-1]):.4g}: the explorer drives plans of at most "
+                                f"{LOOP_MAX_DURATION:g} through a loop (use `ntrailer plan --replay`)", field="loop",
+                                value="too long", allowed=f"plans of at most {LOOP_MAX_DURATION:g}")
     finally:
         _SOLVES.release()
     info = json.loads(ds.attrs["optimal"])
     idx = np.unique(np.linspace(0, ds.sizes["time"] - 1, frame_count(vehicle.n, ds.sizes["time"])).astype(int))
     summary = {k: info[k] for k in ("duration", "intervals", "iterations", "solve_s", "accuracy")}
-    return {"vehicle": vehicle.to_dict(), "bodies": bodies(vehicle), "scene": name, "summary": summary,
-            "feasible": bool(ds.attrs["feasible"]), "samples_total": int(ds.sizes["time"]),
-            "goal": list(sc.goal), "obstacles": [np.asarray(o, float).tolist() for o in sc.obstacles],
-            "path": {"x": ds.axle_x[:, -1].values.tolist(), "y": ds.axle_y[:, -1].values.tolist()},
-            **frames(ds, idx)}
+    out = {"vehicle": vehicle.to_dict(), "bodies": bodies(vehicle), "scene": name, "summary": summary,
+           "feasible": bool(ds.attrs["feasible"]), "samples_total": int(ds.sizes["time"]),
+           "goal": list(sc.goal), "obstacles": [np.asarray(o, float).tolist() for o in sc.obstacles],
+           "path": {"x": ds.axle_x[:, -1].values.tolist(), "y": ds.axle_y[:, -1].values.tolist()},
+           **frames(ds, idx)}
+    if followed is not None:
+        fidx = np.unique(np.linspace(0, followed.sizes["time"] - 1,
+                                     frame_count(vehicle.n, followed.sizes["time"])).astype(int))
+        a = followed.attrs
+        out["followed"] = {**frames(followed, fidx), "samples_total": int(followed.sizes["time"]), "summary": {
+            k: float(a[k]) for k in ("max_path_deviation", "final_position_error", "final_heading_error")},
+            "follower": a["follower"], "loop": json.loads(a["loop"])}
+    return out
 

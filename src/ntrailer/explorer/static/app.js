@@ -539,25 +539,40 @@ async function startOptimal(goal) {
   clearErrors(); stopDrive(); if (timer) cancelAnimationFrame(timer);
   const preset = $("opt-vehicle").value, body = { vehicle: preset ? { preset } : payload().vehicle, scene: $("scene").value };
   if (goal) body.goal = goal;
-  $("status").textContent = "planning (IPOPT)…";
+  if ($("opt-loop").checked) {  // the plan driven through a truck's sensors and actuators too
+    body.loop = {};
+    [["position", "loop-position"], ["heading", "loop-heading"], ["articulation", "loop-articulation"],
+     ["delay", "loop-delay"], ["steer_lag", "loop-lag"]].forEach(([k, id]) => {
+      const v = num(id); if (v !== null) body.loop[k] = v; });
+  }
+  $("status").textContent = body.loop ? "planning (IPOPT), then driving it…" : "planning (IPOPT)…";
   const r = await post("/api/plan/optimal", body);
   plane.goal = null;
   if (!r.ok) { showError(r.body); if (run) drawPlane(); return; }
   run = r.body;
+  const f = run.followed;
+  if (f) {  // play the convoy as it was driven; the plan stays as its path (dashed)
+    ["u", "omega", "alpha", "heading", "axle_x", "axle_y", "time", "force", "torque", "steer", "steer_rate",
+     "samples_total"]
+      .forEach((k) => { if (f[k] !== undefined) run[k] = f[k]; else delete run[k]; });
+  }
   if (preset) showVehicle(run.bodies);  // the form follows the preset the plan used
   $("camera").value = "fit"; plane.zoom = 1;  // the scene is the point: walls, goal and the whole path
   const s = run.summary;
   $("energy-title").textContent = `F(t) (blue) and ${run.steer ? "the steering angle δ" : "the torque τ"} (orange): ` +
-    "the inputs the optimizer found";
+    (f ? "as the truck was driven (the controller through its actuators)" : "the inputs the optimizer found");
   $("status").textContent = `optimal plan: ${run.scene}, ${s.duration.toFixed(2)} time units on ${s.intervals} intervals ` +
     `(${s.iterations} IPOPT iterations, ${s.solve_s.toFixed(1)} s), collocation error ${s.accuracy.toExponential(1)}` +
-    (run.feasible ? "" : " — INFEASIBLE");
+    (run.feasible ? "" : " — INFEASIBLE") +
+    (f ? `; driven through the loop (${f.follower}): strays at most ${f.summary.max_path_deviation.toPrecision(3)}, ` +
+         `ends ${f.summary.final_position_error.toPrecision(3)} from the goal` : "");
   const last = run.axle_x[0].length - 1, end = run.axle_x.length - 1;
   document.body.dataset.planState = JSON.stringify({ goal: run.goal, obstacles: run.obstacles.length,
-    end: [run.axle_x[end][last], run.axle_y[end][last]], feasible: run.feasible });
+    end: [run.axle_x[end][last], run.axle_y[end][last]], feasible: run.feasible, followed: f ? f.summary : null });
   playbackStart();
 }
 $("optimal-run").addEventListener("click", () => startOptimal(null));
+$("opt-loop").addEventListener("change", () => { $("loop-fields").hidden = !$("opt-loop").checked; });
 
 $("plane").addEventListener("wheel", (ev) => {  // zoom about the view's centre
   ev.preventDefault();
