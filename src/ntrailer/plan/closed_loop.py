@@ -270,16 +270,14 @@ class Loop:
         self.estimator = self.form = None
         self.deviations: list[np.ndarray] = []
         self.vehicle, self.plant = vehicle, (plant if plant is not None else vehicle)
-        if self.sensors.joints != "encoders" or self.sensors.antenna != "tractor":
-            if vehicle is None or getattr(vehicle, "n", None) != self.n:
-                why = (f"the sensors estimate the joint angles: joints = {self.sensors.joints!r}"
-                       if self.sensors.joints != "encoders" else "the antenna rides on the last body")
-                raise field_error("vehicle", vehicle, f"the controller's vehicle with {self.n} trailers ({why})")
-        if self.sensors.joints != "encoders" or self.sensors.filtered:
-            s = self.sensors
-            if vehicle is None or getattr(vehicle, "n", None) != self.n:
-                raise field_error("vehicle", vehicle, f"the controller's vehicle with {self.n} trailers (the "
-                                  "sensors' readings are filtered)")
+        s = self.sensors
+        why = [reason for needed, reason in (
+            (s.joints != "encoders", f"the sensors estimate the joint angles: joints = {s.joints!r}"),
+            (s.antenna != "tractor", "the antenna rides on the last body"), (s.filtered, "the readings are filtered"),
+            (self.predict, "the reading is carried forward by its kinematic model")) if needed]
+        if why and (vehicle is None or getattr(vehicle, "n", None) != self.n):
+            raise field_error("vehicle", vehicle, f"the controller's vehicle with {self.n} trailers ({why[0]})")
+        if s.joints != "encoders" or s.filtered:
             self.form = model(vehicle)
             self.estimator = ShapeEstimator(vehicle, self.period, position=s.position, heading=s.heading,
                                             last=s.articulation if s.joints == "last" else None,
@@ -292,9 +290,6 @@ class Loop:
         if self.predict and not self.servo:
             raise field_error("predict", predict, "False without a steering servo (the prediction turns the wheels as "
                               "the servo does)")
-        if self.predict and (vehicle is None or getattr(vehicle, "n", None) != self.n):
-            raise field_error("vehicle", vehicle, f"the controller's vehicle with {self.n} trailers (the reading is "
-                              "carried forward by its kinematic model)")
         if self.servo and not callable(getattr(law, "command", None)):
             raise field_error("steering", second, "an Actuator of the steering rate, or a law with command(t, y) -> "
                               "(force, angle) (the servo takes an angle)")
