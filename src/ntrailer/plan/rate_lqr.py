@@ -46,10 +46,14 @@ class RateFollower(LateralFollower):
     q_delta : float
         The weight of the steering angle's error (rad^-2 per unit of travel; default 1).
     r_rate : float
-        The weight of its rate per unit of travel, per mean drawbar squared (default 0.01).
+        The weight of its rate per unit of travel, per mean drawbar squared (default 0.1).
+    q_lateral : float
+        The last axle's lateral offset's weight, per mean drawbar squared (default 30: a hundred times
+        :class:`~ntrailer.plan.following.LateralFollower`'s, which the rate weighting makes safe; on the truck's bay
+        it holds the path where the plant's geometry is off the model's, which a shape-weighted gain does not).
     **lateral
-        :class:`~ntrailer.plan.following.LateralFollower`'s keywords (the error's weights, the speed loop, the
-        knots).
+        :class:`~ntrailer.plan.following.LateralFollower`'s other keywords (the heading's and the shape's weights,
+        the speed loop, the knots).
 
     Raises
     ------
@@ -70,12 +74,13 @@ class RateFollower(LateralFollower):
     True
     """
 
-    def __init__(self, ds, vehicle=None, *, q_delta: float = 1.0, r_rate: float = 0.01, **lateral) -> None:
+    def __init__(self, ds, vehicle=None, *, q_delta: float = 1.0, r_rate: float = 0.1, q_lateral: float = 30.0,
+                 **lateral) -> None:
         for name, value in (("q_delta", q_delta), ("r_rate", r_rate)):
             if not moderate(name, value) > 0:
                 raise field_error(name, value, "> 0 (a weight)")
         self.q_delta, self.r_rate = float(q_delta), float(r_rate)
-        super().__init__(ds, vehicle, **lateral)
+        super().__init__(ds, vehicle, q_lateral=q_lateral, **lateral)
 
     def gain(self, j: int) -> np.ndarray:
         """The LQR gain of the error and the steering angle at the plan's sample ``j`` (module docstring)."""
