@@ -13,8 +13,9 @@ rate per unit of the front wheels' travel apart from the plan's:
 ``d(e, epsilon)/dsigma = [[A, B], [0, 0]] (e, epsilon) + (0, 1) mu``,
 
 ``A, B`` the path-coordinate Jacobians of :meth:`~ntrailer.plan.following.LateralFollower.jacobians`. Weights:
-``Q`` as :class:`~ntrailer.plan.following.LateralFollower`'s, ``q_delta`` on ``epsilon`` and ``r_rate`` on
-``mu`` (per mean drawbar squared): the larger ``r_rate``, the gentler the steering. The rate asked for is the
+``Q`` as :class:`~ntrailer.plan.following.LateralFollower`'s (its lateral weight a hundred times larger: the rate
+weighting keeps the steering gentle), ``q_delta`` on ``epsilon`` and ``r_rate`` on ``mu`` (per mean drawbar
+squared): the larger ``r_rate``, the gentler the steering. The rate asked for is the
 plan's plus ``|s| mu`` (``s`` the front wheels' speed, at least the creep speed), within the rate limit. Asked
 directly (the law's second input), it is the rate; to a steering servo
 (:meth:`~ntrailer.plan.following.LateralFollower.command`) the follower integrates its rates into the angle it
