@@ -90,6 +90,8 @@ def test_feedback_by_the_path_or_by_the_clock_replays_a_reversing_plan(tmp_path)
     ({}, ["--width", "1e29"], "more than 1e+06 times as wide as it is long"),
     ({}, ["--search", "on"], "--search, --model and --time-limit plan with --method optimal"),
     ({}, ["--model", "kinematic"], "--search, --model and --time-limit plan with --method optimal"),
+    ({}, ["--friction", "0.8"], "--friction, --search, --model and --time-limit plan with --method optimal"),
+    ({}, ["--method", "optimal", "--preset", "car-caravan", "--friction", "-1"], "`friction`"),
     ({}, ["--method", "optimal", "--model", "bicycle"], "--model 'bicycle': inertial or kinematic"),
     ({}, ["--method", "optimal", "--model", "kinematic", "--replay"], "a kinematic plan has none"),
     ({}, ["--mu", "0.5"], "--mu checks the grip of a replay: add --replay"),
@@ -144,7 +146,7 @@ def test_every_limit_flag_overrides_its_key_of_a_scene_file_and_says_so(tmp_path
     scene = tmp_path / "short.toml"
     scene.write_text(SHORT_SCENE)
     out = tmp_path / "plan.nc"
-    flags = {"margin": 0.25, "max_force": 1500.0, "max_speed": 0.5, "steer_reserve": 0.1}
+    flags = {"margin": 0.25, "max_force": 1500.0, "max_speed": 0.5, "steer_reserve": 0.1, "friction": 0.8}
     res = run("--method", "optimal", "--preset", "car-caravan", "--scene-file", scene, "--out", out, "--quiet",
               *[a for k, v in flags.items() for a in (f"--{k.replace('_', '-')}", v)])
     assert res.exit_code == 0, res.output
@@ -153,6 +155,7 @@ def test_every_limit_flag_overrides_its_key_of_a_scene_file_and_says_so(tmp_path
         assert json.loads(ds.attrs["limits_from_flags"]) == flags
         assert limits["margin"] == flags["margin"] and limits["max_force"] == flags["max_force"]
         assert limits["max_speed"] == flags["max_speed"] and limits["steer_reserve"] == flags["steer_reserve"]
+        assert limits["friction"] == flags["friction"] and "grip" in json.loads(ds.attrs["feasibility"])["limits"]
         # the plan obeys them: every axle at most 0.5 m/s (the file said 2), the traction within 1500 N
         assert float(np.max(np.abs(ds.axle_speed))) <= 0.5 + 1e-6
         assert float(np.max(np.abs(ds.force))) <= 1500.0 + 1e-6

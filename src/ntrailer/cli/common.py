@@ -88,7 +88,7 @@ PANELS: dict[str, tuple[str, ...]] = {
     "Applied inputs": ("force", "torque", "axle_drag", "axle_force", "schedule", "steer", "steer_rate"),
     "Maneuver": ("method", "scene_name", "scene_file", "model", "search", "waypoints", "maneuver", "width", "length",
                  "radius", "lead", "depth", "direction", "speed", "duration", "ramp"),
-    "Limits": ("margin", "max_force", "max_speed", "steer_reserve", "allow_infeasible", "mu"),
+    "Limits": ("margin", "max_force", "max_speed", "steer_reserve", "friction", "allow_infeasible", "mu"),
     "Following": ("replay_", "feedback", "follower", "offset", "sensor_noise", "sensor_delay", "joints", "antenna",
                   "filter_", "steering", "steer_lag", "actuator_delay", "predict", "control_period", "geometry_error",
                   "model_error", "mass_error", "tolerance", "runs"),
@@ -119,8 +119,8 @@ OPTION_UNITS: dict[str, tuple[str, ...]] = {
     "sensor_noise": ("length", "angle", "angle"), "sigma": ("length", "angle", "angle", "angle"),
     "tolerance": ("length", "angle"), "time_limit": ("wall",),
     **{k: ("number",) for k in ("n", "n_max", "runs", "seed", "workers", "port", "frames", "fps", "size",
-                                "sensor_delay", "actuator_delay", "mu", "ramp", "steer_reserve", "mass_error",
-                                "model_error", "geometry_error", "tol", "threshold")},
+                                "sensor_delay", "actuator_delay", "mu", "friction", "ramp", "steer_reserve",
+                                "mass_error", "model_error", "geometry_error", "tol", "threshold")},
 }
 
 

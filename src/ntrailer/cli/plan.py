@@ -108,6 +108,10 @@ def plan(
         "controls the traction and the steering rate (or yaw torque); kinematic: the no-slip constraints alone "
         "(spec §15), its controls B0's acceleration (bounded by --max-force over the convoy's mass) and steering "
         "rate, as the field's planners use. Default: inertial.")] = None,
+    friction: Annotated[Optional[float], typer.Option(
+        "--friction", help="With --method optimal: keep every axle's side force within this friction coefficient "
+        "times its load, at every node and between them (0.8 is dry asphalt, 0.15 packed snow). Default: no bound (a "
+        "scene file's [limits] friction).")] = None,
     steer_reserve: Annotated[Optional[float], typer.Option(
         "--steer-reserve", help="With --method optimal and a steered tractor: the fraction of the steering lock and "
         "rate the plan leaves unused, for the feedback that follows it (reversing a truck needs some: 0.2). "
@@ -240,9 +244,10 @@ def plan(
         if method == "optimal":
             return optimal()
         if (scene_name is not None or preset is not None or scene_file is not None or steer_reserve is not None
-                or time_limit is not None or search is not None or model is not None):
-            raise NTrailerError("--scene, --scene-file, --preset, --steer-reserve, --search, --model and --time-limit "
-                                "plan with --method optimal", field="method", value=method, allowed="optimal")
+                or time_limit is not None or search is not None or model is not None or friction is not None):
+            raise NTrailerError("--scene, --scene-file, --preset, --steer-reserve, --friction, --search, --model and "
+                                "--time-limit plan with --method optimal", field="method", value=method,
+                                allowed="optimal")
         file = sc.load_scenario(config) if config is not None else None
         unread = [t for t in ("initial", "run") if (file or {}).get(t)]
         if unread:  # a plan starts from rest on its path, and its run is the plan's own: say so, do not ignore them
@@ -376,9 +381,10 @@ def plan(
 
             problem = load_scene(scene_file, vehicle)
         else:
-            problem = scene(scene_name or "reverse-into-bay", vehicle, margin=margin,
-                            max_force=max_force, max_speed=max_speed, steer_reserve=steer_reserve)
-        flags = {"margin": margin, "max_force": max_force, "max_speed": max_speed, "steer_reserve": steer_reserve}
+            problem = scene(scene_name or "reverse-into-bay", vehicle, margin=margin, max_force=max_force,
+                            max_speed=max_speed, steer_reserve=steer_reserve, friction=friction)
+        flags = {"margin": margin, "max_force": max_force, "max_speed": max_speed, "steer_reserve": steer_reserve,
+                 "friction": friction}
         overrides = {k: float(v) for k, v in flags.items() if v is not None}
         if scene_file is not None and overrides:  # a flag overrides that key of the file's [limits]
             named = {"margin": "jackknife"}
