@@ -265,6 +265,7 @@ class Loop:
                  lock: float | None = None, vehicle=None, plant=None, predict: bool = False) -> None:
         self.law, self.n, self.lock = law, int(n), lock
         self.predict = bool(predict)
+        self.flow = None  # the prediction's one-period flow (period_flow), built at its first use
         self.period = moderate("period", period)
         self.sensors = sensors or Sensors()
         self.estimator = self.form = None
@@ -346,26 +347,37 @@ class Loop:
         y = np.array(z, dtype=float)
         delta, speed = float(y[1]), float(y[0])
         q = np.concatenate([y[n + 2 : n + 5], y[2 : 2 + n]])
-
-        def rates(q, d):
-            u = speed * math.cos(d)
-            return np.array(chain_rates(u, u * math.tan(d) / v.wheelbase, q[3:], q[2], v, math))
+        if self.flow is None:
+            self.flow = self.period_flow()
         for j in range(start, k + a.delay):
             i = j - a.delay
             target = self.asked[i][1] if 0 <= i < len(self.asked) else delta
             end = delta + h * a.rate_over(h, delta, target, v.steer_rate_max)
             if self.lock is not None:
                 end = float(np.clip(end, -(1 - 1e-3) * self.lock, (1 - 1e-3) * self.lock))
-            d0, d1 = delta, end
-            k1 = rates(q, d0)
-            k2 = rates(q + 0.5 * h * k1, 0.5 * (d0 + d1))
-            k3 = rates(q + 0.5 * h * k2, 0.5 * (d0 + d1))
-            k4 = rates(q + h * k3, d1)
-            q = q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            q = np.asarray(self.flow(q, [speed, delta, end])).ravel()
             delta = end
         y[1] = delta
         y[n + 2 : n + 5], y[2 : 2 + n] = q[:3], q[3:]
         return y
+
+    def period_flow(self):
+        """The kinematic model (spec §15) over one period, ``(q, (s, delta_0, delta_1)) -> q``: the state ``(x, y,
+        theta, alpha)`` carried at the front wheels' speed ``s``, the steering linear from ``delta_0`` to
+        ``delta_1`` (the servo's held rate), by CasADi's fixed-step Runge–Kutta integrator (four steps), built
+        once."""
+        import casadi as ca
+
+        v, n = self.vehicle, self.n
+        q, p, t = ca.SX.sym("q", n + 3), ca.SX.sym("p", 3), ca.SX.sym("t")
+        d = p[1] + t * (p[2] - p[1])
+        u = p[0] * ca.cos(d)
+        ode = self.period * ca.vertcat(*chain_rates(u, u * ca.tan(d) / v.wheelbase, [q[3 + i] for i in range(n)],
+                                                    q[2], v, ca))
+        flow = ca.integrator("ahead", "rk", {"x": q, "p": p, "t": t, "ode": ode}, 0.0, 1.0,
+                             {"number_of_finite_elements": 4, "simplify": True})
+        Q, P = ca.MX.sym("Q", n + 3), ca.MX.sym("P", 3)
+        return ca.Function("ahead", [Q, P], [flow(x0=Q, p=P)["xf"]]).expand()
 
     def act(self, command) -> np.ndarray:
         """What the actuators deliver at this sample for the controller's ``command`` (recorded with it)."""
